@@ -1,0 +1,61 @@
+"""Classification of steady states: tooth impacts and Poincaré periodicity (MODEL.md §5)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+IMPACT_CLASSES = ("none", "single", "double")
+STEADY_STATE_CLASSES = ("period-one", "period-n", "quasi-periodic-or-chaotic")
+
+
+def impact_class(p_min: float) -> str:
+    """Tooth impact class from the minimum of p~ over the steady state.
+
+    ``none``: p~ ≥ 1 throughout (teeth stay in drive-side contact); ``single``: p~ drops below 1
+    but stays above −1 (separation, no back-side contact); ``double``: p~ reaches −1 (back-side
+    impacts).
+    """
+    if p_min >= 1.0:
+        return "none"
+    if p_min > -1.0:
+        return "single"
+    return "double"
+
+
+def poincare_period(section: np.ndarray, max_period: int, tol: float) -> int:
+    """Smallest n ≤ ``max_period`` with x[k+n] = x[k] on the Poincaré section, or 0.
+
+    Parameters
+    ----------
+    section : (n_points, 2) array
+        Successive Poincaré points (p~, p~'), one per excitation period.
+    max_period : int
+        Largest period looked for; needs at least 2·max_period points so that every point of
+        a period-n orbit is seen to repeat.
+    tol : float
+        Points match when their distance is below ``tol * (1 + spread)``, with spread the
+        largest extent of the section in p~ or p~'.
+
+    Returns
+    -------
+    int
+        The period n, or 0 when no period up to ``max_period`` fits (quasi-periodic or chaotic).
+    """
+    x = np.asarray(section, dtype=float)
+    if len(x) < 2:
+        return 0
+    spread = float(np.max(np.ptp(x, axis=0)))
+    threshold = tol * (1.0 + spread)
+    for n in range(1, min(max_period, len(x) // 2) + 1):
+        if np.max(np.hypot(*(x[n:] - x[:-n]).T)) <= threshold:
+            return n
+    return 0
+
+
+def steady_state_class(period: int) -> str:
+    """``period-one``, ``period-n`` or ``quasi-periodic-or-chaotic`` from a Poincaré period."""
+    if period == 1:
+        return "period-one"
+    if period > 1:
+        return "period-n"
+    return "quasi-periodic-or-chaotic"

@@ -1,0 +1,249 @@
+"""Compiled fixed-step integrator for Eq. (6a) on tabulated coefficients.
+
+The integrator takes a whole number of classical Runge–Kutta (RK4) steps per excitation
+period, so the RK stages fall on the same 2·n_steps mesh phases in every period. The
+coefficients of Eq. (6a) are therefore tabulated once per case (:func:`coefficient_table`)
+and the compiled loop does no trigonometry and never calls back into Python; any mesh model
+works, because the loop only sees the table.
+
+The dead zone makes the right-hand side continuous with a jump in its slope at p~ = ±1. A
+step across such a kink loses two orders of RK4 accuracy, so a step whose end points lie in
+different contact states is redone as two steps split at the crossing (located on the cubic
+Hermite interpolant of the step), with the coefficients between table nodes taken from a
+periodic four-point Lagrange interpolant of the table. That keeps the method fourth order
+through impacts (see the convergence table of ``benchmarks/bench_sweep.py``).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numba
+import numpy as np
+
+from .eom import GearPairParameters, dead_zone, eq6a_coefficients
+from .mesh import MeshModel
+
+#: Status codes returned by the compiled kernels.
+OK, DIVERGED = 0, 1
+
+
+@dataclass(frozen=True)
+class CoefficientTable:
+    """Coefficients of Eq. (6a) at the 2·n_steps RK stage phases θ_k = π k / n_steps."""
+
+    n_steps: int
+    damping: np.ndarray
+    stiffness: np.ndarray
+    load: np.ndarray
+    d2e: np.ndarray
+
+
+def coefficient_table(mesh: MeshModel, pair: GearPairParameters, n_steps: int) -> CoefficientTable:
+    """Tabulate Eq. (6a) for ``n_steps`` RK4 steps per mesh period."""
+    theta = np.pi * np.arange(2 * n_steps) / n_steps
+    c = eq6a_coefficients(mesh, pair, theta)
+    arrays = [np.ascontiguousarray(a, dtype=np.float64) for a in (c.damping, c.stiffness, c.load, c.d2e)]
+    return CoefficientTable(n_steps, *arrays)
+
+
+@numba.njit(cache=True, inline="always")
+def _force(p, gap):
+    """f(p~): the dead zone of Eq. (7) for gap = 1 (NLTV), f(p~) = p~ for gap = 0 (LTV)."""
+    return p - gap * min(max(p, -1.0), 1.0)
+
+
+@numba.njit(cache=True, inline="always")
+def _state(p):
+    """Contact state: 1 drive side, 0 separated, -1 back side."""
+    if p >= 1.0:
+        return 1
+    if p <= -1.0:
+        return -1
+    return 0
+
+
+@numba.njit(cache=True, inline="always")
+def _lagrange(table, x):
+    """Periodic four-point Lagrange interpolation of ``table`` at fractional index ``x``."""
+    n = table.size
+    i = int(np.floor(x))
+    u = x - i
+    a = table[(i - 1) % n]
+    b = table[i % n]
+    c = table[(i + 1) % n]
+    d = table[(i + 2) % n]
+    return (
+        -u * (u - 1.0) * (u - 2.0) / 6.0 * a
+        + (u + 1.0) * (u - 1.0) * (u - 2.0) / 2.0 * b
+        - (u + 1.0) * u * (u - 2.0) / 2.0 * c
+        + (u + 1.0) * u * (u - 1.0) / 6.0 * d
+    )
+
+
+@numba.njit(cache=True, inline="always")
+def _accel_at(x, p, v, damping, stiffness, q, gap):
+    """p~'' at fractional table index ``x`` (between nodes)."""
+    return _lagrange(q, x) - _lagrange(damping, x) * v - _lagrange(stiffness, x) * _force(p, gap)
+
+
+@numba.njit(cache=True)
+def _rk4_between(p, v, x0, dt, half_index_per_time, damping, stiffness, q, gap):
+    """One RK4 step of length ``dt`` from fractional table index ``x0``."""
+    xm = x0 + 0.5 * dt * half_index_per_time
+    x1 = x0 + dt * half_index_per_time
+    a1 = _accel_at(x0, p, v, damping, stiffness, q, gap)
+    a2 = _accel_at(xm, p + 0.5 * dt * v, v + 0.5 * dt * a1, damping, stiffness, q, gap)
+    v2 = v + 0.5 * dt * a1
+    a3 = _accel_at(xm, p + 0.5 * dt * v2, v + 0.5 * dt * a2, damping, stiffness, q, gap)
+    v3 = v + 0.5 * dt * a2
+    a4 = _accel_at(x1, p + dt * v3, v + dt * a3, damping, stiffness, q, gap)
+    v4 = v + dt * a3
+    return (
+        p + dt / 6.0 * (v + 2.0 * v2 + 2.0 * v3 + v4),
+        v + dt / 6.0 * (a1 + 2.0 * a2 + 2.0 * a3 + a4),
+    )
+
+
+@numba.njit(cache=True)
+def _crossing_fraction(p0, v0, p1, v1, h, level):
+    """Fraction τ in (0, 1) of a step where the cubic Hermite interpolant of p~ meets ``level``."""
+    # Hermite cubic in τ: p(τ) = p0 h00 + h v0 h10 + p1 h01 + h v1 h11; solve by safeguarded Newton.
+    lo, hi = 0.0, 1.0
+    g0 = p0 - level
+    tau = g0 / (g0 - (p1 - level))
+    for _ in range(30):
+        t2 = tau * tau
+        t3 = t2 * tau
+        g = (2 * t3 - 3 * t2 + 1) * p0 + (t3 - 2 * t2 + tau) * h * v0 + (-2 * t3 + 3 * t2) * p1 + (t3 - t2) * h * v1 - level
+        dg = (6 * t2 - 6 * tau) * p0 + (3 * t2 - 4 * tau + 1) * h * v0 + (-6 * t2 + 6 * tau) * p1 + (3 * t2 - 2 * tau) * h * v1
+        if (g < 0.0) == (g0 < 0.0):
+            lo = tau
+        else:
+            hi = tau
+        step = g / dg if dg != 0.0 else 0.0
+        new = tau - step
+        if not (lo < new < hi):
+            new = 0.5 * (lo + hi)
+        if abs(new - tau) < 1e-14:
+            return new
+        tau = new
+    return tau
+
+
+@numba.njit(cache=True, inline="always")
+def _rk4_on_nodes(p, v, i0, i1, i2, h, damping, stiffness, q, gap):
+    """One RK4 step of length ``h`` whose stages fall on table nodes i0, i1 (midpoint), i2."""
+    a1 = q[i0] - damping[i0] * v - stiffness[i0] * _force(p, gap)
+    v2 = v + 0.5 * h * a1
+    a2 = q[i1] - damping[i1] * v2 - stiffness[i1] * _force(p + 0.5 * h * v, gap)
+    v3 = v + 0.5 * h * a2
+    a3 = q[i1] - damping[i1] * v3 - stiffness[i1] * _force(p + 0.5 * h * v2, gap)
+    v4 = v + h * a3
+    a4 = q[i2] - damping[i2] * v4 - stiffness[i2] * _force(p + h * v3, gap)
+    # A single return: several return points in an inlined function cost a factor 2 here.
+    return p + h / 6.0 * (v + 2.0 * v2 + 2.0 * v3 + v4), v + h / 6.0 * (a1 + 2.0 * a2 + 2.0 * a3 + a4)
+
+
+@numba.njit(cache=True)
+def _split_step(p, v, pn, vn, i0, h, damping, stiffness, q, gap):
+    """Redo the step from table node ``i0`` that went from (p, v) to (pn, vn) across p~ = ±1."""
+    s0 = _state(p)
+    level = float(s0 if s0 != 0 else _state(pn))  # the first level crossed
+    tau = _crossing_fraction(p, v, pn, vn, h, level)
+    per_time = 2.0 / h  # the table index advances by 2 per step
+    pa, va = _rk4_between(p, v, float(i0), tau * h, per_time, damping, stiffness, q, gap)
+    return _rk4_between(pa, va, i0 + 2.0 * tau, (1.0 - tau) * h, per_time, damping, stiffness, q, gap)
+
+
+@numba.njit(cache=True)
+def run_periods(p, v, omega, damping, stiffness, q, gap, n_steps, n_periods, out_p, out_v, limit, locate_kinks):
+    """Integrate ``n_periods`` excitation periods from (p, v) at phase 0.
+
+    When ``out_p``/``out_v`` have n_periods·n_steps entries, the state at the start of every
+    step is stored there. Returns (p, v, status).
+    """
+    h = 2.0 * np.pi / (omega * n_steps)
+    store = out_p.size > 0
+    m = 0
+    split = gap != 0.0 and locate_kinks
+    for _ in range(n_periods):
+        for j in range(n_steps):
+            if store:
+                out_p[m] = p
+                out_v[m] = v
+                m += 1
+            i0 = 2 * j
+            i2 = i0 + 2 if j + 1 < n_steps else 0
+            pn, vn = _rk4_on_nodes(p, v, i0, i0 + 1, i2, h, damping, stiffness, q, gap)
+            if split and ((p >= 1.0) != (pn >= 1.0) or (p <= -1.0) != (pn <= -1.0)):
+                pn, vn = _split_step(p, v, pn, vn, i0, h, damping, stiffness, q, gap)
+            p = pn
+            v = vn
+        if not (abs(p) <= limit and abs(v) <= limit):  # also catches NaN
+            return p, v, DIVERGED
+    return p, v, OK
+
+
+@numba.njit(cache=True)
+def sweep_kernel(omegas, damping, stiffness, load, d2e, gap, p0, v0, n_steps, n_transient, n_record,
+                 limit, locate_kinks):
+    """Sweep ``omegas`` in order, each frequency starting from the state the previous one reached.
+
+    Returns
+    -------
+    stats : (n_omega, 4) array
+        rms (mean removed), mean, min and max of p~ over the recorded periods.
+    section : (n_omega, n_record, 2) array
+        Poincaré points (p~, p~') at the start of each recorded period.
+    start : (n_omega, 2) array
+        State at the start of each frequency (before its transient).
+    final : (2,) array
+        State reached at the end of the last frequency.
+    failed : int
+        Index of the frequency at which the response diverged, or -1.
+    """
+    nw = omegas.size
+    stats = np.full((nw, 4), np.nan)
+    section = np.full((nw, n_record, 2), np.nan)
+    start = np.full((nw, 2), np.nan)
+    q = np.empty_like(load)
+    buf_p = np.empty(n_record * n_steps)
+    buf_v = np.empty(n_record * n_steps)
+    none = np.empty(0)
+    p, v = p0, v0
+    for iw in range(nw):
+        w = omegas[iw]
+        for k in range(q.size):
+            q[k] = load[k] - w * w * d2e[k]
+        start[iw, 0] = p
+        start[iw, 1] = v
+        p, v, status = run_periods(p, v, w, damping, stiffness, q, gap, n_steps, n_transient, none, none,
+                                   limit, locate_kinks)
+        if status != OK:
+            return stats, section, start, np.array([p, v]), iw
+        p, v, status = run_periods(p, v, w, damping, stiffness, q, gap, n_steps, n_record, buf_p, buf_v,
+                                   limit, locate_kinks)
+        if status != OK:
+            return stats, section, start, np.array([p, v]), iw
+        # Shift by the first sample so the variance does not cancel against a large mean.
+        ref = buf_p[0]
+        s1 = 0.0
+        s2 = 0.0
+        lo = buf_p[0]
+        hi = buf_p[0]
+        for m in range(buf_p.size):
+            d = buf_p[m] - ref
+            s1 += d
+            s2 += d * d
+            lo = min(lo, buf_p[m])
+            hi = max(hi, buf_p[m])
+        mean_d = s1 / buf_p.size
+        stats[iw, 0] = np.sqrt(max(s2 / buf_p.size - mean_d * mean_d, 0.0))
+        stats[iw, 1] = ref + mean_d
+        stats[iw, 2] = lo
+        stats[iw, 3] = hi
+        for r in range(n_record):
+            section[iw, r, 0] = buf_p[r * n_steps]
+            section[iw, r, 1] = buf_v[r * n_steps]
+    return stats, section, start, np.array([p, v]), -1

@@ -1,0 +1,142 @@
+"""Mesh models: the time-varying mesh parameters of a gear pair on the mesh phase.
+
+A mesh model answers one question: given mesh phases θ (θ = ω~ t~, one mesh cycle is 2π),
+what are the dimensionless mesh parameters λp~, λg~, k~, e~ and d²e~/dθ² there
+(MODEL.md §2–§3)? Every model implements :class:`MeshModel`, so the solver never knows which
+one it is given. The harmonic model of MODEL.md §3 lives here; an interpolated model built from
+contact-analysis data implements the same interface.
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass
+from typing import Mapping, Protocol, runtime_checkable
+
+import numpy as np
+
+from .errors import GearpipeError
+
+#: Harmonic parameter families: amplitude key prefix -> (phase key prefix, mesh parameter).
+HARMONIC_FAMILIES = {
+    "lpa": ("phip", "lambda_p"),
+    "lga": ("phig", "lambda_g"),
+    "ka": ("phik", "k"),
+    "ea": ("phie", "e"),
+}
+_HARMONIC_KEY = re.compile(r"^(lpa|lga|ka|ea|phip|phig|phik|phie)_([1-9][0-9]*)$")
+
+
+@dataclass(frozen=True)
+class MeshValues:
+    """Dimensionless mesh parameters sampled at mesh phases ``theta``.
+
+    Attributes
+    ----------
+    theta : ndarray
+        Mesh phase [rad]; one mesh cycle is 2π.
+    lambda_p, lambda_g : ndarray
+        Directional rotation radii over their mean values, λp~ and λg~ [-].
+    k : ndarray
+        Mesh stiffness over its mean value, k~ [-].
+    e : ndarray
+        Kinematic transmission error over the backlash half-width, e~ [-].
+    d2e : ndarray
+        Second derivative d²e~/dθ² [-]; the excitation of Eq. (6a) is −ω~² d2e.
+    """
+
+    theta: np.ndarray
+    lambda_p: np.ndarray
+    lambda_g: np.ndarray
+    k: np.ndarray
+    e: np.ndarray
+    d2e: np.ndarray
+
+
+@runtime_checkable
+class MeshModel(Protocol):
+    """Interface shared by all mesh models.
+
+    A mesh model is periodic in θ with period 2π and evaluates its parameters at any phase.
+    """
+
+    def evaluate(self, theta: np.ndarray) -> MeshValues:
+        """Return the mesh parameters at mesh phases ``theta`` [rad]."""
+        ...
+
+
+@dataclass(frozen=True)
+class Harmonic:
+    """One Fourier term ``amplitude * cos(order * θ + phase)``."""
+
+    order: int
+    amplitude: float
+    phase: float = 0.0
+
+
+def _series(terms: tuple[Harmonic, ...], theta: np.ndarray, derivative: int = 0) -> np.ndarray:
+    """Sum of ``terms`` (or its ``derivative``-th derivative, 0 or 2) at ``theta``."""
+    out = np.zeros_like(theta, dtype=float)
+    for t in terms:
+        factor = 1.0 if derivative == 0 else -(t.order**2)
+        out += factor * t.amplitude * np.cos(t.order * theta + t.phase)
+    return out
+
+
+@dataclass(frozen=True)
+class HarmonicMeshModel:
+    """Fourier-series mesh model of MODEL.md §3 (Eqs. 9–16), any number of harmonics.
+
+    λp~ = 1 + Σ λpa_j cos(jθ + φp_j), λg~ = 1 + Σ λga_j cos(jθ + φg_j),
+    k~ = 1 + Σ ka_j cos(jθ + φk_j), e~ = Σ ea_j cos(jθ + φe_j).
+
+    Keeping only order-1 terms gives the fundamental-harmonic model; λpa = λga = 0 gives the
+    spur-gear case of Eq. (18).
+    """
+
+    lambda_p: tuple[Harmonic, ...] = ()
+    lambda_g: tuple[Harmonic, ...] = ()
+    k: tuple[Harmonic, ...] = ()
+    e: tuple[Harmonic, ...] = ()
+
+    @classmethod
+    def from_parameters(cls, params: Mapping[str, float]) -> "HarmonicMeshModel":
+        """Build the model from flat case parameters such as ``ka_1``, ``phik_1``, ``ea_2``.
+
+        Keys that are not harmonic parameters (``Tp``, ``xi``, ...) are ignored; a phase
+        without an amplitude is an error, an amplitude without a phase has phase 0.
+        """
+        terms: dict[str, dict[int, Harmonic]] = {name: {} for _, name in HARMONIC_FAMILIES.values()}
+        phases = {}
+        for key, value in params.items():
+            m = _HARMONIC_KEY.match(key)
+            if not m:
+                continue
+            prefix, order = m.group(1), int(m.group(2))
+            if prefix in HARMONIC_FAMILIES:
+                phase_prefix, name = HARMONIC_FAMILIES[prefix]
+                phase = float(params.get(f"{phase_prefix}_{order}", 0.0))
+                terms[name][order] = Harmonic(order, float(value), phase)
+            else:
+                phases[key] = (prefix, order)
+        for key, (prefix, order) in phases.items():
+            amp = next(a for a, (p, _) in HARMONIC_FAMILIES.items() if p == prefix)
+            if f"{amp}_{order}" not in params:
+                raise GearpipeError(f"phase '{key}' is given without its amplitude '{amp}_{order}'")
+        return cls(**{name: tuple(t[j] for j in sorted(t)) for name, t in terms.items()})
+
+    def truncated(self, n_harmonics: int) -> "HarmonicMeshModel":
+        """The same model keeping harmonics of order ≤ ``n_harmonics`` only."""
+        keep = lambda terms: tuple(t for t in terms if t.order <= n_harmonics)  # noqa: E731
+        return HarmonicMeshModel(keep(self.lambda_p), keep(self.lambda_g), keep(self.k), keep(self.e))
+
+    def evaluate(self, theta: np.ndarray) -> MeshValues:
+        theta = np.asarray(theta, dtype=float)
+        return MeshValues(
+            theta=theta,
+            lambda_p=1.0 + _series(self.lambda_p, theta),
+            lambda_g=1.0 + _series(self.lambda_g, theta),
+            k=1.0 + _series(self.k, theta),
+            e=_series(self.e, theta),
+            d2e=_series(self.e, theta, derivative=2),
+        )

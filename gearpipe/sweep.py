@@ -1,0 +1,278 @@
+"""Frequency sweeps: the one entry point for solving Eq. (6a) over a frequency grid.
+
+:func:`frequency_response` runs, for one case, the increasing (``up``) and decreasing
+(``down``) NLTV sweeps and the LTV response on the same grid, and returns a
+:class:`FrequencyResponse` whose :meth:`~FrequencyResponse.to_pandas` gives the sweep table of
+the README. Each frequency starts from the state the previous one reached; the decreasing
+sweep starts from the state the increasing sweep reached at the top of the grid.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+import pandas as pd
+
+from .classify import impact_class, poincare_period
+from .eom import GearPairParameters
+from .errors import GearpipeError
+from .integrate import coefficient_table, sweep_kernel
+from .mesh import MeshModel
+
+DIRECTIONS = ("up", "down", "ltv")
+
+
+def _require(ok: bool, message: str) -> None:
+    if not ok:
+        raise GearpipeError(message)
+
+
+def _finite(name: str, value: float) -> float:
+    _require(isinstance(value, (int, float)) and math.isfinite(value), f"{name} must be a finite number, got {value!r}")
+    return float(value)
+
+
+@dataclass(frozen=True)
+class FrequencyGrid:
+    """Uniform grid of dimensionless mesh frequencies ω~ = ω/ωn, both ends included."""
+
+    start: float = 0.25
+    stop: float = 2.5
+    step: float = 0.0125
+
+    def __post_init__(self):
+        for name in ("start", "stop", "step"):
+            _finite(f"grid {name}", getattr(self, name))
+        _require(self.start > 0, f"grid start must be > 0 (ω~ is a frequency), got {self.start}")
+        _require(self.step > 0, f"grid step must be > 0, got {self.step}")
+        _require(self.stop >= self.start, f"grid is empty: stop {self.stop} < start {self.start}")
+
+    def values(self) -> np.ndarray:
+        """The grid points, rounded to 12 digits so that a grid point is the number it reads as."""
+        n = int(math.floor((self.stop - self.start) / self.step + 1e-9))
+        return np.round(self.start + self.step * np.arange(n + 1), 12)
+
+
+@dataclass(frozen=True)
+class SolverOptions:
+    """Settings of the fixed-step integrator and of the steady-state classification.
+
+    Attributes
+    ----------
+    steps_per_period : int
+        RK4 steps per excitation period (≥ 16).
+    transient_periods : int
+        Periods integrated and discarded at each frequency before recording.
+    record_periods : int
+        Periods recorded for the statistics and the Poincaré section (≥ 2·max_period).
+    max_period : int
+        Largest subharmonic period n looked for on the Poincaré section.
+    period_tol : float
+        Relative tolerance for two Poincaré points to count as the same.
+    divergence_limit : float
+        |p~| or |p~'| above this is taken as a diverging response.
+    locate_kinks : bool
+        Split RK steps at the dead-zone kinks p~ = ±1 (keeps fourth order through impacts).
+    """
+
+    steps_per_period: int = 256
+    transient_periods: int = 200
+    record_periods: int = 64
+    max_period: int = 32
+    period_tol: float = 1e-5
+    divergence_limit: float = 1e6
+    locate_kinks: bool = True
+
+    def __post_init__(self):
+        for name in ("steps_per_period", "transient_periods", "record_periods", "max_period"):
+            value = getattr(self, name)
+            _require(isinstance(value, int) and not isinstance(value, bool), f"{name} must be an integer, got {value!r}")
+        _require(self.steps_per_period >= 16, f"steps_per_period must be ≥ 16, got {self.steps_per_period}")
+        _require(self.transient_periods >= 0, f"transient_periods must be ≥ 0, got {self.transient_periods}")
+        _require(self.max_period >= 1, f"max_period must be ≥ 1, got {self.max_period}")
+        _require(
+            self.record_periods >= 2 * self.max_period,
+            f"record_periods ({self.record_periods}) must be ≥ 2·max_period ({2 * self.max_period}) "
+            "so that a period-n orbit is seen to repeat",
+        )
+        _require(_finite("period_tol", self.period_tol) > 0, f"period_tol must be > 0, got {self.period_tol}")
+        _require(_finite("divergence_limit", self.divergence_limit) > 0, "divergence_limit must be > 0")
+
+
+@dataclass(frozen=True)
+class SweepResult:
+    """One sweep over a frequency grid.
+
+    Attributes
+    ----------
+    direction : str
+        ``up``, ``down`` or ``ltv``.
+    omega : ndarray
+        Frequencies in the order they were swept.
+    rms, mean, min, max : ndarray
+        Statistics of p~ over the recorded periods (rms with the mean removed).
+    impact : ndarray of str
+        Tooth impact class per frequency.
+    period : ndarray of int
+        Poincaré period per frequency (0: none up to ``max_period``).
+    section : (n_omega, record_periods, 2) ndarray
+        Poincaré points (p~, p~') once per excitation period at mesh phase 0.
+    start : (n_omega, 2) ndarray
+        State at the start of each frequency (before its transient).
+    final : (2,) ndarray
+        State at the end of the sweep.
+    status : str
+        ``ok`` or ``diverged``; when diverged, results after ``failed_omega`` are NaN.
+    failed_omega : float or None
+        Frequency at which the response diverged.
+    """
+
+    direction: str
+    omega: np.ndarray
+    rms: np.ndarray
+    mean: np.ndarray
+    min: np.ndarray
+    max: np.ndarray
+    impact: np.ndarray
+    period: np.ndarray
+    section: np.ndarray
+    start: np.ndarray
+    final: np.ndarray
+    status: str = "ok"
+    failed_omega: float | None = None
+
+    def to_pandas(self) -> pd.DataFrame:
+        """Sweep table: omega, direction, rms, mean, min, max, impact, period."""
+        return pd.DataFrame(
+            {
+                "omega": self.omega,
+                "direction": self.direction,
+                "rms": self.rms,
+                "mean": self.mean,
+                "min": self.min,
+                "max": self.max,
+                "impact": self.impact,
+                "period": self.period.astype(np.int64),
+            }
+        )
+
+    def poincare_to_pandas(self) -> pd.DataFrame:
+        """Poincaré points: omega, direction, point (index in the record), p, dp."""
+        n_omega, n_points, _ = self.section.shape
+        return pd.DataFrame(
+            {
+                "omega": np.repeat(self.omega, n_points),
+                "direction": self.direction,
+                "point": np.tile(np.arange(n_points, dtype=np.int64), n_omega),
+                "p": self.section[:, :, 0].ravel(),
+                "dp": self.section[:, :, 1].ravel(),
+            }
+        )
+
+
+def sweep(
+    mesh: MeshModel,
+    pair: GearPairParameters,
+    omegas: np.ndarray,
+    options: SolverOptions = SolverOptions(),
+    *,
+    nonlinear: bool = True,
+    initial: tuple[float, float] | None = None,
+    direction: str = "up",
+) -> SweepResult:
+    """Sweep Eq. (6a) over ``omegas`` in the given order.
+
+    Parameters
+    ----------
+    mesh, pair
+        Mesh model and dimensionless gear-pair groups of the case.
+    omegas : array
+        Frequencies ω~, swept in this order.
+    options : SolverOptions
+        Integrator and classification settings.
+    nonlinear : bool
+        Dead zone of Eq. (7) (NLTV) when true, f(p~) = p~ (LTV) when false.
+    initial : (p, dp), optional
+        Starting state; the static equilibrium by default.
+    direction : str
+        Label stored with the result.
+    """
+    omegas = np.ascontiguousarray(omegas, dtype=np.float64)
+    table = coefficient_table(mesh, pair, options.steps_per_period)
+    p0, v0 = initial if initial is not None else (pair.static_equilibrium(nonlinear), 0.0)
+    stats, section, start, final, failed = sweep_kernel(
+        omegas, table.damping, table.stiffness, table.load, table.d2e, 1.0 if nonlinear else 0.0,
+        float(p0), float(v0), options.steps_per_period, options.transient_periods, options.record_periods,
+        options.divergence_limit, options.locate_kinks,
+    )  # fmt: skip
+    done = len(omegas) if failed < 0 else failed
+    impact = np.array([impact_class(m) if i < done else "" for i, m in enumerate(stats[:, 2])], dtype=object)
+    period = np.array(
+        [poincare_period(section[i], options.max_period, options.period_tol) if i < done else 0 for i in range(len(omegas))],
+        dtype=np.int64,
+    )
+    return SweepResult(
+        direction, omegas, stats[:, 0], stats[:, 1], stats[:, 2], stats[:, 3], impact, period, section, start, final,
+        status="ok" if failed < 0 else "diverged",
+        failed_omega=None if failed < 0 else float(omegas[failed]),
+    )  # fmt: skip
+
+
+@dataclass(frozen=True)
+class FrequencyResponse:
+    """Increasing, decreasing and LTV sweeps of one case on one grid."""
+
+    up: SweepResult
+    down: SweepResult
+    ltv: SweepResult
+    parameters: dict = field(default_factory=dict)
+
+    @property
+    def sweeps(self) -> tuple[SweepResult, SweepResult, SweepResult]:
+        return (self.up, self.down, self.ltv)
+
+    @property
+    def status(self) -> str:
+        """``ok`` when every sweep finished, else ``diverged``."""
+        return "ok" if all(s.status == "ok" for s in self.sweeps) else "diverged"
+
+    def raise_for_status(self, case: str) -> None:
+        """Raise :class:`GearpipeError` naming ``case`` and the frequency if a sweep diverged."""
+        for s in self.sweeps:
+            if s.status != "ok":
+                raise GearpipeError(
+                    f"case {case}: the {s.direction} sweep diverged at omega = {s.failed_omega:g} "
+                    "(|p~| grew without bound; check the damping and the load)"
+                )
+
+    def to_pandas(self) -> pd.DataFrame:
+        """Sweep table of the README: one row per (direction, omega), plus the case parameters."""
+        df = pd.concat([s.to_pandas() for s in self.sweeps], ignore_index=True)
+        for key, value in self.parameters.items():
+            df[key] = value
+        return df
+
+    def poincare_to_pandas(self) -> pd.DataFrame:
+        """Poincaré table of the README for all three sweeps."""
+        return pd.concat([s.poincare_to_pandas() for s in self.sweeps], ignore_index=True)
+
+
+def frequency_response(
+    mesh: MeshModel,
+    pair: GearPairParameters,
+    grid: FrequencyGrid = FrequencyGrid(),
+    options: SolverOptions = SolverOptions(),
+    parameters: dict | None = None,
+) -> FrequencyResponse:
+    """Increasing and decreasing NLTV sweeps and the LTV sweep of one case.
+
+    ``parameters`` (the case's flat parameters) are carried into the table as columns.
+    """
+    omegas = grid.values()
+    up = sweep(mesh, pair, omegas, options, direction="up")
+    down_start = tuple(up.final) if up.status == "ok" else None
+    down = sweep(mesh, pair, omegas[::-1], options, initial=down_start, direction="down")
+    ltv = sweep(mesh, pair, omegas, options, nonlinear=False, direction="ltv")
+    return FrequencyResponse(up, down, ltv, dict(parameters or {}))

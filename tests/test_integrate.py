@@ -1,0 +1,82 @@
+"""Accuracy of the compiled integrator against independent references (issue item 4)."""
+
+import numpy as np
+import pytest
+from scipy.integrate import solve_ivp
+
+from gearpipe.eom import eq6a_rhs
+from gearpipe.sweep import FrequencyGrid, SolverOptions, sweep
+
+from conftest import case
+
+
+def linear_amplitude(omega, ea, xi, eta):
+    """Closed-form steady-state amplitude of p~'' + 2ξ(1+η)p~' + p~ = const + ω~² ea cos(ω~t~ + φ)."""
+    return omega**2 * ea / np.sqrt((1 - omega**2) ** 2 + (2 * xi * (1 + eta) * omega) ** 2)
+
+
+def test_linear_case_matches_closed_form_rms():
+    # Reference: with ka_1 = λa_1 = 0 and p~ > 1 throughout, Eq. (6a) is a damped linear
+    # oscillator under harmonic forcing; its rms (mean removed) is amplitude / sqrt(2).
+    mesh, pair = case(ka_1=0.0, lpa_1=0.0, lga_1=0.0, ea_1=0.1)
+    omegas = FrequencyGrid(0.25, 2.5, 0.25).values()
+    result = sweep(mesh, pair, omegas, SolverOptions(steps_per_period=256))
+    assert result.status == "ok"
+    assert np.all(result.min > 1.0), "the reference needs a state without separation"
+    expected = linear_amplitude(omegas, 0.1, pair.xi, pair.eta) / np.sqrt(2)
+    np.testing.assert_allclose(result.rms, expected, rtol=1e-6)
+    # The mean is the static equilibrium 1 + Tp~(1+η) of MODEL.md §2.
+    np.testing.assert_allclose(result.mean, pair.static_equilibrium(), rtol=1e-9)
+    assert set(result.impact) == {"none"} and set(result.period) == {1}
+
+
+def reference_rms(mesh, pair, omega, state, periods):
+    """rms of p~ over ``periods`` from ``state`` by DOP853 at rtol 1e-11.
+
+    The mean and mean square are integrated as extra states (exact quadrature of the
+    continuous solution), so the reference shares neither the tabulated coefficients nor
+    the sampling of gearpipe's integrator.
+    """
+    fun = eq6a_rhs(mesh, pair, omega)
+    p0 = state[0]
+
+    def augmented(t, y):
+        dp, ddp = fun(t, y[:2])
+        return [dp, ddp, y[0] - p0, (y[0] - p0) ** 2]
+
+    length = periods * 2 * np.pi / omega
+    sol = solve_ivp(augmented, (0, length), [state[0], state[1], 0, 0], method="DOP853", rtol=1e-11, atol=1e-13)
+    mean = sol.y[2, -1] / length
+    return np.sqrt(sol.y[3, -1] / length - mean**2)
+
+
+def test_baseline_sweep_matches_dop853_at_period_one_points(baseline):
+    mesh, pair = baseline
+    options = SolverOptions(record_periods=64)
+    result = sweep(mesh, pair, FrequencyGrid().values(), options)
+    assert result.status == "ok"
+    chosen = [0.5, 0.95, 1.0, 1.05, 1.5]  # 0.95-1.05 separate (single-sided impacts)
+    index = [int(np.argmin(np.abs(result.omega - w))) for w in chosen]
+    assert {result.impact[i] for i in index} >= {"none", "single"}
+    for i in index:
+        assert result.period[i] == 1
+        # Both start from the state at the start of the recorded periods and cover the same window.
+        ref = reference_rms(mesh, pair, result.omega[i], result.section[i, 0], options.record_periods)
+        assert result.rms[i] == pytest.approx(ref, rel=1e-4), result.omega[i]
+
+
+def test_kink_location_restores_fourth_order(baseline):
+    # Reference: Richardson — for a fourth-order method the error falls 16-fold per halving of
+    # the step. Without splitting steps at p~ = ±1 the order drops; with it, it is kept.
+    mesh, pair = baseline
+    omegas = np.array([1.0])
+    start = (pair.static_equilibrium(), 0.0)
+    rms = {}
+    for n in (32, 64, 128, 256, 1024):
+        r = sweep(mesh, pair, omegas, SolverOptions(steps_per_period=n, transient_periods=300), initial=start)
+        assert r.impact[0] == "single"
+        rms[n] = r.rms[0]
+    errors = [abs(rms[n] - rms[1024]) for n in (32, 64, 128, 256)]
+    ratios = np.array(errors[:-1]) / np.array(errors[1:])
+    # Measured: about 17 with splitting, 1.3 to 28 (erratic) without.
+    assert np.all(ratios > 12), ratios

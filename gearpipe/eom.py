@@ -22,14 +22,20 @@ import numpy as np
 from .mesh import MeshModel
 
 
-@numba.vectorize(["float64(float64)"], cache=True)
+@numba.vectorize(["float64(float64, float64)"], cache=True)
+def restoring_force(p, gap):
+    """Restoring function f(p~): the dead zone of Eq. (7) for ``gap`` = 1, f(p~) = p~ for 0.
+
+    Eq. (7) reads f = p~ − 1 (p~ ≥ 1), 0 (|p~| < 1), p~ + 1 (p~ ≤ −1), i.e. p~ minus its clip
+    to [−1, 1]; ``gap`` = 0 removes the backlash (LTV, Eq. 8). A numba ufunc, so the compiled
+    integrator and numpy code share this one definition.
+    """
+    return p - gap * min(max(p, -1.0), 1.0)
+
+
 def dead_zone(p):
-    """Dead-zone restoring function f(p~) of Eq. (7); total backlash is 2 (p~ in units of b)."""
-    if p >= 1.0:
-        return p - 1.0
-    if p <= -1.0:
-        return p + 1.0
-    return 0.0
+    """Dead-zone function f(p~) of Eq. (7); p~ in units of b, total backlash 2."""
+    return restoring_force(p, 1.0)
 
 
 @dataclass(frozen=True)
@@ -112,7 +118,7 @@ def eq6a_rhs(mesh: MeshModel, pair: GearPairParameters, omega: float, nonlinear:
 
     def fun(t, y):
         c = eq6a_coefficients(mesh, pair, np.array([omega * t]))
-        f = dead_zone(y[0]) if nonlinear else y[0]
+        f = restoring_force(y[0], 1.0 if nonlinear else 0.0)
         return np.array([y[1], c.excitation(omega)[0] - c.damping[0] * y[1] - c.stiffness[0] * f])
 
     return fun

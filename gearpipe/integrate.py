@@ -16,41 +16,20 @@ through impacts (see the convergence table of ``benchmarks/bench_sweep.py``).
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numba
 import numpy as np
 
-from .eom import GearPairParameters, dead_zone, eq6a_coefficients
+from .eom import Eq6aCoefficients, GearPairParameters, eq6a_coefficients, restoring_force
 from .mesh import MeshModel
 
 #: Status codes returned by the compiled kernels.
 OK, DIVERGED = 0, 1
 
 
-@dataclass(frozen=True)
-class CoefficientTable:
+def coefficient_table(mesh: MeshModel, pair: GearPairParameters, n_steps: int) -> Eq6aCoefficients:
     """Coefficients of Eq. (6a) at the 2·n_steps RK stage phases θ_k = π k / n_steps."""
-
-    n_steps: int
-    damping: np.ndarray
-    stiffness: np.ndarray
-    load: np.ndarray
-    d2e: np.ndarray
-
-
-def coefficient_table(mesh: MeshModel, pair: GearPairParameters, n_steps: int) -> CoefficientTable:
-    """Tabulate Eq. (6a) for ``n_steps`` RK4 steps per mesh period."""
-    theta = np.pi * np.arange(2 * n_steps) / n_steps
-    c = eq6a_coefficients(mesh, pair, theta)
-    arrays = [np.ascontiguousarray(a, dtype=np.float64) for a in (c.damping, c.stiffness, c.load, c.d2e)]
-    return CoefficientTable(n_steps, *arrays)
-
-
-@numba.njit(cache=True, inline="always")
-def _force(p, gap):
-    """f(p~): the dead zone of Eq. (7) for gap = 1 (NLTV), f(p~) = p~ for gap = 0 (LTV)."""
-    return p - gap * min(max(p, -1.0), 1.0)
+    c = eq6a_coefficients(mesh, pair, np.pi * np.arange(2 * n_steps) / n_steps)
+    return Eq6aCoefficients(*(np.ascontiguousarray(a, dtype=np.float64) for a in (c.theta, c.damping, c.stiffness, c.load, c.d2e)))
 
 
 @numba.njit(cache=True, inline="always")
@@ -84,7 +63,7 @@ def _lagrange(table, x):
 @numba.njit(cache=True, inline="always")
 def _accel_at(x, p, v, damping, stiffness, q, gap):
     """p~'' at fractional table index ``x`` (between nodes)."""
-    return _lagrange(q, x) - _lagrange(damping, x) * v - _lagrange(stiffness, x) * _force(p, gap)
+    return _lagrange(q, x) - _lagrange(damping, x) * v - _lagrange(stiffness, x) * restoring_force(p, gap)
 
 
 @numba.njit(cache=True)
@@ -134,13 +113,13 @@ def _crossing_fraction(p0, v0, p1, v1, h, level):
 @numba.njit(cache=True, inline="always")
 def _rk4_on_nodes(p, v, i0, i1, i2, h, damping, stiffness, q, gap):
     """One RK4 step of length ``h`` whose stages fall on table nodes i0, i1 (midpoint), i2."""
-    a1 = q[i0] - damping[i0] * v - stiffness[i0] * _force(p, gap)
+    a1 = q[i0] - damping[i0] * v - stiffness[i0] * restoring_force(p, gap)
     v2 = v + 0.5 * h * a1
-    a2 = q[i1] - damping[i1] * v2 - stiffness[i1] * _force(p + 0.5 * h * v, gap)
+    a2 = q[i1] - damping[i1] * v2 - stiffness[i1] * restoring_force(p + 0.5 * h * v, gap)
     v3 = v + 0.5 * h * a2
-    a3 = q[i1] - damping[i1] * v3 - stiffness[i1] * _force(p + 0.5 * h * v2, gap)
+    a3 = q[i1] - damping[i1] * v3 - stiffness[i1] * restoring_force(p + 0.5 * h * v2, gap)
     v4 = v + h * a3
-    a4 = q[i2] - damping[i2] * v4 - stiffness[i2] * _force(p + h * v3, gap)
+    a4 = q[i2] - damping[i2] * v4 - stiffness[i2] * restoring_force(p + h * v3, gap)
     # A single return: several return points in an inlined function cost a factor 2 here.
     return p + h / 6.0 * (v + 2.0 * v2 + 2.0 * v3 + v4), v + h / 6.0 * (a1 + 2.0 * a2 + 2.0 * a3 + a4)
 
@@ -186,9 +165,11 @@ def run_periods(p, v, omega, damping, stiffness, q, gap, n_steps, n_periods, out
 
 
 @numba.njit(cache=True)
-def sweep_kernel(omegas, damping, stiffness, load, d2e, gap, p0, v0, n_steps, n_transient, n_record,
+def sweep_kernel(omegas, damping, stiffness, excitation, gap, p0, v0, n_steps, n_transient, n_record,
                  limit, locate_kinks):
     """Sweep ``omegas`` in order, each frequency starting from the state the previous one reached.
+
+    ``excitation[i]`` is the tabulated right-hand side q of Eq. (6a) at ``omegas[i]``.
 
     Returns
     -------
@@ -207,15 +188,13 @@ def sweep_kernel(omegas, damping, stiffness, load, d2e, gap, p0, v0, n_steps, n_
     stats = np.full((nw, 4), np.nan)
     section = np.full((nw, n_record, 2), np.nan)
     start = np.full((nw, 2), np.nan)
-    q = np.empty_like(load)
     buf_p = np.empty(n_record * n_steps)
     buf_v = np.empty(n_record * n_steps)
     none = np.empty(0)
     p, v = p0, v0
     for iw in range(nw):
         w = omegas[iw]
-        for k in range(q.size):
-            q[k] = load[k] - w * w * d2e[k]
+        q = excitation[iw]
         start[iw, 0] = p
         start[iw, 1] = v
         p, v, status = run_periods(p, v, w, damping, stiffness, q, gap, n_steps, n_transient, none, none,

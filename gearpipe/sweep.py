@@ -203,7 +203,7 @@ def sweep(
     table = coefficient_table(mesh, pair, options.steps_per_period)
     p0, v0 = initial if initial is not None else (pair.static_equilibrium(nonlinear), 0.0)
     stats, section, start, final, failed = sweep_kernel(
-        omegas, table.damping, table.stiffness, table.load, table.d2e, 1.0 if nonlinear else 0.0,
+        omegas, table.damping, table.stiffness, np.array([table.excitation(w) for w in omegas]), 1.0 if nonlinear else 0.0,
         float(p0), float(v0), options.steps_per_period, options.transient_periods, options.record_periods,
         options.divergence_limit, options.locate_kinks,
     )  # fmt: skip

@@ -1,0 +1,110 @@
+"""Steady-state detail at one frequency: time history, phase plane, Poincaré map, spectrum."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pandas as pd
+
+from .classify import impact_class, poincare_period, steady_state_class
+from .eom import GearPairParameters
+from .errors import GearpipeError
+from .integrate import OK, coefficient_table, run_periods
+from .mesh import MeshModel
+from .spectra import amplitude_spectrum
+from .sweep import SolverOptions
+
+
+@dataclass(frozen=True)
+class SteadyStateDetail:
+    """The recorded steady state of one case at one frequency.
+
+    Attributes
+    ----------
+    omega : float
+        Frequency ω~.
+    direction : str
+        Sweep the state was reached on (``up``, ``down``, ``ltv``).
+    t : ndarray
+        Time t~ from the start of the record.
+    p, dp : ndarray
+        p~ and p~' at ``steps_per_period`` samples per excitation period.
+    poincare : ndarray of bool
+        True at the samples of the Poincaré section (mesh phase 0).
+    order, amplitude : ndarray
+        One-sided amplitude spectrum of p~ against mesh order.
+    period : int
+        Poincaré period (0: none up to ``max_period``).
+    """
+
+    omega: float
+    direction: str
+    t: np.ndarray
+    p: np.ndarray
+    dp: np.ndarray
+    poincare: np.ndarray
+    order: np.ndarray
+    amplitude: np.ndarray
+    period: int
+
+    @property
+    def impact(self) -> str:
+        return impact_class(float(self.p.min()))
+
+    @property
+    def steady_state(self) -> str:
+        return steady_state_class(self.period)
+
+    def to_pandas(self) -> pd.DataFrame:
+        """Time-history table: omega, direction, t, p, dp, poincare."""
+        return pd.DataFrame(
+            {"omega": self.omega, "direction": self.direction, "t": self.t, "p": self.p, "dp": self.dp,
+             "poincare": self.poincare}
+        )  # fmt: skip
+
+    def spectrum_to_pandas(self) -> pd.DataFrame:
+        """Spectrum table: omega, direction, order, amplitude."""
+        return pd.DataFrame(
+            {"omega": self.omega, "direction": self.direction, "order": self.order, "amplitude": self.amplitude}
+        )
+
+
+def steady_state_detail(
+    mesh: MeshModel,
+    pair: GearPairParameters,
+    omega: float,
+    state: tuple[float, float],
+    options: SolverOptions = SolverOptions(),
+    *,
+    nonlinear: bool = True,
+    direction: str = "up",
+    transient_periods: int = 0,
+) -> SteadyStateDetail:
+    """Record ``options.record_periods`` periods at ``omega`` from ``state`` at mesh phase 0.
+
+    Started from the first Poincaré point a sweep stored at ``omega``, with no transient, this
+    reproduces exactly the record that sweep classified.
+    """
+    table = coefficient_table(mesh, pair, options.steps_per_period)
+    q = table.excitation(omega)
+    gap = 1.0 if nonlinear else 0.0
+    n = options.steps_per_period
+    none = np.empty(0)
+    p, v = float(state[0]), float(state[1])
+    p, v, status = run_periods(p, v, omega, table.damping, table.stiffness, q, gap, n, transient_periods, none, none,
+                               options.divergence_limit, options.locate_kinks)  # fmt: skip
+    out_p = np.empty(options.record_periods * n)
+    out_v = np.empty_like(out_p)
+    if status == OK:
+        _, _, status = run_periods(p, v, omega, table.damping, table.stiffness, q, gap, n, options.record_periods,
+                                   out_p, out_v, options.divergence_limit, options.locate_kinks)  # fmt: skip
+    if status != OK:
+        raise GearpipeError(f"the response diverged at omega = {omega:g} while recording the steady state")
+    index = np.arange(out_p.size)
+    poincare = index % n == 0
+    order, amplitude = amplitude_spectrum(out_p, n)
+    period = poincare_period(np.column_stack([out_p[poincare], out_v[poincare]]), options.max_period, options.period_tol)
+    return SteadyStateDetail(
+        float(omega), direction, index * (2 * np.pi / (omega * n)), out_p, out_v, poincare, order, amplitude, period
+    )

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 IMPACT_CLASSES = ("none", "single", "double")
-STEADY_STATE_CLASSES = ("period-one", "period-n", "quasi-periodic-or-chaotic")
+STEADY_STATE_CLASSES = ("period-one", "period-n", "quasi-periodic-or-chaotic", "unbounded")
 
 
 def impact_class(p_min: float) -> str:
@@ -52,8 +52,11 @@ def poincare_period(section: np.ndarray, max_period: int, tol: float) -> int:
     return 0
 
 
-def steady_state_class(period: int) -> str:
-    """``period-one``, ``period-n`` or ``quasi-periodic-or-chaotic`` from a Poincaré period."""
+def steady_state_class(period: int, unbounded: bool = False) -> str:
+    """``period-one``, ``period-n`` or ``quasi-periodic-or-chaotic`` from a Poincaré period,
+    ``unbounded`` where the response diverged."""
+    if unbounded:
+        return "unbounded"
     if period == 1:
         return "period-one"
     if period > 1:

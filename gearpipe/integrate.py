@@ -166,10 +166,12 @@ def run_periods(p, v, omega, damping, stiffness, q, gap, n_steps, n_periods, out
 
 @numba.njit(cache=True)
 def sweep_kernel(omegas, damping, stiffness, excitation, gap, p0, v0, n_steps, n_transient, n_record,
-                 limit, locate_kinks):
+                 limit, locate_kinks, restart):
     """Sweep ``omegas`` in order, each frequency starting from the state the previous one reached.
 
-    ``excitation[i]`` is the tabulated right-hand side q of Eq. (6a) at ``omegas[i]``.
+    ``excitation[i]`` is the tabulated right-hand side q of Eq. (6a) at ``omegas[i]``. When the
+    response diverges at a frequency, the sweep stops there, or with ``restart`` goes on from
+    (p0, v0) at the next frequency.
 
     Returns
     -------
@@ -181,8 +183,8 @@ def sweep_kernel(omegas, damping, stiffness, excitation, gap, p0, v0, n_steps, n
         State at the start of each frequency (before its transient).
     final : (2,) array
         State reached at the end of the last frequency.
-    failed : int
-        Index of the frequency at which the response diverged, or -1.
+    diverged : (n_omega,) bool array
+        True where the response diverged (its statistics are NaN).
     """
     nw = omegas.size
     stats = np.full((nw, 4), np.nan)
@@ -191,6 +193,7 @@ def sweep_kernel(omegas, damping, stiffness, excitation, gap, p0, v0, n_steps, n
     buf_p = np.empty(n_record * n_steps)
     buf_v = np.empty(n_record * n_steps)
     none = np.empty(0)
+    diverged = np.zeros(nw, dtype=np.bool_)
     p, v = p0, v0
     for iw in range(nw):
         w = omegas[iw]
@@ -199,12 +202,15 @@ def sweep_kernel(omegas, damping, stiffness, excitation, gap, p0, v0, n_steps, n
         start[iw, 1] = v
         p, v, status = run_periods(p, v, w, damping, stiffness, q, gap, n_steps, n_transient, none, none,
                                    limit, locate_kinks)
+        if status == OK:
+            p, v, status = run_periods(p, v, w, damping, stiffness, q, gap, n_steps, n_record, buf_p, buf_v,
+                                       limit, locate_kinks)
         if status != OK:
-            return stats, section, start, np.array([p, v]), iw
-        p, v, status = run_periods(p, v, w, damping, stiffness, q, gap, n_steps, n_record, buf_p, buf_v,
-                                   limit, locate_kinks)
-        if status != OK:
-            return stats, section, start, np.array([p, v]), iw
+            diverged[iw] = True
+            if not restart:
+                break
+            p, v = p0, v0
+            continue
         # Shift by the first sample so the variance does not cancel against a large mean.
         ref = buf_p[0]
         s1 = 0.0
@@ -225,4 +231,4 @@ def sweep_kernel(omegas, damping, stiffness, excitation, gap, p0, v0, n_steps, n
         for r in range(n_record):
             section[iw, r, 0] = buf_p[r * n_steps]
             section[iw, r, 1] = buf_v[r * n_steps]
-    return stats, section, start, np.array([p, v]), -1
+    return stats, section, start, np.array([p, v]), diverged

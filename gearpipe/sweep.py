@@ -72,9 +72,14 @@ class SolverOptions:
     period_tol : float
         Relative tolerance for two Poincaré points to count as the same.
     divergence_limit : float
-        |p~| or |p~'| above this is taken as a diverging response.
+        |p~| or |p~'| above this (in units of b: 1000 b is far beyond any real DTE) is taken
+        as a diverging response.
     locate_kinks : bool
         Split RK steps at the dead-zone kinks p~ = ±1 (keeps fourth order through impacts).
+    on_divergence : str
+        ``error``: a diverging response is an error naming the case and frequency. ``mark``:
+        the frequency is marked ``unbounded`` in the table and the sweep goes on from the static
+        equilibrium; for cases that are parametrically unstable somewhere on the grid.
     """
 
     steps_per_period: int = 256
@@ -82,8 +87,9 @@ class SolverOptions:
     record_periods: int = 64
     max_period: int = 32
     period_tol: float = 1e-5
-    divergence_limit: float = 1e6
+    divergence_limit: float = 1e3
     locate_kinks: bool = True
+    on_divergence: str = "error"
 
     def __post_init__(self):
         for name in ("steps_per_period", "transient_periods", "record_periods", "max_period"):
@@ -99,6 +105,7 @@ class SolverOptions:
         )
         _require(_finite("period_tol", self.period_tol) > 0, f"period_tol must be > 0, got {self.period_tol}")
         _require(_finite("divergence_limit", self.divergence_limit) > 0, "divergence_limit must be > 0")
+        _require(self.on_divergence in ("error", "mark"), f"on_divergence must be error or mark, got {self.on_divergence!r}")
 
 
 @dataclass(frozen=True)
@@ -123,10 +130,10 @@ class SweepResult:
         State at the start of each frequency (before its transient).
     final : (2,) ndarray
         State at the end of the sweep.
-    status : str
-        ``ok`` or ``diverged``; when diverged, results after ``failed_omega`` are NaN.
-    failed_omega : float or None
-        Frequency at which the response diverged.
+    unbounded : ndarray of bool
+        True where the response diverged: statistics NaN, impact ``double``, period 0. With
+        ``on_divergence='error'`` the sweep stops at the first such frequency and the rest of
+        the result is NaN.
     """
 
     direction: str
@@ -140,11 +147,20 @@ class SweepResult:
     section: np.ndarray
     start: np.ndarray
     final: np.ndarray
-    status: str = "ok"
-    failed_omega: float | None = None
+    unbounded: np.ndarray
+
+    @property
+    def status(self) -> str:
+        """``ok`` when the response stayed bounded at every frequency, else ``diverged``."""
+        return "diverged" if self.unbounded.any() else "ok"
+
+    @property
+    def failed_omega(self) -> float | None:
+        """First frequency at which the response diverged."""
+        return float(self.omega[self.unbounded][0]) if self.unbounded.any() else None
 
     def to_pandas(self) -> pd.DataFrame:
-        """Sweep table: omega, direction, rms, mean, min, max, impact, period."""
+        """Sweep table: omega, direction, rms, mean, min, max, impact, period, status."""
         return pd.DataFrame(
             {
                 "omega": self.omega,
@@ -155,6 +171,7 @@ class SweepResult:
                 "max": self.max,
                 "impact": self.impact,
                 "period": self.period.astype(np.int64),
+                "status": np.where(self.unbounded, "unbounded", "ok"),
             }
         )
 
@@ -202,22 +219,16 @@ def sweep(
     omegas = np.ascontiguousarray(omegas, dtype=np.float64)
     table = coefficient_table(mesh, pair, options.steps_per_period)
     p0, v0 = initial if initial is not None else (pair.static_equilibrium(nonlinear), 0.0)
-    stats, section, start, final, failed = sweep_kernel(
+    stats, section, start, final, unbounded = sweep_kernel(
         omegas, table.damping, table.stiffness, np.array([table.excitation(w) for w in omegas]), 1.0 if nonlinear else 0.0,
         float(p0), float(v0), options.steps_per_period, options.transient_periods, options.record_periods,
-        options.divergence_limit, options.locate_kinks,
+        options.divergence_limit, options.locate_kinks, options.on_divergence == "mark",
     )  # fmt: skip
-    done = len(omegas) if failed < 0 else failed
-    impact = np.array([impact_class(m) if i < done else "" for i, m in enumerate(stats[:, 2])], dtype=object)
-    period = np.array(
-        [poincare_period(section[i], options.max_period, options.period_tol) if i < done else 0 for i in range(len(omegas))],
-        dtype=np.int64,
-    )
-    return SweepResult(
-        direction, omegas, stats[:, 0], stats[:, 1], stats[:, 2], stats[:, 3], impact, period, section, start, final,
-        status="ok" if failed < 0 else "diverged",
-        failed_omega=None if failed < 0 else float(omegas[failed]),
-    )  # fmt: skip
+    # An unbounded oscillation about a finite mean reaches the back side: "double".
+    impact = np.array(["double" if u else impact_class(m) for u, m in zip(unbounded, stats[:, 2])], dtype=object)
+    period = np.array([0 if u else poincare_period(x, options.max_period, options.period_tol)
+                       for u, x in zip(unbounded, section)], dtype=np.int64)  # fmt: skip
+    return SweepResult(direction, omegas, *stats.T, impact, period, section, start, final, unbounded)
 
 
 @dataclass(frozen=True)
@@ -238,13 +249,15 @@ class FrequencyResponse:
         """``ok`` when every sweep finished, else ``diverged``."""
         return "ok" if all(s.status == "ok" for s in self.sweeps) else "diverged"
 
-    def raise_for_status(self, case: str) -> None:
-        """Raise :class:`GearpipeError` naming ``case`` and the frequency if a sweep diverged."""
+    def raise_for_status(self, case: str, options: SolverOptions) -> None:
+        """Raise :class:`GearpipeError` naming ``case`` and the frequency if a sweep diverged
+        and ``options.on_divergence`` is ``error``."""
         for s in self.sweeps:
-            if s.status != "ok":
+            if s.status != "ok" and options.on_divergence == "error":
                 raise GearpipeError(
                     f"case {case}: the {s.direction} sweep diverged at omega = {s.failed_omega:g} "
-                    "(|p~| grew without bound; check the damping and the load)"
+                    f"(|p~| passed {options.divergence_limit:g}); if the case is parametrically unstable there, "
+                    "set solver.on_divergence: mark to record such frequencies as unbounded"
                 )
 
     def to_pandas(self) -> pd.DataFrame:
@@ -272,7 +285,7 @@ def frequency_response(
     """
     omegas = grid.values()
     up = sweep(mesh, pair, omegas, options, direction="up")
-    down_start = tuple(up.final) if up.status == "ok" else None
+    down_start = tuple(up.final) if np.all(np.isfinite(up.final)) and not up.unbounded[-1] else None
     down = sweep(mesh, pair, omegas[::-1], options, initial=down_start, direction="down")
     ltv = sweep(mesh, pair, omegas, options, nonlinear=False, direction="ltv")
     return FrequencyResponse(up, down, ltv, dict(parameters or {}))

@@ -1,0 +1,252 @@
+"""``gearpipe`` command line: one subcommand per workflow stage.
+
+The Snakemake rules call these subcommands, so every stage can also be run, and its output
+inspected, by hand. Errors print one line ``gearpipe: ...`` and exit with status 2, leaving no
+output file behind.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+
+from .errors import GearpipeError
+
+
+def _log(message: str) -> None:
+    print(f"[gearpipe] {message}", file=sys.stderr, flush=True)
+
+
+def _case_spec(args):
+    from .config import CaseSpec, load_config
+
+    if args.spec:
+        return CaseSpec.from_json(args.spec)
+    if not (args.config and args.study and args.case):
+        raise GearpipeError("give --spec JSON, or --config FILE with --study and --case")
+    return load_config(args.config).case(args.study, args.case)
+
+
+def _write_all(tables) -> None:
+    """Write (df, path, kind, parameters) tuples; on failure remove those already written."""
+    from .tables import write_table
+
+    written = []
+    try:
+        for df, path, kind, params in tables:
+            written.append(write_table(df, path, kind, params))
+    except BaseException:
+        for path in written:
+            Path(path).unlink(missing_ok=True)
+        raise
+
+
+def _case_metadata(spec) -> dict:
+    return {"study": spec.study, "case": spec.name, "model": spec.model, "parameters": spec.parameters,
+            "varied": spec.varied, "grid": vars(spec.grid), "solver": vars(spec.solver)}  # fmt: skip
+
+
+def cmd_cases(args) -> None:
+    from .config import load_config
+
+    wf = load_config(args.config)
+    for study in wf.studies.values():
+        if args.study and study.name != args.study:
+            continue
+        for c in study.cases:
+            print(f"{study.name}\t{c.name}" + (f"\t{c.to_json()}" if args.json else ""))
+
+
+def cmd_sweep(args) -> None:
+    from .sweep import frequency_response
+
+    spec = _case_spec(args)
+    n = len(spec.grid.values())
+    _log(f"{spec.study}/{spec.name}: increasing, decreasing and LTV sweeps over {n} frequencies")
+    start = time.perf_counter()
+    result = frequency_response(spec.mesh_model(), spec.pair(), spec.grid, spec.solver, spec.parameters)
+    result.raise_for_status(f"{spec.study}/{spec.name}", spec.solver)
+    _log(f"{spec.study}/{spec.name}: done in {time.perf_counter() - start:.2f} s")
+    for s in result.sweeps:
+        if s.status != "ok":
+            _log(f"{spec.study}/{spec.name}: {s.direction} sweep unbounded at {s.unbounded.sum()} frequencies "
+                 f"from omega = {s.failed_omega:g}")  # fmt: skip
+    meta = _case_metadata(spec)
+    _write_all([(result.to_pandas(), args.out, "sweep", meta),
+                (result.poincare_to_pandas(), args.poincare, "poincare", meta)])  # fmt: skip
+
+
+def cmd_map(args) -> None:
+    import pandas as pd
+
+    from .classify import steady_state_class
+    from .tables import read_table
+
+    frames, meta = [], None
+    for path in args.sweeps:
+        df = read_table(path)
+        m = df.attrs["gearpipe"]
+        if m.get("table") != "sweep":
+            raise GearpipeError(f"{path}: not a gearpipe sweep table")
+        if meta is not None and m["parameters"]["study"] != meta["study"]:
+            raise GearpipeError(f"{path}: belongs to study {m['parameters']['study']}, not {meta['study']}")
+        meta = meta or {"study": m["parameters"]["study"], "varied": list(m["parameters"]["varied"])}
+        df.insert(0, "case", m["parameters"]["case"])
+        df.insert(0, "study", m["parameters"]["study"])
+        frames.append(df)
+    if not frames:
+        raise GearpipeError("no sweep tables given")
+    study_map = pd.concat(frames, ignore_index=True)
+    study_map["steady_state"] = [steady_state_class(n, s == "unbounded") for n, s in zip(study_map["period"], study_map["status"])]
+    meta["title"] = args.title or meta["study"]
+    meta["cases"] = list(dict.fromkeys(study_map["case"]))
+    _write_all([(study_map, args.out, "map", meta)])
+
+
+def cmd_detail(args) -> None:
+    import pandas as pd
+
+    from .steady_state import steady_state_detail
+    from .tables import read_table
+
+    spec = _case_spec(args)
+    poincare = read_table(args.poincare)
+    details = []
+    for w in args.omega:
+        row = poincare[(abs(poincare["omega"] - w) < 1e-9) & (poincare["direction"] == args.direction) & (poincare["point"] == 0)]
+        if row.empty or row[["p", "dp"]].isna().any(axis=None):
+            raise GearpipeError(f"{args.poincare}: no {args.direction} Poincaré point at omega = {w:g}")
+        state = (float(row["p"].iloc[0]), float(row["dp"].iloc[0]))
+        d = steady_state_detail(spec.mesh_model(), spec.pair(), w, state, spec.solver,
+                                nonlinear=args.direction != "ltv", direction=args.direction)  # fmt: skip
+        _log(f"{spec.study}/{spec.name} at omega = {w:g} ({args.direction}): {d.steady_state}, period {d.period}, impacts {d.impact}")
+        details.append(d)
+    meta = {**_case_metadata(spec), "direction": args.direction, "omega": list(args.omega)}
+    _write_all([
+        (pd.concat([d.to_pandas() for d in details], ignore_index=True), args.out_time, "detail-time", meta),
+        (pd.concat([d.spectrum_to_pandas() for d in details], ignore_index=True), args.out_spectrum, "detail-spectrum", meta),
+    ])  # fmt: skip
+
+
+def cmd_figure(args) -> None:
+    from . import figures
+    from .tables import read_table
+
+    kind = args.kind
+    if kind == "dead-zone":
+        fig = figures.dead_zone_figure()
+    elif kind in ("frequency-response", "steady-state-map"):
+        if len(args.tables) != 1:
+            raise GearpipeError(f"figure {kind} takes one study map table")
+        study_map = read_table(args.tables[0])
+        m = study_map.attrs["gearpipe"]["parameters"]
+        draw = figures.frequency_response_figure if kind == "frequency-response" else figures.steady_state_map_figure
+        fig = draw(study_map, m["varied"], m.get("title", ""))
+    elif kind == "detail":
+        if len(args.tables) != 2 or args.omega is None:
+            raise GearpipeError("figure detail takes the time and spectrum tables of a detail and --omega")
+        time_t, spec_t = (read_table(p) for p in args.tables)
+        sel = lambda df: df[abs(df["omega"] - args.omega) < 1e-9]  # noqa: E731
+        if sel(time_t).empty:
+            raise GearpipeError(f"{args.tables[0]}: no detail at omega = {args.omega:g}")
+        m = time_t.attrs["gearpipe"]["parameters"]
+        title = f"{m['study']} {m['case']}, ω~ = {args.omega:g} ({m['direction']})"
+        fig = figures.steady_state_detail_figure(sel(time_t), sel(spec_t), title)
+    elif kind == "time-histories":
+        if len(args.tables) != 2:
+            raise GearpipeError("figure time-histories takes a sweep table and a detail time table")
+        sweep_t, time_t = (read_table(p) for p in args.tables)
+        m = sweep_t.attrs["gearpipe"]["parameters"]
+        fig = figures.time_histories_figure(sweep_t, time_t, f"{m['study']} {m['case']}")
+    else:  # argparse restricts the choices
+        raise GearpipeError(f"unknown figure {kind}")
+    figures.save_figure(fig, args.out)
+
+
+def cmd_inspect(args) -> None:
+    import json
+
+    import pyarrow.parquet as pq
+
+    from .tables import read_metadata
+
+    path = Path(args.table)
+    if not path.is_file():
+        raise GearpipeError(f"{path}: no such table")
+    schema = pq.read_schema(path)
+    meta = read_metadata(path)
+    units = meta.get("units", {})
+    print(f"{path}: {meta.get('table', 'foreign')} table, {pq.ParquetFile(path).metadata.num_rows} rows, "
+          f"gearpipe {meta.get('gearpipe_version', '?')}")  # fmt: skip
+    for f in schema:
+        print(f"  {f.name:14s} {str(f.type):10s} [{units.get(f.name, '')}]")
+    print("parameters:", json.dumps(meta.get("parameters", {}), indent=2, sort_keys=True))
+
+
+def build_parser() -> argparse.ArgumentParser:
+    from . import __version__
+
+    parser = argparse.ArgumentParser(prog="gearpipe", description=__doc__.splitlines()[0])
+    parser.add_argument("--version", action="version", version=f"gearpipe {__version__}")
+    sub = parser.add_subparsers(dest="command", required=True)
+
+    def case_args(p):
+        p.add_argument("--spec", help="case spec as JSON (what 'gearpipe cases --json' prints)")
+        p.add_argument("--config", help="config file, with --study and --case instead of --spec")
+        p.add_argument("--study")
+        p.add_argument("--case")
+
+    p = sub.add_parser("cases", help="list the studies and cases of a config")
+    p.add_argument("--config", default="config/config.yaml")
+    p.add_argument("--study", help="only this study")
+    p.add_argument("--json", action="store_true", help="also print each case spec as JSON")
+    p.set_defaults(func=cmd_cases)
+
+    p = sub.add_parser("sweep", help="increasing, decreasing and LTV frequency sweeps of one case")
+    case_args(p)
+    p.add_argument("--out", required=True, help="sweep table (Parquet)")
+    p.add_argument("--poincare", required=True, help="Poincaré table (Parquet)")
+    p.set_defaults(func=cmd_sweep)
+
+    p = sub.add_parser("map", help="combine the sweep tables of a study into its map table")
+    p.add_argument("sweeps", nargs="+", help="sweep tables of one study")
+    p.add_argument("--title", help="study title for the figures")
+    p.add_argument("--out", required=True)
+    p.set_defaults(func=cmd_map)
+
+    p = sub.add_parser("detail", help="steady-state detail of one case at chosen frequencies")
+    case_args(p)
+    p.add_argument("--poincare", required=True, help="the case's Poincaré table, from 'gearpipe sweep'")
+    p.add_argument("--direction", default="up", choices=["up", "down", "ltv"])
+    p.add_argument("--omega", type=float, nargs="+", required=True, help="frequencies (points of the grid)")
+    p.add_argument("--out-time", required=True, help="time-history table (Parquet)")
+    p.add_argument("--out-spectrum", required=True, help="spectrum table (Parquet)")
+    p.set_defaults(func=cmd_detail)
+
+    p = sub.add_parser("figure", help="draw a figure from tables as PNG")
+    p.add_argument("kind", choices=["frequency-response", "steady-state-map", "detail", "time-histories", "dead-zone"])
+    p.add_argument("tables", nargs="*", help="input tables (see README)")
+    p.add_argument("--omega", type=float, help="frequency, for 'detail'")
+    p.add_argument("--out", required=True, help="PNG file")
+    p.set_defaults(func=cmd_figure)
+
+    p = sub.add_parser("inspect", help="print a table's columns, units and parameters")
+    p.add_argument("table")
+    p.set_defaults(func=cmd_inspect)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    try:
+        args.func(args)
+    except GearpipeError as exc:
+        print(f"gearpipe: {exc}", file=sys.stderr)
+        return 2
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

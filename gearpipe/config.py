@@ -1,0 +1,244 @@
+"""Workflow configuration: schema check, semantic checks, and the cases of each study.
+
+A config (``config/config.yaml``) declares a ``baseline`` of case parameters, a frequency
+``grid``, ``solver`` settings, ``studies`` (each the cartesian product of its ``vary`` values,
+the rest at baseline) and steady-state ``details``. :func:`load_config` (CLI) and
+:func:`parse_config` (Snakefile, after ``snakemake.utils.validate``) turn it into
+:class:`WorkflowConfig`; every problem is a one-line :class:`GearpipeError` naming the key.
+"""
+
+from __future__ import annotations
+
+import itertools
+import json
+import math
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Any, Mapping
+
+import yaml
+
+from .eom import GearPairParameters
+from .errors import GearpipeError
+from .mesh import HARMONIC_FAMILIES, HarmonicMeshModel
+from .sweep import DIRECTIONS, FrequencyGrid, SolverOptions
+
+SCHEMA_PATH = Path(__file__).parent / "schemas" / "config.schema.yaml"
+
+#: Unit and meaning of each case parameter (harmonic families by prefix).
+PARAMETER_DOCS: dict[str, tuple[str, str]] = {
+    "Tp": ("-", "mean pinion load Tp~ = λpm T_p/(b ωn² I_p), Eq. (6f)"),
+    "xi": ("-", "mesh damping parameter ξ = λpm² c_m/(2 I_p ωn), Eq. (6d)"),
+    "eta": ("-", "system parameter η = λgm² I_p/(λpm² I_g), Eq. (6e)"),
+    "lpa": ("-", "amplitude λpa_j of harmonic j of λp~"),
+    "lga": ("-", "amplitude λga_j of harmonic j of λg~"),
+    "ka": ("-", "amplitude ka_j of harmonic j of k~"),
+    "ea": ("-", "amplitude ea_j of harmonic j of e~ (units of b)"),
+    "phip": ("rad", "phase φp_j of harmonic j of λp~"),
+    "phig": ("rad", "phase φg_j of harmonic j of λg~"),
+    "phik": ("rad", "phase φk_j of harmonic j of k~"),
+    "phie": ("rad", "phase φe_j of harmonic j of e~"),
+}
+
+
+def _fail(source: str, where: str, message: str) -> GearpipeError:
+    return GearpipeError(f"{source}: {where}: {message}" if where else f"{source}: {message}")
+
+
+@dataclass(frozen=True)
+class CaseSpec:
+    """Everything needed to compute one case: its parameters, grid and solver settings.
+
+    Attributes
+    ----------
+    study, name : str
+        Study and case name (the ``{study}`` and ``{case}`` wildcards of the workflow).
+    parameters : dict
+        Full flat case parameters (baseline with the varied values applied).
+    varied : dict
+        The values that distinguish this case within its study.
+    grid : FrequencyGrid
+    solver : SolverOptions
+    model : str
+        Mesh model kind (``harmonic``).
+    """
+
+    study: str
+    name: str
+    parameters: dict
+    varied: dict
+    grid: FrequencyGrid = FrequencyGrid()
+    solver: SolverOptions = SolverOptions()
+    model: str = "harmonic"
+
+    def mesh_model(self) -> HarmonicMeshModel:
+        return HarmonicMeshModel.from_parameters(self.parameters)
+
+    def pair(self) -> GearPairParameters:
+        p = self.parameters
+        return GearPairParameters(Tp=p["Tp"], xi=p["xi"], eta=p["eta"])
+
+    def to_json(self) -> str:
+        """Compact JSON of the spec; :meth:`from_json` reads it back."""
+        return json.dumps(asdict(self), sort_keys=True, separators=(",", ":"))
+
+    @classmethod
+    def from_json(cls, text: str) -> "CaseSpec":
+        try:
+            d = json.loads(text)
+            return cls(
+                study=d["study"], name=d["name"], parameters=d["parameters"], varied=d["varied"],
+                grid=FrequencyGrid(**d["grid"]), solver=SolverOptions(**d["solver"]), model=d.get("model", "harmonic"),
+            )  # fmt: skip
+        except (ValueError, KeyError, TypeError) as exc:
+            raise GearpipeError(f"case spec is not valid JSON of a case ({exc})") from None
+
+
+@dataclass(frozen=True)
+class Study:
+    """A named set of cases: the cartesian product of the ``vary`` values of the config."""
+
+    name: str
+    title: str
+    varied: tuple[str, ...]
+    cases: tuple[CaseSpec, ...]
+
+    def case(self, name: str) -> CaseSpec:
+        for c in self.cases:
+            if c.name == name:
+                return c
+        raise GearpipeError(f"study {self.name} has no case {name!r} (cases: {', '.join(c.name for c in self.cases)})")
+
+
+@dataclass(frozen=True)
+class DetailSpec:
+    """Steady-state detail of one case at chosen frequencies of one sweep direction."""
+
+    name: str
+    case: CaseSpec
+    direction: str
+    omegas: tuple[float, ...]
+
+
+@dataclass(frozen=True)
+class WorkflowConfig:
+    studies: dict[str, Study]
+    details: dict[str, DetailSpec] = field(default_factory=dict)
+
+    def case(self, study: str, case: str) -> CaseSpec:
+        if study not in self.studies:
+            raise GearpipeError(f"no study {study!r} (studies: {', '.join(self.studies)})")
+        return self.studies[study].case(case)
+
+
+def case_name(varied: Mapping[str, float]) -> str:
+    """File-name-safe case name such as ``Tp-0.2_xi-0.01``."""
+    return "_".join(f"{k}-{float(v):.12g}" for k, v in varied.items())
+
+
+def _check_finite(node: Any, where: str, source: str) -> None:
+    if isinstance(node, Mapping):
+        for k, v in node.items():
+            _check_finite(v, f"{where}.{k}" if where else str(k), source)
+    elif isinstance(node, (list, tuple)):
+        for i, v in enumerate(node):
+            _check_finite(v, f"{where}[{i}]", source)
+    elif isinstance(node, float) and not math.isfinite(node):
+        raise _fail(source, where, f"must be a finite number, got {node}")
+
+
+def _check_parameters(params: Mapping[str, float], where: str, source: str) -> None:
+    if params["xi"] < 0:
+        raise _fail(source, where, f"xi must be ≥ 0, got {params['xi']}")
+    if params["eta"] <= 0:
+        raise _fail(source, where, f"eta must be > 0, got {params['eta']}")
+    for prefix, (_, name) in HARMONIC_FAMILIES.items():
+        if prefix == "ea":
+            continue
+        total = sum(abs(v) for k, v in params.items() if k.startswith(prefix + "_"))
+        if total >= 1:
+            raise _fail(source, where, f"the {prefix}_j amplitudes add up to {total:g} ≥ 1, so {name}~ would reach 0")
+
+
+def _with_context(source: str, where: str, build):
+    try:
+        return build()
+    except GearpipeError as exc:
+        raise _fail(source, where, str(exc)) from None
+    except TypeError as exc:
+        raise _fail(source, where, f"unexpected setting ({exc})") from None
+
+
+def check_schema(config: Mapping, source: str = "config") -> None:
+    """Check ``config`` against the JSON schema; raise a one-line error naming the key."""
+    import jsonschema
+
+    schema = yaml.safe_load(SCHEMA_PATH.read_text())
+    errors = sorted(jsonschema.Draft202012Validator(schema).iter_errors(config), key=lambda e: list(e.absolute_path))
+    if errors:
+        e = errors[0]
+        where = ".".join(str(p) for p in e.absolute_path)
+        raise _fail(source, where, e.message)
+
+
+def parse_config(config: Mapping, source: str = "config") -> WorkflowConfig:
+    """Build the studies and details of a schema-valid ``config``, checking values."""
+    _check_finite(config, "", source)
+    baseline = dict(config["baseline"])
+    base_grid = dict(config.get("grid", {}))
+    base_solver = dict(config.get("solver", {}))
+    studies = {}
+    for sname, s in config["studies"].items():
+        where = f"studies.{sname}"
+        grid = _with_context(source, f"{where}.grid", lambda: FrequencyGrid(**{**base_grid, **s.get("grid", {})}))
+        solver = _with_context(source, f"{where}.solver", lambda: SolverOptions(**{**base_solver, **s.get("solver", {})}))
+        names = tuple(s["vary"])
+        cases = []
+        for values in itertools.product(*(s["vary"][n] for n in names)):
+            varied = dict(zip(names, map(float, values)))
+            params = {**baseline, **varied}
+            for target, src in s.get("tie", {}).items():
+                if src not in params:
+                    raise _fail(source, f"{where}.tie.{target}", f"ties to {src!r}, which the case does not have")
+                params[target] = params[src]
+            name = case_name(varied)
+            _check_parameters(params, f"{where} case {name}", source)
+            cases.append(CaseSpec(sname, name, params, varied, grid, solver, s.get("model", "harmonic")))
+        if len({c.name for c in cases}) != len(cases):
+            raise _fail(source, f"{where}.vary", "lists a value twice")
+        studies[sname] = Study(sname, s.get("title", sname.replace("_", " ")), names, tuple(cases))
+    details = {}
+    for dname, d in config.get("details", {}).items():
+        where = f"details.{dname}"
+        if d["study"] not in studies:
+            raise _fail(source, f"{where}.study", f"no study {d['study']!r}")
+        study = studies[d["study"]]
+        match = [c for c in study.cases if all(math.isclose(c.parameters.get(k, math.nan), v) for k, v in d["case"].items())]
+        if len(match) != 1:
+            raise _fail(source, f"{where}.case", f"matches {len(match)} cases of study {study.name}, not one")
+        direction = d.get("direction", "up")
+        grid = match[0].grid.values()
+        omegas = []
+        for w in d["omega"]:
+            nearest = float(grid[abs(grid - w).argmin()])
+            if abs(nearest - w) > 1e-9:
+                raise _fail(source, f"{where}.omega", f"{w} is not on the study's frequency grid (nearest {nearest:g})")
+            omegas.append(nearest)
+        assert direction in DIRECTIONS
+        details[dname] = DetailSpec(dname, match[0], direction, tuple(omegas))
+    return WorkflowConfig(studies, details)
+
+
+def load_config(path: str | Path) -> WorkflowConfig:
+    """Read, schema-check and parse a config file."""
+    path = Path(path)
+    try:
+        config = yaml.safe_load(path.read_text())
+    except OSError as exc:
+        raise GearpipeError(f"{path}: cannot read ({exc.strerror})") from None
+    except yaml.YAMLError as exc:
+        raise GearpipeError(f"{path}: not valid YAML ({str(exc).splitlines()[0]})") from None
+    if not isinstance(config, dict):
+        raise GearpipeError(f"{path}: expected a mapping of settings")
+    check_schema(config, str(path))
+    return parse_config(config, str(path))

@@ -1,0 +1,239 @@
+"""Figures in the conventions of the source (MODEL.md §5). Plotting only: every function takes
+tables that the computation wrote (or their DataFrames) and returns a matplotlib Figure.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+import pandas as pd  # noqa: E402
+
+from .eom import dead_zone  # noqa: E402
+
+LINESTYLES = {"up": "-", "down": "--", "ltv": ":"}
+LABELS = {"up": "increasing", "down": "decreasing", "ltv": "LTV"}
+# (marker, filled) per (class, direction); MODEL.md §5.
+IMPACT_MARKERS = {
+    ("none", "up"): ("*", True), ("none", "down"): ("s", False),
+    ("single", "up"): ("o", True), ("single", "down"): ("o", False),
+    ("double", "up"): ("+", True), ("double", "down"): ("v", False),
+}  # fmt: skip
+STEADY_STATE_MARKERS = {
+    ("period-one", "up"): ("+", True), ("period-one", "down"): ("D", False),
+    ("period-n", "up"): ("o", True), ("period-n", "down"): ("s", False),
+    ("quasi-periodic-or-chaotic", "up"): ("*", True), ("quasi-periodic-or-chaotic", "down"): ("o", False),
+}  # fmt: skip
+IMPACT_NAMES = {"none": "no impact", "single": "single-sided", "double": "double-sided"}
+
+
+def _mark_unbounded(ax, d: pd.DataFrame, label: str) -> None:
+    """Frequencies where the response diverged, as crosses along the top of the panel."""
+    sel = d[d["status"] == "unbounded"] if "status" in d else d.iloc[:0]
+    if len(sel):
+        ax.plot(sel["omega"], np.full(len(sel), 0.97), "x", color="tab:red", ms=4, label=label,
+                transform=ax.get_xaxis_transform())  # fmt: skip
+
+
+def _scatter(ax, x, y, marker, filled, label, size=14):
+    if marker == "+":  # a line marker: no face to fill
+        ax.scatter(x, y, s=size, marker=marker, c="k", linewidths=0.7, label=label)
+    else:
+        ax.scatter(x, y, s=size, marker=marker, edgecolors="k", facecolors="k" if filled else "none",
+                   linewidths=0.7, label=label)  # fmt: skip
+
+
+def _last_periods(time: pd.DataFrame, n: int) -> pd.DataFrame:
+    """The last ``n`` excitation periods of a detail time-history table."""
+    per_period = len(time) // max(int(time["poincare"].sum()), 1)
+    return time.iloc[-n * per_period:]
+
+
+def case_label(varied: dict) -> str:
+    names = {"Tp": "Tp~", "xi": "ξ", "eta": "η", "ka_1": "ka1", "ea_1": "ea1", "lpa_1": "λpa1=λga1"}
+    return ", ".join(f"{names.get(k, k)} = {v:g}" for k, v in varied.items())
+
+
+def plot_frequency_response(ax, sweep: pd.DataFrame, markers: bool = True, every: int = 2) -> None:
+    """p~_rms against ω~ of one case: lines per direction, impact markers on the NLTV sweeps."""
+    for direction in ("up", "down", "ltv"):
+        d = sweep[sweep["direction"] == direction].sort_values("omega")
+        if d.empty:
+            continue
+        ax.plot(d["omega"], d["rms"], LINESTYLES[direction], color="k", lw=0.9, label=LABELS[direction])
+        _mark_unbounded(ax, d, f"unbounded ({direction})")
+        if not markers or direction == "ltv":
+            continue
+        d = d.iloc[::every]
+        for cls in ("none", "single", "double"):
+            sel = d[d["impact"] == cls]
+            if len(sel):
+                marker, filled = IMPACT_MARKERS[(cls, direction)]
+                _scatter(ax, sel["omega"], sel["rms"], marker, filled, f"{IMPACT_NAMES[cls]} ({direction})")
+    ax.set_xlabel("ω~")
+    ax.set_ylabel("p~ rms")
+
+
+def _panel_grid(cases: list[dict]) -> tuple[int, int, list[tuple[int, int]]]:
+    """Rows and columns for one panel per case; with two varied parameters, a table of them."""
+    keys = list(cases[0]) if cases else []
+    if len(keys) == 2:
+        cols = sorted({c[keys[0]] for c in cases})
+        rows = sorted({c[keys[1]] for c in cases})
+        return len(rows), len(cols), [(rows.index(c[keys[1]]), cols.index(c[keys[0]])) for c in cases]
+    ncols = min(3, len(cases))
+    nrows = math.ceil(len(cases) / ncols)
+    return nrows, ncols, [(i // ncols, i % ncols) for i in range(len(cases))]
+
+
+def _case_tables(study_map: pd.DataFrame, varied: list[str]):
+    for name, d in study_map.groupby("case", sort=False):
+        yield name, {k: float(d[k].iloc[0]) for k in varied}, d
+
+
+def frequency_response_figure(study_map: pd.DataFrame, varied: list[str], title: str = "") -> plt.Figure:
+    """One panel per case of a study: increasing, decreasing and LTV curves with impact markers."""
+    cases = list(_case_tables(study_map, varied))
+    nrows, ncols, where = _panel_grid([v for _, v, _ in cases])
+    fig, axes = plt.subplots(nrows, ncols, figsize=(max(4.2 * ncols, 9), 2.9 * nrows + 0.8), squeeze=False,
+                             sharex=True)  # fmt: skip
+    for (name, values, d), (r, c) in zip(cases, where):
+        ax = axes[r][c]
+        plot_frequency_response(ax, d)
+        ax.set_title(case_label(values), fontsize=9)
+    for ax in axes.flat:
+        if not ax.has_data():
+            ax.set_visible(False)
+    handles, labels = axes[0][0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="lower center", ncol=5, fontsize=8, frameon=False)
+    fig.suptitle(title)
+    fig.tight_layout(rect=(0, 0.6 / (2.9 * nrows + 0.8), 1, 0.97))
+    return fig
+
+
+def steady_state_map_figure(study_map: pd.DataFrame, varied: list[str], title: str = "") -> plt.Figure:
+    """Steady-state class against ω~, one row per case (increasing above, decreasing below)."""
+    cases = list(_case_tables(study_map, varied))
+    fig, ax = plt.subplots(figsize=(11, 0.55 * len(cases) + 1.6))
+    seen = set()
+    for row, (name, values, d) in enumerate(cases):
+        for direction, offset in (("up", 0.17), ("down", -0.17)):
+            s = d[d["direction"] == direction]
+            unbounded = s[s["steady_state"] == "unbounded"]
+            if len(unbounded):
+                ax.plot(unbounded["omega"], np.full(len(unbounded), row + offset), "x", color="tab:red", ms=4,
+                        label=None if "unbounded" in seen else "unbounded")  # fmt: skip
+                seen.add("unbounded")
+            for cls in ("period-one", "period-n", "quasi-periodic-or-chaotic"):
+                sel = s[s["steady_state"] == cls]
+                if len(sel):
+                    marker, filled = STEADY_STATE_MARKERS[(cls, direction)]
+                    label = f"{cls} ({direction})"
+                    _scatter(ax, sel["omega"], np.full(len(sel), row + offset), marker, filled,
+                             None if label in seen else label, size=10)  # fmt: skip
+                    seen.add(label)
+    ax.set_yticks(range(len(cases)), [case_label(v) for _, v, _ in cases], fontsize=8)
+    ax.set_ylim(-0.6, len(cases) - 0.4)
+    ax.set_xlabel("ω~")
+    ax.legend(loc="center left", bbox_to_anchor=(1.01, 0.5), fontsize=7, frameon=False)
+    ax.set_title(title)
+    fig.tight_layout()
+    return fig
+
+
+def plot_steady_state_detail(axes, time: pd.DataFrame, spectrum: pd.DataFrame, periods_shown: int = 10) -> None:
+    """Four panels: time history, phase plane, Poincaré map, amplitude spectrum."""
+    ax_t, ax_ph, ax_pc, ax_f = axes
+    tail = _last_periods(time, periods_shown)
+    ax_t.plot(tail["t"] - tail["t"].iloc[0], tail["p"], "k", lw=0.8)
+    ax_t.set_xlabel("t~")
+    ax_t.set_ylabel("p~")
+    ax_ph.plot(time["p"], time["dp"], "k", lw=0.4)
+    ax_ph.set_xlabel("p~")
+    ax_ph.set_ylabel("dp~/dt~")
+    pc = time[time["poincare"]]
+    ax_pc.plot(pc["p"], pc["dp"], "k.", ms=4)
+    ax_pc.set_xlabel("p~")
+    ax_pc.set_ylabel("dp~/dt~")
+    for ax in (ax_t, ax_ph, ax_pc):
+        for level in (1, -1):
+            (ax.axhline if ax is ax_t else ax.axvline)(level, color="0.6", lw=0.6, ls=":")
+    s = spectrum[spectrum["order"] <= 4]
+    ax_f.vlines(s["order"], 0, s["amplitude"], color="k", lw=0.8)
+    ax_f.set_xlabel("mesh order")
+    ax_f.set_ylabel("amplitude of p~")
+
+
+def steady_state_detail_figure(time: pd.DataFrame, spectrum: pd.DataFrame, title: str = "") -> plt.Figure:
+    """The four-panel steady-state figure of the source for one frequency."""
+    fig, axes = plt.subplots(2, 2, figsize=(8, 6))
+    plot_steady_state_detail(axes.flat, time, spectrum)
+    titles = ("time history", "phase plane", "Poincaré map", "spectrum")
+    for ax, t in zip(axes.flat, titles):
+        ax.set_title(t, fontsize=9)
+    fig.suptitle(title)
+    fig.tight_layout()
+    return fig
+
+
+def time_histories_figure(sweep: pd.DataFrame, time: pd.DataFrame, title: str = "", periods_shown: int = 10) -> plt.Figure:
+    """Frequency response of a case beside its time histories at the detail frequencies."""
+    omegas = sorted(time["omega"].unique())
+    fig = plt.figure(figsize=(11, 1.5 * len(omegas) + 1.5))
+    grid = fig.add_gridspec(len(omegas), 2, width_ratios=(1.1, 1))
+    ax_fr = fig.add_subplot(grid[:, 0])
+    plot_frequency_response(ax_fr, sweep)
+    up = sweep[sweep["direction"] == "up"].set_index("omega")["rms"]
+    for w in omegas:
+        ax_fr.annotate(f"{w:g}", (w, up.get(w, np.nan)), xytext=(0, 12), textcoords="offset points",
+                       ha="center", fontsize=7, arrowprops=dict(arrowstyle="-", lw=0.5))  # fmt: skip
+    ax_fr.legend(fontsize=7, loc="upper right")
+    ax_fr.set_title(title, fontsize=10)
+    for i, w in enumerate(omegas):
+        ax = fig.add_subplot(grid[i, 1])
+        d = _last_periods(time[time["omega"] == w], periods_shown)
+        ax.plot(d["t"] - d["t"].iloc[0], d["p"], "k", lw=0.8)
+        ax.axhline(1, color="0.6", lw=0.6, ls=":")
+        ax.axhline(-1, color="0.6", lw=0.6, ls=":")
+        ax.set_ylabel(f"p~, ω~={w:g}", fontsize=8)
+        if i == len(omegas) - 1:
+            ax.set_xlabel("t~")
+    fig.tight_layout()
+    return fig
+
+
+def dead_zone_figure() -> plt.Figure:
+    """The dead-zone restoring function f(p~) of Eq. (7)."""
+    p = np.linspace(-3, 3, 601)
+    fig, ax = plt.subplots(figsize=(5, 3.6))
+    ax.plot(p, dead_zone(p), "k", lw=1.2, label="f(p~), Eq. (7)")
+    ax.plot(p, p, "k:", lw=0.8, label="f(p~) = p~ (LTV)")
+    ax.axvspan(-1, 1, color="0.9")
+    ax.text(0, 1.8, "tooth\nseparation", ha="center", fontsize=8)
+    ax.text(2.1, -1.5, "drive-side\ncontact", ha="center", fontsize=8)
+    ax.text(-2.1, 1.0, "back-side\ncontact", ha="center", fontsize=8)
+    ax.set_xlabel("p~ = (δ − e)/b")
+    ax.set_ylabel("f(p~)")
+    ax.axhline(0, color="0.5", lw=0.5)
+    ax.legend(fontsize=8, loc="lower right")
+    fig.tight_layout()
+    return fig
+
+
+def save_figure(fig: plt.Figure, path: str | Path, dpi: int = 130) -> Path:
+    """Save ``fig`` as PNG at ``path`` (written to a temporary name, then renamed)."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.stem}.tmp{path.suffix}")
+    try:
+        fig.savefig(tmp, dpi=dpi, metadata={"Software": None})
+        tmp.replace(path)
+    finally:
+        tmp.unlink(missing_ok=True)
+        plt.close(fig)
+    return path

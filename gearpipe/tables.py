@@ -1,0 +1,116 @@
+"""Parquet table I/O: units, parameters and version in the schema metadata; atomic writes.
+
+Every table gearpipe writes carries, under the schema metadata key ``gearpipe``, a JSON object
+with the table kind, the gearpipe version, the unit of every column and the parameters that
+produced it. Files are written to a temporary name in the same folder and renamed, so a
+crash never leaves a truncated file under the final name.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from pathlib import Path
+from typing import Mapping
+
+import pandas as pd
+import pyarrow as pa
+import pyarrow.parquet as pq
+
+from . import __version__
+from .errors import GearpipeError
+
+METADATA_KEY = b"gearpipe"
+
+#: Unit and meaning of every column gearpipe writes; "-" marks a dimensionless quantity.
+COLUMNS: dict[str, tuple[str, str]] = {
+    "omega": ("-", "mesh frequency over the natural frequency, ω~ = ω/ωn"),
+    "direction": ("", "sweep: up (increasing ω~), down (decreasing ω~), ltv (no backlash, increasing)"),
+    "rms": ("b", "rms of p~ over the recorded periods, mean removed"),
+    "mean": ("b", "mean of p~ over the recorded periods"),
+    "min": ("b", "minimum of p~ over the recorded periods"),
+    "max": ("b", "maximum of p~ over the recorded periods"),
+    "impact": ("", "tooth impact class: none, single (p~ < 1), double (p~ ≤ −1)"),
+    "period": ("", "Poincaré period n; 0 when no period up to max_period was found"),
+    "status": ("", "ok, or unbounded where the response diverged (statistics NaN)"),
+    "steady_state": ("", "period-one, period-n, quasi-periodic-or-chaotic, or unbounded"),
+    "study": ("", "study name from the config"),
+    "case": ("", "case name within its study"),
+    "point": ("", "index of the Poincaré point in the record (one per excitation period)"),
+    "p": ("b", "dynamic transmission error minus kinematic error, p~ = (δ − e)/b"),
+    "dp": ("b", "dp~/dt~ (time in units of 1/ωn)"),
+    "t": ("1/ωn", "dimensionless time t~ = ωn t from the start of the record"),
+    "poincare": ("", "true at the samples of the Poincaré section (mesh phase 0)"),
+    "order": ("-", "frequency over the mesh frequency (mesh order)"),
+    "amplitude": ("b", "one-sided amplitude of p~ at that order"),
+}
+
+
+def describe_parameter(name: str) -> tuple[str, str]:
+    """Unit and meaning of a case-parameter column (``Tp``, ``xi``, ``ka_1``, ...)."""
+    from .config import PARAMETER_DOCS
+
+    family = name.split("_")[0]
+    doc = PARAMETER_DOCS.get(name) or PARAMETER_DOCS.get(family)
+    if doc is None:
+        return "", "case parameter"
+    return doc
+
+
+def column_units(columns) -> dict[str, str]:
+    """Unit of each column, known columns first, case parameters from their documentation."""
+    return {c: (COLUMNS[c][0] if c in COLUMNS else describe_parameter(c)[0]) for c in columns}
+
+
+def write_table(df: pd.DataFrame, path: str | os.PathLike, kind: str, parameters: Mapping | None = None) -> Path:
+    """Write ``df`` as Parquet at ``path`` with gearpipe metadata, atomically.
+
+    Parameters
+    ----------
+    df : DataFrame
+        Table to write (the index is not written).
+    path : path
+        Destination; parent folders are created.
+    kind : str
+        Table kind (``sweep``, ``poincare``, ``map``, ``detail-time``, ``detail-spectrum``).
+    parameters : mapping, optional
+        Parameters that produced the table (JSON-serialisable).
+    """
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    table = pa.Table.from_pandas(df, preserve_index=False)
+    meta = {
+        "table": kind,
+        "gearpipe_version": __version__,
+        "units": column_units(df.columns),
+        "parameters": dict(parameters or {}),
+    }
+    schema_meta = dict(table.schema.metadata or {})
+    schema_meta[METADATA_KEY] = json.dumps(meta, sort_keys=True).encode()
+    table = table.replace_schema_metadata(schema_meta)
+    tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}")
+    try:
+        pq.write_table(table, tmp)
+        os.replace(tmp, path)
+    finally:
+        tmp.unlink(missing_ok=True)
+    return path
+
+
+def read_metadata(path: str | os.PathLike) -> dict:
+    """gearpipe metadata of a Parquet file (empty dict for a foreign file)."""
+    meta = pq.read_schema(path).metadata or {}
+    return json.loads(meta[METADATA_KEY]) if METADATA_KEY in meta else {}
+
+
+def read_table(path: str | os.PathLike) -> pd.DataFrame:
+    """Read a gearpipe Parquet table; its metadata is in ``df.attrs['gearpipe']``."""
+    path = Path(path)
+    if not path.is_file():
+        raise GearpipeError(f"{path}: no such table")
+    try:
+        df = pq.read_table(path).to_pandas()
+    except (pa.ArrowInvalid, OSError) as exc:
+        raise GearpipeError(f"{path}: not a readable Parquet file ({exc})") from None
+    df.attrs["gearpipe"] = read_metadata(path)
+    return df

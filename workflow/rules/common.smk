@@ -1,0 +1,45 @@
+# Config check and the helpers that map wildcards to cases.
+import sys
+
+import gearpipe.config
+from gearpipe.errors import GearpipeError
+
+validate(config, str(gearpipe.config.SCHEMA_PATH))
+try:
+    WF = gearpipe.config.parse_config(config, source="config")
+except GearpipeError as exc:
+    raise WorkflowError(str(exc)) from None
+
+# The interpreter running Snakemake runs the CLI too, so no PATH set-up is needed.
+GEARPIPE = f'"{sys.executable}" -m gearpipe'
+RESULTS = "results"
+
+
+wildcard_constraints:
+    study="[A-Za-z][A-Za-z0-9_]*",
+    case="[A-Za-z0-9_.+-]+",
+    detail="[A-Za-z][A-Za-z0-9_]*",
+    omega="[0-9]+(\\.[0-9]+)?",
+
+
+def case_spec(wildcards):
+    return WF.case(wildcards.study, wildcards.case).to_json()
+
+
+def study_sweeps(wildcards):
+    study = WF.studies[wildcards.study]
+    return [f"{RESULTS}/{study.name}/sweeps/{c.name}.parquet" for c in study.cases]
+
+
+def detail_case(wildcards):
+    return WF.details[wildcards.detail].case
+
+
+def all_outputs():
+    out = [f"{RESULTS}/figures/dead_zone.png"]
+    for study in WF.studies:
+        out += [f"{RESULTS}/{study}/frequency_response.png", f"{RESULTS}/{study}/steady_state_map.png"]
+    for name, d in WF.details.items():
+        out.append(f"{RESULTS}/details/{name}/time_histories.png")
+        out += [f"{RESULTS}/details/{name}/steady_state_omega-{w:g}.png" for w in d.omegas]
+    return out

@@ -1,0 +1,19 @@
+rule detail:
+    """Time history and spectrum of one case at the detail frequencies, from its Poincaré table."""
+    input:
+        poincare=lambda w: f"{RESULTS}/{detail_case(w).study}/poincare/{detail_case(w).name}.parquet",
+    output:
+        time=f"{RESULTS}/details/{{detail}}/time.parquet",
+        spectrum=f"{RESULTS}/details/{{detail}}/spectrum.parquet",
+    params:
+        spec=lambda w: detail_case(w).to_json(),
+        direction=lambda w: WF.details[w.detail].direction,
+        omega=lambda w: " ".join(f"{x:g}" for x in WF.details[w.detail].omegas),
+    log:
+        f"{RESULTS}/logs/detail/{{detail}}.log",
+    resources:
+        mem_mb=500,
+        runtime=5,
+    shell:
+        "{GEARPIPE} detail --spec {params.spec:q} --poincare {input.poincare} --direction {params.direction}"
+        " --omega {params.omega} --out-time {output.time} --out-spectrum {output.spectrum} 2> {log}"

@@ -1,0 +1,78 @@
+rule frequency_response_figure:
+    input:
+        f"{RESULTS}/{{study}}/map.parquet",
+    output:
+        report(
+            f"{RESULTS}/{{study}}/frequency_response.png",
+            caption="../report/frequency_response.rst",
+            category="Frequency response",
+            labels={"study": "{study}"},
+        ),
+    log:
+        f"{RESULTS}/logs/figure/{{study}}_frequency_response.log",
+    shell:
+        "{GEARPIPE} figure frequency-response {input} --out {output} 2> {log}"
+
+
+rule steady_state_map_figure:
+    input:
+        f"{RESULTS}/{{study}}/map.parquet",
+    output:
+        report(
+            f"{RESULTS}/{{study}}/steady_state_map.png",
+            caption="../report/steady_state_map.rst",
+            category="Steady-state maps",
+            labels={"study": "{study}"},
+        ),
+    log:
+        f"{RESULTS}/logs/figure/{{study}}_steady_state_map.log",
+    shell:
+        "{GEARPIPE} figure steady-state-map {input} --out {output} 2> {log}"
+
+
+rule detail_figure:
+    input:
+        time=f"{RESULTS}/details/{{detail}}/time.parquet",
+        spectrum=f"{RESULTS}/details/{{detail}}/spectrum.parquet",
+    output:
+        report(
+            f"{RESULTS}/details/{{detail}}/steady_state_omega-{{omega}}.png",
+            caption="../report/steady_state_detail.rst",
+            category="Steady-state details",
+            labels={"detail": "{detail}", "omega": "{omega}"},
+        ),
+    log:
+        f"{RESULTS}/logs/figure/{{detail}}_omega-{{omega}}.log",
+    shell:
+        "{GEARPIPE} figure detail {input.time} {input.spectrum} --omega {wildcards.omega} --out {output} 2> {log}"
+
+
+rule time_histories_figure:
+    input:
+        sweep=lambda w: f"{RESULTS}/{detail_case(w).study}/sweeps/{detail_case(w).name}.parquet",
+        time=f"{RESULTS}/details/{{detail}}/time.parquet",
+    output:
+        report(
+            f"{RESULTS}/details/{{detail}}/time_histories.png",
+            caption="../report/time_histories.rst",
+            category="Steady-state details",
+            labels={"detail": "{detail}", "omega": "all"},
+        ),
+    log:
+        f"{RESULTS}/logs/figure/{{detail}}_time_histories.log",
+    shell:
+        "{GEARPIPE} figure time-histories {input.sweep} {input.time} --out {output} 2> {log}"
+
+
+rule dead_zone_figure:
+    output:
+        report(
+            f"{RESULTS}/figures/dead_zone.png",
+            caption="../report/dead_zone.rst",
+            category="Model",
+            labels={"figure": "dead zone"},
+        ),
+    log:
+        f"{RESULTS}/logs/figure/dead_zone.log",
+    shell:
+        "{GEARPIPE} figure dead-zone --out {output} 2> {log}"

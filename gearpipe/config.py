@@ -178,7 +178,13 @@ def check_schema(config: Mapping, source: str = "config") -> None:
     if errors:
         e = errors[0]
         where = ".".join(str(p) for p in e.absolute_path)
-        raise _fail(source, where, e.message)
+        message = e.message
+        if "propertyNames" in e.relative_schema_path:
+            message = f"unknown key {e.instance!r}"
+        elif e.validator == "additionalProperties" and e.validator_value is False:
+            unknown = sorted(set(e.instance) - set(e.schema.get("properties", {})))
+            message = f"unknown key {unknown[0]!r}" + (f" (allowed: {', '.join(e.schema['properties'])})" if e.schema.get("properties") else "")
+        raise _fail(source, where, message)
 
 
 def parse_config(config: Mapping, source: str = "config") -> WorkflowConfig:

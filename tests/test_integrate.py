@@ -28,6 +28,10 @@ def test_linear_case_matches_closed_form_rms():
     # The mean is the static equilibrium 1 + Tp~(1+η) of MODEL.md §2.
     np.testing.assert_allclose(result.mean, pair.static_equilibrium(), rtol=1e-9)
     assert set(result.impact) == {"none"} and set(result.period) == {1}
+    # Without separation the dead zone only shifts p~ by 1: the LTV response is the same motion.
+    ltv = sweep(mesh, pair, omegas, SolverOptions(steps_per_period=256), nonlinear=False)
+    np.testing.assert_allclose(ltv.rms, result.rms, rtol=1e-9)
+    np.testing.assert_allclose(ltv.mean, result.mean - 1, rtol=1e-9)
 
 
 def reference_rms(mesh, pair, omega, state, periods):

@@ -4,9 +4,17 @@ import sys
 import gearpipe.config
 from gearpipe.errors import GearpipeError
 
-validate(config, str(gearpipe.config.SCHEMA_PATH))
+def checked_config(config):
+    try:
+        validate(config, str(gearpipe.config.SCHEMA_PATH))
+    except WorkflowError:
+        gearpipe.config.check_schema(config, source="config")  # the same check, said in one line
+        raise
+    return gearpipe.config.parse_config(config, source="config")
+
+
 try:
-    WF = gearpipe.config.parse_config(config, source="config")
+    WF = checked_config(config)
 except GearpipeError as exc:
     raise WorkflowError(str(exc)) from None
 

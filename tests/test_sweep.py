@@ -1,0 +1,86 @@
+"""Sweeps: subharmonic states against an independent integration, details, divergence."""
+
+import numpy as np
+import pytest
+from scipy.integrate import solve_ivp
+
+from gearpipe.eom import eq6a_rhs
+from gearpipe.errors import GearpipeError
+from gearpipe.steady_state import steady_state_detail
+from gearpipe.sweep import FrequencyGrid, SolverOptions, frequency_response, sweep
+
+from conftest import case
+
+SHORT = FrequencyGrid(0.9, 1.0, 0.0125)
+
+
+@pytest.fixture(scope="module")
+def light_load():
+    """Tp~ = 0.2 baseline swept up over 0.9..1.0, where it period-doubles."""
+    mesh, pair = case(Tp=0.2)
+    return mesh, pair, sweep(mesh, pair, SHORT.values(), SolverOptions())
+
+
+def test_period_two_state_is_period_two_for_dop853(light_load):
+    # Reference: DOP853 at rtol 1e-11 from the swept Poincaré point returns to it after two
+    # excitation periods, but not after one.
+    mesh, pair, result = light_load
+    i = int(np.argmin(abs(result.omega - 1.0)))
+    assert result.period[i] == 2 and result.impact[i] == "single"
+    w, x0 = result.omega[i], result.section[i, 0]
+    T = 2 * np.pi / w
+    sol = solve_ivp(eq6a_rhs(mesh, pair, w), (0, 2 * T), x0, method="DOP853", rtol=1e-11, atol=1e-13, t_eval=[T, 2 * T])
+    assert np.linalg.norm(sol.y[:, 1] - x0) < 1e-6
+    assert np.linalg.norm(sol.y[:, 0] - x0) > 1e-2
+
+
+def test_detail_reproduces_the_swept_record(light_load):
+    mesh, pair, result = light_load
+    i = len(result.omega) - 1
+    d = steady_state_detail(mesh, pair, result.omega[i], result.section[i, 0], SolverOptions())
+    assert d.p.std() == pytest.approx(result.rms[i], rel=1e-12)
+    np.testing.assert_allclose(np.column_stack([d.p[d.poincare], d.dp[d.poincare]]), result.section[i], rtol=1e-12)
+    assert d.period == result.period[i]
+    # A period-2 state has its strongest subharmonic line at mesh order 1/2.
+    sub = d.amplitude[(d.order > 0) & (d.order < 1)]
+    assert d.order[(d.order > 0) & (d.order < 1)][np.argmax(sub)] == pytest.approx(0.5)
+
+
+def test_table_has_contract_columns_and_directions():
+    mesh, pair = case()
+    fr = frequency_response(mesh, pair, FrequencyGrid(0.5, 0.6, 0.05), SolverOptions(transient_periods=20), {"Tp": 2.0})
+    df = fr.to_pandas()
+    assert list(df.columns[:8]) == ["omega", "direction", "rms", "mean", "min", "max", "impact", "period"]
+    assert df["direction"].tolist() == ["up"] * 3 + ["down"] * 3 + ["ltv"] * 3
+    assert df.loc[df.direction == "down", "omega"].tolist() == [0.6, 0.55, 0.5]
+    assert (df["Tp"] == 2.0).all() and df["period"].dtype == np.int64
+
+
+def test_divergence_names_case_and_frequency_or_is_marked():
+    # ka_1 = 0.5 makes the LTV model parametrically unstable near ω~ = 2 (Mathieu instability).
+    mesh, pair = case(ka_1=0.5)
+    grid = FrequencyGrid(1.9, 2.1, 0.1)
+    fr = frequency_response(mesh, pair, grid, SolverOptions(transient_periods=100))
+    assert fr.up.status == fr.ltv.status == "diverged"
+    with pytest.raises(GearpipeError, match=r"case demo: the up sweep diverged at omega = 1\.9 "):
+        fr.raise_for_status("demo", SolverOptions())
+    marked = frequency_response(mesh, pair, grid, SolverOptions(transient_periods=100, on_divergence="mark"))
+    ltv = marked.to_pandas().query("direction == 'ltv'")
+    assert (ltv["status"] == "unbounded").any() and ltv.loc[ltv.status == "unbounded", "rms"].isna().all()
+    marked.raise_for_status("demo", SolverOptions(on_divergence="mark"))  # marking is not an error
+
+
+@pytest.mark.parametrize(
+    "make, message",
+    [
+        (lambda: FrequencyGrid(0.0, 1.0, 0.1), "start must be > 0"),
+        (lambda: FrequencyGrid(1.0, 0.5, 0.1), "empty"),
+        (lambda: FrequencyGrid(0.5, 1.0, float("nan")), "finite"),
+        (lambda: SolverOptions(steps_per_period=8), "≥ 16"),
+        (lambda: SolverOptions(record_periods=10), "2·max_period"),
+        (lambda: SolverOptions(on_divergence="ignore"), "error or mark"),
+    ],
+)
+def test_bad_options_are_errors(make, message):
+    with pytest.raises(GearpipeError, match=message):
+        make()

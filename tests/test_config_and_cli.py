@@ -1,0 +1,138 @@
+"""Bad input: a one-line error naming the key, exit status 2, and nothing written."""
+
+import copy
+import math
+import subprocess
+import sys
+from pathlib import Path
+
+import pandas as pd
+import pyarrow.parquet as pq
+import pytest
+import yaml
+
+from gearpipe import __version__
+from gearpipe.config import load_config
+from gearpipe.tables import read_metadata
+
+ROOT = Path(__file__).resolve().parents[1]
+DEFAULT = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
+
+
+def gearpipe(*args, cwd=None):
+    return subprocess.run([sys.executable, "-m", "gearpipe", *map(str, args)], capture_output=True, text=True, cwd=cwd)
+
+
+def small_config():
+    c = copy.deepcopy(DEFAULT)
+    c["grid"] = {"start": 0.5, "stop": 0.6, "step": 0.05}
+    c["solver"] = {"steps_per_period": 32, "transient_periods": 10, "record_periods": 8, "max_period": 4}
+    c["studies"] = {"mean_load": {"vary": {"Tp": [0.2, 2.0]}}}
+    c["details"] = {"d": {"study": "mean_load", "case": {"Tp": 0.2}, "omega": [0.55]}}
+    return c
+
+
+def set_in(config, path, value):
+    *parents, last = path
+    node = config
+    for key in parents:
+        node = node[key]
+    if value is DELETE:
+        del node[last]
+    else:
+        node[last] = value
+    return config
+
+
+DELETE = object()
+BAD = [
+    (("baseline", "xii"), 0.03, "baseline: unknown key 'xii'"),
+    (("solver", "stepz"), 3, "solver: unknown key 'stepz'"),
+    (("colour",), "red", "unknown key 'colour'"),
+    (("studies", "mean_load", "varyy"), {"Tp": [1.0]}, "studies.mean_load: unknown key 'varyy'"),
+    (("baseline", "xi"), -0.1, "xi must be ≥ 0"),
+    (("baseline", "eta"), 0.0, "eta must be > 0"),
+    (("baseline", "Tp"), math.nan, "baseline.Tp: must be a finite number"),
+    (("baseline", "ka_1"), math.inf, "baseline.ka_1: must be a finite number"),
+    (("baseline", "ka_1"), 1.2, "k~ would reach 0"),
+    (("baseline", "xi"), "0.03", "baseline.xi: '0.03' is not of type 'number'"),
+    (("baseline", "eta"), DELETE, "'eta' is a required property"),
+    (("grid", "start"), 0.0, "grid: grid start must be > 0"),
+    (("grid", "start"), -1.0, "grid: grid start must be > 0"),
+    (("grid", "stop"), 0.1, "grid: grid is empty"),
+    (("grid", "step"), 0.0, "grid step must be > 0"),
+    (("solver", "steps_per_period"), 8, "steps_per_period must be ≥ 16"),
+    (("solver", "steps_per_period"), 32.5, "32.5 is not of type 'integer'"),
+    (("solver", "record_periods"), 4, "must be ≥ 2·max_period"),
+    (("studies", "mean_load", "vary", "Tp"), [], "should be non-empty"),
+    (("studies", "mean_load", "vary", "Tp"), [1.0, 1.0], "lists a value twice"),
+    (("details", "d", "omega"), [0.57], "0.57 is not on the study's frequency grid"),
+    (("details", "d", "study"), "nope", "details.d.study: no study 'nope'"),
+    (("details", "d", "case"), {"Tp": 9.0}, "matches 0 cases"),
+]
+
+
+@pytest.mark.parametrize("path, value, message", BAD, ids=[".".join(b[0]) + f"={b[1]!r}" for b in BAD])
+def test_bad_config_is_one_line_error(tmp_path, path, value, message):
+    cfg = tmp_path / "bad.yaml"
+    cfg.write_text(yaml.safe_dump(set_in(small_config(), path, value)))
+    r = gearpipe("cases", "--config", cfg)
+    assert r.returncode == 2
+    lines = r.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith(f"gearpipe: {cfg}: "), r.stderr
+    assert message in lines[0]
+
+
+def test_default_config_has_the_six_studies():
+    wf = load_config(ROOT / "config" / "config.yaml")
+    sizes = {name: len(s.cases) for name, s in wf.studies.items()}
+    assert sizes == {"mean_load": 6, "mesh_damping": 10, "stiffness_variation": 8, "rotation_radius_variation": 8,
+                     "kinematic_te_variation": 8, "system_parameter": 10}  # fmt: skip
+    rr = wf.studies["rotation_radius_variation"].cases
+    assert all(c.parameters["lga_1"] == c.parameters["lpa_1"] for c in rr)
+
+
+def test_cli_sweep_writes_contract_tables_with_metadata(tmp_path):
+    cfg = tmp_path / "c.yaml"
+    cfg.write_text(yaml.safe_dump(small_config()))
+    out, poincare = tmp_path / "s.parquet", tmp_path / "p.parquet"
+    r = gearpipe("sweep", "--config", cfg, "--study", "mean_load", "--case", "Tp-0.2", "--out", out, "--poincare", poincare)
+    assert r.returncode == 0, r.stderr
+    df = pd.read_parquet(out)
+    assert {"omega", "direction", "rms", "mean", "min", "max", "impact", "period", "Tp", "xi", "eta", "ka_1"} <= set(df)
+    meta = read_metadata(out)
+    assert meta["gearpipe_version"] == __version__
+    assert meta["units"]["rms"] == "b" and meta["units"]["phik_1"] == "rad"
+    assert meta["parameters"]["parameters"]["Tp"] == 0.2 and meta["parameters"]["case"] == "Tp-0.2"
+    assert len(pq.read_table(poincare)) == 3 * 3 * 8  # directions × frequencies × recorded periods
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["c.yaml", "p.parquet", "s.parquet"]  # no temporaries
+
+
+def test_cli_divergence_is_one_line_and_writes_nothing(tmp_path):
+    c = small_config()
+    c["baseline"]["ka_1"] = 0.5
+    c["grid"] = {"start": 1.9, "stop": 2.0, "step": 0.1}
+    del c["details"]
+    cfg = tmp_path / "c.yaml"
+    cfg.write_text(yaml.safe_dump(c))
+    r = gearpipe("sweep", "--config", cfg, "--study", "mean_load", "--case", "Tp-2", "--out", tmp_path / "s.parquet",
+                 "--poincare", tmp_path / "p.parquet")  # fmt: skip
+    assert r.returncode == 2
+    assert r.stderr.strip().splitlines()[-1].startswith("gearpipe: case mean_load/Tp-2: the up sweep diverged at omega = 2 (")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["c.yaml"]
+
+
+def test_cli_unknown_case_and_missing_table(tmp_path):
+    cfg = tmp_path / "c.yaml"
+    cfg.write_text(yaml.safe_dump(small_config()))
+    r = gearpipe("sweep", "--config", cfg, "--study", "mean_load", "--case", "Tp-7", "--out", "x", "--poincare", "y")
+    assert r.returncode == 2 and "has no case 'Tp-7'" in r.stderr
+    r = gearpipe("map", tmp_path / "missing.parquet", "--out", tmp_path / "m.parquet")
+    assert r.returncode == 2 and "missing.parquet: no such table" in r.stderr
+    assert not (tmp_path / "m.parquet").exists()
+
+
+def test_every_subcommand_has_help():
+    for sub in ("cases", "sweep", "map", "detail", "figure", "inspect"):
+        r = gearpipe(sub, "--help")
+        assert r.returncode == 0 and "usage: gearpipe" in r.stdout

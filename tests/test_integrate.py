@@ -2,9 +2,8 @@
 
 import numpy as np
 import pytest
-from scipy.integrate import solve_ivp
 
-from gearpipe.eom import eq6a_rhs
+from gearpipe.reference import dop853_record
 from gearpipe.sweep import FrequencyGrid, SolverOptions, sweep
 
 from conftest import case
@@ -34,26 +33,6 @@ def test_linear_case_matches_closed_form_rms():
     np.testing.assert_allclose(ltv.mean, result.mean - 1, rtol=1e-9)
 
 
-def reference_rms(mesh, pair, omega, state, periods):
-    """rms of p~ over ``periods`` from ``state`` by DOP853 at rtol 1e-11.
-
-    The mean and mean square are integrated as extra states (exact quadrature of the
-    continuous solution), so the reference shares neither the tabulated coefficients nor
-    the sampling of gearpipe's integrator.
-    """
-    fun = eq6a_rhs(mesh, pair, omega)
-    p0 = state[0]
-
-    def augmented(t, y):
-        dp, ddp = fun(t, y[:2])
-        return [dp, ddp, y[0] - p0, (y[0] - p0) ** 2]
-
-    length = periods * 2 * np.pi / omega
-    sol = solve_ivp(augmented, (0, length), [state[0], state[1], 0, 0], method="DOP853", rtol=1e-11, atol=1e-13)
-    mean = sol.y[2, -1] / length
-    return np.sqrt(sol.y[3, -1] / length - mean**2)
-
-
 def test_baseline_sweep_matches_dop853_at_period_one_points(baseline):
     mesh, pair = baseline
     options = SolverOptions(record_periods=64)
@@ -64,9 +43,11 @@ def test_baseline_sweep_matches_dop853_at_period_one_points(baseline):
     assert {result.impact[i] for i in index} >= {"none", "single"}
     for i in index:
         assert result.period[i] == 1
-        # Both start from the state at the start of the recorded periods and cover the same window.
-        ref = reference_rms(mesh, pair, result.omega[i], result.section[i, 0], options.record_periods)
-        assert result.rms[i] == pytest.approx(ref, rel=1e-4), result.omega[i]
+        # Reference: DOP853 at rtol 1e-11 (gearpipe.reference) from the state at the start of
+        # the recorded periods, over the same window.
+        ref = dop853_record(mesh, pair, result.omega[i], result.section[i, 0], options.record_periods)
+        # The requirement is 1e-4; measured agreement is about 1e-8.
+        assert result.rms[i] == pytest.approx(ref.rms, rel=1e-6), result.omega[i]
 
 
 def test_kink_location_restores_fourth_order(baseline):

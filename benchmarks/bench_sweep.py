@@ -1,0 +1,106 @@
+"""Speed and accuracy of gearpipe's sweep against scipy's solve_ivp (DOP853), same process.
+
+Prints, for the baseline harmonic case (MODEL.md §3):
+  1. the time of one increasing plus decreasing sweep of the default grid with gearpipe
+     (median of several runs) and its RK4 steps per second;
+  2. the rms error of gearpipe (by steps per period) and of solve_ivp DOP853 (by rtol) against
+     DOP853 at rtol 1e-11 on a few frequencies; then, at matched accuracy (1e-4, the accuracy
+     asked of gearpipe, and tighter), the time of each, DOP853 timed on those frequencies and
+     extrapolated to the grid, and their ratio;
+  3. a convergence table: rms error against steps per period, with and without splitting RK
+     steps at the dead-zone kinks.
+
+Run:  python benchmarks/bench_sweep.py          (about a minute)
+"""
+
+from __future__ import annotations
+
+import statistics
+import time
+
+import numpy as np
+
+from gearpipe.config import load_config
+from gearpipe.reference import dop853_record
+from gearpipe.sweep import FrequencyGrid, SolverOptions, sweep
+
+FREQUENCIES = (0.5, 1.0, 1.5)  # 1.0 has single-sided impacts
+RTOLS = (1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10)
+
+
+def median_time(fn, repeat=5):
+    times = []
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - t0)
+    return statistics.median(times)
+
+
+def main():
+    case = load_config("config/config.yaml").case("mean_load", "Tp-2")  # the baseline
+    mesh, pair, options = case.mesh_model(), case.pair(), case.solver
+    omegas = FrequencyGrid().values()
+    periods = options.transient_periods + options.record_periods
+
+    def up_and_down():
+        up = sweep(mesh, pair, omegas, options)
+        return up, sweep(mesh, pair, omegas[::-1], options, initial=tuple(up.final), direction="down")
+
+    up, _ = up_and_down()  # compiles
+    t_gp = median_time(up_and_down)
+    steps = 2 * len(omegas) * periods * options.steps_per_period
+    print(f"gearpipe: up + down sweep of {len(omegas)} frequencies, {periods} periods x "
+          f"{options.steps_per_period} steps each: {t_gp:.3f} s (median of 5); {steps / t_gp / 1e6:.1f} M RK4 steps/s")
+
+    # Reference: DOP853 at rtol 1e-11 over the recorded window of each chosen frequency.
+    index = [int(np.argmin(abs(omegas - w))) for w in FREQUENCIES]
+    refs = [dop853_record(mesh, pair, omegas[i], up.section[i, 0], options.record_periods, rtol=1e-11).rms for i in index]
+
+    def worst(rms):
+        return max(abs(r - ref) / ref for r, ref in zip(rms, refs))
+
+    # gearpipe's error by steps per period (whole sweeps, so each point is reached as in use).
+    gp = {}
+    for n in (16, 32, 64, 128, 256):
+        o = SolverOptions(steps_per_period=n)
+        r = sweep(mesh, pair, omegas, o)
+        t = median_time(lambda: (sweep(mesh, pair, omegas, o), sweep(mesh, pair, omegas[::-1], o)), repeat=3)
+        gp[n] = (worst(r.rms[index]), t)
+    # DOP853's error by rtol, from the same starting states.
+    dop = {r: worst([dop853_record(mesh, pair, omegas[i], up.section[i, 0], options.record_periods, rtol=r).rms
+                     for i in index]) for r in RTOLS}  # fmt: skip
+
+    print(f"\nrms error against DOP853 at rtol 1e-11, worst of omega = {FREQUENCIES}:")
+    print("  gearpipe steps/period: " + ", ".join(f"{n}: {e:.1e}" for n, (e, _) in gp.items()))
+    print("  DOP853 rtol:           " + ", ".join(f"{r:.0e}: {e:.1e}" for r, e in dop.items()))
+
+    print("\nAt matched accuracy (each method at its cheapest setting that reaches the target):")
+    print("  target   gearpipe setting, up+down time   DOP853 rtol, up+down time (extrapolated)   ratio")
+    for target in (1e-4, 1e-6, 1e-7):
+        n = next((n for n, (e, _) in gp.items() if e <= target), None)
+        rtol = next((r for r, e in dop.items() if e <= target), None)
+        if n is None or rtol is None:
+            continue
+        t = []
+        for i in index:
+            t0 = time.perf_counter()
+            dop853_record(mesh, pair, omegas[i], up.start[i], periods, rtol=rtol)
+            t.append(time.perf_counter() - t0)
+        t_dop = statistics.median(t) * 2 * len(omegas)
+        print(f"  {target:.0e}   {n:4d} steps/period, {gp[n][1]:7.3f} s        "
+              f"rtol {rtol:.0e}, {t_dop:7.0f} s ({statistics.median(t):.2f} s/frequency)   {t_dop / gp[n][1]:6.0f}x")
+
+    print("\nConvergence at omega = 1.0 (single-sided impacts), 300 periods from static equilibrium:")
+    print("  steps/period   rms error (kinks split)   rms error (not split)")
+    start = (pair.static_equilibrium(), 0.0)
+    one = np.array([1.0])
+    run = lambda n, split: sweep(mesh, pair, one, SolverOptions(steps_per_period=n, transient_periods=300, locate_kinks=split),  # noqa: E731
+                                 initial=start).rms[0]  # fmt: skip
+    exact = run(4096, True)
+    for n in (16, 32, 64, 128, 256, 512):
+        print(f"  {n:12d}   {abs(run(n, True) - exact) / exact:23.1e}   {abs(run(n, False) - exact) / exact:21.1e}")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,80 @@
+"""A small end-to-end Snakemake run: two studies, a short grid, checked tables and report."""
+
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pandas as pd
+import pytest
+import yaml
+
+from gearpipe.tables import read_metadata
+
+ROOT = Path(__file__).resolve().parents[1]
+
+CONFIG = {
+    "baseline": yaml.safe_load((ROOT / "config" / "config.yaml").read_text())["baseline"],
+    "grid": {"start": 0.9, "stop": 1.1, "step": 0.05},
+    "solver": {"steps_per_period": 64, "transient_periods": 40, "record_periods": 16, "max_period": 8},
+    "studies": {
+        "mean_load": {"title": "Mean load", "vary": {"Tp": [0.2, 2.0]}},
+        "mesh_damping": {"vary": {"Tp": [0.2], "xi": [0.03, 0.12]}},
+    },
+    "details": {"light": {"study": "mean_load", "case": {"Tp": 0.2}, "direction": "up", "omega": [0.95, 1.0]}},
+}
+
+
+def snakemake(workdir, *args):
+    return subprocess.run([sys.executable, "-m", "snakemake", *args], cwd=workdir, capture_output=True, text=True)
+
+
+@pytest.fixture(scope="module")
+def workflow_run(tmp_path_factory):
+    work = tmp_path_factory.mktemp("wf")
+    shutil.copy(ROOT / "Snakefile", work)
+    shutil.copytree(ROOT / "workflow", work / "workflow")
+    (work / "config").mkdir()
+    (work / "config" / "config.yaml").write_text(yaml.safe_dump(CONFIG))
+    r = snakemake(work, "--cores", "2", "--quiet")
+    assert r.returncode == 0, r.stdout + r.stderr
+    return work
+
+
+def test_tables_of_every_stage(workflow_run):
+    results = workflow_run / "results"
+    for study, cases in (("mean_load", ["Tp-0.2", "Tp-2"]), ("mesh_damping", ["Tp-0.2_xi-0.03", "Tp-0.2_xi-0.12"])):
+        m = pd.read_parquet(results / study / "map.parquet")
+        assert sorted(m["case"].unique()) == cases
+        assert len(m) == len(cases) * 3 * 5  # directions × frequencies
+        assert set(m["impact"]) <= {"none", "single", "double"} and m["rms"].notna().all()
+        for case in cases:
+            sweep = pd.read_parquet(results / study / "sweeps" / f"{case}.parquet")
+            assert list(sweep.columns[:8]) == ["omega", "direction", "rms", "mean", "min", "max", "impact", "period"]
+            assert set(CONFIG["baseline"]) <= set(sweep.columns)
+    # The two xi cases differ only in xi, which the table carries as a column.
+    m = pd.read_parquet(results / "mesh_damping" / "map.parquet")
+    assert sorted(m["xi"].unique()) == [0.03, 0.12]
+    meta = read_metadata(results / "mean_load" / "map.parquet")
+    assert meta["table"] == "map" and meta["parameters"]["varied"] == ["Tp"]
+    time = pd.read_parquet(results / "details" / "light" / "time.parquet")
+    assert sorted(time["omega"].unique()) == [0.95, 1.0]
+    assert len(time) == 2 * 16 * 64
+    figures = sorted(p.relative_to(results).as_posix() for p in results.rglob("*.png"))
+    assert figures == [
+        "details/light/steady_state_omega-0.95.png", "details/light/steady_state_omega-1.png",
+        "details/light/time_histories.png", "figures/dead_zone.png",
+        "mean_load/frequency_response.png", "mean_load/steady_state_map.png",
+        "mesh_damping/frequency_response.png", "mesh_damping/steady_state_map.png",
+    ]  # fmt: skip
+    assert all((results / "logs").rglob("*.log"))
+
+
+def test_rerun_has_nothing_to_do_and_report_has_every_figure(workflow_run):
+    r = snakemake(workflow_run, "-n", "--cores", "1")
+    assert r.returncode == 0 and "Nothing to be done" in r.stdout + r.stderr
+    r = snakemake(workflow_run, "--report", "report.html")
+    assert r.returncode == 0, r.stderr
+    html = (workflow_run / "report.html").read_text(errors="replace")
+    for name in ("frequency_response.png", "steady_state_map.png", "time_histories.png", "dead_zone.png"):
+        assert name in html

@@ -165,6 +165,25 @@ def run_periods(p, v, omega, damping, stiffness, q, gap, n_steps, n_periods, out
 
 
 @numba.njit(cache=True)
+def _record_stats(p, start, stop):
+    """rms (mean removed), mean, min and max of p[start:stop]."""
+    ref = p[start]  # shift, so the variance does not cancel against a large mean
+    s1 = 0.0
+    s2 = 0.0
+    lo = ref
+    hi = ref
+    for m in range(start, stop):
+        d = p[m] - ref
+        s1 += d
+        s2 += d * d
+        lo = min(lo, p[m])
+        hi = max(hi, p[m])
+    n = stop - start
+    mean_d = s1 / n
+    return np.array([np.sqrt(max(s2 / n - mean_d * mean_d, 0.0)), ref + mean_d, lo, hi])
+
+
+@numba.njit(cache=True)
 def sweep_kernel(omegas, damping, stiffness, excitation, gap, p0, v0, n_steps, n_transient, n_record,
                  limit, locate_kinks, restart):
     """Sweep ``omegas`` in order, each frequency starting from the state the previous one reached.
@@ -175,8 +194,9 @@ def sweep_kernel(omegas, damping, stiffness, excitation, gap, p0, v0, n_steps, n
 
     Returns
     -------
-    stats : (n_omega, 4) array
-        rms (mean removed), mean, min and max of p~ over the recorded periods.
+    stats : (n_omega, 5) array
+        rms (mean removed), mean, min and max of p~ over the recorded periods, and the growth:
+        rms of the second half of the record over that of the first.
     section : (n_omega, n_record, 2) array
         Poincaré points (p~, p~') at the start of each recorded period.
     start : (n_omega, 2) array
@@ -187,7 +207,7 @@ def sweep_kernel(omegas, damping, stiffness, excitation, gap, p0, v0, n_steps, n
         True where the response diverged (its statistics are NaN).
     """
     nw = omegas.size
-    stats = np.full((nw, 4), np.nan)
+    stats = np.full((nw, 5), np.nan)
     section = np.full((nw, n_record, 2), np.nan)
     start = np.full((nw, 2), np.nan)
     buf_p = np.empty(n_record * n_steps)
@@ -211,23 +231,9 @@ def sweep_kernel(omegas, damping, stiffness, excitation, gap, p0, v0, n_steps, n
                 break
             p, v = p0, v0
             continue
-        # Shift by the first sample so the variance does not cancel against a large mean.
-        ref = buf_p[0]
-        s1 = 0.0
-        s2 = 0.0
-        lo = buf_p[0]
-        hi = buf_p[0]
-        for m in range(buf_p.size):
-            d = buf_p[m] - ref
-            s1 += d
-            s2 += d * d
-            lo = min(lo, buf_p[m])
-            hi = max(hi, buf_p[m])
-        mean_d = s1 / buf_p.size
-        stats[iw, 0] = np.sqrt(max(s2 / buf_p.size - mean_d * mean_d, 0.0))
-        stats[iw, 1] = ref + mean_d
-        stats[iw, 2] = lo
-        stats[iw, 3] = hi
+        stats[iw, :4] = _record_stats(buf_p, 0, buf_p.size)
+        half = (n_record // 2) * n_steps
+        stats[iw, 4] = _record_stats(buf_p, half, buf_p.size)[0] / _record_stats(buf_p, 0, half)[0]
         for r in range(n_record):
             section[iw, r, 0] = buf_p[r * n_steps]
             section[iw, r, 1] = buf_v[r * n_steps]

@@ -76,10 +76,14 @@ class SolverOptions:
         as a diverging response.
     locate_kinks : bool
         Split RK steps at the dead-zone kinks p~ = ±1 (keeps fourth order through impacts).
+    max_growth : float
+        A record whose second half has an rms more than this times that of its first half is a
+        growing, not a steady, response: it counts as diverging.
     on_divergence : str
         ``error``: a diverging response is an error naming the case and frequency. ``mark``:
-        the frequency is marked ``unbounded`` in the table and the sweep goes on from the static
-        equilibrium; for cases that are parametrically unstable somewhere on the grid.
+        the frequency is marked ``unbounded`` in the table and the sweep goes on (from the
+        static equilibrium when |p~| passed the limit); for cases that are parametrically
+        unstable somewhere on the grid.
     """
 
     steps_per_period: int = 256
@@ -88,6 +92,7 @@ class SolverOptions:
     max_period: int = 32
     period_tol: float = 1e-5
     divergence_limit: float = 1e3
+    max_growth: float = 1.5
     locate_kinks: bool = True
     on_divergence: str = "error"
 
@@ -105,6 +110,7 @@ class SolverOptions:
         )
         _require(_finite("period_tol", self.period_tol) > 0, f"period_tol must be > 0, got {self.period_tol}")
         _require(_finite("divergence_limit", self.divergence_limit) > 0, "divergence_limit must be > 0")
+        _require(_finite("max_growth", self.max_growth) > 1, f"max_growth must be > 1, got {self.max_growth}")
         _require(self.on_divergence in ("error", "mark"), f"on_divergence must be error or mark, got {self.on_divergence!r}")
 
 
@@ -224,11 +230,14 @@ def sweep(
         float(p0), float(v0), options.steps_per_period, options.transient_periods, options.record_periods,
         options.divergence_limit, options.locate_kinks, options.on_divergence == "mark",
     )  # fmt: skip
+    growing = stats[:, 4] > options.max_growth
+    unbounded = unbounded | growing
+    stats[unbounded, :] = np.nan
     # An unbounded oscillation about a finite mean reaches the back side: "double".
     impact = np.array(["double" if u else impact_class(m) for u, m in zip(unbounded, stats[:, 2])], dtype=object)
     period = np.array([0 if u else poincare_period(x, options.max_period, options.period_tol)
                        for u, x in zip(unbounded, section)], dtype=np.int64)  # fmt: skip
-    return SweepResult(direction, omegas, *stats.T, impact, period, section, start, final, unbounded)
+    return SweepResult(direction, omegas, *stats[:, :4].T, impact, period, section, start, final, unbounded)
 
 
 @dataclass(frozen=True)
@@ -256,7 +265,7 @@ class FrequencyResponse:
             if s.status != "ok" and options.on_divergence == "error":
                 raise GearpipeError(
                     f"case {case}: the {s.direction} sweep diverged at omega = {s.failed_omega:g} "
-                    f"(|p~| passed {options.divergence_limit:g}); if the case is parametrically unstable there, "
+                    f"(|p~| passed {options.divergence_limit:g} or kept growing); if the case is parametrically unstable there, "
                     "set solver.on_divergence: mark to record such frequencies as unbounded"
                 )
 

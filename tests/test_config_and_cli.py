@@ -118,7 +118,7 @@ def test_cli_divergence_is_one_line_and_writes_nothing(tmp_path):
     r = gearpipe("sweep", "--config", cfg, "--study", "mean_load", "--case", "Tp-2", "--out", tmp_path / "s.parquet",
                  "--poincare", tmp_path / "p.parquet")  # fmt: skip
     assert r.returncode == 2
-    assert r.stderr.strip().splitlines()[-1].startswith("gearpipe: case mean_load/Tp-2: the up sweep diverged at omega = 2 (")
+    assert r.stderr.strip().splitlines()[-1].startswith("gearpipe: case mean_load/Tp-2: the up sweep diverged at omega = 1.9 (")
     assert sorted(p.name for p in tmp_path.iterdir()) == ["c.yaml"]
 
 

@@ -84,3 +84,28 @@ def test_divergence_names_case_and_frequency_or_is_marked():
 def test_bad_options_are_errors(make, message):
     with pytest.raises(GearpipeError, match=message):
         make()
+
+
+def test_unbounded_frequencies_are_where_floquet_theory_says():
+    # Reference: the LTV model is linear, so its response is unbounded exactly where the
+    # monodromy matrix of the homogeneous equation (DOP853, one period) has a multiplier
+    # |μ| > 1. gearpipe sees growth over its record: it must mark every frequency where μ clearly
+    # exceeds 1 and none where |μ| < 1.
+    mesh, pair = case(ka_1=0.3, lpa_1=0.0, lga_1=0.0)
+    omegas = FrequencyGrid(1.8, 2.2, 0.025).values()
+    result = sweep(mesh, pair, omegas, SolverOptions(on_divergence="mark"), nonlinear=False)
+    from gearpipe.eom import eq6a_coefficients
+
+    for w, unbounded in zip(omegas, result.unbounded):
+        def homogeneous(t, y):
+            c = eq6a_coefficients(mesh, pair, np.array([w * t]))
+            return [y[1], -c.damping[0] * y[1] - c.stiffness[0] * y[0]]
+
+        T = 2 * np.pi / w
+        M = np.column_stack([solve_ivp(homogeneous, (0, T), e, rtol=1e-10, atol=1e-12).y[:, -1] for e in np.eye(2)])
+        mu = max(abs(np.linalg.eigvals(M)))
+        if mu > 1.02:
+            assert unbounded, (w, mu)
+        elif mu < 1.0:
+            assert not unbounded, (w, mu)
+    assert result.unbounded.any() and not result.unbounded.all()

@@ -37,6 +37,7 @@ $defs:
       max_period: {type: integer}
       period_tol: {$ref: "#/$defs/number"}
       divergence_limit: {$ref: "#/$defs/number"}
+      max_growth: {$ref: "#/$defs/number"}
       locate_kinks: {type: boolean}
       on_divergence: {enum: [error, mark]}
 

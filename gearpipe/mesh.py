@@ -140,3 +140,65 @@ class HarmonicMeshModel:
             e=_series(self.e, theta),
             d2e=_series(self.e, theta, derivative=2),
         )
+
+
+def _periodic_spline(theta: np.ndarray, values: np.ndarray):
+    from scipy.interpolate import CubicSpline
+
+    return CubicSpline(np.append(theta, 2 * np.pi), np.append(values, values[0]), bc_type="periodic")
+
+
+@dataclass(frozen=True)
+class InterpolatedMeshModel:
+    """The "exact" mesh model: periodic cubic splines through condensed contact-analysis data.
+
+    Periodic cubic splines are C² over the mesh cycle, so d²e~/dθ² is continuous (MODEL.md §4).
+
+    Parameters
+    ----------
+    theta : array
+        Mesh phases of the samples, evenly spaced over [0, 2π), end excluded.
+    lambda_p, lambda_g, k, e : array
+        λp~, λg~, k~, e~ at those phases.
+    """
+
+    theta: np.ndarray
+    lambda_p: np.ndarray
+    lambda_g: np.ndarray
+    k: np.ndarray
+    e: np.ndarray
+
+    def __post_init__(self):
+        splines = {name: _periodic_spline(self.theta, getattr(self, name)) for name in ("lambda_p", "lambda_g", "k", "e")}
+        object.__setattr__(self, "_splines", splines)
+
+    def evaluate(self, theta: np.ndarray) -> MeshValues:
+        theta = np.asarray(theta, dtype=float)
+        wrapped = np.mod(theta, 2 * np.pi)
+        s = self._splines
+        return MeshValues(theta, s["lambda_p"](wrapped), s["lambda_g"](wrapped), s["k"](wrapped), s["e"](wrapped),
+                          s["e"](wrapped, 2))  # fmt: skip
+
+    def harmonics(self, n_harmonics: int) -> HarmonicMeshModel:
+        """Truncated Fourier series of the same samples: the N-harmonic model of this gear pair."""
+        return harmonic_truncation(self.theta, self.lambda_p, self.lambda_g, self.k, self.e, n_harmonics)
+
+
+def fourier_terms(values: np.ndarray, n_harmonics: int) -> tuple[Harmonic, ...]:
+    """Terms a_j cos(jθ + φ_j), j = 1..n, of samples evenly spaced over one period from θ = 0."""
+    spectrum = np.fft.rfft(np.asarray(values, dtype=float)) / len(values)
+    if n_harmonics >= len(spectrum) - 1:
+        raise GearpipeError(f"{n_harmonics} harmonics need more than {2 * n_harmonics} samples per mesh cycle")
+    return tuple(Harmonic(j, 2 * float(abs(spectrum[j])), float(np.angle(spectrum[j]))) for j in range(1, n_harmonics + 1))
+
+
+def harmonic_truncation(theta, lambda_p, lambda_g, k, e, n_harmonics: int) -> HarmonicMeshModel:
+    """N-harmonic mesh model from samples of λp~, λg~, k~ (means 1) and e~ at phases ``theta``.
+
+    The means are taken as 1 for λp~, λg~, k~ (they are normalised by their means) and dropped
+    for e~ (only e~'' enters Eq. 6a).
+    """
+    step = np.diff(theta)
+    if abs(theta[0]) > 1e-12 or np.abs(step - 2 * np.pi / len(theta)).max() > 1e-9:
+        raise GearpipeError("harmonic truncation needs samples evenly spaced over [0, 2π) starting at θ = 0")
+    return HarmonicMeshModel(*(fourier_terms(v, n_harmonics) for v in (lambda_p, lambda_g, k, e)))

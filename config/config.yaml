@@ -65,9 +65,59 @@ studies:
       Tp: [0.2, 2.0]
       eta: [0.1, 0.75, 1.5, 3.0, 6.0]
 
+  # ---- exact mesh model from contact analysis (MODEL.md §4) -----------------------------
+  exact_mesh_vs_harmonic:
+    title: Exact vs fundamental-harmonic mesh model
+    model: exact
+    vary:
+      load_case: [T125, T500]
+      mesh: [exact, harmonic_1]     # harmonic_1: first Fourier harmonic of the same data
+    solver: {on_divergence: mark}   # k~ varies strongly in the sample data (see exact_mesh_damping)
+  exact_mean_load:
+    title: Mean load, exact mesh model
+    model: exact
+    vary:
+      load_case: [T125, T200, T500, T1000]
+    solver: {on_divergence: mark}   # parametric instability near ω~ = 1 and 2 (see exact_mesh_damping)
+  exact_mesh_damping:
+    title: Mesh damping, exact mesh model at 125 N m
+    model: exact
+    vary:
+      load_case: [T125]
+      xi: [0.01, 0.03, 0.06, 0.12]
+    # The sample data's k~ varies by ±37 % at 125 N m (±29 % at 1000 N m), more than in the
+    # source's TCA data: the model is then parametrically unstable near ω~ = 2 and, at low
+    # damping, ω~ = 1, so such frequencies are recorded as unbounded.
+    solver: {on_divergence: mark}
+
 details:
   light_load_time_histories:     # the Tp~ = 0.2 time histories, increasing sweep
     study: mean_load
     case: {Tp: 0.2}
     direction: up
     omega: [0.55, 0.625, 0.7, 0.775, 0.85]
+  exact_loads:                   # each load case at ω~ = 1.975 (no case: one detail per case)
+    study: exact_mean_load
+    omega: [1.975]
+  exact_damping:                 # each damping value at ω~ = 1.8625
+    study: exact_mesh_damping
+    omega: [1.8625]
+
+# Gear pair and load cases of the exact-model studies. The shipped tables come from gearpipe's
+# own simplified contact model of the baseline hypoid pair (gearpipe sample-data), not from
+# a TCA program; replace them with your TCA output.
+exact:
+  gear_pair:
+    pinion_teeth: 10
+    gear_teeth: 43
+    pinion_inertia: 0.002          # kg m²
+    gear_inertia: 0.05             # kg m²
+    backlash: 2.0e-5               # total backlash 2b [m]
+    damping_ratio: 0.03            # mesh damping ratio ζ
+    pinion_axis: {point: [0.0, 0.0, 0.0], direction: [0.0, 0.0, 1.0]}
+    gear_axis: {point: [0.0318, 0.0, 0.16798635534354062], direction: [0.0, 1.0, 0.0]}
+  load_cases:
+    T125: data/hypoid/T125.csv
+    T200: data/hypoid/T200.csv
+    T500: data/hypoid/T500.csv
+    T1000: data/hypoid/T1000.csv

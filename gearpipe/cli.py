@@ -8,9 +8,12 @@ output file behind.
 from __future__ import annotations
 
 import argparse
+import json
 import sys
 import time
 from pathlib import Path
+
+import numpy as np
 
 from .errors import GearpipeError
 
@@ -59,14 +62,32 @@ def cmd_cases(args) -> None:
             print(f"{study.name}\t{c.name}" + (f"\t{c.to_json()}" if args.json else ""))
 
 
+def _case_model(spec, condensed_path):
+    """Mesh model, Eq. (6) groups and table parameters of a case; exact cases read their
+    condensed table (and its groups) from ``condensed_path``."""
+    if spec.model == "harmonic":
+        return spec.mesh_model(), spec.pair(), dict(spec.parameters), None
+    from .tables import read_table
+
+    if not condensed_path:
+        raise GearpipeError(f"case {spec.study}/{spec.name} uses the exact mesh model: give --condensed TABLE")
+    condensed = read_table(condensed_path)
+    groups = condensed.attrs["gearpipe"]["parameters"]["groups"]
+    pair = spec.pair(groups)
+    params = {**spec.parameters, "Tp": pair.Tp, "xi": pair.xi, "eta": pair.eta,
+              "pinion_torque": groups["pinion_torque"], "omega_n": groups["omega_n"]}  # fmt: skip
+    return spec.mesh_model(condensed), pair, params, condensed.attrs["gearpipe"]["parameters"]
+
+
 def cmd_sweep(args) -> None:
     from .sweep import frequency_response
 
     spec = _case_spec(args)
+    mesh, pair, params, exact = _case_model(spec, args.condensed)
     n = len(spec.grid.values())
     _log(f"{spec.study}/{spec.name}: increasing, decreasing and LTV sweeps over {n} frequencies")
     start = time.perf_counter()
-    result = frequency_response(spec.mesh_model(), spec.pair(), spec.grid, spec.solver, spec.parameters)
+    result = frequency_response(mesh, pair, spec.grid, spec.solver, params)
     result.raise_for_status(f"{spec.study}/{spec.name}", spec.solver)
     _log(f"{spec.study}/{spec.name}: done in {time.perf_counter() - start:.2f} s")
     for s in result.sweeps:
@@ -74,7 +95,12 @@ def cmd_sweep(args) -> None:
             _log(f"{spec.study}/{spec.name}: {s.direction} sweep unbounded at {s.unbounded.sum()} frequencies "
                  f"from omega = {s.failed_omega:g}")  # fmt: skip
     meta = _case_metadata(spec)
-    _write_all([(result.to_pandas(), args.out, "sweep", meta),
+    table = result.to_pandas()
+    if exact:  # physical units: mesh frequency and pinion speed of each row
+        table["mesh_frequency_hz"] = table["omega"] * params["omega_n"] / (2 * np.pi)
+        table["pinion_speed_rpm"] = table["mesh_frequency_hz"] * 60 / exact["gear_pair"]["pinion_teeth"]
+        meta["groups"] = exact["groups"]
+    _write_all([(table, args.out, "sweep", meta),
                 (result.poincare_to_pandas(), args.poincare, "poincare", meta)])  # fmt: skip
 
 
@@ -112,6 +138,7 @@ def cmd_detail(args) -> None:
     from .tables import read_table
 
     spec = _case_spec(args)
+    mesh, pair, _, exact = _case_model(spec, args.condensed)
     poincare = read_table(args.poincare)
     details = []
     for w in args.omega:
@@ -119,13 +146,21 @@ def cmd_detail(args) -> None:
         if row.empty or row[["p", "dp"]].isna().any(axis=None):
             raise GearpipeError(f"{args.poincare}: no {args.direction} Poincaré point at omega = {w:g}")
         state = (float(row["p"].iloc[0]), float(row["dp"].iloc[0]))
-        d = steady_state_detail(spec.mesh_model(), spec.pair(), w, state, spec.solver,
+        d = steady_state_detail(mesh, pair, w, state, spec.solver,
                                 nonlinear=args.direction != "ltv", direction=args.direction)  # fmt: skip
         _log(f"{spec.study}/{spec.name} at omega = {w:g} ({args.direction}): {d.steady_state}, period {d.period}, impacts {d.impact}")
         details.append(d)
     meta = {**_case_metadata(spec), "direction": args.direction, "omega": list(args.omega)}
+    time_table = pd.concat([d.to_pandas() for d in details], ignore_index=True)
+    if exact:
+        from .condense import MeshGroups
+        from .steady_state import physical_response
+
+        groups = MeshGroups(**exact["groups"])
+        time_table = pd.concat([physical_response(d, mesh, pair, groups) for d in details], ignore_index=True)
+        meta["groups"] = exact["groups"]
     _write_all([
-        (pd.concat([d.to_pandas() for d in details], ignore_index=True), args.out_time, "detail-time", meta),
+        (time_table, args.out_time, "detail-time", meta),
         (pd.concat([d.spectrum_to_pandas() for d in details], ignore_index=True), args.out_spectrum, "detail-spectrum", meta),
     ])  # fmt: skip
 
@@ -137,13 +172,21 @@ def cmd_figure(args) -> None:
     kind = args.kind
     if kind == "dead-zone":
         fig = figures.dead_zone_figure()
-    elif kind in ("frequency-response", "steady-state-map"):
+    elif kind in ("frequency-response", "steady-state-map", "impact-map"):
         if len(args.tables) != 1:
             raise GearpipeError(f"figure {kind} takes one study map table")
         study_map = read_table(args.tables[0])
         m = study_map.attrs["gearpipe"]["parameters"]
-        draw = figures.frequency_response_figure if kind == "frequency-response" else figures.steady_state_map_figure
-        fig = draw(study_map, m["varied"], m.get("title", ""))
+        if kind == "frequency-response":
+            fig = figures.frequency_response_figure(study_map, m["varied"], m.get("title", ""))
+        else:
+            column = "steady_state" if kind == "steady-state-map" else "impact"
+            fig = figures.class_map_figure(study_map, m["varied"], column, m.get("title", ""))
+    elif kind == "mesh-parameters":
+        tables = [read_table(p) for p in args.tables]
+        if not tables:
+            raise GearpipeError("figure mesh-parameters takes condensed tables")
+        fig = figures.mesh_parameters_figure({t.attrs["gearpipe"]["parameters"]["load_case"]: t for t in tables})
     elif kind == "detail":
         if len(args.tables) != 2 or args.omega is None:
             raise GearpipeError("figure detail takes the time and spectrum tables of a detail and --omega")
@@ -163,6 +206,50 @@ def cmd_figure(args) -> None:
     else:  # argparse restricts the choices
         raise GearpipeError(f"unknown figure {kind}")
     figures.save_figure(fig, args.out)
+
+
+def _gear_pair(args):
+    from .config import load_config
+    from .contact import GearPair
+
+    if args.pair:
+        try:
+            return GearPair.from_config(json.loads(args.pair))
+        except (ValueError, KeyError, TypeError) as exc:
+            raise GearpipeError(f"--pair is not the JSON of a gear pair ({exc})") from None
+    if not args.config:
+        raise GearpipeError("give --pair JSON or --config FILE (with an exact: section)")
+    wf = load_config(args.config)
+    if wf.gear_pair is None:
+        raise GearpipeError(f"{args.config}: no exact.gear_pair")
+    return wf.gear_pair
+
+
+def cmd_condense(args) -> None:
+    from dataclasses import asdict
+
+    from .condense import condense, mesh_groups
+    from .contact import read_contact_table
+
+    pair = _gear_pair(args)
+    cells = read_contact_table(args.table, pair)
+    condensed = condense(cells, pair, source=str(args.table))
+    groups = mesh_groups(condensed, pair, float(cells["pinion_torque"].iloc[0]))
+    _log(f"{args.table}: {len(condensed)} roll angles; Tp~ = {groups.Tp:.4g}, xi = {groups.xi:.4g}, "
+         f"eta = {groups.eta:.4g}, omega_n = {groups.omega_n:.6g} rad/s")  # fmt: skip
+    meta = {"source": str(args.table), "load_case": args.name or Path(args.table).stem, "gear_pair": asdict(pair),
+            "groups": groups.to_dict()}  # fmt: skip
+    import pandas as pd
+
+    _write_all([(condensed, args.out, "condensed", meta),
+                (pd.DataFrame([{"load_case": meta["load_case"], **groups.to_dict()}]), args.groups, "groups", meta)])  # fmt: skip
+
+
+def cmd_sample_data(args) -> None:
+    from .sample_data import write_sample_data
+
+    for path in write_sample_data(args.out):
+        _log(f"wrote {path}")
 
 
 def cmd_inspect(args) -> None:
@@ -208,7 +295,21 @@ def build_parser() -> argparse.ArgumentParser:
     case_args(p)
     p.add_argument("--out", required=True, help="sweep table (Parquet)")
     p.add_argument("--poincare", required=True, help="Poincaré table (Parquet)")
+    p.add_argument("--condensed", help="condensed table of the load case (exact-model cases)")
     p.set_defaults(func=cmd_sweep)
+
+    p = sub.add_parser("condense", help="contact-cell table to mesh parameters per roll angle (Eqs. 20-28)")
+    p.add_argument("table", help="contact-cell table (CSV or Parquet)")
+    p.add_argument("--pair", help="gear pair as JSON (the exact.gear_pair section of the config)")
+    p.add_argument("--config", help="config file with an exact.gear_pair section, instead of --pair")
+    p.add_argument("--name", help="load-case name (default: the file's stem)")
+    p.add_argument("--out", required=True, help="condensed table (Parquet)")
+    p.add_argument("--groups", required=True, help="one-row table of the Eq. (6) groups (Parquet)")
+    p.set_defaults(func=cmd_condense)
+
+    p = sub.add_parser("sample-data", help="rewrite gearpipe's sample contact tables (simplified models, not TCA)")
+    p.add_argument("--out", default="data", help="folder (default: data)")
+    p.set_defaults(func=cmd_sample_data)
 
     p = sub.add_parser("map", help="combine the sweep tables of a study into its map table")
     p.add_argument("sweeps", nargs="+", help="sweep tables of one study")
@@ -219,6 +320,7 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("detail", help="steady-state detail of one case at chosen frequencies")
     case_args(p)
     p.add_argument("--poincare", required=True, help="the case's Poincaré table, from 'gearpipe sweep'")
+    p.add_argument("--condensed", help="condensed table of the load case (exact-model cases)")
     p.add_argument("--direction", default="up", choices=["up", "down", "ltv"])
     p.add_argument("--omega", type=float, nargs="+", required=True, help="frequencies (points of the grid)")
     p.add_argument("--out-time", required=True, help="time-history table (Parquet)")
@@ -226,7 +328,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=cmd_detail)
 
     p = sub.add_parser("figure", help="draw a figure from tables as PNG")
-    p.add_argument("kind", choices=["frequency-response", "steady-state-map", "detail", "time-histories", "dead-zone"])
+    p.add_argument("kind", choices=["frequency-response", "steady-state-map", "impact-map", "mesh-parameters", "detail",
+                                    "time-histories", "dead-zone"])  # fmt: skip
     p.add_argument("tables", nargs="*", help="input tables (see README)")
     p.add_argument("--omega", type=float, help="frequency, for 'detail'")
     p.add_argument("--out", required=True, help="PNG file")

@@ -18,9 +18,10 @@ from typing import Any, Mapping
 
 import yaml
 
+from .contact import GearPair
 from .eom import GearPairParameters
 from .errors import GearpipeError
-from .mesh import HARMONIC_FAMILIES, HarmonicMeshModel
+from .mesh import HARMONIC_FAMILIES, HarmonicMeshModel, InterpolatedMeshModel, MeshModel
 from .sweep import DIRECTIONS, FrequencyGrid, SolverOptions
 
 SCHEMA_PATH = Path(__file__).parent / "schemas" / "config.schema.yaml"
@@ -38,7 +39,19 @@ PARAMETER_DOCS: dict[str, tuple[str, str]] = {
     "phig": ("rad", "phase φg_j of harmonic j of λg~"),
     "phik": ("rad", "phase φk_j of harmonic j of k~"),
     "phie": ("rad", "phase φe_j of harmonic j of e~"),
+    "load_case": ("", "contact-analysis load case (exact-model studies)"),
+    "mesh": ("", "mesh model: exact (interpolated contact data) or harmonic_N (its first N harmonics)"),
 }
+EXACT_VARY = ("load_case", "mesh", "xi")
+
+
+def mesh_harmonics(kind: str) -> int | None:
+    """None for the ``exact`` mesh model, N for ``harmonic_N``; an error otherwise."""
+    if kind == "exact":
+        return None
+    if kind.startswith("harmonic_") and kind[9:].isdigit() and int(kind[9:]) >= 1:
+        return int(kind[9:])
+    raise GearpipeError(f"mesh must be exact or harmonic_N (N ≥ 1), got {kind!r}")
 
 
 def _fail(source: str, where: str, message: str) -> GearpipeError:
@@ -71,11 +84,18 @@ class CaseSpec:
     solver: SolverOptions = SolverOptions()
     model: str = "harmonic"
 
-    def mesh_model(self) -> HarmonicMeshModel:
-        return HarmonicMeshModel.from_parameters(self.parameters)
+    def mesh_model(self, condensed=None) -> MeshModel:
+        """The case's mesh model; exact-model cases need their ``condensed`` table."""
+        if self.model == "harmonic":
+            return HarmonicMeshModel.from_parameters(self.parameters)
+        exact = InterpolatedMeshModel(*(condensed[c].to_numpy() for c in ("theta", "lambda_p_t", "lambda_g_t", "k_t", "e_t")))
+        n = mesh_harmonics(self.parameters.get("mesh", "exact"))
+        return exact if n is None else exact.harmonics(n)
 
-    def pair(self) -> GearPairParameters:
-        p = self.parameters
+    def pair(self, groups: Mapping | None = None) -> GearPairParameters:
+        """Eq. (6) groups: the case's own, or for exact-model cases those of its load case
+        (``groups``, from the condensed table) with ``xi`` replaced when the case varies it."""
+        p = {**(groups or {}), **{k: v for k, v in self.parameters.items() if k in ("Tp", "xi", "eta")}}
         return GearPairParameters(Tp=p["Tp"], xi=p["xi"], eta=p["eta"])
 
     def to_json(self) -> str:
@@ -124,6 +144,8 @@ class DetailSpec:
 class WorkflowConfig:
     studies: dict[str, Study]
     details: dict[str, DetailSpec] = field(default_factory=dict)
+    gear_pair: GearPair | None = None
+    load_cases: dict[str, str] = field(default_factory=dict)
 
     def case(self, study: str, case: str) -> CaseSpec:
         if study not in self.studies:
@@ -133,7 +155,7 @@ class WorkflowConfig:
 
 def case_name(varied: Mapping[str, float]) -> str:
     """File-name-safe case name such as ``Tp-0.2_xi-0.01``."""
-    return "_".join(f"{k}-{float(v):.12g}" for k, v in varied.items())
+    return "_".join(f"{k}-{v}" if isinstance(v, str) else f"{k}-{float(v):.12g}" for k, v in varied.items())
 
 
 def _check_finite(node: Any, where: str, source: str) -> None:
@@ -145,6 +167,33 @@ def _check_finite(node: Any, where: str, source: str) -> None:
             _check_finite(v, f"{where}[{i}]", source)
     elif isinstance(node, float) and not math.isfinite(node):
         raise _fail(source, where, f"must be a finite number, got {node}")
+
+
+def _same(a, b) -> bool:
+    if isinstance(a, str) or isinstance(b, str):
+        return a == b
+    return a is not None and math.isclose(a, b)
+
+
+def _check_vary(vary: Mapping, model: str, load_cases: Mapping, where: str, source: str) -> None:
+    """Varied keys and values allowed for the study's mesh model."""
+    for key, values in vary.items():
+        if model == "exact" and key not in EXACT_VARY:
+            raise _fail(source, f"{where}.vary.{key}", f"exact-model studies vary only {', '.join(EXACT_VARY)}")
+        texts = key in ("load_case", "mesh")
+        if model == "harmonic" and texts:
+            raise _fail(source, f"{where}.vary.{key}", "only exact-model studies (model: exact) vary this")
+        for v in values:
+            if texts != isinstance(v, str):
+                raise _fail(source, f"{where}.vary.{key}", f"{v!r} should be {'a name' if texts else 'a number'}")
+            if key == "load_case" and v not in load_cases:
+                raise _fail(source, f"{where}.vary.load_case", f"no load case {v!r} under exact.load_cases")
+            if key == "mesh":
+                _with_context(source, f"{where}.vary.mesh", lambda: mesh_harmonics(v))
+            if key == "xi" and v < 0:
+                raise _fail(source, f"{where}.vary.xi", f"xi must be ≥ 0, got {v}")
+    if model == "exact" and "load_case" not in vary:
+        raise _fail(source, f"{where}.vary", "an exact-model study must vary load_case")
 
 
 def _check_parameters(params: Mapping[str, float], where: str, source: str) -> None:
@@ -199,9 +248,15 @@ def parse_config(config: Mapping, source: str = "config") -> WorkflowConfig:
         grid = _with_context(source, f"{where}.grid", lambda: FrequencyGrid(**{**base_grid, **s.get("grid", {})}))
         solver = _with_context(source, f"{where}.solver", lambda: SolverOptions(**{**base_solver, **s.get("solver", {})}))
         names = tuple(s["vary"])
+        model = s.get("model", "harmonic")
+        _check_vary(s["vary"], model, config.get("exact", {}).get("load_cases", {}), where, source)
         cases = []
         for values in itertools.product(*(s["vary"][n] for n in names)):
-            varied = dict(zip(names, map(float, values)))
+            varied = {n: v if isinstance(v, str) else float(v) for n, v in zip(names, values)}
+            if model == "exact":
+                name = case_name(varied)
+                cases.append(CaseSpec(sname, name, dict(varied), varied, grid, solver, model))
+                continue
             params = {**baseline, **varied}
             for target, src in s.get("tie", {}).items():
                 if src not in params:
@@ -209,7 +264,7 @@ def parse_config(config: Mapping, source: str = "config") -> WorkflowConfig:
                 params[target] = params[src]
             name = case_name(varied)
             _check_parameters(params, f"{where} case {name}", source)
-            cases.append(CaseSpec(sname, name, params, varied, grid, solver, s.get("model", "harmonic")))
+            cases.append(CaseSpec(sname, name, params, varied, grid, solver, model))
         if len({c.name for c in cases}) != len(cases):
             raise _fail(source, f"{where}.vary", "lists a value twice")
         studies[sname] = Study(sname, s.get("title", sname.replace("_", " ")), names, tuple(cases))
@@ -219,20 +274,24 @@ def parse_config(config: Mapping, source: str = "config") -> WorkflowConfig:
         if d["study"] not in studies:
             raise _fail(source, f"{where}.study", f"no study {d['study']!r}")
         study = studies[d["study"]]
-        match = [c for c in study.cases if all(math.isclose(c.parameters.get(k, math.nan), v) for k, v in d["case"].items())]
-        if len(match) != 1:
+        wanted = d.get("case", {})
+        match = [c for c in study.cases if all(_same(c.parameters.get(k), v) for k, v in wanted.items())]
+        if "case" in d and len(match) != 1:
             raise _fail(source, f"{where}.case", f"matches {len(match)} cases of study {study.name}, not one")
         direction = d.get("direction", "up")
-        grid = match[0].grid.values()
+        grid = study.cases[0].grid.values()
         omegas = []
         for w in d["omega"]:
             nearest = float(grid[abs(grid - w).argmin()])
             if abs(nearest - w) > 1e-9:
                 raise _fail(source, f"{where}.omega", f"{w} is not on the study's frequency grid (nearest {nearest:g})")
             omegas.append(nearest)
-        assert direction in DIRECTIONS
-        details[dname] = DetailSpec(dname, match[0], direction, tuple(omegas))
-    return WorkflowConfig(studies, details)
+        for c in match:
+            name = dname if "case" in d else f"{dname}-{c.name}"
+            details[name] = DetailSpec(name, c, direction, tuple(omegas))
+    exact = config.get("exact")
+    pair = _with_context(source, "exact.gear_pair", lambda: GearPair.from_config(exact["gear_pair"])) if exact else None
+    return WorkflowConfig(studies, details, pair, dict(exact["load_cases"]) if exact else {})
 
 
 def load_config(path: str | Path) -> WorkflowConfig:

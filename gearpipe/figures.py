@@ -56,7 +56,8 @@ def _last_periods(time: pd.DataFrame, n: int) -> pd.DataFrame:
 
 def case_label(varied: dict) -> str:
     names = {"Tp": "Tp~", "xi": "ξ", "eta": "η", "ka_1": "ka1", "ea_1": "ea1", "lpa_1": "λpa1=λga1"}
-    return ", ".join(f"{names.get(k, k)} = {v:g}" for k, v in varied.items())
+    return ", ".join(f"{names.get(k, k)} = {v:g}" if isinstance(v, float) else f"{names.get(k, k)}: {v}"
+                     for k, v in varied.items())  # fmt: skip
 
 
 def plot_frequency_response(ax, sweep: pd.DataFrame, markers: bool = True, every: int = 2) -> None:
@@ -75,6 +76,10 @@ def plot_frequency_response(ax, sweep: pd.DataFrame, markers: bool = True, every
             if len(sel):
                 marker, filled = IMPACT_MARKERS[(cls, direction)]
                 _scatter(ax, sel["omega"], sel["rms"], marker, filled, f"{IMPACT_NAMES[cls]} ({direction})")
+    # An LTV curve near a parametric instability can dwarf the NLTV response: scale to the latter.
+    nltv = sweep.loc[sweep["direction"] != "ltv", "rms"].max()
+    if np.isfinite(nltv) and sweep["rms"].max() > 1.5 * nltv:
+        ax.set_ylim(0, 1.25 * nltv)
     ax.set_xlabel("ω~")
     ax.set_ylabel("p~ rms")
 
@@ -93,7 +98,7 @@ def _panel_grid(cases: list[dict]) -> tuple[int, int, list[tuple[int, int]]]:
 
 def _case_tables(study_map: pd.DataFrame, varied: list[str]):
     for name, d in study_map.groupby("case", sort=False):
-        yield name, {k: float(d[k].iloc[0]) for k in varied}, d
+        yield name, {k: d[k].iloc[0] if isinstance(d[k].iloc[0], str) else float(d[k].iloc[0]) for k in varied}, d
 
 
 def frequency_response_figure(study_map: pd.DataFrame, varied: list[str], title: str = "") -> plt.Figure:
@@ -116,24 +121,31 @@ def frequency_response_figure(study_map: pd.DataFrame, varied: list[str], title:
     return fig
 
 
-def steady_state_map_figure(study_map: pd.DataFrame, varied: list[str], title: str = "") -> plt.Figure:
-    """Steady-state class against ω~, one row per case (increasing above, decreasing below)."""
+def class_map_figure(study_map: pd.DataFrame, varied: list[str], column: str = "steady_state", title: str = "") -> plt.Figure:
+    """Class of each swept state against ω~, one row per case (increasing above, decreasing below).
+
+    ``column`` is ``steady_state`` (the steady-state map) or ``impact`` (the impact map).
+    """
+    markers = STEADY_STATE_MARKERS if column == "steady_state" else IMPACT_MARKERS
+    names = {} if column == "steady_state" else IMPACT_NAMES
+    classes = list(dict.fromkeys(cls for cls, _ in markers))
     cases = list(_case_tables(study_map, varied))
     fig, ax = plt.subplots(figsize=(11, 0.55 * len(cases) + 1.6))
     seen = set()
     for row, (name, values, d) in enumerate(cases):
         for direction, offset in (("up", 0.17), ("down", -0.17)):
             s = d[d["direction"] == direction]
-            unbounded = s[s["steady_state"] == "unbounded"]
+            unbounded = s[s["status"] == "unbounded"] if "status" in s else s.iloc[:0]
             if len(unbounded):
                 ax.plot(unbounded["omega"], np.full(len(unbounded), row + offset), "x", color="tab:red", ms=4,
                         label=None if "unbounded" in seen else "unbounded")  # fmt: skip
                 seen.add("unbounded")
-            for cls in ("period-one", "period-n", "quasi-periodic-or-chaotic"):
-                sel = s[s["steady_state"] == cls]
+            s = s.drop(unbounded.index)
+            for cls in classes:
+                sel = s[s[column] == cls]
                 if len(sel):
-                    marker, filled = STEADY_STATE_MARKERS[(cls, direction)]
-                    label = f"{cls} ({direction})"
+                    marker, filled = markers[(cls, direction)]
+                    label = f"{names.get(cls, cls)} ({direction})"
                     _scatter(ax, sel["omega"], np.full(len(sel), row + offset), marker, filled,
                              None if label in seen else label, size=10)  # fmt: skip
                     seen.add(label)
@@ -142,6 +154,24 @@ def steady_state_map_figure(study_map: pd.DataFrame, varied: list[str], title: s
     ax.set_xlabel("ω~")
     ax.legend(loc="center left", bbox_to_anchor=(1.01, 0.5), fontsize=7, frameon=False)
     ax.set_title(title)
+    fig.tight_layout()
+    return fig
+
+
+def mesh_parameters_figure(condensed: dict[str, pd.DataFrame]) -> plt.Figure:
+    """λp~, λg~, k~ and e~ against pinion roll angle over one mesh cycle, one line per load case."""
+    fig, axes = plt.subplots(2, 2, figsize=(9, 6), sharex=True)
+    styles = ["-", "--", "-.", ":", (0, (5, 1)), (0, (1, 1))]
+    for (label, c), ls in zip(condensed.items(), styles * 4):
+        x = np.degrees(c["roll_angle"] - c["roll_angle"].iloc[0])
+        for ax, col in zip(axes.flat, ("lambda_p_t", "lambda_g_t", "k_t", "e_t")):
+            ax.plot(np.append(x, x.iloc[-1] + x.iloc[1]), np.append(c[col], c[col].iloc[0]), color="k", ls=ls, lw=1,
+                    label=label)  # fmt: skip
+    for ax, name in zip(axes.flat, ("λp~", "λg~", "k~", "e~ = e/b")):
+        ax.set_ylabel(name)
+    for ax in axes[1]:
+        ax.set_xlabel("pinion roll angle [deg]")
+    axes[0][0].legend(fontsize=8)
     fig.tight_layout()
     return fig
 

@@ -133,11 +133,11 @@ def conjugate_normals(r: np.ndarray, pair: GearPair, pressure_angle: float) -> n
 
 def hypoid_cells(
     roll_angles: int = 64,
-    contact_ratio: float = 2.4,
+    contact_ratio: float = 2.8,
     cells_per_line: int = 9,
-    path_length: float = 0.030,
+    path_length: float = 0.015,
     line_length: float = 0.004,
-    path_ease_off: float = 100e-6,
+    path_ease_off: float = 60e-6,
     crowning: float = 0.0,
     pressure_angle: float = 20.0,
     path_tilt: float = 0.0,

@@ -108,3 +108,20 @@ def steady_state_detail(
     return SteadyStateDetail(
         float(omega), direction, index * (2 * np.pi / (omega * n)), out_p, out_v, poincare, order, amplitude, period
     )
+
+
+def physical_response(detail: SteadyStateDetail, mesh: MeshModel, pair: GearPairParameters, groups) -> pd.DataFrame:
+    """Time-history table of an exact-model detail with physical columns added.
+
+    ``dte_um``: dynamic transmission error δ = b (p~ + e~(θ)) [µm]; ``mesh_force_n``: dynamic
+    mesh force k_m(θ) b f(p~) + c_m b ωn p~' along the LOA [N], with c_m for the case's ξ.
+    ``groups`` is the load case's :class:`gearpipe.condense.MeshGroups`.
+    """
+    from .eom import dead_zone
+
+    df = detail.to_pandas()
+    m = mesh.evaluate(detail.omega * detail.t)
+    c_m = groups.c_m * pair.xi / groups.xi if groups.xi > 0 else 0.0
+    df["dte_um"] = groups.b * (detail.p + m.e) * 1e6
+    df["mesh_force_n"] = groups.k_mm * m.k * groups.b * dead_zone(detail.p) + c_m * groups.b * groups.omega_n * detail.dp
+    return df

@@ -13,6 +13,17 @@ $defs:
   parameter_name:
     type: string
     pattern: "^(Tp|xi|eta|(lpa|lga|ka|ea|phip|phig|phik|phie)_[1-9][0-9]*)$"
+  vary_name:
+    type: string
+    description: A case parameter, or for exact-model studies load_case, mesh or xi.
+    pattern: "^(Tp|xi|eta|load_case|mesh|(lpa|lga|ka|ea|phip|phig|phik|phie)_[1-9][0-9]*)$"
+  axis:
+    type: object
+    additionalProperties: false
+    required: [point, direction]
+    properties:
+      point: {type: array, items: {$ref: "#/$defs/number"}, minItems: 3, maxItems: 3}
+      direction: {type: array, items: {$ref: "#/$defs/number"}, minItems: 3, maxItems: 3}
   parameters:
     type: object
     description: Case parameters by name (Tp, xi, eta, and harmonic terms such as ka_1, phik_1).
@@ -47,6 +58,31 @@ properties:
     required: [Tp, xi, eta]
   grid: {$ref: "#/$defs/grid"}
   solver: {$ref: "#/$defs/solver"}
+  exact:
+    type: object
+    description: Gear pair and contact-analysis load cases of the exact-model studies.
+    additionalProperties: false
+    required: [gear_pair, load_cases]
+    properties:
+      gear_pair:
+        type: object
+        additionalProperties: false
+        required: [pinion_teeth, gear_teeth, pinion_inertia, gear_inertia, backlash, damping_ratio, pinion_axis, gear_axis]
+        properties:
+          pinion_teeth: {type: integer, minimum: 1}
+          gear_teeth: {type: integer, minimum: 1}
+          pinion_inertia: {type: number, exclusiveMinimum: 0}
+          gear_inertia: {type: number, exclusiveMinimum: 0}
+          backlash: {type: number, exclusiveMinimum: 0}
+          damping_ratio: {type: number, minimum: 0}
+          pinion_axis: {$ref: "#/$defs/axis"}
+          gear_axis: {$ref: "#/$defs/axis"}
+      load_cases:
+        type: object
+        description: Contact-cell table (CSV or Parquet) of each load case, by name.
+        minProperties: 1
+        propertyNames: {pattern: "^[A-Za-z][A-Za-z0-9_]*$"}
+        additionalProperties: {type: string}
   studies:
     type: object
     description: Studies by name; each is the cartesian product of its varied values.
@@ -58,15 +94,15 @@ properties:
       required: [vary]
       properties:
         title: {type: string}
-        model: {enum: [harmonic]}
+        model: {enum: [harmonic, exact]}
         vary:
           type: object
           minProperties: 1
-          propertyNames: {$ref: "#/$defs/parameter_name"}
+          propertyNames: {$ref: "#/$defs/vary_name"}
           additionalProperties:
             type: array
             minItems: 1
-            items: {$ref: "#/$defs/number"}
+            items: {type: [number, string]}
         tie:
           type: object
           description: Parameters set equal to another parameter of the same case, e.g. {lga_1 lpa_1}.
@@ -81,10 +117,14 @@ properties:
     additionalProperties:
       type: object
       additionalProperties: false
-      required: [study, case, omega]
+      required: [study, omega]
       properties:
         study: {type: string}
-        case: {$ref: "#/$defs/parameters"}
+        case:
+          type: object
+          description: Values that pick one case; without it, a detail for every case of the study.
+          propertyNames: {$ref: "#/$defs/vary_name"}
+          additionalProperties: {type: [number, string]}
         direction: {enum: [up, down, ltv]}
         omega:
           type: array

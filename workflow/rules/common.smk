@@ -26,7 +26,8 @@ RESULTS = "results"
 wildcard_constraints:
     study="[A-Za-z][A-Za-z0-9_]*",
     case="[A-Za-z0-9_.+-]+",
-    detail="[A-Za-z][A-Za-z0-9_]*",
+    detail="[A-Za-z][A-Za-z0-9_.+-]*",
+    load_case="[A-Za-z][A-Za-z0-9_]*",
     omega="[0-9]+(\\.[0-9]+)?",
 
 
@@ -43,10 +44,29 @@ def detail_case(wildcards):
     return WF.details[wildcards.detail].case
 
 
+def condensed_table(case):
+    """The condensed table an exact-model case needs (none for a harmonic case)."""
+    if case.model != "exact":
+        return []
+    return [f"{RESULTS}/exact/condensed/{case.parameters['load_case']}.parquet"]
+
+
+def condensed_arg(paths):
+    return f"--condensed {paths[0]}" if paths else ""
+
+
+def gear_pair_json(wildcards):
+    import json
+
+    return json.dumps(config["exact"]["gear_pair"], separators=(",", ":"))
+
+
 def all_outputs():
     out = [f"{RESULTS}/figures/dead_zone.png"]
     for study in WF.studies:
-        out += [f"{RESULTS}/{study}/frequency_response.png", f"{RESULTS}/{study}/steady_state_map.png"]
+        out += [f"{RESULTS}/{study}/{fig}.png" for fig in ("frequency_response", "steady_state_map", "impact_map")]
+    if WF.load_cases:
+        out.append(f"{RESULTS}/exact/mesh_parameters.png")
     for name, d in WF.details.items():
         out.append(f"{RESULTS}/details/{name}/time_histories.png")
         out += [f"{RESULTS}/details/{name}/steady_state_omega-{w:g}.png" for w in d.omegas]

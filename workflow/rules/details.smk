@@ -2,6 +2,7 @@ rule detail:
     """Time history and spectrum of one case at the detail frequencies, from its Poincaré table."""
     input:
         poincare=lambda w: f"{RESULTS}/{detail_case(w).study}/poincare/{detail_case(w).name}.parquet",
+        condensed=lambda w: condensed_table(detail_case(w)),
     output:
         time=f"{RESULTS}/details/{{detail}}/time.parquet",
         spectrum=f"{RESULTS}/details/{{detail}}/spectrum.parquet",
@@ -9,11 +10,12 @@ rule detail:
         spec=lambda w: detail_case(w).to_json(),
         direction=lambda w: WF.details[w.detail].direction,
         omega=lambda w: " ".join(f"{x:g}" for x in WF.details[w.detail].omegas),
+        condensed=lambda w, input: condensed_arg(input.condensed),
     log:
         f"{RESULTS}/logs/detail/{{detail}}.log",
     resources:
         mem_mb=500,
         runtime=5,
     shell:
-        "{GEARPIPE} detail --spec {params.spec:q} --poincare {input.poincare} --direction {params.direction}"
+        "{GEARPIPE} detail --spec {params.spec:q} {params.condensed} --poincare {input.poincare} --direction {params.direction}"
         " --omega {params.omega} --out-time {output.time} --out-spectrum {output.spectrum} 2> {log}"

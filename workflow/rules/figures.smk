@@ -30,6 +30,38 @@ rule steady_state_map_figure:
         "{GEARPIPE} figure steady-state-map {input} --out {output} 2> {log}"
 
 
+rule impact_map_figure:
+    input:
+        f"{RESULTS}/{{study}}/map.parquet",
+    output:
+        report(
+            f"{RESULTS}/{{study}}/impact_map.png",
+            caption="../report/impact_map.rst",
+            category="Impact maps",
+            labels={"study": "{study}"},
+        ),
+    log:
+        f"{RESULTS}/logs/figure/{{study}}_impact_map.log",
+    shell:
+        "{GEARPIPE} figure impact-map {input} --out {output} 2> {log}"
+
+
+rule mesh_parameters_figure:
+    input:
+        lambda w: [f"{RESULTS}/exact/condensed/{name}.parquet" for name in WF.load_cases],
+    output:
+        report(
+            f"{RESULTS}/exact/mesh_parameters.png",
+            caption="../report/mesh_parameters.rst",
+            category="Model",
+            labels={"figure": "mesh parameters"},
+        ),
+    log:
+        f"{RESULTS}/logs/figure/mesh_parameters.log",
+    shell:
+        "{GEARPIPE} figure mesh-parameters {input} --out {output} 2> {log}"
+
+
 rule detail_figure:
     input:
         time=f"{RESULTS}/details/{{detail}}/time.parquet",

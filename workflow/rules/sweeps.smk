@@ -1,17 +1,40 @@
+rule condense:
+    """Contact cells of one load case to mesh parameters per roll angle and its Eq. (6) groups."""
+    input:
+        lambda w: WF.load_cases[w.load_case],
+    output:
+        condensed=f"{RESULTS}/exact/condensed/{{load_case}}.parquet",
+        groups=f"{RESULTS}/exact/condensed/{{load_case}}_groups.parquet",
+    params:
+        pair=gear_pair_json,
+    log:
+        f"{RESULTS}/logs/condense/{{load_case}}.log",
+    resources:
+        mem_mb=500,
+        runtime=5,
+    shell:
+        "{GEARPIPE} condense {input} --pair {params.pair:q} --name {wildcards.load_case}"
+        " --out {output.condensed} --groups {output.groups} 2> {log}"
+
+
 rule sweep:
     """Increasing, decreasing and LTV sweeps of one case: its sweep and Poincaré tables."""
+    input:
+        condensed=lambda w: condensed_table(WF.case(w.study, w.case)),
     output:
         sweep=f"{RESULTS}/{{study}}/sweeps/{{case}}.parquet",
         poincare=f"{RESULTS}/{{study}}/poincare/{{case}}.parquet",
     params:
         spec=case_spec,
+        condensed=lambda w, input: condensed_arg(input.condensed),
     log:
         f"{RESULTS}/logs/sweep/{{study}}/{{case}}.log",
     resources:
         mem_mb=500,
         runtime=20,
     shell:
-        "{GEARPIPE} sweep --spec {params.spec:q} --out {output.sweep} --poincare {output.poincare} 2> {log}"
+        "{GEARPIPE} sweep --spec {params.spec:q} {params.condensed} --out {output.sweep} --poincare {output.poincare}"
+        " 2> {log}"
 
 
 rule study_map:

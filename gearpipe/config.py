@@ -22,7 +22,7 @@ from .contact import GearPair
 from .eom import GearPairParameters
 from .errors import GearpipeError
 from .mesh import HARMONIC_FAMILIES, HarmonicMeshModel, InterpolatedMeshModel, MeshModel
-from .sweep import DIRECTIONS, FrequencyGrid, SolverOptions
+from .sweep import FrequencyGrid, SolverOptions
 
 SCHEMA_PATH = Path(__file__).parent / "schemas" / "config.schema.yaml"
 

@@ -109,7 +109,8 @@ def _where(path, row=None, columns=()) -> str:
     if row is not None:
         parts.append(f"roll angle {row['roll_angle']:.9g}")
         if "cell" in row:
-            parts.append(f"cell {row['cell']}")
+            cell = row["cell"]
+            parts.append(f"cell {int(cell) if isinstance(cell, (int, float)) and float(cell).is_integer() else cell}")
     if columns:
         parts.append(f"column {', '.join(columns)}")
     return ": ".join(parts)
@@ -140,7 +141,7 @@ def read_contact_table(path: str | Path, pair: GearPair, normal_tol: float = 1e-
         bad = ~np.isfinite(values)
         if bad.any():
             i = int(np.argmax(bad))
-            raise GearpipeError(f"{_where(path, df.iloc[i], [c])}: not a finite number ({df[c].iloc[i]!r})")
+            raise GearpipeError(f"{_where(path, df.iloc[i], [c])}: not a finite number ({df[c].iloc[i]})")
         df[c] = values
     df["cell"] = df["cell"].astype(np.int64)
     df = df.sort_values(["roll_angle", "cell"], kind="stable").reset_index(drop=True)

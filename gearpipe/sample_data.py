@@ -34,7 +34,7 @@ import numpy as np
 import pandas as pd
 from scipy.optimize import brentq
 
-from .condense import condense, lambda_g, lambda_p, mesh_groups
+from .condense import condense, lambda_p, mesh_groups
 from .contact import Axis, GearPair
 
 # ---- involute spur and helical pairs ---------------------------------------------------------
@@ -45,6 +45,14 @@ def involute_pair(teeth_p: int = 20, teeth_g: int = 40, module: float = 3e-3, pr
     a = module * (teeth_p + teeth_g) / 2
     return GearPair(teeth_p, teeth_g, 2e-3, 1.6e-2, 20e-6, 0.03,
                     Axis((0.0, 0.0, 0.0), (0.0, 0.0, 1.0)), Axis((a, 0.0, 0.0), (0.0, 0.0, 1.0)))  # fmt: skip
+
+
+def involute_pair_json(**kwargs) -> str:
+    """The involute pair as the JSON ``gearpipe condense --pair`` takes."""
+    import json
+    from dataclasses import asdict
+
+    return json.dumps(asdict(involute_pair(**kwargs)))
 
 
 def involute_table(

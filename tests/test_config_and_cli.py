@@ -83,11 +83,12 @@ def test_bad_config_is_one_line_error(tmp_path, path, value, message):
     assert message in lines[0]
 
 
-def test_default_config_has_the_six_studies():
+def test_default_config_has_the_six_harmonic_and_three_exact_studies():
     wf = load_config(ROOT / "config" / "config.yaml")
     sizes = {name: len(s.cases) for name, s in wf.studies.items()}
     assert sizes == {"mean_load": 6, "mesh_damping": 10, "stiffness_variation": 8, "rotation_radius_variation": 8,
-                     "kinematic_te_variation": 8, "system_parameter": 10}  # fmt: skip
+                     "kinematic_te_variation": 8, "system_parameter": 10,
+                     "exact_mesh_vs_harmonic": 4, "exact_mean_load": 4, "exact_mesh_damping": 4}  # fmt: skip
     rr = wf.studies["rotation_radius_variation"].cases
     assert all(c.parameters["lga_1"] == c.parameters["lpa_1"] for c in rr)
 
@@ -136,3 +137,23 @@ def test_every_subcommand_has_help():
     for sub in ("cases", "sweep", "map", "detail", "figure", "inspect"):
         r = gearpipe(sub, "--help")
         assert r.returncode == 0 and "usage: gearpipe" in r.stdout
+
+
+EXACT_BAD = [
+    ({"load_case": ["T999"]}, "no load case 'T999' under exact.load_cases"),
+    ({"load_case": ["T125"], "mesh": ["spline"]}, "mesh must be exact or harmonic_N"),
+    ({"load_case": ["T125"], "ka_1": [0.1]}, "exact-model studies vary only load_case, mesh, xi"),
+    ({"mesh": ["exact"]}, "must vary load_case"),
+    ({"load_case": ["T125"], "xi": [-0.1]}, "xi must be ≥ 0"),
+]
+
+
+@pytest.mark.parametrize("vary, message", EXACT_BAD, ids=[m for _, m in EXACT_BAD])
+def test_bad_exact_study_is_one_line_error(tmp_path, vary, message):
+    c = small_config()
+    c["studies"]["ex"] = {"model": "exact", "vary": vary}
+    cfg = tmp_path / "bad.yaml"
+    cfg.write_text(yaml.safe_dump(c))
+    r = gearpipe("cases", "--config", cfg)
+    assert r.returncode == 2 and len(r.stderr.strip().splitlines()) == 1
+    assert "studies.ex.vary" in r.stderr and message in r.stderr, r.stderr

@@ -64,8 +64,8 @@ def test_tables_of_every_stage(workflow_run):
     assert figures == [
         "details/light/steady_state_omega-0.95.png", "details/light/steady_state_omega-1.png",
         "details/light/time_histories.png", "figures/dead_zone.png",
-        "mean_load/frequency_response.png", "mean_load/steady_state_map.png",
-        "mesh_damping/frequency_response.png", "mesh_damping/steady_state_map.png",
+        "mean_load/frequency_response.png", "mean_load/impact_map.png", "mean_load/steady_state_map.png",
+        "mesh_damping/frequency_response.png", "mesh_damping/impact_map.png", "mesh_damping/steady_state_map.png",
     ]  # fmt: skip
     assert all((results / "logs").rglob("*.log"))
 

@@ -1,0 +1,150 @@
+"""Contact tables, condensation (Eqs. 20-28) and the shipped sample data."""
+
+import filecmp
+import math
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from gearpipe.condense import condense, mesh_groups
+from gearpipe.config import load_config
+from gearpipe.contact import read_contact_table
+from gearpipe.errors import GearpipeError
+from gearpipe import sample_data as sd
+
+ROOT = Path(__file__).resolve().parents[1]
+CONFIG = load_config(ROOT / "config" / "config.yaml")
+
+
+@pytest.fixture(scope="module")
+def hypoid():
+    """Condensed tables and groups of the shipped hypoid load cases, read as the workflow does."""
+    out = {}
+    for name, path in CONFIG.load_cases.items():
+        cells = read_contact_table(ROOT / path, CONFIG.gear_pair)
+        c = condense(cells, CONFIG.gear_pair)
+        out[name] = (c, mesh_groups(c, CONFIG.gear_pair, cells["pinion_torque"].iloc[0]))
+    return out
+
+
+def test_spur_condenses_to_base_radii_on_the_line_of_action():
+    # Reference: involute geometry. The LOA is tangent to both base circles, so the moment arms
+    # are the base radii; the mesh point lies on the LOA; with linear slices and contact ratio
+    # between 1 and 2, k_m takes exactly the single- and double-pair levels (ratio 2).
+    pair = sd.involute_pair()
+    c = condense(sd.involute_table(), pair)
+    rb_p = 3e-3 * 20 / 2 * math.cos(math.radians(20))
+    np.testing.assert_allclose(c["lambda_p"], rb_p, rtol=1e-9)
+    np.testing.assert_allclose(c["lambda_g"], 2 * rb_p, rtol=1e-9)
+    # On the LOA: the transverse distance from the pinion axis measured across the LOA is r_b.
+    u = np.array([math.sin(math.radians(20)), math.cos(math.radians(20))])
+    across = c["mesh_x"] * u[1] - c["mesh_y"] * u[0]
+    np.testing.assert_allclose(across, rb_p, rtol=1e-9)
+    levels = np.unique(np.round(c["k_m"] / c["k_m"].min(), 9))
+    assert list(levels) == [1.0, 2.0]
+    np.testing.assert_allclose(c["moment_arm_p"], c["lambda_p"], rtol=1e-12)
+
+
+def test_helical_rotation_radius_is_the_base_radius_times_cos_base_helix():
+    c = condense(sd.involute_table(helix_angle=15.0), sd.involute_pair())
+    beta_b = math.atan(math.tan(math.radians(15)) * math.cos(math.radians(20)))
+    np.testing.assert_allclose(c["lambda_p"], 3e-3 * 10 * math.cos(math.radians(20)) * math.cos(beta_b), rtol=1e-9)
+    assert np.ptp(c["k_t"]) < 0.5  # overlapping contact lines smooth the stiffness
+
+
+def test_hypoid_sample_data_shows_the_trends_of_model_section_4(hypoid):
+    names = ["T125", "T200", "T500", "T1000"]
+    groups = [hypoid[n][1] for n in names]
+    # Conjugate action: λgm/λpm = N_g/N_p.
+    for g in groups:
+        assert g.lambda_gm / g.lambda_pm == pytest.approx(43 / 10, rel=0.01)
+    k_mm = [g.k_mm for g in groups]
+    assert np.all(np.diff(k_mm) > 0)
+    for col in ("lambda_p_t", "lambda_g_t", "k_t"):
+        ptp = [np.ptp(hypoid[n][0][col]) for n in names]
+        assert np.all(np.diff(ptp) < 0), (col, ptp)
+    e = [hypoid[n][0]["e_t"].to_numpy() for n in names]
+    for other in e[1:]:
+        np.testing.assert_allclose(other, e[0], rtol=1e-12)
+    np.testing.assert_allclose([g.Tp for g in groups], [0.65, 0.98, 2.01, 3.28], rtol=0.25)
+    # Audit columns: with the axes along z and y, Eq. (23) reproduces the moments about both axes.
+    for c, _ in hypoid.values():
+        np.testing.assert_allclose(c["moment_arm_p"], c["lambda_p"], rtol=1e-9)
+        np.testing.assert_allclose(c["moment_arm_g"], c["lambda_g"], rtol=1e-9)
+        assert c["n_loaded"].max() >= 2 * 9  # several tooth pairs in contact
+    assert hypoid["T1000"][0]["n_loaded"].min() >= 2 * 9
+
+
+def test_config_gear_pair_is_the_sample_models_pair():
+    assert CONFIG.gear_pair == sd.HYPOID_PAIR
+
+
+def test_sample_data_regenerates_bit_identically(tmp_path):
+    r = subprocess.run([sys.executable, "-m", "gearpipe", "sample-data", "--out", tmp_path], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    written = sorted(p.relative_to(tmp_path) for p in tmp_path.rglob("*.csv"))
+    assert written == sorted(p.relative_to(ROOT / "data") for p in (ROOT / "data").rglob("*.csv"))
+    for rel in written:
+        assert filecmp.cmp(tmp_path / rel, ROOT / "data" / rel, shallow=False), rel
+
+
+def _table(tmp_path, df, name="bad.csv"):
+    path = tmp_path / name
+    df.to_csv(path, index=False)
+    return path
+
+
+SPUR = sd.involute_table(roll_angles=16, cells_per_line=3)
+ANGLE1 = SPUR["roll_angle"].unique()[1]
+
+
+def corrupt(change):
+    df = SPUR.copy()
+    change(df)
+    return df
+
+
+def _at(df, angle, cell, column, value):
+    df.loc[(df["roll_angle"] == angle) & (df["cell"] == cell), column] = value
+
+
+def _rotate_about_x(df):
+    # Rotate the frame by 90° about x: y -> z, so the force has F_y = 0 and Eq. (23) fails.
+    for a, b in (("ry", "rz"), ("ny", "nz")):
+        df[a], df[b] = -df[b].copy(), df[a].copy()
+
+
+BAD_TABLES = [
+    (lambda df: df.pop("nz"), "missing column(s) nz"),
+    (lambda df: _at(df, ANGLE1, 1, "f", np.nan), f"roll angle {ANGLE1:.9g}: cell 1: column f: not a finite number"),
+    (lambda df: _at(df, ANGLE1, 2, "rx", np.inf), f"roll angle {ANGLE1:.9g}: cell 2: column rx: not a finite number"),
+    (lambda df: _at(df, ANGLE1, 0, "f", -5.0), f"roll angle {ANGLE1:.9g}: cell 0: column f: negative load -5 N"),
+    (lambda df: _at(df, ANGLE1, 0, "nx", 0.5), f"roll angle {ANGLE1:.9g}: cell 0: column nx, ny, nz: normal has length"),
+    (lambda df: df.__setitem__("e_loaded", df["e_unloaded"]), "column e_loaded: e_loaded ≤ e_unloaded"),
+    (lambda df: _at(df, ANGLE1, 1, "e_loaded", 1.0), f"roll angle {ANGLE1:.9g}: column e_loaded: differs between the cells"),
+    (lambda df: df.__setitem__("f", np.where(df["roll_angle"] == ANGLE1, 0.0, df["f"])), f"roll angle {ANGLE1:.9g}: column f: zero total load"),
+    (lambda df: df.__setitem__("roll_angle", df["roll_angle"] * 0.9), "span"),
+    (lambda df: df.__setitem__("roll_angle", np.where(df["roll_angle"] == ANGLE1, ANGLE1 * 1.2, df["roll_angle"])), "uneven spacing"),
+    (_rotate_about_x, "Eq. (23) is ill-conditioned, F_y/F_total"),
+]
+
+
+@pytest.mark.parametrize("change, message", BAD_TABLES, ids=[m.split(":")[-1].strip()[:30] for _, m in BAD_TABLES])
+def test_bad_contact_table_is_one_line_error_and_writes_nothing(tmp_path, change, message):
+    path = _table(tmp_path, corrupt(change))
+    r = subprocess.run([sys.executable, "-m", "gearpipe", "condense", path, "--pair", sd.involute_pair_json(),
+                        "--out", tmp_path / "c.parquet", "--groups", tmp_path / "g.parquet"], capture_output=True, text=True)  # fmt: skip
+    assert r.returncode == 2
+    line = r.stderr.strip().splitlines()[-1]
+    assert line.startswith(f"gearpipe: {path}") and message in line, line
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["bad.csv"]
+
+
+def test_duplicated_cell_is_an_error(tmp_path):
+    df = pd.concat([SPUR, SPUR.iloc[[5]]])
+    with pytest.raises(GearpipeError, match=r"cell \d+: appears twice"):
+        read_contact_table(_table(tmp_path, df), sd.involute_pair())

@@ -1,0 +1,90 @@
+"""The exact (interpolated) mesh model and exact-model cases through the same solver."""
+
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+import yaml
+
+from gearpipe.mesh import HarmonicMeshModel, InterpolatedMeshModel, harmonic_truncation
+from gearpipe.sweep import FrequencyGrid, SolverOptions, sweep
+
+from conftest import BASELINE, case
+
+ROOT = Path(__file__).resolve().parents[1]
+TRUE = HarmonicMeshModel.from_parameters({**BASELINE, "ka_2": 0.03, "phik_2": 0.4, "ea_3": 0.1, "phie_3": -0.7})
+
+
+def sampled(n):
+    theta = 2 * np.pi * np.arange(n) / n
+    v = TRUE.evaluate(theta)
+    return InterpolatedMeshModel(theta, v.lambda_p, v.lambda_g, v.k, v.e)
+
+
+def test_periodic_spline_converges_at_fourth_and_second_order():
+    # Reference: the analytic Fourier series the samples come from. A cubic spline is fourth
+    # order in its values and second order in its second derivative.
+    theta = np.linspace(0, 4 * np.pi, 1001)
+    exact = TRUE.evaluate(theta)
+    err = {n: (np.abs(sampled(n).evaluate(theta).k - exact.k).max(), np.abs(sampled(n).evaluate(theta).d2e - exact.d2e).max())
+           for n in (32, 64, 128)}  # fmt: skip
+    assert err[32][0] / err[64][0] > 12 and err[64][0] / err[128][0] > 12
+    assert err[32][1] / err[64][1] > 3.5 and err[64][1] / err[128][1] > 3.5
+    # Continuity of d2e across the end of the cycle (periodic C2).
+    m = sampled(64)
+    assert m.evaluate(np.array([2 * np.pi - 1e-9])).d2e[0] == pytest.approx(m.evaluate(np.array([0.0])).d2e[0], abs=1e-6)
+
+
+def test_harmonic_truncation_recovers_the_harmonics():
+    n = 64
+    theta = 2 * np.pi * np.arange(n) / n
+    v = TRUE.evaluate(theta)
+    h = harmonic_truncation(theta, v.lambda_p, v.lambda_g, v.k, v.e, 3)
+    x = np.linspace(0, 2 * np.pi, 50)
+    for name in ("lambda_p", "lambda_g", "k", "e", "d2e"):
+        np.testing.assert_allclose(getattr(h.evaluate(x), name), getattr(TRUE.evaluate(x), name), atol=1e-12)
+    assert h.truncated(1).k[0].amplitude == pytest.approx(BASELINE["ka_1"])
+
+
+def test_solver_takes_the_exact_model_through_the_same_interface():
+    # The same gear pair as a Fourier series and as splines through 256 samples of it: the
+    # sweeps must agree to the interpolation error.
+    _, pair = case()
+    omegas = FrequencyGrid(0.5, 1.5, 0.25).values()
+    a = sweep(TRUE, pair, omegas, SolverOptions())
+    b = sweep(sampled(256), pair, omegas, SolverOptions())
+    np.testing.assert_allclose(b.rms, a.rms, rtol=1e-5)
+
+
+def test_exact_workflow_tables_carry_physical_units(tmp_path):
+    cfg = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
+    cfg["grid"] = {"start": 1.9, "stop": 2.0, "step": 0.05}
+    cfg["solver"] = {"steps_per_period": 64, "transient_periods": 40, "record_periods": 16, "max_period": 8}
+    cfg["studies"] = {"exact_mean_load": {"model": "exact", "vary": {"load_case": ["T125", "T1000"]},
+                                          "solver": {"on_divergence": "mark"}}}  # fmt: skip
+    cfg["details"] = {"loads": {"study": "exact_mean_load", "omega": [1.95]}}
+    cfg["exact"]["load_cases"] = {k: str(ROOT / v) for k, v in cfg["exact"]["load_cases"].items() if k in ("T125", "T1000")}
+    import shutil
+
+    shutil.copy(ROOT / "Snakefile", tmp_path)
+    shutil.copytree(ROOT / "workflow", tmp_path / "workflow")
+    (tmp_path / "config").mkdir()
+    (tmp_path / "config" / "config.yaml").write_text(yaml.safe_dump(cfg))
+    r = subprocess.run([sys.executable, "-m", "snakemake", "--cores", "2", "--quiet"], cwd=tmp_path, capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr[-3000:]
+    res = tmp_path / "results"
+    groups = pd.read_parquet(res / "exact" / "condensed" / "T1000_groups.parquet").iloc[0]
+    s = pd.read_parquet(res / "exact_mean_load" / "sweeps" / "load_case-T1000.parquet")
+    np.testing.assert_allclose(s["mesh_frequency_hz"], s["omega"] * groups["omega_n"] / (2 * np.pi))
+    np.testing.assert_allclose(s["pinion_speed_rpm"], s["mesh_frequency_hz"] * 60 / 10)
+    assert (s["Tp"] == groups["Tp"]).all() and (s["load_case"] == "T1000").all()
+    t = pd.read_parquet(res / "details" / "loads-load_case-T1000" / "time.parquet")
+    # Reference: equilibrium. Over whole periods the mean mesh force balances the pinion torque
+    # through the mean rotation radius (to the λ~ and k~ variation: a few per cent).
+    assert t["mesh_force_n"].mean() == pytest.approx(1000 / groups["lambda_pm"], rel=0.03)
+    assert t["dte_um"].mean() > 0
+    assert (res / "exact" / "mesh_parameters.png").is_file()
+    assert (res / "exact_mean_load" / "impact_map.png").is_file()

@@ -40,11 +40,11 @@ def _mark_unbounded(ax, d: pd.DataFrame, label: str) -> None:
                 transform=ax.get_xaxis_transform())  # fmt: skip
 
 
-def _scatter(ax, x, y, marker, filled, label, size=14):
+def _scatter(ax, x, y, marker, filled, label, size=14, color="k"):
     if marker == "+":  # a line marker: no face to fill
-        ax.scatter(x, y, s=size, marker=marker, c="k", linewidths=0.7, label=label)
+        ax.scatter(x, y, s=size, marker=marker, c=color, linewidths=0.7, label=label)
     else:
-        ax.scatter(x, y, s=size, marker=marker, edgecolors="k", facecolors="k" if filled else "none",
+        ax.scatter(x, y, s=size, marker=marker, edgecolors=color, facecolors=color if filled else "none",
                    linewidths=0.7, label=label)  # fmt: skip
 
 
@@ -60,14 +60,18 @@ def case_label(varied: dict) -> str:
                      for k, v in varied.items())  # fmt: skip
 
 
-def plot_frequency_response(ax, sweep: pd.DataFrame, markers: bool = True, every: int = 2) -> None:
-    """p~_rms against ω~ of one case: lines per direction, impact markers on the NLTV sweeps."""
+def plot_frequency_response(ax, sweep: pd.DataFrame, markers: bool = True, every: int = 2, color: str = "k",
+                            prefix: str = "") -> None:  # fmt: skip
+    """p~_rms against ω~ of one case: lines per direction, impact markers on the NLTV sweeps.
+
+    ``color`` and the label ``prefix`` tell cases apart when several share a panel.
+    """
     for direction in ("up", "down", "ltv"):
         d = sweep[sweep["direction"] == direction].sort_values("omega")
         if d.empty:
             continue
-        ax.plot(d["omega"], d["rms"], LINESTYLES[direction], color="k", lw=0.9, label=LABELS[direction])
-        _mark_unbounded(ax, d, f"unbounded ({direction})")
+        ax.plot(d["omega"], d["rms"], LINESTYLES[direction], color=color, lw=0.9, label=prefix + LABELS[direction])
+        _mark_unbounded(ax, d, f"{prefix}unbounded ({direction})")
         if not markers or direction == "ltv":
             continue
         d = d.iloc[::every]
@@ -75,7 +79,8 @@ def plot_frequency_response(ax, sweep: pd.DataFrame, markers: bool = True, every
             sel = d[d["impact"] == cls]
             if len(sel):
                 marker, filled = IMPACT_MARKERS[(cls, direction)]
-                _scatter(ax, sel["omega"], sel["rms"], marker, filled, f"{IMPACT_NAMES[cls]} ({direction})")
+                _scatter(ax, sel["omega"], sel["rms"], marker, filled, f"{prefix}{IMPACT_NAMES[cls]} ({direction})",
+                         color=color)  # fmt: skip
     # An LTV curve near a parametric instability can dwarf the NLTV response: scale to the latter.
     nltv = sweep.loc[sweep["direction"] != "ltv", "rms"].max()
     if np.isfinite(nltv) and sweep["rms"].max() > 1.5 * nltv:
@@ -101,23 +106,46 @@ def _case_tables(study_map: pd.DataFrame, varied: list[str]):
         yield name, {k: d[k].iloc[0] if isinstance(d[k].iloc[0], str) else float(d[k].iloc[0]) for k in varied}, d
 
 
+MESH_COLORS = ("k", "tab:blue", "tab:orange", "tab:green")
+
+
 def frequency_response_figure(study_map: pd.DataFrame, varied: list[str], title: str = "") -> plt.Figure:
-    """One panel per case of a study: increasing, decreasing and LTV curves with impact markers."""
+    """One panel per case of a study: increasing, decreasing and LTV curves with impact markers.
+
+    When the study varies the mesh model with something else, the mesh models of the same
+    gear pair share a panel (exact in black), so they can be compared directly.
+    """
+    overlay = "mesh" in varied and len(varied) > 1
+    keys = [k for k in varied if not (overlay and k == "mesh")]
     cases = list(_case_tables(study_map, varied))
-    nrows, ncols, where = _panel_grid([v for _, v, _ in cases])
+    panels = list(dict.fromkeys(tuple((k, v[k]) for k in keys) for _, v, _ in cases))
+    nrows, ncols, where = _panel_grid([dict(p) for p in panels])
     fig, axes = plt.subplots(nrows, ncols, figsize=(max(4.2 * ncols, 9), 2.9 * nrows + 0.8), squeeze=False,
                              sharex=True)  # fmt: skip
-    for (name, values, d), (r, c) in zip(cases, where):
+    meshes = list(dict.fromkeys(v.get("mesh") for _, v, _ in cases))
+    for name, values, d in cases:
+        panel = tuple((k, values[k]) for k in keys)
+        r, c = where[panels.index(panel)]
         ax = axes[r][c]
-        plot_frequency_response(ax, d)
-        ax.set_title(case_label(values), fontsize=9)
+        if overlay:
+            plot_frequency_response(ax, d, color=MESH_COLORS[meshes.index(values["mesh"]) % len(MESH_COLORS)],
+                                    prefix=f"{values['mesh']}: ")  # fmt: skip
+        else:
+            plot_frequency_response(ax, d)
+        ax.set_title(case_label(dict(panel)), fontsize=9)
     for ax in axes.flat:
         if not ax.has_data():
             ax.set_visible(False)
-    handles, labels = axes[0][0].get_legend_handles_labels()
-    fig.legend(handles, labels, loc="lower center", ncol=5, fontsize=8, frameon=False)
+    legend = {}
+    for ax in axes.flat:
+        for h, label in zip(*ax.get_legend_handles_labels()):
+            legend.setdefault(label, h)
+    ncol = 4 if overlay else 5
+    height = 2.9 * nrows + 0.8 + 0.2 * math.ceil(len(legend) / ncol)
+    fig.set_size_inches(fig.get_size_inches()[0], height)
+    fig.legend(legend.values(), legend.keys(), loc="lower center", ncol=ncol, fontsize=8, frameon=False)
     fig.suptitle(title)
-    fig.tight_layout(rect=(0, 0.6 / (2.9 * nrows + 0.8), 1, 0.97))
+    fig.tight_layout(rect=(0, (0.3 + 0.2 * math.ceil(len(legend) / ncol)) / height, 1, 0.97))
     return fig
 
 

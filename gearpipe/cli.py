@@ -32,14 +32,15 @@ def _case_spec(args):
     return load_config(args.config).case(args.study, args.case)
 
 
-def _write_all(tables) -> None:
-    """Write (df, path, kind, parameters) tuples; on failure remove those already written."""
+def _write_all(tables, inputs=()) -> None:
+    """Write (df, path, kind, parameters) tuples with the ``inputs`` they came from; on
+    failure remove those already written."""
     from .tables import write_table
 
     written = []
     try:
         for df, path, kind, params in tables:
-            written.append(write_table(df, path, kind, params))
+            written.append(write_table(df, path, kind, params, inputs))
     except BaseException:
         for path in written:
             Path(path).unlink(missing_ok=True)
@@ -101,7 +102,8 @@ def cmd_sweep(args) -> None:
         table["pinion_speed_rpm"] = table["mesh_frequency_hz"] * 60 / exact["gear_pair"]["pinion_teeth"]
         meta["groups"] = exact["groups"]
     _write_all([(table, args.out, "sweep", meta),
-                (result.poincare_to_pandas(), args.poincare, "poincare", meta)])  # fmt: skip
+                (result.poincare_to_pandas(), args.poincare, "poincare", meta)],
+               inputs=[args.condensed] if args.condensed else [])  # fmt: skip
 
 
 def cmd_map(args) -> None:
@@ -128,7 +130,7 @@ def cmd_map(args) -> None:
     study_map["steady_state"] = [steady_state_class(n, s == "unbounded") for n, s in zip(study_map["period"], study_map["status"])]
     meta["title"] = args.title or meta["study"]
     meta["cases"] = list(dict.fromkeys(study_map["case"]))
-    _write_all([(study_map, args.out, "map", meta)])
+    _write_all([(study_map, args.out, "map", meta)], inputs=args.sweeps)
 
 
 def cmd_detail(args) -> None:
@@ -162,7 +164,7 @@ def cmd_detail(args) -> None:
     _write_all([
         (time_table, args.out_time, "detail-time", meta),
         (pd.concat([d.spectrum_to_pandas() for d in details], ignore_index=True), args.out_spectrum, "detail-spectrum", meta),
-    ])  # fmt: skip
+    ], inputs=[args.poincare] + ([args.condensed] if args.condensed else []))  # fmt: skip
 
 
 def cmd_figure(args) -> None:
@@ -242,7 +244,8 @@ def cmd_condense(args) -> None:
     import pandas as pd
 
     _write_all([(condensed, args.out, "condensed", meta),
-                (pd.DataFrame([{"load_case": meta["load_case"], **groups.to_dict()}]), args.groups, "groups", meta)])  # fmt: skip
+                (pd.DataFrame([{"load_case": meta["load_case"], **groups.to_dict()}]), args.groups, "groups", meta)],
+               inputs=[args.table])  # fmt: skip
 
 
 def cmd_sample_data(args) -> None:
@@ -253,23 +256,33 @@ def cmd_sample_data(args) -> None:
 
 
 def cmd_inspect(args) -> None:
-    import json
-
     import pyarrow.parquet as pq
 
-    from .tables import read_metadata
+    from .tables import read_metadata, verify_inputs
 
     path = Path(args.table)
     if not path.is_file():
         raise GearpipeError(f"{path}: no such table")
-    schema = pq.read_schema(path)
+    try:
+        schema = pq.read_schema(path)
+        rows = pq.ParquetFile(path).metadata.num_rows
+    except Exception as exc:  # noqa: BLE001 - any reader failure means a bad file
+        raise GearpipeError(f"{path}: not a readable Parquet file ({exc})") from None
     meta = read_metadata(path)
     units = meta.get("units", {})
-    print(f"{path}: {meta.get('table', 'foreign')} table, {pq.ParquetFile(path).metadata.num_rows} rows, "
-          f"gearpipe {meta.get('gearpipe_version', '?')}")  # fmt: skip
+    print(f"{path}: {meta.get('table', 'foreign')} table, {rows} rows")
+    print(f"gearpipe {meta.get('gearpipe_version', '?')}, git commit {meta.get('git_commit') or 'unknown'}")
+    print("columns:")
     for f in schema:
-        print(f"  {f.name:14s} {str(f.type):10s} [{units.get(f.name, '')}]")
+        print(f"  {f.name:18s} {str(f.type):14s} [{units.get(f.name, '')}]")
+    print("inputs:")
+    for name, digest in meta.get("inputs", {}).items():
+        print(f"  {name}  sha256 {digest}")
     print("parameters:", json.dumps(meta.get("parameters", {}), indent=2, sort_keys=True))
+    problems = verify_inputs(path)
+    if problems:
+        raise GearpipeError(f"{path}: " + "; ".join(problems))
+    print("inputs: all present and unchanged" if meta.get("inputs") else "inputs: none recorded")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -335,7 +348,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", required=True, help="PNG file")
     p.set_defaults(func=cmd_figure)
 
-    p = sub.add_parser("inspect", help="print a table's columns, units and parameters")
+    p = sub.add_parser("inspect", help="print a table's columns, units and provenance; check its inputs")
     p.add_argument("table")
     p.set_defaults(func=cmd_inspect)
     return parser

@@ -40,7 +40,7 @@ from .contact import Axis, GearPair
 # ---- involute spur and helical pairs ---------------------------------------------------------
 
 
-def involute_pair(teeth_p: int = 20, teeth_g: int = 40, module: float = 3e-3, pressure_angle: float = 20.0) -> GearPair:
+def involute_pair(teeth_p: int = 20, teeth_g: int = 40, module: float = 3e-3) -> GearPair:
     """Parallel-axis pair: pinion axis z through the origin, gear axis z through (a, 0, 0)."""
     a = module * (teeth_p + teeth_g) / 2
     return GearPair(teeth_p, teeth_g, 2e-3, 1.6e-2, 20e-6, 0.03,

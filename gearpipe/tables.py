@@ -1,17 +1,22 @@
 """Parquet table I/O: units, parameters and version in the schema metadata; atomic writes.
 
 Every table gearpipe writes carries, under the schema metadata key ``gearpipe``, a JSON object
-with the table kind, the gearpipe version, the unit of every column and the parameters that
-produced it. Files are written to a temporary name in the same folder and renamed, so a
-crash never leaves a truncated file under the final name.
+with its provenance: the table kind, the gearpipe version, the git commit of the gearpipe
+source when it is a git checkout, the unit of every column, the parameters that produced it
+and the SHA-256 of each input file. Files are written to a temporary name in the same folder
+and renamed, so a crash never leaves a truncated file under the final name. Nothing in the
+metadata depends on the time or the machine, so the same inputs give byte-identical files.
 """
 
 from __future__ import annotations
 
+import functools
+import hashlib
 import json
 import os
+import subprocess
 from pathlib import Path
-from typing import Mapping
+from typing import Iterable, Mapping
 
 import pandas as pd
 import pyarrow as pa
@@ -87,7 +92,37 @@ def column_units(columns) -> dict[str, str]:
     return {c: (COLUMNS[c][0] if c in COLUMNS else describe_parameter(c)[0]) for c in columns}
 
 
-def write_table(df: pd.DataFrame, path: str | os.PathLike, kind: str, parameters: Mapping | None = None) -> Path:
+def file_sha256(path: str | os.PathLike) -> str:
+    """SHA-256 of a file's bytes, hex."""
+    h = hashlib.sha256()
+    with open(path, "rb") as f:
+        for block in iter(lambda: f.read(1 << 20), b""):
+            h.update(block)
+    return h.hexdigest()
+
+
+@functools.lru_cache(maxsize=1)
+def git_commit() -> str | None:
+    """Commit of the gearpipe source checkout (``+modified`` if it has changes), or None."""
+    here = Path(__file__).resolve().parent
+    try:
+        head = subprocess.run(["git", "-C", str(here), "rev-parse", "HEAD"], capture_output=True, text=True, timeout=10)
+        if head.returncode != 0:
+            return None
+        dirty = subprocess.run(["git", "-C", str(here), "status", "--porcelain", "--untracked-files=no", "--", "."],
+                               capture_output=True, text=True, timeout=10).stdout.strip()  # fmt: skip
+    except (OSError, subprocess.SubprocessError):
+        return None
+    return head.stdout.strip() + ("+modified" if dirty else "")
+
+
+def write_table(
+    df: pd.DataFrame,
+    path: str | os.PathLike,
+    kind: str,
+    parameters: Mapping | None = None,
+    inputs: Iterable[str | os.PathLike] = (),
+) -> Path:
     """Write ``df`` as Parquet at ``path`` with gearpipe metadata, atomically.
 
     Parameters
@@ -100,6 +135,8 @@ def write_table(df: pd.DataFrame, path: str | os.PathLike, kind: str, parameters
         Table kind (``sweep``, ``poincare``, ``map``, ``detail-time``, ``detail-spectrum``).
     parameters : mapping, optional
         Parameters that produced the table (JSON-serialisable).
+    inputs : paths
+        Files the table was computed from; their SHA-256 is recorded under their path as given.
     """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -107,12 +144,16 @@ def write_table(df: pd.DataFrame, path: str | os.PathLike, kind: str, parameters
     meta = {
         "table": kind,
         "gearpipe_version": __version__,
+        "git_commit": git_commit(),
         "units": column_units(df.columns),
         "parameters": dict(parameters or {}),
+        "inputs": {str(p): file_sha256(p) for p in inputs},
     }
     schema_meta = dict(table.schema.metadata or {})
     schema_meta[METADATA_KEY] = json.dumps(meta, sort_keys=True).encode()
     table = table.replace_schema_metadata(schema_meta)
+    for stale in path.parent.glob(f".{path.name}.tmp-*"):  # left by a killed run
+        stale.unlink(missing_ok=True)
     tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}")
     try:
         pq.write_table(table, tmp)
@@ -139,3 +180,14 @@ def read_table(path: str | os.PathLike) -> pd.DataFrame:
         raise GearpipeError(f"{path}: not a readable Parquet file ({exc})") from None
     df.attrs["gearpipe"] = read_metadata(path)
     return df
+
+
+def verify_inputs(path: str | os.PathLike) -> list[str]:
+    """Problems with the recorded inputs of a table: missing files or changed hashes."""
+    problems = []
+    for name, digest in read_metadata(path).get("inputs", {}).items():
+        if not Path(name).is_file():
+            problems.append(f"input {name} is missing")
+        elif file_sha256(name) != digest:
+            problems.append(f"input {name} has changed (SHA-256 {file_sha256(name)[:12]}, recorded {digest[:12]})")
+    return problems

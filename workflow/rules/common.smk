@@ -1,4 +1,5 @@
 # Config check and the helpers that map wildcards to cases.
+import os
 import sys
 
 import gearpipe.config
@@ -18,8 +19,9 @@ try:
 except GearpipeError as exc:
     raise WorkflowError(str(exc)) from None
 
-# The interpreter running Snakemake runs the CLI too, so no PATH set-up is needed.
-GEARPIPE = f'"{sys.executable}" -m gearpipe'
+# Jobs run "python -m gearpipe" with the interpreter that runs Snakemake: its folder goes first
+# on PATH, so no activation is needed (also in cluster jobs, which re-read this file).
+shell.prefix(f'set -euo pipefail; export PATH="{os.path.dirname(sys.executable)}:$PATH"; ')
 RESULTS = "results"
 
 

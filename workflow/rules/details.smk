@@ -17,5 +17,5 @@ rule detail:
         mem_mb=500,
         runtime=5,
     shell:
-        "{GEARPIPE} detail --spec {params.spec:q} {params.condensed} --poincare {input.poincare} --direction {params.direction}"
+        "python -m gearpipe detail --spec {params.spec:q} {params.condensed} --poincare {input.poincare} --direction {params.direction}"
         " --omega {params.omega} --out-time {output.time} --out-spectrum {output.spectrum} 2> {log}"

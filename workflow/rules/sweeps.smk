@@ -13,7 +13,7 @@ rule condense:
         mem_mb=500,
         runtime=5,
     shell:
-        "{GEARPIPE} condense {input} --pair {params.pair:q} --name {wildcards.load_case}"
+        "python -m gearpipe condense {input} --pair {params.pair:q} --name {wildcards.load_case}"
         " --out {output.condensed} --groups {output.groups} 2> {log}"
 
 
@@ -33,7 +33,7 @@ rule sweep:
         mem_mb=500,
         runtime=20,
     shell:
-        "{GEARPIPE} sweep --spec {params.spec:q} {params.condensed} --out {output.sweep} --poincare {output.poincare}"
+        "python -m gearpipe sweep --spec {params.spec:q} {params.condensed} --out {output.sweep} --poincare {output.poincare}"
         " 2> {log}"
 
 
@@ -51,4 +51,4 @@ rule study_map:
         mem_mb=500,
         runtime=5,
     shell:
-        "{GEARPIPE} map {input} --title {params.title:q} --out {output} 2> {log}"
+        "python -m gearpipe map {input} --title {params.title:q} --out {output} 2> {log}"

@@ -24,7 +24,7 @@ def run_once(cores: int) -> float:
     with tempfile.TemporaryDirectory() as tmp:
         work = Path(tmp)
         shutil.copy(ROOT / "Snakefile", work)
-        for folder in ("workflow", "config", "data"):
+        for folder in ("workflow", "config", "data", "profiles"):
             shutil.copytree(ROOT / folder, work / folder)
         t0 = time.perf_counter()
         subprocess.run([sys.executable, "-m", "snakemake", "--cores", str(cores), "--quiet"], cwd=work, check=True,

@@ -24,6 +24,8 @@ from .mesh import MeshModel
 
 #: Status codes returned by the compiled kernels.
 OK, DIVERGED = 0, 1
+#: Extra transients a frequency gets while its recorded rms keeps growing.
+MAX_EXTENSIONS = 3
 
 
 def coefficient_table(mesh: MeshModel, pair: GearPairParameters, n_steps: int) -> Eq6aCoefficients:
@@ -184,19 +186,36 @@ def _record_stats(p, start, stop):
 
 
 @numba.njit(cache=True)
+def _growth(p, n_record, n_steps):
+    """rms of the last quarter of the record over that of the first, when the rms grows from
+    quarter to quarter (as a response growing without bound does); 1 otherwise, so that the
+    irregular rms of a chaotic record is not taken for growth."""
+    quarter = max(n_record // 4, 1) * n_steps
+    previous = _record_stats(p, 0, quarter)[0]
+    first = previous
+    for k in range(1, 4):
+        current = _record_stats(p, k * quarter, (k + 1) * quarter)[0]
+        if not current > previous:
+            return 1.0
+        previous = current
+    return previous / first
+
+
+@numba.njit(cache=True)
 def sweep_kernel(omegas, damping, stiffness, excitation, gap, p0, v0, n_steps, n_transient, n_record,
-                 limit, locate_kinks, restart):
+                 limit, locate_kinks, restart, max_growth):
     """Sweep ``omegas`` in order, each frequency starting from the state the previous one reached.
 
-    ``excitation[i]`` is the tabulated right-hand side q of Eq. (6a) at ``omegas[i]``. When the
-    response diverges at a frequency, the sweep stops there, or with ``restart`` goes on from
-    (p0, v0) at the next frequency.
+    ``excitation[i]`` is the tabulated right-hand side q of Eq. (6a) at ``omegas[i]``. A record
+    whose rms still grows by more than ``max_growth`` is followed by another transient and
+    record, up to MAX_EXTENSIONS times. When the response diverges at a frequency, the sweep
+    stops there, or with ``restart`` goes on from (p0, v0) at the next frequency.
 
     Returns
     -------
     stats : (n_omega, 5) array
-        rms (mean removed), mean, min and max of p~ over the recorded periods, and the growth:
-        rms of the second half of the record over that of the first.
+        rms (mean removed), mean, min and max of p~ over the recorded periods, and the growth
+        of the rms over the record (see ``_growth``).
     section : (n_omega, n_record, 2) array
         Poincaré points (p~, p~') at the start of each recorded period.
     start : (n_omega, 2) array
@@ -222,9 +241,21 @@ def sweep_kernel(omegas, damping, stiffness, excitation, gap, p0, v0, n_steps, n
         start[iw, 1] = v
         p, v, status = run_periods(p, v, w, damping, stiffness, q, gap, n_steps, n_transient, none, none,
                                    limit, locate_kinks)
-        if status == OK:
+        growth = 1.0
+        for attempt in range(MAX_EXTENSIONS + 1):
+            if status != OK:
+                break
+            if attempt > 0:  # still growing: a slow transient or an instability; integrate on
+                p, v, status = run_periods(p, v, w, damping, stiffness, q, gap, n_steps, n_transient, none, none,
+                                           limit, locate_kinks)
+                if status != OK:
+                    break
             p, v, status = run_periods(p, v, w, damping, stiffness, q, gap, n_steps, n_record, buf_p, buf_v,
                                        limit, locate_kinks)
+            if status == OK:
+                growth = _growth(buf_p, n_record, n_steps)
+                if growth <= max_growth:
+                    break
         if status != OK:
             diverged[iw] = True
             if not restart:
@@ -232,8 +263,7 @@ def sweep_kernel(omegas, damping, stiffness, excitation, gap, p0, v0, n_steps, n
             p, v = p0, v0
             continue
         stats[iw, :4] = _record_stats(buf_p, 0, buf_p.size)
-        half = (n_record // 2) * n_steps
-        stats[iw, 4] = _record_stats(buf_p, half, buf_p.size)[0] / _record_stats(buf_p, 0, half)[0]
+        stats[iw, 4] = growth
         for r in range(n_record):
             section[iw, r, 0] = buf_p[r * n_steps]
             section[iw, r, 1] = buf_v[r * n_steps]

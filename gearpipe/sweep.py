@@ -77,8 +77,9 @@ class SolverOptions:
     locate_kinks : bool
         Split RK steps at the dead-zone kinks p~ = ±1 (keeps fourth order through impacts).
     max_growth : float
-        A record whose second half has an rms more than this times that of its first half is a
-        growing, not a steady, response: it counts as diverging.
+        A record whose rms grows from quarter to quarter, the last more than this times the
+        first, is not yet steady: the frequency gets another transient and record, up to three
+        times, and if it still grows it counts as diverging.
     on_divergence : str
         ``error``: a diverging response is an error naming the case and frequency. ``mark``:
         the frequency is marked ``unbounded`` in the table and the sweep goes on (from the
@@ -228,7 +229,7 @@ def sweep(
     stats, section, start, final, unbounded = sweep_kernel(
         omegas, table.damping, table.stiffness, np.array([table.excitation(w) for w in omegas]), 1.0 if nonlinear else 0.0,
         float(p0), float(v0), options.steps_per_period, options.transient_periods, options.record_periods,
-        options.divergence_limit, options.locate_kinks, options.on_divergence == "mark",
+        options.divergence_limit, options.locate_kinks, options.on_divergence == "mark", options.max_growth,
     )  # fmt: skip
     growing = stats[:, 4] > options.max_growth
     unbounded = unbounded | growing

@@ -13,7 +13,6 @@ import pytest
 from gearpipe.condense import condense, mesh_groups
 from gearpipe.config import load_config
 from gearpipe.contact import read_contact_table
-from gearpipe.errors import GearpipeError
 from gearpipe import sample_data as sd
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -103,9 +102,10 @@ ANGLE1 = SPUR["roll_angle"].unique()[1]
 
 
 def corrupt(change):
+    """SPUR changed in place by ``change``, or the frame ``change`` returns."""
     df = SPUR.copy()
-    change(df)
-    return df
+    out = change(df)
+    return df if out is None else out
 
 
 def _at(df, angle, cell, column, value):
@@ -119,7 +119,8 @@ def _rotate_about_x(df):
 
 
 BAD_TABLES = [
-    (lambda df: df.pop("nz"), "missing column(s) nz"),
+    (lambda df: df.drop(columns=["nz"]), "missing column(s) nz"),
+    (lambda df: pd.concat([df, df.iloc[[5]]]), f"roll angle {SPUR['roll_angle'].iloc[5]:.9g}: cell {SPUR['cell'].iloc[5]}: appears twice"),
     (lambda df: _at(df, ANGLE1, 1, "f", np.nan), f"roll angle {ANGLE1:.9g}: cell 1: column f: not a finite number"),
     (lambda df: _at(df, ANGLE1, 2, "rx", np.inf), f"roll angle {ANGLE1:.9g}: cell 2: column rx: not a finite number"),
     (lambda df: _at(df, ANGLE1, 0, "f", -5.0), f"roll angle {ANGLE1:.9g}: cell 0: column f: negative load -5 N"),
@@ -142,9 +143,3 @@ def test_bad_contact_table_is_one_line_error_and_writes_nothing(tmp_path, change
     line = r.stderr.strip().splitlines()[-1]
     assert line.startswith(f"gearpipe: {path}") and message in line, line
     assert sorted(p.name for p in tmp_path.iterdir()) == ["bad.csv"]
-
-
-def test_duplicated_cell_is_an_error(tmp_path):
-    df = pd.concat([SPUR, SPUR.iloc[[5]]])
-    with pytest.raises(GearpipeError, match=r"cell \d+: appears twice"):
-        read_contact_table(_table(tmp_path, df), sd.involute_pair())

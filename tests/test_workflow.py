@@ -76,5 +76,9 @@ def test_rerun_has_nothing_to_do_and_report_has_every_figure(workflow_run):
     r = snakemake(workflow_run, "--report", "report.html")
     assert r.returncode == 0, r.stderr
     html = (workflow_run / "report.html").read_text(errors="replace")
-    for name in ("frequency_response.png", "steady_state_map.png", "time_histories.png", "dead_zone.png"):
+    for name in ("frequency_response.png", "steady_state_map.png", "impact_map.png", "time_histories.png",
+                 "dead_zone.png", "steady_state_omega-0.95.png"):  # fmt: skip
         assert name in html
+    for caption in ("Frequency response of study", "Steady-state map of study", "Impact map of study",
+                    "Dead-zone restoring function", "Steady state of detail", "frequency response of the case"):
+        assert caption in html, caption  # fmt: skip

@@ -1,0 +1,114 @@
+"""Reliability: byte-identical reruns, resume after a hard kill, self-contained cluster jobs,
+provenance checks, and a lint-clean workflow."""
+
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+import yaml
+
+ROOT = Path(__file__).resolve().parents[1]
+CONFIG = {
+    "baseline": {k: v for k, v in yaml.safe_load((ROOT / "config" / "config.yaml").read_text())["baseline"].items()},
+    "grid": {"start": 0.5, "stop": 1.5, "step": 0.05},
+    "solver": {"steps_per_period": 64, "transient_periods": 60, "record_periods": 16, "max_period": 8},
+    "studies": {"mean_load": {"vary": {"Tp": [0.1, 0.2, 1.0, 2.0]}}, "mesh_damping": {"vary": {"xi": [0.01, 0.1]}}},
+    "details": {"light": {"study": "mean_load", "case": {"Tp": 0.2}, "omega": [0.7]}},
+}
+
+
+def workdir(path: Path) -> Path:
+    path.mkdir(parents=True, exist_ok=True)
+    shutil.copy(ROOT / "Snakefile", path)
+    shutil.copytree(ROOT / "workflow", path / "workflow")
+    shutil.copytree(ROOT / "profiles", path / "profiles")
+    (path / "config").mkdir()
+    (path / "config" / "config.yaml").write_text(yaml.safe_dump(CONFIG))
+    return path
+
+
+def snakemake(path, *args, **kwargs):
+    return subprocess.run([sys.executable, "-m", "snakemake", "--quiet", *args], cwd=path, capture_output=True, text=True,
+                          **kwargs)  # fmt: skip
+
+
+def tables(path: Path) -> dict[str, bytes]:
+    return {p.relative_to(path).as_posix(): p.read_bytes() for p in sorted((path / "results").rglob("*.parquet"))}
+
+
+@pytest.fixture(scope="module")
+def clean_run(tmp_path_factory):
+    path = workdir(tmp_path_factory.mktemp("clean"))
+    r = snakemake(path, "--cores", "2")
+    assert r.returncode == 0, r.stderr
+    return path, tables(path)
+
+
+def test_rerun_and_core_count_give_byte_identical_tables(clean_run, tmp_path):
+    path, reference = clean_run
+    assert len(reference) == 2 * 6 + 2 + 2  # sweep and Poincaré per case, maps, detail tables
+    one = workdir(tmp_path / "one")
+    assert snakemake(one, "--cores", "1").returncode == 0
+    assert tables(one) == reference
+    assert snakemake(path, "--cores", "2", "--forceall").returncode == 0
+    assert tables(path) == reference
+
+
+def test_hard_kill_then_rerun_finishes_identically(clean_run, tmp_path):
+    _, reference = clean_run
+    path = workdir(tmp_path / "killed")
+    proc = subprocess.Popen([sys.executable, "-m", "snakemake", "--cores", "2", "--quiet"], cwd=path,
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)  # fmt: skip
+    deadline = time.time() + 120
+    while time.time() < deadline and not list((path / "results").rglob("sweeps/*.parquet")):
+        time.sleep(0.05)
+    os.killpg(proc.pid, signal.SIGKILL)  # snakemake and its running jobs, mid-run
+    proc.wait()
+    done = tables(path)
+    assert 0 < len(done) < len(reference), "the kill should land mid-run"
+    for name, data in done.items():  # whatever exists under a final name is complete
+        assert data == reference[name], name
+    r = snakemake(path, "--cores", "2")  # the workflow profile reruns incomplete jobs
+    assert r.returncode == 0, r.stderr
+    assert tables(path) == reference
+    assert not list((path / "results").rglob(".*.tmp-*"))
+
+
+def test_cluster_generic_executor_runs_self_contained_jobs(clean_run, tmp_path):
+    # Each job script is submitted to a plain local shell: it must carry all it needs.
+    _, reference = clean_run
+    path = workdir(tmp_path / "cluster")
+    r = snakemake(path, "--executor", "cluster-generic", "--cluster-generic-submit-cmd", "bash", "--jobs", "2",
+                  "--seconds-between-status-checks", "1")  # fmt: skip
+    assert r.returncode == 0, r.stderr[-2000:]
+    assert tables(path) == reference
+
+
+def test_inspect_reports_provenance_and_changed_inputs(clean_run, tmp_path):
+    path, _ = clean_run
+    target = shutil.copytree(path / "results", tmp_path / "results")
+    run = lambda *a: subprocess.run([sys.executable, "-m", "gearpipe", "inspect", *a], cwd=tmp_path, capture_output=True,  # noqa: E731
+                                    text=True)  # fmt: skip
+    r = run("results/mean_load/map.parquet")
+    assert r.returncode == 0, r.stderr
+    assert "results/mean_load/sweeps/Tp-0.2.parquet  sha256 " in r.stdout and "all present and unchanged" in r.stdout
+    assert "git commit" in r.stdout and "[b]" in r.stdout
+    sweep = target / "mean_load" / "sweeps" / "Tp-0.2.parquet"
+    sweep.write_bytes(sweep.read_bytes() + b"x")
+    r = run("results/mean_load/map.parquet")
+    assert r.returncode == 2 and "input results/mean_load/sweeps/Tp-0.2.parquet has changed" in r.stderr
+    (target / "mean_load" / "sweeps" / "Tp-2.parquet").unlink()
+    r = run("results/mean_load/map.parquet")
+    assert r.returncode == 2 and "input results/mean_load/sweeps/Tp-2.parquet is missing" in r.stderr
+
+
+def test_lint_reports_only_the_environment_advice():
+    r = subprocess.run([sys.executable, "-m", "snakemake", "--lint"], cwd=ROOT, capture_output=True, text=True)
+    items = [line.strip() for line in (r.stdout + r.stderr).splitlines() if line.strip().startswith("* ")]
+    assert items, "lint printed nothing to check"
+    assert all(i.startswith("* Specify a conda environment or container") for i in items), items

@@ -268,3 +268,74 @@ def sweep_kernel(omegas, damping, stiffness, excitation, gap, p0, v0, n_steps, n
             section[iw, r, 0] = buf_p[r * n_steps]
             section[iw, r, 1] = buf_v[r * n_steps]
     return stats, section, start, np.array([p, v]), diverged
+
+
+@numba.njit(cache=True, inline="always")
+def _slope(p, gap):
+    """f'(p~): 0 inside the dead zone, 1 in contact (and everywhere for the LTV model)."""
+    return 1.0 if (gap == 0.0 or p >= 1.0 or p <= -1.0) else 0.0
+
+
+@numba.njit(cache=True, inline="always")
+def _variational_rates(x, y, damping, stiffness, q, gap, slope):
+    """Rates of y = (p, v, a, b, c, d): the state and Φ = [[a, b], [c, d]] with dΦ/dt = J Φ,
+    J = [[0, 1], [−s f'(p), −c]]; f' is ``slope`` when it is 0 or 1, else taken at p."""
+    cc = _lagrange(damping, x)
+    s = _lagrange(stiffness, x)
+    k = s * (slope if slope >= 0.0 else _slope(y[0], gap))
+    out = np.empty(6)
+    out[0] = y[1]
+    out[1] = _lagrange(q, x) - cc * y[1] - s * restoring_force(y[0], gap)
+    out[2] = y[4]
+    out[3] = y[5]
+    out[4] = -k * y[2] - cc * y[4]
+    out[5] = -k * y[3] - cc * y[5]
+    return out
+
+
+@numba.njit(cache=True)
+def _variational_rk4(y, x0, dt, per_time, damping, stiffness, q, gap, slope):
+    """One RK4 step of the state and its variational equations from fractional table index x0.
+
+    ``slope`` (0 or 1) fixes f' for a sub-step that lies on one side of a kink; −1 takes it at p.
+    """
+    xm = x0 + 0.5 * dt * per_time
+    x1 = x0 + dt * per_time
+    k1 = _variational_rates(x0, y, damping, stiffness, q, gap, slope)
+    y2 = y + 0.5 * dt * k1
+    k2 = _variational_rates(xm, y2, damping, stiffness, q, gap, slope)
+    y3 = y + 0.5 * dt * k2
+    k3 = _variational_rates(xm, y3, damping, stiffness, q, gap, slope)
+    y4 = y + dt * k3
+    k4 = _variational_rates(x1, y4, damping, stiffness, q, gap, slope)
+    return y + dt / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+
+
+@numba.njit(cache=True)
+def monodromy_kernel(p, v, omega, damping, stiffness, q, gap, n_steps, n_periods, limit):
+    """Integrate ``n_periods`` periods from (p, v) with the variational equations alongside.
+
+    The same steps as :func:`run_periods`, including the split at p~ = ±1; the vector field is
+    continuous there, so the Jacobian is simply switched (the saltation matrix is identity).
+    Returns (state (2,), Φ (2, 2), status), Φ the derivative of the final state by the initial one.
+    """
+    h = 2.0 * np.pi / (omega * n_steps)
+    per_time = 2.0 / h
+    y = np.array([p, v, 1.0, 0.0, 0.0, 1.0])
+    for _ in range(n_periods):
+        for j in range(n_steps):
+            x0 = 2.0 * j
+            yn = _variational_rk4(y, x0, h, per_time, damping, stiffness, q, gap, -1.0)
+            if gap != 0.0 and ((y[0] >= 1.0) != (yn[0] >= 1.0) or (y[0] <= -1.0) != (yn[0] <= -1.0)):
+                s0 = _state(y[0])
+                s1 = _state(yn[0])
+                level = float(s0 if s0 != 0 else s1)
+                tau = _crossing_fraction(y[0], y[1], yn[0], yn[1], h, level)
+                # Each part lies on one side of the kink: f' of that side (1 in contact, 0 apart).
+                ya = _variational_rk4(y, x0, tau * h, per_time, damping, stiffness, q, gap, 0.0 if s0 == 0 else 1.0)
+                after = 0.0 if (s0 != 0 and (s1 == 0 or s1 == -s0)) else 1.0
+                yn = _variational_rk4(ya, x0 + 2.0 * tau, (1.0 - tau) * h, per_time, damping, stiffness, q, gap, after)
+            y = yn
+        if not (abs(y[0]) <= limit and abs(y[1]) <= limit):
+            return y[:2].copy(), y[2:].copy().reshape(2, 2), DIVERGED
+    return y[:2].copy(), y[2:].copy().reshape(2, 2), OK

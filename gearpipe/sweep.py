@@ -20,6 +20,7 @@ from .eom import GearPairParameters
 from .errors import GearpipeError
 from .integrate import coefficient_table, sweep_kernel
 from .mesh import MeshModel
+from .stability import section_multipliers
 
 DIRECTIONS = ("up", "down", "ltv")
 
@@ -141,6 +142,11 @@ class SweepResult:
         True where the response diverged: statistics NaN, impact ``double``, period 0. With
         ``on_divergence='error'`` the sweep stops at the first such frequency and the rest of
         the result is NaN.
+    floquet_max : ndarray
+        Largest modulus of the Floquet multipliers of each period-n state (NaN without one);
+        the state is stable below 1.
+    floquet_kind : ndarray of str
+        Kind of that multiplier: ``real-positive``, ``real-negative``, ``complex`` (or "").
     """
 
     direction: str
@@ -155,6 +161,8 @@ class SweepResult:
     start: np.ndarray
     final: np.ndarray
     unbounded: np.ndarray
+    floquet_max: np.ndarray
+    floquet_kind: np.ndarray
 
     @property
     def status(self) -> str:
@@ -167,7 +175,8 @@ class SweepResult:
         return float(self.omega[self.unbounded][0]) if self.unbounded.any() else None
 
     def to_pandas(self) -> pd.DataFrame:
-        """Sweep table: omega, direction, rms, mean, min, max, impact, period, status."""
+        """Sweep table: omega, direction, rms, mean, min, max, impact, period, status, floquet_max,
+        floquet_kind."""
         return pd.DataFrame(
             {
                 "omega": self.omega,
@@ -179,6 +188,8 @@ class SweepResult:
                 "impact": self.impact,
                 "period": self.period.astype(np.int64),
                 "status": np.where(self.unbounded, "unbounded", "ok"),
+                "floquet_max": self.floquet_max,
+                "floquet_kind": self.floquet_kind,
             }
         )
 
@@ -238,7 +249,11 @@ def sweep(
     impact = np.array(["double" if u else impact_class(m) for u, m in zip(unbounded, stats[:, 2])], dtype=object)
     period = np.array([0 if u else poincare_period(x, options.max_period, options.period_tol)
                        for u, x in zip(unbounded, section)], dtype=np.int64)  # fmt: skip
-    return SweepResult(direction, omegas, *stats[:, :4].T, impact, period, section, start, final, unbounded)
+    floquet_max, floquet_kind = section_multipliers(mesh, pair, omegas, section, period, nonlinear=nonlinear,
+                                                    steps_per_period=options.steps_per_period,
+                                                    limit=options.divergence_limit)  # fmt: skip
+    return SweepResult(direction, omegas, *stats[:, :4].T, impact, period, section, start, final, unbounded,
+                       floquet_max, floquet_kind)  # fmt: skip
 
 
 @dataclass(frozen=True)

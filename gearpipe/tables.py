@@ -39,6 +39,8 @@ COLUMNS: dict[str, tuple[str, str]] = {
     "period": ("", "Poincaré period n; 0 when no period up to max_period was found"),
     "status": ("", "ok, or unbounded where the response diverged (statistics NaN)"),
     "steady_state": ("", "period-one, period-n, quasi-periodic-or-chaotic, or unbounded"),
+    "floquet_max": ("-", "largest modulus of the Floquet multipliers of the period-n state (stable < 1)"),
+    "floquet_kind": ("", "kind of that multiplier: real-positive, real-negative or complex"),
     "study": ("", "study name from the config"),
     "case": ("", "case name within its study"),
     "point": ("", "index of the Poincaré point in the record (one per excitation period)"),

@@ -1,0 +1,60 @@
+"""Shooting, monodromy matrices and Floquet multipliers (issue: stability and bifurcations)."""
+
+import numpy as np
+import pytest
+
+from gearpipe.integrate import coefficient_table, monodromy_kernel
+from gearpipe.stability import shoot
+from gearpipe.sweep import FrequencyGrid, SolverOptions, sweep
+
+from conftest import case
+
+GRID = FrequencyGrid().values()
+
+
+@pytest.mark.parametrize("Tp, omega, impact", [(2.0, 1.0, "single"), (0.2, 0.7, "double"), (0.2, 1.0, "single")])
+def test_monodromy_matches_finite_differences_across_impacting_orbits(Tp, omega, impact):
+    # Reference: central finite differences of the period-n map, and Liouville's formula
+    # det M = exp(∫ trace J dt) = exp(−∫ c dt), which holds through the kinks.
+    mesh, pair = case(Tp=Tp)
+    swept = sweep(mesh, pair, GRID)
+    i = int(np.argmin(abs(GRID - omega)))
+    assert swept.impact[i] == impact
+    n = int(swept.period[i])
+    orbit = shoot(mesh, pair, GRID[i], swept.section[i, 0], n)
+    assert orbit.status == "converged"
+    np.testing.assert_allclose(orbit.state, swept.section[i, 0], atol=1e-6)
+    table = coefficient_table(mesh, pair, 256)
+    q = table.excitation(GRID[i])
+
+    def period_map(x):
+        return monodromy_kernel(x[0], x[1], GRID[i], table.damping, table.stiffness, q, 1.0, 256, n, 1e3)[0]
+
+    eps = 1e-6
+    fd = np.column_stack([(period_map(orbit.state + eps * e) - period_map(orbit.state - eps * e)) / (2 * eps)
+                          for e in np.eye(2)])  # fmt: skip
+    np.testing.assert_allclose(orbit.monodromy, fd, atol=1e-5 * np.abs(fd).max())
+    T = 2 * np.pi / GRID[i]
+    assert np.linalg.det(orbit.monodromy) == pytest.approx(np.exp(-table.damping.mean() * n * T), rel=1e-6)
+
+
+def test_multipliers_of_the_linear_oscillator_are_closed_form():
+    # Constant coefficients, no separation: p'' + 2ζ p' + p = forcing with ζ = ξ(1+η); the
+    # multipliers over one period T are exp((−ζ ± i sqrt(1−ζ²)) T).
+    mesh, pair = case(ka_1=0.0, lpa_1=0.0, lga_1=0.0, ea_1=0.1)
+    omegas = np.array([0.5, 1.3])
+    result = sweep(mesh, pair, omegas, SolverOptions())
+    zeta = pair.xi * (1 + pair.eta)
+    np.testing.assert_allclose(result.floquet_max, np.exp(-zeta * 2 * np.pi / omegas), rtol=1e-6)  # RK4, 256 steps/period
+    assert list(result.floquet_kind) == ["complex", "complex"]
+
+
+def test_every_swept_periodic_state_is_attracting():
+    # A sweep only settles on attracting states: all their multipliers lie inside the unit circle.
+    mesh, pair = case(Tp=0.2)
+    result = sweep(mesh, pair, GRID)
+    periodic = result.period > 0
+    assert periodic.sum() > 100
+    assert np.all(result.floquet_max[periodic] < 1.0)
+    assert np.isnan(result.floquet_max[~periodic]).all()
+    assert "real-negative" in set(result.floquet_kind)  # near the period doublings

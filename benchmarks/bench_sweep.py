@@ -2,7 +2,8 @@
 
 Prints, for the baseline harmonic case (MODEL.md §3):
   1. the time of one increasing plus decreasing sweep of the default grid with gearpipe
-     (median of several runs) and its RK4 steps per second;
+     (median of several runs) and its RK4 steps per second, without and with the Floquet
+     multipliers and Lyapunov exponents;
   2. the rms error of gearpipe (by steps per period) and of solve_ivp DOP853 (by rtol) against
      DOP853 at rtol 1e-11 on a few frequencies; then, at matched accuracy (1e-4, the accuracy
      asked of gearpipe, and tighter), the time of each, DOP853 timed on those frequencies and
@@ -50,8 +51,11 @@ def main():
     up, _ = up_and_down()  # compiles
     t_gp = median_time(up_and_down)
     steps = 2 * len(omegas) * periods * options.steps_per_period
+    plain = SolverOptions(**{**vars(options), "stability": False})
+    t_plain = median_time(lambda: (sweep(mesh, pair, omegas, plain), sweep(mesh, pair, omegas[::-1], plain)))
     print(f"gearpipe: up + down sweep of {len(omegas)} frequencies, {periods} periods x "
-          f"{options.steps_per_period} steps each: {t_gp:.3f} s (median of 5); {steps / t_gp / 1e6:.1f} M RK4 steps/s")
+          f"{options.steps_per_period} steps each: {t_plain:.3f} s (median of 5); {steps / t_plain / 1e6:.1f} M RK4 steps/s")
+    print(f"  with Floquet multipliers and Lyapunov exponents (the default): {t_gp:.3f} s ({t_gp / t_plain:.2f}x)")
 
     # Reference: DOP853 at rtol 1e-11 over the recorded window of each chosen frequency.
     index = [int(np.argmin(abs(omegas - w))) for w in FREQUENCIES]
@@ -63,7 +67,7 @@ def main():
     # gearpipe's error by steps per period (whole sweeps, so each point is reached as in use).
     gp = {}
     for n in (16, 32, 64, 128, 256):
-        o = SolverOptions(steps_per_period=n)
+        o = SolverOptions(steps_per_period=n, stability=False)  # rms only, like the reference
         r = sweep(mesh, pair, omegas, o)
         t = median_time(lambda: (sweep(mesh, pair, omegas, o), sweep(mesh, pair, omegas[::-1], o)), repeat=3)
         gp[n] = (worst(r.rms[index]), t)

@@ -62,3 +62,17 @@ def steady_state_class(period: int, unbounded: bool = False) -> str:
     if period > 1:
         return "period-n"
     return "quasi-periodic-or-chaotic"
+
+
+ATTRACTOR_CLASSES = ("period-one", "period-n", "quasi-periodic", "chaotic", "unbounded")
+
+
+def attractor_class(period: int, lyapunov: float, unbounded: bool = False, tol: float = 0.01) -> str:
+    """Steady-state class with quasi-periodic and chaotic told apart by the largest Lyapunov
+    exponent: a state without a period is ``chaotic`` when the exponent exceeds ``tol`` (per
+    unit t~), else ``quasi-periodic``."""
+    if unbounded:
+        return "unbounded"
+    if period >= 1:
+        return steady_state_class(period)
+    return "chaotic" if lyapunov > tol else "quasi-periodic"

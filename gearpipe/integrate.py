@@ -339,3 +339,58 @@ def monodromy_kernel(p, v, omega, damping, stiffness, q, gap, n_steps, n_periods
         if not (abs(y[0]) <= limit and abs(y[1]) <= limit):
             return y[:2].copy(), y[2:].copy().reshape(2, 2), DIVERGED
     return y[:2].copy(), y[2:].copy().reshape(2, 2), OK
+
+
+@numba.njit(cache=True, inline="always")
+def _tangent_rk4_on_nodes(p, v, wp, wv, i0, i1, i2, h, damping, stiffness, q, gap):
+    """RK4 step of the state and one tangent vector (wp, wv) on table nodes; f' taken at p."""
+    a1 = q[i0] - damping[i0] * v - stiffness[i0] * restoring_force(p, gap)
+    b1 = -damping[i0] * wv - stiffness[i0] * _slope(p, gap) * wp
+    p2, v2, wp2, wv2 = p + 0.5 * h * v, v + 0.5 * h * a1, wp + 0.5 * h * wv, wv + 0.5 * h * b1
+    a2 = q[i1] - damping[i1] * v2 - stiffness[i1] * restoring_force(p2, gap)
+    b2 = -damping[i1] * wv2 - stiffness[i1] * _slope(p2, gap) * wp2
+    p3, v3, wp3, wv3 = p + 0.5 * h * v2, v + 0.5 * h * a2, wp + 0.5 * h * wv2, wv + 0.5 * h * b2
+    a3 = q[i1] - damping[i1] * v3 - stiffness[i1] * restoring_force(p3, gap)
+    b3 = -damping[i1] * wv3 - stiffness[i1] * _slope(p3, gap) * wp3
+    p4, v4, wp4, wv4 = p + h * v3, v + h * a3, wp + h * wv3, wv + h * b3
+    a4 = q[i2] - damping[i2] * v4 - stiffness[i2] * restoring_force(p4, gap)
+    b4 = -damping[i2] * wv4 - stiffness[i2] * _slope(p4, gap) * wp4
+    return (p + h / 6.0 * (v + 2.0 * v2 + 2.0 * v3 + v4), v + h / 6.0 * (a1 + 2.0 * a2 + 2.0 * a3 + a4),
+            wp + h / 6.0 * (wv + 2.0 * wv2 + 2.0 * wv3 + wv4), wv + h / 6.0 * (b1 + 2.0 * b2 + 2.0 * b3 + b4))  # fmt: skip
+
+
+@numba.njit(cache=True)
+def lyapunov_kernel(p, v, omega, damping, stiffness, q, gap, n_steps, n_periods):
+    """Largest Lyapunov exponent [per unit t~] over ``n_periods`` from (p, v) at phase 0.
+
+    A tangent vector is integrated alongside the state and renormalised once per period; the
+    exponent is the mean logarithmic growth rate. Steps across a kink are split as in
+    :func:`run_periods`, with f' of each side.
+    """
+    h = 2.0 * np.pi / (omega * n_steps)
+    per_time = 2.0 / h
+    wp, wv = 1.0, 0.0
+    total = 0.0
+    y = np.empty(6)
+    for _ in range(n_periods):
+        for j in range(n_steps):
+            i0 = 2 * j
+            i2 = i0 + 2 if j + 1 < n_steps else 0
+            pn, vn, wpn, wvn = _tangent_rk4_on_nodes(p, v, wp, wv, i0, i0 + 1, i2, h, damping, stiffness, q, gap)
+            if gap != 0.0 and ((p >= 1.0) != (pn >= 1.0) or (p <= -1.0) != (pn <= -1.0)):
+                # Split at the kink; the tangent vector rides in the first column of Φ.
+                s0 = _state(p)
+                s1 = _state(pn)
+                level = float(s0 if s0 != 0 else s1)
+                tau = _crossing_fraction(p, v, pn, vn, h, level)
+                y[0], y[1], y[2], y[3], y[4], y[5] = p, v, wp, 0.0, wv, 0.0
+                ya = _variational_rk4(y, float(i0), tau * h, per_time, damping, stiffness, q, gap, 0.0 if s0 == 0 else 1.0)
+                after = 0.0 if (s0 != 0 and (s1 == 0 or s1 == -s0)) else 1.0
+                yb = _variational_rk4(ya, i0 + 2.0 * tau, (1.0 - tau) * h, per_time, damping, stiffness, q, gap, after)
+                pn, vn, wpn, wvn = yb[0], yb[1], yb[2], yb[4]
+            p, v, wp, wv = pn, vn, wpn, wvn
+        norm = np.sqrt(wp * wp + wv * wv)
+        total += np.log(norm)
+        wp /= norm
+        wv /= norm
+    return total / (n_periods * 2.0 * np.pi / omega)

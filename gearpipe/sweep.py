@@ -15,10 +15,10 @@ from dataclasses import dataclass, field
 import numpy as np
 import pandas as pd
 
-from .classify import impact_class, poincare_period
+from .classify import attractor_class, impact_class, poincare_period
 from .eom import GearPairParameters
 from .errors import GearpipeError
-from .integrate import coefficient_table, sweep_kernel
+from .integrate import coefficient_table, lyapunov_kernel, sweep_kernel
 from .mesh import MeshModel
 from .stability import section_multipliers
 
@@ -81,6 +81,11 @@ class SolverOptions:
         A record whose rms grows from quarter to quarter, the last more than this times the
         first, is not yet steady: the frequency gets another transient and record, up to three
         times, and if it still grows it counts as diverging.
+    stability : bool
+        Compute Floquet multipliers and Lyapunov exponents (NaN columns when false).
+    lyapunov_tol : float
+        A state without a period is chaotic when its largest Lyapunov exponent exceeds this
+        [per unit t~], else quasi-periodic.
     on_divergence : str
         ``error``: a diverging response is an error naming the case and frequency. ``mark``:
         the frequency is marked ``unbounded`` in the table and the sweep goes on (from the
@@ -95,6 +100,8 @@ class SolverOptions:
     period_tol: float = 1e-5
     divergence_limit: float = 1e3
     max_growth: float = 1.5
+    stability: bool = True
+    lyapunov_tol: float = 0.01
     locate_kinks: bool = True
     on_divergence: str = "error"
 
@@ -113,6 +120,7 @@ class SolverOptions:
         _require(_finite("period_tol", self.period_tol) > 0, f"period_tol must be > 0, got {self.period_tol}")
         _require(_finite("divergence_limit", self.divergence_limit) > 0, "divergence_limit must be > 0")
         _require(_finite("max_growth", self.max_growth) > 1, f"max_growth must be > 1, got {self.max_growth}")
+        _require(_finite("lyapunov_tol", self.lyapunov_tol) > 0, f"lyapunov_tol must be > 0, got {self.lyapunov_tol}")
         _require(self.on_divergence in ("error", "mark"), f"on_divergence must be error or mark, got {self.on_divergence!r}")
 
 
@@ -147,6 +155,10 @@ class SweepResult:
         the state is stable below 1.
     floquet_kind : ndarray of str
         Kind of that multiplier: ``real-positive``, ``real-negative``, ``complex`` (or "").
+    lyapunov : ndarray
+        Largest Lyapunov exponent over the recorded periods [per unit t~] (NaN if unbounded).
+    attractor : ndarray of str
+        ``period-one``, ``period-n``, ``quasi-periodic``, ``chaotic`` or ``unbounded``.
     """
 
     direction: str
@@ -163,6 +175,8 @@ class SweepResult:
     unbounded: np.ndarray
     floquet_max: np.ndarray
     floquet_kind: np.ndarray
+    lyapunov: np.ndarray
+    attractor: np.ndarray
 
     @property
     def status(self) -> str:
@@ -176,7 +190,7 @@ class SweepResult:
 
     def to_pandas(self) -> pd.DataFrame:
         """Sweep table: omega, direction, rms, mean, min, max, impact, period, status, floquet_max,
-        floquet_kind."""
+        floquet_kind, lyapunov, attractor."""
         return pd.DataFrame(
             {
                 "omega": self.omega,
@@ -190,6 +204,8 @@ class SweepResult:
                 "status": np.where(self.unbounded, "unbounded", "ok"),
                 "floquet_max": self.floquet_max,
                 "floquet_kind": self.floquet_kind,
+                "lyapunov": self.lyapunov,
+                "attractor": self.attractor,
             }
         )
 
@@ -249,11 +265,21 @@ def sweep(
     impact = np.array(["double" if u else impact_class(m) for u, m in zip(unbounded, stats[:, 2])], dtype=object)
     period = np.array([0 if u else poincare_period(x, options.max_period, options.period_tol)
                        for u, x in zip(unbounded, section)], dtype=np.int64)  # fmt: skip
-    floquet_max, floquet_kind = section_multipliers(mesh, pair, omegas, section, period, nonlinear=nonlinear,
-                                                    steps_per_period=options.steps_per_period,
-                                                    limit=options.divergence_limit)  # fmt: skip
+    n = len(omegas)
+    floquet_max, floquet_kind, lyapunov = np.full(n, np.nan), np.full(n, "", dtype=object), np.full(n, np.nan)
+    if options.stability:
+        floquet_max, floquet_kind = section_multipliers(mesh, pair, omegas, section, period, nonlinear=nonlinear,
+                                                        steps_per_period=options.steps_per_period,
+                                                        limit=options.divergence_limit)  # fmt: skip
+        gap = 1.0 if nonlinear else 0.0
+        lyapunov = np.array([np.nan if u else lyapunov_kernel(x[0, 0], x[0, 1], w, table.damping, table.stiffness,
+                                                              table.excitation(w), gap, options.steps_per_period,
+                                                              options.record_periods)
+                             for u, w, x in zip(unbounded, omegas, section)])  # fmt: skip
+    attractor = np.array([attractor_class(n, lam, u, options.lyapunov_tol) for n, lam, u in zip(period, lyapunov, unbounded)],
+                         dtype=object)  # fmt: skip
     return SweepResult(direction, omegas, *stats[:, :4].T, impact, period, section, start, final, unbounded,
-                       floquet_max, floquet_kind)  # fmt: skip
+                       floquet_max, floquet_kind, lyapunov, attractor)  # fmt: skip
 
 
 @dataclass(frozen=True)

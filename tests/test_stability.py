@@ -58,3 +58,49 @@ def test_every_swept_periodic_state_is_attracting():
     assert np.all(result.floquet_max[periodic] < 1.0)
     assert np.isnan(result.floquet_max[~periodic]).all()
     assert "real-negative" in set(result.floquet_kind)  # near the period doublings
+
+
+def twin_divergence_rate(mesh, pair, omega, state, periods=60, offset=1e-8):
+    """Growth rate of the distance of two DOP853 trajectories started ``offset`` apart."""
+    from scipy.integrate import solve_ivp
+
+    from gearpipe.eom import eq6a_rhs
+
+    t = np.arange(periods + 1) * 2 * np.pi / omega
+    run = lambda x: solve_ivp(eq6a_rhs(mesh, pair, omega), (0, t[-1]), x, method="DOP853", rtol=1e-12, atol=1e-13,  # noqa: E731
+                              t_eval=t).y  # fmt: skip
+    sep = np.linalg.norm(run(state) - run(state + np.array([offset, 0.0])), axis=0)
+    keep = sep < 1e-3  # before the separation saturates at the attractor's size
+    return np.polyfit(t[keep], np.log(sep[keep]), 1)[0]
+
+
+@pytest.fixture(scope="module")
+def light_load_sweep():
+    mesh, pair = case(Tp=0.2)
+    return mesh, pair, sweep(mesh, pair, GRID)
+
+
+@pytest.mark.parametrize("omega, expected", [(1.6, "chaotic"), (1.2, "quasi-periodic")])
+def test_lyapunov_exponent_tells_chaos_from_quasi_periodicity(light_load_sweep, omega, expected):
+    # Reference: the divergence of two DOP853 trajectories (rtol 1e-12) started 1e-8 apart.
+    mesh, pair, result = light_load_sweep
+    i = int(np.argmin(abs(GRID - omega)))
+    assert result.period[i] == 0 and result.attractor[i] == expected
+    rate = twin_divergence_rate(mesh, pair, GRID[i], result.section[i, 0])
+    if expected == "chaotic":
+        assert result.lyapunov[i] > 0.05
+        assert result.lyapunov[i] == pytest.approx(rate, rel=0.3)
+    else:
+        assert abs(result.lyapunov[i]) < 0.005 and abs(rate) < 0.005
+
+
+def test_lyapunov_exponent_of_periodic_states_is_the_floquet_rate():
+    # Reference: on a period-n orbit the largest exponent is log|μ_max| / (nT).
+    mesh, pair = case(Tp=0.2)
+    omegas = np.array([0.5, 1.0, 2.0])
+    result = sweep(mesh, pair, omegas, SolverOptions(transient_periods=400, record_periods=256),
+                   initial=(pair.static_equilibrium(), 0.0))  # fmt: skip
+    assert list(result.period) == [1, 2, 1]
+    floquet = np.log(result.floquet_max) / (result.period * 2 * np.pi / omegas)
+    np.testing.assert_allclose(result.lyapunov, floquet, atol=3e-3)
+    assert np.all(result.lyapunov < -0.01)

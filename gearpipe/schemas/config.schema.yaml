@@ -49,6 +49,8 @@ $defs:
       period_tol: {$ref: "#/$defs/number"}
       divergence_limit: {$ref: "#/$defs/number"}
       max_growth: {$ref: "#/$defs/number"}
+      lyapunov_tol: {$ref: "#/$defs/number"}
+      stability: {type: boolean}
       locate_kinks: {type: boolean}
       on_divergence: {enum: [error, mark]}
 

@@ -12,6 +12,7 @@ include: "workflow/rules/common.smk"
 include: "workflow/rules/sweeps.smk"
 include: "workflow/rules/details.smk"
 include: "workflow/rules/figures.smk"
+include: "workflow/rules/stability.smk"
 
 
 rule all:

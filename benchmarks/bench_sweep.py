@@ -4,11 +4,12 @@ Prints, for the baseline harmonic case (MODEL.md §3):
   1. the time of one increasing plus decreasing sweep of the default grid with gearpipe
      (median of several runs) and its RK4 steps per second, without and with the Floquet
      multipliers and Lyapunov exponents;
-  2. the rms error of gearpipe (by steps per period) and of solve_ivp DOP853 (by rtol) against
+  2. the time of the continuation of the periodic branches of two cases over the default grid;
+  3. the rms error of gearpipe (by steps per period) and of solve_ivp DOP853 (by rtol) against
      DOP853 at rtol 1e-11 on a few frequencies; then, at matched accuracy (1e-4, the accuracy
      asked of gearpipe, and tighter), the time of each, DOP853 timed on those frequencies and
      extrapolated to the grid, and their ratio;
-  3. a convergence table: rms error against steps per period, with and without splitting RK
+  4. a convergence table: rms error against steps per period, with and without splitting RK
      steps at the dead-zone kinks.
 
 Run:  python benchmarks/bench_sweep.py          (about a minute)
@@ -56,6 +57,17 @@ def main():
     print(f"gearpipe: up + down sweep of {len(omegas)} frequencies, {periods} periods x "
           f"{options.steps_per_period} steps each: {t_plain:.3f} s (median of 5); {steps / t_plain / 1e6:.1f} M RK4 steps/s")
     print(f"  with Floquet multipliers and Lyapunov exponents (the default): {t_gp:.3f} s ({t_gp / t_plain:.2f}x)")
+
+    from gearpipe.continuation import continue_case
+
+    for tp in (2.0, 0.2):
+        c = load_config("config/config.yaml").case("mean_load", f"Tp-{tp:g}")
+        m, pr = c.mesh_model(), c.pair()
+        first = sweep(m, pr, omegas[:1], c.solver)
+        t_c = median_time(lambda: continue_case(m, pr, omegas[0], first.section[0, 0], (omegas[0], omegas[-1])), repeat=3)
+        res = continue_case(m, pr, omegas[0], first.section[0, 0], (omegas[0], omegas[-1]))
+        print(f"continuation of case Tp~ = {tp:g} over the default grid: {t_c:.2f} s (median of 3), "
+              f"{len(res.branches)} branches, {sum(len(b.omega) for b in res.branches)} points")
 
     # Reference: DOP853 at rtol 1e-11 over the recorded window of each chosen frequency.
     index = [int(np.argmin(abs(omegas - w))) for w in FREQUENCIES]

@@ -30,6 +30,7 @@ solver:
 studies:
   mean_load:
     title: Mean load
+    continuation: true            # periodic branches, stability and bifurcations of every case
     vary:
       Tp: [0.1, 0.2, 0.4, 1.0, 2.0, 5.0]
   mesh_damping:
@@ -76,6 +77,7 @@ studies:
   exact_mean_load:
     title: Mean load, exact mesh model
     model: exact
+    continuation: true
     vary:
       load_case: [T125, T200, T500, T1000]
     solver: {on_divergence: mark}   # parametric instability near ω~ = 1 and 2 (see exact_mesh_damping)

@@ -184,6 +184,12 @@ def cmd_figure(args) -> None:
         else:
             column = "steady_state" if kind == "steady-state-map" else "impact"
             fig = figures.class_map_figure(study_map, m["varied"], column, m.get("title", ""))
+    elif kind == "stability":
+        if len(args.tables) != 3:
+            raise GearpipeError("figure stability takes the sweep, Poincaré and continuation tables of a case")
+        sweep_t, poincare_t, branches = (read_table(p) for p in args.tables)
+        m = sweep_t.attrs["gearpipe"]["parameters"]
+        fig = figures.stability_figure(sweep_t, poincare_t, branches, f"{m['study']} {m['case']}")
     elif kind == "mesh-parameters":
         tables = [read_table(p) for p in args.tables]
         if not tables:
@@ -208,6 +214,36 @@ def cmd_figure(args) -> None:
     else:  # argparse restricts the choices
         raise GearpipeError(f"unknown figure {kind}")
     figures.save_figure(fig, args.out)
+
+
+def cmd_continuation(args) -> None:
+    from .continuation import continue_case
+    from .tables import read_table
+
+    spec = _case_spec(args)
+    mesh, pair, _, exact = _case_model(spec, args.condensed)
+    poincare = read_table(args.poincare)
+    sweep_t = read_table(args.sweep)
+    start = sweep_t[(sweep_t["direction"] == "up") & (sweep_t["period"] == 1)].sort_values("omega")
+    meta = _case_metadata(spec)
+    inputs = [args.sweep, args.poincare] + ([args.condensed] if args.condensed else [])
+    if start.empty:  # nothing to start from: an empty table, so the workflow goes on
+        _log(f"{spec.study}/{spec.name}: no period-one state on the increasing sweep; no branch continued")
+        from .continuation import ContinuationResult
+
+        _write_all([(ContinuationResult([]).to_pandas(), args.out, "continuation", meta)], inputs=inputs)
+        return
+    w = float(start["omega"].iloc[0])
+    row = poincare[(abs(poincare["omega"] - w) < 1e-9) & (poincare["direction"] == "up") & (poincare["point"] == 0)]
+    grid = spec.grid.values()
+    t0 = time.perf_counter()
+    result = continue_case(mesh, pair, w, (float(row["p"].iloc[0]), float(row["dp"].iloc[0])), (grid[0], grid[-1]),
+                           steps_per_period=spec.solver.steps_per_period, limit=spec.solver.divergence_limit)  # fmt: skip
+    table = result.to_pandas()
+    marks = table[table["bifurcation"] != ""]
+    _log(f"{spec.study}/{spec.name}: {len(result.branches)} branches, {len(table)} points in "
+         f"{time.perf_counter() - t0:.2f} s; " + ", ".join(f"{k} at {o:.4g}" for k, o in zip(marks["bifurcation"], marks["omega"])))  # fmt: skip
+    _write_all([(table, args.out, "continuation", {**meta, "start_omega": w})], inputs=inputs)
 
 
 def _gear_pair(args):
@@ -340,9 +376,17 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out-spectrum", required=True, help="spectrum table (Parquet)")
     p.set_defaults(func=cmd_detail)
 
+    p = sub.add_parser("continuation", help="continue the periodic branches of one case, with their stability")
+    case_args(p)
+    p.add_argument("--sweep", required=True, help="the case's sweep table")
+    p.add_argument("--poincare", required=True, help="the case's Poincaré table")
+    p.add_argument("--condensed", help="condensed table of the load case (exact-model cases)")
+    p.add_argument("--out", required=True, help="continuation table (Parquet)")
+    p.set_defaults(func=cmd_continuation)
+
     p = sub.add_parser("figure", help="draw a figure from tables as PNG")
     p.add_argument("kind", choices=["frequency-response", "steady-state-map", "impact-map", "mesh-parameters", "detail",
-                                    "time-histories", "dead-zone"])  # fmt: skip
+                                    "time-histories", "stability", "dead-zone"])  # fmt: skip
     p.add_argument("tables", nargs="*", help="input tables (see README)")
     p.add_argument("--omega", type=float, help="frequency, for 'detail'")
     p.add_argument("--out", required=True, help="PNG file")

@@ -122,6 +122,7 @@ class Study:
     title: str
     varied: tuple[str, ...]
     cases: tuple[CaseSpec, ...]
+    continuation: bool = False
 
     def case(self, name: str) -> CaseSpec:
         for c in self.cases:
@@ -267,7 +268,8 @@ def parse_config(config: Mapping, source: str = "config") -> WorkflowConfig:
             cases.append(CaseSpec(sname, name, params, varied, grid, solver, model))
         if len({c.name for c in cases}) != len(cases):
             raise _fail(source, f"{where}.vary", "lists a value twice")
-        studies[sname] = Study(sname, s.get("title", sname.replace("_", " ")), names, tuple(cases))
+        studies[sname] = Study(sname, s.get("title", sname.replace("_", " ")), names, tuple(cases),
+                               bool(s.get("continuation", False)))  # fmt: skip
     details = {}
     for dname, d in config.get("details", {}).items():
         where = f"details.{dname}"

@@ -283,6 +283,57 @@ def dead_zone_figure() -> plt.Figure:
     return fig
 
 
+BIFURCATION_MARKERS = {"fold": ("^", "tab:red"), "period-doubling": ("D", "tab:green"), "neimark-sacker": ("s", "tab:purple")}
+
+
+def plot_branches(ax, branches: pd.DataFrame, column: str = "rms") -> None:
+    """Continued branches: stable parts solid, unstable dashed; bifurcation points marked."""
+    for _, b in branches.groupby("branch"):
+        color = "tab:blue" if b["period"].iloc[0] == 1 else "tab:orange"
+        stable = b["stable"].to_numpy()
+        for flag, ls in ((True, "-"), (False, "--")):
+            y = np.where(stable == flag, b[column], np.nan)
+            # extend each piece by one point so stable and unstable parts meet
+            y = np.where(np.isnan(y) & np.roll(stable == flag, 1), b[column], y)
+            ax.plot(b["omega"], y, ls, color=color, lw=1.1, label=f"period-{b['period'].iloc[0]} branch, {'stable' if flag else 'unstable'}")
+    for kind, (marker, color) in BIFURCATION_MARKERS.items():
+        sel = branches[branches["bifurcation"] == kind]
+        if len(sel):
+            ax.plot(sel["omega"], sel[column], marker, color=color, ms=6, mfc="none", label=kind)
+
+
+def stability_figure(sweep: pd.DataFrame, poincare: pd.DataFrame, branches: pd.DataFrame, title: str = "") -> plt.Figure:
+    """Frequency response with the continued branches over the sweep markers; bifurcation
+    diagram (Poincaré points of p~ against ω~); largest Floquet multiplier against ω~."""
+    fig, (ax_fr, ax_bd, ax_fl) = plt.subplots(3, 1, figsize=(10, 11), sharex=True)
+    plot_frequency_response(ax_fr, sweep[sweep["direction"] != "ltv"], every=1)
+    plot_branches(ax_fr, branches)
+    handles = {}
+    for h, label in zip(*ax_fr.get_legend_handles_labels()):
+        handles.setdefault(label, h)
+    ax_fr.legend(handles.values(), handles.keys(), fontsize=6, ncol=3, loc="upper right")
+    ax_fr.set_title(title)
+    for direction, color, marker in (("up", "k", "."), ("down", "tab:red", "x")):
+        d = poincare[poincare["direction"] == direction]
+        ax_bd.plot(d["omega"], d["p"], marker, color=color, ms=1.5, label=f"{LABELS[direction]} sweep")
+    ax_bd.set_ylabel("p~ at mesh phase 0 (Poincaré points)")
+    ax_bd.legend(fontsize=7, markerscale=5)
+    for _, b in branches.groupby("branch"):
+        ax_fl.plot(b["omega"], b["floquet_max"], "-", lw=0.9, color="tab:blue" if b["period"].iloc[0] == 1 else "tab:orange",
+                   label=f"period-{b['period'].iloc[0]} branch")  # fmt: skip
+    for direction, marker in (("up", "*"), ("down", "s")):
+        d = sweep[sweep["direction"] == direction]
+        ax_fl.plot(d["omega"], d["floquet_max"], marker, color="k", ms=3, mfc="none", label=f"swept ({direction})")
+    ax_fl.axhline(1, color="0.5", lw=0.8, ls=":")
+    if len(branches):
+        ax_fl.set_ylim(0, min(3.0, float(np.nanmax(branches["floquet_max"])) * 1.05 + 0.05))
+    ax_fl.set_ylabel("largest |Floquet multiplier|")
+    ax_fl.set_xlabel("ω~")
+    ax_fl.legend(fontsize=7)
+    fig.tight_layout()
+    return fig
+
+
 def save_figure(fig: plt.Figure, path: str | Path, dpi: int = 130) -> Path:
     """Save ``fig`` as PNG at ``path`` (written to a temporary name, then renamed)."""
     path = Path(path)

@@ -104,3 +104,37 @@ def test_lyapunov_exponent_of_periodic_states_is_the_floquet_rate():
     floquet = np.log(result.floquet_max) / (result.period * 2 * np.pi / omegas)
     np.testing.assert_allclose(result.lyapunov, floquet, atol=3e-3)
     assert np.all(result.lyapunov < -0.01)
+
+
+@pytest.mark.parametrize("Tp", [2.0, 0.2])
+def test_sweep_jumps_sit_at_folds_and_stable_states_on_stable_branches(Tp):
+    # Reference: the continued branches. A jump of a sweep is where its branch ends in a fold,
+    # so it must lie within one grid step of a fold; a stable swept period-one state must lie
+    # on a stable part of the period-one branch.
+    from gearpipe.continuation import continue_case
+
+    mesh, pair = case(Tp=Tp)
+    up = sweep(mesh, pair, GRID)
+    down = sweep(mesh, pair, GRID[::-1], initial=tuple(up.final), direction="down")
+    result = continue_case(mesh, pair, GRID[0], up.section[0, 0], (GRID[0], GRID[-1]))
+    folds = np.array(result.folds)
+    step = GRID[1] - GRID[0]
+    jumps = 0
+    for s in (up, down):
+        for i in range(len(s.omega) - 1):
+            a, b = s.rms[i], s.rms[i + 1]
+            if s.period[i] == 1 and abs(b - a) > 0.3 * max(a, b):
+                jumps += 1
+                assert np.min(np.abs(folds - s.omega[i])) <= step, (s.direction, s.omega[i], folds)
+    assert jumps >= 2
+    main = result.branches[0]
+    w, x = np.array(main.omega), np.array(main.state)
+    stable = np.abs(np.array(main.multipliers)).max(axis=1) < 1
+    for s in (up, down):
+        for i in np.flatnonzero(s.period == 1):
+            seg = np.flatnonzero((np.minimum(w[:-1], w[1:]) <= s.omega[i]) & (s.omega[i] <= np.maximum(w[:-1], w[1:])))
+            f = (s.omega[i] - w[seg]) / (w[seg + 1] - w[seg])
+            on = np.linalg.norm(x[seg] + f[:, None] * (x[seg + 1] - x[seg]) - s.section[i, 0], axis=1)
+            k = int(np.argmin(on))
+            assert on[k] < 0.05 * (1 + np.linalg.norm(s.section[i, 0])), (s.direction, s.omega[i])
+            assert stable[seg[k]] or stable[seg[k] + 1], (s.direction, s.omega[i])

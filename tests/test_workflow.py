@@ -18,7 +18,7 @@ CONFIG = {
     "grid": {"start": 0.9, "stop": 1.1, "step": 0.05},
     "solver": {"steps_per_period": 64, "transient_periods": 40, "record_periods": 16, "max_period": 8},
     "studies": {
-        "mean_load": {"title": "Mean load", "vary": {"Tp": [0.2, 2.0]}},
+        "mean_load": {"title": "Mean load", "continuation": True, "vary": {"Tp": [0.2, 2.0]}},
         "mesh_damping": {"vary": {"Tp": [0.2], "xi": [0.03, 0.12]}},
     },
     "details": {"light": {"study": "mean_load", "case": {"Tp": 0.2}, "direction": "up", "omega": [0.95, 1.0]}},
@@ -64,10 +64,14 @@ def test_tables_of_every_stage(workflow_run):
     assert figures == [
         "details/light/steady_state_omega-0.95.png", "details/light/steady_state_omega-1.png",
         "details/light/time_histories.png", "figures/dead_zone.png",
-        "mean_load/frequency_response.png", "mean_load/impact_map.png", "mean_load/steady_state_map.png",
+        "mean_load/frequency_response.png", "mean_load/impact_map.png", "mean_load/stability/Tp-0.2.png",
+        "mean_load/stability/Tp-2.png", "mean_load/steady_state_map.png",
         "mesh_damping/frequency_response.png", "mesh_damping/impact_map.png", "mesh_damping/steady_state_map.png",
     ]  # fmt: skip
     assert all((results / "logs").rglob("*.log"))
+    branches = pd.read_parquet(results / "mean_load" / "continuation" / "Tp-2.parquet")
+    assert {"branch", "period", "omega", "rms", "floquet_max", "stable", "bifurcation"} <= set(branches)
+    assert branches["omega"].between(0.8, 1.2).all() and branches["stable"].any()  # one step past the ends at most
 
 
 def test_rerun_has_nothing_to_do_and_report_has_every_figure(workflow_run):

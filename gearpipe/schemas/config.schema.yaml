@@ -97,6 +97,7 @@ properties:
       properties:
         title: {type: string}
         model: {enum: [harmonic, exact]}
+        continuation: {type: boolean, description: "Continue the periodic branches of every case (default false)."}
         vary:
           type: object
           minProperties: 1

@@ -67,6 +67,8 @@ def all_outputs():
     out = [f"{RESULTS}/figures/dead_zone.png"]
     for study in WF.studies:
         out += [f"{RESULTS}/{study}/{fig}.png" for fig in ("frequency_response", "steady_state_map", "impact_map")]
+        if WF.studies[study].continuation:
+            out += [f"{RESULTS}/{study}/stability/{c.name}.png" for c in WF.studies[study].cases]
     if WF.load_cases:
         out.append(f"{RESULTS}/exact/mesh_parameters.png")
     for name, d in WF.details.items():

@@ -1,0 +1,38 @@
+rule continuation:
+    """Periodic branches of one case continued in ω~, with Floquet multipliers and bifurcations."""
+    input:
+        sweep=f"{RESULTS}/{{study}}/sweeps/{{case}}.parquet",
+        poincare=f"{RESULTS}/{{study}}/poincare/{{case}}.parquet",
+        condensed=lambda w: condensed_table(WF.case(w.study, w.case)),
+    output:
+        f"{RESULTS}/{{study}}/continuation/{{case}}.parquet",
+    params:
+        spec=case_spec,
+        condensed=lambda w, input: condensed_arg(input.condensed),
+    log:
+        f"{RESULTS}/logs/continuation/{{study}}/{{case}}.log",
+    resources:
+        mem_mb=500,
+        runtime=10,
+    shell:
+        "python -m gearpipe continuation --spec {params.spec:q} {params.condensed} --sweep {input.sweep}"
+        " --poincare {input.poincare} --out {output} 2> {log}"
+
+
+rule stability_figure:
+    input:
+        sweep=f"{RESULTS}/{{study}}/sweeps/{{case}}.parquet",
+        poincare=f"{RESULTS}/{{study}}/poincare/{{case}}.parquet",
+        branches=f"{RESULTS}/{{study}}/continuation/{{case}}.parquet",
+    output:
+        report(
+            f"{RESULTS}/{{study}}/stability/{{case}}.png",
+            caption="../report/stability.rst",
+            category="Stability",
+            subcategory="{study}",
+            labels={"study": "{study}", "case": "{case}"},
+        ),
+    log:
+        f"{RESULTS}/logs/figure/{{study}}_{{case}}_stability.log",
+    shell:
+        "python -m gearpipe figure stability {input.sweep} {input.poincare} {input.branches} --out {output} 2> {log}"

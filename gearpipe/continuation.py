@@ -134,7 +134,7 @@ def _tangent(J, previous=None):
 
 
 def continue_branch(problem: _Problem, y0, omega_range, options: ContinuationOptions, direction: float = 1.0,
-                    parent: _Problem | None = None) -> Branch:  # fmt: skip
+                    parent: _Problem | None = None, tangent=None) -> Branch:  # fmt: skip
     """Follow the branch through ``y0`` = (p, dp, ω) until ω leaves ``omega_range``.
 
     A branch switched onto at a period doubling (``parent`` the period-n problem) stops where
@@ -148,8 +148,8 @@ def continue_branch(problem: _Problem, y0, omega_range, options: ContinuationOpt
     except FloatingPointError:
         branch.status = "diverged"
         return branch
-    t = _tangent(J)
-    if t[2] * direction < 0:
+    t = _tangent(J) if tangent is None else np.asarray(tangent, dtype=float) / np.linalg.norm(tangent)
+    if tangent is None and t[2] * direction < 0:
         t = -t
     ds = options.ds
     previous = None  # (tangent, det(M + I)) of the last point
@@ -173,8 +173,10 @@ def continue_branch(problem: _Problem, y0, omega_range, options: ContinuationOpt
                 branch.bifurcations.append((k, "neimark-sacker", w_mid))
         previous = (t, pd_test)
 
-    record(y, t, M)
+    if tangent is None:
+        record(y, t, M)
     start = y.copy()
+    away = False
     while len(branch.omega) < options.max_points and lo <= y[2] <= hi:
         pred = y + ds * t
         z = pred.copy()
@@ -203,12 +205,13 @@ def continue_branch(problem: _Problem, y0, omega_range, options: ContinuationOpt
         if len(branch.omega) > 20 and np.linalg.norm(y - start) < 1.5 * ds:  # a closed branch: once round
             branch.status = "closed"
             break
-        if parent is not None and len(branch.omega) > 3:
+        if parent is not None:
             try:
-                merged = np.linalg.norm(parent.flow(y[:2], y[2])[0] - y[:2]) < 1e-5 * (1 + np.linalg.norm(y[:2]))
+                gap_to_parent = np.linalg.norm(parent.flow(y[:2], y[2])[0] - y[:2]) / (1 + np.linalg.norm(y[:2]))
             except FloatingPointError:
-                merged = False
-            if merged:
+                gap_to_parent = np.inf
+            away = away or gap_to_parent > 1e-3
+            if away and gap_to_parent < 1e-5:  # back on a period-n orbit: the next period doubling
                 branch.status = "merged"
                 break
         ds = min(ds * 1.3, options.ds_max)
@@ -223,21 +226,40 @@ def _switch_at_period_doubling(mesh, pair, branch: Branch, index: int, nonlinear
     _, M = single.flow(x, w)
     mu, vec = np.linalg.eig(M)
     v = np.real(vec[:, np.argmin(np.abs(mu + 1))])
-    for eps in (0.05, -0.05, 0.2, -0.2):
-        guess = x + eps * v / np.linalg.norm(v)
+    v /= np.linalg.norm(v)
+
+    def distinct(child):  # a branch of true period 2n, not the period-n one traced twice
+        if child is None or len(child.omega) < 4:
+            return False
+        gaps = []
+        for x2, w2 in zip(child.state, child.omega):
+            try:
+                gaps.append(np.linalg.norm(single.flow(x2, w2)[0] - x2) / (1 + np.linalg.norm(x2)))
+            except FloatingPointError:
+                gaps.append(np.inf)
+        return max(gaps) > 1e-3
+
+    for eps in (0.05, -0.05, 0.2, -0.2):  # a period-2n orbit at the same ω, from off the period-n one
+        guess = x + eps * v
         try:
             for _ in range(30):  # Newton on the period-2n map at fixed ω
                 end, M2 = doubled.flow(guess, w)
                 guess = guess + np.linalg.solve(M2 - np.eye(2), -(end - guess))
             end, _ = doubled.flow(guess, w)
-            if np.linalg.norm(end - guess) > 1e-8:
-                continue
-            half, _ = single.flow(guess, w)
-            if np.linalg.norm(half - guess) < 1e-4:  # converged back onto the period-n orbit
+            if np.linalg.norm(end - guess) > 1e-8 or np.linalg.norm(single.flow(guess, w)[0] - guess) < 1e-4:
                 continue
         except (FloatingPointError, np.linalg.LinAlgError):
             continue
-        return continue_branch(doubled, np.append(guess, w), omega_range, options, direction=1.0, parent=single)
+        child = continue_branch(doubled, np.append(guess, w), omega_range, options, direction=1.0, parent=single)
+        if distinct(child):
+            return child
+    # Else: both branches solve the period-2n problem and cross here; a predictor along the
+    # −1 eigenvector, across the period-n branch, can land on the new one.
+    for sign in (1.0, -1.0):
+        child = continue_branch(doubled, np.append(x, w), omega_range, options, parent=single,
+                                tangent=np.append(sign * v, 0.0))  # fmt: skip
+        if distinct(child):
+            return child
     return None
 
 

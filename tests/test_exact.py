@@ -59,12 +59,26 @@ def test_solver_takes_the_exact_model_through_the_same_interface():
     np.testing.assert_allclose(b.rms, a.rms, rtol=1e-5)
 
 
+def test_continuation_takes_the_exact_model_through_the_same_interface():
+    # The folds of the spline model through 256 samples of a Fourier series are those of the
+    # series itself, to the interpolation error.
+    from gearpipe.continuation import continue_case
+
+    _, pair = case()
+    folds = []
+    for mesh in (TRUE, sampled(256)):
+        first = sweep(mesh, pair, np.array([0.5]), SolverOptions())
+        folds.append(continue_case(mesh, pair, 0.5, first.section[0, 0], (0.5, 1.5)).folds)
+    assert len(folds[0]) >= 1 and len(folds[1]) == len(folds[0])
+    np.testing.assert_allclose(folds[1], folds[0], atol=1e-3)
+
+
 def test_exact_workflow_tables_carry_physical_units(tmp_path):
     cfg = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
     cfg["grid"] = {"start": 1.9, "stop": 2.0, "step": 0.05}
     cfg["solver"] = {"steps_per_period": 64, "transient_periods": 40, "record_periods": 16, "max_period": 8}
     cfg["studies"] = {"exact_mean_load": {"model": "exact", "vary": {"load_case": ["T125", "T1000"]},
-                                          "solver": {"on_divergence": "mark"}}}  # fmt: skip
+                                          "solver": {"on_divergence": "mark"}, "continuation": True}}  # fmt: skip
     cfg["details"] = {"loads": {"study": "exact_mean_load", "omega": [1.95]}}
     cfg["exact"]["load_cases"] = {k: str(ROOT / v) for k, v in cfg["exact"]["load_cases"].items() if k in ("T125", "T1000")}
     import shutil
@@ -87,4 +101,6 @@ def test_exact_workflow_tables_carry_physical_units(tmp_path):
     assert t["mesh_force_n"].mean() == pytest.approx(1000 / groups["lambda_pm"], rel=0.03)
     assert t["dte_um"].mean() > 0
     assert (res / "exact" / "mesh_parameters.png").is_file()
+    assert (res / "exact_mean_load" / "continuation" / "load_case-T1000.parquet").is_file()
+    assert (res / "exact_mean_load" / "stability" / "load_case-T1000.png").is_file()
     assert (res / "exact_mean_load" / "impact_map.png").is_file()

@@ -333,7 +333,8 @@ def build_parser() -> argparse.ArgumentParser:
         p.add_argument("--config", help="config file, with --study and --case instead of --spec")
         p.add_argument("--study")
         p.add_argument("--case")
-
+        p.add_argument("--condensed", help="condensed table of the load case (exact-model cases)")
+    
     p = sub.add_parser("cases", help="list the studies and cases of a config")
     p.add_argument("--config", default="config/config.yaml")
     p.add_argument("--study", help="only this study")
@@ -344,7 +345,6 @@ def build_parser() -> argparse.ArgumentParser:
     case_args(p)
     p.add_argument("--out", required=True, help="sweep table (Parquet)")
     p.add_argument("--poincare", required=True, help="Poincaré table (Parquet)")
-    p.add_argument("--condensed", help="condensed table of the load case (exact-model cases)")
     p.set_defaults(func=cmd_sweep)
 
     p = sub.add_parser("condense", help="contact-cell table to mesh parameters per roll angle (Eqs. 20-28)")
@@ -369,7 +369,6 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("detail", help="steady-state detail of one case at chosen frequencies")
     case_args(p)
     p.add_argument("--poincare", required=True, help="the case's Poincaré table, from 'gearpipe sweep'")
-    p.add_argument("--condensed", help="condensed table of the load case (exact-model cases)")
     p.add_argument("--direction", default="up", choices=["up", "down", "ltv"])
     p.add_argument("--omega", type=float, nargs="+", required=True, help="frequencies (points of the grid)")
     p.add_argument("--out-time", required=True, help="time-history table (Parquet)")
@@ -380,7 +379,6 @@ def build_parser() -> argparse.ArgumentParser:
     case_args(p)
     p.add_argument("--sweep", required=True, help="the case's sweep table")
     p.add_argument("--poincare", required=True, help="the case's Poincaré table")
-    p.add_argument("--condensed", help="condensed table of the load case (exact-model cases)")
     p.add_argument("--out", required=True, help="continuation table (Parquet)")
     p.set_defaults(func=cmd_continuation)
 

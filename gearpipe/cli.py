@@ -153,14 +153,16 @@ def cmd_detail(args) -> None:
         _log(f"{spec.study}/{spec.name} at omega = {w:g} ({args.direction}): {d.steady_state}, period {d.period}, impacts {d.impact}")
         details.append(d)
     meta = {**_case_metadata(spec), "direction": args.direction, "omega": list(args.omega)}
-    time_table = pd.concat([d.to_pandas() for d in details], ignore_index=True)
-    if exact:
+    if exact:  # with physical units: DTE and mesh force
         from .condense import MeshGroups
         from .steady_state import physical_response
 
         groups = MeshGroups(**exact["groups"])
-        time_table = pd.concat([physical_response(d, mesh, pair, groups) for d in details], ignore_index=True)
+        time_rows = [physical_response(d, mesh, pair, groups) for d in details]
         meta["groups"] = exact["groups"]
+    else:
+        time_rows = [d.to_pandas() for d in details]
+    time_table = pd.concat(time_rows, ignore_index=True)
     _write_all([
         (time_table, args.out_time, "detail-time", meta),
         (pd.concat([d.spectrum_to_pandas() for d in details], ignore_index=True), args.out_spectrum, "detail-spectrum", meta),

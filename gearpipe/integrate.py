@@ -126,12 +126,32 @@ def _rk4_on_nodes(p, v, i0, i1, i2, h, damping, stiffness, q, gap):
     return p + h / 6.0 * (v + 2.0 * v2 + 2.0 * v3 + v4), v + h / 6.0 * (a1 + 2.0 * a2 + 2.0 * a3 + a4)
 
 
+@numba.njit(cache=True, inline="always")
+def _crossed(p, pn):
+    """True when a step from p~ to pn changes contact state (crosses p~ = 1 or −1)."""
+    return (p >= 1.0) != (pn >= 1.0) or (p <= -1.0) != (pn <= -1.0)
+
+
+@numba.njit(cache=True)
+def _kink(p, v, pn, vn, h):
+    """First kink crossed by a step from (p, v) to (pn, vn) of length h.
+
+    Returns the fraction τ of the step where it is crossed, and f'(p~) on the parts before
+    and after it (1 in contact, 0 in the gap).
+    """
+    s0 = _state(p)
+    s1 = _state(pn)
+    level = float(s0 if s0 != 0 else s1)
+    tau = _crossing_fraction(p, v, pn, vn, h, level)
+    before = 0.0 if s0 == 0 else 1.0
+    after = 0.0 if (s0 != 0 and (s1 == 0 or s1 == -s0)) else 1.0
+    return tau, before, after
+
+
 @numba.njit(cache=True)
 def _split_step(p, v, pn, vn, i0, h, damping, stiffness, q, gap):
     """Redo the step from table node ``i0`` that went from (p, v) to (pn, vn) across p~ = ±1."""
-    s0 = _state(p)
-    level = float(s0 if s0 != 0 else _state(pn))  # the first level crossed
-    tau = _crossing_fraction(p, v, pn, vn, h, level)
+    tau = _kink(p, v, pn, vn, h)[0]
     per_time = 2.0 / h  # the table index advances by 2 per step
     pa, va = _rk4_between(p, v, float(i0), tau * h, per_time, damping, stiffness, q, gap)
     return _rk4_between(pa, va, i0 + 2.0 * tau, (1.0 - tau) * h, per_time, damping, stiffness, q, gap)
@@ -157,7 +177,7 @@ def run_periods(p, v, omega, damping, stiffness, q, gap, n_steps, n_periods, out
             i0 = 2 * j
             i2 = i0 + 2 if j + 1 < n_steps else 0
             pn, vn = _rk4_on_nodes(p, v, i0, i0 + 1, i2, h, damping, stiffness, q, gap)
-            if split and ((p >= 1.0) != (pn >= 1.0) or (p <= -1.0) != (pn <= -1.0)):
+            if split and _crossed(p, pn):
                 pn, vn = _split_step(p, v, pn, vn, i0, h, damping, stiffness, q, gap)
             p = pn
             v = vn
@@ -312,6 +332,17 @@ def _variational_rk4(y, x0, dt, per_time, damping, stiffness, q, gap, slope):
 
 
 @numba.njit(cache=True)
+def _split_variational(y, yn, x0, h, per_time, damping, stiffness, q, gap):
+    """Redo a variational step from y (at table index x0) whose state reached yn across a kink.
+
+    Each part lies on one side of the kink, so it uses f' of that side.
+    """
+    tau, before, after = _kink(y[0], y[1], yn[0], yn[1], h)
+    ya = _variational_rk4(y, x0, tau * h, per_time, damping, stiffness, q, gap, before)
+    return _variational_rk4(ya, x0 + 2.0 * tau, (1.0 - tau) * h, per_time, damping, stiffness, q, gap, after)
+
+
+@numba.njit(cache=True)
 def monodromy_kernel(p, v, omega, damping, stiffness, q, gap, n_steps, n_periods, limit):
     """Integrate ``n_periods`` periods from (p, v) with the variational equations alongside.
 
@@ -326,15 +357,8 @@ def monodromy_kernel(p, v, omega, damping, stiffness, q, gap, n_steps, n_periods
         for j in range(n_steps):
             x0 = 2.0 * j
             yn = _variational_rk4(y, x0, h, per_time, damping, stiffness, q, gap, -1.0)
-            if gap != 0.0 and ((y[0] >= 1.0) != (yn[0] >= 1.0) or (y[0] <= -1.0) != (yn[0] <= -1.0)):
-                s0 = _state(y[0])
-                s1 = _state(yn[0])
-                level = float(s0 if s0 != 0 else s1)
-                tau = _crossing_fraction(y[0], y[1], yn[0], yn[1], h, level)
-                # Each part lies on one side of the kink: f' of that side (1 in contact, 0 apart).
-                ya = _variational_rk4(y, x0, tau * h, per_time, damping, stiffness, q, gap, 0.0 if s0 == 0 else 1.0)
-                after = 0.0 if (s0 != 0 and (s1 == 0 or s1 == -s0)) else 1.0
-                yn = _variational_rk4(ya, x0 + 2.0 * tau, (1.0 - tau) * h, per_time, damping, stiffness, q, gap, after)
+            if gap != 0.0 and _crossed(y[0], yn[0]):
+                yn = _split_variational(y, yn, x0, h, per_time, damping, stiffness, q, gap)
             y = yn
         if not (abs(y[0]) <= limit and abs(y[1]) <= limit):
             return y[:2].copy(), y[2:].copy().reshape(2, 2), DIVERGED
@@ -372,21 +396,17 @@ def lyapunov_kernel(p, v, omega, damping, stiffness, q, gap, n_steps, n_periods)
     wp, wv = 1.0, 0.0
     total = 0.0
     y = np.empty(6)
+    yn = np.empty(6)
     for _ in range(n_periods):
         for j in range(n_steps):
             i0 = 2 * j
             i2 = i0 + 2 if j + 1 < n_steps else 0
             pn, vn, wpn, wvn = _tangent_rk4_on_nodes(p, v, wp, wv, i0, i0 + 1, i2, h, damping, stiffness, q, gap)
-            if gap != 0.0 and ((p >= 1.0) != (pn >= 1.0) or (p <= -1.0) != (pn <= -1.0)):
-                # Split at the kink; the tangent vector rides in the first column of Φ.
-                s0 = _state(p)
-                s1 = _state(pn)
-                level = float(s0 if s0 != 0 else s1)
-                tau = _crossing_fraction(p, v, pn, vn, h, level)
+            if gap != 0.0 and _crossed(p, pn):
+                # The tangent vector rides in the first column of Φ.
                 y[0], y[1], y[2], y[3], y[4], y[5] = p, v, wp, 0.0, wv, 0.0
-                ya = _variational_rk4(y, float(i0), tau * h, per_time, damping, stiffness, q, gap, 0.0 if s0 == 0 else 1.0)
-                after = 0.0 if (s0 != 0 and (s1 == 0 or s1 == -s0)) else 1.0
-                yb = _variational_rk4(ya, i0 + 2.0 * tau, (1.0 - tau) * h, per_time, damping, stiffness, q, gap, after)
+                yn[0], yn[1] = pn, vn
+                yb = _split_variational(y, yn, float(i0), h, per_time, damping, stiffness, q, gap)
                 pn, vn, wpn, wvn = yb[0], yb[1], yb[2], yb[4]
             p, v, wp, wv = pn, vn, wpn, wvn
         norm = np.sqrt(wp * wp + wv * wv)

@@ -18,9 +18,6 @@ from .eom import Eq6aCoefficients, GearPairParameters
 from .integrate import OK, coefficient_table, monodromy_kernel
 from .mesh import MeshModel
 
-MULTIPLIER_KINDS = ("real-positive", "real-negative", "complex")
-
-
 def multiplier_kind(mu: complex, tol: float = 1e-9) -> str:
     """``real-positive``, ``real-negative`` or ``complex``."""
     if abs(mu.imag) > tol * max(1.0, abs(mu)):

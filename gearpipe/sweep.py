@@ -22,9 +22,6 @@ from .integrate import coefficient_table, lyapunov_kernel, sweep_kernel
 from .mesh import MeshModel
 from .stability import section_multipliers
 
-DIRECTIONS = ("up", "down", "ltv")
-
-
 def _require(ok: bool, message: str) -> None:
     if not ok:
         raise GearpipeError(message)

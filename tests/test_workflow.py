@@ -9,6 +9,7 @@ import pandas as pd
 import pytest
 import yaml
 
+from gearpipe.classify import ATTRACTOR_CLASSES, IMPACT_CLASSES, STEADY_STATE_CLASSES
 from gearpipe.tables import read_metadata
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -47,7 +48,8 @@ def test_tables_of_every_stage(workflow_run):
         m = pd.read_parquet(results / study / "map.parquet")
         assert sorted(m["case"].unique()) == cases
         assert len(m) == len(cases) * 3 * 5  # directions × frequencies
-        assert set(m["impact"]) <= {"none", "single", "double"} and m["rms"].notna().all()
+        assert set(m["impact"]) <= set(IMPACT_CLASSES) and m["rms"].notna().all()
+        assert set(m["steady_state"]) <= set(STEADY_STATE_CLASSES) and set(m["attractor"]) <= set(ATTRACTOR_CLASSES)
         for case in cases:
             sweep = pd.read_parquet(results / study / "sweeps" / f"{case}.parquet")
             assert list(sweep.columns[:8]) == ["omega", "direction", "rms", "mean", "min", "max", "impact", "period"]

@@ -1,6 +1,6 @@
 """Speed and accuracy of gearpipe's sweep against scipy's solve_ivp (DOP853), same process.
 
-Prints, for the baseline harmonic case (MODEL.md §3):
+Prints, for the baseline harmonic case (docs/model.md §6):
   1. the time of one increasing plus decreasing sweep of the default grid with gearpipe
      (median of several runs) and its RK4 steps per second, without and with the Floquet
      multipliers and Lyapunov exponents;

@@ -1,4 +1,4 @@
-# gearpipe default studies: the six harmonic studies of Wang, Lim & Li (2007), MODEL.md §3.
+# gearpipe default studies: the six harmonic studies of Wang, Lim & Li (2007), docs/model.md §6.
 # Checked against gearpipe/schemas/config.schema.yaml; an unknown key is an error.
 # The README ("Configuration") documents every key.
 
@@ -66,7 +66,7 @@ studies:
       Tp: [0.2, 2.0]
       eta: [0.1, 0.75, 1.5, 3.0, 6.0]
 
-  # ---- exact mesh model from contact analysis (MODEL.md §4) -----------------------------
+  # ---- exact mesh model from contact analysis (docs/model.md §4) -------------------------
   exact_mesh_vs_harmonic:
     title: Exact vs fundamental-harmonic mesh model
     model: exact

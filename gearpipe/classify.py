@@ -1,4 +1,4 @@
-"""Classification of steady states: tooth impacts and Poincaré periodicity (MODEL.md §5)."""
+"""Classification of steady states: tooth impacts and Poincaré periodicity (docs/model.md §5)."""
 
 from __future__ import annotations
 

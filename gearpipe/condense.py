@@ -1,4 +1,4 @@
-"""Condensation of contact cells into mesh parameters per roll angle (MODEL.md §4, Eqs. 20–28),
+"""Condensation of contact cells into mesh parameters per roll angle (docs/model.md §4, Eqs. 20–28),
 and the dimensionless groups of Eq. (6) computed from physical inputs.
 """
 

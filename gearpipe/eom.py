@@ -1,4 +1,4 @@
-"""Equations of motion: the dimensionless NLTV and LTV gear-pair model (MODEL.md §2).
+"""Equations of motion: the dimensionless NLTV and LTV gear-pair model (docs/model.md §2).
 
 Eq. (6a), for p~ = (δ − e)/b on dimensionless time t~ = ωn t:
 

@@ -1,4 +1,4 @@
-"""Figures in the conventions of the source (MODEL.md §5). Plotting only: every function takes
+"""Figures in the conventions of the source (docs/model.md §5). Plotting only: every function takes
 tables that the computation wrote (or their DataFrames) and returns a matplotlib Figure.
 """
 
@@ -18,7 +18,7 @@ from .eom import dead_zone  # noqa: E402
 
 LINESTYLES = {"up": "-", "down": "--", "ltv": ":"}
 LABELS = {"up": "increasing", "down": "decreasing", "ltv": "LTV"}
-# (marker, filled) per (class, direction); MODEL.md §5.
+# (marker, filled) per (class, direction); docs/model.md §5.
 IMPACT_MARKERS = {
     ("none", "up"): ("*", True), ("none", "down"): ("s", False),
     ("single", "up"): ("o", True), ("single", "down"): ("o", False),

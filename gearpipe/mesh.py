@@ -2,8 +2,8 @@
 
 A mesh model answers one question: given mesh phases θ (θ = ω~ t~, one mesh cycle is 2π),
 what are the dimensionless mesh parameters λp~, λg~, k~, e~ and d²e~/dθ² there
-(MODEL.md §2–§3)? Every model implements :class:`MeshModel`, so the solver never knows which
-one it is given. The harmonic model of MODEL.md §3 lives here; an interpolated model built from
+(docs/model.md §2–§3)? Every model implements :class:`MeshModel`, so the solver never knows which
+one it is given. The harmonic model of docs/model.md §3 lives here; an interpolated model built from
 contact-analysis data implements the same interface.
 """
 
@@ -85,7 +85,7 @@ def _series(terms: tuple[Harmonic, ...], theta: np.ndarray, derivative: int = 0)
 
 @dataclass(frozen=True)
 class HarmonicMeshModel:
-    """Fourier-series mesh model of MODEL.md §3 (Eqs. 9–16), any number of harmonics.
+    """Fourier-series mesh model of docs/model.md §3 (Eqs. 9–16), any number of harmonics.
 
     λp~ = 1 + Σ λpa_j cos(jθ + φp_j), λg~ = 1 + Σ λga_j cos(jθ + φg_j),
     k~ = 1 + Σ ka_j cos(jθ + φk_j), e~ = Σ ea_j cos(jθ + φe_j).
@@ -152,7 +152,7 @@ def _periodic_spline(theta: np.ndarray, values: np.ndarray):
 class InterpolatedMeshModel:
     """The "exact" mesh model: periodic cubic splines through condensed contact-analysis data.
 
-    Periodic cubic splines are C² over the mesh cycle, so d²e~/dθ² is continuous (MODEL.md §4).
+    Periodic cubic splines are C² over the mesh cycle, so d²e~/dθ² is continuous (docs/model.md §4).
 
     Parameters
     ----------

@@ -2,14 +2,14 @@
 
 **These are not a substitute for a tooth contact analysis program.** No public TCA output of a
 hypoid pair exists, so gearpipe ships tables from two simplified models, to exercise the
-pipeline and to show the trends of MODEL.md §4:
+pipeline and to show the trends of docs/model.md §4:
 
 * :func:`involute_table`: spur and helical pairs from involute geometry. Contact lines lie in
   the plane of action (inclined at the base helix angle for a helical pair); cells along them
   carry load by a thin-slice model (linear stiffness per unit length of contact line, no tooth
   modifications), so the kinematic TE is zero and k_m is the slice stiffness times the total
   length of contact lines.
-* :func:`hypoid_table`: the baseline hypoid pair of MODEL.md §4 with crossed, offset axes.
+* :func:`hypoid_table`: the baseline hypoid pair of docs/model.md §6 with crossed, offset axes.
   Tooth pair k is in contact while its mesh progress s = roll/mesh cycle + k is below the
   contact ratio; its contact line moves along a straight path across the tooth through a
   mean point, cells spread along the line. Each cell's normal is made conjugate (normal to
@@ -104,7 +104,7 @@ def involute_table(
                                        "e_unloaded", "pinion_torque"])  # fmt: skip
 
 
-# ---- the baseline hypoid pair (MODEL.md §4) ---------------------------------------------------
+# ---- the baseline hypoid pair (docs/model.md §6) ------------------------------------------------
 
 HYPOID_OFFSET = 0.0318
 # 0.048 m from the pinion axis, at 45° so that F_x and F_y are both well away from zero (Eq. 23).

@@ -1,7 +1,7 @@
 $schema: "https://json-schema.org/draft/2020-12/schema"
 title: gearpipe workflow configuration
 description: >
-  Studies of the NLTV gear-pair model (MODEL.md). Checked once by the Snakefile with
+  Studies of the NLTV gear-pair model (docs/model.md). Checked once by the Snakefile with
   snakemake.utils.validate and by the gearpipe CLI; unknown keys are errors.
 type: object
 additionalProperties: false

@@ -2,10 +2,12 @@
 
 Every table gearpipe writes carries, under the schema metadata key ``gearpipe``, a JSON object
 with its provenance: the table kind, the gearpipe version, the git commit of the gearpipe
-source when it is a git checkout, the unit of every column, the parameters that produced it
-and the SHA-256 of each input file. Files are written to a temporary name in the same folder
-and renamed, so a crash never leaves a truncated file under the final name. Nothing in the
-metadata depends on the time or the machine, so the same inputs give byte-identical files.
+source when it is a git checkout, the versions of the numerical libraries, the unit of every
+column, the parameters that produced it and the SHA-256 of each input file, under the path it
+was read from and relative to the table's folder (so the inputs are found from any directory).
+Files are written to a temporary name in the same folder and renamed, so a crash never leaves a
+truncated file under the final name. Nothing in the metadata depends on the time or the machine,
+so the same inputs and libraries give byte-identical files.
 """
 
 from __future__ import annotations
@@ -120,6 +122,32 @@ def git_commit() -> str | None:
     return head.stdout.strip() + ("+modified" if dirty else "")
 
 
+#: Libraries whose versions decide the numbers in a table (recorded in its provenance).
+NUMERIC_LIBRARIES = ("numpy", "scipy", "numba")
+
+
+@functools.lru_cache(maxsize=1)
+def library_versions() -> dict[str, str | None]:
+    """Installed versions of :data:`NUMERIC_LIBRARIES` (None for one that is not installed)."""
+    from importlib.metadata import PackageNotFoundError, version
+
+    versions = {}
+    for name in NUMERIC_LIBRARIES:
+        try:
+            versions[name] = version(name)
+        except PackageNotFoundError:
+            versions[name] = None
+    return versions
+
+
+def _relative_to(path: str | os.PathLike, folder: Path) -> str | None:
+    """``path`` relative to ``folder`` (POSIX separators), or None where there is no such path."""
+    try:
+        return Path(os.path.relpath(os.path.abspath(path), os.path.abspath(folder))).as_posix()
+    except ValueError:  # another drive (Windows)
+        return None
+
+
 def write_table(
     df: pd.DataFrame,
     path: str | os.PathLike,
@@ -140,7 +168,8 @@ def write_table(
     parameters : mapping, optional
         Parameters that produced the table (JSON-serialisable).
     inputs : paths
-        Files the table was computed from; their SHA-256 is recorded under their path as given.
+        Files the table was computed from; their SHA-256 is recorded under their path as given,
+        and that path relative to the table's folder under ``input_paths``.
     """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -152,6 +181,8 @@ def write_table(
         "units": column_units(df.columns),
         "parameters": dict(parameters or {}),
         "inputs": {str(p): file_sha256(p) for p in inputs},
+        "input_paths": {str(p): _relative_to(p, path.parent) for p in inputs},
+        "versions": library_versions(),
     }
     schema_meta = dict(table.schema.metadata or {})
     schema_meta[METADATA_KEY] = json.dumps(meta, sort_keys=True).encode()
@@ -186,12 +217,30 @@ def read_table(path: str | os.PathLike) -> pd.DataFrame:
     return df
 
 
+def input_location(path: str | os.PathLike, name: str, meta: Mapping | None = None) -> Path:
+    """Where the recorded input ``name`` of the table at ``path`` is now.
+
+    The path relative to the table's folder comes first, so a project's tables find their inputs
+    from any working directory and after the project is moved; an absolute path as given comes
+    next. A relative path as given (against the working directory) is used only by tables that
+    recorded no relative path.
+    """
+    meta = read_metadata(path) if meta is None else meta
+    relative = meta.get("input_paths", {}).get(name)
+    candidates = [] if relative is None else [Path(path).parent / relative]
+    if relative is None or Path(name).is_absolute():
+        candidates.append(Path(name))
+    return next((c for c in candidates if c.is_file()), candidates[0])
+
+
 def verify_inputs(path: str | os.PathLike) -> list[str]:
     """Problems with the recorded inputs of a table: missing files or changed hashes."""
     problems = []
-    for name, digest in read_metadata(path).get("inputs", {}).items():
-        if not Path(name).is_file():
+    meta = read_metadata(path)
+    for name, digest in meta.get("inputs", {}).items():
+        where = input_location(path, name, meta)
+        if not where.is_file():
             problems.append(f"input {name} is missing")
-        elif file_sha256(name) != digest:
-            problems.append(f"input {name} has changed (SHA-256 {file_sha256(name)[:12]}, recorded {digest[:12]})")
+        elif file_sha256(where) != digest:
+            problems.append(f"input {name} has changed (SHA-256 {file_sha256(where)[:12]}, recorded {digest[:12]})")
     return problems

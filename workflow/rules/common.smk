@@ -1,5 +1,6 @@
 # Config check and the helpers that map wildcards to cases.
 import os
+import shlex
 import sys
 
 import gearpipe.config
@@ -21,7 +22,7 @@ except GearpipeError as exc:
 
 # Jobs run "python -m gearpipe" with the interpreter that runs Snakemake: its folder goes first
 # on PATH, so no activation is needed (also in cluster jobs, which re-read this file).
-shell.prefix(f'set -euo pipefail; export PATH="{os.path.dirname(sys.executable)}:$PATH"; ')
+shell.prefix(f'set -euo pipefail; export PATH={shlex.quote(os.path.dirname(sys.executable))}:"$PATH"; ')
 RESULTS = "results"
 
 
@@ -54,7 +55,8 @@ def condensed_table(case):
 
 
 def condensed_arg(paths):
-    return f"--condensed {paths[0]}" if paths else ""
+    """``--condensed TABLE`` as a list, so that ``{params.condensed:q}`` quotes each word."""
+    return ["--condensed", paths[0]] if paths else []
 
 
 def gear_pair_json(wildcards):

@@ -9,7 +9,7 @@ rule detail:
     params:
         spec=lambda w: detail_case(w).to_json(),
         direction=lambda w: WF.details[w.detail].direction,
-        omega=lambda w: " ".join(f"{x:g}" for x in WF.details[w.detail].omegas),
+        omega=lambda w: [f"{x:g}" for x in WF.details[w.detail].omegas],
         condensed=lambda w, input: condensed_arg(input.condensed),
     log:
         f"{RESULTS}/logs/detail/{{detail}}.log",
@@ -17,5 +17,5 @@ rule detail:
         mem_mb=500,
         runtime=5,
     shell:
-        "python -m gearpipe detail --spec {params.spec:q} {params.condensed} --poincare {input.poincare} --direction {params.direction}"
-        " --omega {params.omega} --out-time {output.time} --out-spectrum {output.spectrum} 2> {log}"
+        "python -m gearpipe detail --spec {params.spec:q} {params.condensed:q} --poincare {input.poincare:q} --direction {params.direction:q}"
+        " --omega {params.omega:q} --out-time {output.time:q} --out-spectrum {output.spectrum:q} 2> {log:q}"

@@ -11,7 +11,7 @@ rule frequency_response_figure:
     log:
         f"{RESULTS}/logs/figure/{{study}}_frequency_response.log",
     shell:
-        "python -m gearpipe figure frequency-response {input} --out {output} 2> {log}"
+        "python -m gearpipe figure frequency-response {input:q} --out {output:q} 2> {log:q}"
 
 
 rule steady_state_map_figure:
@@ -27,7 +27,7 @@ rule steady_state_map_figure:
     log:
         f"{RESULTS}/logs/figure/{{study}}_steady_state_map.log",
     shell:
-        "python -m gearpipe figure steady-state-map {input} --out {output} 2> {log}"
+        "python -m gearpipe figure steady-state-map {input:q} --out {output:q} 2> {log:q}"
 
 
 rule impact_map_figure:
@@ -43,7 +43,7 @@ rule impact_map_figure:
     log:
         f"{RESULTS}/logs/figure/{{study}}_impact_map.log",
     shell:
-        "python -m gearpipe figure impact-map {input} --out {output} 2> {log}"
+        "python -m gearpipe figure impact-map {input:q} --out {output:q} 2> {log:q}"
 
 
 rule mesh_parameters_figure:
@@ -59,7 +59,7 @@ rule mesh_parameters_figure:
     log:
         f"{RESULTS}/logs/figure/mesh_parameters.log",
     shell:
-        "python -m gearpipe figure mesh-parameters {input} --out {output} 2> {log}"
+        "python -m gearpipe figure mesh-parameters {input:q} --out {output:q} 2> {log:q}"
 
 
 rule detail_figure:
@@ -76,7 +76,7 @@ rule detail_figure:
     log:
         f"{RESULTS}/logs/figure/{{detail}}_omega-{{omega}}.log",
     shell:
-        "python -m gearpipe figure detail {input.time} {input.spectrum} --omega {wildcards.omega} --out {output} 2> {log}"
+        "python -m gearpipe figure detail {input.time:q} {input.spectrum:q} --omega {wildcards.omega:q} --out {output:q} 2> {log:q}"
 
 
 rule time_histories_figure:
@@ -93,7 +93,7 @@ rule time_histories_figure:
     log:
         f"{RESULTS}/logs/figure/{{detail}}_time_histories.log",
     shell:
-        "python -m gearpipe figure time-histories {input.sweep} {input.time} --out {output} 2> {log}"
+        "python -m gearpipe figure time-histories {input.sweep:q} {input.time:q} --out {output:q} 2> {log:q}"
 
 
 rule dead_zone_figure:
@@ -107,4 +107,4 @@ rule dead_zone_figure:
     log:
         f"{RESULTS}/logs/figure/dead_zone.log",
     shell:
-        "python -m gearpipe figure dead-zone --out {output} 2> {log}"
+        "python -m gearpipe figure dead-zone --out {output:q} 2> {log:q}"

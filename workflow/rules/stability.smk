@@ -15,8 +15,8 @@ rule continuation:
         mem_mb=500,
         runtime=10,
     shell:
-        "python -m gearpipe continuation --spec {params.spec:q} {params.condensed} --sweep {input.sweep}"
-        " --poincare {input.poincare} --out {output} 2> {log}"
+        "python -m gearpipe continuation --spec {params.spec:q} {params.condensed:q} --sweep {input.sweep:q}"
+        " --poincare {input.poincare:q} --out {output:q} 2> {log:q}"
 
 
 rule stability_figure:
@@ -35,4 +35,4 @@ rule stability_figure:
     log:
         f"{RESULTS}/logs/figure/{{study}}_{{case}}_stability.log",
     shell:
-        "python -m gearpipe figure stability {input.sweep} {input.poincare} {input.branches} --out {output} 2> {log}"
+        "python -m gearpipe figure stability {input.sweep:q} {input.poincare:q} {input.branches:q} --out {output:q} 2> {log:q}"

@@ -13,8 +13,8 @@ rule condense:
         mem_mb=500,
         runtime=5,
     shell:
-        "python -m gearpipe condense {input} --pair {params.pair:q} --name {wildcards.load_case}"
-        " --out {output.condensed} --groups {output.groups} 2> {log}"
+        "python -m gearpipe condense {input:q} --pair {params.pair:q} --name {wildcards.load_case:q}"
+        " --out {output.condensed:q} --groups {output.groups:q} 2> {log:q}"
 
 
 rule sweep:
@@ -33,8 +33,8 @@ rule sweep:
         mem_mb=500,
         runtime=20,
     shell:
-        "python -m gearpipe sweep --spec {params.spec:q} {params.condensed} --out {output.sweep} --poincare {output.poincare}"
-        " 2> {log}"
+        "python -m gearpipe sweep --spec {params.spec:q} {params.condensed:q} --out {output.sweep:q} --poincare {output.poincare:q}"
+        " 2> {log:q}"
 
 
 rule study_map:
@@ -51,4 +51,4 @@ rule study_map:
         mem_mb=500,
         runtime=5,
     shell:
-        "python -m gearpipe map {input} --title {params.title:q} --out {output} 2> {log}"
+        "python -m gearpipe map {input:q} --title {params.title:q} --out {output:q} 2> {log:q}"

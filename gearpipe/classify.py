@@ -64,15 +64,21 @@ def steady_state_class(period: int, unbounded: bool = False) -> str:
     return "quasi-periodic-or-chaotic"
 
 
-ATTRACTOR_CLASSES = ("period-one", "period-n", "quasi-periodic", "chaotic", "unbounded")
+ATTRACTOR_CLASSES = ("period-one", "period-n", "quasi-periodic", "chaotic", "quasi-periodic-or-chaotic", "unbounded")
 
 
-def attractor_class(period: int, lyapunov: float, unbounded: bool = False, tol: float = 0.01) -> str:
+def attractor_class(period: int, lyapunov: float, unbounded: bool = False, tol: float = 0.01, error: float = 0.0) -> str:
     """Steady-state class with quasi-periodic and chaotic told apart by the largest Lyapunov
     exponent: a state without a period is ``chaotic`` when the exponent exceeds ``tol`` (per
-    unit t~), else ``quasi-periodic``."""
+    unit t~) by more than twice its standard ``error``, ``quasi-periodic`` when it is below
+    ``tol`` by as much, else (the estimate cannot tell) ``quasi-periodic-or-chaotic``."""
     if unbounded:
         return "unbounded"
     if period >= 1:
         return steady_state_class(period)
-    return "chaotic" if lyapunov > tol else "quasi-periodic"
+    margin = 2.0 * error if error == error else np.inf  # a NaN error tells nothing
+    if lyapunov - margin > tol:
+        return "chaotic"
+    if lyapunov + margin <= tol:
+        return "quasi-periodic"
+    return "quasi-periodic-or-chaotic"

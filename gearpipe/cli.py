@@ -240,7 +240,8 @@ def cmd_continuation(args) -> None:
     grid = spec.grid.values()
     t0 = time.perf_counter()
     result = continue_case(mesh, pair, w, (float(row["p"].iloc[0]), float(row["dp"].iloc[0])), (grid[0], grid[-1]),
-                           steps_per_period=spec.solver.steps_per_period, limit=spec.solver.divergence_limit)  # fmt: skip
+                           steps_per_period=spec.solver.steps_per_period, limit=spec.solver.divergence_limit,
+                           locate_kinks=spec.solver.locate_kinks)  # fmt: skip
     table = result.to_pandas()
     marks = table[table["bifurcation"] != ""]
     _log(f"{spec.study}/{spec.name}: {len(result.branches)} branches, {len(table)} points in "

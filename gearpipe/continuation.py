@@ -20,7 +20,7 @@ import numpy as np
 import pandas as pd
 
 from .eom import GearPairParameters
-from .integrate import OK, coefficient_table, monodromy_kernel, run_periods
+from .integrate import OK, Discretisation, monodromy_kernel, run_periods
 from .mesh import MeshModel
 from .stability import multiplier_kind
 
@@ -97,14 +97,15 @@ class ContinuationResult:
 class _Problem:
     """G(x, ω) and its Jacobian for one case, period n."""
 
-    def __init__(self, mesh, pair, period, nonlinear, steps, limit):
-        self.table = coefficient_table(mesh, pair, steps)
-        self.n, self.gap, self.steps, self.limit = period, 1.0 if nonlinear else 0.0, steps, limit
+    def __init__(self, mesh, pair, period, nonlinear, steps, limit, locate_kinks=True):
+        self.disc = Discretisation(mesh, pair, steps)  # the sweep's steps per period at each ω
+        self.n, self.gap, self.limit, self.locate_kinks = period, 1.0 if nonlinear else 0.0, limit, locate_kinks
 
     def flow(self, x, omega):
-        t = self.table
+        steps, t = self.disc.at(float(omega))
         end, M, status = monodromy_kernel(float(x[0]), float(x[1]), float(omega), t.damping, t.stiffness,
-                                          t.excitation(omega), self.gap, self.steps, self.n, self.limit)  # fmt: skip
+                                          t.excitation(omega), self.gap, steps, self.n, self.limit,
+                                          self.locate_kinks)  # fmt: skip
         if status != OK:
             raise FloatingPointError("diverged")
         return end, M
@@ -117,11 +118,11 @@ class _Problem:
         return end - x, np.column_stack([M - np.eye(2), dG]), M
 
     def orbit_stats(self, x, omega):
-        t = self.table
-        out_p = np.empty(self.n * self.steps)
+        steps, t = self.disc.at(float(omega))
+        out_p = np.empty(self.n * steps)
         out_v = np.empty_like(out_p)
         run_periods(float(x[0]), float(x[1]), float(omega), t.damping, t.stiffness, t.excitation(omega), self.gap,
-                    self.steps, self.n, out_p, out_v, self.limit, True)  # fmt: skip
+                    steps, self.n, out_p, out_v, self.limit, self.locate_kinks)  # fmt: skip
         return [out_p.std(), out_p.mean(), out_p.min(), out_p.max()]
 
 
@@ -218,11 +219,12 @@ def continue_branch(problem: _Problem, y0, omega_range, options: ContinuationOpt
     return branch
 
 
-def _switch_at_period_doubling(mesh, pair, branch: Branch, index: int, nonlinear, steps, limit, omega_range, options):
+def _switch_at_period_doubling(mesh, pair, branch: Branch, index: int, nonlinear, steps, limit, omega_range, options,
+                               locate_kinks=True):  # fmt: skip
     """Start the period-2n branch born between points index−1 and index of ``branch``."""
-    doubled = _Problem(mesh, pair, 2 * branch.period, nonlinear, steps, limit)
+    doubled = _Problem(mesh, pair, 2 * branch.period, nonlinear, steps, limit, locate_kinks)
     x, w = branch.state[index], branch.omega[index]
-    single = _Problem(mesh, pair, branch.period, nonlinear, steps, limit)
+    single = _Problem(mesh, pair, branch.period, nonlinear, steps, limit, locate_kinks)
     _, M = single.flow(x, w)
     mu, vec = np.linalg.eig(M)
     v = np.real(vec[:, np.argmin(np.abs(mu + 1))])
@@ -274,10 +276,12 @@ def continue_case(
     nonlinear: bool = True,
     steps_per_period: int = 256,
     limit: float = 1e3,
+    locate_kinks: bool = True,
 ) -> ContinuationResult:
     """Period-one branch through the period-one state ``state`` at ``omega``, followed both
-    ways across ``omega_range``, and the period-doubled branches switched onto from it."""
-    problem = _Problem(mesh, pair, 1, nonlinear, steps_per_period, limit)
+    ways across ``omega_range``, and the period-doubled branches switched onto from it.
+    ``steps_per_period`` and ``locate_kinks`` define the discrete map as for the sweep."""
+    problem = _Problem(mesh, pair, 1, nonlinear, steps_per_period, limit, locate_kinks)
     y0 = np.array([state[0], state[1], omega], dtype=float)
     down = continue_branch(problem, y0, omega_range, options, direction=-1.0)
     up = continue_branch(problem, y0, omega_range, options, direction=1.0)
@@ -291,7 +295,7 @@ def continue_case(
         for index, kind, _ in b.bifurcations:
             if kind == "period-doubling":
                 child = _switch_at_period_doubling(mesh, pair, b, index, nonlinear, steps_per_period, limit,
-                                                   omega_range, options)  # fmt: skip
+                                                   omega_range, options, locate_kinks)  # fmt: skip
                 if child is not None and child.omega and not _already_followed(child, branches):
                     branches.append(child)
                     todo.append((child, depth + 1))

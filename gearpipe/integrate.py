@@ -2,16 +2,23 @@
 
 The integrator takes a whole number of classical Runge–Kutta (RK4) steps per excitation
 period, so the RK stages fall on the same 2·n_steps mesh phases in every period. The
-coefficients of Eq. (6a) are therefore tabulated once per case (:func:`coefficient_table`)
-and the compiled loop does no trigonometry and never calls back into Python; any mesh model
-works, because the loop only sees the table.
+coefficients of Eq. (6a) are therefore tabulated once per case and step count
+(:func:`coefficient_table`) and the compiled loop does no trigonometry and never calls back
+into Python; any mesh model works, because the loop only sees the table.
 
 The dead zone makes the right-hand side continuous with a jump in its slope at p~ = ±1. A
 step across such a kink loses two orders of RK4 accuracy, so a step whose end points lie in
-different contact states is redone as two steps split at the crossing (located on the cubic
-Hermite interpolant of the step), with the coefficients between table nodes taken from a
-periodic four-point Lagrange interpolant of the table. That keeps the method fourth order
-through impacts (see the convergence table of ``benchmarks/bench_sweep.py``).
+different contact states is redone in pieces split at each crossing (located on the cubic
+Hermite interpolant of the piece; a step can cross both kinks). Inside a step the
+coefficients come from the quadratic through the table values at the step's start, middle
+and end: it never reaches into the neighbouring steps, so it stays exact to O(h³) where the
+mesh model itself is only piecewise smooth (the spline nodes of the exact model, which
+:class:`Discretisation` puts on step boundaries). The split steps are O(1) per period, so
+the method stays fourth order through impacts (see ``benchmarks/bench_sweep.py``).
+
+:class:`Discretisation` also chooses the steps per period at each frequency: the configured
+number, raised where a step would be too long for RK4 against the free oscillation of the
+mesh (low frequencies).
 """
 
 from __future__ import annotations
@@ -20,18 +27,83 @@ import numba
 import numpy as np
 
 from .eom import Eq6aCoefficients, GearPairParameters, eq6a_coefficients, restoring_force
+from .errors import GearpipeError
 from .mesh import MeshModel
 
 #: Status codes returned by the compiled kernels.
 OK, DIVERGED = 0, 1
 #: Extra transients a frequency gets while its recorded rms keeps growing.
 MAX_EXTENSIONS = 3
+#: Fewest RK4 steps per cycle of the fastest free motion of Eq. (6a) (rate bound of
+#: :class:`Discretisation`): h·rate ≤ 2π/16 ≈ 0.39, far inside RK4's stability limit (2.8 on
+#: the imaginary axis) and as fine as 32 steps per period give at ω~ = 0.5.
+MIN_STEPS_PER_CYCLE = 16
+#: Periods a tangent vector is integrated before the Lyapunov average starts, so that it has
+#: turned into the most expanding direction (a start at (1, 0) biases short averages).
+LYAPUNOV_BURN_IN = 32
+#: Blocks of the Lyapunov average whose spread gives its standard error.
+LYAPUNOV_BLOCKS = 8
 
 
 def coefficient_table(mesh: MeshModel, pair: GearPairParameters, n_steps: int) -> Eq6aCoefficients:
     """Coefficients of Eq. (6a) at the 2·n_steps RK stage phases θ_k = π k / n_steps."""
     c = eq6a_coefficients(mesh, pair, np.pi * np.arange(2 * n_steps) / n_steps)
     return Eq6aCoefficients(*(np.ascontiguousarray(a, dtype=np.float64) for a in (c.theta, c.damping, c.stiffness, c.load, c.d2e)))
+
+
+class Discretisation:
+    """Steps per period and coefficient tables of one case, by frequency.
+
+    At ω~ the step count is the smallest whole number N ≥ ``steps_per_period`` such that
+
+    * the step h = 2π/(ω~ N) resolves the fastest free motion of Eq. (6a):
+      h · max(c/2 + sqrt(c²/4 + s)) ≤ 2π / MIN_STEPS_PER_CYCLE (c, s of the table; the bound
+      is the largest eigenvalue modulus of the Jacobian in contact). This only raises N at
+      low frequency, where a period holds many free oscillations;
+    * every breakpoint of the mesh model (``mesh.breakpoints``: phases where its derivatives
+      jump, such as spline nodes) lies on a step boundary, so that no RK step straddles one.
+      N is then a multiple of the number of evenly spaced breakpoints.
+
+    Parameters
+    ----------
+    mesh, pair
+        Mesh model and Eq. (6) groups of the case.
+    steps_per_period : int
+        The configured (smallest) number of RK4 steps per excitation period.
+    """
+
+    def __init__(self, mesh: MeshModel, pair: GearPairParameters, steps_per_period: int):
+        self.mesh, self.pair, self.steps_per_period = mesh, pair, int(steps_per_period)
+        self._tables: dict[int, Eq6aCoefficients] = {}
+        breaks = np.sort(np.mod(np.asarray(getattr(mesh, "breakpoints", ()), dtype=float), 2 * np.pi))
+        self._breaks = breaks
+        if breaks.size and not np.allclose(breaks, 2 * np.pi * np.arange(breaks.size) / breaks.size, rtol=0, atol=1e-9):
+            raise GearpipeError("mesh model breakpoints must be evenly spaced over the mesh cycle from θ = 0 "
+                                "(so that they can lie on RK step boundaries)")  # fmt: skip
+        # The stiffness and damping do not depend on ω~: one table gives the rate bound.
+        t = self.table(self._aligned(self.steps_per_period))
+        self.rate = float(np.max(0.5 * t.damping + np.sqrt(0.25 * t.damping**2 + np.abs(t.stiffness))))
+
+    def _aligned(self, n: int) -> int:
+        k = self._breaks.size
+        return n if k == 0 or n % k == 0 else -(-n // k) * k
+
+    def steps(self, omega: float) -> int:
+        """RK4 steps per excitation period at ``omega``."""
+        need = MIN_STEPS_PER_CYCLE * self.rate / float(omega)  # steps per period the rate bound asks
+        m = max(1, int(np.ceil(need / self.steps_per_period - 1e-12)))
+        return self._aligned(m * self.steps_per_period)
+
+    def table(self, n_steps: int) -> Eq6aCoefficients:
+        """Coefficient table for ``n_steps`` steps per period (cached)."""
+        if n_steps not in self._tables:
+            self._tables[n_steps] = coefficient_table(self.mesh, self.pair, n_steps)
+        return self._tables[n_steps]
+
+    def at(self, omega: float) -> tuple[int, Eq6aCoefficients]:
+        """Steps per period and coefficient table at ``omega``."""
+        n = self.steps(omega)
+        return n, self.table(n)
 
 
 @numba.njit(cache=True, inline="always")
@@ -45,45 +117,52 @@ def _state(p):
 
 
 @numba.njit(cache=True, inline="always")
-def _lagrange(table, x):
-    """Periodic four-point Lagrange interpolation of ``table`` at fractional index ``x``."""
-    n = table.size
-    i = int(np.floor(x))
-    u = x - i
-    a = table[(i - 1) % n]
-    b = table[i % n]
-    c = table[(i + 1) % n]
-    d = table[(i + 2) % n]
-    return (
-        -u * (u - 1.0) * (u - 2.0) / 6.0 * a
-        + (u + 1.0) * (u - 1.0) * (u - 2.0) / 2.0 * b
-        - (u + 1.0) * u * (u - 2.0) / 2.0 * c
-        + (u + 1.0) * u * (u - 1.0) / 6.0 * d
-    )
+def _within(table, i0, u):
+    """Coefficient at ``u`` half-steps into the step from table node ``i0`` (0 ≤ u ≤ 2).
+
+    The quadratic through the values at the step's start, middle and end: it uses no node
+    outside the step, so a kink of the mesh model at a step boundary does not reach in.
+    """
+    a = table[i0]
+    b = table[i0 + 1]
+    c = table[(i0 + 2) % table.size]
+    return 0.5 * (u - 1.0) * (u - 2.0) * a - u * (u - 2.0) * b + 0.5 * u * (u - 1.0) * c
 
 
 @numba.njit(cache=True, inline="always")
-def _accel_at(x, p, v, damping, stiffness, q, gap):
-    """p~'' at fractional table index ``x`` (between nodes)."""
-    return _lagrange(q, x) - _lagrange(damping, x) * v - _lagrange(stiffness, x) * restoring_force(p, gap)
+def _slope(p, gap):
+    """f'(p~): 0 inside the dead zone, 1 in contact (and everywhere for the LTV model)."""
+    return 1.0 if (gap == 0.0 or p >= 1.0 or p <= -1.0) else 0.0
+
+
+@numba.njit(cache=True, inline="always")
+def _rates(p, v, a, b, c, d, i0, u, damping, stiffness, q, gap, slope):
+    """Rates of the state (p, v) and of Φ = [[a, b], [c, d]], dΦ/dt = J Φ with
+    J = [[0, 1], [−s f', −c]]; f' is ``slope`` when it is 0 or 1, else taken at p."""
+    cc = _within(damping, i0, u)
+    s = _within(stiffness, i0, u)
+    k = s * (slope if slope >= 0.0 else _slope(p, gap))
+    return (v, _within(q, i0, u) - cc * v - s * restoring_force(p, gap), c, d, -k * a - cc * c, -k * b - cc * d)
 
 
 @numba.njit(cache=True)
-def _rk4_between(p, v, x0, dt, half_index_per_time, damping, stiffness, q, gap):
-    """One RK4 step of length ``dt`` from fractional table index ``x0``."""
-    xm = x0 + 0.5 * dt * half_index_per_time
-    x1 = x0 + dt * half_index_per_time
-    a1 = _accel_at(x0, p, v, damping, stiffness, q, gap)
-    a2 = _accel_at(xm, p + 0.5 * dt * v, v + 0.5 * dt * a1, damping, stiffness, q, gap)
-    v2 = v + 0.5 * dt * a1
-    a3 = _accel_at(xm, p + 0.5 * dt * v2, v + 0.5 * dt * a2, damping, stiffness, q, gap)
-    v3 = v + 0.5 * dt * a2
-    a4 = _accel_at(x1, p + dt * v3, v + dt * a3, damping, stiffness, q, gap)
-    v4 = v + dt * a3
-    return (
-        p + dt / 6.0 * (v + 2.0 * v2 + 2.0 * v3 + v4),
-        v + dt / 6.0 * (a1 + 2.0 * a2 + 2.0 * a3 + a4),
-    )
+def _piece(y, i0, u0, dt, per_time, damping, stiffness, q, gap, slope):
+    """One RK4 step of length ``dt`` of y = (p, v, a, b, c, d) from ``u0`` half-steps into the
+    step from table node ``i0`` (``per_time`` half-steps per unit t~). Tuples, no allocation."""
+    um = u0 + 0.5 * dt * per_time
+    u1 = u0 + dt * per_time
+    k1 = _rates(y[0], y[1], y[2], y[3], y[4], y[5], i0, u0, damping, stiffness, q, gap, slope)
+    h2 = 0.5 * dt
+    k2 = _rates(y[0] + h2 * k1[0], y[1] + h2 * k1[1], y[2] + h2 * k1[2], y[3] + h2 * k1[3], y[4] + h2 * k1[4],
+                y[5] + h2 * k1[5], i0, um, damping, stiffness, q, gap, slope)  # fmt: skip
+    k3 = _rates(y[0] + h2 * k2[0], y[1] + h2 * k2[1], y[2] + h2 * k2[2], y[3] + h2 * k2[3], y[4] + h2 * k2[4],
+                y[5] + h2 * k2[5], i0, um, damping, stiffness, q, gap, slope)  # fmt: skip
+    k4 = _rates(y[0] + dt * k3[0], y[1] + dt * k3[1], y[2] + dt * k3[2], y[3] + dt * k3[3], y[4] + dt * k3[4],
+                y[5] + dt * k3[5], i0, u1, damping, stiffness, q, gap, slope)  # fmt: skip
+    w = dt / 6.0
+    return (y[0] + w * (k1[0] + 2.0 * k2[0] + 2.0 * k3[0] + k4[0]), y[1] + w * (k1[1] + 2.0 * k2[1] + 2.0 * k3[1] + k4[1]),
+            y[2] + w * (k1[2] + 2.0 * k2[2] + 2.0 * k3[2] + k4[2]), y[3] + w * (k1[3] + 2.0 * k2[3] + 2.0 * k3[3] + k4[3]),
+            y[4] + w * (k1[4] + 2.0 * k2[4] + 2.0 * k3[4] + k4[4]), y[5] + w * (k1[5] + 2.0 * k2[5] + 2.0 * k3[5] + k4[5]))  # fmt: skip
 
 
 @numba.njit(cache=True)
@@ -132,29 +211,35 @@ def _crossed(p, pn):
     return (p >= 1.0) != (pn >= 1.0) or (p <= -1.0) != (pn <= -1.0)
 
 
-@numba.njit(cache=True)
-def _kink(p, v, pn, vn, h):
-    """First kink crossed by a step from (p, v) to (pn, vn) of length h.
+#: Pieces a split step is cut into at most: drive side, gap, back side, and a way back.
+MAX_PIECES = 4
 
-    Returns the fraction τ of the step where it is crossed, and f'(p~) on the parts before
-    and after it (1 in contact, 0 in the gap).
+
+@numba.njit(cache=True)
+def _split(y, yn, i0, h, damping, stiffness, q, gap):
+    """Redo the step of length h from table node ``i0`` that went from y to yn (6-tuples
+    (p, v, Φ)) across p~ = ±1, in pieces split at every kink crossed.
+
+    Each piece lies on one side of a kink and uses f' of that side for Φ; the vector field is
+    continuous at a kink, so Φ needs no jump (the saltation matrix is identity).
     """
-    s0 = _state(p)
-    s1 = _state(pn)
-    level = float(s0 if s0 != 0 else s1)
-    tau = _crossing_fraction(p, v, pn, vn, h, level)
-    before = 0.0 if s0 == 0 else 1.0
-    after = 0.0 if (s0 != 0 and (s1 == 0 or s1 == -s0)) else 1.0
-    return tau, before, after
-
-
-@numba.njit(cache=True)
-def _split_step(p, v, pn, vn, i0, h, damping, stiffness, q, gap):
-    """Redo the step from table node ``i0`` that went from (p, v) to (pn, vn) across p~ = ±1."""
-    tau = _kink(p, v, pn, vn, h)[0]
     per_time = 2.0 / h  # the table index advances by 2 per step
-    pa, va = _rk4_between(p, v, float(i0), tau * h, per_time, damping, stiffness, q, gap)
-    return _rk4_between(pa, va, i0 + 2.0 * tau, (1.0 - tau) * h, per_time, damping, stiffness, q, gap)
+    side = _state(y[0])
+    u = 0.0
+    rest = h
+    for _ in range(MAX_PIECES - 1):
+        end = _state(yn[0])
+        if end == side:
+            break
+        level = float(side if side != 0 else end)  # leaving contact, or entering it
+        g0 = y[0] - level
+        tau = 0.0 if (g0 < 0.0) == (yn[0] - level < 0.0) else _crossing_fraction(y[0], y[1], yn[0], yn[1], rest, level)
+        y = _piece(y, i0, u, tau * rest, per_time, damping, stiffness, q, gap, 0.0 if side == 0 else 1.0)
+        u += tau * rest * per_time
+        rest -= tau * rest
+        side = 0 if side != 0 else end
+        yn = _piece(y, i0, u, rest, per_time, damping, stiffness, q, gap, 0.0 if side == 0 else 1.0)
+    return yn
 
 
 @numba.njit(cache=True)
@@ -178,7 +263,8 @@ def run_periods(p, v, omega, damping, stiffness, q, gap, n_steps, n_periods, out
             i2 = i0 + 2 if j + 1 < n_steps else 0
             pn, vn = _rk4_on_nodes(p, v, i0, i0 + 1, i2, h, damping, stiffness, q, gap)
             if split and _crossed(p, pn):
-                pn, vn = _split_step(p, v, pn, vn, i0, h, damping, stiffness, q, gap)
+                y = _split((p, v, 0.0, 0.0, 0.0, 0.0), (pn, vn, 0.0, 0.0, 0.0, 0.0), i0, h, damping, stiffness, q, gap)
+                pn, vn = y[0], y[1]
             p = pn
             v = vn
         if not (abs(p) <= limit and abs(v) <= limit):  # also catches NaN
@@ -207,14 +293,16 @@ def _record_stats(p, start, stop):
 
 @numba.njit(cache=True)
 def _growth(p, n_record, n_steps):
-    """rms of the last quarter of the record over that of the first, when the rms grows from
-    quarter to quarter (as a response growing without bound does); 1 otherwise, so that the
-    irregular rms of a chaotic record is not taken for growth."""
-    quarter = max(n_record // 4, 1) * n_steps
-    previous = _record_stats(p, 0, quarter)[0]
+    """rms of the last part of the record over that of the first, when the rms grows from part
+    to part (as a response growing without bound does); 1 otherwise, so that the irregular rms
+    of a chaotic record is not taken for growth. The record of ``n_record`` periods is cut into
+    min(4, n_record) parts of whole periods, all inside it."""
+    parts = min(4, n_record)
+    size = (n_record // parts) * n_steps
+    previous = _record_stats(p, 0, size)[0]
     first = previous
-    for k in range(1, 4):
-        current = _record_stats(p, k * quarter, (k + 1) * quarter)[0]
+    for k in range(1, parts):
+        current = _record_stats(p, k * size, (k + 1) * size)[0]
         if not current > previous:
             return 1.0
         previous = current
@@ -290,79 +378,30 @@ def sweep_kernel(omegas, damping, stiffness, excitation, gap, p0, v0, n_steps, n
     return stats, section, start, np.array([p, v]), diverged
 
 
-@numba.njit(cache=True, inline="always")
-def _slope(p, gap):
-    """f'(p~): 0 inside the dead zone, 1 in contact (and everywhere for the LTV model)."""
-    return 1.0 if (gap == 0.0 or p >= 1.0 or p <= -1.0) else 0.0
-
-
-@numba.njit(cache=True, inline="always")
-def _variational_rates(x, y, damping, stiffness, q, gap, slope):
-    """Rates of y = (p, v, a, b, c, d): the state and Φ = [[a, b], [c, d]] with dΦ/dt = J Φ,
-    J = [[0, 1], [−s f'(p), −c]]; f' is ``slope`` when it is 0 or 1, else taken at p."""
-    cc = _lagrange(damping, x)
-    s = _lagrange(stiffness, x)
-    k = s * (slope if slope >= 0.0 else _slope(y[0], gap))
-    out = np.empty(6)
-    out[0] = y[1]
-    out[1] = _lagrange(q, x) - cc * y[1] - s * restoring_force(y[0], gap)
-    out[2] = y[4]
-    out[3] = y[5]
-    out[4] = -k * y[2] - cc * y[4]
-    out[5] = -k * y[3] - cc * y[5]
-    return out
-
-
 @numba.njit(cache=True)
-def _variational_rk4(y, x0, dt, per_time, damping, stiffness, q, gap, slope):
-    """One RK4 step of the state and its variational equations from fractional table index x0.
-
-    ``slope`` (0 or 1) fixes f' for a sub-step that lies on one side of a kink; −1 takes it at p.
-    """
-    xm = x0 + 0.5 * dt * per_time
-    x1 = x0 + dt * per_time
-    k1 = _variational_rates(x0, y, damping, stiffness, q, gap, slope)
-    y2 = y + 0.5 * dt * k1
-    k2 = _variational_rates(xm, y2, damping, stiffness, q, gap, slope)
-    y3 = y + 0.5 * dt * k2
-    k3 = _variational_rates(xm, y3, damping, stiffness, q, gap, slope)
-    y4 = y + dt * k3
-    k4 = _variational_rates(x1, y4, damping, stiffness, q, gap, slope)
-    return y + dt / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
-
-
-@numba.njit(cache=True)
-def _split_variational(y, yn, x0, h, per_time, damping, stiffness, q, gap):
-    """Redo a variational step from y (at table index x0) whose state reached yn across a kink.
-
-    Each part lies on one side of the kink, so it uses f' of that side.
-    """
-    tau, before, after = _kink(y[0], y[1], yn[0], yn[1], h)
-    ya = _variational_rk4(y, x0, tau * h, per_time, damping, stiffness, q, gap, before)
-    return _variational_rk4(ya, x0 + 2.0 * tau, (1.0 - tau) * h, per_time, damping, stiffness, q, gap, after)
-
-
-@numba.njit(cache=True)
-def monodromy_kernel(p, v, omega, damping, stiffness, q, gap, n_steps, n_periods, limit):
+def monodromy_kernel(p, v, omega, damping, stiffness, q, gap, n_steps, n_periods, limit, locate_kinks):
     """Integrate ``n_periods`` periods from (p, v) with the variational equations alongside.
 
-    The same steps as :func:`run_periods`, including the split at p~ = ±1; the vector field is
-    continuous there, so the Jacobian is simply switched (the saltation matrix is identity).
+    The same steps as :func:`run_periods` with the same ``locate_kinks``, so Φ is the
+    derivative of the same discrete map; in a split step each piece has f' of its side.
     Returns (state (2,), Φ (2, 2), status), Φ the derivative of the final state by the initial one.
     """
     h = 2.0 * np.pi / (omega * n_steps)
     per_time = 2.0 / h
-    y = np.array([p, v, 1.0, 0.0, 0.0, 1.0])
+    split = gap != 0.0 and locate_kinks
+    y = (p, v, 1.0, 0.0, 0.0, 1.0)
     for _ in range(n_periods):
         for j in range(n_steps):
-            x0 = 2.0 * j
-            yn = _variational_rk4(y, x0, h, per_time, damping, stiffness, q, gap, -1.0)
-            if gap != 0.0 and _crossed(y[0], yn[0]):
-                yn = _split_variational(y, yn, x0, h, per_time, damping, stiffness, q, gap)
+            i0 = 2 * j
+            yn = _piece(y, i0, 0.0, h, per_time, damping, stiffness, q, gap, -1.0)
+            if split and _crossed(y[0], yn[0]):
+                yn = _split(y, yn, i0, h, damping, stiffness, q, gap)
             y = yn
         if not (abs(y[0]) <= limit and abs(y[1]) <= limit):
-            return y[:2].copy(), y[2:].copy().reshape(2, 2), DIVERGED
-    return y[:2].copy(), y[2:].copy().reshape(2, 2), OK
+            break
+    state = np.array([y[0], y[1]])
+    phi = np.array([[y[2], y[3]], [y[4], y[5]]])
+    return state, phi, OK if (abs(y[0]) <= limit and abs(y[1]) <= limit) else DIVERGED
 
 
 @numba.njit(cache=True, inline="always")
@@ -384,33 +423,45 @@ def _tangent_rk4_on_nodes(p, v, wp, wv, i0, i1, i2, h, damping, stiffness, q, ga
 
 
 @numba.njit(cache=True)
-def lyapunov_kernel(p, v, omega, damping, stiffness, q, gap, n_steps, n_periods):
-    """Largest Lyapunov exponent [per unit t~] over ``n_periods`` from (p, v) at phase 0.
+def lyapunov_kernel(p, v, omega, damping, stiffness, q, gap, n_steps, n_burn, n_periods, n_blocks, locate_kinks):
+    """Largest Lyapunov exponent [per unit t~] from (p, v) at phase 0, and its standard error.
 
-    A tangent vector is integrated alongside the state and renormalised once per period; the
-    exponent is the mean logarithmic growth rate. Steps across a kink are split as in
-    :func:`run_periods`, with f' of each side.
+    A tangent vector, started at (1, 0), is integrated alongside the state and renormalised
+    once per period. The first ``n_burn`` periods turn it into the most expanding direction
+    and are discarded; the exponent is the mean logarithmic growth rate over the next
+    ``n_periods``, and its standard error the spread of the rates of ``n_blocks`` consecutive
+    blocks of them over sqrt(n_blocks) (NaN with fewer than two blocks). Steps are those of
+    :func:`run_periods` with the same ``locate_kinks``. Returns (NaN, NaN) if the state or the
+    tangent vector leaves the floating-point range.
     """
     h = 2.0 * np.pi / (omega * n_steps)
-    per_time = 2.0 / h
+    split = gap != 0.0 and locate_kinks
+    blocks = max(1, min(n_blocks, n_periods))
+    sums = np.zeros(blocks)
+    counts = np.zeros(blocks)
     wp, wv = 1.0, 0.0
-    total = 0.0
-    y = np.empty(6)
-    yn = np.empty(6)
-    for _ in range(n_periods):
+    for k in range(n_burn + n_periods):
         for j in range(n_steps):
             i0 = 2 * j
             i2 = i0 + 2 if j + 1 < n_steps else 0
             pn, vn, wpn, wvn = _tangent_rk4_on_nodes(p, v, wp, wv, i0, i0 + 1, i2, h, damping, stiffness, q, gap)
-            if gap != 0.0 and _crossed(p, pn):
-                # The tangent vector rides in the first column of Φ.
-                y[0], y[1], y[2], y[3], y[4], y[5] = p, v, wp, 0.0, wv, 0.0
-                yn[0], yn[1] = pn, vn
-                yb = _split_variational(y, yn, float(i0), h, per_time, damping, stiffness, q, gap)
-                pn, vn, wpn, wvn = yb[0], yb[1], yb[2], yb[4]
+            if split and _crossed(p, pn):  # the tangent vector rides in the first column of Φ
+                y = _split((p, v, wp, 0.0, wv, 0.0), (pn, vn, wpn, 0.0, wvn, 0.0), i0, h, damping, stiffness, q, gap)
+                pn, vn, wpn, wvn = y[0], y[1], y[2], y[4]
             p, v, wp, wv = pn, vn, wpn, wvn
         norm = np.sqrt(wp * wp + wv * wv)
-        total += np.log(norm)
+        if not (0.0 < norm < np.inf and abs(p) < np.inf and abs(v) < np.inf):
+            return np.nan, np.nan
         wp /= norm
         wv /= norm
-    return total / (n_periods * 2.0 * np.pi / omega)
+        if k >= n_burn:
+            b = (k - n_burn) * blocks // n_periods
+            sums[b] += np.log(norm)
+            counts[b] += 1.0
+    period = 2.0 * np.pi / omega
+    exponent = sums.sum() / (n_periods * period)
+    if blocks < 2:
+        return exponent, np.nan
+    rates = sums / (counts * period)
+    spread = np.sqrt(np.sum((rates - rates.mean()) ** 2) / (blocks - 1))
+    return exponent, spread / np.sqrt(blocks)

@@ -58,6 +58,8 @@ class MeshModel(Protocol):
     """Interface shared by all mesh models.
 
     A mesh model is periodic in θ with period 2π and evaluates its parameters at any phase.
+    One that is only piecewise smooth may also have ``breakpoints``, the phases where its
+    derivatives jump; the integrator then puts them on step boundaries.
     """
 
     def evaluate(self, theta: np.ndarray) -> MeshValues:
@@ -171,6 +173,11 @@ class InterpolatedMeshModel:
     def __post_init__(self):
         splines = {name: _periodic_spline(self.theta, getattr(self, name)) for name in ("lambda_p", "lambda_g", "k", "e")}
         object.__setattr__(self, "_splines", splines)
+
+    @property
+    def breakpoints(self) -> np.ndarray:
+        """The spline nodes, where e~'' has slope jumps (phases [rad])."""
+        return np.asarray(self.theta, dtype=float)
 
     def evaluate(self, theta: np.ndarray) -> MeshValues:
         theta = np.asarray(theta, dtype=float)

@@ -15,7 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .eom import Eq6aCoefficients, GearPairParameters
-from .integrate import OK, coefficient_table, monodromy_kernel
+from .integrate import OK, Discretisation, monodromy_kernel
 from .mesh import MeshModel
 
 def multiplier_kind(mu: complex, tol: float = 1e-9) -> str:
@@ -66,9 +66,10 @@ class PeriodicOrbit:
         return self.status == "converged" and self.largest_multiplier < 1.0
 
 
-def _flow(table: Eq6aCoefficients, omega: float, state, periods: int, n_steps: int, gap: float, limit: float):
+def _flow(table: Eq6aCoefficients, omega: float, state, periods: int, n_steps: int, gap: float, limit: float,
+          locate_kinks: bool):  # fmt: skip
     x, M, status = monodromy_kernel(float(state[0]), float(state[1]), omega, table.damping, table.stiffness,
-                                    table.excitation(omega), gap, n_steps, periods, limit)  # fmt: skip
+                                    table.excitation(omega), gap, n_steps, periods, limit, locate_kinks)  # fmt: skip
     return x, M, status
 
 
@@ -85,14 +86,21 @@ def shoot(
     max_iterations: int = 20,
     limit: float = 1e3,
     table: Eq6aCoefficients | None = None,
+    locate_kinks: bool = True,
 ) -> PeriodicOrbit:
-    """Newton's method on P^n(x) − x = 0 from ``guess``, with the monodromy matrix as Jacobian."""
-    table = table if table is not None else coefficient_table(mesh, pair, steps_per_period)
+    """Newton's method on P^n(x) − x = 0 from ``guess``, with the monodromy matrix as Jacobian.
+
+    The map is that of the sweep: the steps per period of
+    :class:`gearpipe.integrate.Discretisation` at ``omega`` (or ``steps_per_period`` steps
+    on a given ``table`` of that many), with ``locate_kinks`` as in :class:`SolverOptions`.
+    """
+    if table is None:
+        steps_per_period, table = Discretisation(mesh, pair, steps_per_period).at(omega)
     gap = 1.0 if nonlinear else 0.0
     x = np.asarray(guess, dtype=float).copy()
     status, it = "not-converged", 0
     for it in range(1, max_iterations + 1):
-        end, M, ok = _flow(table, omega, x, period, steps_per_period, gap, limit)
+        end, M, ok = _flow(table, omega, x, period, steps_per_period, gap, limit, locate_kinks)
         if ok != OK:
             status = "diverged"
             break
@@ -102,7 +110,7 @@ def shoot(
         if np.linalg.norm(step) <= tol * (1.0 + np.linalg.norm(x)):
             status = "converged"
             break
-    end, M, ok = _flow(table, omega, x, period, steps_per_period, gap, limit)
+    end, M, ok = _flow(table, omega, x, period, steps_per_period, gap, limit, locate_kinks)
     mu = np.linalg.eigvals(M)
     mu = mu[np.argsort(-np.abs(mu))]
     return PeriodicOrbit(x, period, M, mu, status if ok == OK else "diverged", it)
@@ -118,20 +126,22 @@ def section_multipliers(
     nonlinear: bool = True,
     steps_per_period: int = 256,
     limit: float = 1e3,
+    locate_kinks: bool = True,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Largest Floquet multiplier modulus and its kind for each swept period-n state.
 
     Each state with period n ≥ 1 is refined by shooting from its first Poincaré point; states
     without a period, or whose shooting does not converge, get NaN and "".
     """
-    table = coefficient_table(mesh, pair, steps_per_period)
+    disc = Discretisation(mesh, pair, steps_per_period)
     largest = np.full(len(omegas), np.nan)
     kind = np.full(len(omegas), "", dtype=object)
     for i, (w, n) in enumerate(zip(omegas, periods)):
         if n < 1:
             continue
-        orbit = shoot(mesh, pair, float(w), sections[i, 0], int(n), nonlinear=nonlinear,
-                      steps_per_period=steps_per_period, limit=limit, table=table, max_iterations=8)  # fmt: skip
+        steps, table = disc.at(float(w))
+        orbit = shoot(mesh, pair, float(w), sections[i, 0], int(n), nonlinear=nonlinear, steps_per_period=steps,
+                      limit=limit, table=table, max_iterations=8, locate_kinks=locate_kinks)  # fmt: skip
         if orbit.status == "converged":
             largest[i], kind[i] = orbit.largest_multiplier, orbit.kind
     return largest, kind

@@ -10,7 +10,7 @@ import pandas as pd
 from .classify import impact_class, poincare_period, steady_state_class
 from .eom import GearPairParameters
 from .errors import GearpipeError
-from .integrate import OK, coefficient_table, run_periods
+from .integrate import OK, Discretisation, run_periods
 from .mesh import MeshModel
 from .spectra import amplitude_spectrum
 from .sweep import SolverOptions
@@ -29,7 +29,7 @@ class SteadyStateDetail:
     t : ndarray
         Time t~ from the start of the record.
     p, dp : ndarray
-        p~ and p~' at ``steps_per_period`` samples per excitation period.
+        p~ and p~' at every RK4 step: the sweep's steps per excitation period at ω~.
     poincare : ndarray of bool
         True at the samples of the Poincaré section (mesh phase 0).
     order, amplitude : ndarray
@@ -86,10 +86,9 @@ def steady_state_detail(
     Started from the first Poincaré point a sweep stored at ``omega``, with no transient, this
     reproduces exactly the record that sweep classified.
     """
-    table = coefficient_table(mesh, pair, options.steps_per_period)
+    n, table = Discretisation(mesh, pair, options.steps_per_period).at(omega)  # the sweep's steps
     q = table.excitation(omega)
     gap = 1.0 if nonlinear else 0.0
-    n = options.steps_per_period
     none = np.empty(0)
     p, v = float(state[0]), float(state[1])
     p, v, status = run_periods(p, v, omega, table.damping, table.stiffness, q, gap, n, transient_periods, none, none,

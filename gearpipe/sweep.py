@@ -18,7 +18,7 @@ import pandas as pd
 from .classify import attractor_class, impact_class, poincare_period
 from .eom import GearPairParameters
 from .errors import GearpipeError
-from .integrate import coefficient_table, lyapunov_kernel, sweep_kernel
+from .integrate import LYAPUNOV_BLOCKS, LYAPUNOV_BURN_IN, Discretisation, lyapunov_kernel, sweep_kernel
 from .mesh import MeshModel
 from .stability import section_multipliers
 
@@ -60,7 +60,9 @@ class SolverOptions:
     Attributes
     ----------
     steps_per_period : int
-        RK4 steps per excitation period (≥ 16).
+        RK4 steps per excitation period (≥ 16); more where the step would be too long for the
+        free oscillation (low frequency) or straddle a mesh-model breakpoint
+        (:class:`gearpipe.integrate.Discretisation`).
     transient_periods : int
         Periods integrated and discarded at each frequency before recording.
     record_periods : int
@@ -73,7 +75,9 @@ class SolverOptions:
         |p~| or |p~'| above this (in units of b: 1000 b is far beyond any real DTE) is taken
         as a diverging response.
     locate_kinks : bool
-        Split RK steps at the dead-zone kinks p~ = ±1 (keeps fourth order through impacts).
+        Split RK steps at the dead-zone kinks p~ = ±1 (keeps fourth order through impacts); the
+        same setting governs the sweep, the Floquet multipliers, the Lyapunov exponents and
+        the continuation, so that all see one discrete map.
     max_growth : float
         A record whose rms grows from quarter to quarter, the last more than this times the
         first, is not yet steady: the frequency gets another transient and record, up to three
@@ -82,7 +86,8 @@ class SolverOptions:
         Compute Floquet multipliers and Lyapunov exponents (NaN columns when false).
     lyapunov_tol : float
         A state without a period is chaotic when its largest Lyapunov exponent exceeds this
-        [per unit t~], else quasi-periodic.
+        [per unit t~] by more than twice its standard error, quasi-periodic when it is below
+        by as much, else quasi-periodic-or-chaotic.
     on_divergence : str
         ``error``: a diverging response is an error naming the case and frequency. ``mark``:
         the frequency is marked ``unbounded`` in the table and the sweep goes on (from the
@@ -153,9 +158,14 @@ class SweepResult:
     floquet_kind : ndarray of str
         Kind of that multiplier: ``real-positive``, ``real-negative``, ``complex`` (or "").
     lyapunov : ndarray
-        Largest Lyapunov exponent over the recorded periods [per unit t~] (NaN if unbounded).
+        Largest Lyapunov exponent [per unit t~] (NaN if unbounded), averaged over
+        ``record_periods`` periods from the record's start after a burn-in of the tangent vector.
+    lyapunov_error : ndarray
+        Standard error of ``lyapunov`` from block averages.
     attractor : ndarray of str
-        ``period-one``, ``period-n``, ``quasi-periodic``, ``chaotic`` or ``unbounded``.
+        ``period-one``, ``period-n``, ``quasi-periodic``, ``chaotic``,
+        ``quasi-periodic-or-chaotic`` (the exponent is within its error of ``lyapunov_tol``)
+        or ``unbounded``.
     """
 
     direction: str
@@ -173,6 +183,7 @@ class SweepResult:
     floquet_max: np.ndarray
     floquet_kind: np.ndarray
     lyapunov: np.ndarray
+    lyapunov_error: np.ndarray
     attractor: np.ndarray
 
     @property
@@ -187,7 +198,7 @@ class SweepResult:
 
     def to_pandas(self) -> pd.DataFrame:
         """Sweep table: omega, direction, rms, mean, min, max, impact, period, status, floquet_max,
-        floquet_kind, lyapunov, attractor."""
+        floquet_kind, lyapunov, lyapunov_error, attractor."""
         return pd.DataFrame(
             {
                 "omega": self.omega,
@@ -202,6 +213,7 @@ class SweepResult:
                 "floquet_max": self.floquet_max,
                 "floquet_kind": self.floquet_kind,
                 "lyapunov": self.lyapunov,
+                "lyapunov_error": self.lyapunov_error,
                 "attractor": self.attractor,
             }
         )
@@ -248,13 +260,26 @@ def sweep(
         Label stored with the result.
     """
     omegas = np.ascontiguousarray(omegas, dtype=np.float64)
-    table = coefficient_table(mesh, pair, options.steps_per_period)
+    disc = Discretisation(mesh, pair, options.steps_per_period)
     p0, v0 = initial if initial is not None else (pair.static_equilibrium(nonlinear), 0.0)
-    stats, section, start, final, unbounded = sweep_kernel(
-        omegas, table.damping, table.stiffness, np.array([table.excitation(w) for w in omegas]), 1.0 if nonlinear else 0.0,
-        float(p0), float(v0), options.steps_per_period, options.transient_periods, options.record_periods,
-        options.divergence_limit, options.locate_kinks, options.on_divergence == "mark", options.max_growth,
-    )  # fmt: skip
+    gap = 1.0 if nonlinear else 0.0
+    n = len(omegas)
+    stats, section = np.full((n, 5), np.nan), np.full((n, options.record_periods, 2), np.nan)
+    start, unbounded, final = np.full((n, 2), np.nan), np.zeros(n, dtype=bool), np.array([p0, v0], dtype=float)
+    steps = np.array([disc.steps(w) for w in omegas], dtype=np.int64)
+    a = 0
+    while a < n:  # runs of frequencies with the same steps per period, one kernel call each
+        b = a + int(np.argmax(np.append(steps[a:] != steps[a], True)))
+        table = disc.table(int(steps[a]))
+        out = sweep_kernel(
+            omegas[a:b], table.damping, table.stiffness, np.array([table.excitation(w) for w in omegas[a:b]]), gap,
+            float(final[0]), float(final[1]), int(steps[a]), options.transient_periods, options.record_periods,
+            options.divergence_limit, options.locate_kinks, options.on_divergence == "mark", options.max_growth,
+        )  # fmt: skip
+        stats[a:b], section[a:b], start[a:b], final, unbounded[a:b] = out
+        if unbounded[a:b].any() and options.on_divergence != "mark":
+            break  # the kernel stopped at the diverging frequency
+        a = b
     growing = stats[:, 4] > options.max_growth
     unbounded = unbounded | growing
     stats[unbounded, :] = np.nan
@@ -262,21 +287,23 @@ def sweep(
     impact = np.array(["double" if u else impact_class(m) for u, m in zip(unbounded, stats[:, 2])], dtype=object)
     period = np.array([0 if u else poincare_period(x, options.max_period, options.period_tol)
                        for u, x in zip(unbounded, section)], dtype=np.int64)  # fmt: skip
-    n = len(omegas)
-    floquet_max, floquet_kind, lyapunov = np.full(n, np.nan), np.full(n, "", dtype=object), np.full(n, np.nan)
+    floquet_max, floquet_kind = np.full(n, np.nan), np.full(n, "", dtype=object)
+    lyapunov, lyapunov_error = np.full(n, np.nan), np.full(n, np.nan)
     if options.stability:
         floquet_max, floquet_kind = section_multipliers(mesh, pair, omegas, section, period, nonlinear=nonlinear,
                                                         steps_per_period=options.steps_per_period,
-                                                        limit=options.divergence_limit)  # fmt: skip
-        gap = 1.0 if nonlinear else 0.0
-        lyapunov = np.array([np.nan if u else lyapunov_kernel(x[0, 0], x[0, 1], w, table.damping, table.stiffness,
-                                                              table.excitation(w), gap, options.steps_per_period,
-                                                              options.record_periods)
-                             for u, w, x in zip(unbounded, omegas, section)])  # fmt: skip
-    attractor = np.array([attractor_class(n, lam, u, options.lyapunov_tol) for n, lam, u in zip(period, lyapunov, unbounded)],
-                         dtype=object)  # fmt: skip
+                                                        limit=options.divergence_limit,
+                                                        locate_kinks=options.locate_kinks)  # fmt: skip
+        for i in np.flatnonzero(~unbounded):
+            m, table = disc.at(omegas[i])
+            lyapunov[i], lyapunov_error[i] = lyapunov_kernel(
+                section[i, 0, 0], section[i, 0, 1], omegas[i], table.damping, table.stiffness, table.excitation(omegas[i]),
+                gap, m, LYAPUNOV_BURN_IN, options.record_periods, LYAPUNOV_BLOCKS, options.locate_kinks,
+            )  # fmt: skip
+    attractor = np.array([attractor_class(k, lam, u, options.lyapunov_tol, err)
+                          for k, lam, u, err in zip(period, lyapunov, unbounded, lyapunov_error)], dtype=object)  # fmt: skip
     return SweepResult(direction, omegas, *stats[:, :4].T, impact, period, section, start, final, unbounded,
-                       floquet_max, floquet_kind, lyapunov, attractor)  # fmt: skip
+                       floquet_max, floquet_kind, lyapunov, lyapunov_error, attractor)  # fmt: skip
 
 
 @dataclass(frozen=True)

@@ -41,8 +41,10 @@ COLUMNS: dict[str, tuple[str, str]] = {
     "steady_state": ("", "period-one, period-n, quasi-periodic-or-chaotic, or unbounded"),
     "floquet_max": ("-", "largest modulus of the Floquet multipliers of the period-n state (stable < 1)"),
     "floquet_kind": ("", "kind of that multiplier: real-positive, real-negative or complex"),
-    "lyapunov": ("ωn", "largest Lyapunov exponent over the record, per unit t~"),
-    "attractor": ("", "period-one, period-n, quasi-periodic, chaotic (Lyapunov exponent > lyapunov_tol) or unbounded"),
+    "lyapunov": ("ωn", "largest Lyapunov exponent, per unit t~ (tangent vector burnt in, then record_periods periods)"),
+    "lyapunov_error": ("ωn", "standard error of the Lyapunov exponent from block averages"),
+    "attractor": ("", "period-one, period-n, quasi-periodic, chaotic (Lyapunov exponent beyond lyapunov_tol by 2 standard "
+                      "errors), quasi-periodic-or-chaotic (within) or unbounded"),
     "study": ("", "study name from the config"),
     "case": ("", "case name within its study"),
     "point": ("", "index of the Poincaré point in the record (one per excitation period)"),

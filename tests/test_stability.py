@@ -28,7 +28,7 @@ def test_monodromy_matches_finite_differences_across_impacting_orbits(Tp, omega,
     q = table.excitation(GRID[i])
 
     def period_map(x):
-        return monodromy_kernel(x[0], x[1], GRID[i], table.damping, table.stiffness, q, 1.0, 256, n, 1e3)[0]
+        return monodromy_kernel(x[0], x[1], GRID[i], table.damping, table.stiffness, q, 1.0, 256, n, 1e3, True)[0]
 
     eps = 1e-6
     fd = np.column_stack([(period_map(orbit.state + eps * e) - period_map(orbit.state - eps * e)) / (2 * eps)
@@ -60,20 +60,6 @@ def test_every_swept_periodic_state_is_attracting():
     assert "real-negative" in set(result.floquet_kind)  # near the period doublings
 
 
-def twin_divergence_rate(mesh, pair, omega, state, periods=60, offset=1e-8):
-    """Growth rate of the distance of two DOP853 trajectories started ``offset`` apart."""
-    from scipy.integrate import solve_ivp
-
-    from gearpipe.eom import eq6a_rhs
-
-    t = np.arange(periods + 1) * 2 * np.pi / omega
-    run = lambda x: solve_ivp(eq6a_rhs(mesh, pair, omega), (0, t[-1]), x, method="DOP853", rtol=1e-12, atol=1e-13,  # noqa: E731
-                              t_eval=t).y  # fmt: skip
-    sep = np.linalg.norm(run(state) - run(state + np.array([offset, 0.0])), axis=0)
-    keep = sep < 1e-3  # before the separation saturates at the attractor's size
-    return np.polyfit(t[keep], np.log(sep[keep]), 1)[0]
-
-
 @pytest.fixture(scope="module")
 def light_load_sweep():
     mesh, pair = case(Tp=0.2)
@@ -82,16 +68,22 @@ def light_load_sweep():
 
 @pytest.mark.parametrize("omega, expected", [(1.6, "chaotic"), (1.2, "quasi-periodic")])
 def test_lyapunov_exponent_tells_chaos_from_quasi_periodicity(light_load_sweep, omega, expected):
-    # Reference: the divergence of two DOP853 trajectories (rtol 1e-12) started 1e-8 apart.
+    # Reference: two DOP853 trajectories 1e-5 apart, renormalised every period (Benettin),
+    # over the same burn-in and window from the same state (gearpipe.reference). On a chaotic
+    # state the two runs follow different trajectories of the attractor, so they agree within
+    # their standard errors (measured 0.102 ± 0.011 and 0.087 ± 0.012), not digit for digit.
+    from gearpipe.reference import dop853_lyapunov
+
     mesh, pair, result = light_load_sweep
     i = int(np.argmin(abs(GRID - omega)))
     assert result.period[i] == 0 and result.attractor[i] == expected
-    rate = twin_divergence_rate(mesh, pair, GRID[i], result.section[i, 0])
+    ref = dop853_lyapunov(mesh, pair, GRID[i], result.section[i, 0], 64, rtol=1e-10)
+    error = np.hypot(result.lyapunov_error[i], ref.error)
+    assert result.lyapunov[i] == pytest.approx(ref.exponent, abs=3 * error)
     if expected == "chaotic":
-        assert result.lyapunov[i] > 0.05
-        assert result.lyapunov[i] == pytest.approx(rate, rel=0.3)
+        assert result.lyapunov[i] - 2 * result.lyapunov_error[i] > 0.05
     else:
-        assert abs(result.lyapunov[i]) < 0.005 and abs(rate) < 0.005
+        assert abs(result.lyapunov[i]) < 0.005 and abs(ref.exponent) < 0.005
 
 
 def test_lyapunov_exponent_of_periodic_states_is_the_floquet_rate():

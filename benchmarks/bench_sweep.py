@@ -10,9 +10,11 @@ Prints, for the baseline harmonic case (MODEL.md §3):
      asked of gearpipe, and tighter), the time of each, DOP853 timed on those frequencies and
      extrapolated to the grid, and their ratio;
   4. a convergence table: rms error against steps per period, with and without splitting RK
-     steps at the dead-zone kinks.
+     steps at the dead-zone kinks, and for the exact (spline) mesh model of the T125 sample
+     load case (its impacting period-one state at ω~ = 1.05 of the increasing sweep);
+  5. the time of an increasing plus decreasing sweep of that exact-model case.
 
-Run:  python benchmarks/bench_sweep.py          (about a minute)
+Run:  python benchmarks/bench_sweep.py          (a few minutes)
 """
 
 from __future__ import annotations
@@ -22,7 +24,9 @@ import time
 
 import numpy as np
 
+from gearpipe.condense import condense, mesh_groups
 from gearpipe.config import load_config
+from gearpipe.contact import read_contact_table
 from gearpipe.reference import dop853_record
 from gearpipe.sweep import FrequencyGrid, SolverOptions, sweep
 
@@ -37,6 +41,16 @@ def median_time(fn, repeat=5):
         fn()
         times.append(time.perf_counter() - t0)
     return statistics.median(times)
+
+
+def exact_case(load_case="T125"):
+    """Mesh model, groups and spec of an exact_mean_load case, built as the workflow does."""
+    config = load_config("config/config.yaml")
+    spec = config.case("exact_mean_load", f"load_case-{load_case}")
+    cells = read_contact_table(config.load_cases[load_case], config.gear_pair)
+    condensed = condense(cells, config.gear_pair)
+    groups = mesh_groups(condensed, config.gear_pair, cells["pinion_torque"].iloc[0]).to_dict()
+    return spec.mesh_model(condensed), spec.pair(groups), spec
 
 
 def main():
@@ -107,15 +121,42 @@ def main():
         print(f"  {target:.0e}   {n:4d} steps/period, {gp[n][1]:7.3f} s        "
               f"rtol {rtol:.0e}, {t_dop:7.0f} s ({statistics.median(t):.2f} s/frequency)   {t_dop / gp[n][1]:6.0f}x")
 
-    print("\nConvergence at omega = 1.0 (single-sided impacts), 300 periods from static equilibrium:")
-    print("  steps/period   rms error (kinks split)   rms error (not split)")
+    from gearpipe.integrate import Discretisation
+
+    # The exact model's state: its increasing sweep up to 1.05 at the default steps.
+    emesh, epair, espec = exact_case()
+    egrid = espec.grid.values()
+    eup = sweep(emesh, epair, egrid[egrid <= 1.05 + 1e-9], espec.solver)
+    estart, ew = tuple(eup.section[-1, 0]), np.array([eup.omega[-1]])
+
+    def erun(n):
+        return sweep(emesh, epair, ew, SolverOptions(steps_per_period=n, transient_periods=300, on_divergence="mark"),
+                     initial=estart).rms[0]  # fmt: skip
+
+    print("\nConvergence of the rms, 300 periods: harmonic baseline at omega = 1.0 (single-sided impacts) from static")
+    print("equilibrium; exact model T125 at omega = 1.05 (single-sided) from its swept state; each against 4096 steps/period.")
+    print("Steps used in brackets: at omega = 1.0, 16 steps would be fewer than 16 per free oscillation (raised to 32);")
+    print("the exact model's 64 spline nodes must lie on step boundaries (fewer than 64 steps are raised to 64).")
+    print("  steps/period   harmonic, kinks split (default)   harmonic, not split   exact model, kinks split")
     start = (pair.static_equilibrium(), 0.0)
     one = np.array([1.0])
     run = lambda n, split: sweep(mesh, pair, one, SolverOptions(steps_per_period=n, transient_periods=300, locate_kinks=split),  # noqa: E731
                                  initial=start).rms[0]  # fmt: skip
-    exact = run(4096, True)
+    exact, eexact = run(4096, True), erun(4096)
     for n in (16, 32, 64, 128, 256, 512):
-        print(f"  {n:12d}   {abs(run(n, True) - exact) / exact:23.1e}   {abs(run(n, False) - exact) / exact:21.1e}")
+        used, eused = Discretisation(mesh, pair, n).steps(1.0), Discretisation(emesh, epair, n).steps(float(ew[0]))
+        print(f"  {n:12d}   {abs(run(n, True) - exact) / exact:25.1e} ({used:3d})   {abs(run(n, False) - exact) / exact:19.1e}   "
+              f"{abs(erun(n) - eexact) / eexact:18.1e} ({eused:3d})")
+    ref = dop853_record(emesh, epair, ew[0], eup.section[-1, 0], 2).rms
+    print(f"  exact model, default 256 steps/period, rms against DOP853 (rtol 1e-11) over the orbit: "
+          f"{abs(eup.rms[-1] - ref):.1e} (rms {eup.rms[-1]:.10f})")
+
+    def exact_up_and_down():
+        u = sweep(emesh, epair, egrid, espec.solver)
+        return sweep(emesh, epair, egrid[::-1], espec.solver, initial=tuple(u.final), direction="down")
+
+    t_exact = median_time(exact_up_and_down, repeat=3)
+    print(f"\nexact model T125: up + down sweep of {len(egrid)} frequencies with stability: {t_exact:.3f} s (median of 3)")
 
 
 if __name__ == "__main__":

@@ -213,3 +213,31 @@ def test_lyapunov_exponent_is_burnt_in():
     # Measured agreement 8e-7 (16 periods after 16 of burn-in: any window of a periodic orbit).
     ref = dop853_lyapunov(mesh, pair, w, x0, 16, burn_in=16, rtol=1e-12)
     assert r.lyapunov[-1] == pytest.approx(ref.exponent, abs=1e-5)
+
+
+def test_chaos_is_called_only_beyond_the_exponents_error():
+    # Reference: the rule of the README. 0.05 ± 0.01 lies above lyapunov_tol = 0.01 by four
+    # standard errors; 0.05 ± 0.025 by 1.6 only, so the estimate cannot tell; −0.001 ± 1e-5
+    # lies below it (quasi-periodic). Before, 0.05 was chaotic whatever its error.
+    from gearpipe.classify import ATTRACTOR_CLASSES, attractor_class
+
+    assert attractor_class(0, 0.05, tol=0.01, error=0.01) == "chaotic"
+    assert attractor_class(0, 0.05, tol=0.01, error=0.025) == "quasi-periodic-or-chaotic"
+    assert attractor_class(0, -0.001, tol=0.01, error=1e-5) == "quasi-periodic"
+    assert attractor_class(0, 0.009, tol=0.01, error=0.001) == "quasi-periodic-or-chaotic"
+    assert attractor_class(0, np.nan, tol=0.01, error=np.nan) == "quasi-periodic-or-chaotic"  # not computed
+    assert attractor_class(1, 0.5, tol=0.01, error=0.0) == "period-one"  # a period decides first
+    assert "quasi-periodic-or-chaotic" in ATTRACTOR_CLASSES
+
+
+def test_lyapunov_exponent_of_the_issues_exact_model_state():
+    # Reference: log|μ_max|/(nT) of the swept period-2 state (μ from its monodromy matrix).
+    # exact_mesh_damping ξ = 0.03 at ω~ = 1.9625 (increasing sweep): μ = −1.0008, the exponent
+    # +1.3e-4 (a long run in the issue gives +1.3e-4); without burn-in it was −0.00284.
+    mesh, pair, spec = exact_case("exact_mesh_damping", "load_case-T125_xi-0.03")
+    grid = spec.grid.values()
+    r = sweep(mesh, pair, grid[grid <= 1.9625 + 1e-9], spec.solver)
+    assert r.period[-1] == 2
+    rate = np.log(r.floquet_max[-1]) / (2 * 2 * np.pi / r.omega[-1])
+    assert r.lyapunov[-1] == pytest.approx(rate, abs=2e-6)
+    assert r.lyapunov[-1] > 0 and r.lyapunov_error[-1] < 1e-6

@@ -20,7 +20,7 @@ import numpy as np
 import pandas as pd
 
 from .eom import GearPairParameters
-from .integrate import OK, Discretisation, monodromy_kernel, run_periods
+from .integrate import OK, Discretisation, kernel_table, monodromy_kernel, run_periods
 from .mesh import MeshModel
 from .stability import multiplier_kind
 
@@ -103,8 +103,8 @@ class _Problem:
 
     def flow(self, x, omega):
         steps, t = self.disc.at(float(omega))
-        end, M, status = monodromy_kernel(float(x[0]), float(x[1]), float(omega), t.damping, t.stiffness,
-                                          t.excitation(omega), self.gap, steps, self.n, self.limit,
+        end, M, status = monodromy_kernel(float(x[0]), float(x[1]), float(omega), kernel_table(t, omega), self.gap,
+                                          steps, self.n, self.limit,
                                           self.locate_kinks)  # fmt: skip
         if status != OK:
             raise FloatingPointError("diverged")
@@ -121,7 +121,7 @@ class _Problem:
         steps, t = self.disc.at(float(omega))
         out_p = np.empty(self.n * steps)
         out_v = np.empty_like(out_p)
-        run_periods(float(x[0]), float(x[1]), float(omega), t.damping, t.stiffness, t.excitation(omega), self.gap,
+        run_periods(float(x[0]), float(x[1]), float(omega), kernel_table(t, omega), self.gap,
                     steps, self.n, out_p, out_v, self.limit, self.locate_kinks)  # fmt: skip
         return [out_p.std(), out_p.mean(), out_p.min(), out_p.max()]
 

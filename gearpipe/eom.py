@@ -10,6 +10,8 @@ a mesh model with no λ harmonics gives: there is no separate code for it.
 
 The equation is written as p~'' = q(θ) − c(θ) p~' − s(θ) f(p~), and this module computes the
 phase-dependent coefficients c, s and q from a mesh model; the integrators only ever see those.
+With two flanks (:class:`gearpipe.mesh.TwoFlankMesh`, docs/model.md §4a) the same formulas give
+a second set from the coast flank, used in back-side contact (p~ ≤ −1, NLTV only).
 """
 
 from __future__ import annotations
@@ -19,7 +21,7 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
-from .mesh import MeshModel
+from .mesh import MeshModel, MeshValues, flanks
 
 
 @numba.vectorize(["float64(float64, float64)"], cache=True)
@@ -82,6 +84,9 @@ class Eq6aCoefficients:
         Tp~ λp~ + Tg~ λg~.
     d2e : ndarray
         d²e~/dθ²; the right-hand side is q = load − ω~² d2e.
+    coast : Eq6aCoefficients or None
+        The same coefficients from the coast flank, for back-side contact (p~ ≤ −1); None when
+        the coast flank is the drive flank.
     """
 
     theta: np.ndarray
@@ -89,15 +94,24 @@ class Eq6aCoefficients:
     stiffness: np.ndarray
     load: np.ndarray
     d2e: np.ndarray
+    coast: "Eq6aCoefficients | None" = None
+
+    @property
+    def back(self) -> "Eq6aCoefficients":
+        """Coefficients of back-side contact: the coast flank's, or these."""
+        return self if self.coast is None else self.coast
+
+    def side(self, p: float, nonlinear: bool = True) -> "Eq6aCoefficients":
+        """Coefficients in force at p~: the coast flank's in back-side contact (NLTV only)."""
+        return self.back if (nonlinear and p <= -1.0) else self
 
     def excitation(self, omega: float) -> np.ndarray:
         """Right-hand side q(θ) = Tp~ λp~ + Tg~ λg~ − ω~² d²e~/dθ² at frequency ``omega``."""
         return self.load - omega**2 * self.d2e
 
 
-def eq6a_coefficients(mesh: MeshModel, pair: GearPairParameters, theta: np.ndarray) -> Eq6aCoefficients:
-    """Sample the coefficients of Eq. (6a) for ``mesh`` and ``pair`` at mesh phases ``theta``."""
-    m = mesh.evaluate(np.asarray(theta, dtype=float))
+def _flank_coefficients(m: MeshValues, pair: GearPairParameters, coast=None) -> Eq6aCoefficients:
+    """Eq. (6a) coefficients from the mesh parameters ``m`` of one flank (either flank)."""
     inertia = m.lambda_p**2 + pair.eta * m.lambda_g**2
     return Eq6aCoefficients(
         theta=m.theta,
@@ -105,7 +119,17 @@ def eq6a_coefficients(mesh: MeshModel, pair: GearPairParameters, theta: np.ndarr
         stiffness=inertia / (1.0 + pair.eta) * m.k,
         load=pair.Tp * m.lambda_p + pair.Tg * m.lambda_g,
         d2e=m.d2e,
+        coast=coast,
     )
+
+
+def eq6a_coefficients(mesh: MeshModel, pair: GearPairParameters, theta: np.ndarray) -> Eq6aCoefficients:
+    """Sample the coefficients of Eq. (6a) for ``mesh`` and ``pair`` at mesh phases ``theta``
+    (with those of the coast flank when ``mesh`` has two, docs/model.md §4a)."""
+    theta = np.asarray(theta, dtype=float)
+    drive, coast = flanks(mesh)
+    back = None if coast is drive else _flank_coefficients(coast.evaluate(theta), pair)
+    return _flank_coefficients(drive.evaluate(theta), pair, back)
 
 
 def eq6a_rhs(mesh: MeshModel, pair: GearPairParameters, omega: float, nonlinear: bool = True):
@@ -113,11 +137,12 @@ def eq6a_rhs(mesh: MeshModel, pair: GearPairParameters, omega: float, nonlinear:
 
     Evaluates the mesh model at θ = ω~ t~ on every call: slow, but independent of the
     tabulated coefficients the compiled integrator uses, so it serves as the reference for
-    ``scipy.integrate.solve_ivp``.
+    ``scipy.integrate.solve_ivp``. With two flanks the right-hand side jumps at p~ = −1
+    (docs/model.md §4a): integrate across it with an event there.
     """
 
     def fun(t, y):
-        c = eq6a_coefficients(mesh, pair, np.array([omega * t]))
+        c = eq6a_coefficients(mesh, pair, np.array([omega * t])).side(y[0], nonlinear)
         f = restoring_force(y[0], 1.0 if nonlinear else 0.0)
         return np.array([y[1], c.excitation(omega)[0] - c.damping[0] * y[1] - c.stiffness[0] * f])
 

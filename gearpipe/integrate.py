@@ -16,12 +16,20 @@ mesh model itself is only piecewise smooth (the spline nodes of the exact model,
 :class:`Discretisation` puts on step boundaries). The split steps are O(1) per period, so
 the method stays fourth order through impacts (see ``benchmarks/bench_sweep.py``).
 
+With two flanks (docs/model.md §4a) back-side contact has its own coefficients, so the
+vector field also jumps at p~ = −1: the same splitting puts that jump on a piece boundary,
+each piece uses the coefficients of its side, and the variational equations get the saltation
+matrix of the crossing. The kernels take the coefficients as one named tuple
+(:class:`KernelTable`), drive and coast arrays side by side; with one flank both are the same.
+
 :class:`Discretisation` also chooses the steps per period at each frequency: the configured
 number, raised where a step would be too long for RK4 against the free oscillation of the
 mesh (low frequencies).
 """
 
 from __future__ import annotations
+
+from collections import namedtuple
 
 import numba
 import numpy as np
@@ -45,10 +53,42 @@ LYAPUNOV_BURN_IN = 32
 LYAPUNOV_BLOCKS = 8
 
 
+#: Coefficients of Eq. (6a) at one frequency as the kernels take them: damping c, stiffness s
+#: and excitation q on the ``nodes`` table nodes of the drive flank, followed by those of
+#: back-side contact (index + ``nodes``). One array per coefficient keeps the loops' live
+#: values as few as with one flank.
+KernelTable = namedtuple("KernelTable", ["damping", "stiffness", "q", "nodes"])
+#: The same for a run of frequencies: ``excitation[i]`` is q at the i-th.
+SweepTable = namedtuple("SweepTable", ["damping", "stiffness", "excitation", "nodes"])
+
+
+def _contiguous(c: Eq6aCoefficients, coast=None) -> Eq6aCoefficients:
+    arrays = (np.ascontiguousarray(a, dtype=np.float64) for a in (c.theta, c.damping, c.stiffness, c.load, c.d2e))
+    return Eq6aCoefficients(*arrays, coast=coast)
+
+
 def coefficient_table(mesh: MeshModel, pair: GearPairParameters, n_steps: int) -> Eq6aCoefficients:
     """Coefficients of Eq. (6a) at the 2·n_steps RK stage phases θ_k = π k / n_steps."""
     c = eq6a_coefficients(mesh, pair, np.pi * np.arange(2 * n_steps) / n_steps)
-    return Eq6aCoefficients(*(np.ascontiguousarray(a, dtype=np.float64) for a in (c.theta, c.damping, c.stiffness, c.load, c.d2e)))
+    return _contiguous(c, None if c.coast is None else _contiguous(c.coast))
+
+
+def _both(drive: np.ndarray, coast: np.ndarray) -> np.ndarray:
+    return np.ascontiguousarray(np.concatenate([drive, coast], axis=-1))
+
+
+def kernel_table(table: Eq6aCoefficients, omega: float) -> KernelTable:
+    """The kernels' bundle of ``table`` at frequency ``omega``."""
+    b = table.back
+    return KernelTable(_both(table.damping, b.damping), _both(table.stiffness, b.stiffness),
+                       _both(table.excitation(omega), b.excitation(omega)), table.damping.size)  # fmt: skip
+
+
+def sweep_table(table: Eq6aCoefficients, omegas) -> SweepTable:
+    """The sweep kernel's bundle of ``table`` at frequencies ``omegas``."""
+    b = table.back
+    q = np.array([np.concatenate([table.excitation(w), b.excitation(w)]) for w in omegas])
+    return SweepTable(_both(table.damping, b.damping), _both(table.stiffness, b.stiffness), q, table.damping.size)
 
 
 class Discretisation:
@@ -82,7 +122,8 @@ class Discretisation:
                                 "(so that they can lie on RK step boundaries)")  # fmt: skip
         # The stiffness and damping do not depend on ω~: one table gives the rate bound.
         t = self.table(self._aligned(self.steps_per_period))
-        self.rate = float(np.max(0.5 * t.damping + np.sqrt(0.25 * t.damping**2 + np.abs(t.stiffness))))
+        self.rate = max(float(np.max(0.5 * f.damping + np.sqrt(0.25 * f.damping**2 + np.abs(f.stiffness))))
+                        for f in (t, t.back))  # fmt: skip
 
     def _aligned(self, n: int) -> int:
         k = self._breaks.size
@@ -117,15 +158,16 @@ def _state(p):
 
 
 @numba.njit(cache=True, inline="always")
-def _within(table, i0, u):
-    """Coefficient at ``u`` half-steps into the step from table node ``i0`` (0 ≤ u ≤ 2).
+def _within(table, i0, u, nodes, offset):
+    """Coefficient at ``u`` half-steps into the step from table node ``i0`` (0 ≤ u ≤ 2), of the
+    flank whose values start at ``offset`` in ``table`` (``nodes`` values per flank).
 
     The quadratic through the values at the step's start, middle and end: it uses no node
     outside the step, so a kink of the mesh model at a step boundary does not reach in.
     """
-    a = table[i0]
-    b = table[i0 + 1]
-    c = table[(i0 + 2) % table.size]
+    a = table[offset + i0]
+    b = table[offset + i0 + 1]
+    c = table[offset + (i0 + 2) % nodes]
     return 0.5 * (u - 1.0) * (u - 2.0) * a - u * (u - 2.0) * b + 0.5 * u * (u - 1.0) * c
 
 
@@ -136,29 +178,50 @@ def _slope(p, gap):
 
 
 @numba.njit(cache=True, inline="always")
-def _rates(p, v, a, b, c, d, i0, u, damping, stiffness, q, gap, slope):
+def _node(t, i, p, gap):
+    """Damping, stiffness and excitation at table node ``i`` on the contact side of p~."""
+    # Both flanks are loaded and one is picked: the loads then do not wait for p~ (a load from
+    # an index that depends on p~ puts its latency on the RK stages' critical path).
+    j = i + t.nodes
+    back = gap != 0.0 and p <= -1.0
+    c = t.damping[j] if back else t.damping[i]
+    s = t.stiffness[j] if back else t.stiffness[i]
+    q = t.q[j] if back else t.q[i]
+    return c, s, q
+
+
+#: ``side`` argument of the piecewise kernels: take the contact side from p~ at each stage.
+FROM_STATE = 2
+
+
+@numba.njit(cache=True, inline="always")
+def _rates(p, v, a, b, c, d, i0, u, t, gap, side):
     """Rates of the state (p, v) and of Φ = [[a, b], [c, d]], dΦ/dt = J Φ with
-    J = [[0, 1], [−s f', −c]]; f' is ``slope`` when it is 0 or 1, else taken at p."""
-    cc = _within(damping, i0, u)
-    s = _within(stiffness, i0, u)
-    k = s * (slope if slope >= 0.0 else _slope(p, gap))
-    return (v, _within(q, i0, u) - cc * v - s * restoring_force(p, gap), c, d, -k * a - cc * c, -k * b - cc * d)
+    J = [[0, 1], [−s f', −c]]. Coefficients and f' are those of contact side ``side`` (1, 0, −1:
+    a piece of a split step) or, for FROM_STATE, of the side of p."""
+    if side == FROM_STATE:
+        side = _state(p) if gap != 0.0 else 1
+    off = t.nodes if side == -1 else 0
+    cc = _within(t.damping, i0, u, t.nodes, off)
+    s = _within(t.stiffness, i0, u, t.nodes, off)
+    k = s * (0.0 if side == 0 else 1.0)
+    return (v, _within(t.q, i0, u, t.nodes, off) - cc * v - s * restoring_force(p, gap), c, d, -k * a - cc * c, -k * b - cc * d)
 
 
 @numba.njit(cache=True)
-def _piece(y, i0, u0, dt, per_time, damping, stiffness, q, gap, slope):
+def _piece(y, i0, u0, dt, per_time, t, gap, side):
     """One RK4 step of length ``dt`` of y = (p, v, a, b, c, d) from ``u0`` half-steps into the
     step from table node ``i0`` (``per_time`` half-steps per unit t~). Tuples, no allocation."""
     um = u0 + 0.5 * dt * per_time
     u1 = u0 + dt * per_time
-    k1 = _rates(y[0], y[1], y[2], y[3], y[4], y[5], i0, u0, damping, stiffness, q, gap, slope)
+    k1 = _rates(y[0], y[1], y[2], y[3], y[4], y[5], i0, u0, t, gap, side)
     h2 = 0.5 * dt
     k2 = _rates(y[0] + h2 * k1[0], y[1] + h2 * k1[1], y[2] + h2 * k1[2], y[3] + h2 * k1[3], y[4] + h2 * k1[4],
-                y[5] + h2 * k1[5], i0, um, damping, stiffness, q, gap, slope)  # fmt: skip
+                y[5] + h2 * k1[5], i0, um, t, gap, side)  # fmt: skip
     k3 = _rates(y[0] + h2 * k2[0], y[1] + h2 * k2[1], y[2] + h2 * k2[2], y[3] + h2 * k2[3], y[4] + h2 * k2[4],
-                y[5] + h2 * k2[5], i0, um, damping, stiffness, q, gap, slope)  # fmt: skip
+                y[5] + h2 * k2[5], i0, um, t, gap, side)  # fmt: skip
     k4 = _rates(y[0] + dt * k3[0], y[1] + dt * k3[1], y[2] + dt * k3[2], y[3] + dt * k3[3], y[4] + dt * k3[4],
-                y[5] + dt * k3[5], i0, u1, damping, stiffness, q, gap, slope)  # fmt: skip
+                y[5] + dt * k3[5], i0, u1, t, gap, side)  # fmt: skip
     w = dt / 6.0
     return (y[0] + w * (k1[0] + 2.0 * k2[0] + 2.0 * k3[0] + k4[0]), y[1] + w * (k1[1] + 2.0 * k2[1] + 2.0 * k3[1] + k4[1]),
             y[2] + w * (k1[2] + 2.0 * k2[2] + 2.0 * k3[2] + k4[2]), y[3] + w * (k1[3] + 2.0 * k2[3] + 2.0 * k3[3] + k4[3]),
@@ -192,15 +255,23 @@ def _crossing_fraction(p0, v0, p1, v1, h, level):
 
 
 @numba.njit(cache=True, inline="always")
-def _rk4_on_nodes(p, v, i0, i1, i2, h, damping, stiffness, q, gap):
-    """One RK4 step of length ``h`` whose stages fall on table nodes i0, i1 (midpoint), i2."""
-    a1 = q[i0] - damping[i0] * v - stiffness[i0] * restoring_force(p, gap)
+def _rk4_on_nodes(p, v, i0, i1, i2, h, t, gap):
+    """One RK4 step of length ``h`` whose stages fall on table nodes i0, i1 (midpoint), i2;
+    each stage takes the coefficients of its own contact side."""
+    c, s, q = _node(t, i0, p, gap)
+    a1 = q - c * v - s * restoring_force(p, gap)
     v2 = v + 0.5 * h * a1
-    a2 = q[i1] - damping[i1] * v2 - stiffness[i1] * restoring_force(p + 0.5 * h * v, gap)
+    p2 = p + 0.5 * h * v
+    c, s, q = _node(t, i1, p2, gap)
+    a2 = q - c * v2 - s * restoring_force(p2, gap)
     v3 = v + 0.5 * h * a2
-    a3 = q[i1] - damping[i1] * v3 - stiffness[i1] * restoring_force(p + 0.5 * h * v2, gap)
+    p3 = p + 0.5 * h * v2
+    c, s, q = _node(t, i1, p3, gap)
+    a3 = q - c * v3 - s * restoring_force(p3, gap)
     v4 = v + h * a3
-    a4 = q[i2] - damping[i2] * v4 - stiffness[i2] * restoring_force(p + h * v3, gap)
+    p4 = p + h * v3
+    c, s, q = _node(t, i2, p4, gap)
+    a4 = q - c * v4 - s * restoring_force(p4, gap)
     # A single return: several return points in an inlined function cost a factor 2 here.
     return p + h / 6.0 * (v + 2.0 * v2 + 2.0 * v3 + v4), v + h / 6.0 * (a1 + 2.0 * a2 + 2.0 * a3 + a4)
 
@@ -216,12 +287,29 @@ MAX_PIECES = 4
 
 
 @numba.njit(cache=True)
-def _split(y, yn, i0, h, damping, stiffness, q, gap):
+def _saltation(y, i0, u, t, gap, before, after):
+    """Apply to Φ in y the saltation matrix of a crossing of p~ = −1 from contact side
+    ``before`` to ``after`` at ``u`` half-steps into the step (docs/model.md §4a).
+
+    The acceleration jumps there by Δa when the flanks differ; S = I + [0, Δa]ᵀ[1, 0]/p~'
+    adds Δa/p~' times the first row of Φ to its second. Identity when Δa = 0 (equal flanks).
+    """
+    jump = _rates(y[0], y[1], 0.0, 0.0, 0.0, 0.0, i0, u, t, gap, after)[1] - \
+        _rates(y[0], y[1], 0.0, 0.0, 0.0, 0.0, i0, u, t, gap, before)[1]
+    if jump == 0.0 or y[1] == 0.0:
+        return y
+    k = jump / y[1]
+    return (y[0], y[1], y[2], y[3], y[4] + k * y[2], y[5] + k * y[3])
+
+
+@numba.njit(cache=True)
+def _split(y, yn, i0, h, t, gap):
     """Redo the step of length h from table node ``i0`` that went from y to yn (6-tuples
     (p, v, Φ)) across p~ = ±1, in pieces split at every kink crossed.
 
-    Each piece lies on one side of a kink and uses f' of that side for Φ; the vector field is
-    continuous at a kink, so Φ needs no jump (the saltation matrix is identity).
+    Each piece lies on one side of a kink and uses the coefficients and f' of that side. The
+    vector field is continuous at p~ = 1, so Φ needs no jump there (the saltation matrix is
+    identity); at p~ = −1 it jumps when the coast flank differs (see :func:`_saltation`).
     """
     per_time = 2.0 / h  # the table index advances by 2 per step
     side = _state(y[0])
@@ -234,16 +322,19 @@ def _split(y, yn, i0, h, damping, stiffness, q, gap):
         level = float(side if side != 0 else end)  # leaving contact, or entering it
         g0 = y[0] - level
         tau = 0.0 if (g0 < 0.0) == (yn[0] - level < 0.0) else _crossing_fraction(y[0], y[1], yn[0], yn[1], rest, level)
-        y = _piece(y, i0, u, tau * rest, per_time, damping, stiffness, q, gap, 0.0 if side == 0 else 1.0)
+        y = _piece(y, i0, u, tau * rest, per_time, t, gap, side)
         u += tau * rest * per_time
         rest -= tau * rest
-        side = 0 if side != 0 else end
-        yn = _piece(y, i0, u, rest, per_time, damping, stiffness, q, gap, 0.0 if side == 0 else 1.0)
+        after = 0 if side != 0 else end
+        if level == -1.0:
+            y = _saltation(y, i0, u, t, gap, side, after)
+        side = after
+        yn = _piece(y, i0, u, rest, per_time, t, gap, side)
     return yn
 
 
 @numba.njit(cache=True)
-def run_periods(p, v, omega, damping, stiffness, q, gap, n_steps, n_periods, out_p, out_v, limit, locate_kinks):
+def run_periods(p, v, omega, t, gap, n_steps, n_periods, out_p, out_v, limit, locate_kinks):
     """Integrate ``n_periods`` excitation periods from (p, v) at phase 0.
 
     When ``out_p``/``out_v`` have n_periods·n_steps entries, the state at the start of every
@@ -261,9 +352,9 @@ def run_periods(p, v, omega, damping, stiffness, q, gap, n_steps, n_periods, out
                 m += 1
             i0 = 2 * j
             i2 = i0 + 2 if j + 1 < n_steps else 0
-            pn, vn = _rk4_on_nodes(p, v, i0, i0 + 1, i2, h, damping, stiffness, q, gap)
+            pn, vn = _rk4_on_nodes(p, v, i0, i0 + 1, i2, h, t, gap)
             if split and _crossed(p, pn):
-                y = _split((p, v, 0.0, 0.0, 0.0, 0.0), (pn, vn, 0.0, 0.0, 0.0, 0.0), i0, h, damping, stiffness, q, gap)
+                y = _split((p, v, 0.0, 0.0, 0.0, 0.0), (pn, vn, 0.0, 0.0, 0.0, 0.0), i0, h, t, gap)
                 pn, vn = y[0], y[1]
             p = pn
             v = vn
@@ -310,11 +401,11 @@ def _growth(p, n_record, n_steps):
 
 
 @numba.njit(cache=True)
-def sweep_kernel(omegas, damping, stiffness, excitation, gap, p0, v0, n_steps, n_transient, n_record,
-                 limit, locate_kinks, restart, max_growth):
+def sweep_kernel(omegas, st, gap, p0, v0, n_steps, n_transient, n_record, limit, locate_kinks, restart, max_growth):
     """Sweep ``omegas`` in order, each frequency starting from the state the previous one reached.
 
-    ``excitation[i]`` is the tabulated right-hand side q of Eq. (6a) at ``omegas[i]``. A record
+    ``st`` is a :data:`SweepTable`: ``st.excitation[i]`` (and ``st.excitation_c[i]``) is the
+    tabulated right-hand side q of Eq. (6a) at ``omegas[i]``. A record
     whose rms still grows by more than ``max_growth`` is followed by another transient and
     record, up to MAX_EXTENSIONS times. When the response diverges at a frequency, the sweep
     stops there, or with ``restart`` goes on from (p0, v0) at the next frequency.
@@ -344,21 +435,21 @@ def sweep_kernel(omegas, damping, stiffness, excitation, gap, p0, v0, n_steps, n
     p, v = p0, v0
     for iw in range(nw):
         w = omegas[iw]
-        q = excitation[iw]
+        t = KernelTable(st.damping, st.stiffness, st.excitation[iw], st.nodes)
         start[iw, 0] = p
         start[iw, 1] = v
-        p, v, status = run_periods(p, v, w, damping, stiffness, q, gap, n_steps, n_transient, none, none,
+        p, v, status = run_periods(p, v, w, t, gap, n_steps, n_transient, none, none,
                                    limit, locate_kinks)
         growth = 1.0
         for attempt in range(MAX_EXTENSIONS + 1):
             if status != OK:
                 break
             if attempt > 0:  # still growing: a slow transient or an instability; integrate on
-                p, v, status = run_periods(p, v, w, damping, stiffness, q, gap, n_steps, n_transient, none, none,
+                p, v, status = run_periods(p, v, w, t, gap, n_steps, n_transient, none, none,
                                            limit, locate_kinks)
                 if status != OK:
                     break
-            p, v, status = run_periods(p, v, w, damping, stiffness, q, gap, n_steps, n_record, buf_p, buf_v,
+            p, v, status = run_periods(p, v, w, t, gap, n_steps, n_record, buf_p, buf_v,
                                        limit, locate_kinks)
             if status == OK:
                 growth = _growth(buf_p, n_record, n_steps)
@@ -379,7 +470,7 @@ def sweep_kernel(omegas, damping, stiffness, excitation, gap, p0, v0, n_steps, n
 
 
 @numba.njit(cache=True)
-def monodromy_kernel(p, v, omega, damping, stiffness, q, gap, n_steps, n_periods, limit, locate_kinks):
+def monodromy_kernel(p, v, omega, t, gap, n_steps, n_periods, limit, locate_kinks):
     """Integrate ``n_periods`` periods from (p, v) with the variational equations alongside.
 
     The same steps as :func:`run_periods` with the same ``locate_kinks``, so Φ is the
@@ -393,9 +484,9 @@ def monodromy_kernel(p, v, omega, damping, stiffness, q, gap, n_steps, n_periods
     for _ in range(n_periods):
         for j in range(n_steps):
             i0 = 2 * j
-            yn = _piece(y, i0, 0.0, h, per_time, damping, stiffness, q, gap, -1.0)
+            yn = _piece(y, i0, 0.0, h, per_time, t, gap, FROM_STATE)
             if split and _crossed(y[0], yn[0]):
-                yn = _split(y, yn, i0, h, damping, stiffness, q, gap)
+                yn = _split(y, yn, i0, h, t, gap)
             y = yn
         if not (abs(y[0]) <= limit and abs(y[1]) <= limit):
             break
@@ -405,25 +496,30 @@ def monodromy_kernel(p, v, omega, damping, stiffness, q, gap, n_steps, n_periods
 
 
 @numba.njit(cache=True, inline="always")
-def _tangent_rk4_on_nodes(p, v, wp, wv, i0, i1, i2, h, damping, stiffness, q, gap):
-    """RK4 step of the state and one tangent vector (wp, wv) on table nodes; f' taken at p."""
-    a1 = q[i0] - damping[i0] * v - stiffness[i0] * restoring_force(p, gap)
-    b1 = -damping[i0] * wv - stiffness[i0] * _slope(p, gap) * wp
+def _tangent_rk4_on_nodes(p, v, wp, wv, i0, i1, i2, h, t, gap):
+    """RK4 step of the state and one tangent vector (wp, wv) on table nodes; f' and the
+    coefficients of the contact side taken at each stage's p."""
+    c, s, q = _node(t, i0, p, gap)
+    a1 = q - c * v - s * restoring_force(p, gap)
+    b1 = -c * wv - s * _slope(p, gap) * wp
     p2, v2, wp2, wv2 = p + 0.5 * h * v, v + 0.5 * h * a1, wp + 0.5 * h * wv, wv + 0.5 * h * b1
-    a2 = q[i1] - damping[i1] * v2 - stiffness[i1] * restoring_force(p2, gap)
-    b2 = -damping[i1] * wv2 - stiffness[i1] * _slope(p2, gap) * wp2
+    c, s, q = _node(t, i1, p2, gap)
+    a2 = q - c * v2 - s * restoring_force(p2, gap)
+    b2 = -c * wv2 - s * _slope(p2, gap) * wp2
     p3, v3, wp3, wv3 = p + 0.5 * h * v2, v + 0.5 * h * a2, wp + 0.5 * h * wv2, wv + 0.5 * h * b2
-    a3 = q[i1] - damping[i1] * v3 - stiffness[i1] * restoring_force(p3, gap)
-    b3 = -damping[i1] * wv3 - stiffness[i1] * _slope(p3, gap) * wp3
+    c, s, q = _node(t, i1, p3, gap)
+    a3 = q - c * v3 - s * restoring_force(p3, gap)
+    b3 = -c * wv3 - s * _slope(p3, gap) * wp3
     p4, v4, wp4, wv4 = p + h * v3, v + h * a3, wp + h * wv3, wv + h * b3
-    a4 = q[i2] - damping[i2] * v4 - stiffness[i2] * restoring_force(p4, gap)
-    b4 = -damping[i2] * wv4 - stiffness[i2] * _slope(p4, gap) * wp4
+    c, s, q = _node(t, i2, p4, gap)
+    a4 = q - c * v4 - s * restoring_force(p4, gap)
+    b4 = -c * wv4 - s * _slope(p4, gap) * wp4
     return (p + h / 6.0 * (v + 2.0 * v2 + 2.0 * v3 + v4), v + h / 6.0 * (a1 + 2.0 * a2 + 2.0 * a3 + a4),
             wp + h / 6.0 * (wv + 2.0 * wv2 + 2.0 * wv3 + wv4), wv + h / 6.0 * (b1 + 2.0 * b2 + 2.0 * b3 + b4))  # fmt: skip
 
 
 @numba.njit(cache=True)
-def lyapunov_kernel(p, v, omega, damping, stiffness, q, gap, n_steps, n_burn, n_periods, n_blocks, locate_kinks):
+def lyapunov_kernel(p, v, omega, t, gap, n_steps, n_burn, n_periods, n_blocks, locate_kinks):
     """Largest Lyapunov exponent [per unit t~] from (p, v) at phase 0, and its standard error.
 
     A tangent vector, started at (1, 0), is integrated alongside the state and renormalised
@@ -444,9 +540,9 @@ def lyapunov_kernel(p, v, omega, damping, stiffness, q, gap, n_steps, n_burn, n_
         for j in range(n_steps):
             i0 = 2 * j
             i2 = i0 + 2 if j + 1 < n_steps else 0
-            pn, vn, wpn, wvn = _tangent_rk4_on_nodes(p, v, wp, wv, i0, i0 + 1, i2, h, damping, stiffness, q, gap)
+            pn, vn, wpn, wvn = _tangent_rk4_on_nodes(p, v, wp, wv, i0, i0 + 1, i2, h, t, gap)
             if split and _crossed(p, pn):  # the tangent vector rides in the first column of Φ
-                y = _split((p, v, wp, 0.0, wv, 0.0), (pn, vn, wpn, 0.0, wvn, 0.0), i0, h, damping, stiffness, q, gap)
+                y = _split((p, v, wp, 0.0, wv, 0.0), (pn, vn, wpn, 0.0, wvn, 0.0), i0, h, t, gap)
                 pn, vn, wpn, wvn = y[0], y[1], y[2], y[4]
             p, v, wp, wv = pn, vn, wpn, wvn
         norm = np.sqrt(wp * wp + wv * wv)

@@ -24,6 +24,8 @@ HARMONIC_FAMILIES = {
     "ka": ("phik", "k"),
     "ea": ("phie", "e"),
 }
+#: Keys of the means of a coast flank (docs/model.md §4a) -> :class:`HarmonicMeshModel` field.
+MEAN_KEYS = {"lpm": "mean_lambda_p", "lgm": "mean_lambda_g", "km": "mean_k"}
 _HARMONIC_KEY = re.compile(r"^(lpa|lga|ka|ea|phip|phig|phik|phie)_([1-9][0-9]*)$")
 
 
@@ -93,21 +95,27 @@ class HarmonicMeshModel:
     k~ = 1 + Σ ka_j cos(jθ + φk_j), e~ = Σ ea_j cos(jθ + φe_j).
 
     Keeping only order-1 terms gives the fundamental-harmonic model; λpa = λga = 0 gives the
-    spur-gear case of Eq. (18).
+    spur-gear case of Eq. (18). The means are 1 by definition on the drive flank; a coast flank,
+    scaled by the drive flank's means (docs/model.md §4a), may have others.
     """
 
     lambda_p: tuple[Harmonic, ...] = ()
     lambda_g: tuple[Harmonic, ...] = ()
     k: tuple[Harmonic, ...] = ()
     e: tuple[Harmonic, ...] = ()
+    mean_lambda_p: float = 1.0
+    mean_lambda_g: float = 1.0
+    mean_k: float = 1.0
 
     @classmethod
-    def from_parameters(cls, params: Mapping[str, float]) -> "HarmonicMeshModel":
+    def from_parameters(cls, params: Mapping[str, float], means: Mapping[str, float] | None = None) -> "HarmonicMeshModel":
         """Build the model from flat case parameters such as ``ka_1``, ``phik_1``, ``ea_2``.
 
         Keys that are not harmonic parameters (``Tp``, ``xi``, ...) are ignored; a phase
-        without an amplitude is an error, an amplitude without a phase has phase 0.
+        without an amplitude is an error, an amplitude without a phase has phase 0. ``means``
+        may give ``lpm``, ``lgm``, ``km`` (the means of λp~, λg~, k~; 1 when left out).
         """
+        means = {MEAN_KEYS[k]: float(v) for k, v in (means or {}).items()}
         terms: dict[str, dict[int, Harmonic]] = {name: {} for _, name in HARMONIC_FAMILIES.values()}
         phases = {}
         for key, value in params.items():
@@ -125,20 +133,21 @@ class HarmonicMeshModel:
             amp = next(a for a, (p, _) in HARMONIC_FAMILIES.items() if p == prefix)
             if f"{amp}_{order}" not in params:
                 raise GearpipeError(f"phase '{key}' is given without its amplitude '{amp}_{order}'")
-        return cls(**{name: tuple(t[j] for j in sorted(t)) for name, t in terms.items()})
+        return cls(**{name: tuple(t[j] for j in sorted(t)) for name, t in terms.items()}, **means)
 
     def truncated(self, n_harmonics: int) -> "HarmonicMeshModel":
         """The same model keeping harmonics of order ≤ ``n_harmonics`` only."""
         keep = lambda terms: tuple(t for t in terms if t.order <= n_harmonics)  # noqa: E731
-        return HarmonicMeshModel(keep(self.lambda_p), keep(self.lambda_g), keep(self.k), keep(self.e))
+        return HarmonicMeshModel(keep(self.lambda_p), keep(self.lambda_g), keep(self.k), keep(self.e),
+                                 self.mean_lambda_p, self.mean_lambda_g, self.mean_k)  # fmt: skip
 
     def evaluate(self, theta: np.ndarray) -> MeshValues:
         theta = np.asarray(theta, dtype=float)
         return MeshValues(
             theta=theta,
-            lambda_p=1.0 + _series(self.lambda_p, theta),
-            lambda_g=1.0 + _series(self.lambda_g, theta),
-            k=1.0 + _series(self.k, theta),
+            lambda_p=self.mean_lambda_p + _series(self.lambda_p, theta),
+            lambda_g=self.mean_lambda_g + _series(self.lambda_g, theta),
+            k=self.mean_k + _series(self.k, theta),
             e=_series(self.e, theta),
             d2e=_series(self.e, theta, derivative=2),
         )
@@ -186,9 +195,10 @@ class InterpolatedMeshModel:
         return MeshValues(theta, s["lambda_p"](wrapped), s["lambda_g"](wrapped), s["k"](wrapped), s["e"](wrapped),
                           s["e"](wrapped, 2))  # fmt: skip
 
-    def harmonics(self, n_harmonics: int) -> HarmonicMeshModel:
-        """Truncated Fourier series of the same samples: the N-harmonic model of this gear pair."""
-        return harmonic_truncation(self.theta, self.lambda_p, self.lambda_g, self.k, self.e, n_harmonics)
+    def harmonics(self, n_harmonics: int, keep_means: bool = False) -> HarmonicMeshModel:
+        """Truncated Fourier series of the same samples: the N-harmonic model of this gear pair
+        (``keep_means`` for a coast flank, whose means need not be 1)."""
+        return harmonic_truncation(self.theta, self.lambda_p, self.lambda_g, self.k, self.e, n_harmonics, keep_means)
 
 
 def fourier_terms(values: np.ndarray, n_harmonics: int) -> tuple[Harmonic, ...]:
@@ -199,13 +209,42 @@ def fourier_terms(values: np.ndarray, n_harmonics: int) -> tuple[Harmonic, ...]:
     return tuple(Harmonic(j, 2 * float(abs(spectrum[j])), float(np.angle(spectrum[j]))) for j in range(1, n_harmonics + 1))
 
 
-def harmonic_truncation(theta, lambda_p, lambda_g, k, e, n_harmonics: int) -> HarmonicMeshModel:
+def harmonic_truncation(theta, lambda_p, lambda_g, k, e, n_harmonics: int, keep_means: bool = False) -> HarmonicMeshModel:
     """N-harmonic mesh model from samples of λp~, λg~, k~ (means 1) and e~ at phases ``theta``.
 
-    The means are taken as 1 for λp~, λg~, k~ (they are normalised by their means) and dropped
-    for e~ (only e~'' enters Eq. 6a).
+    The means are taken as 1 for λp~, λg~, k~ (they are normalised by their means), or with
+    ``keep_means`` (a coast flank) are those of the samples, and dropped for e~ (only e~''
+    enters Eq. 6a).
     """
     step = np.diff(theta)
     if abs(theta[0]) > 1e-12 or np.abs(step - 2 * np.pi / len(theta)).max() > 1e-9:
         raise GearpipeError("harmonic truncation needs samples evenly spaced over [0, 2π) starting at θ = 0")
-    return HarmonicMeshModel(*(fourier_terms(v, n_harmonics) for v in (lambda_p, lambda_g, k, e)))
+    means = tuple(float(np.mean(v)) for v in (lambda_p, lambda_g, k)) if keep_means else (1.0, 1.0, 1.0)
+    return HarmonicMeshModel(*(fourier_terms(v, n_harmonics) for v in (lambda_p, lambda_g, k, e)), *means)
+
+
+@dataclass(frozen=True)
+class TwoFlankMesh:
+    """A drive and a coast flank with their own mesh parameters (docs/model.md §4a).
+
+    Back-side contact (p~ ≤ −1) uses ``coast``, drive-side contact and separation ``drive``;
+    both are scaled by the drive flank's means. :meth:`evaluate` gives the drive flank, so
+    anything that only knows one flank sees the drive side.
+    """
+
+    drive: MeshModel
+    coast: MeshModel
+
+    @property
+    def breakpoints(self) -> np.ndarray:
+        """Phases where either flank's derivatives jump."""
+        both = [np.asarray(getattr(m, "breakpoints", ()), dtype=float) for m in (self.drive, self.coast)]
+        return np.unique(np.concatenate(both))
+
+    def evaluate(self, theta: np.ndarray) -> MeshValues:
+        return self.drive.evaluate(theta)
+
+
+def flanks(mesh: MeshModel) -> tuple[MeshModel, MeshModel]:
+    """(drive, coast) mesh models of ``mesh``; a one-flank model is both."""
+    return (mesh.drive, mesh.coast) if isinstance(mesh, TwoFlankMesh) else (mesh, mesh)

@@ -15,7 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .eom import Eq6aCoefficients, GearPairParameters
-from .integrate import OK, Discretisation, monodromy_kernel
+from .integrate import OK, Discretisation, kernel_table, monodromy_kernel
 from .mesh import MeshModel
 
 def multiplier_kind(mu: complex, tol: float = 1e-9) -> str:
@@ -68,8 +68,8 @@ class PeriodicOrbit:
 
 def _flow(table: Eq6aCoefficients, omega: float, state, periods: int, n_steps: int, gap: float, limit: float,
           locate_kinks: bool):  # fmt: skip
-    x, M, status = monodromy_kernel(float(state[0]), float(state[1]), omega, table.damping, table.stiffness,
-                                    table.excitation(omega), gap, n_steps, periods, limit, locate_kinks)  # fmt: skip
+    x, M, status = monodromy_kernel(float(state[0]), float(state[1]), omega, kernel_table(table, omega), gap, n_steps,
+                                    periods, limit, locate_kinks)  # fmt: skip
     return x, M, status
 
 

@@ -10,7 +10,7 @@ import pandas as pd
 from .classify import impact_class, poincare_period, steady_state_class
 from .eom import GearPairParameters
 from .errors import GearpipeError
-from .integrate import OK, Discretisation, run_periods
+from .integrate import OK, Discretisation, kernel_table, run_periods
 from .mesh import MeshModel
 from .spectra import amplitude_spectrum
 from .sweep import SolverOptions
@@ -87,16 +87,16 @@ def steady_state_detail(
     reproduces exactly the record that sweep classified.
     """
     n, table = Discretisation(mesh, pair, options.steps_per_period).at(omega)  # the sweep's steps
-    q = table.excitation(omega)
+    t = kernel_table(table, omega)
     gap = 1.0 if nonlinear else 0.0
     none = np.empty(0)
     p, v = float(state[0]), float(state[1])
-    p, v, status = run_periods(p, v, omega, table.damping, table.stiffness, q, gap, n, transient_periods, none, none,
+    p, v, status = run_periods(p, v, omega, t, gap, n, transient_periods, none, none,
                                options.divergence_limit, options.locate_kinks)  # fmt: skip
     out_p = np.empty(options.record_periods * n)
     out_v = np.empty_like(out_p)
     if status == OK:
-        _, _, status = run_periods(p, v, omega, table.damping, table.stiffness, q, gap, n, options.record_periods,
+        _, _, status = run_periods(p, v, omega, t, gap, n, options.record_periods,
                                    out_p, out_v, options.divergence_limit, options.locate_kinks)  # fmt: skip
     if status != OK:
         raise GearpipeError(f"the response diverged at omega = {omega:g} while recording the steady state")

@@ -18,7 +18,7 @@ import pandas as pd
 from .classify import attractor_class, impact_class, poincare_period
 from .eom import GearPairParameters
 from .errors import GearpipeError
-from .integrate import LYAPUNOV_BLOCKS, LYAPUNOV_BURN_IN, Discretisation, lyapunov_kernel, sweep_kernel
+from .integrate import LYAPUNOV_BLOCKS, LYAPUNOV_BURN_IN, Discretisation, kernel_table, lyapunov_kernel, sweep_kernel, sweep_table
 from .mesh import MeshModel
 from .stability import section_multipliers
 
@@ -272,7 +272,7 @@ def sweep(
         b = a + int(np.argmax(np.append(steps[a:] != steps[a], True)))
         table = disc.table(int(steps[a]))
         out = sweep_kernel(
-            omegas[a:b], table.damping, table.stiffness, np.array([table.excitation(w) for w in omegas[a:b]]), gap,
+            omegas[a:b], sweep_table(table, omegas[a:b]), gap,
             float(final[0]), float(final[1]), int(steps[a]), options.transient_periods, options.record_periods,
             options.divergence_limit, options.locate_kinks, options.on_divergence == "mark", options.max_growth,
         )  # fmt: skip
@@ -297,7 +297,7 @@ def sweep(
         for i in np.flatnonzero(~unbounded):
             m, table = disc.at(omegas[i])
             lyapunov[i], lyapunov_error[i] = lyapunov_kernel(
-                section[i, 0, 0], section[i, 0, 1], omegas[i], table.damping, table.stiffness, table.excitation(omegas[i]),
+                section[i, 0, 0], section[i, 0, 1], omegas[i], kernel_table(table, omegas[i]),
                 gap, m, LYAPUNOV_BURN_IN, options.record_periods, LYAPUNOV_BLOCKS, options.locate_kinks,
             )  # fmt: skip
     attractor = np.array([attractor_class(k, lam, u, options.lyapunov_tol, err)

@@ -9,7 +9,7 @@ import pytest
 from gearpipe.condense import condense, mesh_groups
 from gearpipe.config import load_config
 from gearpipe.contact import read_contact_table
-from gearpipe.integrate import (LYAPUNOV_BLOCKS, LYAPUNOV_BURN_IN, Discretisation, _growth, coefficient_table,
+from gearpipe.integrate import (LYAPUNOV_BLOCKS, LYAPUNOV_BURN_IN, Discretisation, _growth, coefficient_table, kernel_table,
                                 lyapunov_kernel, monodromy_kernel, run_periods)
 from gearpipe.reference import dop853_lyapunov, dop853_record
 from gearpipe.stability import shoot
@@ -35,7 +35,7 @@ def flow(mesh, pair, omega, x, periods, n, locate_kinks=True, store=False):
     """gearpipe's map over ``periods`` at n steps per period (and the stored steps)."""
     t = coefficient_table(mesh, pair, n)
     out = (np.empty(periods * n), np.empty(periods * n)) if store else (NONE, NONE)
-    p, v, _ = run_periods(float(x[0]), float(x[1]), omega, t.damping, t.stiffness, t.excitation(omega), 1.0, n, periods,
+    p, v, _ = run_periods(float(x[0]), float(x[1]), omega, kernel_table(t, omega), 1.0, n, periods,
                           *out, 1e3, locate_kinks)  # fmt: skip
     return (np.array([p, v]), out[0]) if store else np.array([p, v])
 
@@ -114,7 +114,7 @@ def test_a_step_across_both_kinks_is_split_twice():
     # Monodromy. Reference: central finite differences of the same discrete map. Measured
     # 1.3e-4 relative (the discretisation error of the kink location); 3.8e-2 before the fix.
     t = coefficient_table(mesh, pair, n)
-    x, M, status = monodromy_kernel(x0[0], x0[1], w, t.damping, t.stiffness, t.excitation(w), 1.0, n, 4, 1e3, True)
+    x, M, status = monodromy_kernel(x0[0], x0[1], w, kernel_table(t, w), 1.0, n, 4, 1e3, True)
     np.testing.assert_array_equal(x, end)  # the same steps
     eps = 1e-7
     fd = np.column_stack([(flow(mesh, pair, w, x0 + eps * e, 4, n) - flow(mesh, pair, w, x0 - eps * e, 4, n)) / (2 * eps)
@@ -143,7 +143,7 @@ def test_locate_kinks_governs_every_kernel():
     assert r.floquet_max[0] == pytest.approx(orbit.largest_multiplier, rel=1e-9)
     # The Lyapunov exponent is that of the unsplit tangent map.
     t = coefficient_table(mesh, pair, n)
-    args = (w, t.damping, t.stiffness, t.excitation(w), 1.0, n, LYAPUNOV_BURN_IN, 16, LYAPUNOV_BLOCKS)
+    args = (w, kernel_table(t, w), 1.0, n, LYAPUNOV_BURN_IN, 16, LYAPUNOV_BLOCKS)
     x = r.section[0, 0]
     assert r.lyapunov[0] == lyapunov_kernel(x[0], x[1], *args, False)[0] != lyapunov_kernel(x[0], x[1], *args, True)[0]
     cont = continue_case(mesh, pair, w, orbit.state, (w - 0.01, w + 0.01), steps_per_period=n, locate_kinks=False)
@@ -208,7 +208,7 @@ def test_lyapunov_exponent_is_burnt_in():
     assert r.lyapunov[-1] == pytest.approx(floquet, abs=1e-6)
     assert r.lyapunov_error[-1] < 1e-6
     t = coefficient_table(mesh, pair, 256)
-    unburnt = lyapunov_kernel(x0[0], x0[1], w, t.damping, t.stiffness, t.excitation(w), 1.0, 256, 0, 64, 8, True)[0]
+    unburnt = lyapunov_kernel(x0[0], x0[1], w, kernel_table(t, w), 1.0, 256, 0, 64, 8, True)[0]
     assert abs(unburnt - floquet) > 5e-4  # the bias the burn-in removes
     # Measured agreement 8e-7 (16 periods after 16 of burn-in: any window of a periodic orbit).
     ref = dop853_lyapunov(mesh, pair, w, x0, 16, burn_in=16, rtol=1e-12)

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from gearpipe.integrate import coefficient_table, monodromy_kernel
+from gearpipe.integrate import coefficient_table, kernel_table, monodromy_kernel
 from gearpipe.stability import shoot
 from gearpipe.sweep import FrequencyGrid, SolverOptions, sweep
 
@@ -25,10 +25,9 @@ def test_monodromy_matches_finite_differences_across_impacting_orbits(Tp, omega,
     assert orbit.status == "converged"
     np.testing.assert_allclose(orbit.state, swept.section[i, 0], atol=1e-6)
     table = coefficient_table(mesh, pair, 256)
-    q = table.excitation(GRID[i])
 
     def period_map(x):
-        return monodromy_kernel(x[0], x[1], GRID[i], table.damping, table.stiffness, q, 1.0, 256, n, 1e3, True)[0]
+        return monodromy_kernel(x[0], x[1], GRID[i], kernel_table(table, GRID[i]), 1.0, 256, n, 1e3, True)[0]
 
     eps = 1e-6
     fd = np.column_stack([(period_map(orbit.state + eps * e) - period_map(orbit.state - eps * e)) / (2 * eps)

@@ -132,17 +132,19 @@ def eq6a_coefficients(mesh: MeshModel, pair: GearPairParameters, theta: np.ndarr
     return _flank_coefficients(drive.evaluate(theta), pair, back)
 
 
-def eq6a_rhs(mesh: MeshModel, pair: GearPairParameters, omega: float, nonlinear: bool = True):
+def eq6a_rhs(mesh: MeshModel, pair: GearPairParameters, omega: float, nonlinear: bool = True, side: int | None = None):
     """Right-hand side ``fun(t, y)`` of Eq. (6a) as a first-order system y = (p~, p~').
 
     Evaluates the mesh model at θ = ω~ t~ on every call: slow, but independent of the
     tabulated coefficients the compiled integrator uses, so it serves as the reference for
     ``scipy.integrate.solve_ivp``. With two flanks the right-hand side jumps at p~ = −1
-    (docs/model.md §4a): integrate across it with an event there.
+    (docs/model.md §4a): integrate across it with an event there, and give ``side`` (the
+    contact side 1, 0 or −1 whose coefficients apply) to each piece; by default it is that of p~.
     """
 
     def fun(t, y):
-        c = eq6a_coefficients(mesh, pair, np.array([omega * t])).side(y[0], nonlinear)
+        c = eq6a_coefficients(mesh, pair, np.array([omega * t]))
+        c = c.side(y[0], nonlinear) if side is None else c.side(-1.0 if side == -1 else 1.0, nonlinear)
         f = restoring_force(y[0], 1.0 if nonlinear else 0.0)
         return np.array([y[1], c.excitation(omega)[0] - c.damping[0] * y[1] - c.stiffness[0] * f])
 

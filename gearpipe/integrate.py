@@ -286,6 +286,14 @@ def _crossed(p, pn):
 MAX_PIECES = 4
 
 
+@numba.njit(cache=True, inline="always")
+def _jump(y, i0, u, t, gap, before, after):
+    """Jump Δa of p~'' at state y, ``u`` half-steps into the step, from contact side ``before``
+    to ``after``: nonzero only across p~ = −1 when the flanks differ (docs/model.md §4a)."""
+    return _rates(y[0], y[1], 0.0, 0.0, 0.0, 0.0, i0, u, t, gap, after)[1] - \
+        _rates(y[0], y[1], 0.0, 0.0, 0.0, 0.0, i0, u, t, gap, before)[1]
+
+
 @numba.njit(cache=True)
 def _saltation(y, i0, u, t, gap, before, after):
     """Apply to Φ in y the saltation matrix of a crossing of p~ = −1 from contact side
@@ -294,8 +302,7 @@ def _saltation(y, i0, u, t, gap, before, after):
     The acceleration jumps there by Δa when the flanks differ; S = I + [0, Δa]ᵀ[1, 0]/p~'
     adds Δa/p~' times the first row of Φ to its second. Identity when Δa = 0 (equal flanks).
     """
-    jump = _rates(y[0], y[1], 0.0, 0.0, 0.0, 0.0, i0, u, t, gap, after)[1] - \
-        _rates(y[0], y[1], 0.0, 0.0, 0.0, 0.0, i0, u, t, gap, before)[1]
+    jump = _jump(y, i0, u, t, gap, before, after)
     if jump == 0.0 or y[1] == 0.0:
         return y
     k = jump / y[1]
@@ -310,16 +317,27 @@ def _split(y, yn, i0, h, t, gap):
     Each piece lies on one side of a kink and uses the coefficients and f' of that side. The
     vector field is continuous at p~ = 1, so Φ needs no jump there (the saltation matrix is
     identity); at p~ = −1 it jumps when the coast flank differs (see :func:`_saltation`).
+    A crossing is located on the cubic Hermite interpolant of a step on the side being left.
+    For the first crossing that is the unsplit step; where the field jumps, a step straddling
+    the jump is only first-order accurate, so that step is redone on the side being left.
     """
     per_time = 2.0 / h  # the table index advances by 2 per step
     side = _state(y[0])
     u = 0.0
     rest = h
+    first = True
     for _ in range(MAX_PIECES - 1):
         end = _state(yn[0])
         if end == side:
             break
         level = float(side if side != 0 else end)  # leaving contact, or entering it
+        if first and level == -1.0 and _jump(y, i0, u, t, gap, side, end if side == 0 else 0) != 0.0:
+            yn = _piece(y, i0, u, rest, per_time, t, gap, side)
+            end = _state(yn[0])
+            if end == side:
+                break
+            level = float(side if side != 0 else end)
+        first = False
         g0 = y[0] - level
         tau = 0.0 if (g0 < 0.0) == (yn[0] - level < 0.0) else _crossing_fraction(y[0], y[1], yn[0], yn[1], rest, level)
         y = _piece(y, i0, u, tau * rest, per_time, t, gap, side)

@@ -25,6 +25,52 @@ class ReferenceRecord:
     n_evaluations: int
 
 
+def _side(y) -> int:
+    """Contact side a piece starting at y enters: at p~ = ±1 the velocity decides."""
+    p, v = y[0], y[1]
+    if abs(p - 1.0) < 1e-9:
+        return 1 if v > 0 else 0
+    if abs(p + 1.0) < 1e-9:
+        return -1 if v < 0 else 0
+    return 1 if p >= 1.0 else (-1 if p <= -1.0 else 0)
+
+
+def _event(level, direction):
+    e = lambda t, y: y[0] - level  # noqa: E731
+    e.terminal, e.direction = True, direction
+    return e
+
+
+#: Ways out of each contact side: (level, direction of the crossing).
+_EXITS = {1: ((1.0, -1),), 0: ((1.0, 1), (-1.0, -1)), -1: ((-1.0, 1),)}
+
+
+def _piecewise(rhs, t_span, y0, rtol, atol):
+    """solve_ivp DOP853 over ``t_span`` in pieces that end where p~ (y[0]) reaches ±1, each with
+    ``rhs(side)`` of its contact side, so that no adaptive step straddles the jump of a
+    two-flank right-hand side at p~ = −1 (or the kink at +1). Returns (y, evaluations)."""
+    t0, t1, y, nfev = t_span[0], t_span[1], np.asarray(y0, dtype=float), 0
+    while t0 < t1:
+        side = _side(y)
+        events = [_event(level, d) for level, d in _EXITS[side]]
+        sol = solve_ivp(rhs(side), (t0, t1), y, method="DOP853", rtol=rtol, atol=atol, events=events)
+        nfev += sol.nfev
+        y, t0 = sol.y[:, -1], sol.t[-1]
+        if sol.status == 1:  # stopped on a switch: put p~ on it (the root is found to ~1e-15)
+            y = y.copy()
+            y[0] = [lv for lv, _ in _EXITS[side]][[len(e) > 0 for e in sol.t_events].index(True)]
+    return y, nfev
+
+
+def dop853_flow(mesh: MeshModel, pair: GearPairParameters, omega: float, state, periods: int, rtol: float = 1e-12,
+                nonlinear: bool = True) -> np.ndarray:
+    """State (p~, p~') after ``periods`` excitation periods from ``state`` at phase 0, by DOP853
+    split at every contact switch (as a two-flank model needs, docs/model.md §4a)."""
+    rhs = lambda side: eq6a_rhs(mesh, pair, omega, nonlinear, side)  # noqa: E731
+    y, _ = _piecewise(rhs, (0.0, periods * 2 * np.pi / omega), state, rtol, rtol * 1e-2)
+    return y
+
+
 def dop853_record(
     mesh: MeshModel,
     pair: GearPairParameters,
@@ -33,22 +79,32 @@ def dop853_record(
     periods: int,
     rtol: float = 1e-11,
     nonlinear: bool = True,
+    switching: bool = False,
 ) -> ReferenceRecord:
-    """Integrate ``periods`` excitation periods from ``state`` at mesh phase 0 with DOP853."""
-    fun = eq6a_rhs(mesh, pair, omega, nonlinear)
+    """Integrate ``periods`` excitation periods from ``state`` at mesh phase 0 with DOP853;
+    with ``switching``, split at every contact switch (needed for a two-flank model)."""
     p0 = float(state[0])
 
-    def augmented(t, y):
-        dp, ddp = fun(t, y[:2])
-        d = y[0] - p0  # shifted, so the variance does not cancel against the mean
-        return [dp, ddp, d, d * d]
+    def augmented_rhs(side=None):
+        fun = eq6a_rhs(mesh, pair, omega, nonlinear, side)
+
+        def augmented(t, y):
+            dp, ddp = fun(t, y[:2])
+            d = y[0] - p0  # shifted, so the variance does not cancel against the mean
+            return [dp, ddp, d, d * d]
+
+        return augmented
 
     length = periods * 2 * np.pi / omega
-    sol = solve_ivp(augmented, (0.0, length), [p0, float(state[1]), 0.0, 0.0], method="DOP853", rtol=rtol,
-                    atol=rtol * 1e-2)  # fmt: skip
-    mean_d = sol.y[2, -1] / length
-    rms = float(np.sqrt(max(sol.y[3, -1] / length - mean_d**2, 0.0)))
-    return ReferenceRecord(rms, p0 + mean_d, sol.y[:2, -1], int(sol.nfev))
+    y0 = [p0, float(state[1]), 0.0, 0.0]
+    if switching:
+        y, nfev = _piecewise(augmented_rhs, (0.0, length), y0, rtol, rtol * 1e-2)
+    else:
+        sol = solve_ivp(augmented_rhs(), (0.0, length), y0, method="DOP853", rtol=rtol, atol=rtol * 1e-2)
+        y, nfev = sol.y[:, -1], sol.nfev
+    mean_d = y[2] / length
+    rms = float(np.sqrt(max(y[3] / length - mean_d**2, 0.0)))
+    return ReferenceRecord(rms, p0 + mean_d, y[:2], int(nfev))
 
 
 @dataclass(frozen=True)

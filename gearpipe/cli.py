@@ -276,15 +276,19 @@ def cmd_condense(args) -> None:
     cells = read_contact_table(args.table, pair)
     condensed = condense(cells, pair, source=str(args.table))
     groups = mesh_groups(condensed, pair, float(cells["pinion_torque"].iloc[0]))
+    if args.coast:  # the coast flank's columns, scaled by the drive flank's means
+        from .condense import with_coast
+
+        condensed = with_coast(condensed, read_contact_table(args.coast, pair), pair, source=str(args.coast))
     _log(f"{args.table}: {len(condensed)} roll angles; Tp~ = {groups.Tp:.4g}, xi = {groups.xi:.4g}, "
          f"eta = {groups.eta:.4g}, omega_n = {groups.omega_n:.6g} rad/s")  # fmt: skip
     meta = {"source": str(args.table), "load_case": args.name or Path(args.table).stem, "gear_pair": asdict(pair),
-            "groups": groups.to_dict()}  # fmt: skip
+            "groups": groups.to_dict(), **({"coast_source": str(args.coast)} if args.coast else {})}  # fmt: skip
     import pandas as pd
 
     _write_all([(condensed, args.out, "condensed", meta),
                 (pd.DataFrame([{"load_case": meta["load_case"], **groups.to_dict()}]), args.groups, "groups", meta)],
-               inputs=[args.table])  # fmt: skip
+               inputs=[args.table] + ([args.coast] if args.coast else []))  # fmt: skip
 
 
 def cmd_sample_data(args) -> None:
@@ -357,6 +361,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--name", help="load-case name (default: the file's stem)")
     p.add_argument("--out", required=True, help="condensed table (Parquet)")
     p.add_argument("--groups", required=True, help="one-row table of the Eq. (6) groups (Parquet)")
+    p.add_argument("--coast", help="contact-cell table of the coast flank (same roll angles; docs/model.md §4a)")
     p.set_defaults(func=cmd_condense)
 
     p = sub.add_parser("sample-data", help="rewrite gearpipe's sample contact tables (simplified models, not TCA)")

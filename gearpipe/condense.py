@@ -100,6 +100,37 @@ def condense(cells: pd.DataFrame, pair: GearPair, source: str = "contact table")
     return out
 
 
+#: Columns of a condensed table that hold the coast flank (docs/model.md §4a).
+COAST_COLUMNS = {"lambda_p_t": "coast_lambda_p_t", "lambda_g_t": "coast_lambda_g_t", "k_t": "coast_k_t", "e_t": "coast_e_t"}
+
+
+def with_coast(drive: pd.DataFrame, cells: pd.DataFrame, pair: GearPair, source: str = "coast table") -> pd.DataFrame:
+    """The condensed ``drive`` table with the coast flank's λp~, λg~, k~, e~ added as
+    ``coast_*`` columns, condensed from its contact ``cells`` like the drive flank and scaled by
+    the drive flank's means (docs/model.md §4a).
+
+    The coast table must have the drive table's roll angles and frame and, like any contact
+    table, normals along the force the pinion exerts on the gear with the transmission errors
+    measured along them (e_loaded > e_unloaded). With the load reversed, that is the sense of the
+    coast flank's own LOA, opposite to the drive flank's: the normals are then reversed (so λp,
+    λg come out as positive lever arms) and e~ is given the drive flank's sign, the sense of p~.
+    """
+    n = cells[["nx", "ny", "nz"]].to_numpy()
+    moment = float(np.sum(cells["f"].to_numpy() * lambda_p(n, cells[["rx", "ry", "rz"]].to_numpy(), pair)))
+    sense = -1.0 if moment < 0 else 1.0  # −1: the load is reversed, as on a coast flank
+    c = cells.assign(nx=sense * cells["nx"], ny=sense * cells["ny"], nz=sense * cells["nz"])
+    coast = condense(c, pair, source)
+    if len(coast) != len(drive) or not np.allclose(coast["roll_angle"], drive["roll_angle"], rtol=0, atol=1e-12):
+        raise GearpipeError(f"{source}: the coast table must have the drive table's roll angles "
+                            f"({len(coast)} against {len(drive)})")  # fmt: skip
+    out = drive.copy()
+    out["coast_lambda_p_t"] = coast["lambda_p"].to_numpy() / drive["lambda_p"].mean()
+    out["coast_lambda_g_t"] = coast["lambda_g"].to_numpy() / drive["lambda_g"].mean()
+    out["coast_k_t"] = coast["k_m"].to_numpy() / drive["k_m"].mean()
+    out["coast_e_t"] = sense * coast["e"].to_numpy() / pair.b
+    return out
+
+
 @dataclass(frozen=True)
 class MeshGroups:
     """Mean mesh values and the dimensionless groups of Eq. (6) of one load case.

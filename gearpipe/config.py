@@ -21,7 +21,7 @@ import yaml
 from .contact import GearPair
 from .eom import GearPairParameters
 from .errors import GearpipeError
-from .mesh import HARMONIC_FAMILIES, HarmonicMeshModel, InterpolatedMeshModel, MeshModel
+from .mesh import HARMONIC_FAMILIES, MEAN_KEYS, HarmonicMeshModel, InterpolatedMeshModel, MeshModel, TwoFlankMesh
 from .sweep import FrequencyGrid, SolverOptions
 
 SCHEMA_PATH = Path(__file__).parent / "schemas" / "config.schema.yaml"
@@ -42,7 +42,39 @@ PARAMETER_DOCS: dict[str, tuple[str, str]] = {
     "load_case": ("", "contact-analysis load case (exact-model studies)"),
     "mesh": ("", "mesh model: exact (interpolated contact data) or harmonic_N (its first N harmonics)"),
 }
+#: Coast-flank parameters (docs/model.md §4a) are the keys of the ``coast:`` block with this prefix.
+COAST = "coast."
+PARAMETER_DOCS.update({COAST + k: (u, f"{d}, coast flank") for k, (u, d) in list(PARAMETER_DOCS.items()) if k[:2] in ("lp", "lg", "ka", "ea", "ph")})
+PARAMETER_DOCS.update({
+    "coast.lpm": ("-", "mean of λp~ on the coast flank (drive-flank means are 1)"),
+    "coast.lgm": ("-", "mean of λg~ on the coast flank"),
+    "coast.km": ("-", "mean of k~ on the coast flank"),
+})  # fmt: skip
 EXACT_VARY = ("load_case", "mesh", "xi")
+
+
+def flatten_coast(params: Mapping) -> dict:
+    """Case parameters with a nested ``coast:`` block as flat ``coast.<key>`` entries."""
+    out = {k: v for k, v in params.items() if k != "coast"}
+    out.update({COAST + k: v for k, v in params.get("coast", {}).items()})
+    return out
+
+
+def coast_parameters(params: Mapping) -> dict:
+    """The ``coast.<key>`` entries of flat case parameters, without the prefix."""
+    return {k[len(COAST):]: v for k, v in params.items() if k.startswith(COAST)}
+
+
+def harmonic_mesh(params: Mapping) -> MeshModel:
+    """Mesh model of flat harmonic case parameters: one flank, or two when any coast-flank
+    parameter is given (the others then take the drive-flank value, the means 1)."""
+    drive = HarmonicMeshModel.from_parameters(params)
+    coast = coast_parameters(params)
+    if not coast:
+        return drive
+    means = {k: v for k, v in coast.items() if k in MEAN_KEYS}
+    terms = {**params, **{k: v for k, v in coast.items() if k not in MEAN_KEYS}}
+    return TwoFlankMesh(drive, HarmonicMeshModel.from_parameters(terms, means))
 
 
 def mesh_harmonics(kind: str) -> int | None:
@@ -87,10 +119,15 @@ class CaseSpec:
     def mesh_model(self, condensed=None) -> MeshModel:
         """The case's mesh model; exact-model cases need their ``condensed`` table."""
         if self.model == "harmonic":
-            return HarmonicMeshModel.from_parameters(self.parameters)
-        exact = InterpolatedMeshModel(*(condensed[c].to_numpy() for c in ("theta", "lambda_p_t", "lambda_g_t", "k_t", "e_t")))
+            return harmonic_mesh(self.parameters)
+        columns = ("lambda_p_t", "lambda_g_t", "k_t", "e_t")
+        exact = InterpolatedMeshModel(condensed["theta"].to_numpy(), *(condensed[c].to_numpy() for c in columns))
         n = mesh_harmonics(self.parameters.get("mesh", "exact"))
-        return exact if n is None else exact.harmonics(n)
+        drive = exact if n is None else exact.harmonics(n)
+        if "coast_k_t" not in condensed:
+            return drive
+        coast = InterpolatedMeshModel(condensed["theta"].to_numpy(), *(condensed["coast_" + c].to_numpy() for c in columns))
+        return TwoFlankMesh(drive, coast if n is None else coast.harmonics(n, keep_means=True))
 
     def pair(self, groups: Mapping | None = None) -> GearPairParameters:
         """Eq. (6) groups: the case's own, or for exact-model cases those of its load case
@@ -147,6 +184,8 @@ class WorkflowConfig:
     details: dict[str, DetailSpec] = field(default_factory=dict)
     gear_pair: GearPair | None = None
     load_cases: dict[str, str] = field(default_factory=dict)
+    #: Coast-flank contact table of the load cases that name one (docs/model.md §4a).
+    coast_tables: dict[str, str] = field(default_factory=dict)
 
     def case(self, study: str, case: str) -> CaseSpec:
         if study not in self.studies:
@@ -202,12 +241,22 @@ def _check_parameters(params: Mapping[str, float], where: str, source: str) -> N
         raise _fail(source, where, f"xi must be ≥ 0, got {params['xi']}")
     if params["eta"] <= 0:
         raise _fail(source, where, f"eta must be > 0, got {params['eta']}")
+    coast = coast_parameters(params)
+    coast_terms = {**{k: v for k, v in params.items() if not k.startswith(COAST)}, **coast}
     for prefix, (_, name) in HARMONIC_FAMILIES.items():
         if prefix == "ea":
             continue
         total = sum(abs(v) for k, v in params.items() if k.startswith(prefix + "_"))
         if total >= 1:
             raise _fail(source, where, f"the {prefix}_j amplitudes add up to {total:g} ≥ 1, so {name}~ would reach 0")
+        if not coast:
+            continue
+        mean_key = {"lpa": "lpm", "lga": "lgm", "ka": "km"}[prefix]
+        mean = coast.get(mean_key, 1.0)
+        total = sum(abs(v) for k, v in coast_terms.items() if k.startswith(prefix + "_"))
+        if total >= mean:
+            raise _fail(source, where, f"the coast-flank {prefix}_j amplitudes add up to {total:g} ≥ their mean "
+                                       f"{mean:g} ({mean_key}), so the coast {name}~ would reach 0")  # fmt: skip
 
 
 def _with_context(source: str, where: str, build):
@@ -240,7 +289,7 @@ def check_schema(config: Mapping, source: str = "config") -> None:
 def parse_config(config: Mapping, source: str = "config") -> WorkflowConfig:
     """Build the studies and details of a schema-valid ``config``, checking values."""
     _check_finite(config, "", source)
-    baseline = dict(config["baseline"])
+    baseline = flatten_coast(config["baseline"])
     base_grid = dict(config.get("grid", {}))
     base_solver = dict(config.get("solver", {}))
     studies = {}
@@ -293,7 +342,10 @@ def parse_config(config: Mapping, source: str = "config") -> WorkflowConfig:
             details[name] = DetailSpec(name, c, direction, tuple(omegas))
     exact = config.get("exact")
     pair = _with_context(source, "exact.gear_pair", lambda: GearPair.from_config(exact["gear_pair"])) if exact else None
-    return WorkflowConfig(studies, details, pair, dict(exact["load_cases"]) if exact else {})
+    cases = exact["load_cases"] if exact else {}
+    drive = {k: v["drive"] if isinstance(v, Mapping) else v for k, v in cases.items()}
+    coast = {k: v["coast"] for k, v in cases.items() if isinstance(v, Mapping) and "coast" in v}
+    return WorkflowConfig(studies, details, pair, drive, coast)
 
 
 def load_config(path: str | Path) -> WorkflowConfig:

@@ -1,8 +1,20 @@
 """Drive and coast flanks with their own mesh parameters (docs/model.md §4a)."""
 
-import numpy as np
-import pytest
+import json
+import subprocess
+import sys
+from pathlib import Path
 
+import numpy as np
+import pandas as pd
+import pytest
+import yaml
+
+from gearpipe.condense import COAST_COLUMNS, condense, mesh_groups, with_coast
+from gearpipe.config import check_schema, load_config, parse_config
+from gearpipe.contact import read_contact_table
+from gearpipe.eom import eq6a_coefficients
+from gearpipe.errors import GearpipeError
 from gearpipe.integrate import Discretisation, kernel_table, run_periods
 from gearpipe.mesh import HarmonicMeshModel, TwoFlankMesh
 from gearpipe.reference import dop853_flow, dop853_record
@@ -94,3 +106,102 @@ def test_huge_mean_load_never_separates_and_equals_the_drive_only_and_linear_mod
     assert np.array_equal(two.rms, one.rms) and np.array_equal(two.section, one.section)
     np.testing.assert_allclose(two.rms, ltv.rms, rtol=1e-8)
     np.testing.assert_allclose(two.mean, ltv.mean + 1.0, rtol=1e-10)
+
+
+# ---- exact mesh model: a coast-flank contact table per load case -----------------------------
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def reversed_load(cells, deflection=1.0):
+    """The drive flank's contact table written as a coast table, load reversed: normals along
+    the reversed force, transmission errors along them; the deflection scaled."""
+    e = cells["e_unloaded"]
+    return cells.assign(nx=-cells["nx"], ny=-cells["ny"], nz=-cells["nz"], e_unloaded=-e,
+                        e_loaded=-e + deflection * (cells["e_loaded"] - e))  # fmt: skip
+
+
+@pytest.fixture(scope="module")
+def t125():
+    config = load_config(ROOT / "config" / "config.yaml")
+    cells = read_contact_table(ROOT / config.load_cases["T125"], config.gear_pair)
+    return config, cells, condense(cells, config.gear_pair)
+
+
+def test_coast_table_is_condensed_like_the_drive_one_and_scaled_by_its_means(t125):
+    # Reference: the drive flank's own cells, written with the load reversed, are the same
+    # flank: coast λp~, λg~, k~, e~ equal the drive ones. With 0.8 times the deflection the
+    # stiffness is F_total/deflection (Eq. 24), 1/0.8 times the drive one.
+    config, cells, drive = t125
+    same = with_coast(drive, reversed_load(cells), config.gear_pair)
+    for col, coast_col in COAST_COLUMNS.items():
+        np.testing.assert_allclose(same[coast_col], drive[col], rtol=1e-9, atol=1e-12)
+    stiff = with_coast(drive, reversed_load(cells, 0.8), config.gear_pair)
+    np.testing.assert_allclose(stiff["coast_k_t"], drive["k_t"] / 0.8, rtol=1e-9)
+    with pytest.raises(GearpipeError, match="roll angles"):
+        with_coast(drive, cells[cells["roll_angle"] < cells["roll_angle"].max()], config.gear_pair)
+
+
+@pytest.mark.parametrize("mesh_kind", ["exact", "harmonic_1"])
+def test_exact_model_with_an_equal_coast_table_reproduces_the_drive_only_sweep(t125, mesh_kind):
+    # Reference: the one-flank exact (and first-harmonic) model; coast columns equal to the
+    # drive ones give bit-identical sweeps. A stiffer coast flank gives a two-flank model.
+    config, cells, drive = t125
+    spec = config.case("exact_mesh_vs_harmonic", f"load_case-T125_mesh-{mesh_kind}")
+    groups = mesh_groups(drive, config.gear_pair, cells["pinion_torque"].iloc[0]).to_dict()
+    equal = drive.assign(**{coast_col: drive[col] for col, coast_col in COAST_COLUMNS.items()})
+    one, two = spec.mesh_model(drive), spec.mesh_model(equal)
+    assert isinstance(two, TwoFlankMesh) and not isinstance(one, TwoFlankMesh)
+    options = SolverOptions(steps_per_period=64, transient_periods=40, record_periods=8, max_period=4)
+    w = FrequencyGrid(1.0, 1.1, 0.05).values()
+    a, b = (sweep(m, spec.pair(groups), w, options) for m in (one, two))
+    assert np.array_equal(a.rms, b.rms) and np.array_equal(a.section, b.section)
+    stiff = spec.mesh_model(with_coast(drive, reversed_load(cells, 0.8), config.gear_pair))
+    c = eq6a_coefficients(stiff, spec.pair(groups), np.linspace(0, 2 * np.pi, 64, endpoint=False))
+    assert c.back.stiffness.mean() == pytest.approx(c.stiffness.mean() / 0.8, rel=0.02)
+
+
+def test_config_names_a_coast_table_per_load_case_and_the_cli_condenses_it(tmp_path, t125):
+    config, cells, drive = t125
+    reversed_load(cells, 0.8).to_csv(tmp_path / "T125_coast.csv", index=False)
+    cfg = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
+    cfg["exact"]["load_cases"] = {"T125": {"drive": str(ROOT / config.load_cases["T125"]),
+                                           "coast": str(tmp_path / "T125_coast.csv")}, "T200": "data/hypoid/T200.csv"}  # fmt: skip
+    cfg["studies"] = {"s": {"model": "exact", "vary": {"load_case": ["T125", "T200"]}}}
+    cfg["details"] = {}
+    check_schema(cfg)
+    wf = parse_config(cfg)
+    assert wf.load_cases["T200"] == "data/hypoid/T200.csv" and "T200" not in wf.coast_tables
+    assert wf.coast_tables["T125"] == str(tmp_path / "T125_coast.csv")
+    pair = json.dumps(cfg["exact"]["gear_pair"])
+    out = tmp_path / "T125.parquet"
+    r = subprocess.run([sys.executable, "-m", "gearpipe", "condense", wf.load_cases["T125"], "--coast", wf.coast_tables["T125"],
+                        "--pair", pair, "--out", str(out), "--groups", str(tmp_path / "g.parquet")],
+                       capture_output=True, text=True, cwd=ROOT)  # fmt: skip
+    assert r.returncode == 0, r.stderr
+    table = pd.read_parquet(out)
+    np.testing.assert_allclose(table["coast_k_t"], drive["k_t"] / 0.8, rtol=1e-9)
+
+
+def test_harmonic_config_coast_block_defaults_to_the_drive_flank():
+    # Reference: Eq. (6a) coefficients of the flanks computed from the same keys by hand.
+    cfg = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
+    cfg["baseline"]["coast"] = {"ka_1": 0.2, "km": 1.3}
+    cfg["studies"] = {"s": {"vary": {"Tp": [0.2], "coast.ea_1": [0.5, 0.1]}}}
+    cfg["details"] = {}
+    check_schema(cfg)
+    study = parse_config(cfg).studies["s"]
+    spec = study.case("Tp-0.2_coast.ea_1-0.1")
+    mesh = spec.mesh_model()
+    assert isinstance(mesh, TwoFlankMesh)
+    theta = np.linspace(0, 2 * np.pi, 16, endpoint=False)
+    c, base = mesh.coast.evaluate(theta), cfg["baseline"]
+    np.testing.assert_allclose(c.k, 1.3 + 0.2 * np.cos(theta + base["phik_1"]), rtol=1e-14)
+    np.testing.assert_allclose(c.e, 0.1 * np.cos(theta + base["phie_1"]), rtol=1e-14)
+    np.testing.assert_array_equal(c.lambda_p, mesh.drive.evaluate(theta).lambda_p)  # left out: drive value
+    cfg["baseline"]["coast"] = {"ka_1": 1.4, "km": 1.3}
+    with pytest.raises(GearpipeError, match="coast-flank ka_j amplitudes add up to 1.4 ≥ their mean 1.3"):
+        parse_config(cfg)
+    cfg["baseline"]["coast"] = {"kb_1": 0.1}
+    with pytest.raises(GearpipeError, match="baseline.coast: unknown key 'kb_1'"):
+        check_schema(cfg)

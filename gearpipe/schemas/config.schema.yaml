@@ -12,11 +12,12 @@ $defs:
     type: number
   parameter_name:
     type: string
-    pattern: "^(Tp|xi|eta|(lpa|lga|ka|ea|phip|phig|phik|phie)_[1-9][0-9]*)$"
+    description: A case parameter; coast.<key> names a key of the coast block.
+    pattern: "^(Tp|xi|eta|(coast\\.)?(lpa|lga|ka|ea|phip|phig|phik|phie)_[1-9][0-9]*|coast\\.(lpm|lgm|km))$"
   vary_name:
     type: string
     description: A case parameter, or for exact-model studies load_case, mesh or xi.
-    pattern: "^(Tp|xi|eta|load_case|mesh|(lpa|lga|ka|ea|phip|phig|phik|phie)_[1-9][0-9]*)$"
+    pattern: "^(Tp|xi|eta|load_case|mesh|(coast\\.)?(lpa|lga|ka|ea|phip|phig|phik|phie)_[1-9][0-9]*|coast\\.(lpm|lgm|km))$"
   axis:
     type: object
     additionalProperties: false
@@ -27,7 +28,17 @@ $defs:
   parameters:
     type: object
     description: Case parameters by name (Tp, xi, eta, and harmonic terms such as ka_1, phik_1).
-    propertyNames: {$ref: "#/$defs/parameter_name"}
+    propertyNames: {pattern: "^(Tp|xi|eta|coast|(lpa|lga|ka|ea|phip|phig|phik|phie)_[1-9][0-9]*)$"}
+    properties:
+      coast: {$ref: "#/$defs/coast_parameters"}
+    additionalProperties: {$ref: "#/$defs/number"}
+  coast_parameters:
+    type: object
+    description: >
+      Coast-flank mesh parameters (docs/model.md §4a), used in back-side contact: harmonic terms
+      as on the drive flank (a term left out takes the drive-flank value) and the means lpm, lgm,
+      km of λp~, λg~, k~ (default 1), all scaled by the drive flank's means.
+    propertyNames: {pattern: "^((lpa|lga|ka|ea|phip|phig|phik|phie)_[1-9][0-9]*|lpm|lgm|km)$"}
     additionalProperties: {$ref: "#/$defs/number"}
   grid:
     type: object
@@ -81,10 +92,20 @@ properties:
           gear_axis: {$ref: "#/$defs/axis"}
       load_cases:
         type: object
-        description: Contact-cell table (CSV or Parquet) of each load case, by name.
+        description: >
+          Contact-cell table (CSV or Parquet) of each load case, by name: a file (the drive
+          flank), or {drive: file, coast: file} to give the coast flank its own table.
         minProperties: 1
         propertyNames: {pattern: "^[A-Za-z][A-Za-z0-9_]*$"}
-        additionalProperties: {type: string}
+        additionalProperties:
+          oneOf:
+            - {type: string}
+            - type: object
+              additionalProperties: false
+              required: [drive]
+              properties:
+                drive: {type: string}
+                coast: {type: string}
   studies:
     type: object
     description: Studies by name; each is the cartesian product of its varied values.

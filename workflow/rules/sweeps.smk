@@ -1,19 +1,21 @@
 rule condense:
     """Contact cells of one load case to mesh parameters per roll angle and its Eq. (6) groups."""
     input:
-        lambda w: WF.load_cases[w.load_case],
+        table=lambda w: WF.load_cases[w.load_case],
+        coast=lambda w: [WF.coast_tables[w.load_case]] if w.load_case in WF.coast_tables else [],
     output:
         condensed=f"{RESULTS}/exact/condensed/{{load_case}}.parquet",
         groups=f"{RESULTS}/exact/condensed/{{load_case}}_groups.parquet",
     params:
         pair=gear_pair_json,
+        coast=lambda w, input: ["--coast", input.coast[0]] if input.coast else [],
     log:
         f"{RESULTS}/logs/condense/{{load_case}}.log",
     resources:
         mem_mb=500,
         runtime=5,
     shell:
-        "python -m gearpipe condense {input:q} --pair {params.pair:q} --name {wildcards.load_case:q}"
+        "python -m gearpipe condense {input.table:q} {params.coast:q} --pair {params.pair:q} --name {wildcards.load_case:q}"
         " --out {output.condensed:q} --groups {output.groups:q} 2> {log:q}"
 
 

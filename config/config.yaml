@@ -1,4 +1,5 @@
-# gearpipe default studies: the six harmonic studies of Wang, Lim & Li (2007), docs/model.md §6.
+# gearpipe default studies: the six harmonic studies of Wang, Lim & Li (2007), docs/model.md §6,
+# a drive/coast flank study (docs/model.md §4a) and the exact-model studies.
 # Checked against gearpipe/schemas/config.schema.yaml; an unknown key is an error.
 # The README ("Configuration") documents every key.
 
@@ -65,6 +66,16 @@ studies:
     vary:
       Tp: [0.2, 2.0]
       eta: [0.1, 0.75, 1.5, 3.0, 6.0]
+
+  flank_asymmetry:
+    title: Drive and coast flanks at light load
+    # Back-side contact on a coast flank of its own (docs/model.md §4a): its mean stiffness km
+    # (over the drive flank's) and its kinematic TE amplitude ea_1. km = 1, ea_1 = 0.5 is the
+    # symmetric pair of the other studies.
+    vary:
+      Tp: [0.2]
+      coast.km: [1.0, 1.5]
+      coast.ea_1: [0.5, 0.25]
 
   # ---- exact mesh model from contact analysis (docs/model.md §4) -------------------------
   exact_mesh_vs_harmonic:

@@ -113,14 +113,19 @@ def physical_response(detail: SteadyStateDetail, mesh: MeshModel, pair: GearPair
     """Time-history table of an exact-model detail with physical columns added.
 
     ``dte_um``: dynamic transmission error δ = b (p~ + e~(θ)) [µm]; ``mesh_force_n``: dynamic
-    mesh force k_m(θ) b f(p~) + c_m b ωn p~' along the LOA [N], with c_m for the case's ξ.
+    mesh force k_m(θ) b f(p~) + c_m b ωn p~' along the LOA [N], with c_m for the case's ξ; in
+    back-side contact e~ and k_m are the coast flank's.
     ``groups`` is the load case's :class:`gearpipe.condense.MeshGroups`.
     """
     from .eom import dead_zone
 
+    from .mesh import flanks
+
     df = detail.to_pandas()
-    m = mesh.evaluate(detail.omega * detail.t)
+    drive, coast = (f.evaluate(detail.omega * detail.t) for f in flanks(mesh))
+    back = detail.p <= -1.0  # back-side contact: the coast flank's k~ and e~ (docs/model.md §4a)
+    e, k = np.where(back, coast.e, drive.e), np.where(back, coast.k, drive.k)
     c_m = groups.c_m * pair.xi / groups.xi if groups.xi > 0 else 0.0
-    df["dte_um"] = groups.b * (detail.p + m.e) * 1e6
-    df["mesh_force_n"] = groups.k_mm * m.k * groups.b * dead_zone(detail.p) + c_m * groups.b * groups.omega_n * detail.dp
+    df["dte_um"] = groups.b * (detail.p + e) * 1e6
+    df["mesh_force_n"] = groups.k_mm * k * groups.b * dead_zone(detail.p) + c_m * groups.b * groups.omega_n * detail.dp
     return df

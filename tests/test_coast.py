@@ -205,3 +205,19 @@ def test_harmonic_config_coast_block_defaults_to_the_drive_flank():
     cfg["baseline"]["coast"] = {"kb_1": 0.1}
     with pytest.raises(GearpipeError, match="baseline.coast: unknown key 'kb_1'"):
         check_schema(cfg)
+
+
+def test_continuation_follows_the_two_flank_orbits(impacting_orbit):
+    # Reference: DOP853 split at the switches. Points of the continued period-one branch of
+    # the asymmetric pair with back-side contact are periodic orbits of the two-flank equation.
+    from gearpipe.continuation import ContinuationOptions, continue_case
+
+    _, mesh, pair, orbit = impacting_orbit
+    result = continue_case(mesh, pair, 0.75, orbit.state, (0.72, 0.78), ContinuationOptions(max_doublings=0, max_points=60))
+    b = result.branches[0]
+    assert min(b.omega) <= 0.72 + 1e-9 and max(b.omega) >= 0.78 - 1e-9
+    back = [i for i, s in enumerate(b.stats) if s[2] < -1.0]
+    assert back
+    for i in back[:: max(1, len(back) // 2)]:
+        x = np.asarray(b.state[i])
+        np.testing.assert_allclose(dop853_flow(mesh, pair, b.omega[i], x, 1), x, atol=1e-6)

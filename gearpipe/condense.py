@@ -110,14 +110,15 @@ def with_coast(drive: pd.DataFrame, cells: pd.DataFrame, pair: GearPair, source:
     the drive flank's means (docs/model.md §4a).
 
     The coast table must have the drive table's roll angles and frame and, like any contact
-    table, normals along the force the pinion exerts on the gear with the transmission errors
-    measured along them (e_loaded > e_unloaded). With the load reversed, that is the sense of the
-    coast flank's own LOA, opposite to the drive flank's: the normals are then reversed (so λp,
-    λg come out as positive lever arms) and e~ is given the drive flank's sign, the sense of p~.
+    table, transmission errors measured along the approach of its own flank (e_loaded >
+    e_unloaded): e~ is given the drive flank's sign, the sense of p~, by reversing it. Its
+    normals may point along the load the gear puts on the pinion (the drive convention with the
+    load reversed, as gearpipe.tca writes them) or along the reversed force the pinion exerts on
+    the gear; the latter are reversed, so that λp, λg come out as positive lever arms.
     """
     n = cells[["nx", "ny", "nz"]].to_numpy()
     moment = float(np.sum(cells["f"].to_numpy() * lambda_p(n, cells[["rx", "ry", "rz"]].to_numpy(), pair)))
-    sense = -1.0 if moment < 0 else 1.0  # −1: the load is reversed, as on a coast flank
+    sense = -1.0 if moment < 0 else 1.0  # −1: normals along the reversed force on the gear
     c = cells.assign(nx=sense * cells["nx"], ny=sense * cells["ny"], nz=sense * cells["nz"])
     coast = condense(c, pair, source)
     if len(coast) != len(drive) or not np.allclose(coast["roll_angle"], drive["roll_angle"], rtol=0, atol=1e-12):
@@ -127,7 +128,7 @@ def with_coast(drive: pd.DataFrame, cells: pd.DataFrame, pair: GearPair, source:
     out["coast_lambda_p_t"] = coast["lambda_p"].to_numpy() / drive["lambda_p"].mean()
     out["coast_lambda_g_t"] = coast["lambda_g"].to_numpy() / drive["lambda_g"].mean()
     out["coast_k_t"] = coast["k_m"].to_numpy() / drive["k_m"].mean()
-    out["coast_e_t"] = sense * coast["e"].to_numpy() / pair.b
+    out["coast_e_t"] = -coast["e"].to_numpy() / pair.b  # the coast flank's approach is −δ
     return out
 
 

@@ -134,8 +134,12 @@ def test_coast_table_is_condensed_like_the_drive_one_and_scaled_by_its_means(t12
     # stiffness is F_total/deflection (Eq. 24), 1/0.8 times the drive one.
     config, cells, drive = t125
     same = with_coast(drive, reversed_load(cells), config.gear_pair)
+    # The same with the normals along the load on the pinion (the convention of gearpipe.tca).
+    tca_style = with_coast(drive, reversed_load(cells).assign(nx=cells["nx"], ny=cells["ny"], nz=cells["nz"]),
+                           config.gear_pair)  # fmt: skip
     for col, coast_col in COAST_COLUMNS.items():
         np.testing.assert_allclose(same[coast_col], drive[col], rtol=1e-9, atol=1e-12)
+        np.testing.assert_allclose(tca_style[coast_col], drive[col], rtol=1e-9, atol=1e-12)
     stiff = with_coast(drive, reversed_load(cells, 0.8), config.gear_pair)
     np.testing.assert_allclose(stiff["coast_k_t"], drive["k_t"] / 0.8, rtol=1e-9)
     with pytest.raises(GearpipeError, match="roll angles"):

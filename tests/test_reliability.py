@@ -112,3 +112,16 @@ def test_lint_reports_only_the_environment_advice():
     items = [line.strip() for line in (r.stdout + r.stderr).splitlines() if line.strip().startswith("* ")]
     assert items, "lint printed nothing to check"
     assert all(i.startswith("* Specify a conda environment or container") for i in items), items
+
+
+def test_packaging_declares_an_spdx_license_with_its_file_and_a_bounded_backend():
+    # Reference: PEP 639 (license = SPDX expression, license-files) and the MIT text itself.
+    tomllib = pytest.importorskip("tomllib")
+    project = tomllib.loads((ROOT / "pyproject.toml").read_text())
+    assert project["project"]["license"] == "MIT"
+    files = project["project"]["license-files"]
+    assert [(ROOT / f).is_file() for f in files] == [True]
+    text = (ROOT / files[0]).read_text()
+    assert text.startswith("MIT License") and "gearpipe developers" in text
+    (backend,) = [r for r in project["build-system"]["requires"] if r.startswith("setuptools")]
+    assert ">=77" in backend and "<" in backend.replace("<=", "<")  # lower bound for SPDX support, upper bound

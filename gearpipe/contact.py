@@ -143,6 +143,10 @@ def read_contact_table(path: str | Path, pair: GearPair, normal_tol: float = 1e-
             i = int(np.argmax(bad))
             raise GearpipeError(f"{_where(path, df.iloc[i], [c])}: not a finite number ({df[c].iloc[i]})")
         df[c] = values
+    fractional = df["cell"] != np.round(df["cell"])
+    if fractional.any():  # astype would truncate 1.5 to 1 and merge it with cell 1
+        i = int(np.argmax(fractional.to_numpy()))
+        raise GearpipeError(f"{_where(path, df.iloc[i], ['cell'])}: not a whole cell number ({df['cell'].iloc[i]:g})")
     df["cell"] = df["cell"].astype(np.int64)
     df = df.sort_values(["roll_angle", "cell"], kind="stable").reset_index(drop=True)
 

@@ -13,18 +13,22 @@ import pandas as pd
 from .contact import GearPair
 from .errors import GearpipeError
 
-#: Eq. (23) divides by F_y and F_x; below this fraction of F_total it is ill-conditioned.
+#: Eq. (23) divides by F_y and F_x; below this fraction of F_total its audit mesh point is NaN.
 MIN_FORCE_FRACTION = 1e-3
 
 
 def lambda_p(n: np.ndarray, r: np.ndarray, pair: GearPair) -> np.ndarray:
-    """Directional rotation radius of the pinion, Eq. (4): λp = n · (j_p × r_p)."""
+    """Directional rotation radius of the pinion, Eq. (4): λp = n · (j_p × r_p) per row.
+
+    Equal to j_p · (r_p × n), the moment of a unit force along n through r about the pinion axis.
+    """
     j, a = np.asarray(pair.pinion_axis.direction), np.asarray(pair.pinion_axis.point)
     return np.einsum("ij,ij->i", n, np.cross(j, r - a))
 
 
 def lambda_g(n: np.ndarray, r: np.ndarray, pair: GearPair) -> np.ndarray:
-    """Directional rotation radius of the gear, Eq. (4): λg = n · (r_g × j_g)."""
+    """Directional rotation radius of the gear, Eq. (4): λg = n · (r_g × j_g) per row (its moment
+    arm about the gear axis, sign such that λg > 0 for the force the pinion exerts)."""
     j, a = np.asarray(pair.gear_axis.direction), np.asarray(pair.gear_axis.point)
     return np.einsum("ij,ij->i", n, np.cross(r - a, j))
 
@@ -32,13 +36,20 @@ def lambda_g(n: np.ndarray, r: np.ndarray, pair: GearPair) -> np.ndarray:
 def condense(cells: pd.DataFrame, pair: GearPair, source: str = "contact table") -> pd.DataFrame:
     """Mesh parameters per roll angle from a checked contact-cell table (Eqs. 20–28).
 
-    Returns one row per roll angle with ``roll_angle``, ``theta`` (mesh phase N_p·(roll angle −
-    first roll angle)), ``total_force``, the LOA ``loa_x..z``, the mesh point ``mesh_x..z``,
-    ``lambda_p``, ``lambda_g``, ``k_m``, ``e`` and ``e_loaded`` (physical), the dimensionless
-    ``lambda_p_t``, ``lambda_g_t``, ``k_t``, ``e_t`` (Eqs. 25–28), and the audit columns
-    ``n_loaded``, ``moment_arm_p``, ``moment_arm_g`` (moment of the cell forces about each axis
-    over F_total, to compare with λp and λg from the mesh point), ``fx_fraction`` and
-    ``fy_fraction`` (|F_x|/F_total and |F_y|/F_total, the divisors of Eq. 23).
+    λp and λg are the moments of the cell forces about the pinion and gear axes over F_total:
+    the moment arms of Eq. (4) of the resultant, without locating a mesh point. They depend
+    only on the cells relative to the axes, so every condensed value is invariant under a
+    rigid motion of the table and the axes. The Eq. (23) mesh point is kept as an audit column;
+    it depends on the frame where the cell forces are not equivalent to one force (nonzero
+    ``wrench_pitch``), so nothing is computed from it.
+
+    Returns one row per roll angle with ``roll_angle``, ``theta`` (mesh phase N_p·(roll angle − first roll angle)),
+    ``total_force``, the LOA ``loa_x..z``, ``lambda_p``, ``lambda_g``, ``k_m``, ``e`` and
+    ``e_loaded`` (physical), the dimensionless ``lambda_p_t``, ``lambda_g_t``, ``k_t``, ``e_t``
+    (Eqs. 25–28), and the audit columns ``n_loaded``, ``mesh_x..z`` (Eq. 23 in the table's frame;
+    NaN where F_x or F_y is below ``MIN_FORCE_FRACTION`` of F_total), ``fx_fraction``,
+    ``fy_fraction`` (|F_x|/F_total and |F_y|/F_total, the divisors of Eq. 23) and
+    ``wrench_pitch`` (F·M/F_total², the couple of the cell forces along the LOA per unit force).
     """
     c = cells
     f = c["f"].to_numpy()
@@ -57,45 +68,35 @@ def condense(cells: pd.DataFrame, pair: GearPair, source: str = "contact table")
     F_total = np.linalg.norm(F, axis=1)
     loa = F / F_total[:, None]  # Eq. (21)
     M = per_angle(np.cross(r, fn))  # Eq. (22)
-    fx, fy = np.abs(F[:, 0]) / F_total, np.abs(F[:, 1]) / F_total
-    for frac, name in ((fy, "F_y"), (fx, "F_x")):
-        if (frac < MIN_FORCE_FRACTION).any():
-            i = int(np.argmin(frac))
-            raise GearpipeError(
-                f"{source}: roll angle {angles[i]:.9g}: Eq. (23) is ill-conditioned, {name}/F_total = {frac[i]:.1e}: "
-                "export the cells in a frame where both F_x and F_y are well away from zero (e.g. pinion axis along z, "
-                "gear axis along y, with neither the force nor an axis along x or y)"
-            )
-    # Eq. (23): mesh point of the resultant.
-    y = per_angle(f * r[:, 1]) / per_angle(f)
-    x = (M[:, 2] + F[:, 0] * y) / F[:, 1]
-    z = (M[:, 1] + F[:, 2] * x) / F[:, 0]
-    mesh = np.column_stack([x, y, z])
-    first = c.groupby("roll_angle", sort=True).first()
-    e = first["e_unloaded"].to_numpy()
-    e_loaded = first["e_loaded"].to_numpy()
-    k_m = F_total / (e_loaded - e)  # Eq. (24)
-    lp, lg = lambda_p(loa, mesh, pair), lambda_g(loa, mesh, pair)
+    # Eq. (4) is linear in n: applied to the cell forces f_i n_i it gives their moments about the axes.
+    lp = per_angle(lambda_p(fn, r, pair)) / F_total
+    lg = per_angle(lambda_g(fn, r, pair)) / F_total
     if (lp <= 0).any() or (lg <= 0).any():
         i = int(np.argmin(np.minimum(lp, lg)))
         raise GearpipeError(f"{source}: roll angle {angles[i]:.9g}: λp = {lp[i]:.4g} m, λg = {lg[i]:.4g} m: a rotation "
                             "radius is not positive; check the axis directions and that normals point from pinion to gear")  # fmt: skip
-    # Audit: moments of the cells about each axis over F_total (λ of Eq. 4 if the mesh point is exact).
-    jp, ap = np.asarray(pair.pinion_axis.direction), np.asarray(pair.pinion_axis.point)
-    jg, ag = np.asarray(pair.gear_axis.direction), np.asarray(pair.gear_axis.point)
-    arm_p = per_angle(np.cross(r - ap, fn) @ jp) / F_total
-    arm_g = -per_angle(np.cross(r - ag, fn) @ jg) / F_total
+    # Audit, Eq. (23): mesh point of the resultant in this frame, where its divisors allow.
+    fx, fy = np.abs(F[:, 0]) / F_total, np.abs(F[:, 1]) / F_total
+    usable = (fx >= MIN_FORCE_FRACTION) & (fy >= MIN_FORCE_FRACTION)
+    Fx, Fy = np.where(usable, F[:, 0], np.nan), np.where(usable, F[:, 1], np.nan)
+    y = np.where(usable, per_angle(f * r[:, 1]) / per_angle(f), np.nan)
+    x = (M[:, 2] + F[:, 0] * y) / Fy
+    z = (M[:, 1] + F[:, 2] * x) / Fx
+    first = c.groupby("roll_angle", sort=True).first()
+    e = first["e_unloaded"].to_numpy()
+    e_loaded = first["e_loaded"].to_numpy()
+    k_m = F_total / (e_loaded - e)  # Eq. (24)
     out = pd.DataFrame({
         "roll_angle": angles,
         "theta": pair.pinion_teeth * (angles - angles[0]),
         "total_force": F_total,
         "loa_x": loa[:, 0], "loa_y": loa[:, 1], "loa_z": loa[:, 2],
-        "mesh_x": x, "mesh_y": y, "mesh_z": z,
         "lambda_p": lp, "lambda_g": lg, "k_m": k_m, "e": e, "e_loaded": e_loaded,
         "lambda_p_t": lp / lp.mean(), "lambda_g_t": lg / lg.mean(), "k_t": k_m / k_m.mean(), "e_t": e / pair.b,
         "n_loaded": per_angle((f > 0).astype(float)).astype(np.int64),
-        "moment_arm_p": arm_p, "moment_arm_g": arm_g,
+        "mesh_x": x, "mesh_y": y, "mesh_z": z,
         "fx_fraction": fx, "fy_fraction": fy,
+        "wrench_pitch": np.einsum("ij,ij->i", F, M) / F_total**2,
     })  # fmt: skip
     return out
 

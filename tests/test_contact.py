@@ -1,5 +1,6 @@
 """Contact tables, condensation (Eqs. 20-28) and the shipped sample data."""
 
+import dataclasses
 import filecmp
 import math
 import subprocess
@@ -9,10 +10,11 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 import pytest
+from scipy.spatial.transform import Rotation
 
-from gearpipe.condense import condense, mesh_groups
+from gearpipe.condense import condense, lambda_g, lambda_p, mesh_groups
 from gearpipe.config import load_config
-from gearpipe.contact import read_contact_table
+from gearpipe.contact import Axis, read_contact_table
 from gearpipe import sample_data as sd
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -45,7 +47,8 @@ def test_spur_condenses_to_base_radii_on_the_line_of_action():
     np.testing.assert_allclose(across, rb_p, rtol=1e-9)
     levels = np.unique(np.round(c["k_m"] / c["k_m"].min(), 9))
     assert list(levels) == [1.0, 2.0]
-    np.testing.assert_allclose(c["moment_arm_p"], c["lambda_p"], rtol=1e-12)
+    # Parallel cell forces reduce to one force: no couple along the LOA.
+    assert np.abs(c["wrench_pitch"]).max() < 1e-12 * rb_p
 
 
 def test_helical_rotation_radius_is_the_base_radius_times_cos_base_helix():
@@ -70,12 +73,57 @@ def test_hypoid_sample_data_shows_the_trends_of_model_section_4(hypoid):
     for other in e[1:]:
         np.testing.assert_allclose(other, e[0], rtol=1e-12)
     np.testing.assert_allclose([g.Tp for g in groups], [0.65, 0.98, 2.01, 3.28], rtol=0.25)
-    # Audit columns: with the axes along z and y, Eq. (23) reproduces the moments about both axes.
+    # Audit columns: in the shipped frame (axes along z and y) the Eq. (23) mesh point matches the
+    # moments about z and y, so λ at that point equals the moments about both axes.
     for c, _ in hypoid.values():
-        np.testing.assert_allclose(c["moment_arm_p"], c["lambda_p"], rtol=1e-9)
-        np.testing.assert_allclose(c["moment_arm_g"], c["lambda_g"], rtol=1e-9)
+        loa, mesh = c[["loa_x", "loa_y", "loa_z"]].to_numpy(), c[["mesh_x", "mesh_y", "mesh_z"]].to_numpy()
+        np.testing.assert_allclose(lambda_p(loa, mesh, CONFIG.gear_pair), c["lambda_p"], rtol=1e-9)
+        np.testing.assert_allclose(lambda_g(loa, mesh, CONFIG.gear_pair), c["lambda_g"], rtol=1e-9)
         assert c["n_loaded"].max() >= 2 * 9  # several tooth pairs in contact
     assert hypoid["T1000"][0]["n_loaded"].min() >= 2 * 9
+
+
+def rigid_motion(cells, pair, rotation, shift):
+    """Cells and gear pair moved by x -> R x + t (positions and axis points) and n -> R n."""
+    moved = cells.copy()
+    for cols in (["rx", "ry", "rz"], ["nx", "ny", "nz"]):
+        moved[cols] = cells[cols].to_numpy() @ rotation.T + (shift if cols[0] == "rx" else 0.0)
+    axis = lambda a: Axis(tuple(rotation @ a.point + shift), tuple(rotation @ a.direction))  # noqa: E731
+    return moved, dataclasses.replace(pair, pinion_axis=axis(pair.pinion_axis), gear_axis=axis(pair.gear_axis))
+
+
+INVARIANT = ["roll_angle", "theta", "total_force", "lambda_p", "lambda_g", "k_m", "e", "e_loaded", "lambda_p_t",
+             "lambda_g_t", "k_t", "e_t", "n_loaded", "wrench_pitch"]  # fmt: skip
+#: 90° about x (F_y = 0: Eq. 23 is singular there) and random rigid motions.
+MOTIONS = [(np.array([[1.0, 0, 0], [0, 0, -1], [0, 1, 0]]), np.zeros(3))] + [
+    (Rotation.random(random_state=seed).as_matrix(), np.random.default_rng(seed).normal(0, 0.5, 3)) for seed in range(4)]
+
+
+@pytest.mark.parametrize("table", ["hypoid/T1000.csv", "involute/helical.csv"])
+def test_condensation_is_invariant_under_rigid_motions_of_the_input(table):
+    # Reference: geometry. λp, λg, k_m and e are moments and lengths relative to the axes, so a
+    # rotation and translation of the cells together with the axes must not change them.
+    pair = CONFIG.gear_pair if table.startswith("hypoid") else sd.involute_pair()
+    cells = read_contact_table(ROOT / "data" / table, pair)
+    ref = condense(cells, pair)
+    g_ref = mesh_groups(ref, pair, 1000.0)
+    eq23_moved = False
+    for rotation, shift in MOTIONS:
+        moved_cells, moved_pair = rigid_motion(cells, pair, rotation, shift)
+        c = condense(moved_cells, moved_pair)
+        for col in INVARIANT:
+            np.testing.assert_allclose(c[col], ref[col], rtol=1e-12, atol=1e-12 * np.abs(ref["lambda_p"]).max(), err_msg=col)
+        np.testing.assert_allclose(c[["loa_x", "loa_y", "loa_z"]], ref[["loa_x", "loa_y", "loa_z"]] @ rotation.T, atol=1e-13)
+        g = mesh_groups(c, moved_pair, 1000.0)
+        for name in ("Tp", "eta", "xi", "k_mm", "lambda_pm", "lambda_gm", "omega_n"):
+            assert getattr(g, name) == pytest.approx(getattr(g_ref, name), rel=1e-12), name
+        # The Eq. (23) mesh point is frame-dependent where the wrench has a pitch (the hypoid).
+        loa, mesh = c[["loa_x", "loa_y", "loa_z"]].to_numpy(), c[["mesh_x", "mesh_y", "mesh_z"]].to_numpy()
+        eq23 = lambda_p(loa, mesh, moved_pair)
+        eq23_moved |= bool(np.nanmax(np.abs(eq23 / c["lambda_p"] - 1)) > 1e-3)
+        if not np.isfinite(mesh).all():  # Eq. (23) singular in this frame: only the audit is undefined
+            assert (c["fy_fraction"] < 1e-3).any() or (c["fx_fraction"] < 1e-3).any()
+    assert eq23_moved == table.startswith("hypoid")
 
 
 def test_config_gear_pair_is_the_sample_models_pair():
@@ -108,14 +156,13 @@ def corrupt(change):
     return df if out is None else out
 
 
+def _as_float(df, column):
+    df[column] = df[column].astype(float)
+    return df
+
+
 def _at(df, angle, cell, column, value):
     df.loc[(df["roll_angle"] == angle) & (df["cell"] == cell), column] = value
-
-
-def _rotate_about_x(df):
-    # Rotate the frame by 90° about x: y -> z, so the force has F_y = 0 and Eq. (23) fails.
-    for a, b in (("ry", "rz"), ("ny", "nz")):
-        df[a], df[b] = -df[b].copy(), df[a].copy()
 
 
 BAD_TABLES = [
@@ -123,6 +170,7 @@ BAD_TABLES = [
     (lambda df: pd.concat([df, df.iloc[[5]]]), f"roll angle {SPUR['roll_angle'].iloc[5]:.9g}: cell {SPUR['cell'].iloc[5]}: appears twice"),
     (lambda df: _at(df, ANGLE1, 1, "f", np.nan), f"roll angle {ANGLE1:.9g}: cell 1: column f: not a finite number"),
     (lambda df: _at(df, ANGLE1, 2, "rx", np.inf), f"roll angle {ANGLE1:.9g}: cell 2: column rx: not a finite number"),
+    (lambda df: _at(_as_float(df, "cell"), ANGLE1, 2, "cell", 1.5), f"roll angle {ANGLE1:.9g}: cell 1.5: column cell: not a whole cell number (1.5)"),
     (lambda df: _at(df, ANGLE1, 0, "f", -5.0), f"roll angle {ANGLE1:.9g}: cell 0: column f: negative load -5 N"),
     (lambda df: _at(df, ANGLE1, 0, "nx", 0.5), f"roll angle {ANGLE1:.9g}: cell 0: column nx, ny, nz: normal has length"),
     (lambda df: df.__setitem__("e_loaded", df["e_unloaded"]), "column e_loaded: e_loaded ≤ e_unloaded"),
@@ -130,7 +178,6 @@ BAD_TABLES = [
     (lambda df: df.__setitem__("f", np.where(df["roll_angle"] == ANGLE1, 0.0, df["f"])), f"roll angle {ANGLE1:.9g}: column f: zero total load"),
     (lambda df: df.__setitem__("roll_angle", df["roll_angle"] * 0.9), "span"),
     (lambda df: df.__setitem__("roll_angle", np.where(df["roll_angle"] == ANGLE1, ANGLE1 * 1.2, df["roll_angle"])), "uneven spacing"),
-    (_rotate_about_x, "Eq. (23) is ill-conditioned, F_y/F_total"),
 ]
 
 

@@ -43,7 +43,8 @@ def condense(cells: pd.DataFrame, pair: GearPair, source: str = "contact table")
     it depends on the frame where the cell forces are not equivalent to one force (nonzero
     ``wrench_pitch``), so nothing is computed from it.
 
-    Returns one row per roll angle with ``roll_angle``, ``theta`` (mesh phase N_p·(roll angle − first roll angle)),
+    Returns one row per roll angle with ``roll_angle``, ``theta`` (mesh phase N_p × roll angle: phase 0 at
+    roll angle 0, wherever the table starts),
     ``total_force``, the LOA ``loa_x..z``, ``lambda_p``, ``lambda_g``, ``k_m``, ``e`` and
     ``e_loaded`` (physical), the dimensionless ``lambda_p_t``, ``lambda_g_t``, ``k_t``, ``e_t``
     (Eqs. 25–28), and the audit columns ``n_loaded``, ``mesh_x..z`` (Eq. 23 in the table's frame;
@@ -88,7 +89,7 @@ def condense(cells: pd.DataFrame, pair: GearPair, source: str = "contact table")
     k_m = F_total / (e_loaded - e)  # Eq. (24)
     out = pd.DataFrame({
         "roll_angle": angles,
-        "theta": pair.pinion_teeth * (angles - angles[0]),
+        "theta": pair.pinion_teeth * angles,
         "total_force": F_total,
         "loa_x": loa[:, 0], "loa_y": loa[:, 1], "loa_z": loa[:, 2],
         "lambda_p": lp, "lambda_g": lg, "k_m": k_m, "e": e, "e_loaded": e_loaded,

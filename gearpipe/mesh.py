@@ -145,7 +145,14 @@ class HarmonicMeshModel:
 def _periodic_spline(theta: np.ndarray, values: np.ndarray):
     from scipy.interpolate import CubicSpline
 
-    return CubicSpline(np.append(theta, 2 * np.pi), np.append(values, values[0]), bc_type="periodic")
+    return CubicSpline(np.append(theta, theta[0] + 2 * np.pi), np.append(values, values[0]), bc_type="periodic")
+
+
+def _check_cycle(theta: np.ndarray) -> None:
+    """Samples must be evenly spaced over one cycle [θ0, θ0 + 2π), θ0 anywhere."""
+    step = np.diff(theta)
+    if len(theta) < 2 or np.abs(step - 2 * np.pi / len(theta)).max() > 1e-9:
+        raise GearpipeError("mesh samples must be evenly spaced over one cycle of 2π, end excluded")
 
 
 @dataclass(frozen=True)
@@ -157,7 +164,7 @@ class InterpolatedMeshModel:
     Parameters
     ----------
     theta : array
-        Mesh phases of the samples, evenly spaced over [0, 2π), end excluded.
+        Mesh phases of the samples, evenly spaced over one cycle [θ0, θ0 + 2π), end excluded.
     lambda_p, lambda_g, k, e : array
         λp~, λg~, k~, e~ at those phases.
     """
@@ -169,12 +176,14 @@ class InterpolatedMeshModel:
     e: np.ndarray
 
     def __post_init__(self):
+        _check_cycle(np.asarray(self.theta, dtype=float))
         splines = {name: _periodic_spline(self.theta, getattr(self, name)) for name in ("lambda_p", "lambda_g", "k", "e")}
         object.__setattr__(self, "_splines", splines)
 
     def evaluate(self, theta: np.ndarray) -> MeshValues:
         theta = np.asarray(theta, dtype=float)
-        wrapped = np.mod(theta, 2 * np.pi)
+        start = float(self.theta[0])
+        wrapped = start + np.mod(theta - start, 2 * np.pi)
         s = self._splines
         return MeshValues(theta, s["lambda_p"](wrapped), s["lambda_g"](wrapped), s["k"](wrapped), s["e"](wrapped),
                           s["e"](wrapped, 2))  # fmt: skip
@@ -184,12 +193,14 @@ class InterpolatedMeshModel:
         return harmonic_truncation(self.theta, self.lambda_p, self.lambda_g, self.k, self.e, n_harmonics)
 
 
-def fourier_terms(values: np.ndarray, n_harmonics: int) -> tuple[Harmonic, ...]:
-    """Terms a_j cos(jθ + φ_j), j = 1..n, of samples evenly spaced over one period from θ = 0."""
+def fourier_terms(values: np.ndarray, n_harmonics: int, start: float = 0.0) -> tuple[Harmonic, ...]:
+    """Terms a_j cos(jθ + φ_j), j = 1..n, of samples evenly spaced over one period from θ = ``start``."""
     spectrum = np.fft.rfft(np.asarray(values, dtype=float)) / len(values)
     if n_harmonics >= len(spectrum) - 1:
         raise GearpipeError(f"{n_harmonics} harmonics need more than {2 * n_harmonics} samples per mesh cycle")
-    return tuple(Harmonic(j, 2 * float(abs(spectrum[j])), float(np.angle(spectrum[j]))) for j in range(1, n_harmonics + 1))
+    # The DFT sees cos(j(θ − start) + j·start + φ_j): remove j·start from its phase.
+    return tuple(Harmonic(j, 2 * float(abs(spectrum[j])), float(np.angle(spectrum[j] * np.exp(-1j * j * start))))
+                 for j in range(1, n_harmonics + 1))  # fmt: skip
 
 
 def harmonic_truncation(theta, lambda_p, lambda_g, k, e, n_harmonics: int) -> HarmonicMeshModel:
@@ -198,7 +209,6 @@ def harmonic_truncation(theta, lambda_p, lambda_g, k, e, n_harmonics: int) -> Ha
     The means are taken as 1 for λp~, λg~, k~ (they are normalised by their means) and dropped
     for e~ (only e~'' enters Eq. 6a).
     """
-    step = np.diff(theta)
-    if abs(theta[0]) > 1e-12 or np.abs(step - 2 * np.pi / len(theta)).max() > 1e-9:
-        raise GearpipeError("harmonic truncation needs samples evenly spaced over [0, 2π) starting at θ = 0")
-    return HarmonicMeshModel(*(fourier_terms(v, n_harmonics) for v in (lambda_p, lambda_g, k, e)))
+    theta = np.asarray(theta, dtype=float)
+    _check_cycle(theta)
+    return HarmonicMeshModel(*(fourier_terms(v, n_harmonics, float(theta[0])) for v in (lambda_p, lambda_g, k, e)))

@@ -59,7 +59,7 @@ COLUMNS: dict[str, tuple[str, str]] = {
     "dte_um": ("µm", "dynamic transmission error δ = b (p~ + e~)"),
     "mesh_force_n": ("N", "dynamic mesh force k_m b f(p~) + c_m b ωn dp~/dt~ along the LOA"),
     "roll_angle": ("rad", "pinion roll angle"),
-    "theta": ("rad", "mesh phase N_p (roll angle − first roll angle)"),
+    "theta": ("rad", "mesh phase N_p × roll angle (0 at roll angle 0; the Poincaré section)"),
     "total_force": ("N", "|Σ f_i n_i|, Eq. (20)"),
     "loa_x": ("-", "line of action F/|F|, Eq. (21)"), "loa_y": ("-", "line of action"), "loa_z": ("-", "line of action"),
     "mesh_x": ("m", "audit: mesh point of Eq. (23) in the table's frame (NaN where F_x or F_y ≈ 0)"),

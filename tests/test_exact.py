@@ -104,3 +104,45 @@ def test_exact_workflow_tables_carry_physical_units(tmp_path):
     assert (res / "exact_mean_load" / "continuation" / "load_case-T1000.parquet").is_file()
     assert (res / "exact_mean_load" / "stability" / "load_case-T1000.png").is_file()
     assert (res / "exact_mean_load" / "impact_map.png").is_file()
+
+
+def test_spline_and_truncation_take_samples_that_start_anywhere_in_the_cycle():
+    # Reference: the analytic Fourier series. Samples over [θ0, θ0 + 2π) of the same series must
+    # give the same harmonics and, between the samples, the series to the interpolation error.
+    n, start = 128, 0.37 - 4 * np.pi
+    theta = start + 2 * np.pi * np.arange(n) / n
+    v = TRUE.evaluate(theta)
+    h = harmonic_truncation(theta, v.lambda_p, v.lambda_g, v.k, v.e, 3)
+    x = np.linspace(-3, 9, 77)
+    for name in ("lambda_p", "lambda_g", "k", "e", "d2e"):
+        np.testing.assert_allclose(getattr(h.evaluate(x), name), getattr(TRUE.evaluate(x), name), atol=1e-12)
+    spline = InterpolatedMeshModel(theta, v.lambda_p, v.lambda_g, v.k, v.e)
+    np.testing.assert_allclose(spline.evaluate(theta + 6 * np.pi).k, v.k, rtol=1e-13)  # the samples, cycles later
+    assert np.abs(spline.evaluate(x).k - TRUE.evaluate(x).k).max() < 1e-6
+    assert np.abs(spline.evaluate(x).d2e - TRUE.evaluate(x).d2e).max() < 1e-2 * np.abs(TRUE.evaluate(x).d2e).max()
+
+
+def test_mesh_phase_is_pinion_teeth_times_roll_angle_wherever_the_table_starts():
+    # Reference: periodicity of the mesh. The contact state at roll angle φ + 2π/N_p is that at
+    # φ, so a table that starts 5 roll steps later (the first rows moved one cycle on) describes
+    # the same gear pair and must give the same mesh model at the same mesh phase θ = N_p φ.
+    from gearpipe.condense import condense
+    from gearpipe.config import load_config
+    from gearpipe.contact import read_contact_table
+
+    wf = load_config(ROOT / "config" / "config.yaml")
+    cells = read_contact_table(ROOT / "data" / "hypoid" / "T500.csv", wf.gear_pair)
+    angles = np.sort(cells["roll_angle"].unique())
+    later = cells.assign(roll_angle=np.where(cells["roll_angle"] < angles[5], cells["roll_angle"] + wf.gear_pair.mesh_cycle,
+                                             cells["roll_angle"]))  # fmt: skip
+    models = []
+    for table in (cells, later):
+        c = condense(table, wf.gear_pair)
+        np.testing.assert_allclose(c["theta"], wf.gear_pair.pinion_teeth * c["roll_angle"], rtol=1e-15)
+        models.append(InterpolatedMeshModel(*(c[k].to_numpy() for k in ("theta", "lambda_p_t", "lambda_g_t", "k_t", "e_t"))))
+    x = np.linspace(0, 4 * np.pi, 101)
+    for name in ("lambda_p", "lambda_g", "k", "e", "d2e"):
+        a, b = getattr(models[0].evaluate(x), name), getattr(models[1].evaluate(x), name)
+        np.testing.assert_allclose(b, a, rtol=1e-11, atol=1e-11 * np.abs(a).max(), err_msg=name)
+        a, b = getattr(models[0].harmonics(1).evaluate(x), name), getattr(models[1].harmonics(1).evaluate(x), name)
+        np.testing.assert_allclose(b, a, rtol=1e-11, atol=1e-11 * np.abs(a).max(), err_msg=name)

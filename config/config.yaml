@@ -82,11 +82,13 @@ studies:
       load_case: [T125, T200, T500, T1000]
     solver: {on_divergence: mark}   # parametric instability near ω~ = 1 and 2 (see exact_mesh_damping)
   exact_mesh_damping:
-    title: Mesh damping, exact mesh model at 125 N m
+    title: Mesh damping ratio, exact mesh model at 125 N m
     model: exact
     vary:
       load_case: [T125]
-      xi: [0.01, 0.03, 0.06, 0.12]
+      # Mesh damping ratio ζ, as exact.gear_pair.damping_ratio (so ζ = 0.03 is the T125 case of
+      # exact_mean_load); the tables show both ζ and ξ = ζ/(1+η) of Eq. (6a).
+      damping_ratio: [0.01, 0.03, 0.06, 0.12]
     # The sample data's k~ varies by ±37 % at 125 N m (±29 % at 1000 N m), more than in the
     # source's TCA data: the model is then parametrically unstable near ω~ = 2 and, at low
     # damping, ω~ = 1, so such frequencies are recorded as unbounded.
@@ -101,7 +103,7 @@ details:
   exact_loads:                   # each load case at ω~ = 1.975 (no case: one detail per case)
     study: exact_mean_load
     omega: [1.975]
-  exact_damping:                 # each damping value at ω~ = 1.8625
+  exact_damping:                 # each damping ratio at ω~ = 1.8625
     study: exact_mesh_damping
     omega: [1.8625]
 
@@ -115,7 +117,7 @@ exact:
     pinion_inertia: 0.002          # kg m²
     gear_inertia: 0.05             # kg m²
     backlash: 2.0e-5               # total backlash 2b [m]
-    damping_ratio: 0.03            # mesh damping ratio ζ
+    damping_ratio: 0.03            # mesh damping ratio ζ (exact-model studies run at ξ = ζ/(1+η))
     pinion_axis: {point: [0.0, 0.0, 0.0], direction: [0.0, 0.0, 1.0]}
     gear_axis: {point: [0.0318, 0.0, 0.16798635534354062], direction: [0.0, 1.0, 0.0]}
   load_cases:

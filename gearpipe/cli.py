@@ -75,8 +75,8 @@ def _case_model(spec, condensed_path):
     condensed = read_table(condensed_path)
     groups = condensed.attrs["gearpipe"]["parameters"]["groups"]
     pair = spec.pair(groups)
-    params = {**spec.parameters, "Tp": pair.Tp, "xi": pair.xi, "eta": pair.eta,
-              "pinion_torque": groups["pinion_torque"], "omega_n": groups["omega_n"]}  # fmt: skip
+    params = {**spec.parameters, "damping_ratio": spec.damping_ratio(groups), "Tp": pair.Tp, "xi": pair.xi,
+              "eta": pair.eta, "pinion_torque": groups["pinion_torque"], "omega_n": groups["omega_n"]}  # fmt: skip
     return spec.mesh_model(condensed), pair, params, condensed.attrs["gearpipe"]["parameters"]
 
 

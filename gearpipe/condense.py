@@ -117,10 +117,12 @@ class MeshGroups:
         Equivalent mass 1/(λpm²/I_p + λgm²/I_g), Eq. (6c).
     omega_n : float  [rad/s]
         sqrt(k_mm/m_em), Eq. (6b).
+    damping_ratio : float  [-]
+        Mesh damping ratio ζ of the gear pair.
     c_m : float  [N s/m]
         Mesh damping 2 ζ sqrt(k_mm m_em).
     xi, eta, Tp : float  [-]
-        Eqs. (6d), (6e), (6f).
+        Eqs. (6d), (6e), (6f); ξ = ζ/(1+η).
     b : float  [m]
         Backlash half-width.
     """
@@ -131,6 +133,7 @@ class MeshGroups:
     k_mm: float
     m_em: float
     omega_n: float
+    damping_ratio: float
     c_m: float
     xi: float
     eta: float
@@ -150,7 +153,8 @@ def mesh_groups(condensed: pd.DataFrame, pair: GearPair, pinion_torque: float) -
     omega_n = math.sqrt(k_mm / m_em)
     c_m = 2 * pair.damping_ratio * math.sqrt(k_mm * m_em)
     return MeshGroups(
-        pinion_torque=float(pinion_torque), lambda_pm=lpm, lambda_gm=lgm, k_mm=k_mm, m_em=m_em, omega_n=omega_n, c_m=c_m,
+        pinion_torque=float(pinion_torque), lambda_pm=lpm, lambda_gm=lgm, k_mm=k_mm, m_em=m_em, omega_n=omega_n,
+        damping_ratio=pair.damping_ratio, c_m=c_m,
         xi=lpm**2 * c_m / (2 * pair.pinion_inertia * omega_n),
         eta=lgm**2 * pair.pinion_inertia / (lpm**2 * pair.gear_inertia),
         Tp=lpm * pinion_torque / (pair.b * omega_n**2 * pair.pinion_inertia),

@@ -41,8 +41,12 @@ PARAMETER_DOCS: dict[str, tuple[str, str]] = {
     "phie": ("rad", "phase φe_j of harmonic j of e~"),
     "load_case": ("", "contact-analysis load case (exact-model studies)"),
     "mesh": ("", "mesh model: exact (interpolated contact data) or harmonic_N (its first N harmonics)"),
+    "damping_ratio": ("-", "mesh damping ratio ζ = c_m/(2 sqrt(k_mm m_em)) of an exact-model case; its ξ = ζ/(1+η)"),
 }
-EXACT_VARY = ("load_case", "mesh", "xi")
+#: What an exact-model study may vary: its damping is the ratio ζ, as in exact.gear_pair.
+EXACT_VARY = ("load_case", "mesh", "damping_ratio")
+#: Exact-model keys whose values are names.
+TEXT_KEYS = ("load_case", "mesh")
 
 
 def mesh_harmonics(kind: str) -> int | None:
@@ -92,10 +96,17 @@ class CaseSpec:
         n = mesh_harmonics(self.parameters.get("mesh", "exact"))
         return exact if n is None else exact.harmonics(n)
 
+    def damping_ratio(self, groups: Mapping) -> float:
+        """Mesh damping ratio ζ of an exact-model case: its own if it varies it, else the gear pair's."""
+        return float(self.parameters.get("damping_ratio", groups["damping_ratio"]))
+
     def pair(self, groups: Mapping | None = None) -> GearPairParameters:
         """Eq. (6) groups: the case's own, or for exact-model cases those of its load case
-        (``groups``, from the condensed table) with ``xi`` replaced when the case varies it."""
-        p = {**(groups or {}), **{k: v for k, v in self.parameters.items() if k in ("Tp", "xi", "eta")}}
+        (``groups``, from the condensed table) with ξ = ζ/(1+η) from the case's damping ratio ζ."""
+        if self.model == "exact":
+            eta = groups["eta"]
+            return GearPairParameters(Tp=groups["Tp"], xi=self.damping_ratio(groups) / (1 + eta), eta=eta)
+        p = self.parameters
         return GearPairParameters(Tp=p["Tp"], xi=p["xi"], eta=p["eta"])
 
     def to_json(self) -> str:
@@ -180,10 +191,12 @@ def _check_vary(vary: Mapping, model: str, load_cases: Mapping, where: str, sour
     """Varied keys and values allowed for the study's mesh model."""
     for key, values in vary.items():
         if model == "exact" and key not in EXACT_VARY:
-            raise _fail(source, f"{where}.vary.{key}", f"exact-model studies vary only {', '.join(EXACT_VARY)}")
-        texts = key in ("load_case", "mesh")
-        if model == "harmonic" and texts:
-            raise _fail(source, f"{where}.vary.{key}", "only exact-model studies (model: exact) vary this")
+            hint = " (damping: vary damping_ratio ζ; ξ = ζ/(1+η) follows)" if key == "xi" else ""
+            raise _fail(source, f"{where}.vary.{key}", f"exact-model studies vary only {', '.join(EXACT_VARY)}{hint}")
+        texts = key in TEXT_KEYS
+        if model == "harmonic" and key in EXACT_VARY:
+            hint = " (harmonic studies set the damping as xi, Eq. 6d)" if key == "damping_ratio" else ""
+            raise _fail(source, f"{where}.vary.{key}", f"only exact-model studies (model: exact) vary this{hint}")
         for v in values:
             if texts != isinstance(v, str):
                 raise _fail(source, f"{where}.vary.{key}", f"{v!r} should be {'a name' if texts else 'a number'}")
@@ -191,8 +204,8 @@ def _check_vary(vary: Mapping, model: str, load_cases: Mapping, where: str, sour
                 raise _fail(source, f"{where}.vary.load_case", f"no load case {v!r} under exact.load_cases")
             if key == "mesh":
                 _with_context(source, f"{where}.vary.mesh", lambda: mesh_harmonics(v))
-            if key == "xi" and v < 0:
-                raise _fail(source, f"{where}.vary.xi", f"xi must be ≥ 0, got {v}")
+            if key in ("xi", "damping_ratio") and v < 0:
+                raise _fail(source, f"{where}.vary.{key}", f"{key} must be ≥ 0, got {v}")
     if model == "exact" and "load_case" not in vary:
         raise _fail(source, f"{where}.vary", "an exact-model study must vary load_case")
 
@@ -255,6 +268,9 @@ def parse_config(config: Mapping, source: str = "config") -> WorkflowConfig:
         for values in itertools.product(*(s["vary"][n] for n in names)):
             varied = {n: v if isinstance(v, str) else float(v) for n, v in zip(names, values)}
             if model == "exact":
+                if "tie" in s:
+                    raise _fail(source, f"{where}.tie", "exact-model studies take their mesh parameters from the "
+                                "contact tables: nothing to tie")  # fmt: skip
                 name = case_name(varied)
                 cases.append(CaseSpec(sname, name, dict(varied), varied, grid, solver, model))
                 continue

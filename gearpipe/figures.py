@@ -55,7 +55,7 @@ def _last_periods(time: pd.DataFrame, n: int) -> pd.DataFrame:
 
 
 def case_label(varied: dict) -> str:
-    names = {"Tp": "Tp~", "xi": "ξ", "eta": "η", "ka_1": "ka1", "ea_1": "ea1", "lpa_1": "λpa1=λga1"}
+    names = {"Tp": "Tp~", "xi": "ξ", "damping_ratio": "ζ", "eta": "η", "ka_1": "ka1", "ea_1": "ea1", "lpa_1": "λpa1=λga1"}
     return ", ".join(f"{names.get(k, k)} = {v:g}" if isinstance(v, float) else f"{names.get(k, k)}: {v}"
                      for k, v in varied.items())  # fmt: skip
 

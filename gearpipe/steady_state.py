@@ -114,14 +114,15 @@ def physical_response(detail: SteadyStateDetail, mesh: MeshModel, pair: GearPair
     """Time-history table of an exact-model detail with physical columns added.
 
     ``dte_um``: dynamic transmission error δ = b (p~ + e~(θ)) [µm]; ``mesh_force_n``: dynamic
-    mesh force k_m(θ) b f(p~) + c_m b ωn p~' along the LOA [N], with c_m for the case's ξ.
+    mesh force k_m(θ) b f(p~) + c_m b ωn p~' along the LOA [N], with the case's c_m: from its
+    ξ (``pair``), c_m = 2 ζ sqrt(k_mm m_em) with ζ = ξ(1+η) (Eq. 6d with m_em of Eq. 6c).
     ``groups`` is the load case's :class:`gearpipe.condense.MeshGroups`.
     """
     from .eom import dead_zone
 
     df = detail.to_pandas()
     m = mesh.evaluate(detail.omega * detail.t)
-    c_m = groups.c_m * pair.xi / groups.xi if groups.xi > 0 else 0.0
+    c_m = 2 * pair.xi * (1 + pair.eta) * np.sqrt(groups.k_mm * groups.m_em)
     df["dte_um"] = groups.b * (detail.p + m.e) * 1e6
     df["mesh_force_n"] = groups.k_mm * m.k * groups.b * dead_zone(detail.p) + c_m * groups.b * groups.omega_n * detail.dp
     return df

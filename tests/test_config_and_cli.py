@@ -140,20 +140,40 @@ def test_every_subcommand_has_help():
 
 
 EXACT_BAD = [
-    ({"load_case": ["T999"]}, "no load case 'T999' under exact.load_cases"),
-    ({"load_case": ["T125"], "mesh": ["spline"]}, "mesh must be exact or harmonic_N"),
-    ({"load_case": ["T125"], "ka_1": [0.1]}, "exact-model studies vary only load_case, mesh, xi"),
-    ({"mesh": ["exact"]}, "must vary load_case"),
-    ({"load_case": ["T125"], "xi": [-0.1]}, "xi must be ≥ 0"),
+    ({"vary": {"load_case": ["T999"]}}, "vary.load_case: no load case 'T999' under exact.load_cases"),
+    ({"vary": {"load_case": ["T125"], "mesh": ["spline"]}}, "vary.mesh: mesh must be exact or harmonic_N"),
+    ({"vary": {"load_case": ["T125"], "ka_1": [0.1]}}, "vary.ka_1: exact-model studies vary only load_case, mesh, damping_ratio"),
+    ({"vary": {"mesh": ["exact"]}}, "vary: an exact-model study must vary load_case"),
+    ({"vary": {"load_case": ["T125"], "xi": [0.03]}}, "vary.xi: exact-model studies vary only load_case, mesh, damping_ratio "
+                                                      "(damping: vary damping_ratio ζ; ξ = ζ/(1+η) follows)"),
+    ({"vary": {"load_case": ["T125"], "damping_ratio": [-0.1]}}, "vary.damping_ratio: damping_ratio must be ≥ 0"),
+    ({"vary": {"load_case": ["T125"]}, "tie": {"lga_1": "lpa_1"}}, "tie: exact-model studies take their mesh parameters"),
+    ({"model": "harmonic", "vary": {"damping_ratio": [0.03]}}, "vary.damping_ratio: only exact-model studies"),
 ]
 
 
-@pytest.mark.parametrize("vary, message", EXACT_BAD, ids=[m for _, m in EXACT_BAD])
-def test_bad_exact_study_is_one_line_error(tmp_path, vary, message):
+@pytest.mark.parametrize("study, message", EXACT_BAD, ids=[m for _, m in EXACT_BAD])
+def test_bad_exact_study_is_one_line_error(tmp_path, study, message):
     c = small_config()
-    c["studies"]["ex"] = {"model": "exact", "vary": vary}
+    c["studies"]["ex"] = {"model": "exact", **study}
     cfg = tmp_path / "bad.yaml"
     cfg.write_text(yaml.safe_dump(c))
     r = gearpipe("cases", "--config", cfg)
     assert r.returncode == 2 and len(r.stderr.strip().splitlines()) == 1
-    assert "studies.ex.vary" in r.stderr and message in r.stderr, r.stderr
+    assert f"studies.ex.{message}" in r.stderr, r.stderr
+
+
+def test_exact_studies_share_one_damping_convention():
+    # Reference: Eq. (6d) with m_em of Eq. (6c) gives ξ = ζ/(1+η) for c_m = 2ζ sqrt(k_mm m_em),
+    # so the damping study's ζ = 0.03 case is the mean-load study's T125 case exactly.
+    from gearpipe.condense import condense, mesh_groups
+    from gearpipe.contact import read_contact_table
+
+    wf = load_config(ROOT / "config" / "config.yaml")
+    cells = read_contact_table(ROOT / wf.load_cases["T125"], wf.gear_pair)
+    groups = mesh_groups(condense(cells, wf.gear_pair), wf.gear_pair, 125.0).to_dict()
+    assert groups["xi"] == pytest.approx(groups["damping_ratio"] / (1 + groups["eta"]), rel=1e-14)
+    mean_load = wf.case("exact_mean_load", "load_case-T125").pair(groups)
+    damping = {c.parameters["damping_ratio"]: c.pair(groups) for c in wf.studies["exact_mesh_damping"].cases}
+    assert damping[0.03] == mean_load and mean_load.xi == pytest.approx(groups["xi"], rel=1e-14)
+    assert damping[0.12].xi == pytest.approx(0.12 / (1 + groups["eta"]), rel=1e-15)

@@ -95,6 +95,9 @@ def test_exact_workflow_tables_carry_physical_units(tmp_path):
     np.testing.assert_allclose(s["mesh_frequency_hz"], s["omega"] * groups["omega_n"] / (2 * np.pi))
     np.testing.assert_allclose(s["pinion_speed_rpm"], s["mesh_frequency_hz"] * 60 / 10)
     assert (s["Tp"] == groups["Tp"]).all() and (s["load_case"] == "T1000").all()
+    # Both damping values: ζ of the gear pair and ξ = ζ/(1+η) of Eq. (6a) (Eqs. 6c, 6d).
+    assert (s["damping_ratio"] == 0.03).all()
+    np.testing.assert_allclose(s["xi"], s["damping_ratio"] / (1 + s["eta"]), rtol=1e-14)
     t = pd.read_parquet(res / "details" / "loads-load_case-T1000" / "time.parquet")
     # Reference: equilibrium. Over whole periods the mean mesh force balances the pinion torque
     # through the mean rotation radius (to the λ~ and k~ variation: a few per cent).
@@ -146,3 +149,24 @@ def test_mesh_phase_is_pinion_teeth_times_roll_angle_wherever_the_table_starts()
         np.testing.assert_allclose(b, a, rtol=1e-11, atol=1e-11 * np.abs(a).max(), err_msg=name)
         a, b = getattr(models[0].harmonics(1).evaluate(x), name), getattr(models[1].harmonics(1).evaluate(x), name)
         np.testing.assert_allclose(b, a, rtol=1e-11, atol=1e-11 * np.abs(a).max(), err_msg=name)
+
+
+def test_physical_mesh_force_uses_the_cases_damping_even_when_the_load_case_has_none():
+    # Reference: Eq. (6d) solved for c_m with physical inertias: c_m = 2 I_p ωn ξ / λpm². The
+    # load case's own ζ is 0 (c_m = 0 in its groups); the case runs at ξ = 0.03.
+    from gearpipe.condense import MeshGroups
+    from gearpipe.eom import GearPairParameters, dead_zone
+    from gearpipe.steady_state import SteadyStateDetail, physical_response
+
+    I_p, I_g, lpm, lgm, k_mm, b = 0.002, 0.05, 0.036, 0.155, 3.0e8, 1e-5
+    m_em = 1 / (lpm**2 / I_p + lgm**2 / I_g)
+    omega_n, eta = np.sqrt(k_mm / m_em), lgm**2 * I_p / (lpm**2 * I_g)
+    groups = MeshGroups(125.0, lpm, lgm, k_mm, m_em, omega_n, 0.0, 0.0, 0.0, eta, 0.65, b)
+    pair = GearPairParameters(Tp=0.65, xi=0.03, eta=eta)
+    t = np.linspace(0, 10, 41)
+    p, dp = 1.2 + 0.5 * np.sin(t), 0.5 * np.cos(t)
+    detail = SteadyStateDetail(1.0, "up", t, p, dp, np.zeros(41, bool), np.zeros(1), np.zeros(1), 1)
+    mesh = HarmonicMeshModel()  # k~ = 1, e~ = 0
+    force = physical_response(detail, mesh, pair, groups)["mesh_force_n"]
+    c_m = 2 * I_p * omega_n * 0.03 / lpm**2
+    np.testing.assert_allclose(force, k_mm * b * dead_zone(p) + c_m * b * omega_n * dp, rtol=1e-12)

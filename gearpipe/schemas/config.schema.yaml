@@ -15,8 +15,10 @@ $defs:
     pattern: "^(Tp|xi|eta|(lpa|lga|ka|ea|phip|phig|phik|phie)_[1-9][0-9]*)$"
   vary_name:
     type: string
-    description: A case parameter, or for exact-model studies load_case, mesh or xi.
-    pattern: "^(Tp|xi|eta|load_case|mesh|(lpa|lga|ka|ea|phip|phig|phik|phie)_[1-9][0-9]*)$"
+    description: >
+      A case parameter (harmonic studies), or for exact-model studies load_case, mesh or
+      damping_ratio (the mesh damping ratio ζ; ξ = ζ/(1+η)).
+    pattern: "^(Tp|xi|eta|load_case|mesh|damping_ratio|(lpa|lga|ka|ea|phip|phig|phik|phie)_[1-9][0-9]*)$"
   axis:
     type: object
     additionalProperties: false
@@ -76,7 +78,7 @@ properties:
           pinion_inertia: {type: number, exclusiveMinimum: 0}
           gear_inertia: {type: number, exclusiveMinimum: 0}
           backlash: {type: number, exclusiveMinimum: 0}
-          damping_ratio: {type: number, minimum: 0}
+          damping_ratio: {type: number, minimum: 0, description: "mesh damping ratio ζ = c_m/(2 sqrt(k_mm m_em)); ξ = ζ/(1+η)"}
           pinion_axis: {$ref: "#/$defs/axis"}
           gear_axis: {$ref: "#/$defs/axis"}
       load_cases:

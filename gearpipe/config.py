@@ -165,6 +165,19 @@ class WorkflowConfig:
         return self.studies[study].case(case)
 
 
+def omega_text(omega: float) -> str:
+    """``omega`` as the shortest ``%g`` text of at least 6 digits that reads back as it exactly.
+
+    Used for detail frequencies in file names and command lines, so that a grid point needing
+    more than 6 digits (``%g``) is not cut to a neighbouring number.
+    """
+    for digits in range(6, 17):
+        text = f"{omega:.{digits}g}"
+        if float(text) == omega:
+            return text
+    return repr(float(omega))
+
+
 def case_name(varied: Mapping[str, float]) -> str:
     """File-name-safe case name such as ``Tp-0.2_xi-0.01``."""
     return "_".join(f"{k}-{v}" if isinstance(v, str) else f"{k}-{float(v):.12g}" for k, v in varied.items())

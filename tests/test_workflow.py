@@ -70,7 +70,18 @@ def test_tables_of_every_stage(workflow_run):
         "mean_load/stability/Tp-2.png", "mean_load/steady_state_map.png",
         "mesh_damping/frequency_response.png", "mesh_damping/impact_map.png", "mesh_damping/steady_state_map.png",
     ]  # fmt: skip
-    assert all((results / "logs").rglob("*.log"))
+    # One log per job, named by rule and wildcards; the sweep jobs log their progress there.
+    logs = sorted(p.relative_to(results / "logs").as_posix() for p in (results / "logs").rglob("*.log"))
+    assert logs == sorted(
+        [f"sweep/{s}/{c}.log" for s, c in (("mean_load", "Tp-0.2"), ("mean_load", "Tp-2"),
+                                           ("mesh_damping", "Tp-0.2_xi-0.03"), ("mesh_damping", "Tp-0.2_xi-0.12"))]
+        + ["map/mean_load.log", "map/mesh_damping.log", "detail/light.log",
+           "continuation/mean_load/Tp-0.2.log", "continuation/mean_load/Tp-2.log", "figure/dead_zone.log",
+           "figure/light_omega-0.95.log", "figure/light_omega-1.log", "figure/light_time_histories.log",
+           "figure/mean_load_Tp-0.2_stability.log", "figure/mean_load_Tp-2_stability.log"]
+        + [f"figure/{s}_{f}.log" for s in ("mean_load", "mesh_damping") for f in ("frequency_response", "steady_state_map", "impact_map")]
+    )  # fmt: skip
+    assert "done in" in (results / "logs" / "sweep" / "mean_load" / "Tp-2.log").read_text()
     branches = pd.read_parquet(results / "mean_load" / "continuation" / "Tp-2.parquet")
     assert {"branch", "period", "omega", "rms", "floquet_max", "stable", "bifurcation"} <= set(branches)
     assert branches["omega"].between(0.8, 1.2).all() and branches["stable"].any()  # one step past the ends at most
@@ -88,3 +99,24 @@ def test_rerun_has_nothing_to_do_and_report_has_every_figure(workflow_run):
     for caption in ("Frequency response of study", "Steady-state map of study", "Impact map of study",
                     "Dead-zone restoring function", "Steady state of detail", "frequency response of the case"):
         assert caption in html, caption  # fmt: skip
+
+
+def test_detail_frequency_needing_seven_digits_reaches_the_cli_intact(tmp_path):
+    # Reference: the grid itself. 1.0000125 is a grid point; printed with %g (6 digits) it
+    # would be 1.00001, which is no grid point, and the detail job would find no Poincaré point.
+    work = tmp_path
+    shutil.copy(ROOT / "Snakefile", work)
+    shutil.copytree(ROOT / "workflow", work / "workflow")
+    (work / "config").mkdir()
+    config = {**CONFIG, "grid": {"start": 1.0, "stop": 1.000025, "step": 0.0000125},
+              "solver": {"steps_per_period": 32, "transient_periods": 10, "record_periods": 8, "max_period": 4},
+              "studies": {"mean_load": {"vary": {"Tp": [2.0]}}},
+              "details": {"d": {"study": "mean_load", "case": {"Tp": 2.0}, "omega": [1.0000125]}}}  # fmt: skip
+    (work / "config" / "config.yaml").write_text(yaml.safe_dump(config))
+    figure = "results/details/d/steady_state_omega-1.0000125.png"
+    r = snakemake(work, "-n")
+    assert r.returncode == 0 and figure in r.stdout, r.stdout + r.stderr  # the name the default target asks for
+    r = snakemake(work, figure, "--cores", "2")
+    assert r.returncode == 0, r.stderr[-2000:]
+    time = pd.read_parquet(work / "results" / "details" / "d" / "time.parquet")
+    assert list(time["omega"].unique()) == [1.0000125]

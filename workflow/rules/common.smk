@@ -73,5 +73,5 @@ def all_outputs():
         out.append(f"{RESULTS}/exact/mesh_parameters.png")
     for name, d in WF.details.items():
         out.append(f"{RESULTS}/details/{name}/time_histories.png")
-        out += [f"{RESULTS}/details/{name}/steady_state_omega-{w:g}.png" for w in d.omegas]
+        out += [f"{RESULTS}/details/{name}/steady_state_omega-{gearpipe.config.omega_text(w)}.png" for w in d.omegas]
     return out

@@ -9,7 +9,7 @@ rule detail:
     params:
         spec=lambda w: detail_case(w).to_json(),
         direction=lambda w: WF.details[w.detail].direction,
-        omega=lambda w: " ".join(f"{x:g}" for x in WF.details[w.detail].omegas),
+        omega=lambda w: " ".join(gearpipe.config.omega_text(x) for x in WF.details[w.detail].omegas),
         condensed=lambda w, input: condensed_arg(input.condensed),
     log:
         f"{RESULTS}/logs/detail/{{detail}}.log",

@@ -59,18 +59,36 @@ def test_rerun_and_core_count_give_byte_identical_tables(clean_run, tmp_path):
     assert tables(path) == reference
 
 
+#: Loaded into every Python process of the killed run (PYTHONPATH): the sweep job of mean_load
+#: Tp-2 marks that it has started and then hangs, so the run can never finish before the kill.
+HANG = """
+import os, sys, time
+if "sweep" in sys.argv and any('"name":"Tp-2"' in a and '"study":"mean_load"' in a for a in sys.argv):
+    open(os.path.join(os.path.dirname(os.path.abspath(__file__)), "hanging"), "w").close()
+    time.sleep(3600)
+"""
+
+
 def test_hard_kill_then_rerun_finishes_identically(clean_run, tmp_path):
+    # No timing: the kill lands when one job hangs (so the run is unfinished) and another job
+    # has written its table (so it is under way), whatever the speed of the machine.
     _, reference = clean_run
     path = workdir(tmp_path / "killed")
-    proc = subprocess.Popen([sys.executable, "-m", "snakemake", "--cores", "2", "--quiet"], cwd=path,
+    hook = tmp_path / "hook"
+    hook.mkdir()
+    (hook / "sitecustomize.py").write_text(HANG)
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(hook), os.environ.get("PYTHONPATH", "")])}
+    proc = subprocess.Popen([sys.executable, "-m", "snakemake", "--cores", "2", "--quiet"], cwd=path, env=env,
                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)  # fmt: skip
-    deadline = time.time() + 120
-    while time.time() < deadline and not list((path / "results").rglob("sweeps/*.parquet")):
-        time.sleep(0.05)
-    os.killpg(proc.pid, signal.SIGKILL)  # snakemake and its running jobs, mid-run
-    proc.wait()
+    try:
+        while not ((hook / "hanging").exists() and tables(path)):
+            assert proc.poll() is None, "the run ended before the kill"
+            time.sleep(0.05)
+    finally:
+        os.killpg(proc.pid, signal.SIGKILL)  # snakemake and its running jobs, mid-run
+        proc.wait()
     done = tables(path)
-    assert 0 < len(done) < len(reference), "the kill should land mid-run"
+    assert 0 < len(done) < len(reference) and "results/mean_load/sweeps/Tp-2.parquet" not in done
     for name, data in done.items():  # whatever exists under a final name is complete
         assert data == reference[name], name
     r = snakemake(path, "--cores", "2")  # the workflow profile reruns incomplete jobs

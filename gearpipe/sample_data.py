@@ -21,8 +21,10 @@ pipeline and to show the trends of MODEL.md §4:
   so that Tp~ at 125 N m is the source's 0.65; the other loads follow from the model.
 
 TEs are written along the LOA as pinion rotation times a nominal rotation radius.
-``gearpipe sample-data`` (and the ``sample_data`` rule) rewrites the shipped CSV files; they
-are regenerated bit-identically (a test checks it).
+``gearpipe sample-data`` rewrites the shipped CSV files. On the same machine a rerun gives the
+same bytes; on another CPU the last digits may differ (vectorised transcendental functions round
+differently per instruction set, and the root finders carry that on), within about 1e-14
+relative of the shipped numbers. The tests check both.
 """
 
 from __future__ import annotations
@@ -221,7 +223,7 @@ def hypoid_table(torque: float, stiffness: float | None = None) -> pd.DataFrame:
 
 
 def write_csv(df: pd.DataFrame, path: Path) -> Path:
-    """Write a contact table as CSV with round-trip float formatting (bit-identical on rerun)."""
+    """Write a contact table as CSV with round-trip float formatting (same bytes on a rerun on one machine)."""
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_name(f".{path.name}.tmp")
     df.to_csv(tmp, index=False, float_format="%.17g", lineterminator="\n")

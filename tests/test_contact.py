@@ -130,13 +130,30 @@ def test_config_gear_pair_is_the_sample_models_pair():
     assert CONFIG.gear_pair == sd.HYPOID_PAIR
 
 
-def test_sample_data_regenerates_bit_identically(tmp_path):
-    r = subprocess.run([sys.executable, "-m", "gearpipe", "sample-data", "--out", tmp_path], capture_output=True, text=True)
+#: Shipped sample tables against a regeneration on another CPU: vectorised transcendental
+#: functions round differently per instruction set (AVX2 vs AVX-512), and the root finders
+#: (stiffness calibration, torque equilibrium) carry that to ~1e-14 relative; 1e-10 of each
+#: column's largest magnitude is far above that and far below anything the condensation sees.
+SAMPLE_RTOL = 1e-10
+
+
+def test_sample_data_regenerates_identically_here_and_within_tolerance_of_the_shipped_files(tmp_path):
+    # Reference 1: the same machine, two routes (the CLI in a fresh process and the library in
+    # this one) must give the same bytes. Reference 2: the shipped files, numbers parsed.
+    r = subprocess.run([sys.executable, "-m", "gearpipe", "sample-data", "--out", tmp_path / "cli"], capture_output=True, text=True)
     assert r.returncode == 0, r.stderr
-    written = sorted(p.relative_to(tmp_path) for p in tmp_path.rglob("*.csv"))
-    assert written == sorted(p.relative_to(ROOT / "data") for p in (ROOT / "data").rglob("*.csv"))
-    for rel in written:
-        assert filecmp.cmp(tmp_path / rel, ROOT / "data" / rel, shallow=False), rel
+    sd.write_sample_data(tmp_path / "lib")
+    shipped = sorted(p.relative_to(ROOT / "data") for p in (ROOT / "data").rglob("*.csv"))
+    for route in ("cli", "lib"):
+        assert sorted(p.relative_to(tmp_path / route) for p in (tmp_path / route).rglob("*.csv")) == shipped
+    for rel in shipped:
+        assert filecmp.cmp(tmp_path / "cli" / rel, tmp_path / "lib" / rel, shallow=False), rel
+        new, old = pd.read_csv(tmp_path / "cli" / rel), pd.read_csv(ROOT / "data" / rel)
+        assert list(new.columns) == list(old.columns) and new.shape == old.shape, rel
+        assert (new["cell"] == old["cell"]).all(), rel
+        for col in new.columns.drop("cell"):
+            scale = np.abs(old[col]).max()
+            np.testing.assert_allclose(new[col], old[col], rtol=SAMPLE_RTOL, atol=SAMPLE_RTOL * scale, err_msg=f"{rel} {col}")
 
 
 def _table(tmp_path, df, name="bad.csv"):

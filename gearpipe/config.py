@@ -2,7 +2,8 @@
 
 A config (``config/config.yaml``) declares a ``baseline`` of case parameters, a frequency
 ``grid``, ``solver`` settings, ``studies`` (each the cartesian product of its ``vary`` values,
-the rest at baseline) and steady-state ``details``. :func:`load_config` (CLI) and
+the rest at baseline), steady-state ``details`` and optionally ``run_studies`` (the studies to
+run, with their details; default all). :func:`load_config` (CLI) and
 :func:`parse_config` (Snakefile, after ``snakemake.utils.validate``) turn it into
 :class:`WorkflowConfig`; every problem is a one-line :class:`GearpipeError` naming the key.
 """
@@ -320,6 +321,13 @@ def parse_config(config: Mapping, source: str = "config") -> WorkflowConfig:
         for c in match:
             name = dname if "case" in d else f"{dname}-{c.name}"
             details[name] = DetailSpec(name, c, direction, tuple(omegas))
+    if "run_studies" in config:  # only these, with their details (the rest stays checked)
+        run = config["run_studies"]
+        for name in run:
+            if name not in studies:
+                raise _fail(source, "run_studies", f"no study {name!r} (studies: {', '.join(studies)})")
+        studies = {name: studies[name] for name in run}
+        details = {name: d for name, d in details.items() if d.case.study in studies}
     exact = config.get("exact")
     pair = _with_context(source, "exact.gear_pair", lambda: GearPair.from_config(exact["gear_pair"])) if exact else None
     return WorkflowConfig(studies, details, pair, dict(exact["load_cases"]) if exact else {})

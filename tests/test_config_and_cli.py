@@ -69,6 +69,8 @@ BAD = [
     (("details", "d", "omega"), [0.57], "0.57 is not on the study's frequency grid"),
     (("details", "d", "study"), "nope", "details.d.study: no study 'nope'"),
     (("details", "d", "case"), {"Tp": 9.0}, "matches 0 cases"),
+    (("run_studies",), ["nope"], "run_studies: no study 'nope' (studies: mean_load)"),
+    (("run_studies",), [], "run_studies: [] should be non-empty"),
 ]
 
 

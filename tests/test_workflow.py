@@ -1,5 +1,6 @@
 """A small end-to-end Snakemake run: two studies, a short grid, checked tables and report."""
 
+import re
 import shutil
 import subprocess
 import sys
@@ -120,3 +121,30 @@ def test_detail_frequency_needing_seven_digits_reaches_the_cli_intact(tmp_path):
     assert r.returncode == 0, r.stderr[-2000:]
     time = pd.read_parquet(work / "results" / "details" / "d" / "time.parquet")
     assert list(time["omega"].unique()) == [1.0000125]
+
+
+def planned_jobs(output: str) -> dict[str, int]:
+    """Job counts per rule from the 'Job stats' table of a dry run."""
+    stats = output[output.index("Job stats:"):].splitlines()
+    return {m.group(1): int(m.group(2)) for m in map(re.compile(r"^(\w+)\s+(\d+)$").match, stats[1:]) if m}
+
+
+def test_configfile_merges_into_the_default_and_run_studies_keeps_only_ones_own(tmp_path):
+    # Reference: Snakemake's documented merge of --configfile into the Snakefile's configfile,
+    # and the config's own case list: the default config has 62 cases, this file adds 3.
+    work = tmp_path
+    shutil.copy(ROOT / "Snakefile", work)
+    shutil.copytree(ROOT / "workflow", work / "workflow")
+    shutil.copytree(ROOT / "config", work / "config")
+    (work / "data").symlink_to(ROOT / "data")
+    mine = {"studies": {"second_harmonic_te": {"vary": {"ea_2": [0.0, 0.1, 0.2]}}},
+            "details": {"mine": {"study": "second_harmonic_te", "case": {"ea_2": 0.1}, "omega": [1.0]}}}  # fmt: skip
+    (work / "mine.yaml").write_text(yaml.safe_dump(mine))
+    merged = planned_jobs(snakemake(work, "-n", "--configfile", "mine.yaml").stdout)
+    assert merged["sweep"] == 62 + 3 and merged["condense"] == 4 and merged["detail"] == 9 + 1
+    (work / "mine.yaml").write_text(yaml.safe_dump({**mine, "run_studies": ["second_harmonic_te"]}))
+    r = snakemake(work, "-n", "--configfile", "mine.yaml")
+    assert r.returncode == 0, r.stderr
+    assert planned_jobs(r.stdout) == {"sweep": 3, "study_map": 1, "detail": 1, "frequency_response_figure": 1,
+                                      "steady_state_map_figure": 1, "impact_map_figure": 1, "detail_figure": 1,
+                                      "time_histories_figure": 1, "dead_zone_figure": 1, "all": 1, "total": 12}  # fmt: skip

@@ -115,6 +115,15 @@ properties:
           additionalProperties: {$ref: "#/$defs/parameter_name"}
         grid: {$ref: "#/$defs/grid"}
         solver: {$ref: "#/$defs/solver"}
+  run_studies:
+    type: array
+    description: >
+      Run only these studies (and the details of them); default all. Snakemake merges a
+      --configfile into the default config, so this is how a file of one's own studies runs
+      only those.
+    minItems: 1
+    uniqueItems: true
+    items: {type: string}
   details:
     type: object
     description: Steady-state details (time history, phase plane, Poincaré map, spectrum) by name.

@@ -69,7 +69,7 @@ def all_outputs():
         out += [f"{RESULTS}/{study}/{fig}.png" for fig in ("frequency_response", "steady_state_map", "impact_map")]
         if WF.studies[study].continuation:
             out += [f"{RESULTS}/{study}/stability/{c.name}.png" for c in WF.studies[study].cases]
-    if WF.load_cases:
+    if any(c.model == "exact" for s in WF.studies.values() for c in s.cases):
         out.append(f"{RESULTS}/exact/mesh_parameters.png")
     for name, d in WF.details.items():
         out.append(f"{RESULTS}/details/{name}/time_histories.png")

@@ -2,13 +2,16 @@
 
 The Snakemake rules call these subcommands, so every stage can also be run, and its output
 inspected, by hand. Errors print one line ``gearpipe: ...`` and exit with status 2, leaving no
-output file behind.
+output file behind. Output piped into a reader that stops early (``| head``) ends quietly with
+status 141, as a tool stopped by SIGPIPE does.
 """
 
 from __future__ import annotations
 
 import argparse
+import io
 import json
+import os
 import sys
 import time
 from pathlib import Path
@@ -20,6 +23,17 @@ from .errors import GearpipeError
 
 def _log(message: str) -> None:
     print(f"[gearpipe] {message}", file=sys.stderr, flush=True)
+
+
+def _read(path, kind: str):
+    """Read a gearpipe table that must be of ``kind``; a one-line error says what it is otherwise."""
+    from .tables import read_table
+
+    df = read_table(path)
+    found = df.attrs["gearpipe"].get("table")
+    if found != kind:
+        raise GearpipeError(f"{path}: {f'a {found} table' if found else 'not a gearpipe table'}; expected a {kind} table")
+    return df
 
 
 def _case_spec(args):
@@ -68,11 +82,9 @@ def _case_model(spec, condensed_path):
     condensed table (and its groups) from ``condensed_path``."""
     if spec.model == "harmonic":
         return spec.mesh_model(), spec.pair(), dict(spec.parameters), None
-    from .tables import read_table
-
     if not condensed_path:
         raise GearpipeError(f"case {spec.study}/{spec.name} uses the exact mesh model: give --condensed TABLE")
-    condensed = read_table(condensed_path)
+    condensed = _read(condensed_path, "condensed")
     groups = condensed.attrs["gearpipe"]["parameters"]["groups"]
     pair = spec.pair(groups)
     params = {**spec.parameters, "damping_ratio": spec.damping_ratio(groups), "Tp": pair.Tp, "xi": pair.xi,
@@ -110,14 +122,11 @@ def cmd_map(args) -> None:
     import pandas as pd
 
     from .classify import steady_state_class
-    from .tables import read_table
 
     frames, meta = [], None
     for path in args.sweeps:
-        df = read_table(path)
+        df = _read(path, "sweep")
         m = df.attrs["gearpipe"]
-        if m.get("table") != "sweep":
-            raise GearpipeError(f"{path}: not a gearpipe sweep table")
         if meta is not None and m["parameters"]["study"] != meta["study"]:
             raise GearpipeError(f"{path}: belongs to study {m['parameters']['study']}, not {meta['study']}")
         meta = meta or {"study": m["parameters"]["study"], "varied": list(m["parameters"]["varied"])}
@@ -137,11 +146,10 @@ def cmd_detail(args) -> None:
     import pandas as pd
 
     from .steady_state import steady_state_detail
-    from .tables import read_table
 
     spec = _case_spec(args)
     mesh, pair, _, exact = _case_model(spec, args.condensed)
-    poincare = read_table(args.poincare)
+    poincare = _read(args.poincare, "poincare")
     details = []
     for w in args.omega:
         row = poincare[(abs(poincare["omega"] - w) < 1e-9) & (poincare["direction"] == args.direction) & (poincare["point"] == 0)]
@@ -171,7 +179,6 @@ def cmd_detail(args) -> None:
 
 def cmd_figure(args) -> None:
     from . import figures
-    from .tables import read_table
 
     kind = args.kind
     if kind == "dead-zone":
@@ -179,7 +186,7 @@ def cmd_figure(args) -> None:
     elif kind in ("frequency-response", "steady-state-map", "impact-map"):
         if len(args.tables) != 1:
             raise GearpipeError(f"figure {kind} takes one study map table")
-        study_map = read_table(args.tables[0])
+        study_map = _read(args.tables[0], "map")
         m = study_map.attrs["gearpipe"]["parameters"]
         if kind == "frequency-response":
             fig = figures.frequency_response_figure(study_map, m["varied"], m.get("title", ""))
@@ -189,18 +196,18 @@ def cmd_figure(args) -> None:
     elif kind == "stability":
         if len(args.tables) != 3:
             raise GearpipeError("figure stability takes the sweep, Poincaré and continuation tables of a case")
-        sweep_t, poincare_t, branches = (read_table(p) for p in args.tables)
+        sweep_t, poincare_t, branches = (_read(p, k) for p, k in zip(args.tables, ("sweep", "poincare", "continuation")))
         m = sweep_t.attrs["gearpipe"]["parameters"]
         fig = figures.stability_figure(sweep_t, poincare_t, branches, f"{m['study']} {m['case']}")
     elif kind == "mesh-parameters":
-        tables = [read_table(p) for p in args.tables]
+        tables = [_read(p, "condensed") for p in args.tables]
         if not tables:
             raise GearpipeError("figure mesh-parameters takes condensed tables")
         fig = figures.mesh_parameters_figure({t.attrs["gearpipe"]["parameters"]["load_case"]: t for t in tables})
     elif kind == "detail":
         if len(args.tables) != 2 or args.omega is None:
             raise GearpipeError("figure detail takes the time and spectrum tables of a detail and --omega")
-        time_t, spec_t = (read_table(p) for p in args.tables)
+        time_t, spec_t = (_read(p, k) for p, k in zip(args.tables, ("detail-time", "detail-spectrum")))
         sel = lambda df: df[abs(df["omega"] - args.omega) < 1e-9]  # noqa: E731
         if sel(time_t).empty:
             raise GearpipeError(f"{args.tables[0]}: no detail at omega = {args.omega:g}")
@@ -210,7 +217,7 @@ def cmd_figure(args) -> None:
     elif kind == "time-histories":
         if len(args.tables) != 2:
             raise GearpipeError("figure time-histories takes a sweep table and a detail time table")
-        sweep_t, time_t = (read_table(p) for p in args.tables)
+        sweep_t, time_t = (_read(p, k) for p, k in zip(args.tables, ("sweep", "detail-time")))
         m = sweep_t.attrs["gearpipe"]["parameters"]
         fig = figures.time_histories_figure(sweep_t, time_t, f"{m['study']} {m['case']}")
     else:  # argparse restricts the choices
@@ -220,12 +227,11 @@ def cmd_figure(args) -> None:
 
 def cmd_continuation(args) -> None:
     from .continuation import continue_case
-    from .tables import read_table
 
     spec = _case_spec(args)
     mesh, pair, _, exact = _case_model(spec, args.condensed)
-    poincare = read_table(args.poincare)
-    sweep_t = read_table(args.sweep)
+    poincare = _read(args.poincare, "poincare")
+    sweep_t = _read(args.sweep, "sweep")
     start = sweep_t[(sweep_t["direction"] == "up") & (sweep_t["period"] == 1)].sort_values("omega")
     meta = _case_metadata(spec)
     inputs = [args.sweep, args.poincare] + ([args.condensed] if args.condensed else [])
@@ -398,13 +404,24 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
-def main(argv: list[str] | None = None) -> int:
-    args = build_parser().parse_args(argv)
+def _quiet_stdout() -> None:
+    """Point stdout at /dev/null, so that the flush at exit does not fail on the closed pipe."""
     try:
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+    except (OSError, ValueError, AttributeError, io.UnsupportedOperation):  # stdout is no file (e.g. captured)
+        pass
+
+
+def main(argv: list[str] | None = None) -> int:
+    try:
+        args = build_parser().parse_args(argv)
         args.func(args)
     except GearpipeError as exc:
         print(f"gearpipe: {exc}", file=sys.stderr)
         return 2
+    except BrokenPipeError:  # the reader has gone (e.g. `gearpipe cases | head`): stop quietly
+        _quiet_stdout()
+        return 141  # 128 + SIGPIPE, what a tool stopped by the signal reports
     return 0
 
 

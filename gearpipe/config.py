@@ -50,6 +50,25 @@ EXACT_VARY = ("load_case", "mesh", "damping_ratio")
 TEXT_KEYS = ("load_case", "mesh")
 
 
+def _parameter_rank(key: str) -> tuple:
+    """Place of a case parameter in tables: exact-model keys, Tp, xi, eta, then per mesh
+    parameter (λp~, λg~, k~, e~) each harmonic's amplitude and phase, then anything else."""
+    if key in EXACT_VARY:
+        return (0, EXACT_VARY.index(key))
+    if key in ("Tp", "xi", "eta"):
+        return (1, ("Tp", "xi", "eta").index(key))
+    family, _, order = key.rpartition("_")
+    prefixes = [p for amp, (phase, _) in HARMONIC_FAMILIES.items() for p in (amp, phase)]
+    if family in prefixes and order.isdigit():
+        return (2, prefixes.index(family) // 2, int(order), prefixes.index(family) % 2)
+    return (3,)
+
+
+def canonical_parameters(parameters: Mapping) -> dict:
+    """``parameters`` in one fixed order, whatever order they were given in (config or JSON)."""
+    return dict(sorted(parameters.items(), key=lambda item: _parameter_rank(item[0])))
+
+
 def mesh_harmonics(kind: str) -> int | None:
     """None for the ``exact`` mesh model, N for ``harmonic_N``; an error otherwise."""
     if kind == "exact":
@@ -72,7 +91,8 @@ class CaseSpec:
     study, name : str
         Study and case name (the ``{study}`` and ``{case}`` wildcards of the workflow).
     parameters : dict
-        Full flat case parameters (baseline with the varied values applied).
+        Full flat case parameters (baseline with the varied values applied), in the order of
+        :func:`canonical_parameters`.
     varied : dict
         The values that distinguish this case within its study.
     grid : FrequencyGrid
@@ -88,6 +108,10 @@ class CaseSpec:
     grid: FrequencyGrid = FrequencyGrid()
     solver: SolverOptions = SolverOptions()
     model: str = "harmonic"
+
+    def __post_init__(self):
+        # One column order for the case's tables, whether it came from a config or from JSON.
+        object.__setattr__(self, "parameters", canonical_parameters(self.parameters))
 
     def mesh_model(self, condensed=None) -> MeshModel:
         """The case's mesh model; exact-model cases need their ``condensed`` table."""

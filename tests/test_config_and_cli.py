@@ -179,3 +179,64 @@ def test_exact_studies_share_one_damping_convention():
     damping = {c.parameters["damping_ratio"]: c.pair(groups) for c in wf.studies["exact_mesh_damping"].cases}
     assert damping[0.03] == mean_load and mean_load.xi == pytest.approx(groups["xi"], rel=1e-14)
     assert damping[0.12].xi == pytest.approx(0.12 / (1 + groups["eta"]), rel=1e-15)
+
+
+@pytest.fixture(scope="module")
+def small_tables(tmp_path_factory):
+    """Sweep and Poincaré tables of one case written via --config and via --spec, and a map."""
+    d = tmp_path_factory.mktemp("tables")
+    cfg = d / "c.yaml"
+    cfg.write_text(yaml.safe_dump(small_config()))
+    (spec,) = [line.split("\t")[2] for line in gearpipe("cases", "--config", cfg, "--json").stdout.splitlines()
+               if line.split("\t")[1] == "Tp-0.2"]  # fmt: skip
+    for route, args in (("config", ["--config", cfg, "--study", "mean_load", "--case", "Tp-0.2"]), ("spec", ["--spec", spec])):
+        r = gearpipe("sweep", *args, "--out", d / f"{route}_sweep.parquet", "--poincare", d / f"{route}_poincare.parquet")
+        assert r.returncode == 0, r.stderr
+    assert gearpipe("map", d / "config_sweep.parquet", "--out", d / "map.parquet").returncode == 0
+    pd.DataFrame({"omega": [0.5]}).to_parquet(d / "foreign.parquet")
+    return d
+
+
+def test_same_case_via_config_and_via_spec_gives_identical_bytes(small_tables):
+    # Reference: the two routes name the same case; its tables must not depend on the route.
+    for table in ("sweep", "poincare"):
+        assert (small_tables / f"config_{table}.parquet").read_bytes() == (small_tables / f"spec_{table}.parquet").read_bytes()
+    columns = list(pd.read_parquet(small_tables / "spec_sweep.parquet").columns)
+    assert columns[columns.index("Tp"):][:4] == ["Tp", "xi", "eta", "lpa_1"]
+
+
+WRONG_TABLES = [
+    ("frequency-response", ["config_sweep.parquet"], [], "config_sweep.parquet: a sweep table; expected a map table"),
+    ("impact-map", ["foreign.parquet"], [], "foreign.parquet: not a gearpipe table; expected a map table"),
+    ("detail", ["map.parquet", "map.parquet"], ["--omega", "0.5"], "map.parquet: a map table; expected a detail-time table"),
+    ("stability", ["config_poincare.parquet", "config_sweep.parquet", "map.parquet"], [],
+     "config_poincare.parquet: a poincare table; expected a sweep table"),
+    ("mesh-parameters", ["map.parquet"], [], "map.parquet: a map table; expected a condensed table"),
+    ("time-histories", ["config_sweep.parquet", "config_sweep.parquet"], [], "a sweep table; expected a detail-time table"),
+]
+
+
+@pytest.mark.parametrize("kind, tables, extra, message", WRONG_TABLES, ids=[w[0] for w in WRONG_TABLES])
+def test_figure_of_a_wrong_table_is_one_line_error(small_tables, tmp_path, kind, tables, extra, message):
+    r = gearpipe("figure", kind, *(small_tables / t for t in tables), *extra, "--out", tmp_path / "f.png")
+    assert r.returncode == 2
+    lines = r.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("gearpipe: ") and message in lines[0], r.stderr
+    assert not list(tmp_path.iterdir())
+
+
+def test_output_into_a_reader_that_stops_early_ends_quietly(tmp_path):
+    # Reference: a POSIX pipe. 400 case specs (~200 kB) overflow the pipe buffer (64 kB), so the
+    # writer is still writing when the reader closes its end after one line, as `head -1` does.
+    c = small_config()
+    c["studies"]["mean_load"]["vary"]["Tp"] = [round(0.01 * i, 2) for i in range(1, 401)]
+    del c["details"]
+    cfg = tmp_path / "c.yaml"
+    cfg.write_text(yaml.safe_dump(c))
+    proc = subprocess.Popen([sys.executable, "-m", "gearpipe", "cases", "--json", "--config", cfg],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE)  # fmt: skip
+    first = proc.stdout.readline()
+    proc.stdout.close()
+    err = proc.stderr.read().decode()
+    assert proc.wait() == 141 and err == "", err
+    assert first.startswith(b"mean_load\tTp-0.01\t{")

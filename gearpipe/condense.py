@@ -43,11 +43,10 @@ def condense(cells: pd.DataFrame, pair: GearPair, source: str = "contact table")
     it depends on the frame where the cell forces are not equivalent to one force (nonzero
     ``wrench_pitch``), so nothing is computed from it.
 
-    Returns one row per roll angle with ``roll_angle``, ``theta`` (mesh phase N_p × roll angle: phase 0 at
-    roll angle 0, wherever the table starts),
-    ``total_force``, the LOA ``loa_x..z``, ``lambda_p``, ``lambda_g``, ``k_m``, ``e`` and
-    ``e_loaded`` (physical), the dimensionless ``lambda_p_t``, ``lambda_g_t``, ``k_t``, ``e_t``
-    (Eqs. 25–28), and the audit columns ``n_loaded``, ``mesh_x..z`` (Eq. 23 in the table's frame;
+    Returns one row per roll angle with ``roll_angle``, ``theta`` (mesh phase N_p × roll angle:
+    phase 0 at roll angle 0, wherever the table starts), ``total_force``, the LOA ``loa_x..z``,
+    ``lambda_p``, ``lambda_g``, ``k_m``, ``e`` and ``e_loaded`` (physical), the dimensionless
+    ``lambda_p_t``, ``lambda_g_t``, ``k_t``, ``e_t`` (Eqs. 25–28), and the audit columns ``n_loaded``, ``mesh_x..z`` (Eq. 23 in the table's frame;
     NaN where F_x or F_y is below ``MIN_FORCE_FRACTION`` of F_total), ``fx_fraction``,
     ``fy_fraction`` (|F_x|/F_total and |F_y|/F_total, the divisors of Eq. 23) and
     ``wrench_pitch`` (F·M/F_total², the couple of the cell forces along the LOA per unit force).

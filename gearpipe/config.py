@@ -302,13 +302,13 @@ def parse_config(config: Mapping, source: str = "config") -> WorkflowConfig:
         names = tuple(s["vary"])
         model = s.get("model", "harmonic")
         _check_vary(s["vary"], model, config.get("exact", {}).get("load_cases", {}), where, source)
+        if model == "exact" and "tie" in s:
+            raise _fail(source, f"{where}.tie", "exact-model studies take their mesh parameters from the contact tables: "
+                        "nothing to tie")  # fmt: skip
         cases = []
         for values in itertools.product(*(s["vary"][n] for n in names)):
             varied = {n: v if isinstance(v, str) else float(v) for n, v in zip(names, values)}
             if model == "exact":
-                if "tie" in s:
-                    raise _fail(source, f"{where}.tie", "exact-model studies take their mesh parameters from the "
-                                "contact tables: nothing to tie")  # fmt: skip
                 name = case_name(varied)
                 cases.append(CaseSpec(sname, name, dict(varied), varied, grid, solver, model))
                 continue

@@ -2,7 +2,8 @@
 
 A config (``config/config.yaml``) declares a ``baseline`` of case parameters, a frequency
 ``grid``, ``solver`` settings, ``studies`` (each the cartesian product of its ``vary`` values,
-the rest at baseline) and steady-state ``details``. :func:`load_config` (CLI) and
+the rest at baseline), steady-state ``details`` and optionally ``run_studies`` (the studies to
+run, with their details; default all). :func:`load_config` (CLI) and
 :func:`parse_config` (Snakefile, after ``snakemake.utils.validate``) turn it into
 :class:`WorkflowConfig`; every problem is a one-line :class:`GearpipeError` naming the key.
 """
@@ -41,8 +42,31 @@ PARAMETER_DOCS: dict[str, tuple[str, str]] = {
     "phie": ("rad", "phase φe_j of harmonic j of e~"),
     "load_case": ("", "contact-analysis load case (exact-model studies)"),
     "mesh": ("", "mesh model: exact (interpolated contact data) or harmonic_N (its first N harmonics)"),
+    "damping_ratio": ("-", "mesh damping ratio ζ = c_m/(2 sqrt(k_mm m_em)) of an exact-model case; its ξ = ζ/(1+η)"),
 }
-EXACT_VARY = ("load_case", "mesh", "xi")
+#: What an exact-model study may vary: its damping is the ratio ζ, as in exact.gear_pair.
+EXACT_VARY = ("load_case", "mesh", "damping_ratio")
+#: Exact-model keys whose values are names.
+TEXT_KEYS = ("load_case", "mesh")
+
+
+def _parameter_rank(key: str) -> tuple:
+    """Place of a case parameter in tables: exact-model keys, Tp, xi, eta, then per mesh
+    parameter (λp~, λg~, k~, e~) each harmonic's amplitude and phase, then anything else."""
+    if key in EXACT_VARY:
+        return (0, EXACT_VARY.index(key))
+    if key in ("Tp", "xi", "eta"):
+        return (1, ("Tp", "xi", "eta").index(key))
+    family, _, order = key.rpartition("_")
+    prefixes = [p for amp, (phase, _) in HARMONIC_FAMILIES.items() for p in (amp, phase)]
+    if family in prefixes and order.isdigit():
+        return (2, prefixes.index(family) // 2, int(order), prefixes.index(family) % 2)
+    return (3,)
+
+
+def canonical_parameters(parameters: Mapping) -> dict:
+    """``parameters`` in one fixed order, whatever order they were given in (config or JSON)."""
+    return dict(sorted(parameters.items(), key=lambda item: _parameter_rank(item[0])))
 
 
 def mesh_harmonics(kind: str) -> int | None:
@@ -67,7 +91,8 @@ class CaseSpec:
     study, name : str
         Study and case name (the ``{study}`` and ``{case}`` wildcards of the workflow).
     parameters : dict
-        Full flat case parameters (baseline with the varied values applied).
+        Full flat case parameters (baseline with the varied values applied), in the order of
+        :func:`canonical_parameters`.
     varied : dict
         The values that distinguish this case within its study.
     grid : FrequencyGrid
@@ -84,6 +109,10 @@ class CaseSpec:
     solver: SolverOptions = SolverOptions()
     model: str = "harmonic"
 
+    def __post_init__(self):
+        # One column order for the case's tables, whether it came from a config or from JSON.
+        object.__setattr__(self, "parameters", canonical_parameters(self.parameters))
+
     def mesh_model(self, condensed=None) -> MeshModel:
         """The case's mesh model; exact-model cases need their ``condensed`` table."""
         if self.model == "harmonic":
@@ -92,10 +121,17 @@ class CaseSpec:
         n = mesh_harmonics(self.parameters.get("mesh", "exact"))
         return exact if n is None else exact.harmonics(n)
 
+    def damping_ratio(self, groups: Mapping) -> float:
+        """Mesh damping ratio ζ of an exact-model case: its own if it varies it, else the gear pair's."""
+        return float(self.parameters.get("damping_ratio", groups["damping_ratio"]))
+
     def pair(self, groups: Mapping | None = None) -> GearPairParameters:
         """Eq. (6) groups: the case's own, or for exact-model cases those of its load case
-        (``groups``, from the condensed table) with ``xi`` replaced when the case varies it."""
-        p = {**(groups or {}), **{k: v for k, v in self.parameters.items() if k in ("Tp", "xi", "eta")}}
+        (``groups``, from the condensed table) with ξ = ζ/(1+η) from the case's damping ratio ζ."""
+        if self.model == "exact":
+            eta = groups["eta"]
+            return GearPairParameters(Tp=groups["Tp"], xi=self.damping_ratio(groups) / (1 + eta), eta=eta)
+        p = self.parameters
         return GearPairParameters(Tp=p["Tp"], xi=p["xi"], eta=p["eta"])
 
     def to_json(self) -> str:
@@ -154,6 +190,19 @@ class WorkflowConfig:
         return self.studies[study].case(case)
 
 
+def omega_text(omega: float) -> str:
+    """``omega`` as the shortest ``%g`` text of at least 6 digits that reads back as it exactly.
+
+    Used for detail frequencies in file names and command lines, so that a grid point needing
+    more than 6 digits (``%g``) is not cut to a neighbouring number.
+    """
+    for digits in range(6, 17):
+        text = f"{omega:.{digits}g}"
+        if float(text) == omega:
+            return text
+    return repr(float(omega))
+
+
 def case_name(varied: Mapping[str, float]) -> str:
     """File-name-safe case name such as ``Tp-0.2_xi-0.01``."""
     return "_".join(f"{k}-{v}" if isinstance(v, str) else f"{k}-{float(v):.12g}" for k, v in varied.items())
@@ -180,10 +229,12 @@ def _check_vary(vary: Mapping, model: str, load_cases: Mapping, where: str, sour
     """Varied keys and values allowed for the study's mesh model."""
     for key, values in vary.items():
         if model == "exact" and key not in EXACT_VARY:
-            raise _fail(source, f"{where}.vary.{key}", f"exact-model studies vary only {', '.join(EXACT_VARY)}")
-        texts = key in ("load_case", "mesh")
-        if model == "harmonic" and texts:
-            raise _fail(source, f"{where}.vary.{key}", "only exact-model studies (model: exact) vary this")
+            hint = " (damping: vary damping_ratio ζ; ξ = ζ/(1+η) follows)" if key == "xi" else ""
+            raise _fail(source, f"{where}.vary.{key}", f"exact-model studies vary only {', '.join(EXACT_VARY)}{hint}")
+        texts = key in TEXT_KEYS
+        if model == "harmonic" and key in EXACT_VARY:
+            hint = " (harmonic studies set the damping as xi, Eq. 6d)" if key == "damping_ratio" else ""
+            raise _fail(source, f"{where}.vary.{key}", f"only exact-model studies (model: exact) vary this{hint}")
         for v in values:
             if texts != isinstance(v, str):
                 raise _fail(source, f"{where}.vary.{key}", f"{v!r} should be {'a name' if texts else 'a number'}")
@@ -191,8 +242,8 @@ def _check_vary(vary: Mapping, model: str, load_cases: Mapping, where: str, sour
                 raise _fail(source, f"{where}.vary.load_case", f"no load case {v!r} under exact.load_cases")
             if key == "mesh":
                 _with_context(source, f"{where}.vary.mesh", lambda: mesh_harmonics(v))
-            if key == "xi" and v < 0:
-                raise _fail(source, f"{where}.vary.xi", f"xi must be ≥ 0, got {v}")
+            if key in ("xi", "damping_ratio") and v < 0:
+                raise _fail(source, f"{where}.vary.{key}", f"{key} must be ≥ 0, got {v}")
     if model == "exact" and "load_case" not in vary:
         raise _fail(source, f"{where}.vary", "an exact-model study must vary load_case")
 
@@ -251,6 +302,9 @@ def parse_config(config: Mapping, source: str = "config") -> WorkflowConfig:
         names = tuple(s["vary"])
         model = s.get("model", "harmonic")
         _check_vary(s["vary"], model, config.get("exact", {}).get("load_cases", {}), where, source)
+        if model == "exact" and "tie" in s:
+            raise _fail(source, f"{where}.tie", "exact-model studies take their mesh parameters from the contact tables: "
+                        "nothing to tie")  # fmt: skip
         cases = []
         for values in itertools.product(*(s["vary"][n] for n in names)):
             varied = {n: v if isinstance(v, str) else float(v) for n, v in zip(names, values)}
@@ -291,6 +345,13 @@ def parse_config(config: Mapping, source: str = "config") -> WorkflowConfig:
         for c in match:
             name = dname if "case" in d else f"{dname}-{c.name}"
             details[name] = DetailSpec(name, c, direction, tuple(omegas))
+    if "run_studies" in config:  # only these, with their details (the rest stays checked)
+        run = config["run_studies"]
+        for name in run:
+            if name not in studies:
+                raise _fail(source, "run_studies", f"no study {name!r} (studies: {', '.join(studies)})")
+        studies = {name: studies[name] for name in run}
+        details = {name: d for name, d in details.items() if d.case.study in studies}
     exact = config.get("exact")
     pair = _with_context(source, "exact.gear_pair", lambda: GearPair.from_config(exact["gear_pair"])) if exact else None
     return WorkflowConfig(studies, details, pair, dict(exact["load_cases"]) if exact else {})

@@ -1,5 +1,6 @@
 """A small end-to-end Snakemake run: two studies, a short grid, checked tables and report."""
 
+import re
 import shutil
 import subprocess
 import sys
@@ -70,7 +71,18 @@ def test_tables_of_every_stage(workflow_run):
         "mean_load/stability/Tp-2.png", "mean_load/steady_state_map.png",
         "mesh_damping/frequency_response.png", "mesh_damping/impact_map.png", "mesh_damping/steady_state_map.png",
     ]  # fmt: skip
-    assert all((results / "logs").rglob("*.log"))
+    # One log per job, named by rule and wildcards; the sweep jobs log their progress there.
+    logs = sorted(p.relative_to(results / "logs").as_posix() for p in (results / "logs").rglob("*.log"))
+    assert logs == sorted(
+        [f"sweep/{s}/{c}.log" for s, c in (("mean_load", "Tp-0.2"), ("mean_load", "Tp-2"),
+                                           ("mesh_damping", "Tp-0.2_xi-0.03"), ("mesh_damping", "Tp-0.2_xi-0.12"))]
+        + ["map/mean_load.log", "map/mesh_damping.log", "detail/light.log",
+           "continuation/mean_load/Tp-0.2.log", "continuation/mean_load/Tp-2.log", "figure/dead_zone.log",
+           "figure/light_omega-0.95.log", "figure/light_omega-1.log", "figure/light_time_histories.log",
+           "figure/mean_load_Tp-0.2_stability.log", "figure/mean_load_Tp-2_stability.log"]
+        + [f"figure/{s}_{f}.log" for s in ("mean_load", "mesh_damping") for f in ("frequency_response", "steady_state_map", "impact_map")]
+    )  # fmt: skip
+    assert "done in" in (results / "logs" / "sweep" / "mean_load" / "Tp-2.log").read_text()
     branches = pd.read_parquet(results / "mean_load" / "continuation" / "Tp-2.parquet")
     assert {"branch", "period", "omega", "rms", "floquet_max", "stable", "bifurcation"} <= set(branches)
     assert branches["omega"].between(0.8, 1.2).all() and branches["stable"].any()  # one step past the ends at most
@@ -88,3 +100,51 @@ def test_rerun_has_nothing_to_do_and_report_has_every_figure(workflow_run):
     for caption in ("Frequency response of study", "Steady-state map of study", "Impact map of study",
                     "Dead-zone restoring function", "Steady state of detail", "frequency response of the case"):
         assert caption in html, caption  # fmt: skip
+
+
+def test_detail_frequency_needing_seven_digits_reaches_the_cli_intact(tmp_path):
+    # Reference: the grid itself. 1.0000125 is a grid point; printed with %g (6 digits) it
+    # would be 1.00001, which is no grid point, and the detail job would find no Poincaré point.
+    work = tmp_path
+    shutil.copy(ROOT / "Snakefile", work)
+    shutil.copytree(ROOT / "workflow", work / "workflow")
+    (work / "config").mkdir()
+    config = {**CONFIG, "grid": {"start": 1.0, "stop": 1.000025, "step": 0.0000125},
+              "solver": {"steps_per_period": 32, "transient_periods": 10, "record_periods": 8, "max_period": 4},
+              "studies": {"mean_load": {"vary": {"Tp": [2.0]}}},
+              "details": {"d": {"study": "mean_load", "case": {"Tp": 2.0}, "omega": [1.0000125]}}}  # fmt: skip
+    (work / "config" / "config.yaml").write_text(yaml.safe_dump(config))
+    figure = "results/details/d/steady_state_omega-1.0000125.png"
+    r = snakemake(work, "-n")
+    assert r.returncode == 0 and figure in r.stdout, r.stdout + r.stderr  # the name the default target asks for
+    r = snakemake(work, figure, "--cores", "2")
+    assert r.returncode == 0, r.stderr[-2000:]
+    time = pd.read_parquet(work / "results" / "details" / "d" / "time.parquet")
+    assert list(time["omega"].unique()) == [1.0000125]
+
+
+def planned_jobs(output: str) -> dict[str, int]:
+    """Job counts per rule from the 'Job stats' table of a dry run."""
+    stats = output[output.index("Job stats:"):].splitlines()
+    return {m.group(1): int(m.group(2)) for m in map(re.compile(r"^(\w+)\s+(\d+)$").match, stats[1:]) if m}
+
+
+def test_configfile_merges_into_the_default_and_run_studies_keeps_only_ones_own(tmp_path):
+    # Reference: Snakemake's documented merge of --configfile into the Snakefile's configfile,
+    # and the config's own case list: the default config has 62 cases, this file adds 3.
+    work = tmp_path
+    shutil.copy(ROOT / "Snakefile", work)
+    shutil.copytree(ROOT / "workflow", work / "workflow")
+    shutil.copytree(ROOT / "config", work / "config")
+    (work / "data").symlink_to(ROOT / "data")
+    mine = {"studies": {"second_harmonic_te": {"vary": {"ea_2": [0.0, 0.1, 0.2]}}},
+            "details": {"mine": {"study": "second_harmonic_te", "case": {"ea_2": 0.1}, "omega": [1.0]}}}  # fmt: skip
+    (work / "mine.yaml").write_text(yaml.safe_dump(mine))
+    merged = planned_jobs(snakemake(work, "-n", "--configfile", "mine.yaml").stdout)
+    assert merged["sweep"] == 62 + 3 and merged["condense"] == 4 and merged["detail"] == 9 + 1
+    (work / "mine.yaml").write_text(yaml.safe_dump({**mine, "run_studies": ["second_harmonic_te"]}))
+    r = snakemake(work, "-n", "--configfile", "mine.yaml")
+    assert r.returncode == 0, r.stderr
+    assert planned_jobs(r.stdout) == {"sweep": 3, "study_map": 1, "detail": 1, "frequency_response_figure": 1,
+                                      "steady_state_map_figure": 1, "impact_map_figure": 1, "detail_figure": 1,
+                                      "time_histories_figure": 1, "dead_zone_figure": 1, "all": 1, "total": 12}  # fmt: skip

@@ -1,6 +1,7 @@
 """Accuracy of the integrator where it is hardest: the exact (spline) mesh model, steps that
 cross both kinks, one discrete map for every kernel, low frequencies, Lyapunov exponents."""
 
+import dataclasses
 from pathlib import Path
 
 import numpy as np
@@ -232,9 +233,12 @@ def test_chaos_is_called_only_beyond_the_exponents_error():
 
 def test_lyapunov_exponent_of_the_issues_exact_model_state():
     # Reference: log|μ_max|/(nT) of the swept period-2 state (μ from its monodromy matrix).
-    # exact_mesh_damping ξ = 0.03 at ω~ = 1.9625 (increasing sweep): μ = −1.0008, the exponent
-    # +1.3e-4 (a long run in the issue gives +1.3e-4); without burn-in it was −0.00284.
-    mesh, pair, spec = exact_case("exact_mesh_damping", "load_case-T125_xi-0.03")
+    # The issue's state: T125 at ξ = 0.03 (Eq. 6d, set directly; the damping study now varies
+    # ζ, so its ζ = 0.03 case runs at ξ = ζ/(1+η)) at ω~ = 1.9625 (increasing sweep):
+    # μ = −1.0008, the exponent +1.3e-4 (a long run in the issue gives +1.3e-4); without
+    # burn-in it was −0.00284.
+    mesh, pair, spec = exact_case("exact_mesh_damping", "load_case-T125_damping_ratio-0.03")
+    pair = dataclasses.replace(pair, xi=0.03)
     grid = spec.grid.values()
     r = sweep(mesh, pair, grid[grid <= 1.9625 + 1e-9], spec.solver)
     assert r.period[-1] == 2

@@ -1,0 +1,1 @@
+"""Loaded tooth contact analysis (LTCA): contact-cell tables from gear geometry and physics."""

@@ -1,0 +1,244 @@
+"""Compliance of involute teeth from physics: bending, shear and axial compression of the tooth
+as a cantilever (potential-energy method), the fillet-foundation term of Sainsot et al., the
+coupling of slices across the face, and the load-dependent Hertzian line-contact term.
+
+Formulas and sources are in docs/tca.md §2.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import GearpipeError
+from .geometry import GearPairGeometry
+
+#: Sainsot, Velex & Duverger (2004), Table 1: X*(h_f, θ_f) = A/θ_f² + B h_f² + C h_f/θ_f + D/θ_f + E h_f + F.
+SAINSOT_COEFFICIENTS = {
+    "L": (-5.574e-5, -1.9986e-3, -2.3015e-4, 4.7702e-3, 0.0271, 6.8045),
+    "M": (60.111e-5, 28.100e-3, -83.431e-4, -9.9256e-3, 0.1624, 0.9086),
+    "P": (-50.952e-5, 185.50e-3, 0.0538e-4, 53.300e-3, 0.2895, 0.9236),
+    "Q": (-6.2042e-5, 9.0889e-3, -4.0964e-4, 7.8297e-3, -0.1472, 0.6904),
+}
+#: Timoshenko shear correction of a rectangular section (1.2 = 6/5).
+SHEAR_FACTOR = 1.2
+_GAUSS_X, _GAUSS_W = np.polynomial.legendre.leggauss(24)
+
+
+@dataclass(frozen=True)
+class Material:
+    """Isotropic elastic material: Young's modulus E [Pa] and Poisson's ratio ν."""
+
+    youngs_modulus: float = 206e9
+    poisson_ratio: float = 0.3
+
+    def __post_init__(self):
+        if not self.youngs_modulus > 0:
+            raise GearpipeError(f"youngs_modulus: {self.youngs_modulus:g} Pa is not positive")
+        if not 0 <= self.poisson_ratio < 0.5:
+            raise GearpipeError(f"poisson_ratio: {self.poisson_ratio:g} is outside [0, 0.5)")
+
+    @property
+    def shear_modulus(self) -> float:
+        return self.youngs_modulus / (2 * (1 + self.poisson_ratio))
+
+    @property
+    def plane_strain_modulus(self) -> float:
+        return self.youngs_modulus / (1 - self.poisson_ratio**2)
+
+
+@dataclass(frozen=True)
+class ComplianceOptions:
+    """Materials and body data of the two members.
+
+    Attributes
+    ----------
+    pinion_material, gear_material : Material
+    pinion_bore_radius, gear_bore_radius : float or None
+        Inner radius of the gear body [m] (the rim of Sainsot's h_f = r_f / r_int); None for a
+        solid body on a shaft of 0.4 × the reference radius.
+    plane_strain : bool
+        Bending and compression of a slice inside a wide face in plane strain (E/(1 − ν²));
+        False for plane stress (E).
+    coupling : bool
+        Couple the slices across the face (False: independent slices).
+    """
+
+    pinion_material: Material = Material()
+    gear_material: Material = Material()
+    pinion_bore_radius: float | None = None
+    gear_bore_radius: float | None = None
+    plane_strain: bool = True
+    coupling: bool = True
+
+    def material(self, member: int) -> Material:
+        return (self.pinion_material, self.gear_material)[member]
+
+    def bore_radius(self, geom: GearPairGeometry, member: int) -> float:
+        given = (self.pinion_bore_radius, self.gear_bore_radius)[member]
+        rf = geom.root_radii[member]
+        r_int = given if given is not None else 0.4 * geom.reference_radii[member]
+        if not 0 < r_int < rf:
+            raise GearpipeError(f"{('pinion', 'gear')[member]}_bore_radius: {r_int:g} m is not between 0 and the root radius {rf:g} m")
+        return r_int
+
+
+@dataclass(frozen=True)
+class ToothSection:
+    """Tooth of one member as a cantilever on its centreline (arrays over the load points)."""
+
+    radius: np.ndarray  # contact radius ρ_c
+    load_angle: np.ndarray  # α_F: between the force and the normal to the centreline
+    height: np.ndarray  # y_F: load point along the centreline, from the gear centre
+    half_thickness: np.ndarray  # h_F at the load point
+
+
+def _profile(geom: GearPairGeometry, member: int, rho):
+    """Half-thickness angle ψ(ρ) and dψ/dρ of the tooth section at radius ρ.
+
+    Involute above the start of the involute (the larger of base and form circle), a radial
+    line below it down to the root circle (the fillet approximation of the potential-energy
+    literature, e.g. Chen & Shao 2011).
+    """
+    rb = geom.base_radii[member]
+    r_start = max(rb, math.hypot(rb, max(geom.form_roll_length(member), 0.0)))
+    rho = np.asarray(rho, dtype=float)
+    on_involute = rho >= r_start
+    rr = np.where(on_involute, rho, r_start)
+    psi = geom.half_thickness_angle(rr, member)
+    alpha = np.arccos(rb / rr)
+    dpsi = np.where(on_involute, -np.tan(alpha) ** 2 * rb / (rr**2 * np.sin(np.maximum(alpha, 1e-300))), 0.0)
+    return psi, dpsi, r_start
+
+
+def tooth_section(geom: GearPairGeometry, member: int, roll: np.ndarray) -> ToothSection:
+    """Load point data for contact at roll length ``roll`` from the member's own tangency point."""
+    rb = geom.base_radii[member]
+    rho = np.hypot(rb, roll)
+    psi, _, _ = _profile(geom, member, rho)
+    alpha = np.arccos(rb / rho)
+    return ToothSection(rho, alpha - psi, rho * np.cos(psi), rho * np.sin(psi))
+
+
+def tooth_compliance(geom: GearPairGeometry, member: int, roll, options: ComplianceOptions = ComplianceOptions()):
+    """Compliance per unit face width of one tooth, along the line of action [m²/N].
+
+    For a line load q [N/m] at roll length ``roll`` (from this member's tangency point) the
+    tooth deflects q·c along the line of action: bending + shear + axial compression of the
+    tooth as a cantilever built in at the root circle (potential-energy method, Yang & Lin 1987,
+    Tian 2004), plus the fillet foundation of Sainsot et al. (2004).
+
+    Returns
+    -------
+    ndarray
+        Compliance c(roll), same shape as ``roll``.
+    """
+    roll = np.asarray(roll, dtype=float)
+    mat = options.material(member)
+    e_beam = mat.plane_strain_modulus if options.plane_strain else mat.youngs_modulus
+    load = tooth_section(geom, member, roll.ravel())
+    cos_a, sin_a = np.cos(load.load_angle), np.sin(load.load_angle)
+    rf = geom.root_radii[member]
+    psi_f, _, r_start = _profile(geom, member, rf)
+    total = np.zeros_like(load.radius)
+    # Integrate over the section radius in two smooth pieces: fillet line, then involute.
+    for lo, hi in ((np.full_like(load.radius, rf), np.minimum(load.radius, r_start)),
+                   (np.minimum(load.radius, r_start), load.radius)):  # fmt: skip
+        half = (hi - lo) / 2
+        rho = (lo + hi)[:, None] / 2 + half[:, None] * _GAUSS_X[None, :]
+        psi, dpsi, _ = _profile(geom, member, rho)
+        y = rho * np.cos(psi)
+        h = rho * np.sin(psi)
+        dy = np.cos(psi) - rho * np.sin(psi) * dpsi  # dy/dρ along the centreline
+        moment = (load.height[:, None] - y) * cos_a[:, None] - load.half_thickness[:, None] * sin_a[:, None]
+        area, inertia = 2 * h, (2 * h) ** 3 / 12
+        integrand = (moment**2 / (e_beam * inertia)
+                     + SHEAR_FACTOR * cos_a[:, None] ** 2 / (mat.shear_modulus * area)
+                     + sin_a[:, None] ** 2 / (e_beam * area)) * dy  # fmt: skip
+        total += half * (integrand @ _GAUSS_W)
+    total += foundation_compliance(geom, member, load, options)
+    return total.reshape(roll.shape)
+
+
+def foundation_compliance(geom: GearPairGeometry, member: int, load: ToothSection, options: ComplianceOptions):
+    """Fillet-foundation compliance per unit face width, Sainsot, Velex & Duverger (2004).
+
+    1/k_f = cos²α_F / E · [L* (u_f/S_f)² + M* (u_f/S_f) + P* (1 + Q* tan²α_F)], with u_f the
+    distance from the root circle to where the line of force crosses the tooth centreline, S_f
+    the tooth thickness (arc) at the root circle, and L*, M*, P*, Q* polynomial fits in
+    h_f = r_f / r_int and θ_f (half the angular tooth thickness at the root circle).
+    """
+    rf = geom.root_radii[member]
+    psi_f, _, _ = _profile(geom, member, rf)
+    theta_f = float(psi_f)
+    s_f = 2 * rf * theta_f
+    h_f = rf / options.bore_radius(geom, member)
+    coeff = {k: a / theta_f**2 + b * h_f**2 + c * h_f / theta_f + d / theta_f + e * h_f + f
+             for k, (a, b, c, d, e, f) in SAINSOT_COEFFICIENTS.items()}  # fmt: skip
+    u_f = load.height - load.half_thickness * np.tan(load.load_angle) - rf
+    ratio = u_f / s_f
+    tan_a = np.tan(load.load_angle)
+    return np.cos(load.load_angle) ** 2 / options.material(member).youngs_modulus * (
+        coeff["L"] * ratio**2 + coeff["M"] * ratio + coeff["P"] * (1 + coeff["Q"] * tan_a**2))
+
+
+def hertz_compliance(geom: GearPairGeometry, s, line_load, options: ComplianceOptions = ComplianceOptions()):
+    """Secant Hertzian compliance δ_H/q of the line contact at roll length ``s`` from T1 [m²/N].
+
+    Weber–Banaschek flattening of each body down to its tooth centreline,
+    δ_i = 2q(1 − ν_i²)/(π E_i) [ln(2 h_i / b_H) − ν_i / (2(1 − ν_i))], with the Hertz
+    half-width b_H = sqrt(4 q R / (π E*)) (Johnson 1985, §4.2) from the radii of curvature of
+    the involutes in the normal section, ρ_i / cos β_b. It depends on the load through ln b_H.
+
+    Parameters
+    ----------
+    s : array_like
+        Roll length from the pinion's tangency point T1 [m].
+    line_load : array_like
+        Load per unit length of contact line q [N/m] (> 0).
+    """
+    s = np.asarray(s, dtype=float)
+    q = np.asarray(line_load, dtype=float)
+    cos_bb = math.cos(geom.base_helix_angle)
+    rolls = (s, geom.line_of_action_length - s)
+    radii = [r / cos_bb for r in rolls]
+    inv_e_star = sum((1 - options.material(i).poisson_ratio ** 2) / options.material(i).youngs_modulus for i in (0, 1))
+    r_eff = radii[0] * radii[1] / (radii[0] + radii[1])
+    b_h = np.sqrt(4 * q * r_eff * inv_e_star / math.pi)
+    out = np.zeros(np.broadcast(s, q).shape)
+    for i in (0, 1):
+        mat = options.material(i)
+        h = tooth_section(geom, i, rolls[i]).half_thickness
+        out = out + 2 * (1 - mat.poisson_ratio**2) / (math.pi * mat.youngs_modulus) * (
+            np.log(2 * h / b_h) - mat.poisson_ratio / (2 * (1 - mat.poisson_ratio)))
+    return out
+
+
+def coupling_length(geom: GearPairGeometry, member: int) -> float:
+    """Decay length λ of the face coupling [m]: the height of the operating pitch point above
+    the root circle, the lever arm over which a concentrated load spreads to the root."""
+    z1, z2 = geom.teeth
+    r_w = geom.operating_centre_distance * geom.teeth[member] / (z1 + z2)
+    return r_w - geom.root_radii[member]
+
+
+def face_coupling(face_width: float, face_cells: int, length: float, samples: int = 16) -> np.ndarray:
+    """Weights G[j, l] of the load on slice l in the deflection of slice j (rows sum to 1).
+
+    The slices are springs coupled by a shear layer (a Pasternak foundation): deflection w(y)
+    of a line load q(y) obeys w − λ² w'' = c q with free ends, w'(0) = w'(b) = 0. Its Green's
+    function cosh(y_</λ) cosh((b − y_>)/λ) / (λ sinh(b/λ)) decays as exp(−|y − η|/λ)/(2λ)
+    away from the ends (the exponential influence of Weber-type slice models). G is its mean
+    over slice j and slice l times the slice width: symmetric, and a uniform load gives every
+    slice exactly its own deflection c q.
+    """
+    dy = face_width / face_cells
+    t = (np.arange(face_cells * samples) + 0.5) * dy / samples  # sub-points, midpoint rule
+    lo, hi = np.minimum.outer(t, t) / length, (face_width - np.maximum.outer(t, t)) / length
+    d = face_width / length
+    green = np.exp(lo + hi - d) * (1 + np.exp(-2 * lo)) * (1 + np.exp(-2 * hi)) / (2 * length * (1 - np.exp(-2 * d)))
+    weights = green.reshape(face_cells, samples, face_cells, samples).mean(axis=(1, 3)) * dy
+    weights += np.diag(1.0 - weights.sum(axis=1))  # quadrature remainder on the diagonal: rows sum to 1
+    return weights

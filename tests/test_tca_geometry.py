@@ -140,7 +140,7 @@ def test_helical_contact_length_is_constant_at_integer_overlap():
     beta = math.degrees(math.asin(math.pi * m / b))  # εβ = 1
     g = GearPairGeometry(20, 40, m, helix_angle=beta, face_width=b)
     assert g.overlap_ratio == pytest.approx(1.0, rel=1e-12)
-    grid = contact_grid(g, roll_angles=32, face_cells=400)
-    total = np.bincount(grid.roll_index) * grid.length
+    grid = contact_grid(g, roll_angles=32, face_cells=20)
+    total = np.bincount(grid.roll_index, weights=grid.length)
     expected = b * g.transverse_contact_ratio / math.cos(g.base_helix_angle)
-    np.testing.assert_allclose(total, expected, rtol=3e-3)  # one cell in 400 per line end
+    np.testing.assert_allclose(total, expected, rtol=1e-9)  # cells cut exactly at the path ends

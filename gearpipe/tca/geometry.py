@@ -359,8 +359,10 @@ class ContactGrid:
     """Potential contact cells in the plane of action for a set of roll angles.
 
     The face is divided into ``face_cells`` transverse slices; a tooth pair's contact line
-    crosses slice j at one point, so each cell is (roll angle, tooth pair, slice). Cells outside
-    the path of contact are left out.
+    crosses slice j along a segment, so each cell is (roll angle, tooth pair, slice). A
+    segment cut by an end of the path of contact keeps only its part inside the path (its
+    length and centre are those of that part), so the total contact length varies smoothly
+    with roll angle; cells wholly outside are left out.
 
     Attributes
     ----------
@@ -369,9 +371,13 @@ class ContactGrid:
     roll_index, pair, slice : ndarray of int
         Roll angle number, tooth pair number and face slice of each cell.
     s, y : ndarray
-        Roll length from T1 [m] and face position [m] of each cell.
-    length : float
-        Length of contact line per cell, Δy / cos β_b [m].
+        Roll length from T1 [m] and face position [m] of the cell centre.
+    length : ndarray
+        Length of contact line of each cell (Δy / cos β_b where it is whole) [m].
+    slice_width : float
+        Δy [m].
+    roll_angles : ndarray
+        The roll angles of the grid [rad].
     """
 
     roll_angle: np.ndarray
@@ -380,7 +386,7 @@ class ContactGrid:
     slice: np.ndarray
     s: np.ndarray
     y: np.ndarray
-    length: float
+    length: np.ndarray
     slice_width: float
     roll_angles: np.ndarray = field(repr=False)
 
@@ -398,21 +404,29 @@ def contact_grid(geom: GearPairGeometry, roll_angles: int = 64, face_cells: int 
     s_a, s_e = geom.path_of_contact
     rb1 = geom.base_radii[0]
     beta_b = geom.base_helix_angle * (-1.0 if coast else 1.0)
+    tan_bb = math.tan(beta_b)
     dy = geom.face_width / face_cells
     y = (np.arange(face_cells) + 0.5) * dy
     cycle = 2 * math.pi / geom.pinion_teeth
     phi = np.arange(roll_angles) * cycle / roll_angles
     # Tooth pairs whose line can touch the path: enough to cover the path plus the helix shift.
-    shift = geom.face_width * abs(math.tan(beta_b))
-    k_lo = -int(math.ceil((s_e - s_a + shift) / geom.base_pitch)) - 1
-    k_hi = int(math.ceil(shift / geom.base_pitch)) + 1  # (the grid drops the pairs that miss the path)
-    k = np.arange(k_lo, k_hi + 1)
-    S = s_a + rb1 * phi[:, None, None] + k[None, :, None] * geom.base_pitch - y[None, None, :] * math.tan(beta_b)
-    # Closed at the start, open at the end: a pair leaving at s_E is the next pair entering at s_A.
-    inside = (S >= s_a - 1e-12 * geom.base_pitch) & (S < s_e - 1e-12 * geom.base_pitch)
-    i, p, j = np.nonzero(inside)
-    return ContactGrid(roll_angle=phi[i], roll_index=i, pair=k[p], slice=j, s=S[i, p, j], y=y[j],
-                       length=dy / math.cos(beta_b), slice_width=dy, roll_angles=phi)  # fmt: skip
+    shift = geom.face_width * abs(tan_bb)
+    k = np.arange(-int(math.ceil((s_e - s_a + shift) / geom.base_pitch)) - 1, int(math.ceil(shift / geom.base_pitch)) + 2)
+    S = s_a + rb1 * phi[:, None, None] + k[None, :, None] * geom.base_pitch - y[None, None, :] * tan_bb
+    ds = dy * abs(tan_bb)  # extent of one cell's segment along s
+    if ds > 0:
+        lo, hi = np.maximum(S - ds / 2, s_a), np.minimum(S + ds / 2, s_e)
+        fraction = np.clip((hi - lo) / ds, 0.0, 1.0)
+        centre = (lo + hi) / 2
+    else:
+        # Closed at the start, open at the end: a pair leaving at s_E is the next one entering at s_A.
+        fraction = ((S >= s_a - 1e-12 * geom.base_pitch) & (S < s_e - 1e-12 * geom.base_pitch)).astype(float)
+        centre = S
+    i, p, j = np.nonzero(fraction > 1e-9)
+    s_cell = centre[i, p, j]
+    y_cell = y[j] - (s_cell - S[i, p, j]) / tan_bb if ds > 0 else y[j]
+    return ContactGrid(roll_angle=phi[i], roll_index=i, pair=k[p], slice=j, s=s_cell, y=y_cell,
+                       length=fraction[i, p, j] * dy / math.cos(beta_b), slice_width=dy, roll_angles=phi)  # fmt: skip
 
 
 def plane_of_action_frame(geom: GearPairGeometry, coast: bool = False):

@@ -1,0 +1,245 @@
+"""Load distribution of a loaded tooth contact analysis and the contact-cell table it gives.
+
+At each roll angle the pinion turns by φ against the gear held fixed; cell i closes its initial
+separation g_i when φ λ_i exceeds it. The cell loads f ≥ 0 and the deflections w = C f obey
+
+    w_i = φ λ_i − g_i  where f_i > 0,      w_i ≥ φ λ_i − g_i  where f_i = 0,      Σ f_i λ_i = T,
+
+a linear complementarity problem (C symmetric positive definite) for a given φ. It is solved
+with scipy's NNLS (the LCP of a symmetric positive definite matrix is the NNLS problem
+min |R f − R⁻ᵀ d|, C = RᵀR); on the contact set it finds, the loads are affine in φ, which
+gives φ from the torque balance; the two steps repeat until the contact set stays the same.
+The Hertzian compliance depends on the cell loads and is updated by fixed-point iteration
+until the loads converge. docs/tca.md §3.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+import pandas as pd
+from scipy.linalg import cho_factor, cho_solve, solve_triangular
+from scipy.optimize import nnls
+
+from ..contact import Axis, GearPair
+from ..errors import GearpipeError
+from .compliance import ComplianceOptions, coupling_length, face_coupling, hertz_compliance, tooth_compliance
+from .geometry import FlankModifications, GearPairGeometry, Misalignment, contact_grid, plane_of_action_frame, separation
+
+TABLE_COLUMNS = ["roll_angle", "cell", "rx", "ry", "rz", "nx", "ny", "nz", "f", "e_loaded", "e_unloaded", "pinion_torque"]
+FLANKS = ("drive", "coast")
+
+
+@dataclass(frozen=True)
+class SolverOptions:
+    """Discretisation and convergence of the load distribution.
+
+    Attributes
+    ----------
+    roll_angles : int
+        Roll angles per mesh cycle.
+    face_cells : int
+        Slices across the face width (cells per contact line of a spur pair).
+    rtol : float
+        Convergence of the Hertz fixed-point iteration: largest change of a cell load relative
+        to the largest load.
+    max_iterations : int
+        Of the fixed-point and contact-set iterations each.
+    """
+
+    roll_angles: int = 64
+    face_cells: int = 50
+    rtol: float = 1e-10
+    max_iterations: int = 100
+
+
+def _lcp(C: np.ndarray, d: np.ndarray) -> np.ndarray:
+    """f ≥ 0 with C f − d ≥ 0 and f·(C f − d) = 0, by NNLS on the Cholesky factor of C."""
+    R = np.linalg.cholesky(C).T  # C = RᵀR
+    f, _ = nnls(R, solve_triangular(R, d, trans="T"), maxiter=50 * len(d))
+    return f
+
+
+def solve_roll_angle(C_tooth: np.ndarray, hertz, gap: np.ndarray, arm: np.ndarray, blocks: list[np.ndarray],
+                     torque: float, options: SolverOptions):
+    """Cell loads and pinion rotation φ at one roll angle.
+
+    Parameters
+    ----------
+    C_tooth : ndarray
+        Load-independent compliance matrix [m/N] (tooth bending, shear, compression, foundation).
+    hertz : callable
+        ``hertz(f)`` → diagonal Hertzian compliance [m/N] of the cells at loads ``f``.
+    gap, arm : ndarray
+        Initial separation [m] and rotation radius λ_i [m] of each cell.
+    blocks : list of ndarray
+        Cell indices of each tooth pair (C is block diagonal over them).
+
+    Returns
+    -------
+    f, phi, iterations
+    """
+    f = np.full(len(gap), torque / arm.sum() / 1.0)  # start: load shared evenly
+    phi = None
+    for iteration in range(1, options.max_iterations + 1):
+        C = C_tooth + np.diag(hertz(f))
+        f_new, phi_new = _contact_set_solve(C, gap, arm, blocks, torque, options, f > 0 if phi is not None else None)
+        change = np.max(np.abs(f_new - f)) / np.max(f_new)
+        f, phi = f_new, phi_new
+        if change < options.rtol:
+            return f, phi, iteration
+    raise GearpipeError(f"load distribution: the Hertz fixed-point iteration did not converge in {options.max_iterations} "
+                        f"iterations (last relative change {change:.2e})")  # fmt: skip
+
+
+def _contact_set_solve(C, gap, arm, blocks, torque, options, active=None):
+    """Loads and φ for a fixed compliance matrix: alternate NNLS (contact set) and torque balance."""
+    if active is None:
+        active = gap <= gap.min() + 1e-15  # first contact
+    for _ in range(options.max_iterations):
+        # On the contact set A: C_AA f_A = φ λ_A − g_A, so f_A = φ u − v; Σ λ f = T gives φ.
+        A = np.flatnonzero(active)
+        factor = cho_factor(C[np.ix_(A, A)])
+        u, v = cho_solve(factor, arm[A]), cho_solve(factor, gap[A])
+        phi = (torque + arm[A] @ v) / (arm[A] @ u)
+        f = np.zeros(len(gap))
+        for b in blocks:  # at a given φ the tooth pairs are independent problems
+            f[b] = _lcp(C[np.ix_(b, b)], phi * arm[b] - gap[b])
+        new_active = f > 0
+        if np.array_equal(new_active, active):
+            f[A] = phi * u - v  # the exact solution on this contact set
+            return f, phi
+        active = new_active
+        if not active.any():
+            active = gap <= gap.min() + 1e-15
+    raise GearpipeError("load distribution: the contact set did not settle")
+
+
+@dataclass(frozen=True)
+class LoadCase:
+    """One load case of a loaded TCA.
+
+    Attributes
+    ----------
+    pinion_torque : float
+        T [N m] (> 0) on the loaded flank.
+    flank : str
+        ``"drive"`` (pinion driving) or ``"coast"`` (the pair loaded the other way, on the back
+        flanks).
+    modifications : FlankModifications
+        Of the loaded flank.
+    misalignment : Misalignment
+    """
+
+    pinion_torque: float
+    flank: str = "drive"
+    modifications: FlankModifications = FlankModifications()
+    misalignment: Misalignment = Misalignment()
+
+    def __post_init__(self):
+        if not self.pinion_torque > 0:
+            raise GearpipeError(f"pinion_torque: {self.pinion_torque:g} N m is not positive")
+        if self.flank not in FLANKS:
+            raise GearpipeError(f"flank: {self.flank!r}, expected 'drive' or 'coast'")
+
+
+@dataclass(frozen=True)
+class LoadedContact:
+    """Result of a loaded tooth contact analysis of one load case and flank.
+
+    Attributes
+    ----------
+    cells : pandas.DataFrame
+        One row per (roll angle, cell) with the contact-table columns plus ``pair``, ``slice``,
+        ``s`` (roll length from T1), ``y`` (face position), ``gap`` (initial separation),
+        ``length`` (contact-line length of the cell) and ``flank``.
+    per_roll_angle : pandas.DataFrame
+        ``roll_angle``, ``phi`` (pinion rotation), ``e_loaded``, ``e_unloaded``, ``k_m``
+        (F/(e_loaded − e_unloaded)), ``total_force``, ``pairs_in_contact``, ``iterations``.
+    """
+
+    geometry: GearPairGeometry
+    load_case: LoadCase
+    cells: pd.DataFrame = field(repr=False)
+    per_roll_angle: pd.DataFrame = field(repr=False)
+
+    def to_pandas(self) -> pd.DataFrame:
+        """The contact-cell table in the format :func:`gearpipe.contact.read_contact_table` reads
+        (its columns plus ``flank``)."""
+        return self.cells[TABLE_COLUMNS + ["flank"]].copy()
+
+
+def loaded_contact(geom: GearPairGeometry, load_case: LoadCase, compliance: ComplianceOptions = ComplianceOptions(),
+                   solver: SolverOptions = SolverOptions()) -> LoadedContact:
+    """Loaded tooth contact analysis of an involute spur or helical pair for one load case."""
+    coast = load_case.flank == "coast"
+    geom.check_modifications(load_case.modifications)
+    grid = contact_grid(geom, solver.roll_angles, solver.face_cells, coast=coast)
+    beta_b = geom.base_helix_angle * (-1.0 if coast else 1.0)
+    cos_bb = math.cos(beta_b)
+    gap = separation(geom, grid.s, grid.y, load_case.modifications, load_case.misalignment, coast=coast)
+    L = geom.line_of_action_length
+    # Tooth compliance per unit width, in the transverse plane; the slice's normal deflection
+    # is cos β_b of its transverse one under cos β_b of the normal load.
+    c_tooth = [tooth_compliance(geom, 0, grid.s, compliance), tooth_compliance(geom, 1, L - grid.s, compliance)]
+    coupling = [face_coupling(geom.face_width, solver.face_cells, coupling_length(geom, m)) if compliance.coupling
+                else np.eye(solver.face_cells) for m in (0, 1)]  # fmt: skip
+    arm_nominal = geom.base_radii[0] * cos_bb  # λ of every cell: the base radius on the normal
+    t1, u, ez = plane_of_action_frame(geom, coast)
+    normal = cos_bb * u + math.sin(beta_b) * ez
+    torque = load_case.pinion_torque
+    rows = []
+    loads = np.zeros(len(gap))
+    for i in range(solver.roll_angles):
+        idx = np.flatnonzero(grid.roll_index == i)
+        pair = grid.pair[idx]
+        C = np.zeros((len(idx), len(idx)))
+        blocks = []
+        for k in np.unique(pair):
+            b = np.flatnonzero(pair == k)
+            j = grid.slice[idx[b]]
+            for m in (0, 1):
+                root = np.sqrt(c_tooth[m][idx[b]])
+                C[np.ix_(b, b)] += cos_bb**2 * np.outer(root, root) * coupling[m][np.ix_(j, j)] / grid.slice_width
+            blocks.append(b)
+        s, length = grid.s[idx], grid.length[idx]
+        q_floor = torque / arm_nominal / length.sum() * 1e-3  # open cells: a small line load
+
+        def hertz(f):
+            q = np.maximum(f / length, q_floor)
+            return hertz_compliance(geom, s, q, compliance) / length
+
+        arm = np.full(len(idx), arm_nominal)
+        f, phi, iterations = solve_roll_angle(C, hertz, gap[idx], arm, blocks, torque, solver)
+        loads[idx] = f
+        e_unloaded = float(np.min(gap[idx] / arm)) * arm_nominal
+        e_loaded = phi * arm_nominal
+        rows.append((grid.roll_angles[i], phi, e_loaded, e_unloaded, f.sum() / (e_loaded - e_unloaded), f.sum(),
+                     len(np.unique(pair[f > 0])), iterations))  # fmt: skip
+    per = pd.DataFrame(rows, columns=["roll_angle", "phi", "e_loaded", "e_unloaded", "k_m", "total_force",
+                                      "pairs_in_contact", "iterations"])  # fmt: skip
+    position = t1[None, :] + grid.s[:, None] * u[None, :] + (grid.y - geom.face_width / 2)[:, None] * ez[None, :]
+    cell_number = np.concatenate([np.arange(n) for n in np.bincount(grid.roll_index, minlength=solver.roll_angles)])
+    cells = pd.DataFrame({
+        "roll_angle": grid.roll_angle, "cell": cell_number,
+        "rx": position[:, 0], "ry": position[:, 1], "rz": position[:, 2],
+        "nx": np.full(len(gap), normal[0]), "ny": np.full(len(gap), normal[1]), "nz": np.full(len(gap), normal[2]),
+        "f": loads,
+        "e_loaded": per["e_loaded"].to_numpy()[grid.roll_index],
+        "e_unloaded": per["e_unloaded"].to_numpy()[grid.roll_index],
+        "pinion_torque": float(torque),
+        "flank": load_case.flank,
+        "pair": grid.pair, "slice": grid.slice, "s": grid.s, "y": grid.y, "gap": gap, "length": grid.length,
+    })  # fmt: skip
+    return LoadedContact(geom, load_case, cells, per)
+
+
+def contact_pair(geom: GearPairGeometry, pinion_inertia: float, gear_inertia: float, backlash: float,
+                 damping_ratio: float) -> GearPair:
+    """The :class:`~gearpipe.contact.GearPair` in the frame of the tables this module writes:
+    pinion axis z through the origin, gear axis z through (a, 0, 0)."""
+    a = geom.operating_centre_distance
+    return GearPair(geom.pinion_teeth, geom.gear_teeth, pinion_inertia, gear_inertia, backlash, damping_ratio,
+                    Axis((0.0, 0.0, 0.0), (0.0, 0.0, 1.0)), Axis((a, 0.0, 0.0), (0.0, 0.0, 1.0)))  # fmt: skip

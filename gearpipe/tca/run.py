@@ -1,0 +1,73 @@
+"""One load case and flank from plain mappings (as a config or a command line gives them) to a
+contact-cell table on disk: the entry point the ``tca`` rule and subcommand call."""
+
+from __future__ import annotations
+
+from dataclasses import fields
+from pathlib import Path
+from typing import Mapping
+
+from ..errors import GearpipeError
+from ..sample_data import write_csv
+from .compliance import ComplianceOptions, Material
+from .geometry import FlankModifications, GearPairGeometry, Misalignment
+from .load_distribution import LoadCase, LoadedContact, SolverOptions, loaded_contact
+
+
+def _build(cls, data: Mapping | None, what: str):
+    """``cls(**data)`` with unknown keys reported by name."""
+    data = dict(data or {})
+    known = {f.name for f in fields(cls)}
+    unknown = sorted(set(data) - known)
+    if unknown:
+        raise GearpipeError(f"{what}.{unknown[0]}: unknown parameter (known: {', '.join(sorted(known))})")
+    return cls(**data)
+
+
+def compliance_options(data: Mapping | None) -> ComplianceOptions:
+    """ComplianceOptions from a mapping; ``pinion_material`` / ``gear_material`` (or ``material``
+    for both) are mappings of ``youngs_modulus`` and ``poisson_ratio``."""
+    data = dict(data or {})
+    both = data.pop("material", None)
+    for member in ("pinion_material", "gear_material"):
+        given = data.get(member, both)
+        data[member] = _build(Material, given, f"compliance.{member}") if given is not None else Material()
+    return _build(ComplianceOptions, data, "compliance")
+
+
+def tca(geometry: Mapping, pinion_torque: float, flank: str = "drive", *, modifications: Mapping | None = None,
+        misalignment: Mapping | None = None, compliance: Mapping | None = None, solver: Mapping | None = None,
+        out: str | Path | None = None) -> LoadedContact:
+    """Loaded tooth contact analysis of one load case and flank; writes the table to ``out``.
+
+    Parameters
+    ----------
+    geometry : mapping
+        Fields of :class:`GearPairGeometry` (teeth, module, angles in degrees, lengths in m).
+    pinion_torque : float
+        [N m] on the loaded flank.
+    flank : {"drive", "coast"}
+    modifications, misalignment, compliance, solver : mapping, optional
+        Fields of :class:`FlankModifications`, :class:`Misalignment`, :class:`ComplianceOptions`
+        (with materials as mappings), :class:`SolverOptions`.
+    out : path, optional
+        CSV (``.csv``) or Parquet (``.parquet``) file for the contact-cell table.
+
+    Returns
+    -------
+    LoadedContact
+    """
+    geom = _build(GearPairGeometry, geometry, "geometry")
+    case = LoadCase(float(pinion_torque), flank, _build(FlankModifications, modifications, "modifications"),
+                    _build(Misalignment, misalignment, "misalignment"))  # fmt: skip
+    result = loaded_contact(geom, case, compliance_options(compliance), _build(SolverOptions, solver, "solver"))
+    if out is not None:
+        out = Path(out)
+        if out.suffix == ".parquet":
+            out.parent.mkdir(parents=True, exist_ok=True)
+            tmp = out.with_name(f".{out.name}.tmp")
+            result.to_pandas().to_parquet(tmp, index=False)
+            tmp.replace(out)
+        else:
+            write_csv(result.to_pandas(), out)
+    return result

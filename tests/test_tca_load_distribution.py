@@ -174,7 +174,13 @@ def test_coast_flank_is_the_mirror_image(tmp_path):
     pair = contact_pair(g, 2e-3, 1.6e-2, 20e-6, 0.03)
     cells = read_contact_table(write_csv(coast.to_pandas(), tmp_path / "coast.csv"), pair)
     assert set(pd.read_csv(tmp_path / "coast.csv")["flank"]) == {"coast"}
-    np.testing.assert_allclose(condense(cells, pair)["lambda_p"], g.base_radii[0] * math.cos(g.base_helix_angle), rtol=1e-12)
+    c = condense(cells, pair)
+    np.testing.assert_allclose(c["lambda_p"], g.base_radii[0] * math.cos(g.base_helix_angle), rtol=1e-12)
+    np.testing.assert_allclose(c["lambda_g"], g.base_radii[1] * math.cos(g.base_helix_angle), rtol=1e-12)
+    # In the real frame: the coast line of action is the mirror of the drive one in the plane
+    # of the axes (x–z), and the recorded normal (the load on the pinion) points back to it.
+    d = condense(read_contact_table(write_csv(same.to_pandas(), tmp_path / "drive.csv"), pair), pair)
+    np.testing.assert_allclose(c[["loa_x", "loa_y"]].mean(), [-d["loa_x"].mean(), d["loa_y"].mean()], rtol=1e-9)
 
 
 def test_regeneration_is_bit_identical(tmp_path):

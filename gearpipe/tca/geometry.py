@@ -429,13 +429,12 @@ def contact_grid(geom: GearPairGeometry, roll_angles: int = 64, face_cells: int 
                        length=fraction[i, p, j] * dy / math.cos(beta_b), slice_width=dy, roll_angles=phi)  # fmt: skip
 
 
-def plane_of_action_frame(geom: GearPairGeometry, coast: bool = False):
+def plane_of_action_frame(geom: GearPairGeometry):
     """Frame of the table: pinion axis z through the origin, gear axis z through (a, 0, 0).
 
-    Returns the pinion tangency point T1, the transverse line-of-action direction u and the
-    axial unit vector; a point of the plane of action is T1 + s u + (y − b/2) e_z. The coast
-    flank is written in the frame mirrored in the plane of the axes, where it is a drive flank
-    (docs/tca.md §4), so both tables condense with the same axes.
+    Returns the pinion tangency point T1, the transverse line-of-action direction u of the
+    drive flank and the axial unit vector; a point of the plane of action is
+    T1 + s u + (y − b/2) e_z.
     """
     alpha = geom.working_pressure_angle
     rb1 = geom.base_radii[0]

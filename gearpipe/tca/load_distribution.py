@@ -171,14 +171,69 @@ class LoadedContact:
         return self.cells[TABLE_COLUMNS + ["flank"]].copy()
 
 
+@dataclass(frozen=True)
+class Placement:
+    """Where the cells of a grid are in the table's frame.
+
+    Attributes
+    ----------
+    roll_angle : ndarray
+        Pinion roll angle of each cell [rad] (one mesh cycle 2π/N_p).
+    position, normal : ndarray (n, 3)
+        Cell positions [m] and unit normals along the load on the gear (drive) or on the pinion
+        (coast), so that the rotation radii λp, λg are positive on either flank.
+    arm : ndarray
+        λ_i = n_i · (j_p × (r_i − a_p)) [m]: the normal approach per unit pinion rotation.
+    arm_nominal : float
+        λ with which the rotation φ is written as a TE along the line of action [m].
+    """
+
+    roll_angle: np.ndarray
+    position: np.ndarray
+    normal: np.ndarray
+    arm: np.ndarray
+    arm_nominal: float
+
+
+#: The mirror in the plane of the axes (y → −y in the table frame of an involute pair).
+MIRROR = np.array([1.0, -1.0, 1.0])
+
+
+def involute_placement(geom: GearPairGeometry, grid, coast: bool) -> Placement:
+    """Cells of an involute pair in the plane of action (frame: ``plane_of_action_frame``).
+
+    The coast flank is computed as the drive flank of the mirror-image pair (docs/tca.md §4);
+    its cells are mirrored back into the real frame and the normal reversed (the load the gear
+    puts on the pinion), which keeps λp = r_b1 cos β_b and λg = r_b2 cos β_b positive.
+    """
+    beta_b = geom.base_helix_angle * (-1.0 if coast else 1.0)
+    t1, u, ez = plane_of_action_frame(geom)
+    normal = math.cos(beta_b) * u + math.sin(beta_b) * ez
+    position = t1[None, :] + grid.s[:, None] * u[None, :] + (grid.y - geom.face_width / 2)[:, None] * ez[None, :]
+    normal = np.repeat(normal[None, :], len(grid.s), axis=0)
+    if coast:
+        position, normal = position * MIRROR, -normal * MIRROR
+    arm = geom.base_radii[0] * math.cos(beta_b)  # λ of every cell: the base radius on the normal
+    return Placement(grid.roll_angle, position, normal, np.full(len(grid.s), arm), arm)
+
+
 def loaded_contact(geom: GearPairGeometry, load_case: LoadCase, compliance: ComplianceOptions = ComplianceOptions(),
-                   solver: SolverOptions = SolverOptions()) -> LoadedContact:
-    """Loaded tooth contact analysis of an involute spur or helical pair for one load case."""
+                   solver: SolverOptions = SolverOptions(), placement=involute_placement) -> LoadedContact:
+    """Loaded tooth contact analysis of one load case.
+
+    Parameters
+    ----------
+    geom : GearPairGeometry
+        The involute pair, or the virtual cylindrical pair of a bevel or hypoid pair, whose
+        plane of action gives the cells, separations and compliance.
+    placement : callable
+        ``placement(geom, grid, coast)`` → :class:`Placement`: the cells in the table's frame
+        and their rotation radii (default: the involute pair itself).
+    """
     coast = load_case.flank == "coast"
     geom.check_modifications(load_case.modifications)
     grid = contact_grid(geom, solver.roll_angles, solver.face_cells, coast=coast)
-    beta_b = geom.base_helix_angle * (-1.0 if coast else 1.0)
-    cos_bb = math.cos(beta_b)
+    cos_bb = math.cos(geom.base_helix_angle)
     gap = separation(geom, grid.s, grid.y, load_case.modifications, load_case.misalignment, coast=coast)
     L = geom.line_of_action_length
     # Tooth compliance per unit width, in the transverse plane; the slice's normal deflection
@@ -186,9 +241,7 @@ def loaded_contact(geom: GearPairGeometry, load_case: LoadCase, compliance: Comp
     c_tooth = [tooth_compliance(geom, 0, grid.s, compliance), tooth_compliance(geom, 1, L - grid.s, compliance)]
     coupling = [face_coupling(geom.face_width, solver.face_cells, coupling_length(geom, m)) if compliance.coupling
                 else np.eye(solver.face_cells) for m in (0, 1)]  # fmt: skip
-    arm_nominal = geom.base_radii[0] * cos_bb  # λ of every cell: the base radius on the normal
-    t1, u, ez = plane_of_action_frame(geom, coast)
-    normal = cos_bb * u + math.sin(beta_b) * ez
+    where = placement(geom, grid, coast)
     torque = load_case.pinion_torque
     rows = []
     loads = np.zeros(len(gap))
@@ -204,28 +257,26 @@ def loaded_contact(geom: GearPairGeometry, load_case: LoadCase, compliance: Comp
                 root = np.sqrt(c_tooth[m][idx[b]])
                 C[np.ix_(b, b)] += cos_bb**2 * np.outer(root, root) * coupling[m][np.ix_(j, j)] / grid.slice_width
             blocks.append(b)
-        s, length = grid.s[idx], grid.length[idx]
-        q_floor = torque / arm_nominal / length.sum() * 1e-3  # open cells: a small line load
+        s, length, arm = grid.s[idx], grid.length[idx], where.arm[idx]
+        q_floor = torque / arm.mean() / length.sum() * 1e-3  # open cells: a small line load
 
         def hertz(f):
             q = np.maximum(f / length, q_floor)
             return hertz_compliance(geom, s, q, compliance) / length
 
-        arm = np.full(len(idx), arm_nominal)
         f, phi, iterations = solve_roll_angle(C, hertz, gap[idx], arm, blocks, torque, solver)
         loads[idx] = f
-        e_unloaded = float(np.min(gap[idx] / arm)) * arm_nominal
-        e_loaded = phi * arm_nominal
-        rows.append((grid.roll_angles[i], phi, e_loaded, e_unloaded, f.sum() / (e_loaded - e_unloaded), f.sum(),
+        e_unloaded = float(np.min(gap[idx] / arm)) * where.arm_nominal
+        e_loaded = phi * where.arm_nominal
+        rows.append((where.roll_angle[idx[0]], phi, e_loaded, e_unloaded, f.sum() / (e_loaded - e_unloaded), f.sum(),
                      len(np.unique(pair[f > 0])), iterations))  # fmt: skip
     per = pd.DataFrame(rows, columns=["roll_angle", "phi", "e_loaded", "e_unloaded", "k_m", "total_force",
                                       "pairs_in_contact", "iterations"])  # fmt: skip
-    position = t1[None, :] + grid.s[:, None] * u[None, :] + (grid.y - geom.face_width / 2)[:, None] * ez[None, :]
     cell_number = np.concatenate([np.arange(n) for n in np.bincount(grid.roll_index, minlength=solver.roll_angles)])
     cells = pd.DataFrame({
-        "roll_angle": grid.roll_angle, "cell": cell_number,
-        "rx": position[:, 0], "ry": position[:, 1], "rz": position[:, 2],
-        "nx": np.full(len(gap), normal[0]), "ny": np.full(len(gap), normal[1]), "nz": np.full(len(gap), normal[2]),
+        "roll_angle": where.roll_angle, "cell": cell_number,
+        "rx": where.position[:, 0], "ry": where.position[:, 1], "rz": where.position[:, 2],
+        "nx": where.normal[:, 0], "ny": where.normal[:, 1], "nz": where.normal[:, 2],
         "f": loads,
         "e_loaded": per["e_loaded"].to_numpy()[grid.roll_index],
         "e_unloaded": per["e_unloaded"].to_numpy()[grid.roll_index],

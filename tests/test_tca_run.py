@@ -48,3 +48,24 @@ def test_bad_input_is_one_line_naming_the_parameter(kwargs, message):
     args = {**dict(geometry=GEOMETRY, pinion_torque=150.0, solver=SOLVER), **kwargs}
     with pytest.raises(GearpipeError, match=message):
         tca(**args)
+
+
+def test_tca_of_the_baseline_hypoid_from_the_config(tmp_path):
+    # Reference: the config's gear pair (axes) condenses the table; conjugacy gives
+    # λgm/λpm = N_g/N_p = 4.3 (MODEL.md §4).
+    from gearpipe.sample_data import HYPOID_MEAN_POINT, HYPOID_PAIR
+
+    from gearpipe.config import load_config
+    from pathlib import Path
+
+    pair = load_config(Path(__file__).resolve().parents[1] / "config" / "config.yaml").gear_pair
+    axes = {name: {"point": list(getattr(pair, name).point), "direction": list(getattr(pair, name).direction)}
+            for name in ("pinion_axis", "gear_axis")}  # fmt: skip
+    geometry = {"pinion_teeth": 10, "gear_teeth": 43, **axes, "mean_point": list(HYPOID_MEAN_POINT)}
+    path = tmp_path / "T125.csv"
+    tca(geometry, 125.0, modifications={"lead_crowning": 40e-6, "profile_crowning": 15e-6}, solver=SOLVER, out=path)
+    c = condense(read_contact_table(path, pair), pair)
+    np.testing.assert_allclose(c["lambda_g"] / c["lambda_p"], 4.3, rtol=1e-9)
+    assert pair.pinion_axis == HYPOID_PAIR.pinion_axis
+    with pytest.raises(GearpipeError, match=r"^geometry\.gear_axis: "):
+        tca({**geometry, "gear_axis": [0, 1, 0]}, 125.0, solver=SOLVER)

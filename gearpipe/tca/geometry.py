@@ -112,6 +112,9 @@ class GearPairGeometry:
         r_a [m]; None for the standard value.
     centre_distance : float or None
         Operating centre distance a [m]; None for zero backlash (a from inv α_wt).
+    virtual : bool
+        The virtual cylindrical pair of a bevel or hypoid pair (ISO 10300): tooth numbers
+        need not be whole.
     """
 
     pinion_teeth: int
@@ -127,11 +130,12 @@ class GearPairGeometry:
     pinion_tip_radius: float | None = None
     gear_tip_radius: float | None = None
     centre_distance: float | None = None
+    virtual: bool = False
 
     def __post_init__(self):
         for name in ("pinion_teeth", "gear_teeth"):
             z = getattr(self, name)
-            if int(z) != z or z < 5:
+            if (int(z) != z and not self.virtual) or z < 5:
                 raise GearpipeError(f"{name}: {z} is not a whole number of teeth ≥ 5")
         for name in ("normal_module", "face_width"):
             if not getattr(self, name) > 0:
@@ -148,8 +152,8 @@ class GearPairGeometry:
 
     # ---- derived quantities ---------------------------------------------------------------
     @property
-    def teeth(self) -> tuple[int, int]:
-        return int(self.pinion_teeth), int(self.gear_teeth)
+    def teeth(self) -> tuple[float, float]:
+        return self.pinion_teeth, self.gear_teeth
 
     @property
     def shifts(self) -> tuple[float, float]:
@@ -265,7 +269,7 @@ class GearPairGeometry:
             # Undercut: the rack's straight flank ends below the base tangency point (ISO 21771).
             if self.form_roll_length(i) < -1e-12 * self.normal_module:
                 z_min = 2 * (self.addendum_factor - self.shifts[i]) * math.cos(self.beta) / math.sin(self.alpha_t) ** 2
-                raise GearpipeError(f"{name}_shift: {name} with {self.teeth[i]} teeth and x = {self.shifts[i]:g} is "
+                raise GearpipeError(f"{name}_shift: {name} with {self.teeth[i]:.4g} teeth and x = {self.shifts[i]:g} is "
                                     f"undercut (needs ≥ {z_min:.1f} teeth or more profile shift)")  # fmt: skip
             ra = self.tip_radii[i]
             if ra <= self.base_radii[i]:

@@ -7,10 +7,12 @@ from dataclasses import fields
 from pathlib import Path
 from typing import Mapping
 
+from ..contact import Axis
 from ..errors import GearpipeError
 from ..sample_data import write_csv
 from .compliance import ComplianceOptions, Material
 from .geometry import FlankModifications, GearPairGeometry, Misalignment
+from .hypoid import HypoidGeometry, hypoid_contact
 from .load_distribution import LoadCase, LoadedContact, SolverOptions, loaded_contact
 
 
@@ -22,6 +24,22 @@ def _build(cls, data: Mapping | None, what: str):
     if unknown:
         raise GearpipeError(f"{what}.{unknown[0]}: unknown parameter (known: {', '.join(sorted(known))})")
     return cls(**data)
+
+
+def gear_geometry(data: Mapping) -> GearPairGeometry | HypoidGeometry:
+    """An involute pair, or a bevel/hypoid pair when the mapping has axes (``pinion_axis``,
+    ``gear_axis`` as ``{point, direction}`` like the config's gear pair) and a ``mean_point``."""
+    data = dict(data)
+    if "pinion_axis" not in data and "gear_axis" not in data and "mean_point" not in data:
+        return _build(GearPairGeometry, data, "geometry")
+    for name in ("pinion_axis", "gear_axis"):
+        axis = data.get(name)
+        if not isinstance(axis, Mapping) or set(axis) != {"point", "direction"}:
+            raise GearpipeError(f"geometry.{name}: expected a mapping with point and direction")
+        data[name] = Axis(tuple(float(v) for v in axis["point"]), tuple(float(v) for v in axis["direction"]))
+    if "mean_point" in data:
+        data["mean_point"] = tuple(float(v) for v in data["mean_point"])
+    return _build(HypoidGeometry, data, "geometry")
 
 
 def compliance_options(data: Mapping | None) -> ComplianceOptions:
@@ -43,7 +61,8 @@ def tca(geometry: Mapping, pinion_torque: float, flank: str = "drive", *, modifi
     Parameters
     ----------
     geometry : mapping
-        Fields of :class:`GearPairGeometry` (teeth, module, angles in degrees, lengths in m).
+        Fields of :class:`GearPairGeometry` (teeth, module, angles in degrees, lengths in m),
+        or of :class:`~gearpipe.tca.hypoid.HypoidGeometry` (see :func:`gear_geometry`).
     pinion_torque : float
         [N m] on the loaded flank.
     flank : {"drive", "coast"}
@@ -57,10 +76,11 @@ def tca(geometry: Mapping, pinion_torque: float, flank: str = "drive", *, modifi
     -------
     LoadedContact
     """
-    geom = _build(GearPairGeometry, geometry, "geometry")
+    geom = gear_geometry(geometry)
     case = LoadCase(float(pinion_torque), flank, _build(FlankModifications, modifications, "modifications"),
                     _build(Misalignment, misalignment, "misalignment"))  # fmt: skip
-    result = loaded_contact(geom, case, compliance_options(compliance), _build(SolverOptions, solver, "solver"))
+    run = hypoid_contact if isinstance(geom, HypoidGeometry) else loaded_contact
+    result = run(geom, case, compliance_options(compliance), _build(SolverOptions, solver, "solver"))
     if out is not None:
         out = Path(out)
         if out.suffix == ".parquet":

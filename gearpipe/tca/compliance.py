@@ -141,7 +141,7 @@ def tooth_compliance(geom: GearPairGeometry, member: int, roll, options: Complia
     load = tooth_section(geom, member, roll.ravel())
     cos_a, sin_a = np.cos(load.load_angle), np.sin(load.load_angle)
     rf = geom.root_radii[member]
-    psi_f, _, r_start = _profile(geom, member, rf)
+    r_start = _profile(geom, member, rf)[2]
     total = np.zeros_like(load.radius)
     # Integrate over the section radius in two smooth pieces: fillet line, then involute.
     for lo, hi in ((np.full_like(load.radius, rf), np.minimum(load.radius, r_start)),

@@ -9,7 +9,7 @@ pointed-tip limits from generation by the basic rack (ISO 53 / ISO 21771).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -446,7 +446,3 @@ def plane_of_action_frame(geom: GearPairGeometry):
     t1 = rb1 * np.array([math.cos(alpha), -math.sin(alpha), 0.0])
     return t1, u, np.array([0.0, 0.0, 1.0])
 
-
-def with_changes(geom: GearPairGeometry, **changes) -> GearPairGeometry:
-    """A copy of ``geom`` with ``changes`` (re-validated)."""
-    return replace(geom, **changes)

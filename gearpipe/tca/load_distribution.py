@@ -81,7 +81,7 @@ def solve_roll_angle(C_tooth: np.ndarray, hertz, gap: np.ndarray, arm: np.ndarra
     -------
     f, phi, iterations
     """
-    f = np.full(len(gap), torque / arm.sum() / 1.0)  # start: load shared evenly
+    f = np.full(len(gap), torque / arm.sum())  # start: load shared evenly
     phi = None
     for iteration in range(1, options.max_iterations + 1):
         C = C_tooth + np.diag(hertz(f))

@@ -78,7 +78,7 @@ def loads(tmp_path_factory):
 
 def test_cells_are_conjugate_and_balance_the_torque_about_the_crossed_axes(loads):
     # Reference: conjugate action, n · (v_p − v_g) = 0, gives λg/λp = N_g/N_p at every cell
-    # (Eq. 4), so λgm/λpm = 4.3 (MODEL.md §4); the torque balance is about the real pinion axis.
+    # (Eq. 4), so λgm/λpm = 4.3 (Wang, Lim & Li 2007, §4); the torque balance is about the real pinion axis.
     for torque, (result, cells, c, groups) in loads.items():
         n = cells[["nx", "ny", "nz"]].to_numpy()
         r = cells[["rx", "ry", "rz"]].to_numpy()
@@ -93,7 +93,7 @@ def test_cells_are_conjugate_and_balance_the_torque_about_the_crossed_axes(loads
 
 
 def test_hypoid_trends_with_load(loads):
-    # Reference: MODEL.md §4 / Wang, Lim & Li: with load, k_mm grows and the peak-to-peak of k~
+    # Reference: Wang, Lim & Li (2007), trends of TCA data: with load, k_mm grows and the peak-to-peak of k~
     # shrinks; the unloaded TE (ease-off alone) does not depend on load.
     (_, _, light, g_light), (_, _, heavy, g_heavy) = loads[125.0], loads[1000.0]
     assert g_heavy.k_mm > 1.5 * g_light.k_mm

@@ -52,7 +52,7 @@ def test_bad_input_is_one_line_naming_the_parameter(kwargs, message):
 
 def test_tca_of_the_baseline_hypoid_from_the_config(tmp_path):
     # Reference: the config's gear pair (axes) condenses the table; conjugacy gives
-    # λgm/λpm = N_g/N_p = 4.3 (MODEL.md §4).
+    # λgm/λpm = N_g/N_p = 4.3 (Wang, Lim & Li 2007).
     from gearpipe.sample_data import HYPOID_MEAN_POINT, HYPOID_PAIR
 
     from gearpipe.config import load_config

@@ -1,0 +1,63 @@
+"""The engineer's contact-pattern plot (load over the flank) and the loaded TE per load."""
+
+from __future__ import annotations
+
+from typing import Mapping
+
+import numpy as np
+import pandas as pd
+
+from ..figures import save_figure  # noqa: F401 - sets the Agg backend; re-exported for callers
+from .load_distribution import LoadedContact
+
+import matplotlib.pyplot as plt  # noqa: E402 - after the backend is set
+
+
+def contact_pattern(result: LoadedContact) -> pd.DataFrame:
+    """Line load of every loaded cell at its place on the flank.
+
+    Returns
+    -------
+    DataFrame
+        ``roll_angle``, ``pair``, ``s`` (roll length from T1 along the path of contact: the
+        pinion's profile from root to tip) [m], ``y`` (face position) [m] and ``line_load``
+        (cell load over its contact-line length) [N/m], for the cells with load.
+    """
+    c = result.cells
+    loaded = c[c["f"] > 0]
+    return pd.DataFrame({
+        "roll_angle": loaded["roll_angle"].to_numpy(), "pair": loaded["pair"].to_numpy(),
+        "s": loaded["s"].to_numpy(), "y": loaded["y"].to_numpy(),
+        "line_load": (loaded["f"] / loaded["length"]).to_numpy(),
+    })  # fmt: skip
+
+
+def contact_pattern_figure(results: Mapping[str, LoadedContact], title: str = "") -> plt.Figure:
+    """One contact-pattern panel per load case (line load over face × profile, all roll angles
+    of the mesh cycle superposed) and a panel of the loaded and unloaded TE against roll angle."""
+    n = len(results)
+    fig, axes = plt.subplots(1, n + 1, figsize=(3.2 * (n + 1), 3.6), constrained_layout=True)
+    vmax = max(contact_pattern(r)["line_load"].max() for r in results.values()) / 1e3
+    for ax, (label, result) in zip(axes[:-1], results.items()):
+        p = contact_pattern(result)
+        geom = result.geometry
+        s_a, s_e = geom.path_of_contact
+        sc = ax.scatter(p["y"] * 1e3, (p["s"] - s_a) * 1e3, c=p["line_load"] / 1e3, s=6, cmap="viridis", vmin=0, vmax=vmax)
+        ax.set_xlim(0, geom.face_width * 1e3)
+        ax.set_ylim(0, (s_e - s_a) * 1e3)
+        ax.set_xlabel("face position [mm]")
+        ax.set_title(label, fontsize=9)
+    axes[0].set_ylabel("path of contact from its start [mm]")
+    fig.colorbar(sc, ax=axes[:-1], label="line load [N/mm]", shrink=0.8)
+    ax = axes[-1]
+    for label, result in results.items():
+        per = result.per_roll_angle
+        ax.plot(np.arange(len(per)) / len(per), per["e_loaded"] * 1e6, label=label)
+    first = next(iter(results.values())).per_roll_angle
+    ax.plot(np.arange(len(first)) / len(first), first["e_unloaded"] * 1e6, "k--", label="unloaded")
+    ax.set_xlabel("mesh cycle")
+    ax.set_ylabel("TE along the line of action [µm]")
+    ax.legend(fontsize=7)
+    if title:
+        fig.suptitle(title)
+    return fig

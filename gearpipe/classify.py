@@ -64,7 +64,8 @@ def steady_state_class(period: int, unbounded: bool = False) -> str:
     return "quasi-periodic-or-chaotic"
 
 
-ATTRACTOR_CLASSES = ("period-one", "period-n", "quasi-periodic", "chaotic", "unbounded")
+#: ``transient`` (set by the sweep): a record still leaving an unstable periodic orbit.
+ATTRACTOR_CLASSES = ("period-one", "period-n", "quasi-periodic", "chaotic", "unbounded", "transient")
 
 
 def attractor_class(period: int, lyapunov: float, unbounded: bool = False, tol: float = 0.01) -> str:

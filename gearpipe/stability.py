@@ -18,6 +18,13 @@ from .eom import Eq6aCoefficients, GearPairParameters
 from .integrate import OK, coefficient_table, monodromy_kernel
 from .mesh import MeshModel
 
+
+#: A multiplier counts as outside the unit circle when its modulus exceeds 1 by more than this:
+#: well above the error of the computed multipliers of a converged orbit, and still far below
+#: a growth the recorded periods could show (64 periods at 1 + 1e-4 grow by 0.6 %).
+UNIT_CIRCLE_TOL = 1e-4
+
+
 def multiplier_kind(mu: complex, tol: float = 1e-9) -> str:
     """``real-positive``, ``real-negative`` or ``complex``."""
     if abs(mu.imag) > tol * max(1.0, abs(mu)):
@@ -40,7 +47,7 @@ class PeriodicOrbit:
     multipliers : (2,) complex ndarray
         Eigenvalues of ``monodromy``, largest modulus first.
     status : str
-        ``converged``, ``not-converged`` or ``diverged``.
+        ``converged``, ``not-converged``, ``diverged`` or ``singular``.
     iterations : int
         Newton iterations taken.
     """
@@ -63,13 +70,51 @@ class PeriodicOrbit:
 
     @property
     def stable(self) -> bool:
-        return self.status == "converged" and self.largest_multiplier < 1.0
+        """Converged with every multiplier inside the unit circle (to ``UNIT_CIRCLE_TOL``)."""
+        return self.status == "converged" and self.largest_multiplier <= 1.0 + UNIT_CIRCLE_TOL
 
 
 def _flow(table: Eq6aCoefficients, omega: float, state, periods: int, n_steps: int, gap: float, limit: float):
     x, M, status = monodromy_kernel(float(state[0]), float(state[1]), omega, table.damping, table.stiffness,
                                     table.excitation(omega), gap, n_steps, periods, limit)  # fmt: skip
     return x, M, status
+
+
+def _fd_jacobian(table, omega, x, end, periods, n_steps, gap, limit):
+    """Forward differences of the period-n map at x (``end`` its image): a Newton Jacobian that
+    does not rely on the variational equations."""
+    J = np.empty((2, 2))
+    for k in range(2):
+        dx = 1e-7 * (1.0 + abs(x[k]))
+        y = x.copy()
+        y[k] += dx
+        moved, _, ok = _flow(table, omega, y, periods, n_steps, gap, limit)
+        if ok != OK:
+            return None
+        J[:, k] = (moved - end) / dx
+    return J
+
+
+def _newton(table, omega, x, period, steps, gap, limit, tol, max_iterations, finite_differences):
+    """Newton on P^n(x) − x; returns (x, status, iterations)."""
+    for it in range(1, max_iterations + 1):
+        end, M, ok = _flow(table, omega, x, period, steps, gap, limit)
+        if ok != OK:
+            return x, "diverged", it
+        if finite_differences:
+            M = _fd_jacobian(table, omega, x, end, period, steps, gap, limit)
+            if M is None:
+                return x, "diverged", it
+        try:
+            step = np.linalg.solve(M - np.eye(2), -(end - x))
+        except np.linalg.LinAlgError:  # a multiplier exactly 1: a fold of the period-n map
+            return x, "singular", it
+        if not np.all(np.isfinite(step)):
+            return x, "singular", it
+        x = x + step
+        if np.linalg.norm(step) <= tol * (1.0 + np.linalg.norm(x)):
+            return x, "converged", it
+    return x, "not-converged", max_iterations
 
 
 def shoot(
@@ -86,52 +131,24 @@ def shoot(
     limit: float = 1e3,
     table: Eq6aCoefficients | None = None,
 ) -> PeriodicOrbit:
-    """Newton's method on P^n(x) − x = 0 from ``guess``, with the monodromy matrix as Jacobian."""
+    """Newton's method on P^n(x) − x = 0 from ``guess``, with the monodromy matrix as Jacobian.
+
+    Where that does not converge (near grazing orbits the variational equations are not the
+    exact derivative of the discrete map), Newton is rerun from ``guess`` with a finite-difference
+    Jacobian of the period-n map. The status is ``converged``, ``not-converged``, ``diverged``
+    or ``singular`` (M − I singular: a multiplier exactly 1, at a fold).
+    """
     table = table if table is not None else coefficient_table(mesh, pair, steps_per_period)
     gap = 1.0 if nonlinear else 0.0
-    x = np.asarray(guess, dtype=float).copy()
-    status, it = "not-converged", 0
-    for it in range(1, max_iterations + 1):
-        end, M, ok = _flow(table, omega, x, period, steps_per_period, gap, limit)
-        if ok != OK:
-            status = "diverged"
-            break
-        residual = end - x
-        step = np.linalg.solve(M - np.eye(2), -residual)
-        x = x + step
-        if np.linalg.norm(step) <= tol * (1.0 + np.linalg.norm(x)):
-            status = "converged"
-            break
+    start = np.asarray(guess, dtype=float).copy()
+    x, status, it = _newton(table, omega, start, period, steps_per_period, gap, limit, tol, max_iterations, False)
+    if status == "not-converged":
+        x2, status2, it2 = _newton(table, omega, start, period, steps_per_period, gap, limit, tol, max_iterations, True)
+        if status2 == "converged":
+            x, status, it = x2, status2, it + it2
     end, M, ok = _flow(table, omega, x, period, steps_per_period, gap, limit)
+    if ok != OK or not np.all(np.isfinite(M)):
+        return PeriodicOrbit(x, period, M, np.full(2, np.nan, dtype=complex), "diverged", it)
     mu = np.linalg.eigvals(M)
     mu = mu[np.argsort(-np.abs(mu))]
-    return PeriodicOrbit(x, period, M, mu, status if ok == OK else "diverged", it)
-
-
-def section_multipliers(
-    mesh: MeshModel,
-    pair: GearPairParameters,
-    omegas: np.ndarray,
-    sections: np.ndarray,
-    periods: np.ndarray,
-    *,
-    nonlinear: bool = True,
-    steps_per_period: int = 256,
-    limit: float = 1e3,
-) -> tuple[np.ndarray, np.ndarray]:
-    """Largest Floquet multiplier modulus and its kind for each swept period-n state.
-
-    Each state with period n ≥ 1 is refined by shooting from its first Poincaré point; states
-    without a period, or whose shooting does not converge, get NaN and "".
-    """
-    table = coefficient_table(mesh, pair, steps_per_period)
-    largest = np.full(len(omegas), np.nan)
-    kind = np.full(len(omegas), "", dtype=object)
-    for i, (w, n) in enumerate(zip(omegas, periods)):
-        if n < 1:
-            continue
-        orbit = shoot(mesh, pair, float(w), sections[i, 0], int(n), nonlinear=nonlinear,
-                      steps_per_period=steps_per_period, limit=limit, table=table, max_iterations=8)  # fmt: skip
-        if orbit.status == "converged":
-            largest[i], kind[i] = orbit.largest_multiplier, orbit.kind
-    return largest, kind
+    return PeriodicOrbit(x, period, M, mu, status, it)

@@ -18,9 +18,9 @@ import pandas as pd
 from .classify import attractor_class, impact_class, poincare_period
 from .eom import GearPairParameters
 from .errors import GearpipeError
-from .integrate import coefficient_table, lyapunov_kernel, sweep_kernel
+from .integrate import MAX_EXTENSIONS, coefficient_table, lyapunov_kernel, sweep_kernel
 from .mesh import MeshModel
-from .stability import section_multipliers
+from .stability import UNIT_CIRCLE_TOL, shoot
 
 def _require(ok: bool, message: str) -> None:
     if not ok:
@@ -149,13 +149,16 @@ class SweepResult:
         the result is NaN.
     floquet_max : ndarray
         Largest modulus of the Floquet multipliers of each period-n state (NaN without one);
-        the state is stable below 1.
+        every state classified periodic has it at most 1 + ``UNIT_CIRCLE_TOL``. A transient
+        state carries that of the unstable orbit it is leaving.
     floquet_kind : ndarray of str
         Kind of that multiplier: ``real-positive``, ``real-negative``, ``complex`` (or "").
     lyapunov : ndarray
         Largest Lyapunov exponent over the recorded periods [per unit t~] (NaN if unbounded).
     attractor : ndarray of str
-        ``period-one``, ``period-n``, ``quasi-periodic``, ``chaotic`` or ``unbounded``.
+        ``period-one``, ``period-n``, ``quasi-periodic``, ``chaotic``, ``unbounded``, or
+        ``transient``: the record still leaves an unstable periodic orbit after
+        ``MAX_EXTENSIONS`` further transients (not a steady state).
     """
 
     direction: str
@@ -249,12 +252,26 @@ def sweep(
     """
     omegas = np.ascontiguousarray(omegas, dtype=np.float64)
     table = coefficient_table(mesh, pair, options.steps_per_period)
+    gap = 1.0 if nonlinear else 0.0
+    excitation = np.array([table.excitation(w) for w in omegas])
     p0, v0 = initial if initial is not None else (pair.static_equilibrium(nonlinear), 0.0)
-    stats, section, start, final, unbounded = sweep_kernel(
-        omegas, table.damping, table.stiffness, np.array([table.excitation(w) for w in omegas]), 1.0 if nonlinear else 0.0,
-        float(p0), float(v0), options.steps_per_period, options.transient_periods, options.record_periods,
-        options.divergence_limit, options.locate_kinks, options.on_divergence == "mark", options.max_growth,
-    )  # fmt: skip
+
+    def run(first: int, last: int, p: float, v: float):
+        """The kernel's sweep over omegas[first:last] from (p, v)."""
+        return sweep_kernel(
+            omegas[first:last], table.damping, table.stiffness, excitation[first:last], gap, float(p), float(v),
+            options.steps_per_period, options.transient_periods, options.record_periods, options.divergence_limit,
+            options.locate_kinks, options.on_divergence == "mark", options.max_growth,
+        )  # fmt: skip
+
+    n = len(omegas)
+    stats, section, start, final, unbounded = run(0, n, p0, v0)
+    floquet_max, floquet_kind, lyapunov = np.full(n, np.nan), np.full(n, "", dtype=object), np.full(n, np.nan)
+    transient = np.zeros(n, dtype=bool)
+    if options.stability:
+        settle = _Settler(mesh, pair, options, nonlinear, table, run, stats, section, start, final, unbounded)
+        floquet_max, floquet_kind, transient = settle.all(omegas)
+        final = settle.final
     growing = stats[:, 4] > options.max_growth
     unbounded = unbounded | growing
     stats[unbounded, :] = np.nan
@@ -262,21 +279,117 @@ def sweep(
     impact = np.array(["double" if u else impact_class(m) for u, m in zip(unbounded, stats[:, 2])], dtype=object)
     period = np.array([0 if u else poincare_period(x, options.max_period, options.period_tol)
                        for u, x in zip(unbounded, section)], dtype=np.int64)  # fmt: skip
-    n = len(omegas)
-    floquet_max, floquet_kind, lyapunov = np.full(n, np.nan), np.full(n, "", dtype=object), np.full(n, np.nan)
     if options.stability:
-        floquet_max, floquet_kind = section_multipliers(mesh, pair, omegas, section, period, nonlinear=nonlinear,
-                                                        steps_per_period=options.steps_per_period,
-                                                        limit=options.divergence_limit)  # fmt: skip
-        gap = 1.0 if nonlinear else 0.0
         lyapunov = np.array([np.nan if u else lyapunov_kernel(x[0, 0], x[0, 1], w, table.damping, table.stiffness,
                                                               table.excitation(w), gap, options.steps_per_period,
                                                               options.record_periods)
                              for u, w, x in zip(unbounded, omegas, section)])  # fmt: skip
     attractor = np.array([attractor_class(n, lam, u, options.lyapunov_tol) for n, lam, u in zip(period, lyapunov, unbounded)],
                          dtype=object)  # fmt: skip
+    attractor[transient & ~unbounded] = "transient"
     return SweepResult(direction, omegas, *stats[:, :4].T, impact, period, section, start, final, unbounded,
                        floquet_max, floquet_kind, lyapunov, attractor)  # fmt: skip
+
+
+#: A record without a period whose Poincaré points all lie within this distance (relative to
+#: 1 + max |x|) of a period-one or period-two orbit is taken to be near that orbit.
+NEAR_ORBIT = 0.02
+
+
+def _monotone(d: np.ndarray) -> bool:
+    """True when the mean of ``d`` over the quarters of a record grows or shrinks from each
+    quarter to the next (as the distance from an orbit a record leaves or approaches does)."""
+    q = np.array([c.mean() for c in np.array_split(d, 4)])
+    steps = np.diff(q)
+    return len(d) >= 4 and (bool(np.all(steps > 0)) or bool(np.all(steps < 0)))
+
+
+class _Settler:
+    """Floquet multipliers of a sweep's states, in sweep order, with unsteady records redone.
+
+    Each record is compared with the periodic orbit found by shooting from its first Poincaré
+    point (its own period, or for a record without one that stays near a period-one or -two
+    orbit, that orbit). The record is not yet a steady state when that orbit has a multiplier
+    outside the unit circle (beyond ``UNIT_CIRCLE_TOL``: the record is leaving it), or when the
+    record's distance from the orbit exceeds the period tolerance and keeps growing or
+    shrinking over the record. Such a frequency gets another transient and record, up to
+    ``MAX_EXTENSIONS`` times, and the rest of the sweep is redone from where it then ends; a
+    state whose orbit is still unstable after that is marked transient.
+    """
+
+    def __init__(self, mesh, pair, options, nonlinear, table, run, stats, section, start, final, unbounded):
+        self.mesh, self.pair, self.options, self.nonlinear, self.table, self.run = mesh, pair, options, nonlinear, table, run
+        self.stats, self.section, self.start, self.final, self.unbounded = stats, section, start, final, unbounded
+
+    def _end(self, i: int):
+        """State reached at the end of frequency i."""
+        return self.start[i + 1] if i + 1 < len(self.start) else self.final
+
+    def _assess(self, omega: float, i: int):
+        """(largest multiplier, its kind, unsteady, unstable) of the record at frequency i;
+        the multiplier is NaN for a record without a period unless it is leaving an orbit."""
+        o = self.options
+        none = (np.nan, "", False, False)
+        if self.unbounded[i] or not self.stats[i, 4] <= o.max_growth:
+            return none
+        x = self.section[i]
+        n = poincare_period(x, o.max_period, o.period_tol)
+        if n >= 1:
+            candidates = [n]
+        else:  # only a record that hugs an orbit can be its transient; a chaotic one does not
+            near = NEAR_ORBIT * (1.0 + np.abs(x).max())
+            candidates = [1, 2] if np.ptp(x, axis=0).max() < 2 * near else []
+        for m in candidates:
+            orbit = self._shoot(omega, x[0], m)
+            if orbit.status != "converged":
+                continue
+            d = np.linalg.norm(x[::m] - orbit.state, axis=1)
+            if n < 1 and d.max() >= near:
+                continue
+            unstable = not orbit.stable
+            settled = d.max() <= o.period_tol * (1.0 + float(np.max(np.ptp(x, axis=0))))
+            unsteady = unstable or (not settled and _monotone(d))
+            if n >= 1 or unstable:
+                return orbit.largest_multiplier, orbit.kind, unsteady, unstable
+            return np.nan, "", unsteady, unstable
+        return none
+
+    def _shoot(self, omega, guess, n):
+        o = self.options
+        return shoot(self.mesh, self.pair, omega, guess, n, nonlinear=self.nonlinear, steps_per_period=o.steps_per_period,
+                     limit=o.divergence_limit, table=self.table, max_iterations=8)  # fmt: skip
+
+    def _redo(self, first: int, last: int, state) -> None:
+        """Sweep omegas[first:last] again from ``state`` and store it in place."""
+        stats, section, start, final, unbounded = self.run(first, last, *state)
+        self.stats[first:last], self.section[first:last], self.unbounded[first:last] = stats, section, unbounded
+        self.start[first + 1:last] = start[1:]
+        if last == len(self.start):
+            self.final = final
+        elif last < len(self.start):
+            self.start[last] = final
+
+    def all(self, omegas):
+        n = len(omegas)
+        largest, kind, transient = np.full(n, np.nan), np.full(n, "", dtype=object), np.zeros(n, dtype=bool)
+        for i, w in enumerate(omegas):
+            redone = False
+            for attempt in range(MAX_EXTENSIONS + 1):
+                largest[i], kind[i], unsteady, unstable = self._assess(float(w), i)
+                if not unsteady:
+                    break
+                if attempt == MAX_EXTENSIONS:
+                    transient[i] = unstable
+                    break
+                self._redo(i, i + 1, self._end(i))  # integrate on from where the record ended
+                redone = True
+            if redone and i + 1 < n:
+                if self.unbounded[i] and self.options.on_divergence != "mark":
+                    self.stats[i + 1:], self.section[i + 1:] = np.nan, np.nan  # the kernel stops at a divergence
+                    self.start[i + 1:], self.unbounded[i + 1:] = np.nan, False
+                else:
+                    self._redo(i + 1, n, self._end(i) if not self.unbounded[i] else self.start[0])
+        return largest, kind, transient
 
 
 @dataclass(frozen=True)

@@ -42,7 +42,8 @@ COLUMNS: dict[str, tuple[str, str]] = {
     "floquet_max": ("-", "largest modulus of the Floquet multipliers of the period-n state (stable < 1)"),
     "floquet_kind": ("", "kind of that multiplier: real-positive, real-negative or complex"),
     "lyapunov": ("ωn", "largest Lyapunov exponent over the record, per unit t~"),
-    "attractor": ("", "period-one, period-n, quasi-periodic, chaotic (Lyapunov exponent > lyapunov_tol) or unbounded"),
+    "attractor": ("", "period-one, period-n, quasi-periodic, chaotic (Lyapunov exponent > lyapunov_tol), unbounded, "
+                  "or transient (still leaving an unstable orbit)"),
     "study": ("", "study name from the config"),
     "case": ("", "case name within its study"),
     "point": ("", "index of the Poincaré point in the record (one per excitation period)"),

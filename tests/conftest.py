@@ -21,3 +21,24 @@ def case(**changes):
 @pytest.fixture
 def baseline():
     return case()
+
+
+def exact_case(load_case: str, xi: float | None = None):
+    """Exact (spline) mesh model and Eq. (6) groups of a shipped sample load case, condensed as
+    ``gearpipe condense`` does; ``xi`` replaces the load case's damping parameter."""
+    from pathlib import Path
+
+    import yaml
+
+    from gearpipe.condense import condense, mesh_groups
+    from gearpipe.contact import GearPair, read_contact_table
+    from gearpipe.mesh import InterpolatedMeshModel
+
+    root = Path(__file__).resolve().parents[1]
+    cfg = yaml.safe_load((root / "config" / "config.yaml").read_text())["exact"]
+    pair = GearPair.from_config(cfg["gear_pair"])
+    cells = read_contact_table(root / cfg["load_cases"][load_case], pair)
+    condensed = condense(cells, pair)
+    groups = mesh_groups(condensed, pair, float(cells["pinion_torque"].iloc[0]))
+    mesh = InterpolatedMeshModel(*(condensed[c].to_numpy() for c in ("theta", "lambda_p_t", "lambda_g_t", "k_t", "e_t")))
+    return mesh, GearPairParameters(groups.Tp, groups.xi if xi is None else xi, groups.eta)

@@ -4,10 +4,10 @@ import numpy as np
 import pytest
 
 from gearpipe.integrate import coefficient_table, monodromy_kernel
-from gearpipe.stability import shoot
+from gearpipe.stability import UNIT_CIRCLE_TOL, shoot
 from gearpipe.sweep import FrequencyGrid, SolverOptions, sweep
 
-from conftest import case
+from conftest import case, exact_case
 
 GRID = FrequencyGrid().values()
 
@@ -53,11 +53,67 @@ def test_every_swept_periodic_state_is_attracting():
     # A sweep only settles on attracting states: all their multipliers lie inside the unit circle.
     mesh, pair = case(Tp=0.2)
     result = sweep(mesh, pair, GRID)
-    periodic = result.period > 0
+    periodic = np.isin(result.attractor, ["period-one", "period-n"])
     assert periodic.sum() > 100
-    assert np.all(result.floquet_max[periodic] < 1.0)
-    assert np.isnan(result.floquet_max[~periodic]).all()
+    assert np.all(result.floquet_max[periodic] <= 1.0 + UNIT_CIRCLE_TOL)
+    assert np.isnan(result.floquet_max[result.period == 0]).all()
     assert "real-negative" in set(result.floquet_kind)  # near the period doublings
+
+
+@pytest.fixture(scope="module")
+def exact_light_load():
+    """The T125 sample load case (exact mesh model) swept up over the default grid."""
+    mesh, pair = exact_case("T125")
+    return mesh, pair, sweep(mesh, pair, GRID)
+
+
+def test_every_periodic_state_of_an_exact_model_sweep_has_its_multipliers(exact_light_load):
+    # Near grazing orbits Newton with the variational Jacobian does not converge (it gave NaN
+    # at ω~ = 2.0875). Reference for the multipliers found instead: Liouville's formula
+    # |μ1 μ2| = exp(−∫c dt), so a complex pair has |μ| = exp(−c̄ nT/2).
+    mesh, pair, result = exact_light_load
+    periodic = np.isin(result.attractor, ["period-one", "period-n"])
+    assert np.isfinite(result.floquet_max[periodic]).all()
+    assert np.all(result.floquet_max[periodic] <= 1.0 + UNIT_CIRCLE_TOL)
+    i = int(np.argmin(abs(GRID - 2.0875)))
+    assert result.period[i] == 2 and result.floquet_kind[i] == "complex"
+    c = coefficient_table(mesh, pair, 256).damping.mean()
+    assert result.floquet_max[i] == pytest.approx(np.exp(-c * 2 * np.pi / GRID[i]), rel=1e-6)
+
+
+def test_a_record_leaving_an_unstable_orbit_is_marked_transient():
+    # Exact model, T125 at ξ = 0.03, increasing sweep. At ω~ = 1.9625 the record stays in
+    # contact (p~ > 1), where Eq. (6a) is linear: its period-one orbit is unstable exactly when
+    # the homogeneous equation has a multiplier outside the unit circle. Reference: that
+    # monodromy from DOP853 (rtol 1e-11), μ ≈ −1.0004. The record creeps away from the orbit
+    # (by 0.04 % a period) and must not be reported as a steady period-n state.
+    from scipy.integrate import solve_ivp
+
+    from gearpipe.eom import eq6a_coefficients
+
+    mesh, pair = exact_case("T125", xi=0.03)
+    grid = FrequencyGrid(1.9, 2.0, 0.0125).values()
+    result = sweep(mesh, pair, grid)
+    i = int(np.argmin(abs(grid - 1.9625)))
+    w = grid[i]
+    assert result.min[i] > 1.0
+
+    def homogeneous(t, y):
+        c = eq6a_coefficients(mesh, pair, np.array([w * t]))
+        return [y[1], -c.damping[0] * y[1] - c.stiffness[0] * y[0]]
+
+    T = 2 * np.pi / w
+    M = np.column_stack([solve_ivp(homogeneous, (0, T), e, method="DOP853", rtol=1e-11, atol=1e-13).y[:, -1]
+                         for e in np.eye(2)])  # fmt: skip
+    mu = np.linalg.eigvals(M)
+    assert max(abs(mu)) > 1.0 + 2 * UNIT_CIRCLE_TOL
+    assert result.attractor[i] == "transient"
+    assert result.floquet_max[i] == pytest.approx(max(abs(mu)) ** result.period[i], abs=1e-5)
+    periodic = np.isin(result.attractor, ["period-one", "period-n"])
+    assert np.all(result.floquet_max[periodic] <= 1.0 + UNIT_CIRCLE_TOL)
+    # Below, the orbit is stable and the record converges to it slowly: with more transient it is
+    # period-one (it was a decaying period-two-looking record at ω~ = 1.9375).
+    assert list(result.attractor[:i]) == ["period-one"] * i
 
 
 def twin_divergence_rate(mesh, pair, omega, state, periods=60, offset=1e-8):

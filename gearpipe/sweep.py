@@ -134,7 +134,8 @@ class SweepResult:
     rms, mean, min, max : ndarray
         Statistics of p~ over the recorded periods (rms with the mean removed).
     impact : ndarray of str
-        Tooth impact class per frequency.
+        Tooth impact class per frequency (for the LTV model: where the NLTV model would
+        separate, see ``_impact``).
     period : ndarray of int
         Poincaré period per frequency (0: none up to ``max_period``).
     section : (n_omega, record_periods, 2) ndarray
@@ -275,8 +276,7 @@ def sweep(
     growing = stats[:, 4] > options.max_growth
     unbounded = unbounded | growing
     stats[unbounded, :] = np.nan
-    # An unbounded oscillation about a finite mean reaches the back side: "double".
-    impact = np.array(["double" if u else impact_class(m) for u, m in zip(unbounded, stats[:, 2])], dtype=object)
+    impact = np.array([_impact(u, m, nonlinear) for u, m in zip(unbounded, stats[:, 2])], dtype=object)
     period = np.array([0 if u else poincare_period(x, options.max_period, options.period_tol)
                        for u, x in zip(unbounded, section)], dtype=np.int64)  # fmt: skip
     if options.stability:
@@ -289,6 +289,22 @@ def sweep(
     attractor[transient & ~unbounded] = "transient"
     return SweepResult(direction, omegas, *stats[:, :4].T, impact, period, section, start, final, unbounded,
                        floquet_max, floquet_kind, lyapunov, attractor)  # fmt: skip
+
+
+def _impact(unbounded: bool, p_min: float, nonlinear: bool) -> str:
+    """Impact class of a swept state; an unbounded oscillation about a finite mean reaches the
+    back side: ``double``.
+
+    The LTV model has no backlash: while in contact the NLTV p~ is the LTV one + 1, so an LTV
+    state is ``none`` where its contact force k~ p~ stays compressive (p~ ≥ 0: the NLTV model
+    has the same state, shifted) and ``single`` where it turns tensile (the NLTV model would
+    separate there); it cannot tell whether the back side would be reached.
+    """
+    if unbounded:
+        return "double"
+    if not nonlinear:
+        return "none" if p_min >= 0.0 else "single"
+    return impact_class(p_min)
 
 
 #: A record without a period whose Poincaré points all lie within this distance (relative to

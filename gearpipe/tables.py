@@ -35,7 +35,8 @@ COLUMNS: dict[str, tuple[str, str]] = {
     "mean": ("b", "mean of p~ over the recorded periods"),
     "min": ("b", "minimum of p~ over the recorded periods"),
     "max": ("b", "maximum of p~ over the recorded periods"),
-    "impact": ("", "tooth impact class: none, single (p~ < 1), double (p~ ≤ −1)"),
+    "impact": ("", "tooth impact class: none, single (p~ < 1), double (p~ ≤ −1); for ltv rows none (p~ ≥ 0) "
+                   "or single (p~ < 0: the NLTV model would separate)"),
     "period": ("", "Poincaré period n; 0 when no period up to max_period was found"),
     "status": ("", "ok, or unbounded where the response diverged (statistics NaN)"),
     "steady_state": ("", "period-one, period-n, quasi-periodic-or-chaotic, or unbounded"),

@@ -46,6 +46,23 @@ def test_detail_reproduces_the_swept_record(light_load):
     assert d.order[(d.order > 0) & (d.order < 1)][np.argmax(sub)] == pytest.approx(0.5)
 
 
+def test_ltv_impact_class_says_where_the_nltv_model_would_separate():
+    # Reference: DOP853 of the NLTV model from the LTV Poincaré point shifted by +1. Where the
+    # LTV p~ stays ≥ 0 (compressive contact force) the two equations coincide along the orbit,
+    # so the NLTV record is the LTV one shifted by 1; where it does not, the NLTV model
+    # separates and the records differ. (The old ±1 thresholds called both states "single".)
+    from gearpipe.reference import dop853_record
+
+    mesh, pair = case(Tp=0.2)
+    omegas = np.array([0.5, 1.0])
+    ltv = sweep(mesh, pair, omegas, SolverOptions(), nonlinear=False, direction="ltv")
+    assert list(ltv.impact) == ["none", "single"]
+    for i, w in enumerate(omegas):
+        ref = dop853_record(mesh, pair, w, ltv.section[i, 0] + [1.0, 0.0], 4, nonlinear=True)
+        coincide = abs(ref.rms - ltv.rms[i]) < 1e-6 and abs(ref.mean - ltv.mean[i] - 1.0) < 1e-6
+        assert coincide == (ltv.impact[i] == "none"), (w, ref.rms, ltv.rms[i])
+
+
 def test_table_has_contract_columns_and_directions():
     mesh, pair = case()
     fr = frequency_response(mesh, pair, FrequencyGrid(0.5, 0.6, 0.05), SolverOptions(transient_periods=20), {"Tp": 2.0})

@@ -3,13 +3,20 @@
 A period-n orbit is a zero of G(x, ω) = P^n_ω(x) − x, x = (p~, p~') at mesh phase 0. Along a
 branch y = (x, ω) the tangent is the null vector of the 2×3 Jacobian [M − I | ∂G/∂ω] (the cross
 product of its rows), so the branch is followed through folds, where ω turns back. Each point
-carries its Floquet multipliers (eigenvalues of M). Between two points:
+carries its Floquet multipliers (eigenvalues of M). Bifurcations are zeros of test functions:
 
-* a fold (real multiplier through +1) is where dω/ds changes sign;
-* a period doubling (real multiplier through −1) is where det(M + I) changes sign; the
-  period-2n branch born there is followed too (branch switching along the −1 eigenvector);
-* a Neimark–Sacker point needs a complex pair on the unit circle. For this two-dimensional
-  dissipative system |μ|² = det M = exp(−∫c dt) < 1, so it cannot occur; it is still tested.
+* a fold (real multiplier through +1): dω/ds, the ω-component of the unit tangent;
+* a period doubling (real multiplier through −1): det(M + I) = (1 + μ1)(1 + μ2); the period-2n
+  branch born there is followed too (branch switching along the −1 eigenvector);
+* a Neimark–Sacker point needs a complex pair on the unit circle: det M − 1 with a complex
+  pair. For this two-dimensional dissipative system |μ|² = det M = exp(−∫c dt) < 1, so it cannot
+  occur; it is still tested.
+
+A test function within ``test_tol`` of zero has no sign: on the period-doubled branches of a
+linear (always-in-contact) stretch, a whole segment of orbits sits at one ω with a multiplier
+exactly +1, and rounding there must not count as folds. A sign change between two points is
+located by bisection (regula falsi) along the step, and the located point is inserted into the
+branch with its mark; a sign change across a zero segment is marked at the segment's end.
 """
 
 from __future__ import annotations
@@ -20,9 +27,13 @@ import numpy as np
 import pandas as pd
 
 from .eom import GearPairParameters
+from .errors import GearpipeError
 from .integrate import OK, coefficient_table, monodromy_kernel, run_periods
 from .mesh import MeshModel
-from .stability import multiplier_kind
+from .stability import UNIT_CIRCLE_TOL, multiplier_kind
+
+#: How a branch can end (the ``start_status`` and ``end_status`` columns).
+END_STATUSES = ("grid-end", "closed", "merged", "step-too-small", "diverged", "max-points", "period-doubling")
 
 
 @dataclass(frozen=True)
@@ -39,6 +50,12 @@ class ContinuationOptions:
         Newton tolerance on the corrector step.
     max_doublings : int
         Period-doubling cascades followed to this depth (1: the period-2 branches only).
+    max_turn : float
+        Largest angle [rad] between the tangents of two successive points; a step that turns
+        more is redone at half the length (small steps where the branch bends, as near
+        bifurcations).
+    test_tol : float
+        A test function within this of zero has no sign (see the module docstring).
     """
 
     ds: float = 0.02
@@ -47,33 +64,53 @@ class ContinuationOptions:
     max_points: int = 1500
     tol: float = 1e-9
     max_doublings: int = 1
+    max_turn: float = 0.25
+    test_tol: float = 1e-6
+
+    def __post_init__(self):
+        for name in ("ds", "ds_min", "ds_max", "tol", "max_turn", "test_tol"):
+            value = getattr(self, name)
+            if not (isinstance(value, (int, float)) and np.isfinite(value) and value > 0):
+                raise GearpipeError(f"continuation {name} must be a finite number > 0, got {value!r}")
+        if not self.ds_min <= self.ds <= self.ds_max:
+            raise GearpipeError(f"continuation steps must satisfy ds_min <= ds <= ds_max, got {self.ds_min}, {self.ds}, {self.ds_max}")
+        for name in ("max_points", "max_doublings"):
+            value = getattr(self, name)
+            if not (isinstance(value, int) and not isinstance(value, bool) and value >= 0):
+                raise GearpipeError(f"continuation {name} must be an integer >= 0, got {value!r}")
 
 
 @dataclass
 class Branch:
-    """One continued branch of period-``period`` orbits."""
+    """One continued branch of period-``period`` orbits.
+
+    ``start_status`` and ``status`` say how the branch ends at its first and at its last point
+    (one of ``END_STATUSES``; a switched branch starts at a ``period-doubling``).
+    """
 
     period: int
     omega: list = field(default_factory=list)
     state: list = field(default_factory=list)
     multipliers: list = field(default_factory=list)
     stats: list = field(default_factory=list)  # rms, mean, min, max of p~ over the orbit
-    bifurcations: list = field(default_factory=list)  # (index, kind, omega)
-    status: str = "ok"
+    bifurcations: list = field(default_factory=list)  # (index, kind, omega, corner)
+    status: str = "max-points"
+    start_status: str = "max-points"
 
     def to_pandas(self, branch_id: int) -> pd.DataFrame:
         mu = np.array(self.multipliers, dtype=complex).reshape(-1, 2)
         largest = mu[np.arange(len(mu)), np.argmax(np.abs(mu), axis=1)]
         stats = np.array(self.stats).reshape(-1, 4)
-        marks = [""] * len(self.omega)
-        for i, kind, _ in self.bifurcations:
-            marks[i] = kind
+        marks, corners = [""] * len(self.omega), [False] * len(self.omega)
+        for i, kind, _, corner in self.bifurcations:
+            marks[i], corners[i] = kind, corner
         return pd.DataFrame({
             "branch": branch_id, "period": self.period, "point": np.arange(len(self.omega)),
             "omega": self.omega, "p": [s[0] for s in self.state], "dp": [s[1] for s in self.state],
             "rms": stats[:, 0], "mean": stats[:, 1], "min": stats[:, 2], "max": stats[:, 3],
             "floquet_max": np.abs(largest), "floquet_kind": [multiplier_kind(complex(m)) for m in largest],
-            "stable": np.abs(largest) < 1.0, "bifurcation": marks,
+            "stable": np.abs(largest) <= 1.0 + UNIT_CIRCLE_TOL, "bifurcation": marks, "corner": corners,
+            "start_status": self.start_status, "end_status": self.status,
         })  # fmt: skip
 
 
@@ -91,7 +128,7 @@ class ContinuationResult:
 
     @property
     def folds(self) -> list[float]:
-        return [w for b in self.branches for _, kind, w in b.bifurcations if kind == "fold"]
+        return [w for b in self.branches for _, kind, w, _ in b.bifurcations if kind == "fold"]
 
 
 class _Problem:
@@ -109,12 +146,22 @@ class _Problem:
             raise FloatingPointError("diverged")
         return end, M
 
-    def residual_jacobian(self, y):
+    def residual_jacobian(self, y, finite_differences: bool = False):
+        """G, its 2×3 Jacobian and M at y; ∂G/∂x from central differences of the period map
+        instead of M when ``finite_differences`` (near grazing orbits M, from the variational
+        equations, is not the exact derivative of the discrete map)."""
         x, w = y[:2], y[2]
         end, M = self.flow(x, w)
-        dw = 1e-6 * max(1.0, abs(w))
-        dG = (self.flow(x, w + dw)[0] - self.flow(x, w - dw)[0]) / (2 * dw)
-        return end - x, np.column_stack([M - np.eye(2), dG]), M
+        columns = []
+        for k, scale in ((0, 1.0 + abs(x[0])), (1, 1.0 + abs(x[1])), (2, max(1.0, abs(w)))):
+            if k < 2 and not finite_differences:
+                columns.append(M[:, k] - np.eye(2)[:, k])
+                continue
+            d = (1e-6 if k == 2 else 1e-7) * scale
+            e = np.eye(3)[k] * d
+            plus, minus = self.flow((y + e)[:2], (y + e)[2])[0], self.flow((y - e)[:2], (y - e)[2])[0]
+            columns.append((plus - minus) / (2 * d) - (e[:2] / d if k < 2 else 0.0))
+        return end - x, np.column_stack(columns), M
 
     def orbit_stats(self, x, omega):
         t = self.table
@@ -133,93 +180,210 @@ def _tangent(J, previous=None):
     return t
 
 
+def _correct(problem: _Problem, z, c, value: float, tol: float, previous):
+    """Newton on G(z) = 0 with the linear constraint c·z = ``value``, from ``z``.
+
+    Returns the point (z, unit tangent oriented along ``previous``, M) and the iterations
+    taken, or None when Newton fails.
+    """
+    start = np.asarray(z, dtype=float)
+
+    def residual(z):
+        return np.append(problem.flow(z[:2], z[2])[0] - z[:2], np.dot(c, z) - value)
+
+    # The variational Jacobian first; else finite differences with a backtracking line search,
+    # which also gets through the corners that grazing orbits put into G.
+    for fd, iterations in ((False, 8), (True, 40)):
+        z = start.copy()
+        try:
+            for it in range(1, iterations + 1):
+                G, J, _ = problem.residual_jacobian(z, fd)
+                F = np.append(G, np.dot(c, z) - value)
+                step = np.linalg.solve(np.vstack([J, c]), -F)
+                if fd:
+                    norm = np.linalg.norm(F)
+                    while np.linalg.norm(step) > tol and not np.linalg.norm(residual(z + step)) < norm:
+                        step = step / 2
+                z = z + step
+                if np.linalg.norm(step) < tol * (1 + np.linalg.norm(z)):
+                    _, J, M = problem.residual_jacobian(z, fd)
+                    return (z, _tangent(J, previous), M), it
+        except (FloatingPointError, np.linalg.LinAlgError):
+            pass
+    return None, 0
+
+
+TEST_FUNCTIONS = ("fold", "period-doubling", "neimark-sacker")
+
+
+def _test(kind: str, point) -> float:
+    """Test function ``kind`` at ``point`` = (y, t, M); NaN where it is not defined."""
+    _, t, M = point
+    if kind == "fold":
+        return float(t[2])
+    if kind == "period-doubling":
+        return float(np.linalg.det(M + np.eye(2)))
+    mu = np.linalg.eigvals(M)
+    return float(np.linalg.det(M)) - 1.0 if np.iscomplex(mu).any() else np.nan
+
+
+def _sign(g: float, tol: float) -> int:
+    return 0 if not abs(g) > tol else (1 if g > 0 else -1)
+
+
+def _locate(problem: _Problem, a, h: float, kind: str, g_a: float, g_b: float, tol: float):
+    """Zero of test function ``kind`` on the step of arclength ``h`` from point ``a``, by
+    regula falsi (Illinois) on the corrected points of the step; returns (s, point)."""
+    y, t, _ = a
+    s0, s1, g0, g1 = 0.0, h, g_a, g_b
+    best, side = None, 0
+    for _ in range(40):
+        s = s1 - g1 * (s1 - s0) / (g1 - g0) if g1 != g0 else 0.5 * (s0 + s1)
+        if not s0 < s < s1:
+            s = 0.5 * (s0 + s1)
+        point, _ = _correct(problem, y + s * t, t, float(np.dot(t, y)) + s, tol, t)
+        if point is None:
+            break
+        g = _test(kind, point)
+        if not np.isfinite(g):
+            break
+        best = (s, point)
+        if abs(g) < 1e-10 or s1 - s0 < 1e-8:
+            break
+        if (g > 0) == (g1 > 0):
+            s1, g1 = s, g
+            if side == -1:
+                g0 /= 2
+            side = -1
+        else:
+            s0, g0 = s, g
+            if side == 1:
+                g1 /= 2
+            side = 1
+    return best
+
+
 def continue_branch(problem: _Problem, y0, omega_range, options: ContinuationOptions, direction: float = 1.0,
                     parent: _Problem | None = None, tangent=None) -> Branch:  # fmt: skip
-    """Follow the branch through ``y0`` = (p, dp, ω) until ω leaves ``omega_range``.
+    """Follow the branch through ``y0`` = (p, dp, ω) until it reaches an end of ``omega_range``
+    (there the point at that ω ends it) or another end (``Branch.status``).
 
-    A branch switched onto at a period doubling (``parent`` the period-n problem) stops where
-    it merges back into a period-n orbit, at the next period doubling of the parent branch.
+    A branch switched onto at a period doubling (``parent`` the period-n problem, ``tangent``
+    the predictor from the bifurcation point, which is not recorded again) stops where it
+    merges back into a period-n orbit, at the next period doubling of the parent branch.
     """
     branch = Branch(problem.n)
     lo, hi = omega_range
     y = np.asarray(y0, dtype=float)
     try:
-        G, J, M = problem.residual_jacobian(y)
+        _, J, M = problem.residual_jacobian(y)
     except FloatingPointError:
         branch.status = "diverged"
         return branch
     t = _tangent(J) if tangent is None else np.asarray(tangent, dtype=float) / np.linalg.norm(tangent)
     if tangent is None and t[2] * direction < 0:
         t = -t
-    ds = options.ds
-    previous = None  # (tangent, det(M + I)) of the last point
+    last_sign = {}  # the last nonzero sign of each test function
 
-    def record(y, t, M):
-        nonlocal previous
-        mu = np.linalg.eigvals(M)
-        branch.omega.append(float(y[2]))
-        branch.state.append(y[:2].copy())
-        branch.multipliers.append(mu)
-        branch.stats.append(problem.orbit_stats(y[:2], y[2]))
-        pd_test = float(np.linalg.det(M + np.eye(2)))
-        if previous is not None:
-            k = len(branch.omega) - 1
-            w_mid = 0.5 * (branch.omega[-1] + branch.omega[-2])
-            if np.sign(t[2]) != np.sign(previous[0][2]):
-                branch.bifurcations.append((k, "fold", w_mid))
-            if np.sign(pd_test) != np.sign(previous[1]):
-                branch.bifurcations.append((k, "period-doubling", w_mid))
-            if np.iscomplex(mu).any() and np.abs(mu).max() >= 1.0:
-                branch.bifurcations.append((k, "neimark-sacker", w_mid))
-        previous = (t, pd_test)
+    def record(point, mark="", corner=False):
+        z, _, M = point
+        branch.omega.append(float(z[2]))
+        branch.state.append(z[:2].copy())
+        branch.multipliers.append(np.linalg.eigvals(M))
+        branch.stats.append(problem.orbit_stats(z[:2], z[2]))
+        if mark:
+            branch.bifurcations.append((len(branch.omega) - 1, mark, float(z[2]), corner))
 
+    def advance(a, b, h):
+        """Record point b reached from a by a step of length h, with the bifurcations between."""
+        found = []
+        for kind in TEST_FUNCTIONS:
+            g_a, g_b = _test(kind, a), _test(kind, b)
+            s_a, s_b = _sign(g_a, options.test_tol), _sign(g_b, options.test_tol)
+            if s_b == 0:
+                continue
+            if kind in last_sign and last_sign[kind] != s_b:
+                if s_a == 0:  # across a segment where it is zero: mark the segment's end
+                    if branch.omega and not any(m[0] == len(branch.omega) - 1 for m in branch.bifurcations):
+                        branch.bifurcations.append((len(branch.omega) - 1, kind, branch.omega[-1], False))
+                else:
+                    located = _locate(problem, a, h, kind, g_a, g_b, options.tol)
+                    if located is not None:
+                        s_at, point = located
+                        # A test function that jumps across zero at a corner of the computed
+                        # branch (its period map is only piecewise smooth) rather than passing
+                        # through it: no multiplier sits at +1 or −1 there.
+                        found.append((s_at, kind, point, abs(_test(kind, point)) > options.test_tol))
+            last_sign[kind] = s_b
+        for _, kind, point, corner in sorted(found, key=lambda f: f[0]):
+            record(point, kind, corner)
+        record(b)
+        return bool(found)
+
+    a = (y, t, M)
     if tangent is None:
-        record(y, t, M)
+        record(a)
+    for kind in TEST_FUNCTIONS:
+        if _sign(_test(kind, a), options.test_tol):
+            last_sign[kind] = _sign(_test(kind, a), options.test_tol)
     start = y.copy()
-    away = False
-    while len(branch.omega) < options.max_points and lo <= y[2] <= hi:
-        pred = y + ds * t
-        z = pred.copy()
-        converged = False
-        try:
-            for _ in range(8):
-                G, J, M = problem.residual_jacobian(z)
-                F = np.append(G, np.dot(t, z - pred))
-                step = np.linalg.solve(np.vstack([J, t]), -F)
-                z = z + step
-                if np.linalg.norm(step) < options.tol * (1 + np.linalg.norm(z)):
-                    converged = True
-                    break
-        except (FloatingPointError, np.linalg.LinAlgError):
-            converged = False
-        if not converged:
+    away, previous_gap, approach = False, None, 0
+    ds = options.ds
+    while True:
+        if len(branch.omega) >= options.max_points:
+            branch.status = "max-points"
+            break
+        y, t = a[0], a[1]
+        b, iterations = _correct(problem, y + ds * t, t, float(np.dot(t, y)) + ds, options.tol, t)
+        turn = np.arccos(np.clip(np.dot(t, b[1]), -1.0, 1.0)) if b is not None else np.inf
+        if b is None or (turn > options.max_turn and ds > 100 * options.ds_min):
             ds /= 2
             if ds < options.ds_min:
                 branch.status = "step-too-small"
                 break
             continue
-        G, J, M = problem.residual_jacobian(z)
-        t = _tangent(J, t)
-        y = z
-        record(y, t, M)
+        h = ds
+        end = hi if b[0][2] > hi else lo if b[0][2] < lo else None
+        if end is not None:  # the step leaves the grid: end on the point at its end
+            if abs(y[2] - end) > 1e-12:  # (unless already there)
+                f = (end - y[2]) / (b[0][2] - y[2])
+                b, _ = _correct(problem, y + f * (b[0] - y), np.array([0.0, 0.0, 1.0]), end, options.tol, t)
+                if b is not None:
+                    advance(a, b, f * h)
+            branch.status = "grid-end"
+            break
+        if advance(a, b, h):
+            ds = max(ds / 2, options.ds_min)  # small steps past a bifurcation
+        elif iterations <= 3 and turn < 0.5 * options.max_turn:
+            ds = min(ds * 1.3, options.ds_max)
+        a = b
+        y = b[0]
         if len(branch.omega) > 20 and np.linalg.norm(y - start) < 1.5 * ds:  # a closed branch: once round
             branch.status = "closed"
             break
-        if parent is not None:
+        if parent is not None:  # back on a period-n orbit (the next period doubling): merged
             try:
-                gap_to_parent = np.linalg.norm(parent.flow(y[:2], y[2])[0] - y[:2]) / (1 + np.linalg.norm(y[:2]))
+                gap = parent.flow(y[:2], y[2])[0] - y[:2]
             except FloatingPointError:
-                gap_to_parent = np.inf
-            away = away or gap_to_parent > 1e-3
-            if away and gap_to_parent < 1e-5:  # back on a period-n orbit: the next period doubling
+                gap = np.full(2, np.inf)
+            size = np.linalg.norm(gap) / (1 + np.linalg.norm(y[:2]))
+            # The period-n residual vanishes there, and changes direction as the branch crosses.
+            crossed = previous_gap is not None and np.dot(gap, previous_gap) < 0 and size < 0.1
+            if away and (size < 1e-5 or crossed):
                 branch.status = "merged"
+                # There the doubled branch has the multiplier +1 that is the parent's −1 squared:
+                # its turn at the parent's period doubling is not a fold of its own.
+                branch.bifurcations = [m for m in branch.bifurcations if not (m[1] == "fold" and m[0] >= approach)]
                 break
-        ds = min(ds * 1.3, options.ds_max)
+            if size > 1e-3:
+                approach = len(branch.omega)
+            away = away or size > 1e-3
+            previous_gap = gap
     return branch
 
 
 def _switch_at_period_doubling(mesh, pair, branch: Branch, index: int, nonlinear, steps, limit, omega_range, options):
-    """Start the period-2n branch born between points index−1 and index of ``branch``."""
+    """Start the period-2n branch born at the period doubling located at point ``index`` of ``branch``."""
     doubled = _Problem(mesh, pair, 2 * branch.period, nonlinear, steps, limit)
     x, w = branch.state[index], branch.omega[index]
     single = _Problem(mesh, pair, branch.period, nonlinear, steps, limit)
@@ -239,7 +403,16 @@ def _switch_at_period_doubling(mesh, pair, branch: Branch, index: int, nonlinear
                 gaps.append(np.inf)
         return max(gaps) > 1e-3
 
-    for eps in (0.05, -0.05, 0.2, -0.2):  # a period-2n orbit at the same ω, from off the period-n one
+    # At the located bifurcation point the period-2n branch crosses the period-n one along the
+    # −1 eigenvector: a predictor along it lands on the new branch.
+    for sign in (1.0, -1.0):
+        child = continue_branch(doubled, np.append(x, w), omega_range, options, parent=single,
+                                tangent=np.append(sign * v, 0.0))  # fmt: skip
+        if distinct(child):
+            child.start_status = "period-doubling"
+            return child
+    # Else a period-2n orbit at the same ω, from off the period-n one.
+    for eps in (0.05, -0.05, 0.2, -0.2):
         guess = x + eps * v
         try:
             for _ in range(30):  # Newton on the period-2n map at fixed ω
@@ -252,13 +425,7 @@ def _switch_at_period_doubling(mesh, pair, branch: Branch, index: int, nonlinear
             continue
         child = continue_branch(doubled, np.append(guess, w), omega_range, options, direction=1.0, parent=single)
         if distinct(child):
-            return child
-    # Else: both branches solve the period-2n problem and cross here; a predictor along the
-    # −1 eigenvector, across the period-n branch, can land on the new one.
-    for sign in (1.0, -1.0):
-        child = continue_branch(doubled, np.append(x, w), omega_range, options, parent=single,
-                                tangent=np.append(sign * v, 0.0))  # fmt: skip
-        if distinct(child):
+            child.start_status = "period-doubling"
             return child
     return None
 
@@ -288,23 +455,24 @@ def continue_case(
         b, depth = todo.pop()
         if depth > options.max_doublings:
             continue
-        for index, kind, _ in b.bifurcations:
+        for index, kind, _, _ in b.bifurcations:
             if kind == "period-doubling":
                 child = _switch_at_period_doubling(mesh, pair, b, index, nonlinear, steps_per_period, limit,
                                                    omega_range, options)  # fmt: skip
-                if child is not None and child.omega and not _already_followed(child, branches):
+                if child is not None and child.omega and not _already_followed(child, branches, options):
                     branches.append(child)
                     todo.append((child, depth + 1))
     return ContinuationResult(branches)
 
 
-def _already_followed(child: Branch, branches: list[Branch], tol: float = 1e-5) -> bool:
-    """True when the start of ``child`` lies on a branch of the same period followed before."""
+def _already_followed(child: Branch, branches: list[Branch], options: ContinuationOptions, tol: float = 1e-5) -> bool:
+    """True when the start of ``child`` lies on a branch of the same period followed before
+    (within half the largest step of the continuation, its resolution along a branch)."""
     y = np.append(child.state[0], child.omega[0])
     for b in branches:
         if b.period == child.period and b is not child:
             points = np.column_stack([np.array(b.state), np.array(b.omega)])
-            if np.min(np.linalg.norm(points - y, axis=1)) < max(tol, 0.5 * ContinuationOptions.ds_max):
+            if np.min(np.linalg.norm(points - y, axis=1)) < max(tol, 0.5 * options.ds_max):
                 return True
     return False
 
@@ -312,10 +480,10 @@ def _already_followed(child: Branch, branches: list[Branch], tol: float = 1e-5) 
 def _join(down: Branch, up: Branch) -> Branch:
     """One branch from the two halves followed from the same start, ordered along the branch."""
     n = len(down.omega)
-    joined = Branch(up.period, status=up.status if up.status != "ok" else down.status)
+    joined = Branch(up.period, status=up.status, start_status=down.status)
     for name in ("omega", "state", "multipliers", "stats"):
         setattr(joined, name, getattr(down, name)[::-1][:-1] + getattr(up, name))
-    # Down's marks sit on the later point of each pair; reversed, that is the earlier one.
-    joined.bifurcations = [(n - 1 - i + 1, kind, w) for i, kind, w in down.bifurcations]
-    joined.bifurcations += [(n - 1 + i, kind, w) for i, kind, w in up.bifurcations]
+    joined.bifurcations = [(n - 1 - i, *mark) for i, *mark in down.bifurcations]
+    joined.bifurcations += [(n - 1 + i, *mark) for i, *mark in up.bifurcations]
+    joined.bifurcations.sort(key=lambda m: m[0])
     return joined

@@ -194,3 +194,114 @@ def test_sweep_jumps_sit_at_folds_and_stable_states_on_stable_branches(Tp):
             k = int(np.argmin(on))
             assert on[k] < 0.05 * (1 + np.linalg.norm(s.section[i, 0])), (s.direction, s.omega[i])
             assert stable[seg[k]] or stable[seg[k] + 1], (s.direction, s.omega[i])
+
+
+def dop853_monodromy(mesh, pair, omega, state, periods=1, eps=1e-6):
+    """Central finite differences of the period map integrated by DOP853 (rtol 1e-11)."""
+    from scipy.integrate import solve_ivp
+
+    from gearpipe.eom import eq6a_rhs
+
+    T = periods * 2 * np.pi / omega
+    flow = lambda x: solve_ivp(eq6a_rhs(mesh, pair, omega), (0, T), x, method="DOP853", rtol=1e-11,  # noqa: E731
+                               atol=1e-13).y[:, -1]  # fmt: skip
+    return np.column_stack([(flow(state + eps * e) - flow(state - eps * e)) / (2 * eps) for e in np.eye(2)])
+
+
+@pytest.fixture(scope="module")
+def light_load_branches():
+    """Continuation of the mean-load case Tp~ = 0.1 over the default grid, and its up sweep."""
+    from gearpipe.continuation import continue_case
+
+    mesh, pair = case(Tp=0.1)
+    up = sweep(mesh, pair, GRID, SolverOptions(stability=False))
+    return mesh, pair, up, continue_case(mesh, pair, GRID[0], up.section[0, 0], (GRID[0], GRID[-1]))
+
+
+def test_bifurcations_are_located_on_their_test_functions(light_load_branches):
+    # Each mark sits at the zero of its test function (found by bisection), not at the next
+    # point after it: a fold has a multiplier at +1, a period doubling one at −1. References:
+    # the monodromy of DOP853 flows (central differences) at the located period doubling, and
+    # the up sweep, whose period changes from 1 to 2 within one grid step of it.
+    mesh, pair, up, result = light_load_branches
+    table = result.to_pandas()
+    marks = table[(table["bifurcation"] != "") & ~table["corner"]]
+    assert {"fold", "period-doubling"} <= set(marks["bifurcation"])
+    for (bi, point), row in marks.set_index(["branch", "point"]).iterrows():
+        mu = result.branches[bi].multipliers[point]
+        target = 1.0 if row["bifurcation"] == "fold" else -1.0
+        assert np.min(np.abs(mu - target)) < 1e-6, (row["bifurcation"], row["omega"], mu)
+    main = table[table["branch"] == 0]
+    pd_rows = main[main["bifurcation"] == "period-doubling"]
+    first = pd_rows.loc[pd_rows["omega"].idxmin()]
+    fd = dop853_monodromy(mesh, pair, first["omega"], np.array([first["p"], first["dp"]]))
+    assert np.min(np.abs(np.linalg.eigvals(fd) + 1)) < 1e-4
+    step = GRID[1] - GRID[0]
+    change = np.flatnonzero((up.period[:-1] == 1) & (up.period[1:] == 2))
+    assert np.min(np.abs(up.omega[change] + step / 2 - first["omega"])) <= step
+
+
+def test_branches_end_on_the_grid_with_a_status(light_load_branches):
+    mesh, pair, up, result = light_load_branches
+    table = result.to_pandas()
+    from gearpipe.continuation import END_STATUSES
+
+    assert table["omega"].between(GRID[0], GRID[-1]).all()
+    main = table[table["branch"] == 0]
+    assert main["omega"].min() == pytest.approx(GRID[0], abs=1e-12) and main["omega"].max() == pytest.approx(GRID[-1], abs=1e-12)
+    assert (main["start_status"] == "grid-end").all() and (main["end_status"] == "grid-end").all()
+    doubled = table[table["branch"] > 0]
+    assert len(doubled) and (doubled["start_status"] == "period-doubling").all()
+    assert set(table["end_status"]) <= set(END_STATUSES)
+
+
+def test_period_two_branch_of_a_linear_stretch_has_no_rounding_folds():
+    # Exact model T125: where an orbit stays in contact Eq. (6a) is linear, so at a frequency
+    # where its multiplier is exactly −1 a whole segment of period-two orbits sits at one ω
+    # with a multiplier exactly +1. Reference: the monodromy of the homogeneous linear equation
+    # (DOP853) has a multiplier −1 at the located period doublings. Rounding along the segment
+    # must give neither folds nor flips of the stable flag.
+    from scipy.integrate import solve_ivp
+
+    from gearpipe.continuation import continue_case
+    from gearpipe.eom import eq6a_coefficients
+
+    mesh, pair = exact_case("T125")
+    lo, hi = 1.89, 2.12
+    start = sweep(mesh, pair, np.array([lo]), SolverOptions(stability=False))
+    table = continue_case(mesh, pair, lo, start.section[0, 0], (lo, hi)).to_pandas()
+    main = table[table["branch"] == 0]
+    doublings = main.loc[main["bifurcation"] == "period-doubling", "omega"].to_numpy()
+    assert len(doublings) == 2 and (main.loc[main["bifurcation"] == "period-doubling", "min"] > 1).all()
+    for w in doublings:
+        def homogeneous(t, y):
+            c = eq6a_coefficients(mesh, pair, np.array([w * t]))
+            return [y[1], -c.damping[0] * y[1] - c.stiffness[0] * y[0]]
+
+        M = np.column_stack([solve_ivp(homogeneous, (0, 2 * np.pi / w), e, method="DOP853", rtol=1e-11, atol=1e-13).y[:, -1]
+                             for e in np.eye(2)])  # fmt: skip
+        assert np.min(np.abs(np.linalg.eigvals(M) + 1)) < 1e-5
+        segment = table[(table["period"] == 2) & (abs(table["omega"] - w) < 1e-7)]
+        assert len(segment) >= 5  # the vertical segment is followed
+        assert segment["stable"].nunique() == 1
+        assert (segment["bifurcation"] == "fold").sum() <= 1
+
+
+def test_already_followed_uses_the_step_of_the_options_in_use():
+    # Reference: the distance between the start of a branch and a branch followed before
+    # (0.03), against half the largest step of the options used.
+    from gearpipe.continuation import Branch, ContinuationOptions, _already_followed
+
+    old = Branch(2, omega=[1.0, 1.1], state=[np.zeros(2), np.zeros(2)])
+    child = Branch(2, omega=[1.0], state=[np.array([0.03, 0.0])])
+    assert not _already_followed(child, [old], ContinuationOptions(ds=0.01, ds_max=0.01))
+    assert _already_followed(child, [old], ContinuationOptions(ds_max=0.1))
+
+
+def test_shooting_reports_a_singular_newton_system():
+    # No load, no damping, no kinematic error: the rest state in the dead zone is a free mass,
+    # whose period map is x ↦ (p + T v, v) (closed form), with M − I singular.
+    mesh, pair = case(Tp=0.0, xi=0.0, ea_1=0.0)
+    orbit = shoot(mesh, pair, 1.0, (0.0, 0.0))
+    assert orbit.status == "singular" and not orbit.stable
+    np.testing.assert_allclose(orbit.monodromy, [[1.0, 2 * np.pi], [0.0, 1.0]], atol=1e-12)

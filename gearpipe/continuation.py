@@ -33,7 +33,7 @@ from .mesh import MeshModel
 from .stability import UNIT_CIRCLE_TOL, multiplier_kind
 
 #: How a branch can end (the ``start_status`` and ``end_status`` columns).
-END_STATUSES = ("grid-end", "closed", "merged", "step-too-small", "diverged", "max-points", "period-doubling")
+END_STATUSES = ("grid-end", "closed", "merged", "unbounded", "step-too-small", "diverged", "max-points", "period-doubling")
 
 
 @dataclass(frozen=True)
@@ -43,7 +43,8 @@ class ContinuationOptions:
     Attributes
     ----------
     ds, ds_min, ds_max : float
-        Initial, smallest and largest arclength step in (p~, p~', ω~).
+        Initial, smallest and largest arclength step in (p~, p~', ω~); where the orbit's
+        (p~, p~') at phase 0 is larger than at the start, the largest step grows in proportion.
     max_points : int
         Points per branch at most.
     tol : float
@@ -56,6 +57,9 @@ class ContinuationOptions:
         bifurcations).
     test_tol : float
         A test function within this of zero has no sign (see the module docstring).
+    max_amplitude : float
+        A branch is followed until |(p~, p~')| at phase 0 passes this (status ``unbounded``):
+        branches whose amplitude grows without bound toward a parametric resonance.
     """
 
     ds: float = 0.02
@@ -66,9 +70,10 @@ class ContinuationOptions:
     max_doublings: int = 1
     max_turn: float = 0.25
     test_tol: float = 1e-6
+    max_amplitude: float = 100.0
 
     def __post_init__(self):
-        for name in ("ds", "ds_min", "ds_max", "tol", "max_turn", "test_tol"):
+        for name in ("ds", "ds_min", "ds_max", "tol", "max_turn", "test_tol", "max_amplitude"):
             value = getattr(self, name)
             if not (isinstance(value, (int, float)) and np.isfinite(value) and value > 0):
                 raise GearpipeError(f"continuation {name} must be a finite number > 0, got {value!r}")
@@ -327,6 +332,7 @@ def continue_branch(problem: _Problem, y0, omega_range, options: ContinuationOpt
         if _sign(_test(kind, a), options.test_tol):
             last_sign[kind] = _sign(_test(kind, a), options.test_tol)
     start = y.copy()
+    size0 = max(1.0, float(np.linalg.norm(y[:2])))
     away, previous_gap, approach = False, None, 0
     ds = options.ds
     while True:
@@ -355,9 +361,12 @@ def continue_branch(problem: _Problem, y0, omega_range, options: ContinuationOpt
         if advance(a, b, h):
             ds = max(ds / 2, options.ds_min)  # small steps past a bifurcation
         elif iterations <= 3 and turn < 0.5 * options.max_turn:
-            ds = min(ds * 1.3, options.ds_max)
+            ds = min(ds * 1.3, options.ds_max * max(1.0, np.linalg.norm(b[0][:2]) / size0))
         a = b
         y = b[0]
+        if np.linalg.norm(y[:2]) > options.max_amplitude:
+            branch.status = "unbounded"
+            break
         if len(branch.omega) > 20 and np.linalg.norm(y - start) < 1.5 * ds:  # a closed branch: once round
             branch.status = "closed"
             break

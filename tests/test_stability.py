@@ -305,3 +305,34 @@ def test_shooting_reports_a_singular_newton_system():
     orbit = shoot(mesh, pair, 1.0, (0.0, 0.0))
     assert orbit.status == "singular" and not orbit.stable
     np.testing.assert_allclose(orbit.monodromy, [[1.0, 2 * np.pi], [0.0, 1.0]], atol=1e-12)
+
+
+def test_a_period_two_branch_growing_without_bound_ends_unbounded():
+    # Exact model T200: the period-two branches born at the two period doublings near ω~ = 2
+    # grow in amplitude without bound (double-sided impacts ever larger). They end, with status
+    # unbounded, once |(p~, p~')| passes max_amplitude (they used to run to max_points).
+    # Reference: DOP853 returns the last, large orbit to itself after two periods, not one.
+    from gearpipe.continuation import ContinuationOptions, continue_case
+
+    mesh, pair = exact_case("T200")
+    lo, hi = 1.6, 2.15
+    start = sweep(mesh, pair, np.array([lo]), SolverOptions(stability=False))
+    options = ContinuationOptions(max_amplitude=20.0)
+    result = continue_case(mesh, pair, lo, start.section[0, 0], (lo, hi), options)
+    doubled = [b for b in result.branches if b.period == 2]
+    assert len(doubled) == 2 and all(b.status == "unbounded" for b in doubled)
+    for b in doubled:
+        x, w = b.state[-1], b.omega[-1]
+        assert 20.0 < np.linalg.norm(x) < 40.0 and lo <= w <= hi
+        T = 2 * np.pi / w
+        # (to the error of 256 RK4 steps per period at this amplitude: 1e-5 relative)
+        assert np.linalg.norm(solve_ivp_flow(mesh, pair, w, x, 2 * T) - x) < 1e-4 * np.linalg.norm(x)
+        assert np.linalg.norm(solve_ivp_flow(mesh, pair, w, x, T) - x) > 0.1 * np.linalg.norm(x)  # not period one
+
+
+def solve_ivp_flow(mesh, pair, omega, x, duration):
+    from scipy.integrate import solve_ivp
+
+    from gearpipe.eom import eq6a_rhs
+
+    return solve_ivp(eq6a_rhs(mesh, pair, omega), (0, duration), x, method="DOP853", rtol=1e-12, atol=1e-12).y[:, -1]

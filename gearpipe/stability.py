@@ -15,7 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .eom import Eq6aCoefficients, GearPairParameters
-from .integrate import OK, coefficient_table, monodromy_kernel
+from .integrate import OK, Discretisation, monodromy_kernel
 from .mesh import MeshModel
 
 
@@ -74,13 +74,14 @@ class PeriodicOrbit:
         return self.status == "converged" and self.largest_multiplier <= 1.0 + UNIT_CIRCLE_TOL
 
 
-def _flow(table: Eq6aCoefficients, omega: float, state, periods: int, n_steps: int, gap: float, limit: float):
+def _flow(table: Eq6aCoefficients, omega: float, state, periods: int, n_steps: int, gap: float, limit: float,
+          locate_kinks: bool):  # fmt: skip
     x, M, status = monodromy_kernel(float(state[0]), float(state[1]), omega, table.damping, table.stiffness,
-                                    table.excitation(omega), gap, n_steps, periods, limit)  # fmt: skip
+                                    table.excitation(omega), gap, n_steps, periods, limit, locate_kinks)  # fmt: skip
     return x, M, status
 
 
-def _fd_jacobian(table, omega, x, end, periods, n_steps, gap, limit):
+def _fd_jacobian(table, omega, x, end, periods, n_steps, gap, limit, locate_kinks):
     """Forward differences of the period-n map at x (``end`` its image): a Newton Jacobian that
     does not rely on the variational equations."""
     J = np.empty((2, 2))
@@ -88,21 +89,21 @@ def _fd_jacobian(table, omega, x, end, periods, n_steps, gap, limit):
         dx = 1e-7 * (1.0 + abs(x[k]))
         y = x.copy()
         y[k] += dx
-        moved, _, ok = _flow(table, omega, y, periods, n_steps, gap, limit)
+        moved, _, ok = _flow(table, omega, y, periods, n_steps, gap, limit, locate_kinks)
         if ok != OK:
             return None
         J[:, k] = (moved - end) / dx
     return J
 
 
-def _newton(table, omega, x, period, steps, gap, limit, tol, max_iterations, finite_differences):
+def _newton(table, omega, x, period, steps, gap, limit, locate_kinks, tol, max_iterations, finite_differences):
     """Newton on P^n(x) − x; returns (x, status, iterations)."""
     for it in range(1, max_iterations + 1):
-        end, M, ok = _flow(table, omega, x, period, steps, gap, limit)
+        end, M, ok = _flow(table, omega, x, period, steps, gap, limit, locate_kinks)
         if ok != OK:
             return x, "diverged", it
         if finite_differences:
-            M = _fd_jacobian(table, omega, x, end, period, steps, gap, limit)
+            M = _fd_jacobian(table, omega, x, end, period, steps, gap, limit, locate_kinks)
             if M is None:
                 return x, "diverged", it
         try:
@@ -130,23 +131,28 @@ def shoot(
     max_iterations: int = 20,
     limit: float = 1e3,
     table: Eq6aCoefficients | None = None,
+    locate_kinks: bool = True,
 ) -> PeriodicOrbit:
     """Newton's method on P^n(x) − x = 0 from ``guess``, with the monodromy matrix as Jacobian.
 
-    Where that does not converge (near grazing orbits the variational equations are not the
-    exact derivative of the discrete map), Newton is rerun from ``guess`` with a finite-difference
+    The map is that of the sweep: the steps per period of
+    :class:`gearpipe.integrate.Discretisation` at ``omega`` (or ``steps_per_period`` steps
+    on a given ``table`` of that many), with ``locate_kinks`` as in :class:`SolverOptions`.
+    Where Newton does not converge, it is rerun from ``guess`` with a finite-difference
     Jacobian of the period-n map. The status is ``converged``, ``not-converged``, ``diverged``
     or ``singular`` (M − I singular: a multiplier exactly 1, at a fold).
     """
-    table = table if table is not None else coefficient_table(mesh, pair, steps_per_period)
+    if table is None:
+        steps_per_period, table = Discretisation(mesh, pair, steps_per_period).at(omega)
     gap = 1.0 if nonlinear else 0.0
     start = np.asarray(guess, dtype=float).copy()
-    x, status, it = _newton(table, omega, start, period, steps_per_period, gap, limit, tol, max_iterations, False)
+    args = (table, omega, start, period, steps_per_period, gap, limit, locate_kinks, tol, max_iterations)
+    x, status, it = _newton(*args, False)
     if status == "not-converged":
-        x2, status2, it2 = _newton(table, omega, start, period, steps_per_period, gap, limit, tol, max_iterations, True)
+        x2, status2, it2 = _newton(*args, True)
         if status2 == "converged":
             x, status, it = x2, status2, it + it2
-    end, M, ok = _flow(table, omega, x, period, steps_per_period, gap, limit)
+    end, M, ok = _flow(table, omega, x, period, steps_per_period, gap, limit, locate_kinks)
     if ok != OK or not np.all(np.isfinite(M)):
         return PeriodicOrbit(x, period, M, np.full(2, np.nan, dtype=complex), "diverged", it)
     mu = np.linalg.eigvals(M)

@@ -154,8 +154,8 @@ class _Problem:
 
     def residual_jacobian(self, y, finite_differences: bool = False):
         """G, its 2×3 Jacobian and M at y; ∂G/∂x from central differences of the period map
-        instead of M when ``finite_differences`` (near grazing orbits M, from the variational
-        equations, is not the exact derivative of the discrete map)."""
+        instead of M when ``finite_differences`` (near grazing orbits the period map is only
+        piecewise smooth, and Newton with M can fail)."""
         x, w = y[:2], y[2]
         end, M = self.flow(x, w)
         columns = []

@@ -220,8 +220,10 @@ def _split(y, yn, i0, h, damping, stiffness, q, gap):
     """Redo the step of length h from table node ``i0`` that went from y to yn (6-tuples
     (p, v, Φ)) across p~ = ±1, in pieces split at every kink crossed.
 
-    Each piece lies on one side of a kink and uses f' of that side for Φ; the vector field is
-    continuous at a kink, so Φ needs no jump (the saltation matrix is identity).
+    Each piece lies on one side of a kink and uses f' of that side for Φ (the vector field is
+    continuous at a kink, so Φ needs no jump). That Φ holds the split points fixed; the kernels
+    take the Jacobian of a split step from :func:`_split_jacobian` instead, which lets them move
+    with the state as they do in the map.
     """
     per_time = 2.0 / h  # the table index advances by 2 per step
     side = _state(y[0])
@@ -240,6 +242,36 @@ def _split(y, yn, i0, h, damping, stiffness, q, gap):
         side = 0 if side != 0 else end
         yn = _piece(y, i0, u, rest, per_time, damping, stiffness, q, gap, 0.0 if side == 0 else 1.0)
     return yn
+
+
+@numba.njit(cache=True)
+def _step_state(p, v, i0, h, damping, stiffness, q, gap):
+    """State after the step of length h from table node ``i0``, split at the kinks it crosses
+    (the step of :func:`run_periods` with kinks located)."""
+    y = (p, v, 0.0, 0.0, 0.0, 0.0)
+    yn = _piece(y, i0, 0.0, h, 2.0 / h, damping, stiffness, q, gap, 0.0)
+    if _crossed(p, yn[0]):
+        yn = _split(y, yn, i0, h, damping, stiffness, q, gap)
+    return yn[0], yn[1]
+
+
+@numba.njit(cache=True)
+def _split_jacobian(p, v, i0, h, damping, stiffness, q, gap):
+    """Jacobian (J00, J01, J10, J11) of a split step's state map, by central differences.
+
+    The split points move with the state: the variational equations integrated piece by piece
+    at fixed split points miss that dependence (it cost 1.5e-5 in M on a grazing period-two
+    orbit of the exact model, 1.3e-4 on steps across both kinks). Differencing the step itself
+    gives the derivative of the same discrete map; split steps are few, so the four extra
+    steps cost little.
+    """
+    dp = 1e-6 * (1.0 + abs(p))
+    dv = 1e-6 * (1.0 + abs(v))
+    pa, va = _step_state(p + dp, v, i0, h, damping, stiffness, q, gap)
+    pb, vb = _step_state(p - dp, v, i0, h, damping, stiffness, q, gap)
+    pc, vc = _step_state(p, v + dv, i0, h, damping, stiffness, q, gap)
+    pd, vd = _step_state(p, v - dv, i0, h, damping, stiffness, q, gap)
+    return ((pa - pb) / (2.0 * dp), (pc - pd) / (2.0 * dv), (va - vb) / (2.0 * dp), (vc - vd) / (2.0 * dv))
 
 
 @numba.njit(cache=True)
@@ -383,7 +415,8 @@ def monodromy_kernel(p, v, omega, damping, stiffness, q, gap, n_steps, n_periods
     """Integrate ``n_periods`` periods from (p, v) with the variational equations alongside.
 
     The same steps as :func:`run_periods` with the same ``locate_kinks``, so Φ is the
-    derivative of the same discrete map; in a split step each piece has f' of its side.
+    derivative of the same discrete map: the RK4 step of the variational equations where a step
+    is not split, the Jacobian of the step from :func:`_split_jacobian` where it is.
     Returns (state (2,), Φ (2, 2), status), Φ the derivative of the final state by the initial one.
     """
     h = 2.0 * np.pi / (omega * n_steps)
@@ -395,7 +428,10 @@ def monodromy_kernel(p, v, omega, damping, stiffness, q, gap, n_steps, n_periods
             i0 = 2 * j
             yn = _piece(y, i0, 0.0, h, per_time, damping, stiffness, q, gap, -1.0)
             if split and _crossed(y[0], yn[0]):
-                yn = _split(y, yn, i0, h, damping, stiffness, q, gap)
+                s = _split(y, yn, i0, h, damping, stiffness, q, gap)
+                j00, j01, j10, j11 = _split_jacobian(y[0], y[1], i0, h, damping, stiffness, q, gap)
+                yn = (s[0], s[1], j00 * y[2] + j01 * y[4], j00 * y[3] + j01 * y[5], j10 * y[2] + j11 * y[4],
+                      j10 * y[3] + j11 * y[5])  # fmt: skip
             y = yn
         if not (abs(y[0]) <= limit and abs(y[1]) <= limit):
             break
@@ -445,9 +481,10 @@ def lyapunov_kernel(p, v, omega, damping, stiffness, q, gap, n_steps, n_burn, n_
             i0 = 2 * j
             i2 = i0 + 2 if j + 1 < n_steps else 0
             pn, vn, wpn, wvn = _tangent_rk4_on_nodes(p, v, wp, wv, i0, i0 + 1, i2, h, damping, stiffness, q, gap)
-            if split and _crossed(p, pn):  # the tangent vector rides in the first column of Φ
-                y = _split((p, v, wp, 0.0, wv, 0.0), (pn, vn, wpn, 0.0, wvn, 0.0), i0, h, damping, stiffness, q, gap)
-                pn, vn, wpn, wvn = y[0], y[1], y[2], y[4]
+            if split and _crossed(p, pn):  # the tangent vector through the split step's Jacobian
+                y = _split((p, v, 0.0, 0.0, 0.0, 0.0), (pn, vn, 0.0, 0.0, 0.0, 0.0), i0, h, damping, stiffness, q, gap)
+                j00, j01, j10, j11 = _split_jacobian(p, v, i0, h, damping, stiffness, q, gap)
+                pn, vn, wpn, wvn = y[0], y[1], j00 * wp + j01 * wv, j10 * wp + j11 * wv
             p, v, wp, wv = pn, vn, wpn, wvn
         norm = np.sqrt(wp * wp + wv * wv)
         if not (0.0 < norm < np.inf and abs(p) < np.inf and abs(v) < np.inf):

@@ -112,14 +112,16 @@ def test_a_step_across_both_kinks_is_split_twice():
     exact = dop853_record(mesh, pair, w, x0, 4, rtol=1e-12).final
     assert np.abs(end - exact).max() < 5e-4
     # Monodromy. Reference: central finite differences of the same discrete map. Measured
-    # 1.3e-4 relative (the discretisation error of the kink location); 3.8e-2 before the fix.
+    # 3.8e-5 relative at this eps (4e-6 at eps = 1e-5: the rest is rounding in the
+    # differences); 1.3e-4 with the split points held fixed in the variational equations,
+    # 3.8e-2 before the in-step fix.
     t = coefficient_table(mesh, pair, n)
     x, M, status = monodromy_kernel(x0[0], x0[1], w, t.damping, t.stiffness, t.excitation(w), 1.0, n, 4, 1e3, True)
     np.testing.assert_array_equal(x, end)  # the same steps
     eps = 1e-7
     fd = np.column_stack([(flow(mesh, pair, w, x0 + eps * e, 4, n) - flow(mesh, pair, w, x0 - eps * e, 4, n)) / (2 * eps)
                           for e in np.eye(2)])  # fmt: skip
-    assert np.abs(M - fd).max() < 1e-3 * np.abs(fd).max()
+    assert np.abs(M - fd).max() < 1e-4 * np.abs(fd).max()
 
 
 def test_locate_kinks_governs_every_kernel():

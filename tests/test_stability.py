@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from gearpipe.integrate import coefficient_table, monodromy_kernel
+from gearpipe.integrate import Discretisation, coefficient_table, monodromy_kernel, run_periods
 from gearpipe.stability import UNIT_CIRCLE_TOL, shoot
 from gearpipe.sweep import FrequencyGrid, SolverOptions, sweep
 
@@ -79,6 +79,31 @@ def test_every_periodic_state_of_an_exact_model_sweep_has_its_multipliers(exact_
     assert result.period[i] == 2 and result.floquet_kind[i] == "complex"
     c = coefficient_table(mesh, pair, 256).damping.mean()
     assert result.floquet_max[i] == pytest.approx(np.exp(-c * 2 * np.pi / GRID[i]), rel=1e-6)
+
+
+def test_monodromy_of_a_grazing_exact_model_orbit_matches_finite_differences(exact_light_load):
+    # The period-two orbit at ω~ = 2.0875 leaves contact briefly (min p~ ≈ 0.95), so the steps
+    # where p~ crosses 1 are split, at points that move with the state. Reference: central
+    # finite differences of the period-2 map of run_periods (the sweep's map, state only).
+    # With the split points held fixed M was off by 1.5e-5 (0.24 before the one-sided in-step
+    # coefficients).
+    mesh, pair, result = exact_light_load
+    i = int(np.argmin(abs(GRID - 2.0875)))
+    w = GRID[i]
+    assert result.period[i] == 2 and 0.9 < result.min[i] < 1.0
+    n, table = Discretisation(mesh, pair, 256).at(w)
+    orbit = shoot(mesh, pair, w, result.section[i, 0], 2)
+    assert orbit.status == "converged"
+    q, none = table.excitation(w), np.empty(0)
+
+    def period_map(x):
+        return np.array(run_periods(x[0], x[1], w, table.damping, table.stiffness, q, 1.0, n, 2, none, none, 1e3, True)[:2])
+
+    eps = 1e-6
+    fd = np.column_stack([(period_map(orbit.state + eps * e) - period_map(orbit.state - eps * e)) / (2 * eps)
+                          for e in np.eye(2)])  # fmt: skip
+    np.testing.assert_allclose(orbit.monodromy, fd, atol=1e-7 * np.abs(fd).max())
+    assert np.linalg.det(orbit.monodromy) == pytest.approx(np.exp(-table.damping.mean() * 2 * 2 * np.pi / w), rel=1e-6)
 
 
 def test_a_record_leaving_an_unstable_orbit_is_marked_transient():

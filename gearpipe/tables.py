@@ -37,7 +37,8 @@ COLUMNS: dict[str, tuple[str, str]] = {
     "mean": ("b", "mean of p~ over the recorded periods"),
     "min": ("b", "minimum of p~ over the recorded periods"),
     "max": ("b", "maximum of p~ over the recorded periods"),
-    "impact": ("", "tooth impact class: none, single (p~ < 1), double (p~ ≤ −1)"),
+    "impact": ("", "tooth impact class: none, single (p~ < 1), double (p~ ≤ −1); for ltv rows none (p~ ≥ 0) "
+                   "or single (p~ < 0: the NLTV model would separate)"),
     "period": ("", "Poincaré period n; 0 when no period up to max_period was found"),
     "status": ("", "ok, or unbounded where the response diverged (statistics NaN)"),
     "steady_state": ("", "period-one, period-n, quasi-periodic-or-chaotic, or unbounded"),
@@ -46,7 +47,8 @@ COLUMNS: dict[str, tuple[str, str]] = {
     "lyapunov": ("ωn", "largest Lyapunov exponent, per unit t~ (tangent vector burnt in, then record_periods periods)"),
     "lyapunov_error": ("ωn", "standard error of the Lyapunov exponent from block averages"),
     "attractor": ("", "period-one, period-n, quasi-periodic, chaotic (Lyapunov exponent beyond lyapunov_tol by 2 standard "
-                      "errors), quasi-periodic-or-chaotic (within) or unbounded"),
+                      "errors), quasi-periodic-or-chaotic (within), unbounded, or transient (still leaving an unstable "
+                      "orbit)"),
     "study": ("", "study name from the config"),
     "case": ("", "case name within its study"),
     "point": ("", "index of the Poincaré point in the record (one per excitation period)"),

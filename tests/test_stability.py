@@ -3,11 +3,11 @@
 import numpy as np
 import pytest
 
-from gearpipe.integrate import coefficient_table, monodromy_kernel
-from gearpipe.stability import shoot
+from gearpipe.integrate import Discretisation, coefficient_table, monodromy_kernel, run_periods
+from gearpipe.stability import UNIT_CIRCLE_TOL, shoot
 from gearpipe.sweep import FrequencyGrid, SolverOptions, sweep
 
-from conftest import case
+from conftest import case, exact_case
 
 GRID = FrequencyGrid().values()
 
@@ -53,11 +53,92 @@ def test_every_swept_periodic_state_is_attracting():
     # A sweep only settles on attracting states: all their multipliers lie inside the unit circle.
     mesh, pair = case(Tp=0.2)
     result = sweep(mesh, pair, GRID)
-    periodic = result.period > 0
+    periodic = np.isin(result.attractor, ["period-one", "period-n"])
     assert periodic.sum() > 100
-    assert np.all(result.floquet_max[periodic] < 1.0)
-    assert np.isnan(result.floquet_max[~periodic]).all()
+    assert np.all(result.floquet_max[periodic] <= 1.0 + UNIT_CIRCLE_TOL)
+    assert np.isnan(result.floquet_max[result.period == 0]).all()
     assert "real-negative" in set(result.floquet_kind)  # near the period doublings
+
+
+@pytest.fixture(scope="module")
+def exact_light_load():
+    """The T125 sample load case (exact mesh model) swept up over the default grid."""
+    mesh, pair = exact_case("T125")
+    return mesh, pair, sweep(mesh, pair, GRID)
+
+
+def test_every_periodic_state_of_an_exact_model_sweep_has_its_multipliers(exact_light_load):
+    # Near grazing orbits Newton with the variational Jacobian does not converge (it gave NaN
+    # at ω~ = 2.0875). Reference for the multipliers found instead: Liouville's formula
+    # |μ1 μ2| = exp(−∫c dt), so a complex pair has |μ| = exp(−c̄ nT/2).
+    mesh, pair, result = exact_light_load
+    periodic = np.isin(result.attractor, ["period-one", "period-n"])
+    assert np.isfinite(result.floquet_max[periodic]).all()
+    assert np.all(result.floquet_max[periodic] <= 1.0 + UNIT_CIRCLE_TOL)
+    i = int(np.argmin(abs(GRID - 2.0875)))
+    assert result.period[i] == 2 and result.floquet_kind[i] == "complex"
+    c = coefficient_table(mesh, pair, 256).damping.mean()
+    assert result.floquet_max[i] == pytest.approx(np.exp(-c * 2 * np.pi / GRID[i]), rel=1e-6)
+
+
+def test_monodromy_of_a_grazing_exact_model_orbit_matches_finite_differences(exact_light_load):
+    # The period-two orbit at ω~ = 2.0875 leaves contact briefly (min p~ ≈ 0.95), so the steps
+    # where p~ crosses 1 are split, at points that move with the state. Reference: central
+    # finite differences of the period-2 map of run_periods (the sweep's map, state only).
+    # With the split points held fixed M was off by 1.5e-5 (0.24 before the one-sided in-step
+    # coefficients).
+    mesh, pair, result = exact_light_load
+    i = int(np.argmin(abs(GRID - 2.0875)))
+    w = GRID[i]
+    assert result.period[i] == 2 and 0.9 < result.min[i] < 1.0
+    n, table = Discretisation(mesh, pair, 256).at(w)
+    orbit = shoot(mesh, pair, w, result.section[i, 0], 2)
+    assert orbit.status == "converged"
+    q, none = table.excitation(w), np.empty(0)
+
+    def period_map(x):
+        return np.array(run_periods(x[0], x[1], w, table.damping, table.stiffness, q, 1.0, n, 2, none, none, 1e3, True)[:2])
+
+    eps = 1e-6
+    fd = np.column_stack([(period_map(orbit.state + eps * e) - period_map(orbit.state - eps * e)) / (2 * eps)
+                          for e in np.eye(2)])  # fmt: skip
+    np.testing.assert_allclose(orbit.monodromy, fd, atol=1e-7 * np.abs(fd).max())
+    assert np.linalg.det(orbit.monodromy) == pytest.approx(np.exp(-table.damping.mean() * 2 * 2 * np.pi / w), rel=1e-6)
+
+
+def test_a_record_leaving_an_unstable_orbit_is_marked_transient():
+    # Exact model, T125 at ξ = 0.03, increasing sweep. At ω~ = 1.9625 the record stays in
+    # contact (p~ > 1), where Eq. (6a) is linear: its period-one orbit is unstable exactly when
+    # the homogeneous equation has a multiplier outside the unit circle. Reference: that
+    # monodromy from DOP853 (rtol 1e-11), μ ≈ −1.0004. The record creeps away from the orbit
+    # (by 0.04 % a period) and must not be reported as a steady period-n state.
+    from scipy.integrate import solve_ivp
+
+    from gearpipe.eom import eq6a_coefficients
+
+    mesh, pair = exact_case("T125", xi=0.03)
+    grid = FrequencyGrid(1.9, 2.0, 0.0125).values()
+    result = sweep(mesh, pair, grid)
+    i = int(np.argmin(abs(grid - 1.9625)))
+    w = grid[i]
+    assert result.min[i] > 1.0
+
+    def homogeneous(t, y):
+        c = eq6a_coefficients(mesh, pair, np.array([w * t]))
+        return [y[1], -c.damping[0] * y[1] - c.stiffness[0] * y[0]]
+
+    T = 2 * np.pi / w
+    M = np.column_stack([solve_ivp(homogeneous, (0, T), e, method="DOP853", rtol=1e-11, atol=1e-13).y[:, -1]
+                         for e in np.eye(2)])  # fmt: skip
+    mu = np.linalg.eigvals(M)
+    assert max(abs(mu)) > 1.0 + 2 * UNIT_CIRCLE_TOL
+    assert result.attractor[i] == "transient"
+    assert result.floquet_max[i] == pytest.approx(max(abs(mu)) ** result.period[i], abs=1e-5)
+    periodic = np.isin(result.attractor, ["period-one", "period-n"])
+    assert np.all(result.floquet_max[periodic] <= 1.0 + UNIT_CIRCLE_TOL)
+    # Below, the orbit is stable and the record converges to it slowly: with more transient it is
+    # period-one (it was a decaying period-two-looking record at ω~ = 1.9375).
+    assert list(result.attractor[:i]) == ["period-one"] * i
 
 
 @pytest.fixture(scope="module")
@@ -130,3 +211,145 @@ def test_sweep_jumps_sit_at_folds_and_stable_states_on_stable_branches(Tp):
             k = int(np.argmin(on))
             assert on[k] < 0.05 * (1 + np.linalg.norm(s.section[i, 0])), (s.direction, s.omega[i])
             assert stable[seg[k]] or stable[seg[k] + 1], (s.direction, s.omega[i])
+
+
+def dop853_monodromy(mesh, pair, omega, state, periods=1, eps=1e-6):
+    """Central finite differences of the period map integrated by DOP853 (rtol 1e-11)."""
+    from scipy.integrate import solve_ivp
+
+    from gearpipe.eom import eq6a_rhs
+
+    T = periods * 2 * np.pi / omega
+    flow = lambda x: solve_ivp(eq6a_rhs(mesh, pair, omega), (0, T), x, method="DOP853", rtol=1e-11,  # noqa: E731
+                               atol=1e-13).y[:, -1]  # fmt: skip
+    return np.column_stack([(flow(state + eps * e) - flow(state - eps * e)) / (2 * eps) for e in np.eye(2)])
+
+
+@pytest.fixture(scope="module")
+def light_load_branches():
+    """Continuation of the mean-load case Tp~ = 0.1 over the default grid, and its up sweep."""
+    from gearpipe.continuation import continue_case
+
+    mesh, pair = case(Tp=0.1)
+    up = sweep(mesh, pair, GRID, SolverOptions(stability=False))
+    return mesh, pair, up, continue_case(mesh, pair, GRID[0], up.section[0, 0], (GRID[0], GRID[-1]))
+
+
+def test_bifurcations_are_located_on_their_test_functions(light_load_branches):
+    # Each mark sits at the zero of its test function (found by bisection), not at the next
+    # point after it: a fold has a multiplier at +1, a period doubling one at −1. References:
+    # the monodromy of DOP853 flows (central differences) at the located period doubling, and
+    # the up sweep, whose period changes from 1 to 2 within one grid step of it.
+    mesh, pair, up, result = light_load_branches
+    table = result.to_pandas()
+    marks = table[(table["bifurcation"] != "") & ~table["corner"]]
+    assert {"fold", "period-doubling"} <= set(marks["bifurcation"])
+    for (bi, point), row in marks.set_index(["branch", "point"]).iterrows():
+        mu = result.branches[bi].multipliers[point]
+        target = 1.0 if row["bifurcation"] == "fold" else -1.0
+        assert np.min(np.abs(mu - target)) < 1e-6, (row["bifurcation"], row["omega"], mu)
+    main = table[table["branch"] == 0]
+    pd_rows = main[main["bifurcation"] == "period-doubling"]
+    first = pd_rows.loc[pd_rows["omega"].idxmin()]
+    fd = dop853_monodromy(mesh, pair, first["omega"], np.array([first["p"], first["dp"]]))
+    assert np.min(np.abs(np.linalg.eigvals(fd) + 1)) < 1e-4
+    step = GRID[1] - GRID[0]
+    change = np.flatnonzero((up.period[:-1] == 1) & (up.period[1:] == 2))
+    assert np.min(np.abs(up.omega[change] + step / 2 - first["omega"])) <= step
+
+
+def test_branches_end_on_the_grid_with_a_status(light_load_branches):
+    mesh, pair, up, result = light_load_branches
+    table = result.to_pandas()
+    from gearpipe.continuation import END_STATUSES
+
+    assert table["omega"].between(GRID[0], GRID[-1]).all()
+    main = table[table["branch"] == 0]
+    assert main["omega"].min() == pytest.approx(GRID[0], abs=1e-12) and main["omega"].max() == pytest.approx(GRID[-1], abs=1e-12)
+    assert (main["start_status"] == "grid-end").all() and (main["end_status"] == "grid-end").all()
+    doubled = table[table["branch"] > 0]
+    assert len(doubled) and (doubled["start_status"] == "period-doubling").all()
+    assert set(table["end_status"]) <= set(END_STATUSES)
+
+
+def test_period_two_branch_of_a_linear_stretch_has_no_rounding_folds():
+    # Exact model T125: where an orbit stays in contact Eq. (6a) is linear, so at a frequency
+    # where its multiplier is exactly −1 a whole segment of period-two orbits sits at one ω
+    # with a multiplier exactly +1. Reference: the monodromy of the homogeneous linear equation
+    # (DOP853) has a multiplier −1 at the located period doublings. Rounding along the segment
+    # must give neither folds nor flips of the stable flag.
+    from scipy.integrate import solve_ivp
+
+    from gearpipe.continuation import continue_case
+    from gearpipe.eom import eq6a_coefficients
+
+    mesh, pair = exact_case("T125")
+    lo, hi = 1.89, 2.12
+    start = sweep(mesh, pair, np.array([lo]), SolverOptions(stability=False))
+    table = continue_case(mesh, pair, lo, start.section[0, 0], (lo, hi)).to_pandas()
+    main = table[table["branch"] == 0]
+    doublings = main.loc[main["bifurcation"] == "period-doubling", "omega"].to_numpy()
+    assert len(doublings) == 2 and (main.loc[main["bifurcation"] == "period-doubling", "min"] > 1).all()
+    for w in doublings:
+        def homogeneous(t, y):
+            c = eq6a_coefficients(mesh, pair, np.array([w * t]))
+            return [y[1], -c.damping[0] * y[1] - c.stiffness[0] * y[0]]
+
+        M = np.column_stack([solve_ivp(homogeneous, (0, 2 * np.pi / w), e, method="DOP853", rtol=1e-11, atol=1e-13).y[:, -1]
+                             for e in np.eye(2)])  # fmt: skip
+        assert np.min(np.abs(np.linalg.eigvals(M) + 1)) < 1e-5
+        segment = table[(table["period"] == 2) & (abs(table["omega"] - w) < 1e-7)]
+        assert len(segment) >= 5  # the vertical segment is followed
+        assert segment["stable"].nunique() == 1
+        assert (segment["bifurcation"] == "fold").sum() <= 1
+
+
+def test_already_followed_uses_the_step_of_the_options_in_use():
+    # Reference: the distance between the start of a branch and a branch followed before
+    # (0.03), against half the largest step of the options used.
+    from gearpipe.continuation import Branch, ContinuationOptions, _already_followed
+
+    old = Branch(2, omega=[1.0, 1.1], state=[np.zeros(2), np.zeros(2)])
+    child = Branch(2, omega=[1.0], state=[np.array([0.03, 0.0])])
+    assert not _already_followed(child, [old], ContinuationOptions(ds=0.01, ds_max=0.01))
+    assert _already_followed(child, [old], ContinuationOptions(ds_max=0.1))
+
+
+def test_shooting_reports_a_singular_newton_system():
+    # No load, no damping, no kinematic error: the rest state in the dead zone is a free mass,
+    # whose period map is x ↦ (p + T v, v) (closed form), with M − I singular.
+    mesh, pair = case(Tp=0.0, xi=0.0, ea_1=0.0)
+    orbit = shoot(mesh, pair, 1.0, (0.0, 0.0))
+    assert orbit.status == "singular" and not orbit.stable
+    np.testing.assert_allclose(orbit.monodromy, [[1.0, 2 * np.pi], [0.0, 1.0]], atol=1e-12)
+
+
+def test_a_period_two_branch_growing_without_bound_ends_unbounded():
+    # Exact model T200: the period-two branches born at the two period doublings near ω~ = 2
+    # grow in amplitude without bound (double-sided impacts ever larger). They end, with status
+    # unbounded, once |(p~, p~')| passes max_amplitude (they used to run to max_points).
+    # Reference: DOP853 returns the last, large orbit to itself after two periods, not one.
+    from gearpipe.continuation import ContinuationOptions, continue_case
+
+    mesh, pair = exact_case("T200")
+    lo, hi = 1.6, 2.15
+    start = sweep(mesh, pair, np.array([lo]), SolverOptions(stability=False))
+    options = ContinuationOptions(max_amplitude=20.0)
+    result = continue_case(mesh, pair, lo, start.section[0, 0], (lo, hi), options)
+    doubled = [b for b in result.branches if b.period == 2]
+    assert len(doubled) == 2 and all(b.status == "unbounded" for b in doubled)
+    for b in doubled:
+        x, w = b.state[-1], b.omega[-1]
+        assert 20.0 < np.linalg.norm(x) < 40.0 and lo <= w <= hi
+        T = 2 * np.pi / w
+        # (to the error of 256 RK4 steps per period at this amplitude: 1e-5 relative)
+        assert np.linalg.norm(solve_ivp_flow(mesh, pair, w, x, 2 * T) - x) < 1e-4 * np.linalg.norm(x)
+        assert np.linalg.norm(solve_ivp_flow(mesh, pair, w, x, T) - x) > 0.1 * np.linalg.norm(x)  # not period one
+
+
+def solve_ivp_flow(mesh, pair, omega, x, duration):
+    from scipy.integrate import solve_ivp
+
+    from gearpipe.eom import eq6a_rhs
+
+    return solve_ivp(eq6a_rhs(mesh, pair, omega), (0, duration), x, method="DOP853", rtol=1e-12, atol=1e-12).y[:, -1]

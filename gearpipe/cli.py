@@ -249,12 +249,12 @@ def cmd_continuation(args) -> None:
 
 
 def _gear_pair(args):
-    from .config import load_config
+    from .config import load_config, read_json
     from .contact import GearPair
 
     if args.pair:
         try:
-            return GearPair.from_config(json.loads(args.pair))
+            return GearPair.from_config(read_json(args.pair))
         except (ValueError, KeyError, TypeError) as exc:
             raise GearpipeError(f"--pair is not the JSON of a gear pair ({exc})") from None
     if not args.config:

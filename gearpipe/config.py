@@ -54,6 +54,62 @@ def mesh_harmonics(kind: str) -> int | None:
     raise GearpipeError(f"mesh must be exact or harmonic_N (N ≥ 1), got {kind!r}")
 
 
+class _DuplicateKey(Exception):
+    def __init__(self, key, line: int, first: int):
+        super().__init__(f"line {line}: duplicate key {key!r} (first given at line {first}); the file must give it once")
+
+
+class _UniqueKeyLoader(yaml.SafeLoader):
+    """SafeLoader that refuses a key given twice in one mapping (PyYAML keeps the last)."""
+
+    def construct_mapping(self, node, deep=False):
+        seen = {}
+        for key_node, _ in node.value if isinstance(node, yaml.MappingNode) else ():
+            if key_node.tag == "tag:yaml.org,2002:merge":  # "<<: *anchor" may be overridden: not a duplicate
+                continue
+            key = self.construct_object(key_node, deep=True)
+            try:
+                if key in seen:
+                    raise _DuplicateKey(key, key_node.start_mark.line + 1, seen[key])
+                seen[key] = key_node.start_mark.line + 1
+            except TypeError:  # an unhashable key: the base class reports it
+                continue
+        return super().construct_mapping(node, deep=deep)
+
+
+def read_yaml(path: str | Path):
+    """Parse a YAML (or JSON) file, refusing duplicate keys; a one-line error names the file and line."""
+    path = Path(path)
+    try:
+        return yaml.load(path.read_text(encoding="utf-8-sig"), Loader=_UniqueKeyLoader)  # noqa: S506 - a SafeLoader
+    except OSError as exc:
+        raise GearpipeError(f"{path}: cannot read ({exc.strerror})") from None
+    except _DuplicateKey as exc:
+        raise GearpipeError(f"{path}: {exc}") from None
+    except UnicodeDecodeError as exc:
+        raise GearpipeError(f"{path}: not UTF-8 text (byte {exc.start})") from None
+    except yaml.MarkedYAMLError as exc:
+        mark = exc.problem_mark or exc.context_mark
+        where = f"line {mark.line + 1}: " if mark else ""
+        raise GearpipeError(f"{path}: {where}not valid YAML ({exc.problem or exc.context})") from None
+    except yaml.YAMLError as exc:
+        raise GearpipeError(f"{path}: not valid YAML ({str(exc).splitlines()[0]})") from None
+
+
+def _unique_pairs(pairs):
+    out = {}
+    for key, value in pairs:
+        if key in out:
+            raise ValueError(f"duplicate key {key!r}")
+        out[key] = value
+    return out
+
+
+def read_json(text: str):
+    """Parse JSON text, refusing duplicate keys (``json`` keeps the last) with ValueError."""
+    return json.loads(text, object_pairs_hook=_unique_pairs)
+
+
 def _fail(source: str, where: str, message: str) -> GearpipeError:
     return GearpipeError(f"{source}: {where}: {message}" if where else f"{source}: {message}")
 
@@ -105,7 +161,7 @@ class CaseSpec:
     @classmethod
     def from_json(cls, text: str) -> "CaseSpec":
         try:
-            d = json.loads(text)
+            d = read_json(text)
             return cls(
                 study=d["study"], name=d["name"], parameters=d["parameters"], varied=d["varied"],
                 grid=FrequencyGrid(**d["grid"]), solver=SolverOptions(**d["solver"]), model=d.get("model", "harmonic"),
@@ -299,12 +355,7 @@ def parse_config(config: Mapping, source: str = "config") -> WorkflowConfig:
 def load_config(path: str | Path) -> WorkflowConfig:
     """Read, schema-check and parse a config file."""
     path = Path(path)
-    try:
-        config = yaml.safe_load(path.read_text())
-    except OSError as exc:
-        raise GearpipeError(f"{path}: cannot read ({exc.strerror})") from None
-    except yaml.YAMLError as exc:
-        raise GearpipeError(f"{path}: not valid YAML ({str(exc).splitlines()[0]})") from None
+    config = read_yaml(path)
     if not isinstance(config, dict):
         raise GearpipeError(f"{path}: expected a mapping of settings")
     check_schema(config, str(path))

@@ -6,6 +6,8 @@ import gearpipe.config
 from gearpipe.errors import GearpipeError
 
 def checked_config(config):
+    for path in workflow.configfiles:  # Snakemake's own reader keeps the last of duplicate keys
+        gearpipe.config.read_yaml(path)
     try:
         validate(config, str(gearpipe.config.SCHEMA_PATH))
     except WorkflowError:

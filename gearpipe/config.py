@@ -21,7 +21,7 @@ import yaml
 from .contact import GearPair
 from .eom import GearPairParameters
 from .errors import GearpipeError
-from .mesh import HARMONIC_FAMILIES, HarmonicMeshModel, InterpolatedMeshModel, MeshModel
+from .mesh import HARMONIC_FAMILIES, HarmonicMeshModel, InterpolatedMeshModel, MeshModel, check_harmonic_order
 from .sweep import FrequencyGrid, SolverOptions
 
 SCHEMA_PATH = Path(__file__).parent / "schemas" / "config.schema.yaml"
@@ -312,6 +312,9 @@ def parse_config(config: Mapping, source: str = "config") -> WorkflowConfig:
             varied = {n: v if isinstance(v, str) else float(v) for n, v in zip(names, values)}
             if model == "exact":
                 name = case_name(varied)
+                n = mesh_harmonics(varied.get("mesh", "exact"))
+                if n is not None:
+                    _with_context(source, f"{where}.vary.mesh", lambda: check_harmonic_order(varied["mesh"], n, solver.steps_per_period))
                 cases.append(CaseSpec(sname, name, dict(varied), varied, grid, solver, model))
                 continue
             params = {**baseline, **varied}
@@ -321,6 +324,8 @@ def parse_config(config: Mapping, source: str = "config") -> WorkflowConfig:
                 params[target] = params[src]
             name = case_name(varied)
             _check_parameters(params, f"{where} case {name}", source)
+            _with_context(source, f"{where} case {name}",
+                          lambda: HarmonicMeshModel.from_parameters(params).check_resolution(solver.steps_per_period))
             cases.append(CaseSpec(sname, name, params, varied, grid, solver, model))
         if len({c.name for c in cases}) != len(cases):
             raise _fail(source, f"{where}.vary", "lists a value twice")

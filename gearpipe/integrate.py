@@ -20,7 +20,7 @@ import numba
 import numpy as np
 
 from .eom import Eq6aCoefficients, GearPairParameters, eq6a_coefficients, restoring_force
-from .mesh import MeshModel
+from .mesh import HarmonicMeshModel, MeshModel
 
 #: Status codes returned by the compiled kernels.
 OK, DIVERGED = 0, 1
@@ -30,6 +30,8 @@ MAX_EXTENSIONS = 3
 
 def coefficient_table(mesh: MeshModel, pair: GearPairParameters, n_steps: int) -> Eq6aCoefficients:
     """Coefficients of Eq. (6a) at the 2·n_steps RK stage phases θ_k = π k / n_steps."""
+    if isinstance(mesh, HarmonicMeshModel):  # a harmonic the table cannot resolve would alias silently
+        mesh.check_resolution(n_steps)
     c = eq6a_coefficients(mesh, pair, np.pi * np.arange(2 * n_steps) / n_steps)
     return Eq6aCoefficients(*(np.ascontiguousarray(a, dtype=np.float64) for a in (c.theta, c.damping, c.stiffness, c.load, c.d2e)))
 

@@ -25,6 +25,24 @@ HARMONIC_FAMILIES = {
     "ea": ("phie", "e"),
 }
 _HARMONIC_KEY = re.compile(r"^(lpa|lga|ka|ea|phip|phig|phik|phie)_([1-9][0-9]*)$")
+#: RK4 steps per period of a harmonic that the integrator needs to follow it. The coefficient
+#: table holds 2·steps_per_period phases per mesh cycle, so harmonics of order ≥ steps_per_period
+#: alias onto lower ones; well below that, four steps per period keep RK4 and the four-point
+#: interpolation of the table meaningful.
+STEPS_PER_HARMONIC = 4
+
+
+def check_harmonic_order(key: str, order: int, steps_per_period: int) -> None:
+    """Raise :class:`GearpipeError` naming ``key`` if harmonic ``order`` is too fast for
+    ``steps_per_period`` RK4 steps per mesh cycle (fewer than :data:`STEPS_PER_HARMONIC` per
+    period of the harmonic)."""
+    if order * STEPS_PER_HARMONIC <= steps_per_period:
+        return
+    nodes = 2 * steps_per_period
+    alias = min(order % nodes, nodes - order % nodes)
+    aliased = f", and the coefficient table of {nodes} mesh phases would alias it onto harmonic {alias}" if order >= steps_per_period else ""
+    raise GearpipeError(f"{key}: harmonic {order} needs steps_per_period ≥ {STEPS_PER_HARMONIC * order} "
+                        f"({STEPS_PER_HARMONIC} RK4 steps per period of the harmonic), got {steps_per_period}{aliased}")  # fmt: skip
 
 
 @dataclass(frozen=True)
@@ -124,6 +142,15 @@ class HarmonicMeshModel:
             if f"{amp}_{order}" not in params:
                 raise GearpipeError(f"phase '{key}' is given without its amplitude '{amp}_{order}'")
         return cls(**{name: tuple(t[j] for j in sorted(t)) for name, t in terms.items()})
+
+    def check_resolution(self, steps_per_period: int) -> None:
+        """Raise :class:`GearpipeError` naming the key of the highest harmonic (non-zero
+        amplitude) if ``steps_per_period`` cannot follow it (:func:`check_harmonic_order`)."""
+        prefix = {name: amp for amp, (_, name) in HARMONIC_FAMILIES.items()}
+        terms = [(t.order, f"{prefix[name]}_{t.order}") for name in prefix for t in getattr(self, name) if t.amplitude != 0]
+        if terms:
+            order, key = max(terms)
+            check_harmonic_order(key, order, steps_per_period)
 
     def truncated(self, n_harmonics: int) -> "HarmonicMeshModel":
         """The same model keeping harmonics of order ≤ ``n_harmonics`` only."""

@@ -12,6 +12,7 @@ import pytest
 import yaml
 
 from gearpipe import sample_data as sd
+from gearpipe.errors import GearpipeError
 from test_config_and_cli import gearpipe, small_config
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -98,3 +99,39 @@ def test_snakemake_refuses_duplicate_key_in_its_config(tmp_path):
 def _write(path: Path, text: str) -> Path:
     path.write_text(text)
     return path
+
+
+# ---- class 2: harmonics beyond what the coefficient table resolves --------------------------
+
+
+def test_aliased_harmonic_is_refused_with_the_limit(tmp_path):
+    import numpy as np
+
+    from gearpipe.eom import GearPairParameters, eq6a_coefficients
+    from gearpipe.mesh import HarmonicMeshModel
+    from gearpipe.sweep import FrequencyGrid, SolverOptions, frequency_response
+
+    # Why: on the 64 table phases of 32 steps per period, ka_1000 is indistinguishable from ka_24.
+    theta = np.pi * np.arange(64) / 32
+    pair = GearPairParameters(2.0, 0.03, 0.75)
+    high, low = (eq6a_coefficients(HarmonicMeshModel.from_parameters({k: 0.1}), pair, theta) for k in ("ka_1000", "ka_24"))
+    np.testing.assert_allclose(high.stiffness, low.stiffness, atol=1e-12)
+    c = small_config()
+    c["baseline"]["ka_1000"] = 0.01
+    cfg = _write(tmp_path / "c.yaml", yaml.safe_dump(c))
+    one_line_error(gearpipe("cases", "--config", cfg), f"{cfg}: studies.mean_load case Tp-0.2: ka_1000: ",
+                   "needs steps_per_period ≥ 4000 (4 RK4 steps per period of the harmonic), got 32, "
+                   "and the coefficient table of 64 mesh phases would alias it onto harmonic 24")
+    # The solver itself refuses too (a hand-written --spec never passes through the config).
+    options = SolverOptions(steps_per_period=32, transient_periods=2, record_periods=8, max_period=4)
+    with pytest.raises(GearpipeError, match="ka_9: harmonic 9 needs steps_per_period ≥ 36"):
+        frequency_response(HarmonicMeshModel.from_parameters({"ka_1": 0.1, "ka_9": 1e-3}), pair, FrequencyGrid(1, 1, 1), options)
+    frequency_response(HarmonicMeshModel.from_parameters({"ka_8": 0.1}), pair, FrequencyGrid(1, 1, 1), options)  # at the limit
+
+
+def test_exact_study_harmonic_truncation_beyond_the_table_is_refused(tmp_path):
+    c = small_config()
+    c["studies"]["ex"] = {"model": "exact", "vary": {"load_case": ["T125"], "mesh": ["harmonic_8", "harmonic_12"]}}
+    cfg = _write(tmp_path / "c.yaml", yaml.safe_dump(c))
+    one_line_error(gearpipe("cases", "--config", cfg), f"{cfg}: studies.ex.vary.mesh: harmonic_12: ",
+                   "harmonic 12 needs steps_per_period ≥ 48")

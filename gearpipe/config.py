@@ -357,6 +357,15 @@ def parse_config(config: Mapping, source: str = "config") -> WorkflowConfig:
     return WorkflowConfig(studies, details, pair, dict(exact["load_cases"]) if exact else {})
 
 
+def check_inputs(wf: WorkflowConfig, source: str = "config") -> None:
+    """Raise naming the key if an input file the config names is missing (relative paths from
+    the working directory). The workflow checks this up front: a job whose output exists is
+    never rerun, so a vanished input would otherwise keep its stale results."""
+    for name, path in wf.load_cases.items():
+        if not Path(path).is_file():
+            raise _fail(source, f"exact.load_cases.{name}", f"no such file {path}")
+
+
 def load_config(path: str | Path) -> WorkflowConfig:
     """Read, schema-check and parse a config file."""
     path = Path(path)

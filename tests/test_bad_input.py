@@ -135,3 +135,21 @@ def test_exact_study_harmonic_truncation_beyond_the_table_is_refused(tmp_path):
     cfg = _write(tmp_path / "c.yaml", yaml.safe_dump(c))
     one_line_error(gearpipe("cases", "--config", cfg), f"{cfg}: studies.ex.vary.mesh: harmonic_12: ",
                    "harmonic 12 needs steps_per_period ≥ 48")
+
+
+# ---- class 4: an input that disappears ------------------------------------------------------
+
+
+def test_missing_load_case_fails_whatever_is_in_results(tmp_path):
+    c = small_config()
+    c["exact"]["load_cases"] = {"T125": "data/T125.csv"}
+    work = workdir(tmp_path, c)
+    (work / "data").mkdir()
+    shutil.copy(ROOT / "data" / "hypoid" / "T125.csv", work / "data")
+    target = "results/exact/condensed/T125.parquet"
+    assert snakemake(work, "--cores", "1", target).returncode == 0
+    (work / "data" / "T125.csv").unlink()
+    for args in (["-n"], []):
+        r = snakemake(work, "--cores", "1", *args, target)
+        out = r.stdout + r.stderr
+        assert r.returncode != 0 and "config: exact.load_cases.T125: no such file data/T125.csv" in out, out

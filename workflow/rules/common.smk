@@ -13,7 +13,9 @@ def checked_config(config):
     except WorkflowError:
         gearpipe.config.check_schema(config, source="config")  # the same check, said in one line
         raise
-    return gearpipe.config.parse_config(config, source="config")
+    wf = gearpipe.config.parse_config(config, source="config")
+    gearpipe.config.check_inputs(wf, source="config")
+    return wf
 
 
 try:

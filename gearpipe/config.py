@@ -23,6 +23,7 @@ from .eom import GearPairParameters
 from .errors import GearpipeError
 from .mesh import HARMONIC_FAMILIES, HarmonicMeshModel, InterpolatedMeshModel, MeshModel, check_harmonic_order
 from .sweep import FrequencyGrid, SolverOptions
+from .tables import non_finite
 
 SCHEMA_PATH = Path(__file__).parent / "schemas" / "config.schema.yaml"
 
@@ -215,15 +216,10 @@ def case_name(varied: Mapping[str, float]) -> str:
     return "_".join(f"{k}-{v}" if isinstance(v, str) else f"{k}-{float(v):.12g}" for k, v in varied.items())
 
 
-def _check_finite(node: Any, where: str, source: str) -> None:
-    if isinstance(node, Mapping):
-        for k, v in node.items():
-            _check_finite(v, f"{where}.{k}" if where else str(k), source)
-    elif isinstance(node, (list, tuple)):
-        for i, v in enumerate(node):
-            _check_finite(v, f"{where}[{i}]", source)
-    elif isinstance(node, float) and not math.isfinite(node):
-        raise _fail(source, where, f"must be a finite number, got {node}")
+def _check_finite(node: Any, source: str) -> None:
+    hit = non_finite(node)
+    if hit:
+        raise _fail(source, hit[0], f"must be a finite number, got {hit[1]}")
 
 
 def _same(a, b) -> bool:
@@ -295,7 +291,7 @@ def check_schema(config: Mapping, source: str = "config") -> None:
 
 def parse_config(config: Mapping, source: str = "config") -> WorkflowConfig:
     """Build the studies and details of a schema-valid ``config``, checking values."""
-    _check_finite(config, "", source)
+    _check_finite(config, source)
     baseline = dict(config["baseline"])
     base_grid = dict(config.get("grid", {}))
     base_solver = dict(config.get("solver", {}))

@@ -13,11 +13,13 @@ from __future__ import annotations
 import functools
 import hashlib
 import json
+import math
 import os
 import subprocess
 from pathlib import Path
 from typing import Iterable, Mapping
 
+import numpy as np
 import pandas as pd
 import pyarrow as pa
 import pyarrow.parquet as pq
@@ -78,6 +80,41 @@ COLUMNS: dict[str, tuple[str, str]] = {
     "m_em": ("kg", "equivalent mass, Eq. (6c)"), "c_m": ("N s/m", "mesh damping 2ζ sqrt(k_mm m_em)"),
     "b": ("m", "backlash half-width"),
 }
+
+
+_STATISTICS = ("rms", "mean", "min", "max", "floquet_max", "lyapunov")
+#: Columns that hold NaN by design (where a response diverged, or no period-n state exists), by
+#: table kind. Every other number gearpipe writes must be finite: a NaN or infinity elsewhere is a
+#: wrong result and the table is not written.
+NAN_ALLOWED: dict[str, tuple[str, ...]] = {"sweep": _STATISTICS, "map": _STATISTICS, "poincare": ("p", "dp")}
+
+
+def non_finite(node, where: str = "") -> tuple[str, float] | None:
+    """First non-finite float in nested mappings and sequences: (its key path, the value), or None."""
+    if isinstance(node, Mapping):
+        items = ((f"{where}.{k}" if where else str(k), v) for k, v in node.items())
+    elif isinstance(node, (list, tuple)):
+        items = ((f"{where}[{i}]", v) for i, v in enumerate(node))
+    else:
+        return (where, node) if isinstance(node, float) and not math.isfinite(node) else None
+    return next((hit for key, v in items if (hit := non_finite(v, key)) is not None), None)
+
+
+def check_finite(df: pd.DataFrame, parameters: Mapping, path, kind: str) -> None:
+    """Raise :class:`GearpipeError` naming the column, row and value if ``df`` or ``parameters``
+    hold a number that is not finite (NaN allowed only in the :data:`NAN_ALLOWED` columns)."""
+    for c in df.columns:
+        if not pd.api.types.is_float_dtype(df[c]) and not pd.api.types.is_complex_dtype(df[c]):
+            continue
+        values = df[c].to_numpy()
+        bad = np.isinf(values) if c in NAN_ALLOWED.get(kind, ()) else ~np.isfinite(values)
+        if bad.any():
+            i = int(np.argmax(bad))
+            raise GearpipeError(f"{path}: not written: column {c}, row {i}: {values[i]} is not a finite number "
+                                f"(a {kind} table computed from finite input)")  # fmt: skip
+    hit = non_finite(dict(parameters))
+    if hit:
+        raise GearpipeError(f"{path}: not written: parameter {hit[0]} is {hit[1]}, not a finite number")
 
 
 def describe_parameter(name: str) -> tuple[str, str]:
@@ -141,8 +178,15 @@ def write_table(
         Parameters that produced the table (JSON-serialisable).
     inputs : paths
         Files the table was computed from; their SHA-256 is recorded under their path as given.
+
+    Raises
+    ------
+    GearpipeError
+        If a number in ``df`` or ``parameters`` is not finite (:func:`check_finite`); nothing
+        is written.
     """
     path = Path(path)
+    check_finite(df, parameters or {}, path, kind)
     path.parent.mkdir(parents=True, exist_ok=True)
     table = pa.Table.from_pandas(df, preserve_index=False)
     meta = {

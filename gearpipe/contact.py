@@ -25,7 +25,10 @@ roll angle, cell and column.
 
 from __future__ import annotations
 
+import csv
+import io
 import math
+import re
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Mapping
@@ -40,6 +43,12 @@ CONTACT_COLUMNS = {
     "f": "N", "e_loaded": "m", "e_unloaded": "m", "pinion_torque": "N m",
 }  # fmt: skip
 PER_ROLL_ANGLE = ("e_loaded", "e_unloaded", "pinion_torque")
+#: Smallest total load of a roll angle [N]: below it the load is numerically zero.
+MIN_TOTAL_LOAD = 1e-6
+#: The moment of the cell forces about the pinion axis may differ from the pinion torque by this
+#: fraction (friction, solver tolerance of the contact analysis); a unit slip (mm for m, kN for
+#: N) or a sign slip is far beyond it.
+TORQUE_TOLERANCE = 0.2
 
 
 @dataclass(frozen=True)
@@ -104,16 +113,160 @@ class GearPair:
         )  # fmt: skip
 
 
+#: Magnitudes beyond any gear mesh, per column: |value| ≤ limit (f: 0 ≤ f ≤ limit). A cell
+#: beyond them is a unit or export error, reported as such before it can look like a geometry
+#: problem further on.
+PHYSICAL_LIMITS = {"roll_angle": 1e4, "rx": 100.0, "ry": 100.0, "rz": 100.0, "f": 1e9, "e_loaded": 0.01,
+                   "e_unloaded": 0.01, "pinion_torque": 1e9, "cell": 1e9}  # fmt: skip
+_CONFLICT_MARKERS = ("<<<<<<<", "=======", ">>>>>>>", "|||||||")
+
+
 def _where(path, row=None, columns=()) -> str:
     parts = [str(path)]
     if row is not None:
+        if "_line" in row:
+            parts.append(row["_line"])
         parts.append(f"roll angle {row['roll_angle']:.9g}")
         if "cell" in row:
-            cell = row["cell"]
-            parts.append(f"cell {int(cell) if isinstance(cell, (int, float)) and float(cell).is_integer() else cell}")
+            parts.append(f"cell {int(row['cell'])}")
     if columns:
         parts.append(f"column {', '.join(columns)}")
     return ": ".join(parts)
+
+
+def _read_csv(path: Path) -> pd.DataFrame:
+    """The cells of a comma-separated file as text, with a ``_line`` column naming each row's line.
+
+    Tolerates what exports add without changing a value (a UTF-8 byte-order mark, CRLF line
+    ends, blank lines, quoted fields, spaces around fields, trailing commas); refuses, naming
+    the line, what would otherwise shift or drop values.
+    """
+    raw = path.read_bytes()
+    if raw.startswith((b"\xff\xfe", b"\xfe\xff")):
+        raise GearpipeError(f"{path}: UTF-16 text; save the table as UTF-8 (comma-separated values)")
+    try:
+        text = raw.decode("utf-8-sig")
+    except UnicodeDecodeError as exc:
+        raise GearpipeError(f"{path}: not UTF-8 text (byte {exc.start}); save the table as UTF-8") from None
+    reader = csv.reader(io.StringIO(text, newline=""))
+    header, rows, lines = None, [], []
+    try:
+        for fields in reader:
+            fields = [f.strip() for f in fields]
+            while fields and not fields[-1]:  # trailing commas, or a blank line
+                fields.pop()
+            if not fields:
+                continue
+            line = f"line {reader.line_num}"
+            first = fields[0]
+            if first.startswith("#"):
+                raise GearpipeError(f"{path}: {line}: a comment line ({first[:30]!r}); the table has no comments, remove it")
+            if first.startswith(_CONFLICT_MARKERS):
+                raise GearpipeError(f"{path}: {line}: a merge conflict marker ({first[:30]!r}); resolve the merge")
+            if header is None:
+                header = fields
+                if len(header) == 1 and any(sep in header[0] for sep in ";\t|"):
+                    sep = next(sep for sep in ";\t|" if sep in header[0])
+                    raise GearpipeError(f"{path}: {line}: the separator looks like {sep!r}, not ','; export the table as "
+                                        "comma-separated values with decimal points")  # fmt: skip
+                twice = sorted({h for h in header if header.count(h) > 1})
+                if twice:
+                    raise GearpipeError(f"{path}: {line}: column {twice[0]} appears twice in the header")
+                continue
+            if fields == header:
+                raise GearpipeError(f"{path}: {line}: a second header row (two exports concatenated?); remove it")
+            if len(fields) != len(header):
+                raise GearpipeError(f"{path}: {line}: {len(fields)} fields, the header has {len(header)} "
+                                    "(a decimal comma, or a comma inside a value?)")  # fmt: skip
+            rows.append(fields)
+            lines.append(line)
+    except csv.Error as exc:
+        raise GearpipeError(f"{path}: line {reader.line_num}: not valid CSV ({exc})") from None
+    if header is None:
+        raise GearpipeError(f"{path}: empty file (no header)")
+    df = pd.DataFrame(rows, columns=header, dtype=object)
+    df["_line"] = lines
+    return df
+
+
+def _missing_columns(path: Path, columns) -> GearpipeError:
+    missing = [c for c in CONTACT_COLUMNS if c not in columns]
+    hints = []
+    for c in missing:  # a unit in the header, or another case
+        close = [h for h in columns if isinstance(h, str) and h.lower() != c and
+                 (h.lower() == c or re.match(rf"{c}\s*[\[(/{{]|{c}\s+\w|{c}_(m|n|nm|rad|mm|um)$", h.lower()))]  # fmt: skip
+        close += [h for h in columns if isinstance(h, str) and h != c and h.lower() == c]
+        if close:
+            hints.append(f"header {close[0]!r} should read {c}" + (f" (values in {CONTACT_COLUMNS[c]})" if CONTACT_COLUMNS[c] else ""))
+    return GearpipeError(f"{path}: missing column(s) {', '.join(missing)}" + (f": {'; '.join(hints)}" if hints else ""))
+
+
+def _not_a_number(raw) -> str:
+    """What is wrong with a cell that does not read as a finite number, with a hint at the cause."""
+    text = str(raw)
+    if not text:
+        return "empty cell"
+    hint = ""
+    if re.fullmatch(r"[+-]?\d*,\d+", text):
+        hint = "; a decimal comma? write a decimal point"
+    elif "\u2212" in text:
+        hint = "; a Unicode minus sign? write -"
+    elif re.fullmatch(r"[+-]?[\d.]+(e[+-]?\d+)?\s*[^\d\s.].*", text, re.IGNORECASE):
+        hint = "; numbers only, the unit is fixed"
+    return f"{text[:40]!r}{hint}"
+
+
+def _raw_where(df: pd.DataFrame, i: int) -> str:
+    """Line of raw row ``i``, with its roll angle and cell where those read as numbers."""
+    parts = [df["_line"].iloc[i]]
+    angle, cell = (pd.to_numeric(pd.Series([df[c].iloc[i]]), errors="coerce").iloc[0] for c in ("roll_angle", "cell"))
+    if np.isfinite(angle):
+        parts.append(f"roll angle {angle:.9g}")
+        if np.isfinite(cell) and abs(cell) < 1e15:
+            parts.append(f"cell {cell:.15g}")
+    return ": ".join(parts)
+
+
+def _numeric(df: pd.DataFrame, path: Path) -> pd.DataFrame:
+    """The contact columns as finite floats, within :data:`PHYSICAL_LIMITS`; errors name the line."""
+    for c in CONTACT_COLUMNS:
+        raw = df[c]
+        values = pd.to_numeric(raw, errors="coerce").to_numpy(dtype=float)
+        bad = ~np.isfinite(values)
+        if bad.any():
+            i = int(np.argmax(bad))
+            raise GearpipeError(f"{path}: {_raw_where(df, i)}: column {c}: not a finite number ({_not_a_number(raw.iloc[i])})")
+        limit = PHYSICAL_LIMITS.get(c)
+        if limit is not None:
+            out = np.abs(values) > limit
+            if out.any():
+                i = int(np.argmax(out))
+                unit = f" {CONTACT_COLUMNS[c]}" if CONTACT_COLUMNS[c] not in ("", "-") else ""
+                raise GearpipeError(f"{path}: {_raw_where(df, i)}: column {c}: {values[i]:g}{unit} is out of any "
+                                    f"physical range (|{c}| ≤ {limit:g}{unit}); check the unit of the export")  # fmt: skip
+        if c == "cell" and (values != np.round(values)).any():
+            i = int(np.argmax(values != np.round(values)))
+            raise GearpipeError(f"{path}: {_raw_where(df, i)}: column cell: {values[i]:g} is not a whole number")
+        df[c] = values
+    return df
+
+
+def _check_torque_balance(df: pd.DataFrame, pair: GearPair, path: Path) -> None:
+    """The cell forces must carry the pinion torque: at every roll angle their moment about the
+    pinion axis equals ``pinion_torque`` within :data:`TORQUE_TOLERANCE`. Otherwise positions,
+    loads or torque are in other units or signs than documented, and every Eq. (6) group would
+    be wrong."""
+    j, a = np.asarray(pair.pinion_axis.direction), np.asarray(pair.pinion_axis.point)
+    r = df[["rx", "ry", "rz"]].to_numpy() - a
+    moments = np.cross(r, df["f"].to_numpy()[:, None] * df[["nx", "ny", "nz"]].to_numpy()) @ j
+    moment = pd.Series(moments).groupby(df["roll_angle"].to_numpy()).sum()
+    torque = float(df["pinion_torque"].iloc[0])
+    off = np.abs(moment - torque) > TORQUE_TOLERANCE * abs(torque)
+    if off.any():
+        angle = off.index[off.to_numpy()][0]
+        raise GearpipeError(f"{path}: roll angle {angle:.9g}: column pinion_torque: the cell forces exert "
+                            f"{moment[angle]:.6g} N m about the pinion axis, the table says {torque:g} N m: check the "
+                            "units (m, N, N m) and signs of rx..rz, f and pinion_torque, and the pinion axis")  # fmt: skip
 
 
 def read_contact_table(path: str | Path, pair: GearPair, normal_tol: float = 1e-6) -> pd.DataFrame:
@@ -122,27 +275,25 @@ def read_contact_table(path: str | Path, pair: GearPair, normal_tol: float = 1e-
     Raises
     ------
     GearpipeError
-        On the first problem, naming the file, roll angle, cell and column.
+        On the first problem, naming the file, line (CSV) or row (Parquet), roll angle, cell
+        and column.
     """
     path = Path(path)
     if not path.is_file():
         raise GearpipeError(f"{path}: no such contact table")
-    try:
-        df = pd.read_parquet(path) if path.suffix == ".parquet" else pd.read_csv(path)
-    except Exception as exc:  # noqa: BLE001 - any reader failure is the user's file
-        raise GearpipeError(f"{path}: cannot read as {'Parquet' if path.suffix == '.parquet' else 'CSV'} ({exc})") from None
-    missing = [c for c in CONTACT_COLUMNS if c not in df.columns]
-    if missing:
-        raise GearpipeError(f"{path}: missing column(s) {', '.join(missing)}")
+    if path.suffix == ".parquet":
+        try:
+            df = pd.read_parquet(path)
+        except Exception as exc:  # noqa: BLE001 - any reader failure is the user's file
+            raise GearpipeError(f"{path}: cannot read as Parquet ({exc})") from None
+        df["_line"] = [f"row {i + 1}" for i in range(len(df))]
+    else:
+        df = _read_csv(path)
+    if any(c not in df.columns for c in CONTACT_COLUMNS):
+        raise _missing_columns(path, df.columns)
     if df.empty:
         raise GearpipeError(f"{path}: no rows")
-    for c in CONTACT_COLUMNS:
-        values = pd.to_numeric(df[c], errors="coerce").to_numpy(dtype=float)
-        bad = ~np.isfinite(values)
-        if bad.any():
-            i = int(np.argmax(bad))
-            raise GearpipeError(f"{_where(path, df.iloc[i], [c])}: not a finite number ({df[c].iloc[i]})")
-        df[c] = values
+    df = _numeric(df, path)
     df["cell"] = df["cell"].astype(np.int64)
     df = df.sort_values(["roll_angle", "cell"], kind="stable").reset_index(drop=True)
 
@@ -174,9 +325,12 @@ def read_contact_table(path: str | Path, pair: GearPair, normal_tol: float = 1e-
         raise GearpipeError(f"{path}: roll angle {angle:.9g}: column e_loaded: e_loaded ≤ e_unloaded "
                             "(the loaded TE must exceed the unloaded one along the LOA)")  # fmt: skip
     load = per_angle["f"].sum()
-    if (load <= 0).any():
-        angle = load.index[(load <= 0).to_numpy()][0]
-        raise GearpipeError(f"{path}: roll angle {angle:.9g}: column f: zero total load")
+    if (load < MIN_TOTAL_LOAD).any():  # 1e-300 N condenses to NaN (F_total underflows)
+        angle = load.index[(load < MIN_TOTAL_LOAD).to_numpy()][0]
+        raise GearpipeError(f"{path}: roll angle {angle:.9g}: column f: zero total load ({load[angle]:g} N; "
+                            f"a loaded mesh carries at least {MIN_TOTAL_LOAD:g} N)")  # fmt: skip
+
+    _check_torque_balance(df, pair, path)
 
     angles = first.index.to_numpy()
     if len(angles) < 8:
@@ -192,4 +346,4 @@ def read_contact_table(path: str | Path, pair: GearPair, normal_tol: float = 1e-
         span = angles[-1] - angles[0] + steps.mean()
         raise GearpipeError(f"{path}: column roll_angle: {len(angles)} roll angles span {span:.9g} rad, not one mesh "
                             f"cycle 2π/{pair.pinion_teeth} = {pair.mesh_cycle:.9g} rad (end excluded)")  # fmt: skip
-    return df
+    return df.drop(columns="_line")

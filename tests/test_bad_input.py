@@ -153,3 +153,160 @@ def test_missing_load_case_fails_whatever_is_in_results(tmp_path):
         r = snakemake(work, "--cores", "1", *args, target)
         out = r.stdout + r.stderr
         assert r.returncode != 0 and "config: exact.load_cases.T125: no such file data/T125.csv" in out, out
+
+
+# ---- class 5: non-finite results from finite input ------------------------------------------
+
+
+def in_process(*args):
+    """``gearpipe ARGS`` through the CLI's main() in this process (as fast as a battery needs)."""
+    import contextlib
+    import io
+
+    from gearpipe.cli import main
+
+    err = io.StringIO()
+    with contextlib.redirect_stderr(err):
+        code = main([str(a) for a in args])
+    return subprocess.CompletedProcess(args, code, "", err.getvalue())
+
+
+def condense_cli(tmp_path, table, run=in_process):
+    return run("condense", table, "--pair", sd.involute_pair_json(), "--out", tmp_path / "c.parquet",
+               "--groups", tmp_path / "g.parquet")  # fmt: skip
+
+
+def test_numerically_zero_loads_are_refused(tmp_path):
+    df = sd.involute_table(roll_angles=16, cells_per_line=3)
+    df["f"] *= 1e-300 / df["f"].max()  # finite, but F_total underflows: the old code wrote Tp~ = nan
+    df.to_csv(tmp_path / "tiny.csv", index=False)
+    one_line_error(condense_cli(tmp_path, tmp_path / "tiny.csv", gearpipe), f"{tmp_path / 'tiny.csv'}: roll angle 0: column f: ",
+                   "zero total load (3e-300 N; a loaded mesh carries at least 1e-06 N)")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["tiny.csv"]
+
+
+@pytest.mark.parametrize("kind, column, value", [("condensed", "k_t", float("nan")), ("groups", "Tp", float("nan")),
+                                                 ("sweep", "rms", float("inf")), ("sweep", "omega", float("nan"))])
+def test_table_writer_refuses_non_finite_numbers(tmp_path, kind, column, value):
+    import pandas as pd
+
+    from gearpipe.tables import write_table
+
+    df = pd.DataFrame({"omega": [0.5, 0.6, 0.7], column: [1.0, value, 2.0]})
+    with pytest.raises(GearpipeError, match=rf"t.parquet: not written: column {column}, row 1: {value} is not a finite"):
+        write_table(df, tmp_path / "t.parquet", kind)
+    with pytest.raises(GearpipeError, match=r"t.parquet: not written: parameter groups.Tp is nan"):
+        write_table(df.iloc[[0]], tmp_path / "t.parquet", kind, {"groups": {"Tp": float("nan")}})
+    assert list(tmp_path.iterdir()) == []
+    # NaN is where the tables document it: statistics of an unbounded frequency.
+    write_table(pd.DataFrame({"omega": [0.5], "rms": [float("nan")]}), tmp_path / "t.parquet", "sweep")
+
+
+# ---- classes 7 and 8: contact tables as exports, merges and typos leave them -----------------
+
+CLEAN = sd.involute_table(roll_angles=16, cells_per_line=3).to_csv(index=False)
+HEADER, *ROWS = CLEAN.splitlines()
+
+
+def lines(rows=ROWS, header=HEADER):
+    return "\n".join([header, *rows]) + "\n"
+
+
+def at(row: int, column: str, value: str):
+    """The clean table with ``value`` in data row ``row`` (file line row + 2), column ``column``."""
+    rows = list(ROWS)
+    fields = rows[row].split(",")
+    fields[HEADER.split(",").index(column)] = value
+    rows[row] = ",".join(fields)
+    return lines(rows)
+
+
+def scaled(column_factors: dict):
+    df = sd.involute_table(roll_angles=16, cells_per_line=3)
+    for c, k in column_factors.items():
+        df[c] = df[c] * k
+    return df.to_csv(index=False)
+
+
+#: Export artefacts that change no value: read exactly as the clean table.
+HARMLESS = {
+    "utf-8 byte-order mark": "\ufeff" + CLEAN,
+    "CRLF line ends": CLEAN.replace("\n", "\r\n"),
+    "blank lines": lines(ROWS[:10] + ["", "  "] + ROWS[10:]) + "\n\n",
+    "quoted numbers": lines([",".join(f'"{v}"' for v in r.split(",")) for r in ROWS]),
+    "trailing commas": lines([r + "," for r in ROWS], HEADER + ","),
+    "trailing commas on data lines only": lines([r + "," for r in ROWS]),
+    "spaces around fields": lines([r.replace(",", " , ") for r in ROWS], HEADER.replace(",", ", ")),
+}
+
+#: (file text or bytes, message the one-line error must contain)
+BAD_FILES = {
+    "semicolons and decimal commas": (CLEAN.replace(",", ";").replace(".", ","), "line 1: the separator looks like ';', not ','"),
+    "tab separated": (CLEAN.replace(",", "\t"), "line 1: the separator looks like '\\t', not ','"),
+    "unquoted decimal comma": (at(3, "f", "1182,42"), "line 5: 13 fields, the header has 12 (a decimal comma"),
+    "quoted decimal comma": (at(3, "f", '"1182,42"'), "line 5: roll angle 0: cell 3: column f: not a finite number ('1182,42'; a decimal comma?"),
+    "missing field": (lines(ROWS[:4] + [ROWS[4].rsplit(",", 1)[0]] + ROWS[5:]), "line 6: 11 fields, the header has 12"),
+    "units in the header": (lines(header=HEADER.replace("rx", "rx [m]").replace(",f,", ",f (N),")),
+                            "missing column(s) rx, f: header 'rx [m]' should read rx (values in m); header 'f (N)' should read f"),
+    "upper-case header": (lines(header=HEADER.replace("nz", "NZ")), "missing column(s) nz: header 'NZ' should read nz"),
+    "duplicate header column": (lines(header=HEADER.replace("e_unloaded", "f")), "line 1: column f appears twice in the header"),
+    "text in roll_angle": (at(6, "roll_angle", "n/a"), "line 8: column roll_angle: not a finite number ('n/a')"),
+    "text in cell": (at(6, "cell", "c1"), "line 8: roll angle 0.0196349541: column cell: not a finite number ('c1')"),
+    "empty cell": (at(6, "ry", ""), "line 8: roll angle 0.0196349541: cell 0: column ry: not a finite number (empty cell)"),
+    "unit in a value": (at(6, "f", "1182.4 N"), "column f: not a finite number ('1182.4 N'; numbers only, the unit is fixed)"),
+    "unicode minus": (at(6, "ry", "\u22120.007"), "column ry: not a finite number ('\u22120.007'; a Unicode minus sign?"),
+    "inf in a value": (at(6, "f", "inf"), "line 8: roll angle 0.0196349541: cell 0: column f: not a finite number ('inf')"),
+    "trailing comment line": (CLEAN + "# exported by TCA 4.2\n", "line 83: a comment line ('# exported by TCA 4.2')"),
+    "second header row": (CLEAN + "\n".join([HEADER, *ROWS]) + "\n", "line 83: a second header row (two exports concatenated?)"),
+    "merge conflict markers": (lines(ROWS[:5] + ["<<<<<<< HEAD"] + ROWS[5:9] + ["=======", *ROWS[5:9], ">>>>>>> tca-run-2"] + ROWS[9:]),
+                               "line 7: a merge conflict marker ('<<<<<<< HEAD')"),
+    "duplicated block": (lines(ROWS[:20] + ROWS[10:20] + ROWS[20:]), "line 22: roll angle 0.0196349541: cell 4: appears twice"),
+    "empty file": ("", "empty file (no header)"),
+    "header only": (HEADER + "\n", "no rows"),
+    "utf-16 export": (CLEAN.encode("utf-16"), "UTF-16 text; save the table as UTF-8"),
+    "latin-1 header": (CLEAN.replace("f,", "f\u00b0,", 1).encode("latin-1"), "not UTF-8 text (byte 35)"),
+    "cell not whole": (at(1, "cell", "1.5"), "line 3: roll angle 0: cell 1.5: column cell: 1.5 is not a whole number"),
+    # class 8: absurd magnitudes named as such, not as a geometry problem further on
+    "f = 1e300": (at(6, "f", "1e300"), "line 8: roll angle 0.0196349541: cell 0: column f: 1e+300 N is out of any physical range (|f| ≤ 1e+09 N)"),
+    "rx = 1e300": (at(6, "rx", "1e300"), "line 8: roll angle 0.0196349541: cell 0: column rx: 1e+300 m is out of any physical range"),
+    "cell = 1e300": (at(6, "cell", "1e300"), "line 8: roll angle 0.0196349541: column cell: 1e+300 is out of any physical range"),
+    "TE in micrometres": (scaled({"e_loaded": 1e6, "e_unloaded": 1e6}), "column e_loaded: 12.6688 m is out of any physical range (|e_loaded| ≤ 0.01 m)"),
+    "positions in millimetres": (scaled({"rx": 1e3, "ry": 1e3, "rz": 1e3}), "column pinion_torque: the cell forces exert 200000 N m about the pinion axis, the table says 200 N m"),
+    "loads in kN": (scaled({"f": 1e-3}), "the cell forces exert 0.2 N m about the pinion axis, the table says 200 N m"),
+    "torque of the wrong sign": (scaled({"pinion_torque": -1}), "the cell forces exert 200 N m about the pinion axis, the table says -200 N m"),
+}
+
+
+def _condensed(tmp_path, name, content):
+    path = tmp_path / name
+    path.write_bytes(content if isinstance(content, bytes) else content.encode())
+    return path, condense_cli(tmp_path, path)
+
+
+def test_export_artefacts_that_change_no_value_read_as_the_clean_table(tmp_path):
+    import pandas as pd
+
+    _, r = _condensed(tmp_path, "clean.csv", CLEAN)
+    assert r.returncode == 0, r.stderr
+    reference = pd.read_parquet(tmp_path / "c.parquet")
+    for i, (what, text) in enumerate(HARMLESS.items()):
+        _, r = _condensed(tmp_path, f"{i}.csv", text)
+        assert r.returncode == 0, (what, r.stderr)
+        pd.testing.assert_frame_equal(pd.read_parquet(tmp_path / "c.parquet"), reference, obj=what)
+
+
+@pytest.mark.parametrize("what", BAD_FILES)
+def test_bad_contact_file_is_named_line_and_cell(tmp_path, what):
+    content, message = BAD_FILES[what]
+    path, r = _condensed(tmp_path, "bad.csv", content)
+    one_line_error(r, f"{path}: ", message)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["bad.csv"]
+
+
+def test_bad_parquet_cells_are_named_by_row(tmp_path):
+    df = sd.involute_table(roll_angles=16, cells_per_line=3)
+    df["roll_angle"] = df["roll_angle"].astype(str)
+    df.loc[6, "roll_angle"] = "n/a"
+    df.to_parquet(tmp_path / "bad.parquet")
+    r = condense_cli(tmp_path, tmp_path / "bad.parquet")
+    one_line_error(r, f"{tmp_path / 'bad.parquet'}: row 7: column roll_angle: ", "not a finite number ('n/a')")

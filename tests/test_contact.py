@@ -126,7 +126,7 @@ BAD_TABLES = [
     (lambda df: _at(df, ANGLE1, 0, "f", -5.0), f"roll angle {ANGLE1:.9g}: cell 0: column f: negative load -5 N"),
     (lambda df: _at(df, ANGLE1, 0, "nx", 0.5), f"roll angle {ANGLE1:.9g}: cell 0: column nx, ny, nz: normal has length"),
     (lambda df: df.__setitem__("e_loaded", df["e_unloaded"]), "column e_loaded: e_loaded ≤ e_unloaded"),
-    (lambda df: _at(df, ANGLE1, 1, "e_loaded", 1.0), f"roll angle {ANGLE1:.9g}: column e_loaded: differs between the cells"),
+    (lambda df: _at(df, ANGLE1, 1, "e_loaded", 1e-3), f"roll angle {ANGLE1:.9g}: column e_loaded: differs between the cells"),
     (lambda df: df.__setitem__("f", np.where(df["roll_angle"] == ANGLE1, 0.0, df["f"])), f"roll angle {ANGLE1:.9g}: column f: zero total load"),
     (lambda df: df.__setitem__("roll_angle", df["roll_angle"] * 0.9), "span"),
     (lambda df: df.__setitem__("roll_angle", np.where(df["roll_angle"] == ANGLE1, ANGLE1 * 1.2, df["roll_angle"])), "uneven spacing"),

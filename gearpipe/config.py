@@ -22,7 +22,7 @@ from .contact import GearPair
 from .eom import GearPairParameters
 from .errors import GearpipeError
 from .mesh import HARMONIC_FAMILIES, HarmonicMeshModel, InterpolatedMeshModel, MeshModel, check_harmonic_order
-from .sweep import FrequencyGrid, SolverOptions
+from .sweep import FrequencyGrid, SolverOptions, check_job_size
 from .tables import non_finite
 
 SCHEMA_PATH = Path(__file__).parent / "schemas" / "config.schema.yaml"
@@ -300,6 +300,7 @@ def parse_config(config: Mapping, source: str = "config") -> WorkflowConfig:
         where = f"studies.{sname}"
         grid = _with_context(source, f"{where}.grid", lambda: FrequencyGrid(**{**base_grid, **s.get("grid", {})}))
         solver = _with_context(source, f"{where}.solver", lambda: SolverOptions(**{**base_solver, **s.get("solver", {})}))
+        _with_context(source, where, lambda: check_job_size(grid, solver))
         names = tuple(s["vary"])
         model = s.get("model", "harmonic")
         _check_vary(s["vary"], model, config.get("exact", {}).get("load_cases", {}), where, source)
@@ -333,6 +334,7 @@ def parse_config(config: Mapping, source: str = "config") -> WorkflowConfig:
         if d["study"] not in studies:
             raise _fail(source, f"{where}.study", f"no study {d['study']!r}")
         study = studies[d["study"]]
+        _with_context(source, where, lambda: check_job_size(study.cases[0].grid, study.cases[0].solver, len(d["omega"])))
         wanted = d.get("case", {})
         match = [c for c in study.cases if all(_same(c.parameters.get(k), v) for k, v in wanted.items())]
         if "case" in d and len(match) != 1:

@@ -47,10 +47,14 @@ class FrequencyGrid:
         _require(self.step > 0, f"grid step must be > 0, got {self.step}")
         _require(self.stop >= self.start, f"grid is empty: stop {self.stop} < start {self.start}")
 
+    @property
+    def size(self) -> int:
+        """Number of grid points (without building them)."""
+        return int(math.floor((self.stop - self.start) / self.step + 1e-9)) + 1
+
     def values(self) -> np.ndarray:
         """The grid points, rounded to 12 digits so that a grid point is the number it reads as."""
-        n = int(math.floor((self.stop - self.start) / self.step + 1e-9))
-        return np.round(self.start + self.step * np.arange(n + 1), 12)
+        return np.round(self.start + self.step * np.arange(self.size), 12)
 
 
 @dataclass(frozen=True)
@@ -119,6 +123,39 @@ class SolverOptions:
         _require(_finite("max_growth", self.max_growth) > 1, f"max_growth must be > 1, got {self.max_growth}")
         _require(_finite("lyapunov_tol", self.lyapunov_tol) > 0, f"lyapunov_tol must be > 0, got {self.lyapunov_tol}")
         _require(self.on_divergence in ("error", "mark"), f"on_divergence must be error or mark, got {self.on_divergence!r}")
+
+
+#: Largest memory [bytes] and work [RK4 steps] one job may need; a config asking more is
+#: refused when it is checked, before any job runs or any old result is removed.
+MEMORY_LIMIT = 4e9
+WORK_LIMIT = 1e12
+
+
+def check_job_size(grid: FrequencyGrid, options: SolverOptions, detail_omegas: int = 0) -> None:
+    """Raise :class:`GearpipeError` naming the keys if one case's sweep job (or, with
+    ``detail_omegas`` > 0, its steady-state detail job at that many frequencies) would need more
+    than :data:`MEMORY_LIMIT` or :data:`WORK_LIMIT`.
+
+    The sweep holds the Eq. (6a) coefficients (5 × 2n values), the excitation at every
+    frequency (W × 2n) and the Poincaré table (3 W R rows); it takes 3 W n (T + R) RK4 steps,
+    for W frequencies, n steps per period, T transient and R recorded periods. A detail holds
+    its time table (R n rows per frequency). Each estimate is rounded up (table rows at 400 bytes).
+    """
+    w, n, r = grid.size, options.steps_per_period, options.record_periods
+    keys = (f"grid.step = {grid.step:g} ({w:.3g} frequencies from {grid.start:g} to {grid.stop:g}), "
+            f"solver.steps_per_period = {n}, solver.record_periods = {r}")  # fmt: skip
+    if detail_omegas:
+        memory, what = 400.0 * detail_omegas * r * n, f"the detail job at {detail_omegas} frequencies"
+        work = float(detail_omegas) * n * (options.transient_periods + r)
+    else:
+        memory, what = 80.0 * n + 16.0 * n * w + 400.0 * 3 * w * r, "each sweep job"
+        work = 3.0 * w * n * (options.transient_periods + r)
+    if memory > MEMORY_LIMIT:
+        raise GearpipeError(f"{what} would need about {memory / 1e9:.3g} GB of memory, over the {MEMORY_LIMIT / 1e9:g} GB "
+                            f"limit, with {keys}")  # fmt: skip
+    if work > WORK_LIMIT:
+        raise GearpipeError(f"{what} would take about {work:.3g} RK4 steps, over the {WORK_LIMIT:g} limit, with {keys}, "
+                            f"solver.transient_periods = {options.transient_periods}")  # fmt: skip
 
 
 @dataclass(frozen=True)

@@ -310,3 +310,47 @@ def test_bad_parquet_cells_are_named_by_row(tmp_path):
     df.to_parquet(tmp_path / "bad.parquet")
     r = condense_cli(tmp_path, tmp_path / "bad.parquet")
     one_line_error(r, f"{tmp_path / 'bad.parquet'}: row 7: column roll_angle: ", "not a finite number ('n/a')")
+
+
+# ---- class 6: work that cannot fit ----------------------------------------------------------
+
+TOO_BIG = [
+    (("grid", "step"), 1e-9, "studies.mean_load: each sweep job would need about 1.01e+03 GB of memory, over the 4 GB "
+     "limit, with grid.step = 1e-09 (1e+08 frequencies from 0.5 to 0.6), solver.steps_per_period = 32"),
+    (("solver", "steps_per_period"), 10**9, "studies.mean_load: each sweep job would need about 128 GB of memory, "
+     "over the 4 GB limit, with grid.step = 0.05 (3 frequencies from 0.5 to 0.6), solver.steps_per_period = 1000000000"),
+    (("solver", "transient_periods"), 10**12, "each sweep job would take about 2.88e+14 RK4 steps, over the 1e+12 limit"),
+    (("solver", "record_periods"), 10**7, "each sweep job would need about 36 GB of memory, over the 4 GB limit, with "
+     "grid.step = 0.05 (3 frequencies from 0.5 to 0.6), solver.steps_per_period = 32, solver.record_periods = 10000000"),
+]
+
+
+@pytest.mark.parametrize("path, value, message", TOO_BIG, ids=[".".join(p) for p, _, _ in TOO_BIG])
+def test_work_that_cannot_fit_is_refused_with_key_and_estimate(tmp_path, path, value, message):
+    from test_config_and_cli import set_in
+
+    cfg = _write(tmp_path / "c.yaml", yaml.safe_dump(set_in(small_config(), path, value)))
+    one_line_error(in_process("cases", "--config", cfg), f"{cfg}: ", message)
+
+
+def test_snakemake_refuses_work_that_cannot_fit_before_touching_results(tmp_path):
+    c = small_config()
+    del c["details"]
+    c["grid"]["step"] = 1e-9
+    work = workdir(tmp_path, c)
+    old = work / "results" / "mean_load" / "map.parquet"
+    old.parent.mkdir(parents=True)
+    old.write_bytes(b"an earlier result")
+    r = snakemake(work, "-n", "--cores", "1")
+    out = r.stdout + r.stderr
+    assert r.returncode != 0 and "config: studies.mean_load: each sweep job would need about 1.01e+03 GB" in out, out
+    assert old.read_bytes() == b"an earlier result"
+
+
+def test_detail_that_cannot_fit_is_refused(tmp_path):
+    c = small_config()
+    c["solver"].update(steps_per_period=4096, record_periods=1000)
+    c["details"]["d"]["omega"] = [0.5, 0.55, 0.6]
+    cfg = _write(tmp_path / "c.yaml", yaml.safe_dump(c))
+    one_line_error(in_process("cases", "--config", cfg), f"{cfg}: details.d: the detail job at 3 frequencies would need "
+                   "about 4.92 GB of memory, over the 4 GB limit", "solver.steps_per_period = 4096, solver.record_periods = 1000")

@@ -335,14 +335,10 @@ def stability_figure(sweep: pd.DataFrame, poincare: pd.DataFrame, branches: pd.D
 
 
 def save_figure(fig: plt.Figure, path: str | Path, dpi: int = 130) -> Path:
-    """Save ``fig`` as PNG at ``path`` (written to a temporary name, then renamed)."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.stem}.tmp{path.suffix}")
+    """Save ``fig`` as PNG at ``path`` (written to a unique temporary name, then renamed)."""
+    from .tables import atomic_write
+
     try:
-        fig.savefig(tmp, dpi=dpi, metadata={"Software": None})
-        tmp.replace(path)
+        return atomic_write(path, lambda tmp: fig.savefig(tmp, format="png", dpi=dpi, metadata={"Software": None}))
     finally:
-        tmp.unlink(missing_ok=True)
         plt.close(fig)
-    return path

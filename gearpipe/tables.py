@@ -11,13 +11,16 @@ metadata depends on the time or the machine, so the same inputs give byte-identi
 from __future__ import annotations
 
 import functools
+import glob
 import hashlib
 import json
 import math
 import os
+import socket
 import subprocess
+import uuid
 from pathlib import Path
-from typing import Iterable, Mapping
+from typing import Callable, Iterable, Mapping
 
 import numpy as np
 import pandas as pd
@@ -200,11 +203,51 @@ def write_table(
     schema_meta = dict(table.schema.metadata or {})
     schema_meta[METADATA_KEY] = json.dumps(meta, sort_keys=True).encode()
     table = table.replace_schema_metadata(schema_meta)
-    for stale in path.parent.glob(f".{path.name}.tmp-*"):  # left by a killed run
-        stale.unlink(missing_ok=True)
-    tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}")
+    return atomic_write(path, lambda tmp: pq.write_table(table, tmp))
+
+
+def _host() -> str:
+    return "".join(ch if ch.isalnum() or ch in "._" else "_" for ch in socket.gethostname()) or "host"
+
+
+def _alive(pid: int) -> bool:
     try:
-        pq.write_table(table, tmp)
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:  # another user's process
+        return True
+    return True
+
+
+def remove_stale_temporaries(path: str | os.PathLike) -> list[Path]:
+    """Remove the temporaries of ``path`` that a dead writer left behind; return them.
+
+    A temporary is named ``.NAME.tmp-HOST-PID-TOKEN``; it is stale only if HOST is this machine
+    and no process PID runs here. A live writer's temporary (this process's or another's, or one
+    of another machine sharing the folder) is never touched.
+    """
+    path = Path(path)
+    removed = []
+    for tmp in path.parent.glob(f".{glob.escape(path.name)}.tmp-*"):
+        host, pid, _ = (tmp.name[len(path.name) + 6:].rsplit("-", 2) + ["", "", ""])[:3]
+        if host == _host() and pid.isdigit() and not _alive(int(pid)):
+            tmp.unlink(missing_ok=True)
+            removed.append(tmp)
+    return removed
+
+
+def atomic_write(path: str | os.PathLike, write: Callable[[Path], object]) -> Path:
+    """Create ``path`` by ``write(temporary)`` and an atomic rename, so that no reader ever sees a
+    partial file and concurrent writers of one path never share or remove each other's temporary
+    (each has a name unique to its host, process and call). Parent folders are created; stale
+    temporaries of killed writers are removed first (:func:`remove_stale_temporaries`)."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    remove_stale_temporaries(path)
+    tmp = path.with_name(f".{path.name}.tmp-{_host()}-{os.getpid()}-{uuid.uuid4().hex}")
+    try:
+        write(tmp)
         os.replace(tmp, path)
     finally:
         tmp.unlink(missing_ok=True)

@@ -73,6 +73,9 @@ def test_hard_kill_then_rerun_finishes_identically(clean_run, tmp_path):
     assert 0 < len(done) < len(reference), "the kill should land mid-run"
     for name, data in done.items():  # whatever exists under a final name is complete
         assert data == reference[name], name
+    r = snakemake(path, "--cores", "2")  # the killed run's lock stops a second run
+    assert r.returncode != 0 and "cannot be locked" in r.stdout + r.stderr, r.stdout + r.stderr
+    assert snakemake(path, "--unlock").returncode == 0
     r = snakemake(path, "--cores", "2")  # the workflow profile reruns incomplete jobs
     assert r.returncode == 0, r.stderr
     assert tables(path) == reference

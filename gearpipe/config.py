@@ -18,7 +18,7 @@ from typing import Any, Mapping
 
 import yaml
 
-from .contact import GearPair
+from .contact import CONFLICT_MARKERS, GearPair
 from .eom import GearPairParameters
 from .errors import GearpipeError
 from .mesh import HARMONIC_FAMILIES, HarmonicMeshModel, InterpolatedMeshModel, MeshModel, check_harmonic_order
@@ -82,7 +82,11 @@ def read_yaml(path: str | Path):
     """Parse a YAML (or JSON) file, refusing duplicate keys; a one-line error names the file and line."""
     path = Path(path)
     try:
-        return yaml.load(path.read_text(encoding="utf-8-sig"), Loader=_UniqueKeyLoader)  # noqa: S506 - a SafeLoader
+        text = path.read_text(encoding="utf-8-sig")
+        marker = next((i for i, line in enumerate(text.splitlines(), 1) if line.startswith(CONFLICT_MARKERS)), None)
+        if marker:
+            raise GearpipeError(f"{path}: line {marker}: a merge conflict marker; resolve the merge")
+        return yaml.load(text, Loader=_UniqueKeyLoader)  # noqa: S506 - a SafeLoader
     except OSError as exc:
         raise GearpipeError(f"{path}: cannot read ({exc.strerror})") from None
     except _DuplicateKey as exc:
@@ -275,7 +279,7 @@ def check_schema(config: Mapping, source: str = "config") -> None:
     """Check ``config`` against the JSON schema; raise a one-line error naming the key."""
     import jsonschema
 
-    schema = yaml.safe_load(SCHEMA_PATH.read_text())
+    schema = read_yaml(SCHEMA_PATH)
     errors = sorted(jsonschema.Draft202012Validator(schema).iter_errors(config), key=lambda e: list(e.absolute_path))
     if errors:
         e = errors[0]

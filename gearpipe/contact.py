@@ -118,7 +118,8 @@ class GearPair:
 #: problem further on.
 PHYSICAL_LIMITS = {"roll_angle": 1e4, "rx": 100.0, "ry": 100.0, "rz": 100.0, "f": 1e9, "e_loaded": 0.01,
                    "e_unloaded": 0.01, "pinion_torque": 1e9, "cell": 1e9}  # fmt: skip
-_CONFLICT_MARKERS = ("<<<<<<<", "=======", ">>>>>>>", "|||||||")
+#: Lines a merge leaves where it could not merge (git, diff3).
+CONFLICT_MARKERS = ("<<<<<<<", "=======", ">>>>>>>", "|||||||")
 
 
 def _where(path, row=None, columns=()) -> str:
@@ -161,7 +162,7 @@ def _read_csv(path: Path) -> pd.DataFrame:
             first = fields[0]
             if first.startswith("#"):
                 raise GearpipeError(f"{path}: {line}: a comment line ({first[:30]!r}); the table has no comments, remove it")
-            if first.startswith(_CONFLICT_MARKERS):
+            if first.startswith(CONFLICT_MARKERS):
                 raise GearpipeError(f"{path}: {line}: a merge conflict marker ({first[:30]!r}); resolve the merge")
             if header is None:
                 header = fields

@@ -59,7 +59,7 @@ DUPLICATES = [
 def test_duplicate_yaml_key_is_refused_with_key_and_line(tmp_path, text, message):
     cfg = tmp_path / "dup.yaml"
     cfg.write_text(text)
-    line = one_line_error(gearpipe("cases", "--config", cfg), f"{cfg}: line ", message)
+    line = one_line_error(in_process("cases", "--config", cfg), f"{cfg}: line ", message)
     # The line named is the one with the second key.
     n = int(line.split("line ")[1].split(":")[0])
     assert message.split("'")[1] + ":" in text.splitlines()[n - 1].replace(" ", "")
@@ -76,15 +76,15 @@ def test_yaml_merge_key_override_is_not_a_duplicate(tmp_path):
 
 
 def test_duplicate_json_key_in_spec_and_pair_is_refused(tmp_path):
-    r = gearpipe("cases", "--config", _write(tmp_path / "c.yaml", SMALL), "--json")
+    r = gearpipe("cases", "--config", _write(tmp_path / "c.yaml", SMALL), "--json")  # the JSON the workflow passes
     spec = r.stdout.splitlines()[0].split("\t")[2]
     assert json.loads(spec)["parameters"]["xi"] == 0.03
     dup = spec.replace('"xi":0.03', '"xi":0.03,"xi":0.06')
     out = tmp_path / "s.parquet"
-    r = gearpipe("sweep", "--spec", dup, "--out", out, "--poincare", tmp_path / "p.parquet")
+    r = in_process("sweep", "--spec", dup, "--out", out, "--poincare", tmp_path / "p.parquet")
     one_line_error(r, "case spec", "duplicate key 'xi'")
     pair = sd.involute_pair_json().replace('"backlash":', '"backlash": 1.0, "backlash":', 1)
-    r = gearpipe("condense", "x.csv", "--pair", pair, "--out", out, "--groups", tmp_path / "g.parquet")
+    r = in_process("condense", "x.csv", "--pair", pair, "--out", out, "--groups", tmp_path / "g.parquet")
     one_line_error(r, "--pair", "duplicate key 'backlash'")
     assert sorted(p.name for p in tmp_path.iterdir()) == ["c.yaml"]
 
@@ -119,7 +119,7 @@ def test_aliased_harmonic_is_refused_with_the_limit(tmp_path):
     c = small_config()
     c["baseline"]["ka_1000"] = 0.01
     cfg = _write(tmp_path / "c.yaml", yaml.safe_dump(c))
-    one_line_error(gearpipe("cases", "--config", cfg), f"{cfg}: studies.mean_load case Tp-0.2: ka_1000: ",
+    one_line_error(in_process("cases", "--config", cfg), f"{cfg}: studies.mean_load case Tp-0.2: ka_1000: ",
                    "needs steps_per_period ≥ 4000 (4 RK4 steps per period of the harmonic), got 32, "
                    "and the coefficient table of 64 mesh phases would alias it onto harmonic 24")
     # The solver itself refuses too (a hand-written --spec never passes through the config).
@@ -133,7 +133,7 @@ def test_exact_study_harmonic_truncation_beyond_the_table_is_refused(tmp_path):
     c = small_config()
     c["studies"]["ex"] = {"model": "exact", "vary": {"load_case": ["T125"], "mesh": ["harmonic_8", "harmonic_12"]}}
     cfg = _write(tmp_path / "c.yaml", yaml.safe_dump(c))
-    one_line_error(gearpipe("cases", "--config", cfg), f"{cfg}: studies.ex.vary.mesh: harmonic_12: ",
+    one_line_error(in_process("cases", "--config", cfg), f"{cfg}: studies.ex.vary.mesh: harmonic_12: ",
                    "harmonic 12 needs steps_per_period ≥ 48")
 
 
@@ -354,3 +354,156 @@ def test_detail_that_cannot_fit_is_refused(tmp_path):
     cfg = _write(tmp_path / "c.yaml", yaml.safe_dump(c))
     one_line_error(in_process("cases", "--config", cfg), f"{cfg}: details.d: the detail job at 3 frequencies would need "
                    "about 4.92 GB of memory, over the 4 GB limit", "solver.steps_per_period = 4096, solver.record_periods = 1000")
+
+
+# ---- class 9: two writers of one file -------------------------------------------------------
+
+WAIT = 120  # seconds an event may take before the test fails instead of hanging
+
+
+def _pausing(write, paused, resume):
+    """``write`` that, after writing, reports ``paused`` and waits for ``resume``."""
+
+    def pausing_write(*args, **kwargs):
+        out = write(*args, **kwargs)
+        paused.set()
+        assert resume.wait(WAIT)
+        return out
+
+    return pausing_write
+
+
+def test_two_concurrent_table_writers_neither_loses_nor_corrupts(tmp_path, monkeypatch):
+    import threading
+
+    import pandas as pd
+    import pyarrow.parquet as pq
+
+    from gearpipe.tables import write_table
+
+    path = tmp_path / "t.parquet"
+    paused, resume = threading.Event(), threading.Event()
+    real = pq.write_table
+    calls = []
+
+    def write(table, where, *a, **k):  # the first writer pauses once its temporary exists
+        calls.append(where)
+        real(table, where, *a, **k)
+        if len(calls) == 1:
+            paused.set()
+            assert resume.wait(WAIT)
+
+    monkeypatch.setattr(pq, "write_table", write)
+    errors = []
+
+    def writer_a():
+        try:
+            write_table(pd.DataFrame({"omega": [1.0]}), path, "sweep")
+        except BaseException as exc:  # noqa: BLE001
+            errors.append(exc)
+
+    a = threading.Thread(target=writer_a)
+    a.start()
+    assert paused.wait(WAIT)
+    write_table(pd.DataFrame({"omega": [2.0]}), path, "sweep")  # the second writer, start to end
+    assert pd.read_parquet(path)["omega"].tolist() == [2.0]
+    resume.set()
+    a.join(WAIT)
+    assert not errors, errors
+    assert calls[0] != calls[1]  # distinct temporaries
+    assert pd.read_parquet(path)["omega"].tolist() == [1.0]  # the last rename wins, whole
+    assert [p.name for p in tmp_path.iterdir()] == ["t.parquet"]
+
+
+def test_two_concurrent_figure_writers_neither_loses_nor_corrupts(tmp_path):
+    import threading
+
+    from matplotlib.figure import Figure
+    from PIL import Image
+
+    from gearpipe.figures import save_figure
+
+    path = tmp_path / "f.png"
+    paused, resume = threading.Event(), threading.Event()
+    figs = [Figure(figsize=(2, 2)), Figure(figsize=(3, 2))]
+    for f in figs:
+        f.add_subplot().plot([0, 1], [0, 1])
+    figs[0].savefig = _pausing(figs[0].savefig, paused, resume)
+    errors = []
+
+    def writer_a():
+        try:
+            save_figure(figs[0], path, dpi=50)
+        except BaseException as exc:  # noqa: BLE001
+            errors.append(exc)
+
+    a = threading.Thread(target=writer_a)
+    a.start()
+    assert paused.wait(WAIT)
+    save_figure(figs[1], path, dpi=50)
+    assert Image.open(path).size == (150, 100)
+    resume.set()
+    a.join(WAIT)
+    assert not errors, errors
+    assert Image.open(path).size == (100, 100)
+    assert [p.name for p in tmp_path.iterdir()] == ["f.png"]
+
+
+def test_stale_temporary_cleanup_spares_live_writers(tmp_path):
+    import pandas as pd
+
+    from gearpipe.tables import _host, write_table
+
+    path = tmp_path / "t.parquet"
+    live = subprocess.Popen([sys.executable, "-c", "import sys; sys.stdin.read()"], stdin=subprocess.PIPE)
+    dead = subprocess.Popen([sys.executable, "-c", "pass"])
+    dead.wait()
+    names = {who: tmp_path / f".t.parquet.tmp-{_host()}-{p.pid}-0" for who, p in (("live", live), ("dead", dead))}
+    names["other host"] = tmp_path / f".t.parquet.tmp-elsewhere-{dead.pid}-0"
+    for tmp in names.values():
+        tmp.write_bytes(b"partial")
+    try:
+        write_table(pd.DataFrame({"omega": [1.0]}), path, "sweep")
+        assert names["live"].exists() and names["other host"].exists()  # a live writer's, and one we cannot judge
+        assert not names["dead"].exists()  # left by a killed writer
+    finally:
+        live.stdin.close()
+        live.wait()
+
+
+# ---- configs as editors, exports and merges leave them --------------------------------------
+
+CONFIG_TEXTS = {
+    "merge conflict markers": (SMALL.replace("solver:\n", "<<<<<<< HEAD\nsolver:\n", 1), "line 17: a merge conflict marker"),
+    "tab indentation": (SMALL.replace("  xi: 0.03\n", "\txi: 0.03\n"), "not valid YAML (found character '\\t' that cannot start any token)"),
+    "duplicated study block": (SMALL.replace("studies:\n", "studies:\n  mean_load:\n    vary: {Tp: [1.0]}\n"),
+                               "line 25: duplicate key 'mean_load' (first given at line 23)"),
+    "empty file": ("", "expected a mapping of settings"),
+    "a list at the top": ("- baseline\n- studies\n", "expected a mapping of settings"),
+    "decimal comma": (SMALL.replace("xi: 0.03", "xi: 0,03"), "baseline.xi: '0,03' is not of type 'number'"),
+    "exponent without a point": (SMALL.replace("steps_per_period: 32", "steps_per_period: 1e9"), "'1e9' is not of type 'integer'"),
+    "latin-1 comment": ((SMALL + "# d\u00e9j\u00e0 vu\n").encode("latin-1"), "not UTF-8 text"),
+}
+CONFIG_HARMLESS = {
+    "utf-8 byte-order mark": "\ufeff" + SMALL,
+    "CRLF line ends": SMALL.replace("\n", "\r\n"),
+    "comments and blank lines": SMALL.replace("solver:\n", "\n# solver settings\n\nsolver:  # RK4\n"),
+}
+
+
+@pytest.mark.parametrize("what", CONFIG_TEXTS)
+def test_bad_config_text_is_one_line_error(tmp_path, what):
+    text, message = CONFIG_TEXTS[what]
+    cfg = tmp_path / "c.yaml"
+    cfg.write_bytes(text if isinstance(text, bytes) else text.encode())
+    one_line_error(in_process("cases", "--config", cfg), f"{cfg}: ", message)
+
+
+def test_config_text_artefacts_read_as_the_clean_config(tmp_path):
+    from gearpipe.config import load_config
+
+    reference = load_config(_write(tmp_path / "clean.yaml", SMALL))
+    for i, (what, text) in enumerate(CONFIG_HARMLESS.items()):
+        path = tmp_path / f"{i}.yaml"
+        path.write_bytes(text.encode())
+        assert load_config(path) == reference, what

@@ -169,6 +169,9 @@ def write_table(
 ) -> Path:
     """Write ``df`` as Parquet at ``path`` with gearpipe metadata, atomically.
 
+    Nothing is written if a number in ``df`` or ``parameters`` is not finite
+    (:func:`check_finite` raises :class:`GearpipeError`).
+
     Parameters
     ----------
     df : DataFrame
@@ -181,12 +184,6 @@ def write_table(
         Parameters that produced the table (JSON-serialisable).
     inputs : paths
         Files the table was computed from; their SHA-256 is recorded under their path as given.
-
-    Raises
-    ------
-    GearpipeError
-        If a number in ``df`` or ``parameters`` is not finite (:func:`check_finite`); nothing
-        is written.
     """
     path = Path(path)
     check_finite(df, parameters or {}, path, kind)

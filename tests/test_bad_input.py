@@ -303,6 +303,20 @@ def test_bad_contact_file_is_named_line_and_cell(tmp_path, what):
     assert sorted(p.name for p in tmp_path.iterdir()) == ["bad.csv"]
 
 
+def test_consistent_frame_with_no_force_along_y_is_still_ill_conditioned(tmp_path):
+    # Cells and axes rotated together by 90° about x: the torque balance holds, F_y = 0.
+    df = sd.involute_table(roll_angles=16, cells_per_line=3)
+    for a, b in (("ry", "rz"), ("ny", "nz")):
+        df[a], df[b] = -df[b].copy(), df[a].copy()
+    df.to_csv(tmp_path / "rotated.csv", index=False)
+    pair = json.loads(sd.involute_pair_json())
+    for axis in ("pinion_axis", "gear_axis"):
+        pair[axis]["direction"] = [0.0, -1.0, 0.0]
+    r = in_process("condense", tmp_path / "rotated.csv", "--pair", json.dumps(pair), "--out", tmp_path / "c.parquet",
+                   "--groups", tmp_path / "g.parquet")  # fmt: skip
+    one_line_error(r, f"{tmp_path / 'rotated.csv'}: roll angle 0: ", "Eq. (23) is ill-conditioned, F_y/F_total")
+
+
 def test_bad_parquet_cells_are_named_by_row(tmp_path):
     df = sd.involute_table(roll_angles=16, cells_per_line=3)
     df["roll_angle"] = df["roll_angle"].astype(str)

@@ -154,10 +154,10 @@ def _read_csv(path: Path) -> pd.DataFrame:
     try:
         for fields in reader:
             fields = [f.strip() for f in fields]
-            while fields and not fields[-1]:  # trailing commas, or a blank line
-                fields.pop()
-            if not fields:
+            if not any(fields):  # a blank line
                 continue
+            while len(fields) > (len(header) if header else 0) and not fields[-1]:  # trailing commas
+                fields.pop()
             line = f"line {reader.line_num}"
             first = fields[0]
             if first.startswith("#"):
@@ -194,9 +194,8 @@ def _missing_columns(path: Path, columns) -> GearpipeError:
     missing = [c for c in CONTACT_COLUMNS if c not in columns]
     hints = []
     for c in missing:  # a unit in the header, or another case
-        close = [h for h in columns if isinstance(h, str) and h.lower() != c and
+        close = [h for h in columns if isinstance(h, str) and h != c and
                  (h.lower() == c or re.match(rf"{c}\s*[\[(/{{]|{c}\s+\w|{c}_(m|n|nm|rad|mm|um)$", h.lower()))]  # fmt: skip
-        close += [h for h in columns if isinstance(h, str) and h != c and h.lower() == c]
         if close:
             hints.append(f"header {close[0]!r} should read {c}" + (f" (values in {CONTACT_COLUMNS[c]})" if CONTACT_COLUMNS[c] else ""))
     return GearpipeError(f"{path}: missing column(s) {', '.join(missing)}" + (f": {'; '.join(hints)}" if hints else ""))

@@ -253,6 +253,7 @@ BAD_FILES = {
     "text in roll_angle": (at(6, "roll_angle", "n/a"), "line 8: column roll_angle: not a finite number ('n/a')"),
     "text in cell": (at(6, "cell", "c1"), "line 8: roll angle 0.0196349541: column cell: not a finite number ('c1')"),
     "empty cell": (at(6, "ry", ""), "line 8: roll angle 0.0196349541: cell 0: column ry: not a finite number (empty cell)"),
+    "empty last cell": (at(6, "pinion_torque", ""), "line 8: roll angle 0.0196349541: cell 0: column pinion_torque: not a finite number (empty cell)"),
     "unit in a value": (at(6, "f", "1182.4 N"), "column f: not a finite number ('1182.4 N'; numbers only, the unit is fixed)"),
     "unicode minus": (at(6, "ry", "\u22120.007"), "column ry: not a finite number ('\u22120.007'; a Unicode minus sign?"),
     "inf in a value": (at(6, "f", "inf"), "line 8: roll angle 0.0196349541: cell 0: column f: not a finite number ('inf')"),

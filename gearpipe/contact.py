@@ -246,7 +246,7 @@ def _numeric(df: pd.DataFrame, path: Path) -> pd.DataFrame:
                                     f"physical range (|{c}| ≤ {limit:g}{unit}); check the unit of the export")  # fmt: skip
         if c == "cell" and (values != np.round(values)).any():
             i = int(np.argmax(values != np.round(values)))
-            raise GearpipeError(f"{path}: {_raw_where(df, i)}: column cell: {values[i]:g} is not a whole number")
+            raise GearpipeError(f"{path}: {_raw_where(df, i)}: column cell: not a whole cell number ({values[i]:g})")
         df[c] = values
     return df
 

@@ -86,10 +86,11 @@ COLUMNS: dict[str, tuple[str, str]] = {
 
 
 _STATISTICS = ("rms", "mean", "min", "max", "floquet_max", "lyapunov")
-#: Columns that hold NaN by design (where a response diverged, or no period-n state exists), by
-#: table kind. Every other number gearpipe writes must be finite: a NaN or infinity elsewhere is a
-#: wrong result and the table is not written.
-NAN_ALLOWED: dict[str, tuple[str, ...]] = {"sweep": _STATISTICS, "map": _STATISTICS, "poincare": ("p", "dp")}
+#: Columns that hold NaN by design (where a response diverged, no period-n state exists, or an
+#: audit value is undefined in the table's frame), by table kind. Every other number gearpipe
+#: writes must be finite: a NaN or infinity elsewhere is a wrong result and the table is not written.
+NAN_ALLOWED: dict[str, tuple[str, ...]] = {"sweep": _STATISTICS, "map": _STATISTICS, "poincare": ("p", "dp"),
+                                           "condensed": ("mesh_x", "mesh_y", "mesh_z")}
 
 
 def non_finite(node, where: str = "") -> tuple[str, float] | None:

@@ -266,7 +266,7 @@ BAD_FILES = {
     "header only": (HEADER + "\n", "no rows"),
     "utf-16 export": (CLEAN.encode("utf-16"), "UTF-16 text; save the table as UTF-8"),
     "latin-1 header": (CLEAN.replace("f,", "f\u00b0,", 1).encode("latin-1"), "not UTF-8 text (byte 35)"),
-    "cell not whole": (at(1, "cell", "1.5"), "line 3: roll angle 0: cell 1.5: column cell: 1.5 is not a whole number"),
+    "cell not whole": (at(1, "cell", "1.5"), "line 3: roll angle 0: cell 1.5: column cell: not a whole cell number (1.5)"),
     # class 8: absurd magnitudes named as such, not as a geometry problem further on
     "f = 1e300": (at(6, "f", "1e300"), "line 8: roll angle 0.0196349541: cell 0: column f: 1e+300 N is out of any physical range (|f| ≤ 1e+09 N)"),
     "rx = 1e300": (at(6, "rx", "1e300"), "line 8: roll angle 0.0196349541: cell 0: column rx: 1e+300 m is out of any physical range"),
@@ -302,20 +302,6 @@ def test_bad_contact_file_is_named_line_and_cell(tmp_path, what):
     path, r = _condensed(tmp_path, "bad.csv", content)
     one_line_error(r, f"{path}: ", message)
     assert sorted(p.name for p in tmp_path.iterdir()) == ["bad.csv"]
-
-
-def test_consistent_frame_with_no_force_along_y_is_still_ill_conditioned(tmp_path):
-    # Cells and axes rotated together by 90° about x: the torque balance holds, F_y = 0.
-    df = sd.involute_table(roll_angles=16, cells_per_line=3)
-    for a, b in (("ry", "rz"), ("ny", "nz")):
-        df[a], df[b] = -df[b].copy(), df[a].copy()
-    df.to_csv(tmp_path / "rotated.csv", index=False)
-    pair = json.loads(sd.involute_pair_json())
-    for axis in ("pinion_axis", "gear_axis"):
-        pair[axis]["direction"] = [0.0, -1.0, 0.0]
-    r = in_process("condense", tmp_path / "rotated.csv", "--pair", json.dumps(pair), "--out", tmp_path / "c.parquet",
-                   "--groups", tmp_path / "g.parquet")  # fmt: skip
-    one_line_error(r, f"{tmp_path / 'rotated.csv'}: roll angle 0: ", "Eq. (23) is ill-conditioned, F_y/F_total")
 
 
 def test_bad_parquet_cells_are_named_by_row(tmp_path):

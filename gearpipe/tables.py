@@ -85,7 +85,7 @@ COLUMNS: dict[str, tuple[str, str]] = {
 }
 
 
-_STATISTICS = ("rms", "mean", "min", "max", "floquet_max", "lyapunov")
+_STATISTICS = ("rms", "mean", "min", "max", "floquet_max", "lyapunov", "lyapunov_error")
 #: Columns that hold NaN by design (where a response diverged, no period-n state exists, or an
 #: audit value is undefined in the table's frame), by table kind. Every other number gearpipe
 #: writes must be finite: a NaN or infinity elsewhere is a wrong result and the table is not written.

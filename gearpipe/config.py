@@ -19,11 +19,12 @@ from typing import Any, Mapping
 
 import yaml
 
-from .contact import GearPair
+from .contact import CONFLICT_MARKERS, GearPair
 from .eom import GearPairParameters
 from .errors import GearpipeError
-from .mesh import HARMONIC_FAMILIES, HarmonicMeshModel, InterpolatedMeshModel, MeshModel
-from .sweep import FrequencyGrid, SolverOptions
+from .mesh import HARMONIC_FAMILIES, HarmonicMeshModel, InterpolatedMeshModel, MeshModel, check_harmonic_order
+from .sweep import FrequencyGrid, SolverOptions, check_job_size
+from .tables import non_finite
 
 SCHEMA_PATH = Path(__file__).parent / "schemas" / "config.schema.yaml"
 
@@ -76,6 +77,66 @@ def mesh_harmonics(kind: str) -> int | None:
     if kind.startswith("harmonic_") and kind[9:].isdigit() and int(kind[9:]) >= 1:
         return int(kind[9:])
     raise GearpipeError(f"mesh must be exact or harmonic_N (N ≥ 1), got {kind!r}")
+
+
+class _DuplicateKey(Exception):
+    def __init__(self, key, line: int, first: int):
+        super().__init__(f"line {line}: duplicate key {key!r} (first given at line {first}); the file must give it once")
+
+
+class _UniqueKeyLoader(yaml.SafeLoader):
+    """SafeLoader that refuses a key given twice in one mapping (PyYAML keeps the last)."""
+
+    def construct_mapping(self, node, deep=False):
+        seen = {}
+        for key_node, _ in node.value if isinstance(node, yaml.MappingNode) else ():
+            if key_node.tag == "tag:yaml.org,2002:merge":  # "<<: *anchor" may be overridden: not a duplicate
+                continue
+            key = self.construct_object(key_node, deep=True)
+            try:
+                if key in seen:
+                    raise _DuplicateKey(key, key_node.start_mark.line + 1, seen[key])
+                seen[key] = key_node.start_mark.line + 1
+            except TypeError:  # an unhashable key: the base class reports it
+                continue
+        return super().construct_mapping(node, deep=deep)
+
+
+def read_yaml(path: str | Path):
+    """Parse a YAML (or JSON) file, refusing duplicate keys; a one-line error names the file and line."""
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8-sig")
+        marker = next((i for i, line in enumerate(text.splitlines(), 1) if line.startswith(CONFLICT_MARKERS)), None)
+        if marker:
+            raise GearpipeError(f"{path}: line {marker}: a merge conflict marker; resolve the merge")
+        return yaml.load(text, Loader=_UniqueKeyLoader)  # noqa: S506 - a SafeLoader
+    except OSError as exc:
+        raise GearpipeError(f"{path}: cannot read ({exc.strerror})") from None
+    except _DuplicateKey as exc:
+        raise GearpipeError(f"{path}: {exc}") from None
+    except UnicodeDecodeError as exc:
+        raise GearpipeError(f"{path}: not UTF-8 text (byte {exc.start})") from None
+    except yaml.MarkedYAMLError as exc:
+        mark = exc.problem_mark or exc.context_mark
+        where = f"line {mark.line + 1}: " if mark else ""
+        raise GearpipeError(f"{path}: {where}not valid YAML ({exc.problem or exc.context})") from None
+    except yaml.YAMLError as exc:
+        raise GearpipeError(f"{path}: not valid YAML ({str(exc).splitlines()[0]})") from None
+
+
+def _unique_pairs(pairs):
+    out = {}
+    for key, value in pairs:
+        if key in out:
+            raise ValueError(f"duplicate key {key!r}")
+        out[key] = value
+    return out
+
+
+def read_json(text: str):
+    """Parse JSON text, refusing duplicate keys (``json`` keeps the last) with ValueError."""
+    return json.loads(text, object_pairs_hook=_unique_pairs)
 
 
 def _fail(source: str, where: str, message: str) -> GearpipeError:
@@ -141,7 +202,7 @@ class CaseSpec:
     @classmethod
     def from_json(cls, text: str) -> "CaseSpec":
         try:
-            d = json.loads(text)
+            d = read_json(text)
             return cls(
                 study=d["study"], name=d["name"], parameters=d["parameters"], varied=d["varied"],
                 grid=FrequencyGrid(**d["grid"]), solver=SolverOptions(**d["solver"]), model=d.get("model", "harmonic"),
@@ -208,15 +269,10 @@ def case_name(varied: Mapping[str, float]) -> str:
     return "_".join(f"{k}-{v}" if isinstance(v, str) else f"{k}-{float(v):.12g}" for k, v in varied.items())
 
 
-def _check_finite(node: Any, where: str, source: str) -> None:
-    if isinstance(node, Mapping):
-        for k, v in node.items():
-            _check_finite(v, f"{where}.{k}" if where else str(k), source)
-    elif isinstance(node, (list, tuple)):
-        for i, v in enumerate(node):
-            _check_finite(v, f"{where}[{i}]", source)
-    elif isinstance(node, float) and not math.isfinite(node):
-        raise _fail(source, where, f"must be a finite number, got {node}")
+def _check_finite(node: Any, source: str) -> None:
+    hit = non_finite(node)
+    if hit:
+        raise _fail(source, hit[0], f"must be a finite number, got {hit[1]}")
 
 
 def _same(a, b) -> bool:
@@ -274,7 +330,7 @@ def check_schema(config: Mapping, source: str = "config") -> None:
     """Check ``config`` against the JSON schema; raise a one-line error naming the key."""
     import jsonschema
 
-    schema = yaml.safe_load(SCHEMA_PATH.read_text())
+    schema = read_yaml(SCHEMA_PATH)
     errors = sorted(jsonschema.Draft202012Validator(schema).iter_errors(config), key=lambda e: list(e.absolute_path))
     if errors:
         e = errors[0]
@@ -290,7 +346,7 @@ def check_schema(config: Mapping, source: str = "config") -> None:
 
 def parse_config(config: Mapping, source: str = "config") -> WorkflowConfig:
     """Build the studies and details of a schema-valid ``config``, checking values."""
-    _check_finite(config, "", source)
+    _check_finite(config, source)
     baseline = dict(config["baseline"])
     base_grid = dict(config.get("grid", {}))
     base_solver = dict(config.get("solver", {}))
@@ -299,6 +355,7 @@ def parse_config(config: Mapping, source: str = "config") -> WorkflowConfig:
         where = f"studies.{sname}"
         grid = _with_context(source, f"{where}.grid", lambda: FrequencyGrid(**{**base_grid, **s.get("grid", {})}))
         solver = _with_context(source, f"{where}.solver", lambda: SolverOptions(**{**base_solver, **s.get("solver", {})}))
+        _with_context(source, where, lambda: check_job_size(grid, solver))
         names = tuple(s["vary"])
         model = s.get("model", "harmonic")
         _check_vary(s["vary"], model, config.get("exact", {}).get("load_cases", {}), where, source)
@@ -310,6 +367,9 @@ def parse_config(config: Mapping, source: str = "config") -> WorkflowConfig:
             varied = {n: v if isinstance(v, str) else float(v) for n, v in zip(names, values)}
             if model == "exact":
                 name = case_name(varied)
+                n = mesh_harmonics(varied.get("mesh", "exact"))
+                if n is not None:
+                    _with_context(source, f"{where}.vary.mesh", lambda: check_harmonic_order(varied["mesh"], n, solver.steps_per_period))
                 cases.append(CaseSpec(sname, name, dict(varied), varied, grid, solver, model))
                 continue
             params = {**baseline, **varied}
@@ -319,6 +379,8 @@ def parse_config(config: Mapping, source: str = "config") -> WorkflowConfig:
                 params[target] = params[src]
             name = case_name(varied)
             _check_parameters(params, f"{where} case {name}", source)
+            _with_context(source, f"{where} case {name}",
+                          lambda: HarmonicMeshModel.from_parameters(params).check_resolution(solver.steps_per_period))
             cases.append(CaseSpec(sname, name, params, varied, grid, solver, model))
         if len({c.name for c in cases}) != len(cases):
             raise _fail(source, f"{where}.vary", "lists a value twice")
@@ -330,6 +392,7 @@ def parse_config(config: Mapping, source: str = "config") -> WorkflowConfig:
         if d["study"] not in studies:
             raise _fail(source, f"{where}.study", f"no study {d['study']!r}")
         study = studies[d["study"]]
+        _with_context(source, where, lambda: check_job_size(study.cases[0].grid, study.cases[0].solver, len(d["omega"])))
         wanted = d.get("case", {})
         match = [c for c in study.cases if all(_same(c.parameters.get(k), v) for k, v in wanted.items())]
         if "case" in d and len(match) != 1:
@@ -357,15 +420,19 @@ def parse_config(config: Mapping, source: str = "config") -> WorkflowConfig:
     return WorkflowConfig(studies, details, pair, dict(exact["load_cases"]) if exact else {})
 
 
+def check_inputs(wf: WorkflowConfig, source: str = "config") -> None:
+    """Raise naming the key if an input file the config names is missing (relative paths from
+    the working directory). The workflow checks this up front: a job whose output exists is
+    never rerun, so a vanished input would otherwise keep its stale results."""
+    for name, path in wf.load_cases.items():
+        if not Path(path).is_file():
+            raise _fail(source, f"exact.load_cases.{name}", f"no such file {path}")
+
+
 def load_config(path: str | Path) -> WorkflowConfig:
     """Read, schema-check and parse a config file."""
     path = Path(path)
-    try:
-        config = yaml.safe_load(path.read_text())
-    except OSError as exc:
-        raise GearpipeError(f"{path}: cannot read ({exc.strerror})") from None
-    except yaml.YAMLError as exc:
-        raise GearpipeError(f"{path}: not valid YAML ({str(exc).splitlines()[0]})") from None
+    config = read_yaml(path)
     if not isinstance(config, dict):
         raise GearpipeError(f"{path}: expected a mapping of settings")
     check_schema(config, str(path))

@@ -13,13 +13,18 @@ so the same inputs and libraries give byte-identical files.
 from __future__ import annotations
 
 import functools
+import glob
 import hashlib
 import json
+import math
 import os
+import socket
 import subprocess
+import uuid
 from pathlib import Path
-from typing import Iterable, Mapping
+from typing import Callable, Iterable, Mapping
 
+import numpy as np
 import pandas as pd
 import pyarrow as pa
 import pyarrow.parquet as pq
@@ -84,6 +89,42 @@ COLUMNS: dict[str, tuple[str, str]] = {
     "m_em": ("kg", "equivalent mass, Eq. (6c)"), "c_m": ("N s/m", "mesh damping 2ζ sqrt(k_mm m_em)"),
     "b": ("m", "backlash half-width"),
 }
+
+
+_STATISTICS = ("rms", "mean", "min", "max", "floquet_max", "lyapunov", "lyapunov_error")
+#: Columns that hold NaN by design (where a response diverged, no period-n state exists, or an
+#: audit value is undefined in the table's frame), by table kind. Every other number gearpipe
+#: writes must be finite: a NaN or infinity elsewhere is a wrong result and the table is not written.
+NAN_ALLOWED: dict[str, tuple[str, ...]] = {"sweep": _STATISTICS, "map": _STATISTICS, "poincare": ("p", "dp"),
+                                           "condensed": ("mesh_x", "mesh_y", "mesh_z")}
+
+
+def non_finite(node, where: str = "") -> tuple[str, float] | None:
+    """First non-finite float in nested mappings and sequences: (its key path, the value), or None."""
+    if isinstance(node, Mapping):
+        items = ((f"{where}.{k}" if where else str(k), v) for k, v in node.items())
+    elif isinstance(node, (list, tuple)):
+        items = ((f"{where}[{i}]", v) for i, v in enumerate(node))
+    else:
+        return (where, node) if isinstance(node, float) and not math.isfinite(node) else None
+    return next((hit for key, v in items if (hit := non_finite(v, key)) is not None), None)
+
+
+def check_finite(df: pd.DataFrame, parameters: Mapping, path, kind: str) -> None:
+    """Raise :class:`GearpipeError` naming the column, row and value if ``df`` or ``parameters``
+    hold a number that is not finite (NaN allowed only in the :data:`NAN_ALLOWED` columns)."""
+    for c in df.columns:
+        if not pd.api.types.is_float_dtype(df[c]) and not pd.api.types.is_complex_dtype(df[c]):
+            continue
+        values = df[c].to_numpy()
+        bad = np.isinf(values) if c in NAN_ALLOWED.get(kind, ()) else ~np.isfinite(values)
+        if bad.any():
+            i = int(np.argmax(bad))
+            raise GearpipeError(f"{path}: not written: column {c}, row {i}: {values[i]} is not a finite number "
+                                f"(a {kind} table computed from finite input)")  # fmt: skip
+    hit = non_finite(dict(parameters))
+    if hit:
+        raise GearpipeError(f"{path}: not written: parameter {hit[0]} is {hit[1]}, not a finite number")
 
 
 def describe_parameter(name: str) -> tuple[str, str]:
@@ -161,6 +202,9 @@ def write_table(
 ) -> Path:
     """Write ``df`` as Parquet at ``path`` with gearpipe metadata, atomically.
 
+    Nothing is written if a number in ``df`` or ``parameters`` is not finite
+    (:func:`check_finite` raises :class:`GearpipeError`).
+
     Parameters
     ----------
     df : DataFrame
@@ -176,6 +220,7 @@ def write_table(
         and that path relative to the table's folder under ``input_paths``.
     """
     path = Path(path)
+    check_finite(df, parameters or {}, path, kind)
     path.parent.mkdir(parents=True, exist_ok=True)
     table = pa.Table.from_pandas(df, preserve_index=False)
     meta = {
@@ -191,11 +236,51 @@ def write_table(
     schema_meta = dict(table.schema.metadata or {})
     schema_meta[METADATA_KEY] = json.dumps(meta, sort_keys=True).encode()
     table = table.replace_schema_metadata(schema_meta)
-    for stale in path.parent.glob(f".{path.name}.tmp-*"):  # left by a killed run
-        stale.unlink(missing_ok=True)
-    tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}")
+    return atomic_write(path, lambda tmp: pq.write_table(table, tmp))
+
+
+def _host() -> str:
+    return "".join(ch if ch.isalnum() or ch in "._" else "_" for ch in socket.gethostname()) or "host"
+
+
+def _alive(pid: int) -> bool:
     try:
-        pq.write_table(table, tmp)
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:  # another user's process
+        return True
+    return True
+
+
+def remove_stale_temporaries(path: str | os.PathLike) -> list[Path]:
+    """Remove the temporaries of ``path`` that a dead writer left behind; return them.
+
+    A temporary is named ``.NAME.tmp-HOST-PID-TOKEN``; it is stale only if HOST is this machine
+    and no process PID runs here. A live writer's temporary (this process's or another's, or one
+    of another machine sharing the folder) is never touched.
+    """
+    path = Path(path)
+    removed = []
+    for tmp in path.parent.glob(f".{glob.escape(path.name)}.tmp-*"):
+        host, pid, _ = (tmp.name[len(path.name) + 6:].rsplit("-", 2) + ["", "", ""])[:3]
+        if host == _host() and pid.isdigit() and not _alive(int(pid)):
+            tmp.unlink(missing_ok=True)
+            removed.append(tmp)
+    return removed
+
+
+def atomic_write(path: str | os.PathLike, write: Callable[[Path], object]) -> Path:
+    """Create ``path`` by ``write(temporary)`` and an atomic rename, so that no reader ever sees a
+    partial file and concurrent writers of one path never share or remove each other's temporary
+    (each has a name unique to its host, process and call). Parent folders are created; stale
+    temporaries of killed writers are removed first (:func:`remove_stale_temporaries`)."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    remove_stale_temporaries(path)
+    tmp = path.with_name(f".{path.name}.tmp-{_host()}-{os.getpid()}-{uuid.uuid4().hex}")
+    try:
+        write(tmp)
         os.replace(tmp, path)
     finally:
         tmp.unlink(missing_ok=True)

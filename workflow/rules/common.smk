@@ -7,12 +7,16 @@ import gearpipe.config
 from gearpipe.errors import GearpipeError
 
 def checked_config(config):
+    for path in workflow.configfiles:  # Snakemake's own reader keeps the last of duplicate keys
+        gearpipe.config.read_yaml(path)
     try:
         validate(config, str(gearpipe.config.SCHEMA_PATH))
     except WorkflowError:
         gearpipe.config.check_schema(config, source="config")  # the same check, said in one line
         raise
-    return gearpipe.config.parse_config(config, source="config")
+    wf = gearpipe.config.parse_config(config, source="config")
+    gearpipe.config.check_inputs(wf, source="config")
+    return wf
 
 
 try:

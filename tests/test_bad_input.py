@@ -1,0 +1,510 @@
+"""Bad input of the kinds real files have (exports from other programs, merges, typos): a clear
+one-line error and nothing written, never a silent wrong or stale result; and two writers of one
+file never destroy each other's work."""
+
+import json
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+import yaml
+
+from gearpipe import sample_data as sd
+from gearpipe.errors import GearpipeError
+from test_config_and_cli import gearpipe, small_config
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def one_line_error(r, start: str, message: str) -> str:
+    """The single stderr line of a failed gearpipe call, checked to start and contain as given."""
+    assert r.returncode == 2, (r.returncode, r.stderr)
+    lines = r.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith(f"gearpipe: {start}"), r.stderr
+    assert message in lines[0], lines[0]
+    return lines[0]
+
+
+def workdir(path: Path, config: dict | str) -> Path:
+    """A copy of the workflow in ``path`` with ``config`` (a dict, or YAML text as is)."""
+    path.mkdir(parents=True, exist_ok=True)
+    shutil.copy(ROOT / "Snakefile", path)
+    shutil.copytree(ROOT / "workflow", path / "workflow")
+    shutil.copytree(ROOT / "profiles", path / "profiles")
+    (path / "config").mkdir()
+    (path / "config" / "config.yaml").write_text(config if isinstance(config, str) else yaml.safe_dump(config))
+    return path
+
+
+def snakemake(path, *args):
+    return subprocess.run([sys.executable, "-m", "snakemake", *args], cwd=path, capture_output=True, text=True)
+
+
+# ---- class 1: duplicate keys ----------------------------------------------------------------
+
+SMALL = yaml.safe_dump(small_config(), sort_keys=False)
+DUPLICATES = [
+    # a second xi: in baseline, as a hand edit leaves it
+    (SMALL.replace("  xi: 0.03\n", "  xi: 0.03\n  xi: 0.06\n"), "duplicate key 'xi'"),
+    # a second grid: block, as a merge leaves it
+    (SMALL + "grid:\n  start: 0.5\n  stop: 0.6\n  step: 0.025\n", "duplicate key 'grid'"),
+    # in a flow mapping on one line
+    (SMALL.replace("grid:\n", "grid: {step: 0.05, step: 0.1}\nx_grid:\n"), "duplicate key 'step'"),
+]
+
+
+@pytest.mark.parametrize("text, message", DUPLICATES, ids=["baseline.xi", "grid block", "flow mapping"])
+def test_duplicate_yaml_key_is_refused_with_key_and_line(tmp_path, text, message):
+    cfg = tmp_path / "dup.yaml"
+    cfg.write_text(text)
+    line = one_line_error(in_process("cases", "--config", cfg), f"{cfg}: line ", message)
+    # The line named is the one with the second key.
+    n = int(line.split("line ")[1].split(":")[0])
+    assert message.split("'")[1] + ":" in text.splitlines()[n - 1].replace(" ", "")
+
+
+def test_yaml_merge_key_override_is_not_a_duplicate(tmp_path):
+    c = small_config()
+    text = yaml.safe_dump(c, sort_keys=False).replace("grid:\n", "grid: &g\n")
+    text += "x_studies_grid:\n  <<: *g\n  step: 0.025\n"  # overriding a merged key is allowed YAML
+    from gearpipe.config import read_yaml
+
+    (tmp_path / "m.yaml").write_text(text)
+    assert read_yaml(tmp_path / "m.yaml")["x_studies_grid"] == {"start": 0.5, "stop": 0.6, "step": 0.025}
+
+
+def test_duplicate_json_key_in_spec_and_pair_is_refused(tmp_path):
+    r = gearpipe("cases", "--config", _write(tmp_path / "c.yaml", SMALL), "--json")  # the JSON the workflow passes
+    spec = r.stdout.splitlines()[0].split("\t")[2]
+    assert json.loads(spec)["parameters"]["xi"] == 0.03
+    dup = spec.replace('"xi":0.03', '"xi":0.03,"xi":0.06')
+    out = tmp_path / "s.parquet"
+    r = in_process("sweep", "--spec", dup, "--out", out, "--poincare", tmp_path / "p.parquet")
+    one_line_error(r, "case spec", "duplicate key 'xi'")
+    pair = sd.involute_pair_json().replace('"backlash":', '"backlash": 1.0, "backlash":', 1)
+    r = in_process("condense", "x.csv", "--pair", pair, "--out", out, "--groups", tmp_path / "g.parquet")
+    one_line_error(r, "--pair", "duplicate key 'backlash'")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["c.yaml"]
+
+
+def test_snakemake_refuses_duplicate_key_in_its_config(tmp_path):
+    work = workdir(tmp_path, DUPLICATES[0][0])
+    r = snakemake(work, "-n", "--cores", "1")
+    out = r.stdout + r.stderr
+    assert r.returncode != 0 and "config/config.yaml: line 4: duplicate key 'xi'" in out, out
+
+
+def _write(path: Path, text: str) -> Path:
+    path.write_text(text)
+    return path
+
+
+# ---- class 2: harmonics beyond what the coefficient table resolves --------------------------
+
+
+def test_aliased_harmonic_is_refused_with_the_limit(tmp_path):
+    import numpy as np
+
+    from gearpipe.eom import GearPairParameters, eq6a_coefficients
+    from gearpipe.mesh import HarmonicMeshModel
+    from gearpipe.sweep import FrequencyGrid, SolverOptions, frequency_response
+
+    # Why: on the 64 table phases of 32 steps per period, ka_1000 is indistinguishable from ka_24.
+    theta = np.pi * np.arange(64) / 32
+    pair = GearPairParameters(2.0, 0.03, 0.75)
+    high, low = (eq6a_coefficients(HarmonicMeshModel.from_parameters({k: 0.1}), pair, theta) for k in ("ka_1000", "ka_24"))
+    np.testing.assert_allclose(high.stiffness, low.stiffness, atol=1e-12)
+    c = small_config()
+    c["baseline"]["ka_1000"] = 0.01
+    cfg = _write(tmp_path / "c.yaml", yaml.safe_dump(c))
+    one_line_error(in_process("cases", "--config", cfg), f"{cfg}: studies.mean_load case Tp-0.2: ka_1000: ",
+                   "needs steps_per_period ≥ 4000 (4 RK4 steps per period of the harmonic), got 32, "
+                   "and the coefficient table of 64 mesh phases would alias it onto harmonic 24")
+    # The solver itself refuses too (a hand-written --spec never passes through the config).
+    options = SolverOptions(steps_per_period=32, transient_periods=2, record_periods=8, max_period=4)
+    with pytest.raises(GearpipeError, match="ka_9: harmonic 9 needs steps_per_period ≥ 36"):
+        frequency_response(HarmonicMeshModel.from_parameters({"ka_1": 0.1, "ka_9": 1e-3}), pair, FrequencyGrid(1, 1, 1), options)
+    frequency_response(HarmonicMeshModel.from_parameters({"ka_8": 0.1}), pair, FrequencyGrid(1, 1, 1), options)  # at the limit
+
+
+def test_exact_study_harmonic_truncation_beyond_the_table_is_refused(tmp_path):
+    c = small_config()
+    c["studies"]["ex"] = {"model": "exact", "vary": {"load_case": ["T125"], "mesh": ["harmonic_8", "harmonic_12"]}}
+    cfg = _write(tmp_path / "c.yaml", yaml.safe_dump(c))
+    one_line_error(in_process("cases", "--config", cfg), f"{cfg}: studies.ex.vary.mesh: harmonic_12: ",
+                   "harmonic 12 needs steps_per_period ≥ 48")
+
+
+# ---- class 4: an input that disappears ------------------------------------------------------
+
+
+def test_missing_load_case_fails_whatever_is_in_results(tmp_path):
+    c = small_config()
+    c["exact"]["load_cases"] = {"T125": "data/T125.csv"}
+    work = workdir(tmp_path, c)
+    (work / "data").mkdir()
+    shutil.copy(ROOT / "data" / "hypoid" / "T125.csv", work / "data")
+    target = "results/exact/condensed/T125.parquet"
+    assert snakemake(work, "--cores", "1", target).returncode == 0
+    (work / "data" / "T125.csv").unlink()
+    for args in (["-n"], []):
+        r = snakemake(work, "--cores", "1", *args, target)
+        out = r.stdout + r.stderr
+        assert r.returncode != 0 and "config: exact.load_cases.T125: no such file data/T125.csv" in out, out
+
+
+# ---- class 5: non-finite results from finite input ------------------------------------------
+
+
+def in_process(*args):
+    """``gearpipe ARGS`` through the CLI's main() in this process (as fast as a battery needs)."""
+    import contextlib
+    import io
+
+    from gearpipe.cli import main
+
+    err = io.StringIO()
+    with contextlib.redirect_stderr(err):
+        code = main([str(a) for a in args])
+    return subprocess.CompletedProcess(args, code, "", err.getvalue())
+
+
+def condense_cli(tmp_path, table, run=in_process):
+    return run("condense", table, "--pair", sd.involute_pair_json(), "--out", tmp_path / "c.parquet",
+               "--groups", tmp_path / "g.parquet")  # fmt: skip
+
+
+def test_numerically_zero_loads_are_refused(tmp_path):
+    df = sd.involute_table(roll_angles=16, cells_per_line=3)
+    df["f"] *= 1e-300 / df["f"].max()  # finite, but F_total underflows: the old code wrote Tp~ = nan
+    df.to_csv(tmp_path / "tiny.csv", index=False)
+    one_line_error(condense_cli(tmp_path, tmp_path / "tiny.csv", gearpipe), f"{tmp_path / 'tiny.csv'}: roll angle 0: column f: ",
+                   "zero total load (3e-300 N; a loaded mesh carries at least 1e-06 N)")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["tiny.csv"]
+
+
+@pytest.mark.parametrize("kind, column, value", [("condensed", "k_t", float("nan")), ("groups", "Tp", float("nan")),
+                                                 ("sweep", "rms", float("inf")), ("sweep", "omega", float("nan"))])
+def test_table_writer_refuses_non_finite_numbers(tmp_path, kind, column, value):
+    import pandas as pd
+
+    from gearpipe.tables import write_table
+
+    df = pd.DataFrame({"omega": [0.5, 0.6, 0.7], column: [1.0, value, 2.0]})
+    with pytest.raises(GearpipeError, match=rf"t.parquet: not written: column {column}, row 1: {value} is not a finite"):
+        write_table(df, tmp_path / "t.parquet", kind)
+    with pytest.raises(GearpipeError, match=r"t.parquet: not written: parameter groups.Tp is nan"):
+        write_table(df.iloc[[0]], tmp_path / "t.parquet", kind, {"groups": {"Tp": float("nan")}})
+    assert list(tmp_path.iterdir()) == []
+    # NaN is where the tables document it: statistics of an unbounded frequency.
+    write_table(pd.DataFrame({"omega": [0.5], "rms": [float("nan")]}), tmp_path / "t.parquet", "sweep")
+
+
+# ---- classes 7 and 8: contact tables as exports, merges and typos leave them -----------------
+
+CLEAN = sd.involute_table(roll_angles=16, cells_per_line=3).to_csv(index=False)
+HEADER, *ROWS = CLEAN.splitlines()
+
+
+def lines(rows=ROWS, header=HEADER):
+    return "\n".join([header, *rows]) + "\n"
+
+
+def at(row: int, column: str, value: str):
+    """The clean table with ``value`` in data row ``row`` (file line row + 2), column ``column``."""
+    rows = list(ROWS)
+    fields = rows[row].split(",")
+    fields[HEADER.split(",").index(column)] = value
+    rows[row] = ",".join(fields)
+    return lines(rows)
+
+
+def scaled(column_factors: dict):
+    df = sd.involute_table(roll_angles=16, cells_per_line=3)
+    for c, k in column_factors.items():
+        df[c] = df[c] * k
+    return df.to_csv(index=False)
+
+
+#: Export artefacts that change no value: read exactly as the clean table.
+HARMLESS = {
+    "utf-8 byte-order mark": "\ufeff" + CLEAN,
+    "CRLF line ends": CLEAN.replace("\n", "\r\n"),
+    "blank lines": lines(ROWS[:10] + ["", "  "] + ROWS[10:]) + "\n\n",
+    "quoted numbers": lines([",".join(f'"{v}"' for v in r.split(",")) for r in ROWS]),
+    "trailing commas": lines([r + "," for r in ROWS], HEADER + ","),
+    "trailing commas on data lines only": lines([r + "," for r in ROWS]),
+    "spaces around fields": lines([r.replace(",", " , ") for r in ROWS], HEADER.replace(",", ", ")),
+}
+
+#: (file text or bytes, message the one-line error must contain)
+BAD_FILES = {
+    "semicolons and decimal commas": (CLEAN.replace(",", ";").replace(".", ","), "line 1: the separator looks like ';', not ','"),
+    "tab separated": (CLEAN.replace(",", "\t"), "line 1: the separator looks like '\\t', not ','"),
+    "unquoted decimal comma": (at(3, "f", "1182,42"), "line 5: 13 fields, the header has 12 (a decimal comma"),
+    "quoted decimal comma": (at(3, "f", '"1182,42"'), "line 5: roll angle 0: cell 3: column f: not a finite number ('1182,42'; a decimal comma?"),
+    "missing field": (lines(ROWS[:4] + [ROWS[4].rsplit(",", 1)[0]] + ROWS[5:]), "line 6: 11 fields, the header has 12"),
+    "units in the header": (lines(header=HEADER.replace("rx", "rx [m]").replace(",f,", ",f (N),")),
+                            "missing column(s) rx, f: header 'rx [m]' should read rx (values in m); header 'f (N)' should read f"),
+    "upper-case header": (lines(header=HEADER.replace("nz", "NZ")), "missing column(s) nz: header 'NZ' should read nz"),
+    "duplicate header column": (lines(header=HEADER.replace("e_unloaded", "f")), "line 1: column f appears twice in the header"),
+    "text in roll_angle": (at(6, "roll_angle", "n/a"), "line 8: column roll_angle: not a finite number ('n/a')"),
+    "text in cell": (at(6, "cell", "c1"), "line 8: roll angle 0.0196349541: column cell: not a finite number ('c1')"),
+    "empty cell": (at(6, "ry", ""), "line 8: roll angle 0.0196349541: cell 0: column ry: not a finite number (empty cell)"),
+    "empty last cell": (at(6, "pinion_torque", ""), "line 8: roll angle 0.0196349541: cell 0: column pinion_torque: not a finite number (empty cell)"),
+    "unit in a value": (at(6, "f", "1182.4 N"), "column f: not a finite number ('1182.4 N'; numbers only, the unit is fixed)"),
+    "unicode minus": (at(6, "ry", "\u22120.007"), "column ry: not a finite number ('\u22120.007'; a Unicode minus sign?"),
+    "inf in a value": (at(6, "f", "inf"), "line 8: roll angle 0.0196349541: cell 0: column f: not a finite number ('inf')"),
+    "trailing comment line": (CLEAN + "# exported by TCA 4.2\n", "line 83: a comment line ('# exported by TCA 4.2')"),
+    "second header row": (CLEAN + "\n".join([HEADER, *ROWS]) + "\n", "line 83: a second header row (two exports concatenated?)"),
+    "merge conflict markers": (lines(ROWS[:5] + ["<<<<<<< HEAD"] + ROWS[5:9] + ["=======", *ROWS[5:9], ">>>>>>> tca-run-2"] + ROWS[9:]),
+                               "line 7: a merge conflict marker ('<<<<<<< HEAD')"),
+    "duplicated block": (lines(ROWS[:20] + ROWS[10:20] + ROWS[20:]), "line 22: roll angle 0.0196349541: cell 4: appears twice"),
+    "empty file": ("", "empty file (no header)"),
+    "header only": (HEADER + "\n", "no rows"),
+    "utf-16 export": (CLEAN.encode("utf-16"), "UTF-16 text; save the table as UTF-8"),
+    "latin-1 header": (CLEAN.replace("f,", "f\u00b0,", 1).encode("latin-1"), "not UTF-8 text (byte 35)"),
+    "cell not whole": (at(1, "cell", "1.5"), "line 3: roll angle 0: cell 1.5: column cell: not a whole cell number (1.5)"),
+    # class 8: absurd magnitudes named as such, not as a geometry problem further on
+    "f = 1e300": (at(6, "f", "1e300"), "line 8: roll angle 0.0196349541: cell 0: column f: 1e+300 N is out of any physical range (|f| ≤ 1e+09 N)"),
+    "rx = 1e300": (at(6, "rx", "1e300"), "line 8: roll angle 0.0196349541: cell 0: column rx: 1e+300 m is out of any physical range"),
+    "cell = 1e300": (at(6, "cell", "1e300"), "line 8: roll angle 0.0196349541: column cell: 1e+300 is out of any physical range"),
+    "TE in micrometres": (scaled({"e_loaded": 1e6, "e_unloaded": 1e6}), "column e_loaded: 12.6688 m is out of any physical range (|e_loaded| ≤ 0.01 m)"),
+    "positions in millimetres": (scaled({"rx": 1e3, "ry": 1e3, "rz": 1e3}), "column pinion_torque: the cell forces exert 200000 N m about the pinion axis, the table says 200 N m"),
+    "loads in kN": (scaled({"f": 1e-3}), "the cell forces exert 0.2 N m about the pinion axis, the table says 200 N m"),
+    "torque of the wrong sign": (scaled({"pinion_torque": -1}), "the cell forces exert 200 N m about the pinion axis, the table says -200 N m"),
+}
+
+
+def _condensed(tmp_path, name, content):
+    path = tmp_path / name
+    path.write_bytes(content if isinstance(content, bytes) else content.encode())
+    return path, condense_cli(tmp_path, path)
+
+
+def test_export_artefacts_that_change_no_value_read_as_the_clean_table(tmp_path):
+    import pandas as pd
+
+    _, r = _condensed(tmp_path, "clean.csv", CLEAN)
+    assert r.returncode == 0, r.stderr
+    reference = pd.read_parquet(tmp_path / "c.parquet")
+    for i, (what, text) in enumerate(HARMLESS.items()):
+        _, r = _condensed(tmp_path, f"{i}.csv", text)
+        assert r.returncode == 0, (what, r.stderr)
+        pd.testing.assert_frame_equal(pd.read_parquet(tmp_path / "c.parquet"), reference, obj=what)
+
+
+@pytest.mark.parametrize("what", BAD_FILES)
+def test_bad_contact_file_is_named_line_and_cell(tmp_path, what):
+    content, message = BAD_FILES[what]
+    path, r = _condensed(tmp_path, "bad.csv", content)
+    one_line_error(r, f"{path}: ", message)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["bad.csv"]
+
+
+def test_bad_parquet_cells_are_named_by_row(tmp_path):
+    df = sd.involute_table(roll_angles=16, cells_per_line=3)
+    df["roll_angle"] = df["roll_angle"].astype(str)
+    df.loc[6, "roll_angle"] = "n/a"
+    df.to_parquet(tmp_path / "bad.parquet")
+    r = condense_cli(tmp_path, tmp_path / "bad.parquet")
+    one_line_error(r, f"{tmp_path / 'bad.parquet'}: row 7: column roll_angle: ", "not a finite number ('n/a')")
+
+
+# ---- class 6: work that cannot fit ----------------------------------------------------------
+
+TOO_BIG = [
+    (("grid", "step"), 1e-9, "studies.mean_load: each sweep job would need about 1.01e+03 GB of memory, over the 4 GB "
+     "limit, with grid.step = 1e-09 (1e+08 frequencies from 0.5 to 0.6), solver.steps_per_period = 32"),
+    (("solver", "steps_per_period"), 10**9, "studies.mean_load: each sweep job would need about 128 GB of memory, "
+     "over the 4 GB limit, with grid.step = 0.05 (3 frequencies from 0.5 to 0.6), solver.steps_per_period = 1000000000"),
+    (("solver", "transient_periods"), 10**12, "each sweep job would take about 2.88e+14 RK4 steps, over the 1e+12 limit"),
+    (("solver", "record_periods"), 10**7, "each sweep job would need about 36 GB of memory, over the 4 GB limit, with "
+     "grid.step = 0.05 (3 frequencies from 0.5 to 0.6), solver.steps_per_period = 32, solver.record_periods = 10000000"),
+]
+
+
+@pytest.mark.parametrize("path, value, message", TOO_BIG, ids=[".".join(p) for p, _, _ in TOO_BIG])
+def test_work_that_cannot_fit_is_refused_with_key_and_estimate(tmp_path, path, value, message):
+    from test_config_and_cli import set_in
+
+    cfg = _write(tmp_path / "c.yaml", yaml.safe_dump(set_in(small_config(), path, value)))
+    one_line_error(in_process("cases", "--config", cfg), f"{cfg}: ", message)
+
+
+def test_snakemake_refuses_work_that_cannot_fit_before_touching_results(tmp_path):
+    c = small_config()
+    del c["details"]
+    c["grid"]["step"] = 1e-9
+    work = workdir(tmp_path, c)
+    old = work / "results" / "mean_load" / "map.parquet"
+    old.parent.mkdir(parents=True)
+    old.write_bytes(b"an earlier result")
+    r = snakemake(work, "-n", "--cores", "1")
+    out = r.stdout + r.stderr
+    assert r.returncode != 0 and "config: studies.mean_load: each sweep job would need about 1.01e+03 GB" in out, out
+    assert old.read_bytes() == b"an earlier result"
+
+
+def test_detail_that_cannot_fit_is_refused(tmp_path):
+    c = small_config()
+    c["solver"].update(steps_per_period=4096, record_periods=1000)
+    c["details"]["d"]["omega"] = [0.5, 0.55, 0.6]
+    cfg = _write(tmp_path / "c.yaml", yaml.safe_dump(c))
+    one_line_error(in_process("cases", "--config", cfg), f"{cfg}: details.d: the detail job at 3 frequencies would need "
+                   "about 4.92 GB of memory, over the 4 GB limit", "solver.steps_per_period = 4096, solver.record_periods = 1000")
+
+
+# ---- class 9: two writers of one file -------------------------------------------------------
+
+WAIT = 120  # seconds an event may take before the test fails instead of hanging
+
+
+def _pausing(write, paused, resume):
+    """``write`` that, after writing, reports ``paused`` and waits for ``resume``."""
+
+    def pausing_write(*args, **kwargs):
+        out = write(*args, **kwargs)
+        paused.set()
+        assert resume.wait(WAIT)
+        return out
+
+    return pausing_write
+
+
+def test_two_concurrent_table_writers_neither_loses_nor_corrupts(tmp_path, monkeypatch):
+    import threading
+
+    import pandas as pd
+    import pyarrow.parquet as pq
+
+    from gearpipe.tables import write_table
+
+    path = tmp_path / "t.parquet"
+    paused, resume = threading.Event(), threading.Event()
+    real = pq.write_table
+    calls = []
+
+    def write(table, where, *a, **k):  # the first writer pauses once its temporary exists
+        calls.append(where)
+        real(table, where, *a, **k)
+        if len(calls) == 1:
+            paused.set()
+            assert resume.wait(WAIT)
+
+    monkeypatch.setattr(pq, "write_table", write)
+    errors = []
+
+    def writer_a():
+        try:
+            write_table(pd.DataFrame({"omega": [1.0]}), path, "sweep")
+        except BaseException as exc:  # noqa: BLE001
+            errors.append(exc)
+
+    a = threading.Thread(target=writer_a)
+    a.start()
+    assert paused.wait(WAIT)
+    write_table(pd.DataFrame({"omega": [2.0]}), path, "sweep")  # the second writer, start to end
+    assert pd.read_parquet(path)["omega"].tolist() == [2.0]
+    resume.set()
+    a.join(WAIT)
+    assert not errors, errors
+    assert calls[0] != calls[1]  # distinct temporaries
+    assert pd.read_parquet(path)["omega"].tolist() == [1.0]  # the last rename wins, whole
+    assert [p.name for p in tmp_path.iterdir()] == ["t.parquet"]
+
+
+def test_two_concurrent_figure_writers_neither_loses_nor_corrupts(tmp_path):
+    import threading
+
+    from matplotlib.figure import Figure
+    from PIL import Image
+
+    from gearpipe.figures import save_figure
+
+    path = tmp_path / "f.png"
+    paused, resume = threading.Event(), threading.Event()
+    figs = [Figure(figsize=(2, 2)), Figure(figsize=(3, 2))]
+    for f in figs:
+        f.add_subplot().plot([0, 1], [0, 1])
+    figs[0].savefig = _pausing(figs[0].savefig, paused, resume)
+    errors = []
+
+    def writer_a():
+        try:
+            save_figure(figs[0], path, dpi=50)
+        except BaseException as exc:  # noqa: BLE001
+            errors.append(exc)
+
+    a = threading.Thread(target=writer_a)
+    a.start()
+    assert paused.wait(WAIT)
+    save_figure(figs[1], path, dpi=50)
+    assert Image.open(path).size == (150, 100)
+    resume.set()
+    a.join(WAIT)
+    assert not errors, errors
+    assert Image.open(path).size == (100, 100)
+    assert [p.name for p in tmp_path.iterdir()] == ["f.png"]
+
+
+def test_stale_temporary_cleanup_spares_live_writers(tmp_path):
+    import pandas as pd
+
+    from gearpipe.tables import _host, write_table
+
+    path = tmp_path / "t.parquet"
+    live = subprocess.Popen([sys.executable, "-c", "import sys; sys.stdin.read()"], stdin=subprocess.PIPE)
+    dead = subprocess.Popen([sys.executable, "-c", "pass"])
+    dead.wait()
+    names = {who: tmp_path / f".t.parquet.tmp-{_host()}-{p.pid}-0" for who, p in (("live", live), ("dead", dead))}
+    names["other host"] = tmp_path / f".t.parquet.tmp-elsewhere-{dead.pid}-0"
+    for tmp in names.values():
+        tmp.write_bytes(b"partial")
+    try:
+        write_table(pd.DataFrame({"omega": [1.0]}), path, "sweep")
+        assert names["live"].exists() and names["other host"].exists()  # a live writer's, and one we cannot judge
+        assert not names["dead"].exists()  # left by a killed writer
+    finally:
+        live.stdin.close()
+        live.wait()
+
+
+# ---- configs as editors, exports and merges leave them --------------------------------------
+
+CONFIG_TEXTS = {
+    "merge conflict markers": (SMALL.replace("solver:\n", "<<<<<<< HEAD\nsolver:\n", 1), "line 17: a merge conflict marker"),
+    "tab indentation": (SMALL.replace("  xi: 0.03\n", "\txi: 0.03\n"), "not valid YAML (found character '\\t' that cannot start any token)"),
+    "duplicated study block": (SMALL.replace("studies:\n", "studies:\n  mean_load:\n    vary: {Tp: [1.0]}\n"),
+                               "line 25: duplicate key 'mean_load' (first given at line 23)"),
+    "empty file": ("", "expected a mapping of settings"),
+    "a list at the top": ("- baseline\n- studies\n", "expected a mapping of settings"),
+    "decimal comma": (SMALL.replace("xi: 0.03", "xi: 0,03"), "baseline.xi: '0,03' is not of type 'number'"),
+    "exponent without a point": (SMALL.replace("steps_per_period: 32", "steps_per_period: 1e9"), "'1e9' is not of type 'integer'"),
+    "latin-1 comment": ((SMALL + "# d\u00e9j\u00e0 vu\n").encode("latin-1"), "not UTF-8 text"),
+}
+CONFIG_HARMLESS = {
+    "utf-8 byte-order mark": "\ufeff" + SMALL,
+    "CRLF line ends": SMALL.replace("\n", "\r\n"),
+    "comments and blank lines": SMALL.replace("solver:\n", "\n# solver settings\n\nsolver:  # RK4\n"),
+}
+
+
+@pytest.mark.parametrize("what", CONFIG_TEXTS)
+def test_bad_config_text_is_one_line_error(tmp_path, what):
+    text, message = CONFIG_TEXTS[what]
+    cfg = tmp_path / "c.yaml"
+    cfg.write_bytes(text if isinstance(text, bytes) else text.encode())
+    one_line_error(in_process("cases", "--config", cfg), f"{cfg}: ", message)
+
+
+def test_config_text_artefacts_read_as_the_clean_config(tmp_path):
+    from gearpipe.config import load_config
+
+    reference = load_config(_write(tmp_path / "clean.yaml", SMALL))
+    for i, (what, text) in enumerate(CONFIG_HARMLESS.items()):
+        path = tmp_path / f"{i}.yaml"
+        path.write_bytes(text.encode())
+        assert load_config(path) == reference, what

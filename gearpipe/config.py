@@ -2,7 +2,8 @@
 
 A config (``config/config.yaml``) declares a ``baseline`` of case parameters, a frequency
 ``grid``, ``solver`` settings, ``studies`` (each the cartesian product of its ``vary`` values,
-the rest at baseline) and steady-state ``details``. :func:`load_config` (CLI) and
+the rest at baseline), steady-state ``details`` and optionally ``run_studies`` (the studies to
+run, with their details; default all). :func:`load_config` (CLI) and
 :func:`parse_config` (Snakefile, after ``snakemake.utils.validate``) turn it into
 :class:`WorkflowConfig`; every problem is a one-line :class:`GearpipeError` naming the key.
 """
@@ -18,11 +19,13 @@ from typing import Any, Mapping
 
 import yaml
 
-from .contact import GearPair
+from .contact import CONFLICT_MARKERS, GearPair
 from .eom import GearPairParameters
 from .errors import GearpipeError
-from .mesh import HARMONIC_FAMILIES, MEAN_KEYS, HarmonicMeshModel, InterpolatedMeshModel, MeshModel, TwoFlankMesh
-from .sweep import FrequencyGrid, SolverOptions
+from .mesh import (HARMONIC_FAMILIES, MEAN_KEYS, HarmonicMeshModel, InterpolatedMeshModel, MeshModel, TwoFlankMesh,
+                   check_harmonic_order)  # fmt: skip
+from .sweep import FrequencyGrid, SolverOptions, check_job_size
+from .tables import non_finite
 
 SCHEMA_PATH = Path(__file__).parent / "schemas" / "config.schema.yaml"
 
@@ -41,6 +44,7 @@ PARAMETER_DOCS: dict[str, tuple[str, str]] = {
     "phie": ("rad", "phase φe_j of harmonic j of e~"),
     "load_case": ("", "contact-analysis load case (exact-model studies)"),
     "mesh": ("", "mesh model: exact (interpolated contact data) or harmonic_N (its first N harmonics)"),
+    "damping_ratio": ("-", "mesh damping ratio ζ = c_m/(2 sqrt(k_mm m_em)) of an exact-model case; its ξ = ζ/(1+η)"),
 }
 #: Coast-flank parameters (docs/model.md §4a) are the keys of the ``coast:`` block with this prefix.
 COAST = "coast."
@@ -50,7 +54,36 @@ PARAMETER_DOCS.update({
     "coast.lgm": ("-", "mean of λg~ on the coast flank"),
     "coast.km": ("-", "mean of k~ on the coast flank"),
 })  # fmt: skip
-EXACT_VARY = ("load_case", "mesh", "xi")
+#: What an exact-model study may vary: its damping is the ratio ζ, as in exact.gear_pair.
+EXACT_VARY = ("load_case", "mesh", "damping_ratio")
+#: Exact-model keys whose values are names.
+TEXT_KEYS = ("load_case", "mesh")
+
+
+def _parameter_rank(key: str) -> tuple:
+    """Place of a case parameter in tables: exact-model keys, Tp, xi, eta, then per mesh
+    parameter (λp~, λg~, k~, e~) each harmonic's amplitude and phase, then the coast flank's
+    (``coast.<key>``: its means, then its harmonics in the same order), then anything else."""
+    if key in EXACT_VARY:
+        return (0, EXACT_VARY.index(key))
+    if key in ("Tp", "xi", "eta"):
+        return (1, ("Tp", "xi", "eta").index(key))
+    if key.startswith(COAST):
+        rest = key[len(COAST):]
+        if rest in MEAN_KEYS:
+            return (3, 0, list(MEAN_KEYS).index(rest))
+        inner = _parameter_rank(rest)
+        return (3, 1, *inner) if inner[0] == 2 else (4,)
+    family, _, order = key.rpartition("_")
+    prefixes = [p for amp, (phase, _) in HARMONIC_FAMILIES.items() for p in (amp, phase)]
+    if family in prefixes and order.isdigit():
+        return (2, prefixes.index(family) // 2, int(order), prefixes.index(family) % 2)
+    return (4,)
+
+
+def canonical_parameters(parameters: Mapping) -> dict:
+    """``parameters`` in one fixed order, whatever order they were given in (config or JSON)."""
+    return dict(sorted(parameters.items(), key=lambda item: _parameter_rank(item[0])))
 
 
 def flatten_coast(params: Mapping) -> dict:
@@ -86,6 +119,66 @@ def mesh_harmonics(kind: str) -> int | None:
     raise GearpipeError(f"mesh must be exact or harmonic_N (N ≥ 1), got {kind!r}")
 
 
+class _DuplicateKey(Exception):
+    def __init__(self, key, line: int, first: int):
+        super().__init__(f"line {line}: duplicate key {key!r} (first given at line {first}); the file must give it once")
+
+
+class _UniqueKeyLoader(yaml.SafeLoader):
+    """SafeLoader that refuses a key given twice in one mapping (PyYAML keeps the last)."""
+
+    def construct_mapping(self, node, deep=False):
+        seen = {}
+        for key_node, _ in node.value if isinstance(node, yaml.MappingNode) else ():
+            if key_node.tag == "tag:yaml.org,2002:merge":  # "<<: *anchor" may be overridden: not a duplicate
+                continue
+            key = self.construct_object(key_node, deep=True)
+            try:
+                if key in seen:
+                    raise _DuplicateKey(key, key_node.start_mark.line + 1, seen[key])
+                seen[key] = key_node.start_mark.line + 1
+            except TypeError:  # an unhashable key: the base class reports it
+                continue
+        return super().construct_mapping(node, deep=deep)
+
+
+def read_yaml(path: str | Path):
+    """Parse a YAML (or JSON) file, refusing duplicate keys; a one-line error names the file and line."""
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8-sig")
+        marker = next((i for i, line in enumerate(text.splitlines(), 1) if line.startswith(CONFLICT_MARKERS)), None)
+        if marker:
+            raise GearpipeError(f"{path}: line {marker}: a merge conflict marker; resolve the merge")
+        return yaml.load(text, Loader=_UniqueKeyLoader)  # noqa: S506 - a SafeLoader
+    except OSError as exc:
+        raise GearpipeError(f"{path}: cannot read ({exc.strerror})") from None
+    except _DuplicateKey as exc:
+        raise GearpipeError(f"{path}: {exc}") from None
+    except UnicodeDecodeError as exc:
+        raise GearpipeError(f"{path}: not UTF-8 text (byte {exc.start})") from None
+    except yaml.MarkedYAMLError as exc:
+        mark = exc.problem_mark or exc.context_mark
+        where = f"line {mark.line + 1}: " if mark else ""
+        raise GearpipeError(f"{path}: {where}not valid YAML ({exc.problem or exc.context})") from None
+    except yaml.YAMLError as exc:
+        raise GearpipeError(f"{path}: not valid YAML ({str(exc).splitlines()[0]})") from None
+
+
+def _unique_pairs(pairs):
+    out = {}
+    for key, value in pairs:
+        if key in out:
+            raise ValueError(f"duplicate key {key!r}")
+        out[key] = value
+    return out
+
+
+def read_json(text: str):
+    """Parse JSON text, refusing duplicate keys (``json`` keeps the last) with ValueError."""
+    return json.loads(text, object_pairs_hook=_unique_pairs)
+
+
 def _fail(source: str, where: str, message: str) -> GearpipeError:
     return GearpipeError(f"{source}: {where}: {message}" if where else f"{source}: {message}")
 
@@ -99,7 +192,8 @@ class CaseSpec:
     study, name : str
         Study and case name (the ``{study}`` and ``{case}`` wildcards of the workflow).
     parameters : dict
-        Full flat case parameters (baseline with the varied values applied).
+        Full flat case parameters (baseline with the varied values applied), in the order of
+        :func:`canonical_parameters`.
     varied : dict
         The values that distinguish this case within its study.
     grid : FrequencyGrid
@@ -116,6 +210,10 @@ class CaseSpec:
     solver: SolverOptions = SolverOptions()
     model: str = "harmonic"
 
+    def __post_init__(self):
+        # One column order for the case's tables, whether it came from a config or from JSON.
+        object.__setattr__(self, "parameters", canonical_parameters(self.parameters))
+
     def mesh_model(self, condensed=None) -> MeshModel:
         """The case's mesh model; exact-model cases need their ``condensed`` table."""
         if self.model == "harmonic":
@@ -129,10 +227,17 @@ class CaseSpec:
         coast = InterpolatedMeshModel(condensed["theta"].to_numpy(), *(condensed["coast_" + c].to_numpy() for c in columns))
         return TwoFlankMesh(drive, coast if n is None else coast.harmonics(n, keep_means=True))
 
+    def damping_ratio(self, groups: Mapping) -> float:
+        """Mesh damping ratio ζ of an exact-model case: its own if it varies it, else the gear pair's."""
+        return float(self.parameters.get("damping_ratio", groups["damping_ratio"]))
+
     def pair(self, groups: Mapping | None = None) -> GearPairParameters:
         """Eq. (6) groups: the case's own, or for exact-model cases those of its load case
-        (``groups``, from the condensed table) with ``xi`` replaced when the case varies it."""
-        p = {**(groups or {}), **{k: v for k, v in self.parameters.items() if k in ("Tp", "xi", "eta")}}
+        (``groups``, from the condensed table) with ξ = ζ/(1+η) from the case's damping ratio ζ."""
+        if self.model == "exact":
+            eta = groups["eta"]
+            return GearPairParameters(Tp=groups["Tp"], xi=self.damping_ratio(groups) / (1 + eta), eta=eta)
+        p = self.parameters
         return GearPairParameters(Tp=p["Tp"], xi=p["xi"], eta=p["eta"])
 
     def to_json(self) -> str:
@@ -142,7 +247,7 @@ class CaseSpec:
     @classmethod
     def from_json(cls, text: str) -> "CaseSpec":
         try:
-            d = json.loads(text)
+            d = read_json(text)
             return cls(
                 study=d["study"], name=d["name"], parameters=d["parameters"], varied=d["varied"],
                 grid=FrequencyGrid(**d["grid"]), solver=SolverOptions(**d["solver"]), model=d.get("model", "harmonic"),
@@ -193,20 +298,28 @@ class WorkflowConfig:
         return self.studies[study].case(case)
 
 
+def omega_text(omega: float) -> str:
+    """``omega`` as the shortest ``%g`` text of at least 6 digits that reads back as it exactly.
+
+    Used for detail frequencies in file names and command lines, so that a grid point needing
+    more than 6 digits (``%g``) is not cut to a neighbouring number.
+    """
+    for digits in range(6, 17):
+        text = f"{omega:.{digits}g}"
+        if float(text) == omega:
+            return text
+    return repr(float(omega))
+
+
 def case_name(varied: Mapping[str, float]) -> str:
     """File-name-safe case name such as ``Tp-0.2_xi-0.01``."""
     return "_".join(f"{k}-{v}" if isinstance(v, str) else f"{k}-{float(v):.12g}" for k, v in varied.items())
 
 
-def _check_finite(node: Any, where: str, source: str) -> None:
-    if isinstance(node, Mapping):
-        for k, v in node.items():
-            _check_finite(v, f"{where}.{k}" if where else str(k), source)
-    elif isinstance(node, (list, tuple)):
-        for i, v in enumerate(node):
-            _check_finite(v, f"{where}[{i}]", source)
-    elif isinstance(node, float) and not math.isfinite(node):
-        raise _fail(source, where, f"must be a finite number, got {node}")
+def _check_finite(node: Any, source: str) -> None:
+    hit = non_finite(node)
+    if hit:
+        raise _fail(source, hit[0], f"must be a finite number, got {hit[1]}")
 
 
 def _same(a, b) -> bool:
@@ -219,10 +332,12 @@ def _check_vary(vary: Mapping, model: str, load_cases: Mapping, where: str, sour
     """Varied keys and values allowed for the study's mesh model."""
     for key, values in vary.items():
         if model == "exact" and key not in EXACT_VARY:
-            raise _fail(source, f"{where}.vary.{key}", f"exact-model studies vary only {', '.join(EXACT_VARY)}")
-        texts = key in ("load_case", "mesh")
-        if model == "harmonic" and texts:
-            raise _fail(source, f"{where}.vary.{key}", "only exact-model studies (model: exact) vary this")
+            hint = " (damping: vary damping_ratio ζ; ξ = ζ/(1+η) follows)" if key == "xi" else ""
+            raise _fail(source, f"{where}.vary.{key}", f"exact-model studies vary only {', '.join(EXACT_VARY)}{hint}")
+        texts = key in TEXT_KEYS
+        if model == "harmonic" and key in EXACT_VARY:
+            hint = " (harmonic studies set the damping as xi, Eq. 6d)" if key == "damping_ratio" else ""
+            raise _fail(source, f"{where}.vary.{key}", f"only exact-model studies (model: exact) vary this{hint}")
         for v in values:
             if texts != isinstance(v, str):
                 raise _fail(source, f"{where}.vary.{key}", f"{v!r} should be {'a name' if texts else 'a number'}")
@@ -230,8 +345,8 @@ def _check_vary(vary: Mapping, model: str, load_cases: Mapping, where: str, sour
                 raise _fail(source, f"{where}.vary.load_case", f"no load case {v!r} under exact.load_cases")
             if key == "mesh":
                 _with_context(source, f"{where}.vary.mesh", lambda: mesh_harmonics(v))
-            if key == "xi" and v < 0:
-                raise _fail(source, f"{where}.vary.xi", f"xi must be ≥ 0, got {v}")
+            if key in ("xi", "damping_ratio") and v < 0:
+                raise _fail(source, f"{where}.vary.{key}", f"{key} must be ≥ 0, got {v}")
     if model == "exact" and "load_case" not in vary:
         raise _fail(source, f"{where}.vary", "an exact-model study must vary load_case")
 
@@ -272,7 +387,7 @@ def check_schema(config: Mapping, source: str = "config") -> None:
     """Check ``config`` against the JSON schema; raise a one-line error naming the key."""
     import jsonschema
 
-    schema = yaml.safe_load(SCHEMA_PATH.read_text())
+    schema = read_yaml(SCHEMA_PATH)
     errors = sorted(jsonschema.Draft202012Validator(schema).iter_errors(config), key=lambda e: list(e.absolute_path))
     if errors:
         e = errors[0]
@@ -288,7 +403,7 @@ def check_schema(config: Mapping, source: str = "config") -> None:
 
 def parse_config(config: Mapping, source: str = "config") -> WorkflowConfig:
     """Build the studies and details of a schema-valid ``config``, checking values."""
-    _check_finite(config, "", source)
+    _check_finite(config, source)
     baseline = flatten_coast(config["baseline"])
     base_grid = dict(config.get("grid", {}))
     base_solver = dict(config.get("solver", {}))
@@ -297,14 +412,21 @@ def parse_config(config: Mapping, source: str = "config") -> WorkflowConfig:
         where = f"studies.{sname}"
         grid = _with_context(source, f"{where}.grid", lambda: FrequencyGrid(**{**base_grid, **s.get("grid", {})}))
         solver = _with_context(source, f"{where}.solver", lambda: SolverOptions(**{**base_solver, **s.get("solver", {})}))
+        _with_context(source, where, lambda: check_job_size(grid, solver))
         names = tuple(s["vary"])
         model = s.get("model", "harmonic")
         _check_vary(s["vary"], model, config.get("exact", {}).get("load_cases", {}), where, source)
+        if model == "exact" and "tie" in s:
+            raise _fail(source, f"{where}.tie", "exact-model studies take their mesh parameters from the contact tables: "
+                        "nothing to tie")  # fmt: skip
         cases = []
         for values in itertools.product(*(s["vary"][n] for n in names)):
             varied = {n: v if isinstance(v, str) else float(v) for n, v in zip(names, values)}
             if model == "exact":
                 name = case_name(varied)
+                n = mesh_harmonics(varied.get("mesh", "exact"))
+                if n is not None:
+                    _with_context(source, f"{where}.vary.mesh", lambda: check_harmonic_order(varied["mesh"], n, solver.steps_per_period))
                 cases.append(CaseSpec(sname, name, dict(varied), varied, grid, solver, model))
                 continue
             params = {**baseline, **varied}
@@ -314,6 +436,8 @@ def parse_config(config: Mapping, source: str = "config") -> WorkflowConfig:
                 params[target] = params[src]
             name = case_name(varied)
             _check_parameters(params, f"{where} case {name}", source)
+            _with_context(source, f"{where} case {name}",
+                          lambda: HarmonicMeshModel.from_parameters(params).check_resolution(solver.steps_per_period))
             cases.append(CaseSpec(sname, name, params, varied, grid, solver, model))
         if len({c.name for c in cases}) != len(cases):
             raise _fail(source, f"{where}.vary", "lists a value twice")
@@ -325,6 +449,7 @@ def parse_config(config: Mapping, source: str = "config") -> WorkflowConfig:
         if d["study"] not in studies:
             raise _fail(source, f"{where}.study", f"no study {d['study']!r}")
         study = studies[d["study"]]
+        _with_context(source, where, lambda: check_job_size(study.cases[0].grid, study.cases[0].solver, len(d["omega"])))
         wanted = d.get("case", {})
         match = [c for c in study.cases if all(_same(c.parameters.get(k), v) for k, v in wanted.items())]
         if "case" in d and len(match) != 1:
@@ -340,6 +465,13 @@ def parse_config(config: Mapping, source: str = "config") -> WorkflowConfig:
         for c in match:
             name = dname if "case" in d else f"{dname}-{c.name}"
             details[name] = DetailSpec(name, c, direction, tuple(omegas))
+    if "run_studies" in config:  # only these, with their details (the rest stays checked)
+        run = config["run_studies"]
+        for name in run:
+            if name not in studies:
+                raise _fail(source, "run_studies", f"no study {name!r} (studies: {', '.join(studies)})")
+        studies = {name: studies[name] for name in run}
+        details = {name: d for name, d in details.items() if d.case.study in studies}
     exact = config.get("exact")
     pair = _with_context(source, "exact.gear_pair", lambda: GearPair.from_config(exact["gear_pair"])) if exact else None
     cases = exact["load_cases"] if exact else {}
@@ -348,15 +480,19 @@ def parse_config(config: Mapping, source: str = "config") -> WorkflowConfig:
     return WorkflowConfig(studies, details, pair, drive, coast)
 
 
+def check_inputs(wf: WorkflowConfig, source: str = "config") -> None:
+    """Raise naming the key if an input file the config names is missing (relative paths from
+    the working directory). The workflow checks this up front: a job whose output exists is
+    never rerun, so a vanished input would otherwise keep its stale results."""
+    for name, path in wf.load_cases.items():
+        if not Path(path).is_file():
+            raise _fail(source, f"exact.load_cases.{name}", f"no such file {path}")
+
+
 def load_config(path: str | Path) -> WorkflowConfig:
     """Read, schema-check and parse a config file."""
     path = Path(path)
-    try:
-        config = yaml.safe_load(path.read_text())
-    except OSError as exc:
-        raise GearpipeError(f"{path}: cannot read ({exc.strerror})") from None
-    except yaml.YAMLError as exc:
-        raise GearpipeError(f"{path}: not valid YAML ({str(exc).splitlines()[0]})") from None
+    config = read_yaml(path)
     if not isinstance(config, dict):
         raise GearpipeError(f"{path}: expected a mapping of settings")
     check_schema(config, str(path))

@@ -36,7 +36,7 @@ import numpy as np
 
 from .eom import Eq6aCoefficients, GearPairParameters, eq6a_coefficients, restoring_force
 from .errors import GearpipeError
-from .mesh import MeshModel
+from .mesh import HarmonicMeshModel, MeshModel, flanks
 
 #: Status codes returned by the compiled kernels.
 OK, DIVERGED = 0, 1
@@ -69,6 +69,9 @@ def _contiguous(c: Eq6aCoefficients, coast=None) -> Eq6aCoefficients:
 
 def coefficient_table(mesh: MeshModel, pair: GearPairParameters, n_steps: int) -> Eq6aCoefficients:
     """Coefficients of Eq. (6a) at the 2·n_steps RK stage phases θ_k = π k / n_steps."""
+    for flank in flanks(mesh):  # a harmonic the table cannot resolve would alias silently
+        if isinstance(flank, HarmonicMeshModel):
+            flank.check_resolution(n_steps)
     c = eq6a_coefficients(mesh, pair, np.pi * np.arange(2 * n_steps) / n_steps)
     return _contiguous(c, None if c.coast is None else _contiguous(c.coast))
 
@@ -320,6 +323,11 @@ def _split(y, yn, i0, h, t, gap):
     A crossing is located on the cubic Hermite interpolant of a step on the side being left.
     For the first crossing that is the unsplit step; where the field jumps, a step straddling
     the jump is only first-order accurate, so that step is redone on the side being left.
+
+    That Φ holds the split points fixed; the monodromy and Lyapunov kernels take the Jacobian
+    of a split step from :func:`_split_jacobian` instead, which lets them move with the state
+    as they do in the map and so includes the saltation too (the Φ returned here is then
+    discarded, so the jump is counted once).
     """
     per_time = 2.0 / h  # the table index advances by 2 per step
     side = _state(y[0])
@@ -349,6 +357,37 @@ def _split(y, yn, i0, h, t, gap):
         side = after
         yn = _piece(y, i0, u, rest, per_time, t, gap, side)
     return yn
+
+
+@numba.njit(cache=True)
+def _step_state(p, v, i0, h, t, gap):
+    """State after the step of length h from table node ``i0``, split at the kinks it crosses
+    (the step of :func:`run_periods` with kinks located, both flanks)."""
+    y = (p, v, 0.0, 0.0, 0.0, 0.0)
+    yn = _piece(y, i0, 0.0, h, 2.0 / h, t, gap, FROM_STATE)
+    if _crossed(p, yn[0]):
+        yn = _split(y, yn, i0, h, t, gap)
+    return yn[0], yn[1]
+
+
+@numba.njit(cache=True)
+def _split_jacobian(p, v, i0, h, t, gap):
+    """Jacobian (J00, J01, J10, J11) of a split step's state map, by central differences.
+
+    The split points move with the state: the variational equations integrated piece by piece
+    at fixed split points miss that dependence (it cost 1.5e-5 in M on a grazing period-two
+    orbit of the exact model, 1.3e-4 on steps across both kinks). Differencing the step itself
+    gives the derivative of the same discrete map; split steps are few, so the four extra
+    steps cost little. Where the flanks differ, the difference quotient of the two-flank step
+    holds the saltation at p~ = −1 as well, so no saltation matrix is applied on top.
+    """
+    dp = 1e-6 * (1.0 + abs(p))
+    dv = 1e-6 * (1.0 + abs(v))
+    pa, va = _step_state(p + dp, v, i0, h, t, gap)
+    pb, vb = _step_state(p - dp, v, i0, h, t, gap)
+    pc, vc = _step_state(p, v + dv, i0, h, t, gap)
+    pd, vd = _step_state(p, v - dv, i0, h, t, gap)
+    return ((pa - pb) / (2.0 * dp), (pc - pd) / (2.0 * dv), (va - vb) / (2.0 * dp), (vc - vd) / (2.0 * dv))
 
 
 @numba.njit(cache=True)
@@ -492,7 +531,8 @@ def monodromy_kernel(p, v, omega, t, gap, n_steps, n_periods, limit, locate_kink
     """Integrate ``n_periods`` periods from (p, v) with the variational equations alongside.
 
     The same steps as :func:`run_periods` with the same ``locate_kinks``, so Φ is the
-    derivative of the same discrete map; in a split step each piece has f' of its side.
+    derivative of the same discrete map: the RK4 step of the variational equations where a step
+    is not split, the Jacobian of the step from :func:`_split_jacobian` where it is.
     Returns (state (2,), Φ (2, 2), status), Φ the derivative of the final state by the initial one.
     """
     h = 2.0 * np.pi / (omega * n_steps)
@@ -504,7 +544,10 @@ def monodromy_kernel(p, v, omega, t, gap, n_steps, n_periods, limit, locate_kink
             i0 = 2 * j
             yn = _piece(y, i0, 0.0, h, per_time, t, gap, FROM_STATE)
             if split and _crossed(y[0], yn[0]):
-                yn = _split(y, yn, i0, h, t, gap)
+                s = _split((y[0], y[1], 0.0, 0.0, 0.0, 0.0), yn, i0, h, t, gap)  # state only: Φ from the Jacobian
+                j00, j01, j10, j11 = _split_jacobian(y[0], y[1], i0, h, t, gap)
+                yn = (s[0], s[1], j00 * y[2] + j01 * y[4], j00 * y[3] + j01 * y[5], j10 * y[2] + j11 * y[4],
+                      j10 * y[3] + j11 * y[5])  # fmt: skip
             y = yn
         if not (abs(y[0]) <= limit and abs(y[1]) <= limit):
             break
@@ -559,9 +602,10 @@ def lyapunov_kernel(p, v, omega, t, gap, n_steps, n_burn, n_periods, n_blocks, l
             i0 = 2 * j
             i2 = i0 + 2 if j + 1 < n_steps else 0
             pn, vn, wpn, wvn = _tangent_rk4_on_nodes(p, v, wp, wv, i0, i0 + 1, i2, h, t, gap)
-            if split and _crossed(p, pn):  # the tangent vector rides in the first column of Φ
-                y = _split((p, v, wp, 0.0, wv, 0.0), (pn, vn, wpn, 0.0, wvn, 0.0), i0, h, t, gap)
-                pn, vn, wpn, wvn = y[0], y[1], y[2], y[4]
+            if split and _crossed(p, pn):  # the tangent vector through the split step's Jacobian
+                y = _split((p, v, 0.0, 0.0, 0.0, 0.0), (pn, vn, 0.0, 0.0, 0.0, 0.0), i0, h, t, gap)
+                j00, j01, j10, j11 = _split_jacobian(p, v, i0, h, t, gap)
+                pn, vn, wpn, wvn = y[0], y[1], j00 * wp + j01 * wv, j10 * wp + j11 * wv
             p, v, wp, wv = pn, vn, wpn, wvn
         norm = np.sqrt(wp * wp + wv * wv)
         if not (0.0 < norm < np.inf and abs(p) < np.inf and abs(v) < np.inf):

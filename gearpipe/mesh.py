@@ -27,6 +27,24 @@ HARMONIC_FAMILIES = {
 #: Keys of the means of a coast flank (docs/model.md §4a) -> :class:`HarmonicMeshModel` field.
 MEAN_KEYS = {"lpm": "mean_lambda_p", "lgm": "mean_lambda_g", "km": "mean_k"}
 _HARMONIC_KEY = re.compile(r"^(lpa|lga|ka|ea|phip|phig|phik|phie)_([1-9][0-9]*)$")
+#: RK4 steps per period of a harmonic that the integrator needs to follow it. The coefficient
+#: table holds 2·steps_per_period phases per mesh cycle, so harmonics of order ≥ steps_per_period
+#: alias onto lower ones; well below that, four steps per period keep RK4 and the four-point
+#: interpolation of the table meaningful.
+STEPS_PER_HARMONIC = 4
+
+
+def check_harmonic_order(key: str, order: int, steps_per_period: int) -> None:
+    """Raise :class:`GearpipeError` naming ``key`` if harmonic ``order`` is too fast for
+    ``steps_per_period`` RK4 steps per mesh cycle (fewer than :data:`STEPS_PER_HARMONIC` per
+    period of the harmonic)."""
+    if order * STEPS_PER_HARMONIC <= steps_per_period:
+        return
+    nodes = 2 * steps_per_period
+    alias = min(order % nodes, nodes - order % nodes)
+    aliased = f", and the coefficient table of {nodes} mesh phases would alias it onto harmonic {alias}" if order >= steps_per_period else ""
+    raise GearpipeError(f"{key}: harmonic {order} needs steps_per_period ≥ {STEPS_PER_HARMONIC * order} "
+                        f"({STEPS_PER_HARMONIC} RK4 steps per period of the harmonic), got {steps_per_period}{aliased}")  # fmt: skip
 
 
 @dataclass(frozen=True)
@@ -135,6 +153,15 @@ class HarmonicMeshModel:
                 raise GearpipeError(f"phase '{key}' is given without its amplitude '{amp}_{order}'")
         return cls(**{name: tuple(t[j] for j in sorted(t)) for name, t in terms.items()}, **means)
 
+    def check_resolution(self, steps_per_period: int) -> None:
+        """Raise :class:`GearpipeError` naming the key of the highest harmonic (non-zero
+        amplitude) if ``steps_per_period`` cannot follow it (:func:`check_harmonic_order`)."""
+        prefix = {name: amp for amp, (_, name) in HARMONIC_FAMILIES.items()}
+        terms = [(t.order, f"{prefix[name]}_{t.order}") for name in prefix for t in getattr(self, name) if t.amplitude != 0]
+        if terms:
+            order, key = max(terms)
+            check_harmonic_order(key, order, steps_per_period)
+
     def truncated(self, n_harmonics: int) -> "HarmonicMeshModel":
         """The same model keeping harmonics of order ≤ ``n_harmonics`` only."""
         keep = lambda terms: tuple(t for t in terms if t.order <= n_harmonics)  # noqa: E731
@@ -156,7 +183,14 @@ class HarmonicMeshModel:
 def _periodic_spline(theta: np.ndarray, values: np.ndarray):
     from scipy.interpolate import CubicSpline
 
-    return CubicSpline(np.append(theta, 2 * np.pi), np.append(values, values[0]), bc_type="periodic")
+    return CubicSpline(np.append(theta, theta[0] + 2 * np.pi), np.append(values, values[0]), bc_type="periodic")
+
+
+def _check_cycle(theta: np.ndarray) -> None:
+    """Samples must be evenly spaced over one cycle [θ0, θ0 + 2π), θ0 anywhere."""
+    step = np.diff(theta)
+    if len(theta) < 2 or np.abs(step - 2 * np.pi / len(theta)).max() > 1e-9:
+        raise GearpipeError("mesh samples must be evenly spaced over one cycle of 2π, end excluded")
 
 
 @dataclass(frozen=True)
@@ -168,7 +202,7 @@ class InterpolatedMeshModel:
     Parameters
     ----------
     theta : array
-        Mesh phases of the samples, evenly spaced over [0, 2π), end excluded.
+        Mesh phases of the samples, evenly spaced over one cycle [θ0, θ0 + 2π), end excluded.
     lambda_p, lambda_g, k, e : array
         λp~, λg~, k~, e~ at those phases.
     """
@@ -180,6 +214,7 @@ class InterpolatedMeshModel:
     e: np.ndarray
 
     def __post_init__(self):
+        _check_cycle(np.asarray(self.theta, dtype=float))
         splines = {name: _periodic_spline(self.theta, getattr(self, name)) for name in ("lambda_p", "lambda_g", "k", "e")}
         object.__setattr__(self, "_splines", splines)
 
@@ -190,7 +225,8 @@ class InterpolatedMeshModel:
 
     def evaluate(self, theta: np.ndarray) -> MeshValues:
         theta = np.asarray(theta, dtype=float)
-        wrapped = np.mod(theta, 2 * np.pi)
+        start = float(self.theta[0])
+        wrapped = start + np.mod(theta - start, 2 * np.pi)
         s = self._splines
         return MeshValues(theta, s["lambda_p"](wrapped), s["lambda_g"](wrapped), s["k"](wrapped), s["e"](wrapped),
                           s["e"](wrapped, 2))  # fmt: skip
@@ -201,12 +237,14 @@ class InterpolatedMeshModel:
         return harmonic_truncation(self.theta, self.lambda_p, self.lambda_g, self.k, self.e, n_harmonics, keep_means)
 
 
-def fourier_terms(values: np.ndarray, n_harmonics: int) -> tuple[Harmonic, ...]:
-    """Terms a_j cos(jθ + φ_j), j = 1..n, of samples evenly spaced over one period from θ = 0."""
+def fourier_terms(values: np.ndarray, n_harmonics: int, start: float = 0.0) -> tuple[Harmonic, ...]:
+    """Terms a_j cos(jθ + φ_j), j = 1..n, of samples evenly spaced over one period from θ = ``start``."""
     spectrum = np.fft.rfft(np.asarray(values, dtype=float)) / len(values)
     if n_harmonics >= len(spectrum) - 1:
         raise GearpipeError(f"{n_harmonics} harmonics need more than {2 * n_harmonics} samples per mesh cycle")
-    return tuple(Harmonic(j, 2 * float(abs(spectrum[j])), float(np.angle(spectrum[j]))) for j in range(1, n_harmonics + 1))
+    # The DFT sees cos(j(θ − start) + j·start + φ_j): remove j·start from its phase.
+    return tuple(Harmonic(j, 2 * float(abs(spectrum[j])), float(np.angle(spectrum[j] * np.exp(-1j * j * start))))
+                 for j in range(1, n_harmonics + 1))  # fmt: skip
 
 
 def harmonic_truncation(theta, lambda_p, lambda_g, k, e, n_harmonics: int, keep_means: bool = False) -> HarmonicMeshModel:
@@ -216,11 +254,10 @@ def harmonic_truncation(theta, lambda_p, lambda_g, k, e, n_harmonics: int, keep_
     ``keep_means`` (a coast flank) are those of the samples, and dropped for e~ (only e~''
     enters Eq. 6a).
     """
-    step = np.diff(theta)
-    if abs(theta[0]) > 1e-12 or np.abs(step - 2 * np.pi / len(theta)).max() > 1e-9:
-        raise GearpipeError("harmonic truncation needs samples evenly spaced over [0, 2π) starting at θ = 0")
+    theta = np.asarray(theta, dtype=float)
+    _check_cycle(theta)
     means = tuple(float(np.mean(v)) for v in (lambda_p, lambda_g, k)) if keep_means else (1.0, 1.0, 1.0)
-    return HarmonicMeshModel(*(fourier_terms(v, n_harmonics) for v in (lambda_p, lambda_g, k, e)), *means)
+    return HarmonicMeshModel(*(fourier_terms(v, n_harmonics, float(theta[0])) for v in (lambda_p, lambda_g, k, e)), *means)
 
 
 @dataclass(frozen=True)

@@ -18,9 +18,10 @@ import pandas as pd
 from .classify import attractor_class, impact_class, poincare_period
 from .eom import GearPairParameters
 from .errors import GearpipeError
-from .integrate import LYAPUNOV_BLOCKS, LYAPUNOV_BURN_IN, Discretisation, kernel_table, lyapunov_kernel, sweep_kernel, sweep_table
+from .integrate import (LYAPUNOV_BLOCKS, LYAPUNOV_BURN_IN, MAX_EXTENSIONS, Discretisation, kernel_table, lyapunov_kernel,
+                        sweep_kernel, sweep_table)  # fmt: skip
 from .mesh import MeshModel
-from .stability import section_multipliers
+from .stability import UNIT_CIRCLE_TOL, shoot
 
 def _require(ok: bool, message: str) -> None:
     if not ok:
@@ -47,10 +48,14 @@ class FrequencyGrid:
         _require(self.step > 0, f"grid step must be > 0, got {self.step}")
         _require(self.stop >= self.start, f"grid is empty: stop {self.stop} < start {self.start}")
 
+    @property
+    def size(self) -> int:
+        """Number of grid points (without building them)."""
+        return int(math.floor((self.stop - self.start) / self.step + 1e-9)) + 1
+
     def values(self) -> np.ndarray:
         """The grid points, rounded to 12 digits so that a grid point is the number it reads as."""
-        n = int(math.floor((self.stop - self.start) / self.step + 1e-9))
-        return np.round(self.start + self.step * np.arange(n + 1), 12)
+        return np.round(self.start + self.step * np.arange(self.size), 12)
 
 
 @dataclass(frozen=True)
@@ -126,6 +131,39 @@ class SolverOptions:
         _require(self.on_divergence in ("error", "mark"), f"on_divergence must be error or mark, got {self.on_divergence!r}")
 
 
+#: Largest memory [bytes] and work [RK4 steps] one job may need; a config asking more is
+#: refused when it is checked, before any job runs or any old result is removed.
+MEMORY_LIMIT = 4e9
+WORK_LIMIT = 1e12
+
+
+def check_job_size(grid: FrequencyGrid, options: SolverOptions, detail_omegas: int = 0) -> None:
+    """Raise :class:`GearpipeError` naming the keys if one case's sweep job (or, with
+    ``detail_omegas`` > 0, its steady-state detail job at that many frequencies) would need more
+    than :data:`MEMORY_LIMIT` or :data:`WORK_LIMIT`.
+
+    The sweep holds the Eq. (6a) coefficients (5 × 2n values), the excitation at every
+    frequency (W × 2n) and the Poincaré table (3 W R rows); it takes 3 W n (T + R) RK4 steps,
+    for W frequencies, n steps per period, T transient and R recorded periods. A detail holds
+    its time table (R n rows per frequency). Each estimate is rounded up (table rows at 400 bytes).
+    """
+    w, n, r = grid.size, options.steps_per_period, options.record_periods
+    keys = (f"grid.step = {grid.step:g} ({w:.3g} frequencies from {grid.start:g} to {grid.stop:g}), "
+            f"solver.steps_per_period = {n}, solver.record_periods = {r}")  # fmt: skip
+    if detail_omegas:
+        memory, what = 400.0 * detail_omegas * r * n, f"the detail job at {detail_omegas} frequencies"
+        work = float(detail_omegas) * n * (options.transient_periods + r)
+    else:
+        memory, what = 80.0 * n + 16.0 * n * w + 400.0 * 3 * w * r, "each sweep job"
+        work = 3.0 * w * n * (options.transient_periods + r)
+    if memory > MEMORY_LIMIT:
+        raise GearpipeError(f"{what} would need about {memory / 1e9:.3g} GB of memory, over the {MEMORY_LIMIT / 1e9:g} GB "
+                            f"limit, with {keys}")  # fmt: skip
+    if work > WORK_LIMIT:
+        raise GearpipeError(f"{what} would take about {work:.3g} RK4 steps, over the {WORK_LIMIT:g} limit, with {keys}, "
+                            f"solver.transient_periods = {options.transient_periods}")  # fmt: skip
+
+
 @dataclass(frozen=True)
 class SweepResult:
     """One sweep over a frequency grid.
@@ -139,7 +177,8 @@ class SweepResult:
     rms, mean, min, max : ndarray
         Statistics of p~ over the recorded periods (rms with the mean removed).
     impact : ndarray of str
-        Tooth impact class per frequency.
+        Tooth impact class per frequency (for the LTV model: where the NLTV model would
+        separate, see ``_impact``).
     period : ndarray of int
         Poincaré period per frequency (0: none up to ``max_period``).
     section : (n_omega, record_periods, 2) ndarray
@@ -154,7 +193,8 @@ class SweepResult:
         the result is NaN.
     floquet_max : ndarray
         Largest modulus of the Floquet multipliers of each period-n state (NaN without one);
-        the state is stable below 1.
+        every state classified periodic has it at most 1 + ``UNIT_CIRCLE_TOL``. A transient
+        state carries that of the unstable orbit it is leaving.
     floquet_kind : ndarray of str
         Kind of that multiplier: ``real-positive``, ``real-negative``, ``complex`` (or "").
     lyapunov : ndarray
@@ -164,8 +204,9 @@ class SweepResult:
         Standard error of ``lyapunov`` from block averages.
     attractor : ndarray of str
         ``period-one``, ``period-n``, ``quasi-periodic``, ``chaotic``,
-        ``quasi-periodic-or-chaotic`` (the exponent is within its error of ``lyapunov_tol``)
-        or ``unbounded``.
+        ``quasi-periodic-or-chaotic`` (the exponent is within its error of ``lyapunov_tol``),
+        ``unbounded``, or ``transient``: the record still leaves an unstable periodic orbit
+        after ``MAX_EXTENSIONS`` further transients (not a steady state).
     """
 
     direction: str
@@ -264,36 +305,51 @@ def sweep(
     p0, v0 = initial if initial is not None else (pair.static_equilibrium(nonlinear), 0.0)
     gap = 1.0 if nonlinear else 0.0
     n = len(omegas)
-    stats, section = np.full((n, 5), np.nan), np.full((n, options.record_periods, 2), np.nan)
-    start, unbounded, final = np.full((n, 2), np.nan), np.zeros(n, dtype=bool), np.array([p0, v0], dtype=float)
     steps = np.array([disc.steps(w) for w in omegas], dtype=np.int64)
-    a = 0
-    while a < n:  # runs of frequencies with the same steps per period, one kernel call each
-        b = a + int(np.argmax(np.append(steps[a:] != steps[a], True)))
-        table = disc.table(int(steps[a]))
-        out = sweep_kernel(
-            omegas[a:b], sweep_table(table, omegas[a:b]), gap,
-            float(final[0]), float(final[1]), int(steps[a]), options.transient_periods, options.record_periods,
-            options.divergence_limit, options.locate_kinks, options.on_divergence == "mark", options.max_growth,
-        )  # fmt: skip
-        stats[a:b], section[a:b], start[a:b], final, unbounded[a:b] = out
-        if unbounded[a:b].any() and options.on_divergence != "mark":
-            break  # the kernel stopped at the diverging frequency
-        a = b
+    mark = options.on_divergence == "mark"
+
+    def run(first: int, last: int, p: float, v: float):
+        """The sweep over omegas[first:last] from (p, v): one kernel call per run of frequencies
+        with the same steps per period, each from the state the previous one reached. After a
+        divergence the sweep stops there, or (``mark``) goes on from the sweep's initial state."""
+        m = last - first
+        stats, section = np.full((m, 5), np.nan), np.full((m, options.record_periods, 2), np.nan)
+        start, unbounded, final = np.full((m, 2), np.nan), np.zeros(m, dtype=bool), np.array([p, v], dtype=float)
+        a = first
+        while a < last:
+            b = a + int(np.argmax(np.append(steps[a:last] != steps[a], True)))
+            table = disc.table(int(steps[a]))
+            out = sweep_kernel(
+                omegas[a:b], sweep_table(table, omegas[a:b]), gap,
+                float(final[0]), float(final[1]), int(steps[a]), options.transient_periods, options.record_periods,
+                options.divergence_limit, options.locate_kinks, False, options.max_growth,
+            )  # fmt: skip
+            k = slice(a - first, b - first)
+            stats[k], section[k], start[k], final, unbounded[k] = out
+            if unbounded[k].any():
+                if not mark:
+                    break  # the kernel stopped at the diverging frequency
+                a += int(np.argmax(unbounded[k])) + 1  # the kernel stopped there: go on after it
+                final = np.array([p0, v0], dtype=float)
+            else:
+                a = b
+        return stats, section, start, final, unbounded
+
+    stats, section, start, final, unbounded = run(0, n, p0, v0)
+    floquet_max, floquet_kind = np.full(n, np.nan), np.full(n, "", dtype=object)
+    lyapunov, lyapunov_error = np.full(n, np.nan), np.full(n, np.nan)
+    transient = np.zeros(n, dtype=bool)
+    if options.stability:
+        settle = _Settler(mesh, pair, options, nonlinear, disc, run, stats, section, start, final, unbounded)
+        floquet_max, floquet_kind, transient = settle.all(omegas)
+        final = settle.final
     growing = stats[:, 4] > options.max_growth
     unbounded = unbounded | growing
     stats[unbounded, :] = np.nan
-    # An unbounded oscillation about a finite mean reaches the back side: "double".
-    impact = np.array(["double" if u else impact_class(m) for u, m in zip(unbounded, stats[:, 2])], dtype=object)
+    impact = np.array([_impact(u, m, nonlinear) for u, m in zip(unbounded, stats[:, 2])], dtype=object)
     period = np.array([0 if u else poincare_period(x, options.max_period, options.period_tol)
                        for u, x in zip(unbounded, section)], dtype=np.int64)  # fmt: skip
-    floquet_max, floquet_kind = np.full(n, np.nan), np.full(n, "", dtype=object)
-    lyapunov, lyapunov_error = np.full(n, np.nan), np.full(n, np.nan)
     if options.stability:
-        floquet_max, floquet_kind = section_multipliers(mesh, pair, omegas, section, period, nonlinear=nonlinear,
-                                                        steps_per_period=options.steps_per_period,
-                                                        limit=options.divergence_limit,
-                                                        locate_kinks=options.locate_kinks)  # fmt: skip
         for i in np.flatnonzero(~unbounded):
             m, table = disc.at(omegas[i])
             lyapunov[i], lyapunov_error[i] = lyapunov_kernel(
@@ -302,8 +358,127 @@ def sweep(
             )  # fmt: skip
     attractor = np.array([attractor_class(k, lam, u, options.lyapunov_tol, err)
                           for k, lam, u, err in zip(period, lyapunov, unbounded, lyapunov_error)], dtype=object)  # fmt: skip
+    attractor[transient & ~unbounded] = "transient"
     return SweepResult(direction, omegas, *stats[:, :4].T, impact, period, section, start, final, unbounded,
                        floquet_max, floquet_kind, lyapunov, lyapunov_error, attractor)  # fmt: skip
+
+
+def _impact(unbounded: bool, p_min: float, nonlinear: bool) -> str:
+    """Impact class of a swept state; an unbounded oscillation about a finite mean reaches the
+    back side: ``double``.
+
+    The LTV model has no backlash: while in contact the NLTV p~ is the LTV one + 1, so an LTV
+    state is ``none`` where its contact force k~ p~ stays compressive (p~ ≥ 0: the NLTV model
+    has the same state, shifted) and ``single`` where it turns tensile (the NLTV model would
+    separate there); it cannot tell whether the back side would be reached.
+    """
+    if unbounded:
+        return "double"
+    if not nonlinear:
+        return "none" if p_min >= 0.0 else "single"
+    return impact_class(p_min)
+
+
+#: A record without a period whose Poincaré points all lie within this distance (relative to
+#: 1 + max |x|) of a period-one or period-two orbit is taken to be near that orbit.
+NEAR_ORBIT = 0.02
+
+
+def _monotone(d: np.ndarray) -> bool:
+    """True when the mean of ``d`` over the quarters of a record grows or shrinks from each
+    quarter to the next (as the distance from an orbit a record leaves or approaches does)."""
+    q = np.array([c.mean() for c in np.array_split(d, 4)])
+    steps = np.diff(q)
+    return len(d) >= 4 and (bool(np.all(steps > 0)) or bool(np.all(steps < 0)))
+
+
+class _Settler:
+    """Floquet multipliers of a sweep's states, in sweep order, with unsteady records redone.
+
+    Each record is compared with the periodic orbit found by shooting from its first Poincaré
+    point (its own period, or for a record without one that stays near a period-one or -two
+    orbit, that orbit). The record is not yet a steady state when that orbit has a multiplier
+    outside the unit circle (beyond ``UNIT_CIRCLE_TOL``: the record is leaving it), or when the
+    record's distance from the orbit exceeds the period tolerance and keeps growing or
+    shrinking over the record. Such a frequency gets another transient and record, up to
+    ``MAX_EXTENSIONS`` times, and the rest of the sweep is redone from where it then ends; a
+    state whose orbit is still unstable after that is marked transient.
+    """
+
+    def __init__(self, mesh, pair, options, nonlinear, disc, run, stats, section, start, final, unbounded):
+        self.mesh, self.pair, self.options, self.nonlinear, self.disc, self.run = mesh, pair, options, nonlinear, disc, run
+        self.stats, self.section, self.start, self.final, self.unbounded = stats, section, start, final, unbounded
+
+    def _end(self, i: int):
+        """State reached at the end of frequency i."""
+        return self.start[i + 1] if i + 1 < len(self.start) else self.final
+
+    def _assess(self, omega: float, i: int):
+        """(largest multiplier, its kind, unsteady, unstable) of the record at frequency i;
+        the multiplier is NaN for a record without a period unless it is leaving an orbit."""
+        o = self.options
+        none = (np.nan, "", False, False)
+        if self.unbounded[i] or not self.stats[i, 4] <= o.max_growth:
+            return none
+        x = self.section[i]
+        n = poincare_period(x, o.max_period, o.period_tol)
+        if n >= 1:
+            candidates = [n]
+        else:  # only a record that hugs an orbit can be its transient; a chaotic one does not
+            near = NEAR_ORBIT * (1.0 + np.abs(x).max())
+            candidates = [1, 2] if np.ptp(x, axis=0).max() < 2 * near else []
+        for m in candidates:
+            orbit = self._shoot(omega, x[0], m)
+            if orbit.status != "converged":
+                continue
+            d = np.linalg.norm(x[::m] - orbit.state, axis=1)
+            if n < 1 and d.max() >= near:
+                continue
+            unstable = not orbit.stable
+            settled = d.max() <= o.period_tol * (1.0 + float(np.max(np.ptp(x, axis=0))))
+            unsteady = unstable or (not settled and _monotone(d))
+            if n >= 1 or unstable:
+                return orbit.largest_multiplier, orbit.kind, unsteady, unstable
+            return np.nan, "", unsteady, unstable
+        return none
+
+    def _shoot(self, omega, guess, n):
+        o = self.options
+        steps, table = self.disc.at(omega)  # the map the sweep integrated at omega
+        return shoot(self.mesh, self.pair, omega, guess, n, nonlinear=self.nonlinear, steps_per_period=steps,
+                     limit=o.divergence_limit, table=table, max_iterations=8, locate_kinks=o.locate_kinks)  # fmt: skip
+
+    def _redo(self, first: int, last: int, state) -> None:
+        """Sweep omegas[first:last] again from ``state`` and store it in place."""
+        stats, section, start, final, unbounded = self.run(first, last, *state)
+        self.stats[first:last], self.section[first:last], self.unbounded[first:last] = stats, section, unbounded
+        self.start[first + 1:last] = start[1:]
+        if last == len(self.start):
+            self.final = final
+        elif last < len(self.start):
+            self.start[last] = final
+
+    def all(self, omegas):
+        n = len(omegas)
+        largest, kind, transient = np.full(n, np.nan), np.full(n, "", dtype=object), np.zeros(n, dtype=bool)
+        for i, w in enumerate(omegas):
+            redone = False
+            for attempt in range(MAX_EXTENSIONS + 1):
+                largest[i], kind[i], unsteady, unstable = self._assess(float(w), i)
+                if not unsteady:
+                    break
+                if attempt == MAX_EXTENSIONS:
+                    transient[i] = unstable
+                    break
+                self._redo(i, i + 1, self._end(i))  # integrate on from where the record ended
+                redone = True
+            if redone and i + 1 < n:
+                if self.unbounded[i] and self.options.on_divergence != "mark":
+                    self.stats[i + 1:], self.section[i + 1:] = np.nan, np.nan  # the kernel stops at a divergence
+                    self.start[i + 1:], self.unbounded[i + 1:] = np.nan, False
+                else:
+                    self._redo(i + 1, n, self._end(i) if not self.unbounded[i] else self.start[0])
+        return largest, kind, transient
 
 
 @dataclass(frozen=True)

@@ -1,6 +1,7 @@
 """Accuracy of the integrator where it is hardest: the exact (spline) mesh model, steps that
 cross both kinks, one discrete map for every kernel, low frequencies, Lyapunov exponents."""
 
+import dataclasses
 from pathlib import Path
 
 import numpy as np
@@ -12,7 +13,7 @@ from gearpipe.contact import read_contact_table
 from gearpipe.integrate import (LYAPUNOV_BLOCKS, LYAPUNOV_BURN_IN, Discretisation, _growth, coefficient_table, kernel_table,
                                 lyapunov_kernel, monodromy_kernel, run_periods)
 from gearpipe.reference import dop853_lyapunov, dop853_record
-from gearpipe.stability import shoot
+from gearpipe.stability import UNIT_CIRCLE_TOL, shoot
 from gearpipe.sweep import FrequencyGrid, SolverOptions, sweep
 
 from conftest import case
@@ -112,14 +113,16 @@ def test_a_step_across_both_kinks_is_split_twice():
     exact = dop853_record(mesh, pair, w, x0, 4, rtol=1e-12).final
     assert np.abs(end - exact).max() < 5e-4
     # Monodromy. Reference: central finite differences of the same discrete map. Measured
-    # 1.3e-4 relative (the discretisation error of the kink location); 3.8e-2 before the fix.
+    # 3.8e-5 relative at this eps (4e-6 at eps = 1e-5: the rest is rounding in the
+    # differences); 1.3e-4 with the split points held fixed in the variational equations,
+    # 3.8e-2 before the in-step fix.
     t = coefficient_table(mesh, pair, n)
     x, M, status = monodromy_kernel(x0[0], x0[1], w, kernel_table(t, w), 1.0, n, 4, 1e3, True)
     np.testing.assert_array_equal(x, end)  # the same steps
     eps = 1e-7
     fd = np.column_stack([(flow(mesh, pair, w, x0 + eps * e, 4, n) - flow(mesh, pair, w, x0 - eps * e, 4, n)) / (2 * eps)
                           for e in np.eye(2)])  # fmt: skip
-    assert np.abs(M - fd).max() < 1e-3 * np.abs(fd).max()
+    assert np.abs(M - fd).max() < 1e-4 * np.abs(fd).max()
 
 
 def test_locate_kinks_governs_every_kernel():
@@ -231,13 +234,20 @@ def test_chaos_is_called_only_beyond_the_exponents_error():
 
 
 def test_lyapunov_exponent_of_the_issues_exact_model_state():
-    # Reference: log|μ_max|/(nT) of the swept period-2 state (μ from its monodromy matrix).
-    # exact_mesh_damping ξ = 0.03 at ω~ = 1.9625 (increasing sweep): μ = −1.0008, the exponent
-    # +1.3e-4 (a long run in the issue gives +1.3e-4); without burn-in it was −0.00284.
-    mesh, pair, spec = exact_case("exact_mesh_damping", "load_case-T125_xi-0.03")
+    # Reference: log|μ_max|/(nT) of the orbit the record sits on (μ from its monodromy matrix).
+    # The issue's state: T125 at ξ = 0.03 (Eq. 6d, set directly; the damping study now varies
+    # ζ, so its ζ = 0.03 case runs at ξ = ζ/(1+η)) at ω~ = 1.9625 (increasing sweep): the
+    # record has Poincaré period 2 but is not a steady state: it creeps away from the
+    # period-one orbit, whose multiplier is −1.0004 (test_stability checks it against DOP853),
+    # so over two periods μ = +1.0008 and the attractor is ``transient``. The exponent of the
+    # record is the rate it leaves that orbit, +1.3e-4 (a long run in the issue gives +1.3e-4);
+    # without burn-in it was −0.00284.
+    mesh, pair, spec = exact_case("exact_mesh_damping", "load_case-T125_damping_ratio-0.03")
+    pair = dataclasses.replace(pair, xi=0.03)
     grid = spec.grid.values()
     r = sweep(mesh, pair, grid[grid <= 1.9625 + 1e-9], spec.solver)
-    assert r.period[-1] == 2
+    assert r.period[-1] == 2 and r.attractor[-1] == "transient"
+    assert r.floquet_max[-1] > 1.0 + UNIT_CIRCLE_TOL
     rate = np.log(r.floquet_max[-1]) / (2 * 2 * np.pi / r.omega[-1])
     assert r.lyapunov[-1] == pytest.approx(rate, abs=2e-6)
     assert r.lyapunov[-1] > 0 and r.lyapunov_error[-1] < 1e-6

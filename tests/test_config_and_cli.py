@@ -69,6 +69,8 @@ BAD = [
     (("details", "d", "omega"), [0.57], "0.57 is not on the study's frequency grid"),
     (("details", "d", "study"), "nope", "details.d.study: no study 'nope'"),
     (("details", "d", "case"), {"Tp": 9.0}, "matches 0 cases"),
+    (("run_studies",), ["nope"], "run_studies: no study 'nope' (studies: mean_load)"),
+    (("run_studies",), [], "run_studies: [] should be non-empty"),
 ]
 
 
@@ -140,20 +142,101 @@ def test_every_subcommand_has_help():
 
 
 EXACT_BAD = [
-    ({"load_case": ["T999"]}, "no load case 'T999' under exact.load_cases"),
-    ({"load_case": ["T125"], "mesh": ["spline"]}, "mesh must be exact or harmonic_N"),
-    ({"load_case": ["T125"], "ka_1": [0.1]}, "exact-model studies vary only load_case, mesh, xi"),
-    ({"mesh": ["exact"]}, "must vary load_case"),
-    ({"load_case": ["T125"], "xi": [-0.1]}, "xi must be ≥ 0"),
+    ({"vary": {"load_case": ["T999"]}}, "vary.load_case: no load case 'T999' under exact.load_cases"),
+    ({"vary": {"load_case": ["T125"], "mesh": ["spline"]}}, "vary.mesh: mesh must be exact or harmonic_N"),
+    ({"vary": {"load_case": ["T125"], "ka_1": [0.1]}}, "vary.ka_1: exact-model studies vary only load_case, mesh, damping_ratio"),
+    ({"vary": {"mesh": ["exact"]}}, "vary: an exact-model study must vary load_case"),
+    ({"vary": {"load_case": ["T125"], "xi": [0.03]}}, "vary.xi: exact-model studies vary only load_case, mesh, damping_ratio "
+                                                      "(damping: vary damping_ratio ζ; ξ = ζ/(1+η) follows)"),
+    ({"vary": {"load_case": ["T125"], "damping_ratio": [-0.1]}}, "vary.damping_ratio: damping_ratio must be ≥ 0"),
+    ({"vary": {"load_case": ["T125"]}, "tie": {"lga_1": "lpa_1"}}, "tie: exact-model studies take their mesh parameters"),
+    ({"model": "harmonic", "vary": {"damping_ratio": [0.03]}}, "vary.damping_ratio: only exact-model studies"),
 ]
 
 
-@pytest.mark.parametrize("vary, message", EXACT_BAD, ids=[m for _, m in EXACT_BAD])
-def test_bad_exact_study_is_one_line_error(tmp_path, vary, message):
+@pytest.mark.parametrize("study, message", EXACT_BAD, ids=[m for _, m in EXACT_BAD])
+def test_bad_exact_study_is_one_line_error(tmp_path, study, message):
     c = small_config()
-    c["studies"]["ex"] = {"model": "exact", "vary": vary}
+    c["studies"]["ex"] = {"model": "exact", **study}
     cfg = tmp_path / "bad.yaml"
     cfg.write_text(yaml.safe_dump(c))
     r = gearpipe("cases", "--config", cfg)
     assert r.returncode == 2 and len(r.stderr.strip().splitlines()) == 1
-    assert "studies.ex.vary" in r.stderr and message in r.stderr, r.stderr
+    assert f"studies.ex.{message}" in r.stderr, r.stderr
+
+
+def test_exact_studies_share_one_damping_convention():
+    # Reference: Eq. (6d) with m_em of Eq. (6c) gives ξ = ζ/(1+η) for c_m = 2ζ sqrt(k_mm m_em),
+    # so the damping study's ζ = 0.03 case is the mean-load study's T125 case exactly.
+    from gearpipe.condense import condense, mesh_groups
+    from gearpipe.contact import read_contact_table
+
+    wf = load_config(ROOT / "config" / "config.yaml")
+    cells = read_contact_table(ROOT / wf.load_cases["T125"], wf.gear_pair)
+    groups = mesh_groups(condense(cells, wf.gear_pair), wf.gear_pair, 125.0).to_dict()
+    assert groups["xi"] == pytest.approx(groups["damping_ratio"] / (1 + groups["eta"]), rel=1e-14)
+    mean_load = wf.case("exact_mean_load", "load_case-T125").pair(groups)
+    damping = {c.parameters["damping_ratio"]: c.pair(groups) for c in wf.studies["exact_mesh_damping"].cases}
+    assert damping[0.03] == mean_load and mean_load.xi == pytest.approx(groups["xi"], rel=1e-14)
+    assert damping[0.12].xi == pytest.approx(0.12 / (1 + groups["eta"]), rel=1e-15)
+
+
+@pytest.fixture(scope="module")
+def small_tables(tmp_path_factory):
+    """Sweep and Poincaré tables of one case written via --config and via --spec, and a map."""
+    d = tmp_path_factory.mktemp("tables")
+    cfg = d / "c.yaml"
+    cfg.write_text(yaml.safe_dump(small_config()))
+    (spec,) = [line.split("\t")[2] for line in gearpipe("cases", "--config", cfg, "--json").stdout.splitlines()
+               if line.split("\t")[1] == "Tp-0.2"]  # fmt: skip
+    for route, args in (("config", ["--config", cfg, "--study", "mean_load", "--case", "Tp-0.2"]), ("spec", ["--spec", spec])):
+        r = gearpipe("sweep", *args, "--out", d / f"{route}_sweep.parquet", "--poincare", d / f"{route}_poincare.parquet")
+        assert r.returncode == 0, r.stderr
+    assert gearpipe("map", d / "config_sweep.parquet", "--out", d / "map.parquet").returncode == 0
+    pd.DataFrame({"omega": [0.5]}).to_parquet(d / "foreign.parquet")
+    return d
+
+
+def test_same_case_via_config_and_via_spec_gives_identical_bytes(small_tables):
+    # Reference: the two routes name the same case; its tables must not depend on the route.
+    for table in ("sweep", "poincare"):
+        assert (small_tables / f"config_{table}.parquet").read_bytes() == (small_tables / f"spec_{table}.parquet").read_bytes()
+    columns = list(pd.read_parquet(small_tables / "spec_sweep.parquet").columns)
+    assert columns[columns.index("Tp"):][:4] == ["Tp", "xi", "eta", "lpa_1"]
+
+
+WRONG_TABLES = [
+    ("frequency-response", ["config_sweep.parquet"], [], "config_sweep.parquet: a sweep table; expected a map table"),
+    ("impact-map", ["foreign.parquet"], [], "foreign.parquet: not a gearpipe table; expected a map table"),
+    ("detail", ["map.parquet", "map.parquet"], ["--omega", "0.5"], "map.parquet: a map table; expected a detail-time table"),
+    ("stability", ["config_poincare.parquet", "config_sweep.parquet", "map.parquet"], [],
+     "config_poincare.parquet: a poincare table; expected a sweep table"),
+    ("mesh-parameters", ["map.parquet"], [], "map.parquet: a map table; expected a condensed table"),
+    ("time-histories", ["config_sweep.parquet", "config_sweep.parquet"], [], "a sweep table; expected a detail-time table"),
+]
+
+
+@pytest.mark.parametrize("kind, tables, extra, message", WRONG_TABLES, ids=[w[0] for w in WRONG_TABLES])
+def test_figure_of_a_wrong_table_is_one_line_error(small_tables, tmp_path, kind, tables, extra, message):
+    r = gearpipe("figure", kind, *(small_tables / t for t in tables), *extra, "--out", tmp_path / "f.png")
+    assert r.returncode == 2
+    lines = r.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("gearpipe: ") and message in lines[0], r.stderr
+    assert not list(tmp_path.iterdir())
+
+
+def test_output_into_a_reader_that_stops_early_ends_quietly(tmp_path):
+    # Reference: a POSIX pipe. 400 case specs (~200 kB) overflow the pipe buffer (64 kB), so the
+    # writer is still writing when the reader closes its end after one line, as `head -1` does.
+    c = small_config()
+    c["studies"]["mean_load"]["vary"]["Tp"] = [round(0.01 * i, 2) for i in range(1, 401)]
+    del c["details"]
+    cfg = tmp_path / "c.yaml"
+    cfg.write_text(yaml.safe_dump(c))
+    proc = subprocess.Popen([sys.executable, "-m", "gearpipe", "cases", "--json", "--config", cfg],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE)  # fmt: skip
+    first = proc.stdout.readline()
+    proc.stdout.close()
+    err = proc.stderr.read().decode()
+    assert proc.wait() == 141 and err == "", err
+    assert first.startswith(b"mean_load\tTp-0.01\t{")

@@ -16,8 +16,10 @@ $defs:
     pattern: "^(Tp|xi|eta|(coast\\.)?(lpa|lga|ka|ea|phip|phig|phik|phie)_[1-9][0-9]*|coast\\.(lpm|lgm|km))$"
   vary_name:
     type: string
-    description: A case parameter, or for exact-model studies load_case, mesh or xi.
-    pattern: "^(Tp|xi|eta|load_case|mesh|(coast\\.)?(lpa|lga|ka|ea|phip|phig|phik|phie)_[1-9][0-9]*|coast\\.(lpm|lgm|km))$"
+    description: >
+      A case parameter (harmonic studies; coast.<key> names a key of the coast block), or for
+      exact-model studies load_case, mesh or damping_ratio (the mesh damping ratio ζ; ξ = ζ/(1+η)).
+    pattern: "^(Tp|xi|eta|load_case|mesh|damping_ratio|(coast\\.)?(lpa|lga|ka|ea|phip|phig|phik|phie)_[1-9][0-9]*|coast\\.(lpm|lgm|km))$"
   axis:
     type: object
     additionalProperties: false
@@ -87,7 +89,7 @@ properties:
           pinion_inertia: {type: number, exclusiveMinimum: 0}
           gear_inertia: {type: number, exclusiveMinimum: 0}
           backlash: {type: number, exclusiveMinimum: 0}
-          damping_ratio: {type: number, minimum: 0}
+          damping_ratio: {type: number, minimum: 0, description: "mesh damping ratio ζ = c_m/(2 sqrt(k_mm m_em)); ξ = ζ/(1+η)"}
           pinion_axis: {$ref: "#/$defs/axis"}
           gear_axis: {$ref: "#/$defs/axis"}
       load_cases:
@@ -134,6 +136,15 @@ properties:
           additionalProperties: {$ref: "#/$defs/parameter_name"}
         grid: {$ref: "#/$defs/grid"}
         solver: {$ref: "#/$defs/solver"}
+  run_studies:
+    type: array
+    description: >
+      Run only these studies (and the details of them); default all. Snakemake merges a
+      --configfile into the default config, so this is how a file of one's own studies runs
+      only those.
+    minItems: 1
+    uniqueItems: true
+    items: {type: string}
   details:
     type: object
     description: Steady-state details (time history, phase plane, Poincaré map, spectrum) by name.

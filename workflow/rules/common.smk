@@ -7,12 +7,16 @@ import gearpipe.config
 from gearpipe.errors import GearpipeError
 
 def checked_config(config):
+    for path in workflow.configfiles:  # Snakemake's own reader keeps the last of duplicate keys
+        gearpipe.config.read_yaml(path)
     try:
         validate(config, str(gearpipe.config.SCHEMA_PATH))
     except WorkflowError:
         gearpipe.config.check_schema(config, source="config")  # the same check, said in one line
         raise
-    return gearpipe.config.parse_config(config, source="config")
+    wf = gearpipe.config.parse_config(config, source="config")
+    gearpipe.config.check_inputs(wf, source="config")
+    return wf
 
 
 try:
@@ -71,9 +75,9 @@ def all_outputs():
         out += [f"{RESULTS}/{study}/{fig}.png" for fig in ("frequency_response", "steady_state_map", "impact_map")]
         if WF.studies[study].continuation:
             out += [f"{RESULTS}/{study}/stability/{c.name}.png" for c in WF.studies[study].cases]
-    if WF.load_cases:
+    if any(c.model == "exact" for s in WF.studies.values() for c in s.cases):
         out.append(f"{RESULTS}/exact/mesh_parameters.png")
     for name, d in WF.details.items():
         out.append(f"{RESULTS}/details/{name}/time_histories.png")
-        out += [f"{RESULTS}/details/{name}/steady_state_omega-{w:g}.png" for w in d.omegas]
+        out += [f"{RESULTS}/details/{name}/steady_state_omega-{gearpipe.config.omega_text(w)}.png" for w in d.omegas]
     return out

@@ -98,6 +98,16 @@ def coast_parameters(params: Mapping) -> dict:
     return {k[len(COAST):]: v for k, v in params.items() if k.startswith(COAST)}
 
 
+def _check_resolution(params: Mapping, steps_per_period: int) -> None:
+    """Raise naming the key if either flank has a harmonic ``steps_per_period`` cannot follow
+    (the coast flank's own keys named ``coast.<key>``)."""
+    HarmonicMeshModel.from_parameters(params).check_resolution(steps_per_period)
+    try:
+        HarmonicMeshModel.from_parameters(coast_parameters(params)).check_resolution(steps_per_period)
+    except GearpipeError as exc:
+        raise GearpipeError(COAST + str(exc)) from None
+
+
 def harmonic_mesh(params: Mapping) -> MeshModel:
     """Mesh model of flat harmonic case parameters: one flank, or two when any coast-flank
     parameter is given (the others then take the drive-flank value, the means 1)."""
@@ -436,8 +446,7 @@ def parse_config(config: Mapping, source: str = "config") -> WorkflowConfig:
                 params[target] = params[src]
             name = case_name(varied)
             _check_parameters(params, f"{where} case {name}", source)
-            _with_context(source, f"{where} case {name}",
-                          lambda: HarmonicMeshModel.from_parameters(params).check_resolution(solver.steps_per_period))
+            _with_context(source, f"{where} case {name}", lambda: _check_resolution(params, solver.steps_per_period))
             cases.append(CaseSpec(sname, name, params, varied, grid, solver, model))
         if len({c.name for c in cases}) != len(cases):
             raise _fail(source, f"{where}.vary", "lists a value twice")

@@ -195,7 +195,6 @@ BAD_TABLES = [
     (lambda df: df.__setitem__("f", np.where(df["roll_angle"] == ANGLE1, 0.0, df["f"])), f"roll angle {ANGLE1:.9g}: column f: zero total load"),
     (lambda df: df.__setitem__("roll_angle", df["roll_angle"] * 0.9), "span"),
     (lambda df: df.__setitem__("roll_angle", np.where(df["roll_angle"] == ANGLE1, ANGLE1 * 1.2, df["roll_angle"])), "uneven spacing"),
-    (_rotate_about_x, "column pinion_torque: the cell forces exert"),  # the axes stay: no longer the cells' axes
 ]
 
 

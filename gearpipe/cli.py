@@ -285,7 +285,7 @@ def cmd_condense(args) -> None:
     if args.coast:  # the coast flank's columns, scaled by the drive flank's means
         from .condense import with_coast
 
-        condensed = with_coast(condensed, read_contact_table(args.coast, pair), pair, source=str(args.coast))
+        condensed = with_coast(condensed, read_contact_table(args.coast, pair, flank="coast"), pair, source=str(args.coast))
     _log(f"{args.table}: {len(condensed)} roll angles; Tp~ = {groups.Tp:.4g}, xi = {groups.xi:.4g}, "
          f"eta = {groups.eta:.4g}, omega_n = {groups.omega_n:.6g} rad/s")  # fmt: skip
     meta = {"source": str(args.table), "load_case": args.name or Path(args.table).stem, "gear_pair": asdict(pair),

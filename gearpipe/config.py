@@ -494,8 +494,12 @@ def check_inputs(wf: WorkflowConfig, source: str = "config") -> None:
     the working directory). The workflow checks this up front: a job whose output exists is
     never rerun, so a vanished input would otherwise keep its stale results."""
     for name, path in wf.load_cases.items():
+        where = f"exact.load_cases.{name}" + (".drive" if name in wf.coast_tables else "")
         if not Path(path).is_file():
-            raise _fail(source, f"exact.load_cases.{name}", f"no such file {path}")
+            raise _fail(source, where, f"no such file {path}")
+    for name, path in wf.coast_tables.items():
+        if not Path(path).is_file():
+            raise _fail(source, f"exact.load_cases.{name}.coast", f"no such file {path}")
 
 
 def load_config(path: str | Path) -> WorkflowConfig:

@@ -251,26 +251,32 @@ def _numeric(df: pd.DataFrame, path: Path) -> pd.DataFrame:
     return df
 
 
-def _check_torque_balance(df: pd.DataFrame, pair: GearPair, path: Path) -> None:
+def _check_torque_balance(df: pd.DataFrame, pair: GearPair, path: Path, either_sign: bool = False) -> None:
     """The cell forces must carry the pinion torque: at every roll angle their moment about the
     pinion axis equals ``pinion_torque`` within :data:`TORQUE_TOLERANCE`. Otherwise positions,
     loads or torque are in other units or signs than documented, and every Eq. (6) group would
-    be wrong."""
+    be wrong. With ``either_sign`` (a coast-flank table, whose normals may point along the load
+    on the pinion or along the reversed force on the gear: gearpipe.condense.with_coast) the
+    moment may be −``pinion_torque`` instead, with one sign for the whole table."""
     j, a = np.asarray(pair.pinion_axis.direction), np.asarray(pair.pinion_axis.point)
     r = df[["rx", "ry", "rz"]].to_numpy() - a
     moments = np.cross(r, df["f"].to_numpy()[:, None] * df[["nx", "ny", "nz"]].to_numpy()) @ j
     moment = pd.Series(moments).groupby(df["roll_angle"].to_numpy()).sum()
     torque = float(df["pinion_torque"].iloc[0])
-    off = np.abs(moment - torque) > TORQUE_TOLERANCE * abs(torque)
+    expected = -torque if either_sign and moment.sum() * torque < 0 else torque
+    off = np.abs(moment - expected) > TORQUE_TOLERANCE * abs(torque)
     if off.any():
         angle = off.index[off.to_numpy()][0]
+        sign = " (or its negative: a coast table)" if either_sign else ""
         raise GearpipeError(f"{path}: roll angle {angle:.9g}: column pinion_torque: the cell forces exert "
-                            f"{moment[angle]:.6g} N m about the pinion axis, the table says {torque:g} N m: check the "
+                            f"{moment[angle]:.6g} N m about the pinion axis, the table says {torque:g} N m{sign}: check the "
                             "units (m, N, N m) and signs of rx..rz, f and pinion_torque, and the pinion axis")  # fmt: skip
 
 
-def read_contact_table(path: str | Path, pair: GearPair, normal_tol: float = 1e-6) -> pd.DataFrame:
-    """Read and check a contact-cell table; rows sorted by roll angle and cell.
+def read_contact_table(path: str | Path, pair: GearPair, normal_tol: float = 1e-6, flank: str = "drive") -> pd.DataFrame:
+    """Read and check a contact-cell table; rows sorted by roll angle and cell. A ``flank="coast"``
+    table may have its normals either way round (see :func:`gearpipe.condense.with_coast`), so
+    its cell forces may carry the pinion torque with either sign.
 
     Raises
     ------
@@ -330,7 +336,9 @@ def read_contact_table(path: str | Path, pair: GearPair, normal_tol: float = 1e-
         raise GearpipeError(f"{path}: roll angle {angle:.9g}: column f: zero total load ({load[angle]:g} N; "
                             f"a loaded mesh carries at least {MIN_TOTAL_LOAD:g} N)")  # fmt: skip
 
-    _check_torque_balance(df, pair, path)
+    if flank not in ("drive", "coast"):
+        raise ValueError(f"flank must be 'drive' or 'coast', got {flank!r}")
+    _check_torque_balance(df, pair, path, either_sign=flank == "coast")
 
     angles = first.index.to_numpy()
     if len(angles) < 8:

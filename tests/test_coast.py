@@ -225,3 +225,23 @@ def test_continuation_follows_the_two_flank_orbits(impacting_orbit):
     for i in back[:: max(1, len(back) // 2)]:
         x = np.asarray(b.state[i])
         np.testing.assert_allclose(dop853_flow(mesh, pair, b.omega[i], x, 1), x, atol=1e-6)
+
+
+def test_coast_table_carries_the_pinion_torque_with_either_sign_and_no_other(tmp_path, t125):
+    # Reference: the torque balance of the drive table (its cell forces carry pinion_torque).
+    # A coast table may have its normals either way round, so its moment about the pinion axis
+    # may be ±pinion_torque; a drive table with reversed normals, or a coast table whose loads
+    # are off by a factor 2, is still refused.
+    config, cells, _ = t125
+    pair = config.gear_pair
+    for name, table in (("reversed", reversed_load(cells)), ("tca", cells)):
+        path = tmp_path / f"{name}.csv"
+        table.drop(columns=[c for c in table.columns if c.startswith("_")]).to_csv(path, index=False)
+        read_contact_table(path, pair, flank="coast")
+    path = tmp_path / "reversed.csv"
+    with pytest.raises(GearpipeError, match="the cell forces exert"):
+        read_contact_table(path, pair)
+    double = reversed_load(cells).assign(f=2 * cells["f"])
+    double.drop(columns=[c for c in double.columns if c.startswith("_")]).to_csv(tmp_path / "double.csv", index=False)
+    with pytest.raises(GearpipeError, match=r"or its negative: a coast table"):
+        read_contact_table(tmp_path / "double.csv", pair, flank="coast")

@@ -93,6 +93,13 @@ studies:
     # source's TCA data: the model is then parametrically unstable near ω~ = 2 and, at low
     # damping, ω~ = 1, so such frequencies are recorded as unbounded.
     solver: {on_divergence: mark}
+  tca_mean_load:
+    title: Mean load, exact mesh model from gearpipe's TCA
+    model: exact
+    vary:
+      # the baseline hypoid pair by geometry (exact.gear_pairs), its tables from gearpipe's own TCA
+      load_case: [TCA125, TCA200, TCA500, TCA1000]
+    solver: {on_divergence: mark}   # frequencies where the linear part is parametrically unstable are marked
 
 details:
   light_load_time_histories:     # the Tp~ = 0.2 time histories, increasing sweep
@@ -125,3 +132,37 @@ exact:
     T200: data/hypoid/T200.csv
     T500: data/hypoid/T500.csv
     T1000: data/hypoid/T1000.csv
+
+  # Gear pairs declared by geometry: gearpipe's own loaded TCA (docs/tca.md) writes their
+  # contact tables (results/exact/tca/NAME_drive.parquet, NAME_coast.parquet) upstream of
+  # condense. Load-case names share one namespace with load_cases above.
+  gear_pairs:
+    baseline_hypoid:             # the baseline hypoid pair by geometry (docs/tca.md §6)
+      type: hypoid
+      pinion_teeth: 10
+      gear_teeth: 43
+      # the axes of gear_pair above: offset 31.8 mm; the mean point is 48 mm from the pinion
+      # axis and 168 mm from the gear axis (mean radii r_m1, r_m2)
+      pinion_axis: {point: [0.0, 0.0, 0.0], direction: [0.0, 0.0, 1.0]}
+      gear_axis: {point: [0.0318, 0.0, 0.16798635534354062], direction: [0.0, 1.0, 0.0]}
+      mean_point: [0.033941125496954286, -0.033941125496954286, 0.0]
+      pinion_spiral_angle: 50.0    # β_m1 [deg]
+      face_width: 0.040            # m
+      drive_pressure_angle: 20.0   # deg
+      coast_pressure_angle: 20.0   # deg
+      pinion_shift: 0.3            # of the virtual cylindrical gears (long and short addendum)
+      gear_shift: -0.3
+      modifications:               # ease-off (a design choice, not fitted)
+        lead_crowning: 40.0e-6     # lengthwise crowning [m]
+        profile_crowning: 15.0e-6  # m
+      material: {youngs_modulus: 2.06e+11, poisson_ratio: 0.3}   # steel, both members
+      pinion_inertia: 0.002        # kg m², as gear_pair
+      gear_inertia: 0.05           # kg m²
+      backlash: 2.0e-5             # m
+      damping_ratio: 0.03
+      resolution: {roll_angles: 64, face_cells: 24}   # about 1 s per table
+  tca_load_cases:
+    TCA125: {gear_pair: baseline_hypoid, pinion_torque: 125.0}
+    TCA200: {gear_pair: baseline_hypoid, pinion_torque: 200.0}
+    TCA500: {gear_pair: baseline_hypoid, pinion_torque: 500.0}
+    TCA1000: {gear_pair: baseline_hypoid, pinion_torque: 1000.0}

@@ -204,6 +204,14 @@ def cmd_figure(args) -> None:
         if not tables:
             raise GearpipeError("figure mesh-parameters takes condensed tables")
         fig = figures.mesh_parameters_figure({t.attrs["gearpipe"]["parameters"]["load_case"]: t for t in tables})
+    elif kind == "contact-pattern":
+        from .contact import read_contact_table
+        from .tca.figures import contact_pattern_of_tables
+
+        if not args.tables:
+            raise GearpipeError("figure contact-pattern takes contact tables of one gear pair and --pair JSON (or --geometry FILE)")
+        pair, _ = _tca_gear_pair(args)
+        fig = contact_pattern_of_tables(pair, [read_contact_table(p, pair.contact_pair()) for p in args.tables], args.tables)
     elif kind == "detail":
         if len(args.tables) != 2 or args.omega is None:
             raise GearpipeError("figure detail takes the time and spectrum tables of a detail and --omega")
@@ -267,6 +275,8 @@ def _gear_pair(args):
     if not args.config:
         raise GearpipeError("give --pair JSON or --config FILE (with an exact: section)")
     wf = load_config(args.config)
+    if args.name in wf.tca_load_cases:  # a gear pair declared by geometry
+        return wf.contact_pair(args.name)
     if wf.gear_pair is None:
         raise GearpipeError(f"{args.config}: no exact.gear_pair")
     return wf.gear_pair
@@ -291,6 +301,49 @@ def cmd_condense(args) -> None:
     _write_all([(condensed, args.out, "condensed", meta),
                 (pd.DataFrame([{"load_case": meta["load_case"], **groups.to_dict()}]), args.groups, "groups", meta)],
                inputs=[args.table])  # fmt: skip
+
+
+def _tca_gear_pair(args):
+    """The gear pair (by geometry) of a ``tca`` or ``figure contact-pattern`` command, and the
+    load case's torque when ``--load-case`` names one of the config."""
+    from .config import load_config
+    from .tca.pairs import gear_pair_from_json, read_gear_pair_file
+
+    load_case = getattr(args, "load_case", None)
+    given = [x for x in (args.pair, args.geometry, args.gear_pair or load_case) if x]
+    if len(given) != 1:
+        raise GearpipeError("give one of --pair JSON, --geometry FILE, or --config FILE with --gear-pair NAME or --load-case NAME")
+    if args.pair:
+        return gear_pair_from_json(args.pair), None
+    if args.geometry:
+        return read_gear_pair_file(args.geometry), None
+    if not args.config:
+        raise GearpipeError("--gear-pair and --load-case need --config FILE")
+    wf = load_config(args.config)
+    if load_case:
+        if load_case not in wf.tca_load_cases:
+            raise GearpipeError(f"{args.config}: no load case {load_case!r} under exact.tca_load_cases")
+        case = wf.tca_load_cases[load_case]
+        return wf.gear_pairs[case.gear_pair], case.pinion_torque
+    if args.gear_pair not in wf.gear_pairs:
+        raise GearpipeError(f"{args.config}: no gear pair {args.gear_pair!r} under exact.gear_pairs "
+                            f"(gear pairs: {', '.join(wf.gear_pairs) or 'none'})")  # fmt: skip
+    return wf.gear_pairs[args.gear_pair], None
+
+
+def cmd_tca(args) -> None:
+    pair, torque = _tca_gear_pair(args)
+    if args.torque is not None:
+        torque = args.torque
+    if torque is None:
+        raise GearpipeError("give --torque N_M (or --load-case NAME of the config)")
+    resolution = {k: v for k, v in (("roll_angles", args.roll_angles), ("face_cells", args.face_cells)) if v is not None}
+    start = time.perf_counter()
+    result = pair.run(torque, args.flank, resolution, out=args.out)
+    per = result.per_roll_angle
+    _log(f"{pair.name}: {args.flank} flank at {torque:g} N m, {len(per)} roll angles, "
+         f"{int((result.cells['f'] > 0).sum())} loaded cells in {time.perf_counter() - start:.2f} s; "
+         f"mean k_m = {per['k_m'].mean():.4g} N/m; wrote {args.out}")  # fmt: skip
 
 
 def cmd_sample_data(args) -> None:
@@ -344,6 +397,11 @@ def build_parser() -> argparse.ArgumentParser:
         p.add_argument("--case")
         p.add_argument("--condensed", help="condensed table of the load case (exact-model cases)")
     
+    def tca_pair_args(p, prefix):
+        p.add_argument("--pair", help=f"{prefix}gear pair by geometry as JSON (the keys of an exact.gear_pairs entry)")
+        p.add_argument("--geometry", help=f"{prefix}gear pair by geometry as a YAML or JSON file (the same keys)")
+        p.add_argument("--gear-pair", help=f"{prefix}a gear pair under exact.gear_pairs of --config")
+
     p = sub.add_parser("cases", help="list the studies and cases of a config")
     p.add_argument("--config", default="config/config.yaml")
     p.add_argument("--study", help="only this study")
@@ -359,11 +417,26 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("condense", help="contact-cell table to mesh parameters per roll angle (Eqs. 20-28)")
     p.add_argument("table", help="contact-cell table (CSV or Parquet)")
     p.add_argument("--pair", help="gear pair as JSON (the exact.gear_pair section of the config)")
-    p.add_argument("--config", help="config file with an exact.gear_pair section, instead of --pair")
+    p.add_argument("--config", help="config file with an exact.gear_pair section, instead of --pair (with --name of "
+                                    "an exact.tca_load_cases entry: its gear pair)")
     p.add_argument("--name", help="load-case name (default: the file's stem)")
     p.add_argument("--out", required=True, help="condensed table (Parquet)")
     p.add_argument("--groups", required=True, help="one-row table of the Eq. (6) groups (Parquet)")
     p.set_defaults(func=cmd_condense)
+
+    p = sub.add_parser("tca", help="loaded tooth contact analysis of one load case and flank: a contact table",
+                       description="Loaded tooth contact analysis (docs/tca.md) of one load case and flank of a gear "
+                                   "pair declared by geometry; writes the contact-cell table that 'gearpipe condense' "
+                                   "reads.")  # fmt: skip
+    tca_pair_args(p, "")
+    p.add_argument("--config", help="config file, with --gear-pair NAME or --load-case NAME")
+    p.add_argument("--load-case", help="a load case under exact.tca_load_cases of --config (its gear pair and torque)")
+    p.add_argument("--torque", type=float, help="pinion torque [N m]")
+    p.add_argument("--flank", default="drive", choices=["drive", "coast"], help="loaded flank (default drive)")
+    p.add_argument("--roll-angles", type=int, help="roll angles per mesh cycle (default: the pair's resolution, else 64)")
+    p.add_argument("--face-cells", type=int, help="slices across the face (default: the pair's resolution, else 50)")
+    p.add_argument("--out", required=True, help="contact table: .csv or .parquet")
+    p.set_defaults(func=cmd_tca)
 
     p = sub.add_parser("sample-data", help="rewrite gearpipe's sample contact tables (simplified models, not TCA)")
     p.add_argument("--out", default="data", help="folder (default: data)")
@@ -393,9 +466,11 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("figure", help="draw a figure from tables as PNG")
     p.add_argument("kind", choices=["frequency-response", "steady-state-map", "impact-map", "mesh-parameters", "detail",
-                                    "time-histories", "stability", "dead-zone"])  # fmt: skip
+                                    "time-histories", "stability", "dead-zone", "contact-pattern"])  # fmt: skip
     p.add_argument("tables", nargs="*", help="input tables (see README)")
     p.add_argument("--omega", type=float, help="frequency, for 'detail'")
+    tca_pair_args(p, "for 'contact-pattern': ")
+    p.add_argument("--config", help="for 'contact-pattern': config file, with --gear-pair NAME")
     p.add_argument("--out", required=True, help="PNG file")
     p.set_defaults(func=cmd_figure)
 

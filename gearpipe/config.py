@@ -24,6 +24,7 @@ from .eom import GearPairParameters
 from .errors import GearpipeError
 from .mesh import HARMONIC_FAMILIES, HarmonicMeshModel, InterpolatedMeshModel, MeshModel
 from .sweep import FrequencyGrid, SolverOptions
+from .tca.pairs import TcaGearPair, TcaLoadCase
 
 SCHEMA_PATH = Path(__file__).parent / "schemas" / "config.schema.yaml"
 
@@ -183,6 +184,17 @@ class WorkflowConfig:
     details: dict[str, DetailSpec] = field(default_factory=dict)
     gear_pair: GearPair | None = None
     load_cases: dict[str, str] = field(default_factory=dict)
+    gear_pairs: dict[str, TcaGearPair] = field(default_factory=dict)
+    tca_load_cases: dict[str, TcaLoadCase] = field(default_factory=dict)
+
+    def contact_pair(self, load_case: str) -> GearPair:
+        """The gear pair that condenses ``load_case``: ``exact.gear_pair`` for a table of one's
+        own TCA program, the declared gear pair for a load case computed by gearpipe's TCA."""
+        if load_case in self.tca_load_cases:
+            return self.gear_pairs[self.tca_load_cases[load_case].gear_pair].contact_pair()
+        if load_case in self.load_cases:
+            return self.gear_pair
+        raise GearpipeError(f"no load case {load_case!r} under exact.load_cases or exact.tca_load_cases")
 
     def case(self, study: str, case: str) -> CaseSpec:
         if study not in self.studies:
@@ -239,7 +251,7 @@ def _check_vary(vary: Mapping, model: str, load_cases: Mapping, where: str, sour
             if texts != isinstance(v, str):
                 raise _fail(source, f"{where}.vary.{key}", f"{v!r} should be {'a name' if texts else 'a number'}")
             if key == "load_case" and v not in load_cases:
-                raise _fail(source, f"{where}.vary.load_case", f"no load case {v!r} under exact.load_cases")
+                raise _fail(source, f"{where}.vary.load_case", f"no load case {v!r} under exact.load_cases or exact.tca_load_cases")
             if key == "mesh":
                 _with_context(source, f"{where}.vary.mesh", lambda: mesh_harmonics(v))
             if key in ("xi", "damping_ratio") and v < 0:
@@ -285,7 +297,17 @@ def check_schema(config: Mapping, source: str = "config") -> None:
         elif e.validator == "additionalProperties" and e.validator_value is False:
             unknown = sorted(set(e.instance) - set(e.schema.get("properties", {})))
             message = f"unknown key {unknown[0]!r}" + (f" (allowed: {', '.join(e.schema['properties'])})" if e.schema.get("properties") else "")
+        elif e.validator == "unevaluatedProperties":
+            message = f"unknown key {_unevaluated_key(e.message)!r}"
         raise _fail(source, where, message)
+
+
+def _unevaluated_key(message: str) -> str:
+    """The first key jsonschema names in an unevaluatedProperties message."""
+    import re
+
+    found = re.search(r"'([^']*)'", message)
+    return found.group(1) if found else message
 
 
 def parse_config(config: Mapping, source: str = "config") -> WorkflowConfig:
@@ -301,7 +323,7 @@ def parse_config(config: Mapping, source: str = "config") -> WorkflowConfig:
         solver = _with_context(source, f"{where}.solver", lambda: SolverOptions(**{**base_solver, **s.get("solver", {})}))
         names = tuple(s["vary"])
         model = s.get("model", "harmonic")
-        _check_vary(s["vary"], model, config.get("exact", {}).get("load_cases", {}), where, source)
+        _check_vary(s["vary"], model, _load_case_names(config.get("exact", {})), where, source)
         if model == "exact" and "tie" in s:
             raise _fail(source, f"{where}.tie", "exact-model studies take their mesh parameters from the contact tables: "
                         "nothing to tie")  # fmt: skip
@@ -354,7 +376,32 @@ def parse_config(config: Mapping, source: str = "config") -> WorkflowConfig:
         details = {name: d for name, d in details.items() if d.case.study in studies}
     exact = config.get("exact")
     pair = _with_context(source, "exact.gear_pair", lambda: GearPair.from_config(exact["gear_pair"])) if exact else None
-    return WorkflowConfig(studies, details, pair, dict(exact["load_cases"]) if exact else {})
+    gear_pairs, tca_load_cases = _tca_section(exact or {}, source)
+    return WorkflowConfig(studies, details, pair, dict(exact.get("load_cases", {})) if exact else {}, gear_pairs, tca_load_cases)
+
+
+def _load_case_names(exact: Mapping) -> set[str]:
+    """Names of the load cases of both kinds: tables of one's own TCA program and gearpipe's TCA."""
+    return set(exact.get("load_cases", {})) | set(exact.get("tca_load_cases", {}))
+
+
+def _tca_section(exact: Mapping, source: str) -> tuple[dict[str, TcaGearPair], dict[str, TcaLoadCase]]:
+    """Gear pairs declared by geometry and their load cases, checked (geometry included)."""
+    if exact and not exact.get("load_cases") and not exact.get("tca_load_cases"):
+        raise _fail(source, "exact", "give load_cases (contact tables) or tca_load_cases (gear pairs by geometry)")
+    pairs = {name: _with_context(source, "", lambda: TcaGearPair.from_mapping(entry, f"exact.gear_pairs.{name}"))
+             for name, entry in exact.get("gear_pairs", {}).items()}  # fmt: skip
+    cases = {}
+    for name, c in exact.get("tca_load_cases", {}).items():
+        where = f"exact.tca_load_cases.{name}"
+        if name in exact.get("load_cases", {}):
+            raise _fail(source, where, "also a name under exact.load_cases; load-case names must be unique")
+        if c["gear_pair"] not in pairs:
+            raise _fail(source, f"{where}.gear_pair", f"no gear pair {c['gear_pair']!r} under exact.gear_pairs")
+        if not c["pinion_torque"] > 0:
+            raise _fail(source, f"{where}.pinion_torque", f"{c['pinion_torque']:g} N m is not positive")
+        cases[name] = TcaLoadCase(name, c["gear_pair"], float(c["pinion_torque"]))
+    return pairs, cases
 
 
 def load_config(path: str | Path) -> WorkflowConfig:

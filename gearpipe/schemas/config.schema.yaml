@@ -26,6 +26,96 @@ $defs:
     properties:
       point: {type: array, items: {$ref: "#/$defs/number"}, minItems: 3, maxItems: 3}
       direction: {type: array, items: {$ref: "#/$defs/number"}, minItems: 3, maxItems: 3}
+  material:
+    type: object
+    description: Isotropic elastic material of a member.
+    additionalProperties: false
+    properties:
+      youngs_modulus: {type: number, exclusiveMinimum: 0, description: "Young's modulus E [Pa] (default 206e9)"}
+      poisson_ratio: {type: number, minimum: 0, exclusiveMaximum: 0.5, description: "Poisson's ratio ν [-] (default 0.3)"}
+  tca_gear_pair:
+    type: object
+    description: >
+      A gear pair declared by geometry, for gearpipe's own loaded TCA (docs/tca.md). type
+      involute: the standard gear data of a spur or helical pair (table frame: pinion axis z
+      through the origin, gear axis z through (a, 0, 0)); type hypoid: a bevel or hypoid pair by
+      its axes and mean point (docs/tca.md §6). Plus the dynamic data the tables do not carry.
+    required: [type, pinion_teeth, gear_teeth, pinion_inertia, gear_inertia, backlash, damping_ratio]
+    properties:
+      type: {enum: [involute, hypoid], description: "involute (spur/helical) or hypoid (bevel/hypoid)"}
+      pinion_teeth: {type: integer, minimum: 1, description: "z1, N_p [-]"}
+      gear_teeth: {type: integer, minimum: 1, description: "z2, N_g [-]"}
+      face_width: {type: number, exclusiveMinimum: 0, description: "face width b [m] (default 0.020 involute, 0.040 hypoid)"}
+      pinion_shift: {type: number, description: "profile shift x1 [-] (default 0 involute; 0.3 hypoid, of the virtual gear)"}
+      gear_shift: {type: number, description: "profile shift x2 [-] (default 0 involute; -0.3 hypoid)"}
+      addendum_factor: {type: number, exclusiveMinimum: 0, description: "h_a* of the basic rack [-] (default 1)"}
+      dedendum_factor: {type: number, exclusiveMinimum: 0, description: "h_f* of the basic rack [-] (default 1.25)"}
+      pinion_inertia: {type: number, exclusiveMinimum: 0, description: "I_p [kg m²]"}
+      gear_inertia: {type: number, exclusiveMinimum: 0, description: "I_g [kg m²]"}
+      backlash: {type: number, exclusiveMinimum: 0, description: "total backlash 2b [m]"}
+      damping_ratio: {type: number, minimum: 0, description: "mesh damping ratio ζ [-]; ξ = ζ/(1+η)"}
+      material: {$ref: "#/$defs/material", description: "material of both members (E [Pa], ν [-])"}
+      pinion_material: {$ref: "#/$defs/material", description: "material of the pinion, instead of material"}
+      gear_material: {$ref: "#/$defs/material", description: "material of the gear, instead of material"}
+      pinion_bore_radius: {type: number, exclusiveMinimum: 0, description: "inner radius of the pinion body [m] (default 0.4 r)"}
+      gear_bore_radius: {type: number, exclusiveMinimum: 0, description: "inner radius of the gear body [m] (default 0.4 r)"}
+      modifications:
+        type: object
+        description: >
+          Flank modifications of the loaded flank (drive and coast alike) as material removed
+          normal to the flank [m]; relief lengths along the path of contact [m]. For a hypoid
+          pair, the ease-off of its virtual pair (lead_crowning = lengthwise crowning).
+        additionalProperties: false
+        properties:
+          pinion_tip_relief: {type: number, minimum: 0, description: "C_a1 [m]"}
+          pinion_tip_relief_length: {type: number, minimum: 0, description: "L_a1 [m] of roll length from the tip"}
+          gear_tip_relief: {type: number, minimum: 0, description: "C_a2 [m]"}
+          gear_tip_relief_length: {type: number, minimum: 0, description: "L_a2 [m]"}
+          pinion_root_relief: {type: number, minimum: 0, description: "[m]"}
+          pinion_root_relief_length: {type: number, minimum: 0, description: "[m] from the start of the active profile"}
+          gear_root_relief: {type: number, minimum: 0, description: "[m]"}
+          gear_root_relief_length: {type: number, minimum: 0, description: "[m]"}
+          relief_shape: {enum: [linear, parabolic], description: "shape of the reliefs (default linear)"}
+          profile_crowning: {type: number, minimum: 0, description: "C_c [m], both members, at the ends of the active profile"}
+          lead_crowning: {type: number, minimum: 0, description: "C_b [m] at the ends of the face"}
+          lead_slope: {type: number, description: "helix deviation f_Hβ [m] across the face"}
+      misalignment:
+        type: object
+        description: Shaft misalignment of the gear relative to the pinion [rad].
+        additionalProperties: false
+        properties:
+          in_plane: {type: number, description: "tilt in the plane of the axes [rad]"}
+          out_of_plane: {type: number, description: "tilt out of the plane of the axes [rad]"}
+      resolution:
+        type: object
+        description: Discretisation of the analysis.
+        additionalProperties: false
+        properties:
+          roll_angles: {type: integer, minimum: 2, description: "roll angles per mesh cycle [-] (default 64)"}
+          face_cells: {type: integer, minimum: 1, description: "slices across the face width [-] (default 50)"}
+    allOf:
+      - if: {properties: {type: {const: hypoid}}}
+        then:
+          required: [pinion_axis, gear_axis, mean_point]
+          properties:
+            pinion_axis: {$ref: "#/$defs/axis", description: "pinion axis in the table frame: point [m], direction"}
+            gear_axis: {$ref: "#/$defs/axis", description: "gear axis: point [m], direction (their distance is the offset)"}
+            mean_point: {type: array, items: {$ref: "#/$defs/number"}, minItems: 3, maxItems: 3,
+                         description: "mean point of the flanks [m]; its distances from the axes are the mean radii r_m1, r_m2"}
+            pinion_spiral_angle: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 75, description: "β_m1 [deg] (default 50)"}
+            drive_pressure_angle: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 45, description: "α_n of the drive flank [deg] (default 20)"}
+            coast_pressure_angle: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 45, description: "α_n of the coast flank [deg] (default 20)"}
+      - if: {properties: {type: {const: involute}}}
+        then:
+          required: [normal_module]
+          properties:
+            normal_module: {type: number, exclusiveMinimum: 0, description: "m_n [m]"}
+            normal_pressure_angle: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 45, description: "α_n [deg] (default 20)"}
+            helix_angle: {type: number, description: "β [deg] of the pinion, + right hand; 0 spur (default)"}
+            pinion_tip_radius: {type: number, exclusiveMinimum: 0, description: "r_a1 [m] (default standard)"}
+            gear_tip_radius: {type: number, exclusiveMinimum: 0, description: "r_a2 [m] (default standard)"}
+            centre_distance: {type: number, exclusiveMinimum: 0, description: "operating centre distance a [m] (default: zero backlash)"}
+    unevaluatedProperties: false
   parameters:
     type: object
     description: Case parameters by name (Tp, xi, eta, and harmonic terms such as ka_1, phik_1).
@@ -66,7 +156,7 @@ properties:
     type: object
     description: Gear pair and contact-analysis load cases of the exact-model studies.
     additionalProperties: false
-    required: [gear_pair, load_cases]
+    required: [gear_pair]
     properties:
       gear_pair:
         type: object
@@ -83,10 +173,30 @@ properties:
           gear_axis: {$ref: "#/$defs/axis"}
       load_cases:
         type: object
-        description: Contact-cell table (CSV or Parquet) of each load case, by name.
+        description: >
+          Contact-cell table (CSV or Parquet) of each load case, by name: tables of one's own
+          TCA program, condensed with gear_pair.
         minProperties: 1
         propertyNames: {pattern: "^[A-Za-z][A-Za-z0-9_]*$"}
         additionalProperties: {type: string}
+      gear_pairs:
+        type: object
+        description: Gear pairs declared by geometry (gearpipe's own TCA computes their contact tables), by name.
+        propertyNames: {pattern: "^[A-Za-z][A-Za-z0-9_]*$"}
+        additionalProperties: {$ref: "#/$defs/tca_gear_pair"}
+      tca_load_cases:
+        type: object
+        description: >
+          Load cases computed by gearpipe's TCA, by name (one namespace with load_cases): each
+          writes results/exact/tca/NAME_drive.parquet and NAME_coast.parquet; the drive table is condensed.
+        propertyNames: {pattern: "^[A-Za-z][A-Za-z0-9_]*$"}
+        additionalProperties:
+          type: object
+          additionalProperties: false
+          required: [gear_pair, pinion_torque]
+          properties:
+            gear_pair: {type: string, description: "name under exact.gear_pairs"}
+            pinion_torque: {type: number, exclusiveMinimum: 0, description: "pinion torque T [N m]"}
   studies:
     type: object
     description: Studies by name; each is the cartesian product of its varied values.

@@ -2,12 +2,13 @@
 
 from __future__ import annotations
 
-from typing import Mapping
+from typing import Mapping, Sequence
 
 import numpy as np
 import pandas as pd
 
 from ..figures import save_figure  # noqa: F401 - sets the Agg backend; re-exported for callers
+from ..errors import GearpipeError
 from .load_distribution import LoadedContact
 
 import matplotlib.pyplot as plt  # noqa: E402 - after the backend is set
@@ -61,3 +62,39 @@ def contact_pattern_figure(results: Mapping[str, LoadedContact], title: str = ""
     if title:
         fig.suptitle(title)
     return fig
+
+
+def contact_pattern_of_tables(pair, tables: Sequence[pd.DataFrame], names: Sequence[str] = ()) -> plt.Figure:
+    """:func:`contact_pattern_figure` of contact tables that gearpipe's TCA wrote for ``pair``.
+
+    The tables carry the cell loads but not their place on the flank, so each load case
+    (its torque and flank from the table) is analysed again with ``pair`` and its loads checked
+    against the table's.
+
+    Parameters
+    ----------
+    pair : gearpipe.tca.pairs.TcaGearPair
+    tables : sequence of DataFrame
+        Contact tables as :func:`gearpipe.contact.read_contact_table` returns them.
+    names : sequence of str, optional
+        Their file names, for error messages.
+
+    Raises
+    ------
+    GearpipeError
+        If a table's loads are not those of ``pair`` at its torque (another pair, resolution or
+        version).
+    """
+    results = {}
+    for i, table in enumerate(tables):
+        name = names[i] if i < len(names) else f"table {i + 1}"
+        torque = float(table["pinion_torque"].iloc[0])
+        flank = str(table["flank"].iloc[0]) if "flank" in table else "drive"
+        result = pair.run(torque, flank)
+        again = result.to_pandas().sort_values(["roll_angle", "cell"], kind="stable")
+        f, f_table = again["f"].to_numpy(), table["f"].to_numpy(dtype=float)
+        if len(f) != len(f_table) or not np.allclose(f, f_table, rtol=1e-9, atol=1e-9 * f.max()):
+            raise GearpipeError(f"{name}: its loads are not those of gear pair {pair.name} at {torque:g} N m "
+                                "(another gear pair or resolution?)")  # fmt: skip
+        results[f"{torque:g} N m ({flank})"] = result
+    return contact_pattern_figure(results, pair.name.rpartition(".")[2])

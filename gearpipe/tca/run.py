@@ -10,6 +10,7 @@ from typing import Mapping
 from ..contact import Axis
 from ..errors import GearpipeError
 from ..sample_data import write_csv
+from ..tables import write_table
 from .compliance import ComplianceOptions, Material
 from .geometry import FlankModifications, GearPairGeometry, Misalignment
 from .hypoid import HypoidGeometry, hypoid_contact
@@ -82,12 +83,20 @@ def tca(geometry: Mapping, pinion_torque: float, flank: str = "drive", *, modifi
     run = hypoid_contact if isinstance(geom, HypoidGeometry) else loaded_contact
     result = run(geom, case, compliance_options(compliance), _build(SolverOptions, solver, "solver"))
     if out is not None:
-        out = Path(out)
-        if out.suffix == ".parquet":
-            out.parent.mkdir(parents=True, exist_ok=True)
-            tmp = out.with_name(f".{out.name}.tmp")
-            result.to_pandas().to_parquet(tmp, index=False)
-            tmp.replace(out)
-        else:
-            write_csv(result.to_pandas(), out)
+        parameters = {"geometry": dict(geometry), "pinion_torque": float(pinion_torque), "flank": flank,
+                      "modifications": dict(modifications or {}), "misalignment": dict(misalignment or {}),
+                      "compliance": dict(compliance or {}), "solver": dict(solver or {})}  # fmt: skip
+        write_contact_table(result, out, parameters)
     return result
+
+
+def write_contact_table(result: LoadedContact, out: str | Path, parameters: Mapping | None = None) -> Path:
+    """Write the contact-cell table of ``result``: Parquet with gearpipe's metadata (table kind
+    ``contact``, the ``parameters`` that produced it) for a ``.parquet`` name, else CSV.
+
+    Both are written atomically and give the same bytes on a rerun on one machine.
+    """
+    out = Path(out)
+    if out.suffix == ".parquet":
+        return write_table(result.to_pandas(), out, "contact", parameters)
+    return write_csv(result.to_pandas(), out)

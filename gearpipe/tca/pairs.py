@@ -1,0 +1,176 @@
+"""Gear pairs declared by geometry (the config's ``exact.gear_pairs``) and their load cases
+(``exact.tca_load_cases``): from a config entry to the :func:`~gearpipe.tca.run.tca` call that
+writes its contact tables, and to the :class:`~gearpipe.contact.GearPair` that condenses them.
+
+An entry is one flat mapping: ``type`` (``involute`` or ``hypoid``), the geometry fields of
+:class:`~gearpipe.tca.geometry.GearPairGeometry` or
+:class:`~gearpipe.tca.hypoid.HypoidGeometry`, the dynamic data the tables do not carry
+(``pinion_inertia``, ``gear_inertia``, ``backlash``, ``damping_ratio``, as ``exact.gear_pair``),
+the materials (``material`` for both members, or ``pinion_material`` / ``gear_material``, each
+``{youngs_modulus, poisson_ratio}``), optional body bores, ``modifications`` (of both flanks)
+and ``misalignment``, and the ``resolution`` of the analysis (``roll_angles``, ``face_cells``).
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Mapping
+
+import yaml
+
+from ..contact import GearPair
+from ..errors import GearpipeError
+from .hypoid import HypoidGeometry
+from .load_distribution import FLANKS, LoadedContact, contact_pair
+from .run import gear_geometry, tca
+
+PAIR_TYPES = ("involute", "hypoid")
+#: Keys of an entry that the contact tables do not carry (as in ``exact.gear_pair``).
+DYNAMICS_KEYS = ("pinion_inertia", "gear_inertia", "backlash", "damping_ratio")
+#: Keys of an entry that go to the compliance model.
+COMPLIANCE_KEYS = ("material", "pinion_material", "gear_material", "pinion_bore_radius", "gear_bore_radius")
+#: Keys of an entry's ``resolution`` (fields of :class:`~gearpipe.tca.load_distribution.SolverOptions`).
+RESOLUTION_KEYS = ("roll_angles", "face_cells")
+HYPOID_KEYS = ("pinion_axis", "gear_axis", "mean_point")
+
+
+@dataclass(frozen=True)
+class TcaGearPair:
+    """A gear pair declared by geometry, split into the arguments of :func:`~gearpipe.tca.run.tca`.
+
+    Attributes
+    ----------
+    name : str
+        Where it came from (config key or file), for error messages.
+    type : {"involute", "hypoid"}
+    geometry, modifications, misalignment, compliance, resolution : dict
+        Arguments of :func:`~gearpipe.tca.run.tca` (``resolution`` is its ``solver``).
+    dynamics : dict
+        ``pinion_inertia`` [kg m²], ``gear_inertia`` [kg m²], ``backlash`` (2b) [m],
+        ``damping_ratio`` ζ [-].
+    """
+
+    name: str
+    type: str
+    geometry: dict
+    dynamics: dict
+    modifications: dict = field(default_factory=dict)
+    misalignment: dict = field(default_factory=dict)
+    compliance: dict = field(default_factory=dict)
+    resolution: dict = field(default_factory=dict)
+
+    @classmethod
+    def from_mapping(cls, data: Mapping, name: str = "gear_pair") -> "TcaGearPair":
+        """Split and check an entry; every problem is a one-line error starting with ``name.key``."""
+        if not isinstance(data, Mapping):
+            raise GearpipeError(f"{name}: expected a mapping of gear data")
+        data = dict(data)
+        kind = data.pop("type", None)
+        if kind not in PAIR_TYPES:
+            raise GearpipeError(f"{name}.type: expected one of {', '.join(PAIR_TYPES)}, got {kind!r}")
+        for key in DYNAMICS_KEYS:
+            if key not in data:
+                raise GearpipeError(f"{name}.{key}: required (the dynamics need it; see exact.gear_pair)")
+        if kind == "hypoid":
+            for key in HYPOID_KEYS:
+                if key not in data:
+                    raise GearpipeError(f"{name}.{key}: required for a hypoid pair")
+        else:
+            for key in HYPOID_KEYS:
+                if key in data:
+                    raise GearpipeError(f"{name}.{key}: only a hypoid pair has crossed axes (type: hypoid)")
+        resolution = dict(data.pop("resolution", None) or {})
+        for key in resolution:
+            if key not in RESOLUTION_KEYS:
+                raise GearpipeError(f"{name}.resolution.{key}: unknown key (known: {', '.join(RESOLUTION_KEYS)})")
+        pair = cls(name, kind, geometry={k: v for k, v in data.items() if k not in DYNAMICS_KEYS + COMPLIANCE_KEYS
+                                         + ("modifications", "misalignment")},
+                   dynamics={k: data[k] for k in DYNAMICS_KEYS},
+                   modifications=dict(data.get("modifications") or {}), misalignment=dict(data.get("misalignment") or {}),
+                   compliance={k: data[k] for k in COMPLIANCE_KEYS if k in data}, resolution=resolution)  # fmt: skip
+        pair.contact_pair()  # the geometry checks itself now, not in the middle of a workflow
+        return pair
+
+    def _checked(self, build):
+        try:
+            return build()
+        except GearpipeError as exc:
+            raise GearpipeError(f"{self.name}: {exc}") from None
+        except (TypeError, ValueError) as exc:
+            raise GearpipeError(f"{self.name}: bad gear data ({exc})") from None
+
+    def geometry_model(self):
+        """The :class:`GearPairGeometry` or :class:`HypoidGeometry` of the entry."""
+        return self._checked(lambda: gear_geometry(self.geometry))
+
+    def contact_pair(self) -> GearPair:
+        """The gear pair that condenses this pair's tables: tooth numbers and axes in the frame of
+        the tables (:func:`~gearpipe.tca.load_distribution.contact_pair` for an involute pair,
+        the configured axes for a hypoid pair) with the entry's dynamic data."""
+        geom = self.geometry_model()
+        dyn = {k: float(v) for k, v in self.dynamics.items()}
+        if isinstance(geom, HypoidGeometry):
+            return self._checked(lambda: geom.gear_pair(**dyn))
+        return self._checked(lambda: contact_pair(geom, **dyn))
+
+    def tca_arguments(self, pinion_torque: float, flank: str = "drive", resolution: Mapping | None = None) -> dict:
+        """Keyword arguments of :func:`~gearpipe.tca.run.tca` for one load case and flank;
+        ``resolution`` overrides the entry's."""
+        return {"geometry": self.geometry, "pinion_torque": float(pinion_torque), "flank": flank,
+                "modifications": self.modifications, "misalignment": self.misalignment, "compliance": self.compliance,
+                "solver": {**self.resolution, **(resolution or {})}}  # fmt: skip
+
+    def run(self, pinion_torque: float, flank: str = "drive", resolution: Mapping | None = None,
+            out: str | Path | None = None) -> LoadedContact:
+        """Loaded TCA of one load case and flank; writes its contact table to ``out`` (CSV or
+        Parquet) when given. Errors name the entry."""
+        if flank not in FLANKS:
+            raise GearpipeError(f"flank: {flank!r}, expected 'drive' or 'coast'")
+        return self._checked(lambda: tca(**self.tca_arguments(pinion_torque, flank, resolution), out=out))
+
+    def to_json(self) -> str:
+        """Compact JSON of the entry as the config gives it (what :meth:`from_mapping` reads)."""
+        entry = {"type": self.type, **self.geometry, **self.dynamics, **self.compliance,
+                 "modifications": self.modifications, "misalignment": self.misalignment, "resolution": self.resolution}  # fmt: skip
+        return json.dumps(entry, sort_keys=True, separators=(",", ":"))
+
+
+@dataclass(frozen=True)
+class TcaLoadCase:
+    """A load case of a gear pair declared by geometry (``exact.tca_load_cases``).
+
+    Attributes
+    ----------
+    name : str
+    gear_pair : str
+        Key under ``exact.gear_pairs``.
+    pinion_torque : float
+        [N m], on the drive flank and (the pair loaded the other way) on the coast flank.
+    """
+
+    name: str
+    gear_pair: str
+    pinion_torque: float
+
+
+def read_gear_pair_file(path: str | Path) -> TcaGearPair:
+    """A gear pair entry from a YAML or JSON file (one mapping, the keys of an ``exact.gear_pairs`` entry)."""
+    path = Path(path)
+    try:
+        data = yaml.safe_load(path.read_text())  # JSON is YAML
+    except OSError as exc:
+        raise GearpipeError(f"{path}: cannot read ({exc.strerror})") from None
+    except yaml.YAMLError as exc:
+        raise GearpipeError(f"{path}: not valid YAML or JSON ({str(exc).splitlines()[0]})") from None
+    return TcaGearPair.from_mapping(data, str(path))
+
+
+def gear_pair_from_json(text: str, name: str = "--pair") -> TcaGearPair:
+    """A gear pair entry from its JSON (:meth:`TcaGearPair.to_json`)."""
+    try:
+        data = json.loads(text)
+    except ValueError as exc:
+        raise GearpipeError(f"{name}: not valid JSON ({exc})") from None
+    return TcaGearPair.from_mapping(data, name)

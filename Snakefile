@@ -9,6 +9,7 @@ configfile: "config/config.yaml"
 
 
 include: "workflow/rules/common.smk"
+include: "workflow/rules/tca.smk"
 include: "workflow/rules/sweeps.smk"
 include: "workflow/rules/details.smk"
 include: "workflow/rules/figures.smk"

@@ -134,8 +134,8 @@ exact:
     T1000: data/hypoid/T1000.csv
 
   # Gear pairs declared by geometry: gearpipe's own loaded TCA (docs/tca.md) writes their
-  # contact tables (results/exact/tca/NAME_drive.parquet, NAME_coast.parquet) upstream of
-  # condense. Load-case names share one namespace with load_cases above.
+  # contact tables (results/exact/tca/NAME_drive.parquet; NAME_coast.parquet on request)
+  # upstream of condense. Load-case names share one namespace with load_cases above.
   gear_pairs:
     baseline_hypoid:             # the baseline hypoid pair by geometry (docs/tca.md §6)
       type: hypoid

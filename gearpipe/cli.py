@@ -314,7 +314,7 @@ def _tca_gear_pair(args):
     if len(given) != 1:
         raise GearpipeError("give one of --pair JSON, --geometry FILE, or --config FILE with --gear-pair NAME or --load-case NAME")
     if args.pair:
-        return gear_pair_from_json(args.pair), None
+        return gear_pair_from_json(args.pair, args.pair_name or "--pair"), None
     if args.geometry:
         return read_gear_pair_file(args.geometry), None
     if not args.config:
@@ -401,6 +401,7 @@ def build_parser() -> argparse.ArgumentParser:
         p.add_argument("--pair", help=f"{prefix}gear pair by geometry as JSON (the keys of an exact.gear_pairs entry)")
         p.add_argument("--geometry", help=f"{prefix}gear pair by geometry as a YAML or JSON file (the same keys)")
         p.add_argument("--gear-pair", help=f"{prefix}a gear pair under exact.gear_pairs of --config")
+        p.add_argument("--pair-name", help=f"{prefix}name of the --pair gear pair, for messages and titles")
 
     p = sub.add_parser("cases", help="list the studies and cases of a config")
     p.add_argument("--config", default="config/config.yaml")

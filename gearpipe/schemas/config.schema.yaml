@@ -187,8 +187,9 @@ properties:
       tca_load_cases:
         type: object
         description: >
-          Load cases computed by gearpipe's TCA, by name (one namespace with load_cases): each
-          writes results/exact/tca/NAME_drive.parquet and NAME_coast.parquet; the drive table is condensed.
+          Load cases computed by gearpipe's TCA, by name (one namespace with load_cases): the
+          workflow writes results/exact/tca/NAME_drive.parquet and condenses it (NAME_coast.parquet,
+          the coast flank, on request).
         propertyNames: {pattern: "^[A-Za-z][A-Za-z0-9_]*$"}
         additionalProperties:
           type: object

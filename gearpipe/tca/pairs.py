@@ -18,6 +18,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Mapping
 
+import numpy as np
 import yaml
 
 from ..contact import GearPair
@@ -98,6 +99,9 @@ class TcaGearPair:
             return build()
         except GearpipeError as exc:
             raise GearpipeError(f"{self.name}: {exc}") from None
+        except np.linalg.LinAlgError as exc:
+            raise GearpipeError(f"{self.name}: the contact problem has no solution: its compliance matrix is not "
+                                f"positive definite ({exc}; docs/tca.md §2, the Hertz term at large line loads)") from None
         except (TypeError, ValueError) as exc:
             raise GearpipeError(f"{self.name}: bad gear data ({exc})") from None
 

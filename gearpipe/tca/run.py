@@ -77,6 +77,8 @@ def tca(geometry: Mapping, pinion_torque: float, flank: str = "drive", *, modifi
     -------
     LoadedContact
     """
+    if out is not None and Path(out).suffix not in (".csv", ".parquet"):
+        raise GearpipeError(f"out: {out}: expected a .csv or .parquet file name")
     geom = gear_geometry(geometry)
     case = LoadCase(float(pinion_torque), flank, _build(FlankModifications, modifications, "modifications"),
                     _build(Misalignment, misalignment, "misalignment"))  # fmt: skip

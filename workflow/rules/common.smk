@@ -32,6 +32,8 @@ wildcard_constraints:
     detail="[A-Za-z][A-Za-z0-9_.+-]*",
     load_case="[A-Za-z][A-Za-z0-9_]*",
     omega="[0-9]+(\\.[0-9]+)?",
+    flank="drive|coast",
+    gear_pair="[A-Za-z][A-Za-z0-9_]*",
 
 
 def case_spec(wildcards):
@@ -60,9 +62,34 @@ def condensed_arg(paths):
 
 
 def gear_pair_json(wildcards):
+    """The gear pair that condenses a load case, as JSON (``exact.gear_pair`` for a table of
+    one's own TCA program, the declared pair's for a load case of gearpipe's TCA)."""
     import json
+    from dataclasses import asdict
 
+    if wildcards.load_case in WF.tca_load_cases:
+        return json.dumps(asdict(WF.contact_pair(wildcards.load_case)), separators=(",", ":"))
     return json.dumps(config["exact"]["gear_pair"], separators=(",", ":"))
+
+
+def tca_table(load_case, flank="drive"):
+    return f"{RESULTS}/exact/tca/{load_case}_{flank}.parquet"
+
+
+def contact_table(wildcards):
+    """The contact table of a load case: a file of one's own TCA program, or gearpipe's TCA output."""
+    if wildcards.load_case in WF.tca_load_cases:
+        return tca_table(wildcards.load_case)
+    return WF.load_cases[wildcards.load_case]
+
+
+def tca_load_cases_of(gear_pair):
+    return [name for name, c in WF.tca_load_cases.items() if c.gear_pair == gear_pair]
+
+
+def tca_pair_json(wildcards):
+    """The gear pair (by geometry) of a TCA load case, as JSON."""
+    return WF.gear_pairs[WF.tca_load_cases[wildcards.load_case].gear_pair].to_json()
 
 
 def all_outputs():
@@ -71,8 +98,16 @@ def all_outputs():
         out += [f"{RESULTS}/{study}/{fig}.png" for fig in ("frequency_response", "steady_state_map", "impact_map")]
         if WF.studies[study].continuation:
             out += [f"{RESULTS}/{study}/stability/{c.name}.png" for c in WF.studies[study].cases]
-    if any(c.model == "exact" for s in WF.studies.values() for c in s.cases):
+    if any(c.model == "exact" for s in WF.studies.values() for c in s.cases) and WF.load_cases:
         out.append(f"{RESULTS}/exact/mesh_parameters.png")
+    # Gearpipe's TCA: the drive-flank table of every TCA load case that a study to run uses (the
+    # coast tables are targets of their own, results/exact/tca/NAME_coast.parquet), and the
+    # figures of their gear pairs.
+    used = {c.parameters["load_case"] for s in WF.studies.values() for c in s.cases if c.model == "exact"}
+    tca_cases = [name for name in WF.tca_load_cases if name in used]
+    out += [tca_table(name) for name in tca_cases]
+    for pair in dict.fromkeys(WF.tca_load_cases[name].gear_pair for name in tca_cases):
+        out += [f"{RESULTS}/exact/tca/{pair}_{fig}.png" for fig in ("contact_pattern", "mesh_parameters")]
     for name, d in WF.details.items():
         out.append(f"{RESULTS}/details/{name}/time_histories.png")
         out += [f"{RESULTS}/details/{name}/steady_state_omega-{gearpipe.config.omega_text(w)}.png" for w in d.omegas]

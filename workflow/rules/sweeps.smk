@@ -1,7 +1,7 @@
 rule condense:
     """Contact cells of one load case to mesh parameters per roll angle and its Eq. (6) groups."""
     input:
-        lambda w: WF.load_cases[w.load_case],
+        contact_table,
     output:
         condensed=f"{RESULTS}/exact/condensed/{{load_case}}.parquet",
         groups=f"{RESULTS}/exact/condensed/{{load_case}}_groups.parquet",

@@ -1,0 +1,54 @@
+rule tca:
+    """Loaded tooth contact analysis of one load case and flank of a gear pair declared by geometry."""
+    output:
+        tca_table("{load_case}", "{flank}"),
+    params:
+        pair=tca_pair_json,
+        torque=lambda w: WF.tca_load_cases[w.load_case].pinion_torque,
+        name=lambda w: WF.tca_load_cases[w.load_case].gear_pair,
+    log:
+        f"{RESULTS}/logs/tca/{{load_case}}_{{flank}}.log",
+    resources:
+        mem_mb=500,
+        runtime=5,
+    shell:
+        "python -m gearpipe tca --pair {params.pair:q} --pair-name {params.name:q} --torque {params.torque:q}"
+        " --flank {wildcards.flank:q}"
+        " --out {output:q} 2> {log:q}"
+
+
+rule contact_pattern_figure:
+    """Load over the flank and loaded TE of every load case of a gear pair declared by geometry."""
+    input:
+        lambda w: [tca_table(name) for name in tca_load_cases_of(w.gear_pair)],
+    output:
+        report(
+            f"{RESULTS}/exact/tca/{{gear_pair}}_contact_pattern.png",
+            caption="../report/contact_pattern.rst",
+            category="Model",
+            labels={"figure": "contact pattern", "gear pair": "{gear_pair}"},
+        ),
+    params:
+        pair=lambda w: WF.gear_pairs[w.gear_pair].to_json(),
+    log:
+        f"{RESULTS}/logs/figure/{{gear_pair}}_contact_pattern.log",
+    shell:
+        "python -m gearpipe figure contact-pattern {input:q} --pair {params.pair:q} --pair-name {wildcards.gear_pair:q}"
+        " --out {output:q} 2> {log:q}"
+
+
+rule tca_mesh_parameters_figure:
+    """Mesh parameters of the load cases of a gear pair declared by geometry."""
+    input:
+        lambda w: [f"{RESULTS}/exact/condensed/{name}.parquet" for name in tca_load_cases_of(w.gear_pair)],
+    output:
+        report(
+            f"{RESULTS}/exact/tca/{{gear_pair}}_mesh_parameters.png",
+            caption="../report/mesh_parameters.rst",
+            category="Model",
+            labels={"figure": "mesh parameters", "gear pair": "{gear_pair}"},
+        ),
+    log:
+        f"{RESULTS}/logs/figure/{{gear_pair}}_mesh_parameters.log",
+    shell:
+        "python -m gearpipe figure mesh-parameters {input:q} --out {output:q} 2> {log:q}"

@@ -85,12 +85,13 @@ def test_bad_config_is_one_line_error(tmp_path, path, value, message):
     assert message in lines[0]
 
 
-def test_default_config_has_the_six_harmonic_and_three_exact_studies():
+def test_default_config_has_the_six_harmonic_and_four_exact_studies():
     wf = load_config(ROOT / "config" / "config.yaml")
     sizes = {name: len(s.cases) for name, s in wf.studies.items()}
     assert sizes == {"mean_load": 6, "mesh_damping": 10, "stiffness_variation": 8, "rotation_radius_variation": 8,
                      "kinematic_te_variation": 8, "system_parameter": 10,
-                     "exact_mesh_vs_harmonic": 4, "exact_mean_load": 4, "exact_mesh_damping": 4}  # fmt: skip
+                     "exact_mesh_vs_harmonic": 4, "exact_mean_load": 4, "exact_mesh_damping": 4,
+                     "tca_mean_load": 4}  # fmt: skip
     rr = wf.studies["rotation_radius_variation"].cases
     assert all(c.parameters["lga_1"] == c.parameters["lpa_1"] for c in rr)
 

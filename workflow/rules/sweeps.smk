@@ -1,7 +1,7 @@
 rule condense:
     """Contact cells of one load case to mesh parameters per roll angle and its Eq. (6) groups."""
     input:
-        table=lambda w: WF.load_cases[w.load_case],
+        table=contact_table,
         coast=lambda w: [WF.coast_tables[w.load_case]] if w.load_case in WF.coast_tables else [],
     output:
         condensed=f"{RESULTS}/exact/condensed/{{load_case}}.parquet",

@@ -24,6 +24,8 @@ import time
 
 import numpy as np
 
+from timing import median_time
+
 from gearpipe.condense import condense, mesh_groups
 from gearpipe.config import load_config
 from gearpipe.contact import read_contact_table
@@ -33,14 +35,6 @@ from gearpipe.sweep import FrequencyGrid, SolverOptions, sweep
 FREQUENCIES = (0.5, 1.0, 1.5)  # 1.0 has single-sided impacts
 RTOLS = (1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10)
 
-
-def median_time(fn, repeat=5):
-    times = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t0)
-    return statistics.median(times)
 
 
 def exact_case(load_case="T125"):

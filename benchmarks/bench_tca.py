@@ -12,24 +12,15 @@ Run:  python benchmarks/bench_tca.py          (about half a minute)
 
 from __future__ import annotations
 
-import statistics
-import time
-
 import numpy as np
 from scipy.optimize import brentq
+
+from timing import median_time
 
 from gearpipe.tca import load_distribution as ld
 from gearpipe.tca.geometry import GearPairGeometry
 from gearpipe.tca.load_distribution import LoadCase, SolverOptions, loaded_contact
 
-
-def median_time(fn, repeat=5):
-    times = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t0)
-    return statistics.median(times)
 
 
 def solve_by_root_search(C_tooth, hertz, gap, arm, blocks, torque, options):

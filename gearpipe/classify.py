@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 IMPACT_CLASSES = ("none", "single", "double")
-STEADY_STATE_CLASSES = ("period-one", "period-n", "quasi-periodic-or-chaotic", "unbounded")
+STEADY_STATE_CLASSES = ("period-one", "period-n", "quasi-periodic-or-chaotic", "unbounded", "transient")
 
 
 def impact_class(p_min: float) -> str:
@@ -52,11 +52,14 @@ def poincare_period(section: np.ndarray, max_period: int, tol: float) -> int:
     return 0
 
 
-def steady_state_class(period: int, unbounded: bool = False) -> str:
+def steady_state_class(period: int, unbounded: bool = False, transient: bool = False) -> str:
     """``period-one``, ``period-n`` or ``quasi-periodic-or-chaotic`` from a Poincaré period,
-    ``unbounded`` where the response diverged."""
+    ``unbounded`` where the response diverged, ``transient`` where the sweep found the record
+    still leaving an unstable periodic orbit (not a steady state, whatever its section shows)."""
     if unbounded:
         return "unbounded"
+    if transient:
+        return "transient"
     if period == 1:
         return "period-one"
     if period > 1:

@@ -136,7 +136,8 @@ def cmd_map(args) -> None:
     if not frames:
         raise GearpipeError("no sweep tables given")
     study_map = pd.concat(frames, ignore_index=True)
-    study_map["steady_state"] = [steady_state_class(n, s == "unbounded") for n, s in zip(study_map["period"], study_map["status"])]
+    study_map["steady_state"] = [steady_state_class(n, s == "unbounded", a == "transient")
+                                 for n, s, a in zip(study_map["period"], study_map["status"], study_map["attractor"])]
     meta["title"] = args.title or meta["study"]
     meta["cases"] = list(dict.fromkeys(study_map["case"]))
     _write_all([(study_map, args.out, "map", meta)], inputs=args.sweeps)

@@ -28,6 +28,7 @@ STEADY_STATE_MARKERS = {
     ("period-one", "up"): ("+", True), ("period-one", "down"): ("D", False),
     ("period-n", "up"): ("o", True), ("period-n", "down"): ("s", False),
     ("quasi-periodic-or-chaotic", "up"): ("*", True), ("quasi-periodic-or-chaotic", "down"): ("o", False),
+    ("transient", "up"): ("^", True), ("transient", "down"): ("^", False),  # not a steady state: not in the source
 }  # fmt: skip
 IMPACT_NAMES = {"none": "no impact", "single": "single-sided", "double": "double-sided"}
 

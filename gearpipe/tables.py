@@ -46,7 +46,7 @@ COLUMNS: dict[str, tuple[str, str]] = {
                    "or single (p~ < 0: the NLTV model would separate)"),
     "period": ("", "Poincaré period n; 0 when no period up to max_period was found"),
     "status": ("", "ok, or unbounded where the response diverged (statistics NaN)"),
-    "steady_state": ("", "period-one, period-n, quasi-periodic-or-chaotic, or unbounded"),
+    "steady_state": ("", "period-one, period-n, quasi-periodic-or-chaotic, unbounded, or transient (no steady state)"),
     "floquet_max": ("-", "largest modulus of the Floquet multipliers of the period-n state (stable < 1)"),
     "floquet_kind": ("", "kind of that multiplier: real-positive, real-negative or complex"),
     "lyapunov": ("ωn", "largest Lyapunov exponent, per unit t~ (tangent vector burnt in, then record_periods periods)"),

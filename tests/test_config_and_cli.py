@@ -241,3 +241,20 @@ def test_output_into_a_reader_that_stops_early_ends_quietly(tmp_path):
     err = proc.stderr.read().decode()
     assert proc.wait() == 141 and err == "", err
     assert first.startswith(b"mean_load\tTp-0.01\t{")
+
+
+def test_map_calls_a_transient_record_transient_not_periodic(small_tables, tmp_path):
+    # A record the sweep marked `transient` (still leaving an unstable orbit) is no steady state,
+    # so the map must not give it the Poincaré class of its section (issue: unstable states
+    # reported as steady states). Reference: the sweep's own `attractor` column.
+    from gearpipe.tables import read_table, write_table
+
+    sweep = read_table(small_tables / "config_sweep.parquet")
+    meta = sweep.attrs["gearpipe"]
+    sweep.loc[0, "attractor"] = "transient"
+    path = write_table(sweep, tmp_path / "sweep.parquet", "sweep", meta["parameters"])
+    r = gearpipe("map", path, "--out", tmp_path / "map.parquet")
+    assert r.returncode == 0, r.stderr
+    m = pd.read_parquet(tmp_path / "map.parquet")
+    assert m.loc[0, "steady_state"] == "transient" and m.loc[0, "period"] >= 1
+    assert (m.loc[1:, "steady_state"] != "transient").all()

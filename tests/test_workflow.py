@@ -131,7 +131,7 @@ def planned_jobs(output: str) -> dict[str, int]:
 
 def test_configfile_merges_into_the_default_and_run_studies_keeps_only_ones_own(tmp_path):
     # Reference: Snakemake's documented merge of --configfile into the Snakefile's configfile,
-    # and the config's own case list: the default config has 62 cases, this file adds 3.
+    # and the config's own case list: the default config has 66 cases (62 and flank_asymmetry's 4), this file adds 3.
     work = tmp_path
     shutil.copy(ROOT / "Snakefile", work)
     shutil.copytree(ROOT / "workflow", work / "workflow")
@@ -141,7 +141,7 @@ def test_configfile_merges_into_the_default_and_run_studies_keeps_only_ones_own(
             "details": {"mine": {"study": "second_harmonic_te", "case": {"ea_2": 0.1}, "omega": [1.0]}}}  # fmt: skip
     (work / "mine.yaml").write_text(yaml.safe_dump(mine))
     merged = planned_jobs(snakemake(work, "-n", "--configfile", "mine.yaml").stdout)
-    assert merged["sweep"] == 62 + 3 and merged["condense"] == 4 and merged["detail"] == 9 + 1
+    assert merged["sweep"] == 66 + 3 and merged["condense"] == 4 and merged["detail"] == 9 + 1
     (work / "mine.yaml").write_text(yaml.safe_dump({**mine, "run_studies": ["second_harmonic_te"]}))
     r = snakemake(work, "-n", "--configfile", "mine.yaml")
     assert r.returncode == 0, r.stderr

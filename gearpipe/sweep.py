@@ -21,7 +21,7 @@ from .errors import GearpipeError
 from .integrate import (LYAPUNOV_BLOCKS, LYAPUNOV_BURN_IN, MAX_EXTENSIONS, Discretisation, kernel_table, lyapunov_kernel,
                         sweep_kernel, sweep_table)  # fmt: skip
 from .mesh import MeshModel
-from .stability import UNIT_CIRCLE_TOL, shoot
+from .stability import shoot
 
 def _require(ok: bool, message: str) -> None:
     if not ok:

@@ -42,3 +42,23 @@ def exact_case(load_case: str, xi: float | None = None):
     groups = mesh_groups(condensed, pair, float(cells["pinion_torque"].iloc[0]))
     mesh = InterpolatedMeshModel(*(condensed[c].to_numpy() for c in ("theta", "lambda_p_t", "lambda_g_t", "k_t", "e_t")))
     return mesh, GearPairParameters(groups.Tp, groups.xi if xi is None else xi, groups.eta)
+
+
+def workflow_copy(path, config):
+    """A copy of the project's workflow (Snakefile, rules, profiles) in ``path`` with ``config``
+    (a dict, or YAML text as is) as its config/config.yaml; returns ``path``."""
+    import shutil
+    from pathlib import Path
+
+    import yaml
+
+    root = Path(__file__).resolve().parents[1]
+    path = Path(path)
+    path.mkdir(parents=True, exist_ok=True)
+    shutil.copy(root / "Snakefile", path)
+    shutil.copytree(root / "workflow", path / "workflow")
+    shutil.copytree(root / "profiles", path / "profiles")
+    (path / "config").mkdir()
+    text = config if isinstance(config, str) else yaml.safe_dump(config, allow_unicode=True)
+    (path / "config" / "config.yaml").write_text(text, encoding="utf-8")
+    return path

@@ -13,6 +13,7 @@ import yaml
 
 from gearpipe import sample_data as sd
 from gearpipe.errors import GearpipeError
+from conftest import workflow_copy
 from test_config_and_cli import gearpipe, small_config
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -29,13 +30,7 @@ def one_line_error(r, start: str, message: str) -> str:
 
 def workdir(path: Path, config: dict | str) -> Path:
     """A copy of the workflow in ``path`` with ``config`` (a dict, or YAML text as is)."""
-    path.mkdir(parents=True, exist_ok=True)
-    shutil.copy(ROOT / "Snakefile", path)
-    shutil.copytree(ROOT / "workflow", path / "workflow")
-    shutil.copytree(ROOT / "profiles", path / "profiles")
-    (path / "config").mkdir()
-    (path / "config" / "config.yaml").write_text(config if isinstance(config, str) else yaml.safe_dump(config))
-    return path
+    return workflow_copy(path, config)
 
 
 def snakemake(path, *args):

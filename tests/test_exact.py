@@ -12,7 +12,7 @@ import yaml
 from gearpipe.mesh import HarmonicMeshModel, InterpolatedMeshModel, harmonic_truncation
 from gearpipe.sweep import FrequencyGrid, SolverOptions, sweep
 
-from conftest import BASELINE, case
+from conftest import BASELINE, case, workflow_copy
 
 ROOT = Path(__file__).resolve().parents[1]
 TRUE = HarmonicMeshModel.from_parameters({**BASELINE, "ka_2": 0.03, "phik_2": 0.4, "ea_3": 0.1, "phie_3": -0.7})
@@ -81,12 +81,7 @@ def test_exact_workflow_tables_carry_physical_units(tmp_path):
                                           "solver": {"on_divergence": "mark"}, "continuation": True}}  # fmt: skip
     cfg["details"] = {"loads": {"study": "exact_mean_load", "omega": [1.95]}}
     cfg["exact"]["load_cases"] = {k: str(ROOT / v) for k, v in cfg["exact"]["load_cases"].items() if k in ("T125", "T1000")}
-    import shutil
-
-    shutil.copy(ROOT / "Snakefile", tmp_path)
-    shutil.copytree(ROOT / "workflow", tmp_path / "workflow")
-    (tmp_path / "config").mkdir()
-    (tmp_path / "config" / "config.yaml").write_text(yaml.safe_dump(cfg))
+    workflow_copy(tmp_path, cfg)
     r = subprocess.run([sys.executable, "-m", "snakemake", "--cores", "2", "--quiet"], cwd=tmp_path, capture_output=True, text=True)
     assert r.returncode == 0, r.stderr[-3000:]
     res = tmp_path / "results"

@@ -11,6 +11,7 @@ from pathlib import Path
 
 import pytest
 import yaml
+from conftest import workflow_copy
 
 ROOT = Path(__file__).resolve().parents[1]
 CONFIG = {
@@ -23,13 +24,7 @@ CONFIG = {
 
 
 def workdir(path: Path) -> Path:
-    path.mkdir(parents=True, exist_ok=True)
-    shutil.copy(ROOT / "Snakefile", path)
-    shutil.copytree(ROOT / "workflow", path / "workflow")
-    shutil.copytree(ROOT / "profiles", path / "profiles")
-    (path / "config").mkdir()
-    (path / "config" / "config.yaml").write_text(yaml.safe_dump(CONFIG))
-    return path
+    return workflow_copy(path, CONFIG)
 
 
 def snakemake(path, *args, **kwargs):

@@ -2,7 +2,6 @@
 
 import copy
 import json
-import shutil
 import subprocess
 import sys
 from dataclasses import asdict
@@ -21,6 +20,8 @@ from gearpipe.errors import GearpipeError
 from gearpipe.tables import read_metadata
 from gearpipe.tca import GearPairGeometry, tca
 from gearpipe.tca.pairs import TcaGearPair
+
+from conftest import workflow_copy
 
 ROOT = Path(__file__).resolve().parents[1]
 DEFAULT = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
@@ -161,10 +162,7 @@ TINY = {
 def test_tiny_workflow_goes_from_geometry_to_sweeps(tmp_path):
     # Reference: the same table from the CLI, condensed by the CLI with the pair's GearPair:
     # the workflow's condensed table must be the same (its rule only wires files).
-    shutil.copy(ROOT / "Snakefile", tmp_path)
-    shutil.copytree(ROOT / "workflow", tmp_path / "workflow")
-    (tmp_path / "config").mkdir()
-    (tmp_path / "config" / "config.yaml").write_text(yaml.safe_dump(TINY))
+    workflow_copy(tmp_path, TINY)
     r = subprocess.run([sys.executable, "-m", "snakemake", "--cores", "2", "--quiet"], cwd=tmp_path, capture_output=True, text=True)
     assert r.returncode == 0, r.stderr[-3000:]
     res = tmp_path / "results"

@@ -13,6 +13,8 @@ import yaml
 from gearpipe.classify import ATTRACTOR_CLASSES, IMPACT_CLASSES, STEADY_STATE_CLASSES
 from gearpipe.tables import read_metadata
 
+from conftest import workflow_copy
+
 ROOT = Path(__file__).resolve().parents[1]
 
 CONFIG = {
@@ -33,11 +35,7 @@ def snakemake(workdir, *args):
 
 @pytest.fixture(scope="module")
 def workflow_run(tmp_path_factory):
-    work = tmp_path_factory.mktemp("wf")
-    shutil.copy(ROOT / "Snakefile", work)
-    shutil.copytree(ROOT / "workflow", work / "workflow")
-    (work / "config").mkdir()
-    (work / "config" / "config.yaml").write_text(yaml.safe_dump(CONFIG))
+    work = workflow_copy(tmp_path_factory.mktemp("wf"), CONFIG)
     r = snakemake(work, "--cores", "2", "--quiet")
     assert r.returncode == 0, r.stdout + r.stderr
     return work

@@ -18,8 +18,9 @@ the method stays fourth order through impacts (see ``benchmarks/bench_sweep.py``
 
 With two flanks (docs/model.md §4a) back-side contact has its own coefficients, so the
 vector field also jumps at p~ = −1: the same splitting puts that jump on a piece boundary,
-each piece uses the coefficients of its side, and the variational equations get the saltation
-matrix of the crossing. The kernels take the coefficients as one named tuple
+each piece uses the coefficients of its side; the Jacobian of a split step, by central
+differences of the step itself, then holds the saltation matrix of the crossing. The kernels
+take the coefficients as one named tuple
 (:class:`KernelTable`), drive and coast arrays side by side; with one flank both are the same.
 
 :class:`Discretisation` also chooses the steps per period at each frequency: the configured
@@ -298,36 +299,18 @@ def _jump(y, i0, u, t, gap, before, after):
 
 
 @numba.njit(cache=True)
-def _saltation(y, i0, u, t, gap, before, after):
-    """Apply to Φ in y the saltation matrix of a crossing of p~ = −1 from contact side
-    ``before`` to ``after`` at ``u`` half-steps into the step (docs/model.md §4a).
-
-    The acceleration jumps there by Δa when the flanks differ; S = I + [0, Δa]ᵀ[1, 0]/p~'
-    adds Δa/p~' times the first row of Φ to its second. Identity when Δa = 0 (equal flanks).
-    """
-    jump = _jump(y, i0, u, t, gap, before, after)
-    if jump == 0.0 or y[1] == 0.0:
-        return y
-    k = jump / y[1]
-    return (y[0], y[1], y[2], y[3], y[4] + k * y[2], y[5] + k * y[3])
-
-
-@numba.njit(cache=True)
 def _split(y, yn, i0, h, t, gap):
     """Redo the step of length h from table node ``i0`` that went from y to yn (6-tuples
     (p, v, Φ)) across p~ = ±1, in pieces split at every kink crossed.
 
     Each piece lies on one side of a kink and uses the coefficients and f' of that side. The
-    vector field is continuous at p~ = 1, so Φ needs no jump there (the saltation matrix is
-    identity); at p~ = −1 it jumps when the coast flank differs (see :func:`_saltation`).
     A crossing is located on the cubic Hermite interpolant of a step on the side being left.
     For the first crossing that is the unsplit step; where the field jumps, a step straddling
     the jump is only first-order accurate, so that step is redone on the side being left.
 
-    That Φ holds the split points fixed; the monodromy and Lyapunov kernels take the Jacobian
-    of a split step from :func:`_split_jacobian` instead, which lets them move with the state
-    as they do in the map and so includes the saltation too (the Φ returned here is then
-    discarded, so the jump is counted once).
+    Callers use the state only: the monodromy and Lyapunov kernels take the Jacobian of a
+    split step from :func:`_split_jacobian`, which lets the split points move with the state
+    as they do in the map and so holds the saltation at p~ = −1 of the two-flank model.
     """
     per_time = 2.0 / h  # the table index advances by 2 per step
     side = _state(y[0])
@@ -351,10 +334,7 @@ def _split(y, yn, i0, h, t, gap):
         y = _piece(y, i0, u, tau * rest, per_time, t, gap, side)
         u += tau * rest * per_time
         rest -= tau * rest
-        after = 0 if side != 0 else end
-        if level == -1.0:
-            y = _saltation(y, i0, u, t, gap, side, after)
-        side = after
+        side = 0 if side != 0 else end
         yn = _piece(y, i0, u, rest, per_time, t, gap, side)
     return yn
 

@@ -23,14 +23,14 @@ import statistics
 import time
 
 import numpy as np
-
 from timing import median_time
 
-from gearpipe.condense import condense, mesh_groups
 from gearpipe.config import load_config
-from gearpipe.contact import read_contact_table
+from gearpipe.options import FrequencyGrid, SolverOptions
 from gearpipe.reference import dop853_record
-from gearpipe.sweep import FrequencyGrid, SolverOptions, sweep
+from gearpipe.sweep import sweep
+from gearpipe.tca.condense import condense, mesh_groups
+from gearpipe.tca.contact import read_contact_table
 
 FREQUENCIES = (0.5, 1.0, 1.5)  # 1.0 has single-sided impacts
 RTOLS = (1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10)

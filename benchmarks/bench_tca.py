@@ -14,13 +14,11 @@ from __future__ import annotations
 
 import numpy as np
 from scipy.optimize import brentq
-
 from timing import median_time
 
 from gearpipe.tca import load_distribution as ld
 from gearpipe.tca.geometry import GearPairGeometry
 from gearpipe.tca.load_distribution import LoadCase, SolverOptions, loaded_contact
-
 
 
 def solve_by_root_search(C_tooth, hertz, gap, arm, blocks, torque, options):

@@ -163,8 +163,8 @@ def cmd_detail(args) -> None:
         details.append(d)
     meta = {**_case_metadata(spec), "direction": args.direction, "omega": list(args.omega)}
     if exact:  # with physical units: DTE and mesh force
-        from .condense import MeshGroups
         from .steady_state import physical_response
+        from .tca.condense import MeshGroups
 
         groups = MeshGroups(**exact["groups"])
         time_rows = [physical_response(d, mesh, pair, groups) for d in details]
@@ -206,7 +206,7 @@ def cmd_figure(args) -> None:
             raise GearpipeError("figure mesh-parameters takes condensed tables")
         fig = figures.mesh_parameters_figure({t.attrs["gearpipe"]["parameters"]["load_case"]: t for t in tables})
     elif kind == "contact-pattern":
-        from .contact import read_contact_table
+        from .tca.contact import read_contact_table
         from .tca.figures import contact_pattern_of_tables
 
         if not args.tables:
@@ -266,7 +266,7 @@ def cmd_continuation(args) -> None:
 
 def _gear_pair(args):
     from .config import load_config, read_json
-    from .contact import GearPair
+    from .tca.contact import GearPair
 
     if args.pair:
         try:
@@ -286,15 +286,15 @@ def _gear_pair(args):
 def cmd_condense(args) -> None:
     from dataclasses import asdict
 
-    from .condense import condense, mesh_groups
-    from .contact import read_contact_table
+    from .tca.condense import condense, mesh_groups
+    from .tca.contact import read_contact_table
 
     pair = _gear_pair(args)
     cells = read_contact_table(args.table, pair)
     condensed = condense(cells, pair, source=str(args.table))
     groups = mesh_groups(condensed, pair, float(cells["pinion_torque"].iloc[0]))
     if args.coast:  # the coast flank's columns, scaled by the drive flank's means
-        from .condense import with_coast
+        from .tca.condense import with_coast
 
         condensed = with_coast(condensed, read_contact_table(args.coast, pair, flank="coast"), pair, source=str(args.coast))
     _log(f"{args.table}: {len(condensed)} roll angles; Tp~ = {groups.Tp:.4g}, xi = {groups.xi:.4g}, "
@@ -352,7 +352,7 @@ def cmd_tca(args) -> None:
 
 
 def cmd_sample_data(args) -> None:
-    from .sample_data import write_sample_data
+    from .tca.sample_data import write_sample_data
 
     for path in write_sample_data(args.out):
         _log(f"wrote {path}")

@@ -19,13 +19,21 @@ from typing import Any, Mapping
 
 import yaml
 
-from .contact import CONFLICT_MARKERS, GearPair
 from .eom import GearPairParameters
 from .errors import GearpipeError
-from .mesh import (HARMONIC_FAMILIES, MEAN_KEYS, HarmonicMeshModel, InterpolatedMeshModel, MeshModel, TwoFlankMesh,
-                   check_harmonic_order)  # fmt: skip
-from .sweep import FrequencyGrid, SolverOptions, check_job_size
+from .mesh import (
+    HARMONIC_FAMILIES,
+    MEAN_KEYS,
+    HarmonicMeshModel,
+    InterpolatedMeshModel,
+    MeshModel,
+    TwoFlankMesh,
+    check_harmonic_order,  # fmt: skip
+)
+from .options import FrequencyGrid, SolverOptions
+from .sweep import check_job_size
 from .tables import non_finite
+from .tca.contact import CONFLICT_MARKERS, GearPair
 from .tca.pairs import TcaGearPair, TcaLoadCase
 
 SCHEMA_PATH = Path(__file__).parent / "schemas" / "config.schema.yaml"

@@ -26,63 +26,15 @@ from dataclasses import dataclass, field
 import numpy as np
 import pandas as pd
 
+from ._kernels import OK, monodromy_kernel, run_periods
 from .eom import GearPairParameters
-from .errors import GearpipeError
-from .integrate import OK, Discretisation, kernel_table, monodromy_kernel, run_periods
+from .integrate import Discretisation, kernel_table
 from .mesh import MeshModel
+from .options import ContinuationOptions
 from .stability import UNIT_CIRCLE_TOL, multiplier_kind
 
 #: How a branch can end (the ``start_status`` and ``end_status`` columns).
 END_STATUSES = ("grid-end", "closed", "merged", "unbounded", "step-too-small", "diverged", "max-points", "period-doubling")
-
-
-@dataclass(frozen=True)
-class ContinuationOptions:
-    """Step control of the continuation.
-
-    Attributes
-    ----------
-    ds, ds_min, ds_max : float
-        Initial, smallest and largest arclength step in (p~, p~', ω~); where the orbit's
-        (p~, p~') at phase 0 is larger than at the start, the largest step grows in proportion.
-    max_points : int
-        Points per branch at most.
-    tol : float
-        Newton tolerance on the corrector step.
-    max_doublings : int
-        Period-doubling cascades followed to this depth (1: the period-2 branches only).
-    max_turn : float
-        Largest angle [rad] between the tangents of two successive points; a step that turns
-        more is redone at half the length (small steps where the branch bends, as near
-        bifurcations).
-    test_tol : float
-        A test function within this of zero has no sign (see the module docstring).
-    max_amplitude : float
-        A branch is followed until |(p~, p~')| at phase 0 passes this (status ``unbounded``):
-        branches whose amplitude grows without bound toward a parametric resonance.
-    """
-
-    ds: float = 0.02
-    ds_min: float = 1e-6
-    ds_max: float = 0.1
-    max_points: int = 1500
-    tol: float = 1e-9
-    max_doublings: int = 1
-    max_turn: float = 0.25
-    test_tol: float = 1e-6
-    max_amplitude: float = 100.0
-
-    def __post_init__(self):
-        for name in ("ds", "ds_min", "ds_max", "tol", "max_turn", "test_tol", "max_amplitude"):
-            value = getattr(self, name)
-            if not (isinstance(value, (int, float)) and np.isfinite(value) and value > 0):
-                raise GearpipeError(f"continuation {name} must be a finite number > 0, got {value!r}")
-        if not self.ds_min <= self.ds <= self.ds_max:
-            raise GearpipeError(f"continuation steps must satisfy ds_min <= ds <= ds_max, got {self.ds_min}, {self.ds}, {self.ds_max}")
-        for name in ("max_points", "max_doublings"):
-            value = getattr(self, name)
-            if not (isinstance(value, int) and not isinstance(value, bool) and value >= 0):
-                raise GearpipeError(f"continuation {name} must be an integer >= 0, got {value!r}")
 
 
 @dataclass

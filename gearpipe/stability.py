@@ -2,7 +2,7 @@
 
 A period-n state of Eq. (6a) is a fixed point x* of the period-nT map P^n (T = 2π/ω~). The
 monodromy matrix M = dP^n/dx at x* comes from the variational equations integrated alongside
-the state in compiled code (:func:`gearpipe.integrate.monodromy_kernel`); its eigenvalues are
+the state in compiled code (:func:`gearpipe._kernels.monodromy_kernel`); its eigenvalues are
 the Floquet multipliers. The state is stable when all have modulus below 1; a real multiplier
 leaving through +1 is a fold, through −1 a period doubling, a complex pair a Neimark–Sacker
 point.
@@ -14,10 +14,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ._kernels import OK, monodromy_kernel
 from .eom import Eq6aCoefficients, GearPairParameters
-from .integrate import OK, Discretisation, kernel_table, monodromy_kernel
+from .integrate import Discretisation, kernel_table
 from .mesh import MeshModel
-
 
 #: A multiplier counts as outside the unit circle when its modulus exceeds 1 by more than this:
 #: well above the error of the computed multipliers of a converged orbit, and still far below

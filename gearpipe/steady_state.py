@@ -7,13 +7,14 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
+from ._kernels import OK, run_periods
 from .classify import impact_class, poincare_period, steady_state_class
 from .eom import GearPairParameters
 from .errors import GearpipeError
-from .integrate import OK, Discretisation, kernel_table, run_periods
+from .integrate import Discretisation, kernel_table
 from .mesh import MeshModel
+from .options import SolverOptions
 from .spectra import amplitude_spectrum
-from .sweep import SolverOptions
 
 
 @dataclass(frozen=True)
@@ -116,10 +117,9 @@ def physical_response(detail: SteadyStateDetail, mesh: MeshModel, pair: GearPair
     mesh force k_m(θ) b f(p~) + c_m b ωn p~' along the LOA [N], with the case's c_m: from its
     ξ (``pair``), c_m = 2 ζ sqrt(k_mm m_em) with ζ = ξ(1+η) (Eq. 6d with m_em of Eq. 6c); in
     back-side contact e~ and k_m are the coast flank's.
-    ``groups`` is the load case's :class:`gearpipe.condense.MeshGroups`.
+    ``groups`` is the load case's :class:`gearpipe.tca.condense.MeshGroups`.
     """
     from .eom import dead_zone
-
     from .mesh import flanks
 
     df = detail.to_pandas()

@@ -91,7 +91,7 @@ COLUMNS: dict[str, tuple[str, str]] = {
     "lambda_pm": ("m", "mean λp"), "lambda_gm": ("m", "mean λg"), "k_mm": ("N/m", "mean k_m"),
     "m_em": ("kg", "equivalent mass, Eq. (6c)"), "c_m": ("N s/m", "mesh damping 2ζ sqrt(k_mm m_em)"),
     "b": ("m", "backlash half-width"),
-    # contact-cell tables (gearpipe.contact; written by gearpipe tca)
+    # contact-cell tables (gearpipe.tca.contact; written by gearpipe tca)
     "cell": ("", "contact cell index within its roll angle"),
     "rx": ("m", "cell position"), "ry": ("m", "cell position"), "rz": ("m", "cell position"),
     "nx": ("-", "unit normal: direction of the load on the pinion"), "ny": ("-", "unit normal"), "nz": ("-", "unit normal"),

@@ -30,9 +30,9 @@ def exact_case(load_case: str, xi: float | None = None):
 
     import yaml
 
-    from gearpipe.condense import condense, mesh_groups
-    from gearpipe.contact import GearPair, read_contact_table
     from gearpipe.mesh import InterpolatedMeshModel
+    from gearpipe.tca.condense import condense, mesh_groups
+    from gearpipe.tca.contact import GearPair, read_contact_table
 
     root = Path(__file__).resolve().parents[1]
     cfg = yaml.safe_load((root / "config" / "config.yaml").read_text())["exact"]

@@ -6,17 +6,24 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import case
 
-from gearpipe.condense import condense, mesh_groups
+from gearpipe._kernels import (
+    LYAPUNOV_BLOCKS,
+    LYAPUNOV_BURN_IN,
+    _growth,
+    lyapunov_kernel,
+    monodromy_kernel,
+    run_periods,
+)
 from gearpipe.config import load_config
-from gearpipe.contact import read_contact_table
-from gearpipe.integrate import (LYAPUNOV_BLOCKS, LYAPUNOV_BURN_IN, Discretisation, _growth, coefficient_table, kernel_table,
-                                lyapunov_kernel, monodromy_kernel, run_periods)
+from gearpipe.integrate import Discretisation, coefficient_table, kernel_table
+from gearpipe.options import FrequencyGrid, SolverOptions
 from gearpipe.reference import dop853_lyapunov, dop853_record
 from gearpipe.stability import UNIT_CIRCLE_TOL, shoot
-from gearpipe.sweep import FrequencyGrid, SolverOptions, sweep
-
-from conftest import case
+from gearpipe.sweep import sweep
+from gearpipe.tca.condense import condense, mesh_groups
+from gearpipe.tca.contact import read_contact_table
 
 ROOT = Path(__file__).resolve().parents[1]
 CONFIG = load_config(ROOT / "config" / "config.yaml")

@@ -10,11 +10,11 @@ from pathlib import Path
 
 import pytest
 import yaml
-
-from gearpipe import sample_data as sd
-from gearpipe.errors import GearpipeError
 from conftest import workflow_copy
 from test_config_and_cli import gearpipe, small_config
+
+from gearpipe.errors import GearpipeError
+from gearpipe.tca import sample_data as sd
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -104,7 +104,8 @@ def test_aliased_harmonic_is_refused_with_the_limit(tmp_path):
 
     from gearpipe.eom import GearPairParameters, eq6a_coefficients
     from gearpipe.mesh import HarmonicMeshModel
-    from gearpipe.sweep import FrequencyGrid, SolverOptions, frequency_response
+    from gearpipe.options import FrequencyGrid, SolverOptions
+    from gearpipe.sweep import frequency_response
 
     # Why: on the 64 table phases of 32 steps per period, ka_1000 is indistinguishable from ka_24.
     theta = np.pi * np.arange(64) / 32

@@ -9,19 +9,20 @@ import numpy as np
 import pandas as pd
 import pytest
 import yaml
+from conftest import BASELINE, case
 
-from gearpipe.condense import COAST_COLUMNS, condense, mesh_groups, with_coast
+from gearpipe._kernels import run_periods
 from gearpipe.config import check_schema, load_config, parse_config
-from gearpipe.contact import read_contact_table
 from gearpipe.eom import eq6a_coefficients
 from gearpipe.errors import GearpipeError
-from gearpipe.integrate import Discretisation, kernel_table, run_periods
+from gearpipe.integrate import Discretisation, kernel_table
 from gearpipe.mesh import HarmonicMeshModel, TwoFlankMesh
+from gearpipe.options import FrequencyGrid, SolverOptions
 from gearpipe.reference import dop853_flow, dop853_record
 from gearpipe.stability import shoot
-from gearpipe.sweep import FrequencyGrid, SolverOptions, sweep
-
-from conftest import BASELINE, case
+from gearpipe.sweep import sweep
+from gearpipe.tca.condense import COAST_COLUMNS, condense, mesh_groups, with_coast
+from gearpipe.tca.contact import read_contact_table
 
 #: A coast flank unlike the drive one in every term: stiffer on average, other stiffness and
 #: rotation-radius harmonics, another kinematic error.
@@ -214,7 +215,8 @@ def test_harmonic_config_coast_block_defaults_to_the_drive_flank():
 def test_continuation_follows_the_two_flank_orbits(impacting_orbit):
     # Reference: DOP853 split at the switches. Points of the continued period-one branch of
     # the asymmetric pair with back-side contact are periodic orbits of the two-flank equation.
-    from gearpipe.continuation import ContinuationOptions, continue_case
+    from gearpipe.continuation import continue_case
+    from gearpipe.options import ContinuationOptions
 
     _, mesh, pair, orbit = impacting_orbit
     result = continue_case(mesh, pair, 0.75, orbit.state, (0.72, 0.78), ContinuationOptions(max_doublings=0, max_points=60))

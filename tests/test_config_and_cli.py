@@ -169,8 +169,8 @@ def test_bad_exact_study_is_one_line_error(tmp_path, study, message):
 def test_exact_studies_share_one_damping_convention():
     # Reference: Eq. (6d) with m_em of Eq. (6c) gives ξ = ζ/(1+η) for c_m = 2ζ sqrt(k_mm m_em),
     # so the damping study's ζ = 0.03 case is the mean-load study's T125 case exactly.
-    from gearpipe.condense import condense, mesh_groups
-    from gearpipe.contact import read_contact_table
+    from gearpipe.tca.condense import condense, mesh_groups
+    from gearpipe.tca.contact import read_contact_table
 
     wf = load_config(ROOT / "config" / "config.yaml")
     cells = read_contact_table(ROOT / wf.load_cases["T125"], wf.gear_pair)

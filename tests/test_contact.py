@@ -12,10 +12,10 @@ import pandas as pd
 import pytest
 from scipy.spatial.transform import Rotation
 
-from gearpipe.condense import condense, lambda_g, lambda_p, mesh_groups
 from gearpipe.config import load_config
-from gearpipe.contact import Axis, read_contact_table
-from gearpipe import sample_data as sd
+from gearpipe.tca import sample_data as sd
+from gearpipe.tca.condense import condense, lambda_g, lambda_p, mesh_groups
+from gearpipe.tca.contact import Axis, read_contact_table
 
 ROOT = Path(__file__).resolve().parents[1]
 CONFIG = load_config(ROOT / "config" / "config.yaml")

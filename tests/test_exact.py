@@ -8,11 +8,11 @@ import numpy as np
 import pandas as pd
 import pytest
 import yaml
+from conftest import BASELINE, case, workflow_copy
 
 from gearpipe.mesh import HarmonicMeshModel, InterpolatedMeshModel, harmonic_truncation
-from gearpipe.sweep import FrequencyGrid, SolverOptions, sweep
-
-from conftest import BASELINE, case, workflow_copy
+from gearpipe.options import FrequencyGrid, SolverOptions
+from gearpipe.sweep import sweep
 
 ROOT = Path(__file__).resolve().parents[1]
 TRUE = HarmonicMeshModel.from_parameters({**BASELINE, "ka_2": 0.03, "phik_2": 0.4, "ea_3": 0.1, "phie_3": -0.7})
@@ -124,9 +124,9 @@ def test_mesh_phase_is_pinion_teeth_times_roll_angle_wherever_the_table_starts()
     # Reference: periodicity of the mesh. The contact state at roll angle φ + 2π/N_p is that at
     # φ, so a table that starts 5 roll steps later (the first rows moved one cycle on) describes
     # the same gear pair and must give the same mesh model at the same mesh phase θ = N_p φ.
-    from gearpipe.condense import condense
     from gearpipe.config import load_config
-    from gearpipe.contact import read_contact_table
+    from gearpipe.tca.condense import condense
+    from gearpipe.tca.contact import read_contact_table
 
     wf = load_config(ROOT / "config" / "config.yaml")
     cells = read_contact_table(ROOT / "data" / "hypoid" / "T500.csv", wf.gear_pair)
@@ -149,9 +149,9 @@ def test_mesh_phase_is_pinion_teeth_times_roll_angle_wherever_the_table_starts()
 def test_physical_mesh_force_uses_the_cases_damping_even_when_the_load_case_has_none():
     # Reference: Eq. (6d) solved for c_m with physical inertias: c_m = 2 I_p ωn ξ / λpm². The
     # load case's own ζ is 0 (c_m = 0 in its groups); the case runs at ξ = 0.03.
-    from gearpipe.condense import MeshGroups
     from gearpipe.eom import GearPairParameters, dead_zone
     from gearpipe.steady_state import SteadyStateDetail, physical_response
+    from gearpipe.tca.condense import MeshGroups
 
     I_p, I_g, lpm, lgm, k_mm, b = 0.002, 0.05, 0.036, 0.155, 3.0e8, 1e-5
     m_em = 1 / (lpm**2 / I_p + lgm**2 / I_g)

@@ -2,11 +2,11 @@
 
 import numpy as np
 import pytest
-
-from gearpipe.reference import dop853_record
-from gearpipe.sweep import FrequencyGrid, SolverOptions, sweep
-
 from conftest import case
+
+from gearpipe.options import FrequencyGrid, SolverOptions
+from gearpipe.reference import dop853_record
+from gearpipe.sweep import sweep
 
 
 def linear_amplitude(omega, ea, xi, eta):

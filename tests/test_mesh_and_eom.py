@@ -4,12 +4,11 @@ import math
 
 import numpy as np
 import pytest
+from conftest import BASELINE
 
 from gearpipe.eom import GearPairParameters, dead_zone, eq6a_coefficients
 from gearpipe.errors import GearpipeError
 from gearpipe.mesh import HarmonicMeshModel, MeshModel
-
-from conftest import BASELINE
 
 
 def test_harmonic_second_derivative_matches_finite_differences():

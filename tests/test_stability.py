@@ -2,12 +2,13 @@
 
 import numpy as np
 import pytest
-
-from gearpipe.integrate import Discretisation, coefficient_table, kernel_table, monodromy_kernel, run_periods
-from gearpipe.stability import UNIT_CIRCLE_TOL, shoot
-from gearpipe.sweep import FrequencyGrid, SolverOptions, sweep
-
 from conftest import case, exact_case
+
+from gearpipe._kernels import monodromy_kernel, run_periods
+from gearpipe.integrate import Discretisation, coefficient_table, kernel_table
+from gearpipe.options import FrequencyGrid, SolverOptions
+from gearpipe.stability import UNIT_CIRCLE_TOL, shoot
+from gearpipe.sweep import sweep
 
 GRID = FrequencyGrid().values()
 
@@ -306,7 +307,8 @@ def test_period_two_branch_of_a_linear_stretch_has_no_rounding_folds():
 def test_already_followed_uses_the_step_of_the_options_in_use():
     # Reference: the distance between the start of a branch and a branch followed before
     # (0.03), against half the largest step of the options used.
-    from gearpipe.continuation import Branch, ContinuationOptions, _already_followed
+    from gearpipe.continuation import Branch, _already_followed
+    from gearpipe.options import ContinuationOptions
 
     old = Branch(2, omega=[1.0, 1.1], state=[np.zeros(2), np.zeros(2)])
     child = Branch(2, omega=[1.0], state=[np.array([0.03, 0.0])])
@@ -328,7 +330,8 @@ def test_a_period_two_branch_growing_without_bound_ends_unbounded():
     # grow in amplitude without bound (double-sided impacts ever larger). They end, with status
     # unbounded, once |(p~, p~')| passes max_amplitude (they used to run to max_points).
     # Reference: DOP853 returns the last, large orbit to itself after two periods, not one.
-    from gearpipe.continuation import ContinuationOptions, continue_case
+    from gearpipe.continuation import continue_case
+    from gearpipe.options import ContinuationOptions
 
     mesh, pair = exact_case("T200")
     lo, hi = 1.6, 2.15

@@ -2,14 +2,14 @@
 
 import numpy as np
 import pytest
+from conftest import case
 from scipy.integrate import solve_ivp
 
 from gearpipe.eom import eq6a_rhs
 from gearpipe.errors import GearpipeError
+from gearpipe.options import FrequencyGrid, SolverOptions
 from gearpipe.steady_state import steady_state_detail
-from gearpipe.sweep import FrequencyGrid, SolverOptions, frequency_response, sweep
-
-from conftest import case
+from gearpipe.sweep import frequency_response, sweep
 
 SHORT = FrequencyGrid(0.9, 1.0, 0.0125)
 

@@ -7,8 +7,15 @@ import pytest
 from scipy.integrate import quad
 
 from gearpipe.errors import GearpipeError
-from gearpipe.tca.compliance import (ComplianceOptions, Material, face_coupling, foundation_compliance,
-                                     hertz_compliance, tooth_compliance, tooth_section)  # fmt: skip
+from gearpipe.tca.compliance import (
+    ComplianceOptions,
+    Material,
+    face_coupling,
+    foundation_compliance,
+    hertz_compliance,  # fmt: skip
+    tooth_compliance,
+    tooth_section,
+)
 from gearpipe.tca.geometry import GearPairGeometry
 
 SPUR = GearPairGeometry(20, 40, 3e-3)

@@ -3,7 +3,13 @@
 import numpy as np
 import pytest
 
-from gearpipe.tca import FlankModifications, GearPairGeometry, LoadCase, SolverOptions, loaded_contact
+from gearpipe.tca import (
+    FlankModifications,
+    GearPairGeometry,
+    LoadCase,
+    SolverOptions,
+    loaded_contact,
+)
 from gearpipe.tca.figures import contact_pattern, contact_pattern_figure, save_figure
 
 SPUR = GearPairGeometry(20, 40, 3e-3)

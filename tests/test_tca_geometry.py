@@ -6,8 +6,14 @@ import numpy as np
 import pytest
 
 from gearpipe.errors import GearpipeError
-from gearpipe.tca.geometry import (FlankModifications, GearPairGeometry, Misalignment, contact_grid, involute,
-                                   separation)  # fmt: skip
+from gearpipe.tca.geometry import (
+    FlankModifications,
+    GearPairGeometry,
+    Misalignment,
+    contact_grid,
+    involute,
+    separation,  # fmt: skip
+)
 
 SPUR = GearPairGeometry(20, 40, 3e-3)
 

@@ -5,12 +5,17 @@ import math
 import numpy as np
 import pytest
 
-from gearpipe.condense import condense, mesh_groups
-from gearpipe.contact import Axis, read_contact_table
 from gearpipe.errors import GearpipeError
-from gearpipe.sample_data import HYPOID_MEAN_POINT, HYPOID_PAIR, write_csv
-from gearpipe.tca.hypoid import BASELINE_EASE_OFF, HypoidGeometry, baseline_hypoid, hypoid_contact
+from gearpipe.tca.condense import condense, mesh_groups
+from gearpipe.tca.contact import Axis, read_contact_table
+from gearpipe.tca.hypoid import (
+    BASELINE_EASE_OFF,
+    HypoidGeometry,
+    baseline_hypoid,
+    hypoid_contact,
+)
 from gearpipe.tca.load_distribution import LoadCase, SolverOptions
+from gearpipe.tca.sample_data import HYPOID_MEAN_POINT, HYPOID_PAIR, write_csv
 
 HYPOID = baseline_hypoid(HYPOID_PAIR.pinion_axis, HYPOID_PAIR.gear_axis, HYPOID_MEAN_POINT)
 SOLVER = SolverOptions(roll_angles=16, face_cells=12)

@@ -6,12 +6,21 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from gearpipe.condense import condense
-from gearpipe.contact import read_contact_table
-from gearpipe.sample_data import write_csv
-from gearpipe.tca.compliance import ComplianceOptions, hertz_compliance, tooth_compliance
+from gearpipe.tca.compliance import (
+    ComplianceOptions,
+    hertz_compliance,
+    tooth_compliance,
+)
+from gearpipe.tca.condense import condense
+from gearpipe.tca.contact import read_contact_table
 from gearpipe.tca.geometry import FlankModifications, GearPairGeometry, Misalignment
-from gearpipe.tca.load_distribution import LoadCase, SolverOptions, contact_pair, loaded_contact
+from gearpipe.tca.load_distribution import (
+    LoadCase,
+    SolverOptions,
+    contact_pair,
+    loaded_contact,
+)
+from gearpipe.tca.sample_data import write_csv
 
 SPUR = GearPairGeometry(20, 40, 3e-3)
 COARSE = SolverOptions(roll_angles=32, face_cells=6)

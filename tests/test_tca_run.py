@@ -4,10 +4,10 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from gearpipe.condense import condense
-from gearpipe.contact import read_contact_table
 from gearpipe.errors import GearpipeError
 from gearpipe.tca import GearPairGeometry, contact_pair, tca
+from gearpipe.tca.condense import condense
+from gearpipe.tca.contact import read_contact_table
 
 GEOMETRY = {"pinion_teeth": 20, "gear_teeth": 40, "normal_module": 3e-3, "helix_angle": 10.0, "face_width": 20e-3}
 SOLVER = {"roll_angles": 16, "face_cells": 8}
@@ -53,10 +53,10 @@ def test_bad_input_is_one_line_naming_the_parameter(kwargs, message):
 def test_tca_of_the_baseline_hypoid_from_the_config(tmp_path):
     # Reference: the config's gear pair (axes) condenses the table; conjugacy gives
     # λgm/λpm = N_g/N_p = 4.3 (Wang, Lim & Li 2007).
-    from gearpipe.sample_data import HYPOID_MEAN_POINT, HYPOID_PAIR
+    from pathlib import Path
 
     from gearpipe.config import load_config
-    from pathlib import Path
+    from gearpipe.tca.sample_data import HYPOID_MEAN_POINT, HYPOID_PAIR
 
     pair = load_config(Path(__file__).resolve().parents[1] / "config" / "config.yaml").gear_pair
     axes = {name: {"point": list(getattr(pair, name).point), "direction": list(getattr(pair, name).direction)}

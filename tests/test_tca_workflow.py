@@ -11,17 +11,16 @@ import numpy as np
 import pandas as pd
 import pytest
 import yaml
+from conftest import workflow_copy
 
 from gearpipe.cli import main
-from gearpipe.condense import condense
 from gearpipe.config import load_config
-from gearpipe.contact import read_contact_table
 from gearpipe.errors import GearpipeError
 from gearpipe.tables import read_metadata
 from gearpipe.tca import GearPairGeometry, tca
+from gearpipe.tca.condense import condense
+from gearpipe.tca.contact import read_contact_table
 from gearpipe.tca.pairs import TcaGearPair
-
-from conftest import workflow_copy
 
 ROOT = Path(__file__).resolve().parents[1]
 DEFAULT = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())

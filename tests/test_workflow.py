@@ -9,11 +9,10 @@ from pathlib import Path
 import pandas as pd
 import pytest
 import yaml
+from conftest import workflow_copy
 
 from gearpipe.classify import ATTRACTOR_CLASSES, IMPACT_CLASSES, STEADY_STATE_CLASSES
 from gearpipe.tables import read_metadata
-
-from conftest import workflow_copy
 
 ROOT = Path(__file__).resolve().parents[1]
 

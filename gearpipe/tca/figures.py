@@ -4,14 +4,13 @@ from __future__ import annotations
 
 from typing import Mapping, Sequence
 
+import matplotlib.pyplot as plt  # noqa: E402 - after the backend is set
 import numpy as np
 import pandas as pd
 
-from ..figures import save_figure  # noqa: F401 - sets the Agg backend; re-exported for callers
 from ..errors import GearpipeError
+from ..figures import save_figure  # noqa: F401 - sets the Agg backend; re-exported for callers
 from .load_distribution import LoadedContact
-
-import matplotlib.pyplot as plt  # noqa: E402 - after the backend is set
 
 
 def contact_pattern(result: LoadedContact) -> pd.DataFrame:
@@ -75,7 +74,7 @@ def contact_pattern_of_tables(pair, tables: Sequence[pd.DataFrame], names: Seque
     ----------
     pair : gearpipe.tca.pairs.TcaGearPair
     tables : sequence of DataFrame
-        Contact tables as :func:`gearpipe.contact.read_contact_table` returns them.
+        Contact tables as :func:`gearpipe.tca.contact.read_contact_table` returns them.
     names : sequence of str, optional
         Their file names, for error messages.
 

@@ -16,11 +16,17 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..contact import Axis, GearPair
 from ..errors import GearpipeError
 from .compliance import ComplianceOptions
+from .contact import Axis, GearPair
 from .geometry import FlankModifications, GearPairGeometry
-from .load_distribution import LoadCase, LoadedContact, Placement, SolverOptions, loaded_contact
+from .load_distribution import (
+    LoadCase,
+    LoadedContact,
+    Placement,
+    SolverOptions,
+    loaded_contact,
+)
 
 
 def _unit(v):

@@ -23,10 +23,23 @@ import pandas as pd
 from scipy.linalg import cho_factor, cho_solve, solve_triangular
 from scipy.optimize import nnls
 
-from ..contact import Axis, GearPair
 from ..errors import GearpipeError
-from .compliance import ComplianceOptions, coupling_length, face_coupling, hertz_compliance, tooth_compliance
-from .geometry import FlankModifications, GearPairGeometry, Misalignment, contact_grid, plane_of_action_frame, separation
+from .compliance import (
+    ComplianceOptions,
+    coupling_length,
+    face_coupling,
+    hertz_compliance,
+    tooth_compliance,
+)
+from .contact import Axis, GearPair
+from .geometry import (
+    FlankModifications,
+    GearPairGeometry,
+    Misalignment,
+    contact_grid,
+    plane_of_action_frame,
+    separation,
+)
 
 TABLE_COLUMNS = ["roll_angle", "cell", "rx", "ry", "rz", "nx", "ny", "nz", "f", "e_loaded", "e_unloaded", "pinion_torque"]
 FLANKS = ("drive", "coast")
@@ -166,7 +179,7 @@ class LoadedContact:
     per_roll_angle: pd.DataFrame = field(repr=False)
 
     def to_pandas(self) -> pd.DataFrame:
-        """The contact-cell table in the format :func:`gearpipe.contact.read_contact_table` reads
+        """The contact-cell table in the format :func:`gearpipe.tca.contact.read_contact_table` reads
         (its columns plus ``flank``)."""
         return self.cells[TABLE_COLUMNS + ["flank"]].copy()
 
@@ -289,7 +302,7 @@ def loaded_contact(geom: GearPairGeometry, load_case: LoadCase, compliance: Comp
 
 def contact_pair(geom: GearPairGeometry, pinion_inertia: float, gear_inertia: float, backlash: float,
                  damping_ratio: float) -> GearPair:
-    """The :class:`~gearpipe.contact.GearPair` in the frame of the tables this module writes:
+    """The :class:`~gearpipe.tca.contact.GearPair` in the frame of the tables this module writes:
     pinion axis z through the origin, gear axis z through (a, 0, 0)."""
     a = geom.operating_centre_distance
     return GearPair(geom.pinion_teeth, geom.gear_teeth, pinion_inertia, gear_inertia, backlash, damping_ratio,

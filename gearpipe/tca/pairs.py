@@ -1,6 +1,6 @@
 """Gear pairs declared by geometry (the config's ``exact.gear_pairs``) and their load cases
 (``exact.tca_load_cases``): from a config entry to the :func:`~gearpipe.tca.run.tca` call that
-writes its contact tables, and to the :class:`~gearpipe.contact.GearPair` that condenses them.
+writes its contact tables, and to the :class:`~gearpipe.tca.contact.GearPair` that condenses them.
 
 An entry is one flat mapping: ``type`` (``involute`` or ``hypoid``), the geometry fields of
 :class:`~gearpipe.tca.geometry.GearPairGeometry` or
@@ -21,8 +21,8 @@ from typing import Mapping
 import numpy as np
 import yaml
 
-from ..contact import GearPair
 from ..errors import GearpipeError
+from .contact import GearPair
 from .hypoid import HypoidGeometry
 from .load_distribution import FLANKS, LoadedContact, contact_pair
 from .run import gear_geometry, tca

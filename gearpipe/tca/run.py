@@ -7,14 +7,14 @@ from dataclasses import fields
 from pathlib import Path
 from typing import Mapping
 
-from ..contact import Axis
 from ..errors import GearpipeError
-from ..sample_data import write_csv
 from ..tables import write_table
 from .compliance import ComplianceOptions, Material
+from .contact import Axis
 from .geometry import FlankModifications, GearPairGeometry, Misalignment
 from .hypoid import HypoidGeometry, hypoid_contact
 from .load_distribution import LoadCase, LoadedContact, SolverOptions, loaded_contact
+from .sample_data import write_csv
 
 
 def _build(cls, data: Mapping | None, what: str):

@@ -10,8 +10,8 @@ from dataclasses import asdict, dataclass
 import numpy as np
 import pandas as pd
 
+from ..errors import GearpipeError
 from .contact import GearPair
-from .errors import GearpipeError
 
 #: Eq. (23) divides by F_y and F_x; below this fraction of F_total its audit mesh point is NaN.
 MIN_FORCE_FRACTION = 1e-3

@@ -36,7 +36,7 @@ from typing import Mapping
 import numpy as np
 import pandas as pd
 
-from .errors import GearpipeError
+from ..errors import GearpipeError
 
 CONTACT_COLUMNS = {
     "roll_angle": "rad", "cell": "", "rx": "m", "ry": "m", "rz": "m", "nx": "-", "ny": "-", "nz": "-",
@@ -256,7 +256,7 @@ def _check_torque_balance(df: pd.DataFrame, pair: GearPair, path: Path, either_s
     pinion axis equals ``pinion_torque`` within :data:`TORQUE_TOLERANCE`. Otherwise positions,
     loads or torque are in other units or signs than documented, and every Eq. (6) group would
     be wrong. With ``either_sign`` (a coast-flank table, whose normals may point along the load
-    on the pinion or along the reversed force on the gear: gearpipe.condense.with_coast) the
+    on the pinion or along the reversed force on the gear: gearpipe.tca.condense.with_coast) the
     moment may be −``pinion_torque`` instead, with one sign for the whole table."""
     j, a = np.asarray(pair.pinion_axis.direction), np.asarray(pair.pinion_axis.point)
     r = df[["rx", "ry", "rz"]].to_numpy() - a
@@ -275,7 +275,7 @@ def _check_torque_balance(df: pd.DataFrame, pair: GearPair, path: Path, either_s
 
 def read_contact_table(path: str | Path, pair: GearPair, normal_tol: float = 1e-6, flank: str = "drive") -> pd.DataFrame:
     """Read and check a contact-cell table; rows sorted by roll angle and cell. A ``flank="coast"``
-    table may have its normals either way round (see :func:`gearpipe.condense.with_coast`), so
+    table may have its normals either way round (see :func:`gearpipe.tca.condense.with_coast`), so
     its cell forces may carry the pinion torque with either sign.
 
     Raises

@@ -1,0 +1,489 @@
+"""Compiled kernels of the fixed-step integrator (private: use :mod:`gearpipe.integrate`).
+
+The method is described in :mod:`gearpipe.integrate`. The kernels take the coefficients as
+one named tuple (:class:`KernelTable`, :class:`SweepTable`), built by
+:func:`gearpipe.integrate.kernel_table` and :func:`gearpipe.integrate.sweep_table`.
+"""
+
+from __future__ import annotations
+
+from collections import namedtuple
+
+import numba
+import numpy as np
+
+from .eom import restoring_force
+
+#: Status codes returned by the compiled kernels.
+OK, DIVERGED = 0, 1
+#: Extra transients a frequency gets while its recorded rms keeps growing.
+MAX_EXTENSIONS = 3
+#: Periods a tangent vector is integrated before the Lyapunov average starts, so that it has
+#: turned into the most expanding direction (a start at (1, 0) biases short averages).
+LYAPUNOV_BURN_IN = 32
+#: Blocks of the Lyapunov average whose spread gives its standard error.
+LYAPUNOV_BLOCKS = 8
+
+
+
+#: Coefficients of Eq. (6a) at one frequency as the kernels take them: damping c, stiffness s
+#: and excitation q on the ``nodes`` table nodes of the drive flank, followed by those of
+#: back-side contact (index + ``nodes``). One array per coefficient keeps the loops' live
+#: values as few as with one flank.
+KernelTable = namedtuple("KernelTable", ["damping", "stiffness", "q", "nodes"])
+#: The same for a run of frequencies: ``excitation[i]`` is q at the i-th.
+SweepTable = namedtuple("SweepTable", ["damping", "stiffness", "excitation", "nodes"])
+
+
+@numba.njit(cache=True, inline="always")
+def _state(p):
+    """Contact state: 1 drive side, 0 separated, -1 back side."""
+    if p >= 1.0:
+        return 1
+    if p <= -1.0:
+        return -1
+    return 0
+
+
+@numba.njit(cache=True, inline="always")
+def _within(table, i0, u, nodes, offset):
+    """Coefficient at ``u`` half-steps into the step from table node ``i0`` (0 ≤ u ≤ 2), of the
+    flank whose values start at ``offset`` in ``table`` (``nodes`` values per flank).
+
+    The quadratic through the values at the step's start, middle and end: it uses no node
+    outside the step, so a kink of the mesh model at a step boundary does not reach in.
+    """
+    a = table[offset + i0]
+    b = table[offset + i0 + 1]
+    c = table[offset + (i0 + 2) % nodes]
+    return 0.5 * (u - 1.0) * (u - 2.0) * a - u * (u - 2.0) * b + 0.5 * u * (u - 1.0) * c
+
+
+@numba.njit(cache=True, inline="always")
+def _slope(p, gap):
+    """f'(p~): 0 inside the dead zone, 1 in contact (and everywhere for the LTV model)."""
+    return 1.0 if (gap == 0.0 or p >= 1.0 or p <= -1.0) else 0.0
+
+
+@numba.njit(cache=True, inline="always")
+def _node(t, i, p, gap):
+    """Damping, stiffness and excitation at table node ``i`` on the contact side of p~."""
+    # Both flanks are loaded and one is picked: the loads then do not wait for p~ (a load from
+    # an index that depends on p~ puts its latency on the RK stages' critical path).
+    j = i + t.nodes
+    back = gap != 0.0 and p <= -1.0
+    c = t.damping[j] if back else t.damping[i]
+    s = t.stiffness[j] if back else t.stiffness[i]
+    q = t.q[j] if back else t.q[i]
+    return c, s, q
+
+
+#: ``side`` argument of the piecewise kernels: take the contact side from p~ at each stage.
+FROM_STATE = 2
+
+
+@numba.njit(cache=True, inline="always")
+def _rates(p, v, a, b, c, d, i0, u, t, gap, side):
+    """Rates of the state (p, v) and of Φ = [[a, b], [c, d]], dΦ/dt = J Φ with
+    J = [[0, 1], [−s f', −c]]. Coefficients and f' are those of contact side ``side`` (1, 0, −1:
+    a piece of a split step) or, for FROM_STATE, of the side of p."""
+    if side == FROM_STATE:
+        side = _state(p) if gap != 0.0 else 1
+    off = t.nodes if side == -1 else 0
+    cc = _within(t.damping, i0, u, t.nodes, off)
+    s = _within(t.stiffness, i0, u, t.nodes, off)
+    k = s * (0.0 if side == 0 else 1.0)
+    return (v, _within(t.q, i0, u, t.nodes, off) - cc * v - s * restoring_force(p, gap), c, d, -k * a - cc * c, -k * b - cc * d)
+
+
+@numba.njit(cache=True)
+def _piece(y, i0, u0, dt, per_time, t, gap, side):
+    """One RK4 step of length ``dt`` of y = (p, v, a, b, c, d) from ``u0`` half-steps into the
+    step from table node ``i0`` (``per_time`` half-steps per unit t~). Tuples, no allocation."""
+    um = u0 + 0.5 * dt * per_time
+    u1 = u0 + dt * per_time
+    k1 = _rates(y[0], y[1], y[2], y[3], y[4], y[5], i0, u0, t, gap, side)
+    h2 = 0.5 * dt
+    k2 = _rates(y[0] + h2 * k1[0], y[1] + h2 * k1[1], y[2] + h2 * k1[2], y[3] + h2 * k1[3], y[4] + h2 * k1[4],
+                y[5] + h2 * k1[5], i0, um, t, gap, side)  # fmt: skip
+    k3 = _rates(y[0] + h2 * k2[0], y[1] + h2 * k2[1], y[2] + h2 * k2[2], y[3] + h2 * k2[3], y[4] + h2 * k2[4],
+                y[5] + h2 * k2[5], i0, um, t, gap, side)  # fmt: skip
+    k4 = _rates(y[0] + dt * k3[0], y[1] + dt * k3[1], y[2] + dt * k3[2], y[3] + dt * k3[3], y[4] + dt * k3[4],
+                y[5] + dt * k3[5], i0, u1, t, gap, side)  # fmt: skip
+    w = dt / 6.0
+    return (y[0] + w * (k1[0] + 2.0 * k2[0] + 2.0 * k3[0] + k4[0]), y[1] + w * (k1[1] + 2.0 * k2[1] + 2.0 * k3[1] + k4[1]),
+            y[2] + w * (k1[2] + 2.0 * k2[2] + 2.0 * k3[2] + k4[2]), y[3] + w * (k1[3] + 2.0 * k2[3] + 2.0 * k3[3] + k4[3]),
+            y[4] + w * (k1[4] + 2.0 * k2[4] + 2.0 * k3[4] + k4[4]), y[5] + w * (k1[5] + 2.0 * k2[5] + 2.0 * k3[5] + k4[5]))  # fmt: skip
+
+
+@numba.njit(cache=True)
+def _crossing_fraction(p0, v0, p1, v1, h, level):
+    """Fraction τ in (0, 1) of a step where the cubic Hermite interpolant of p~ meets ``level``."""
+    # Hermite cubic in τ: p(τ) = p0 h00 + h v0 h10 + p1 h01 + h v1 h11; solve by safeguarded Newton.
+    lo, hi = 0.0, 1.0
+    g0 = p0 - level
+    tau = g0 / (g0 - (p1 - level))
+    for _ in range(30):
+        t2 = tau * tau
+        t3 = t2 * tau
+        g = (2 * t3 - 3 * t2 + 1) * p0 + (t3 - 2 * t2 + tau) * h * v0 + (-2 * t3 + 3 * t2) * p1 + (t3 - t2) * h * v1 - level
+        dg = (6 * t2 - 6 * tau) * p0 + (3 * t2 - 4 * tau + 1) * h * v0 + (-6 * t2 + 6 * tau) * p1 + (3 * t2 - 2 * tau) * h * v1
+        if (g < 0.0) == (g0 < 0.0):
+            lo = tau
+        else:
+            hi = tau
+        step = g / dg if dg != 0.0 else 0.0
+        new = tau - step
+        if not (lo < new < hi):
+            new = 0.5 * (lo + hi)
+        if abs(new - tau) < 1e-14:
+            return new
+        tau = new
+    return tau
+
+
+@numba.njit(cache=True, inline="always")
+def _rk4_on_nodes(p, v, i0, i1, i2, h, t, gap):
+    """One RK4 step of length ``h`` whose stages fall on table nodes i0, i1 (midpoint), i2;
+    each stage takes the coefficients of its own contact side."""
+    c, s, q = _node(t, i0, p, gap)
+    a1 = q - c * v - s * restoring_force(p, gap)
+    v2 = v + 0.5 * h * a1
+    p2 = p + 0.5 * h * v
+    c, s, q = _node(t, i1, p2, gap)
+    a2 = q - c * v2 - s * restoring_force(p2, gap)
+    v3 = v + 0.5 * h * a2
+    p3 = p + 0.5 * h * v2
+    c, s, q = _node(t, i1, p3, gap)
+    a3 = q - c * v3 - s * restoring_force(p3, gap)
+    v4 = v + h * a3
+    p4 = p + h * v3
+    c, s, q = _node(t, i2, p4, gap)
+    a4 = q - c * v4 - s * restoring_force(p4, gap)
+    # A single return: several return points in an inlined function cost a factor 2 here.
+    return p + h / 6.0 * (v + 2.0 * v2 + 2.0 * v3 + v4), v + h / 6.0 * (a1 + 2.0 * a2 + 2.0 * a3 + a4)
+
+
+@numba.njit(cache=True, inline="always")
+def _crossed(p, pn):
+    """True when a step from p~ to pn changes contact state (crosses p~ = 1 or −1)."""
+    return (p >= 1.0) != (pn >= 1.0) or (p <= -1.0) != (pn <= -1.0)
+
+
+#: Pieces a split step is cut into at most: drive side, gap, back side, and a way back.
+MAX_PIECES = 4
+
+
+@numba.njit(cache=True, inline="always")
+def _jump(y, i0, u, t, gap, before, after):
+    """Jump Δa of p~'' at state y, ``u`` half-steps into the step, from contact side ``before``
+    to ``after``: nonzero only across p~ = −1 when the flanks differ (docs/model.md §4a)."""
+    return _rates(y[0], y[1], 0.0, 0.0, 0.0, 0.0, i0, u, t, gap, after)[1] - \
+        _rates(y[0], y[1], 0.0, 0.0, 0.0, 0.0, i0, u, t, gap, before)[1]
+
+
+@numba.njit(cache=True)
+def _split(y, yn, i0, h, t, gap):
+    """Redo the step of length h from table node ``i0`` that went from y to yn (6-tuples
+    (p, v, Φ)) across p~ = ±1, in pieces split at every kink crossed.
+
+    Each piece lies on one side of a kink and uses the coefficients and f' of that side. The
+    A crossing is located on the cubic Hermite interpolant of a step on the side being left.
+    For the first crossing that is the unsplit step; where the field jumps, a step straddling
+    the jump is only first-order accurate, so that step is redone on the side being left.
+
+    Callers use the state only: the monodromy and Lyapunov kernels take the Jacobian of a
+    split step from :func:`_split_jacobian`, which lets the split points move with the state
+    as they do in the map and so holds the saltation at p~ = −1 of the two-flank model.
+    """
+    per_time = 2.0 / h  # the table index advances by 2 per step
+    side = _state(y[0])
+    u = 0.0
+    rest = h
+    first = True
+    for _ in range(MAX_PIECES - 1):
+        end = _state(yn[0])
+        if end == side:
+            break
+        level = float(side if side != 0 else end)  # leaving contact, or entering it
+        if first and level == -1.0 and _jump(y, i0, u, t, gap, side, end if side == 0 else 0) != 0.0:
+            yn = _piece(y, i0, u, rest, per_time, t, gap, side)
+            end = _state(yn[0])
+            if end == side:
+                break
+            level = float(side if side != 0 else end)
+        first = False
+        g0 = y[0] - level
+        tau = 0.0 if (g0 < 0.0) == (yn[0] - level < 0.0) else _crossing_fraction(y[0], y[1], yn[0], yn[1], rest, level)
+        y = _piece(y, i0, u, tau * rest, per_time, t, gap, side)
+        u += tau * rest * per_time
+        rest -= tau * rest
+        side = 0 if side != 0 else end
+        yn = _piece(y, i0, u, rest, per_time, t, gap, side)
+    return yn
+
+
+@numba.njit(cache=True)
+def _step_state(p, v, i0, h, t, gap):
+    """State after the step of length h from table node ``i0``, split at the kinks it crosses
+    (the step of :func:`run_periods` with kinks located, both flanks)."""
+    y = (p, v, 0.0, 0.0, 0.0, 0.0)
+    yn = _piece(y, i0, 0.0, h, 2.0 / h, t, gap, FROM_STATE)
+    if _crossed(p, yn[0]):
+        yn = _split(y, yn, i0, h, t, gap)
+    return yn[0], yn[1]
+
+
+@numba.njit(cache=True)
+def _split_jacobian(p, v, i0, h, t, gap):
+    """Jacobian (J00, J01, J10, J11) of a split step's state map, by central differences.
+
+    The split points move with the state: the variational equations integrated piece by piece
+    at fixed split points miss that dependence (it cost 1.5e-5 in M on a grazing period-two
+    orbit of the exact model, 1.3e-4 on steps across both kinks). Differencing the step itself
+    gives the derivative of the same discrete map; split steps are few, so the four extra
+    steps cost little. Where the flanks differ, the difference quotient of the two-flank step
+    holds the saltation at p~ = −1 as well, so no saltation matrix is applied on top.
+    """
+    dp = 1e-6 * (1.0 + abs(p))
+    dv = 1e-6 * (1.0 + abs(v))
+    pa, va = _step_state(p + dp, v, i0, h, t, gap)
+    pb, vb = _step_state(p - dp, v, i0, h, t, gap)
+    pc, vc = _step_state(p, v + dv, i0, h, t, gap)
+    pd, vd = _step_state(p, v - dv, i0, h, t, gap)
+    return ((pa - pb) / (2.0 * dp), (pc - pd) / (2.0 * dv), (va - vb) / (2.0 * dp), (vc - vd) / (2.0 * dv))
+
+
+@numba.njit(cache=True)
+def run_periods(p, v, omega, t, gap, n_steps, n_periods, out_p, out_v, limit, locate_kinks):
+    """Integrate ``n_periods`` excitation periods from (p, v) at phase 0.
+
+    When ``out_p``/``out_v`` have n_periods·n_steps entries, the state at the start of every
+    step is stored there. Returns (p, v, status).
+    """
+    h = 2.0 * np.pi / (omega * n_steps)
+    store = out_p.size > 0
+    m = 0
+    split = gap != 0.0 and locate_kinks
+    for _ in range(n_periods):
+        for j in range(n_steps):
+            if store:
+                out_p[m] = p
+                out_v[m] = v
+                m += 1
+            i0 = 2 * j
+            i2 = i0 + 2 if j + 1 < n_steps else 0
+            pn, vn = _rk4_on_nodes(p, v, i0, i0 + 1, i2, h, t, gap)
+            if split and _crossed(p, pn):
+                y = _split((p, v, 0.0, 0.0, 0.0, 0.0), (pn, vn, 0.0, 0.0, 0.0, 0.0), i0, h, t, gap)
+                pn, vn = y[0], y[1]
+            p = pn
+            v = vn
+        if not (abs(p) <= limit and abs(v) <= limit):  # also catches NaN
+            return p, v, DIVERGED
+    return p, v, OK
+
+
+@numba.njit(cache=True)
+def _record_stats(p, start, stop):
+    """rms (mean removed), mean, min and max of p[start:stop]."""
+    ref = p[start]  # shift, so the variance does not cancel against a large mean
+    s1 = 0.0
+    s2 = 0.0
+    lo = ref
+    hi = ref
+    for m in range(start, stop):
+        d = p[m] - ref
+        s1 += d
+        s2 += d * d
+        lo = min(lo, p[m])
+        hi = max(hi, p[m])
+    n = stop - start
+    mean_d = s1 / n
+    return np.array([np.sqrt(max(s2 / n - mean_d * mean_d, 0.0)), ref + mean_d, lo, hi])
+
+
+@numba.njit(cache=True)
+def _growth(p, n_record, n_steps):
+    """rms of the last part of the record over that of the first, when the rms grows from part
+    to part (as a response growing without bound does); 1 otherwise, so that the irregular rms
+    of a chaotic record is not taken for growth. The record of ``n_record`` periods is cut into
+    min(4, n_record) parts of whole periods, all inside it."""
+    parts = min(4, n_record)
+    size = (n_record // parts) * n_steps
+    previous = _record_stats(p, 0, size)[0]
+    first = previous
+    for k in range(1, parts):
+        current = _record_stats(p, k * size, (k + 1) * size)[0]
+        if not current > previous:
+            return 1.0
+        previous = current
+    return previous / first
+
+
+@numba.njit(cache=True)
+def sweep_kernel(omegas, st, gap, p0, v0, n_steps, n_transient, n_record, limit, locate_kinks, restart, max_growth):
+    """Sweep ``omegas`` in order, each frequency starting from the state the previous one reached.
+
+    ``st`` is a :data:`SweepTable`: ``st.excitation[i]`` (and ``st.excitation_c[i]``) is the
+    tabulated right-hand side q of Eq. (6a) at ``omegas[i]``. A record
+    whose rms still grows by more than ``max_growth`` is followed by another transient and
+    record, up to MAX_EXTENSIONS times. When the response diverges at a frequency, the sweep
+    stops there, or with ``restart`` goes on from (p0, v0) at the next frequency.
+
+    Returns
+    -------
+    stats : (n_omega, 5) array
+        rms (mean removed), mean, min and max of p~ over the recorded periods, and the growth
+        of the rms over the record (see ``_growth``).
+    section : (n_omega, n_record, 2) array
+        Poincaré points (p~, p~') at the start of each recorded period.
+    start : (n_omega, 2) array
+        State at the start of each frequency (before its transient).
+    final : (2,) array
+        State reached at the end of the last frequency.
+    diverged : (n_omega,) bool array
+        True where the response diverged (its statistics are NaN).
+    """
+    nw = omegas.size
+    stats = np.full((nw, 5), np.nan)
+    section = np.full((nw, n_record, 2), np.nan)
+    start = np.full((nw, 2), np.nan)
+    buf_p = np.empty(n_record * n_steps)
+    buf_v = np.empty(n_record * n_steps)
+    none = np.empty(0)
+    diverged = np.zeros(nw, dtype=np.bool_)
+    p, v = p0, v0
+    for iw in range(nw):
+        w = omegas[iw]
+        t = KernelTable(st.damping, st.stiffness, st.excitation[iw], st.nodes)
+        start[iw, 0] = p
+        start[iw, 1] = v
+        p, v, status = run_periods(p, v, w, t, gap, n_steps, n_transient, none, none,
+                                   limit, locate_kinks)
+        growth = 1.0
+        for attempt in range(MAX_EXTENSIONS + 1):
+            if status != OK:
+                break
+            if attempt > 0:  # still growing: a slow transient or an instability; integrate on
+                p, v, status = run_periods(p, v, w, t, gap, n_steps, n_transient, none, none,
+                                           limit, locate_kinks)
+                if status != OK:
+                    break
+            p, v, status = run_periods(p, v, w, t, gap, n_steps, n_record, buf_p, buf_v,
+                                       limit, locate_kinks)
+            if status == OK:
+                growth = _growth(buf_p, n_record, n_steps)
+                if growth <= max_growth:
+                    break
+        if status != OK:
+            diverged[iw] = True
+            if not restart:
+                break
+            p, v = p0, v0
+            continue
+        stats[iw, :4] = _record_stats(buf_p, 0, buf_p.size)
+        stats[iw, 4] = growth
+        for r in range(n_record):
+            section[iw, r, 0] = buf_p[r * n_steps]
+            section[iw, r, 1] = buf_v[r * n_steps]
+    return stats, section, start, np.array([p, v]), diverged
+
+
+@numba.njit(cache=True)
+def monodromy_kernel(p, v, omega, t, gap, n_steps, n_periods, limit, locate_kinks):
+    """Integrate ``n_periods`` periods from (p, v) with the variational equations alongside.
+
+    The same steps as :func:`run_periods` with the same ``locate_kinks``, so Φ is the
+    derivative of the same discrete map: the RK4 step of the variational equations where a step
+    is not split, the Jacobian of the step from :func:`_split_jacobian` where it is.
+    Returns (state (2,), Φ (2, 2), status), Φ the derivative of the final state by the initial one.
+    """
+    h = 2.0 * np.pi / (omega * n_steps)
+    per_time = 2.0 / h
+    split = gap != 0.0 and locate_kinks
+    y = (p, v, 1.0, 0.0, 0.0, 1.0)
+    for _ in range(n_periods):
+        for j in range(n_steps):
+            i0 = 2 * j
+            yn = _piece(y, i0, 0.0, h, per_time, t, gap, FROM_STATE)
+            if split and _crossed(y[0], yn[0]):
+                s = _split((y[0], y[1], 0.0, 0.0, 0.0, 0.0), yn, i0, h, t, gap)  # state only: Φ from the Jacobian
+                j00, j01, j10, j11 = _split_jacobian(y[0], y[1], i0, h, t, gap)
+                yn = (s[0], s[1], j00 * y[2] + j01 * y[4], j00 * y[3] + j01 * y[5], j10 * y[2] + j11 * y[4],
+                      j10 * y[3] + j11 * y[5])  # fmt: skip
+            y = yn
+        if not (abs(y[0]) <= limit and abs(y[1]) <= limit):
+            break
+    state = np.array([y[0], y[1]])
+    phi = np.array([[y[2], y[3]], [y[4], y[5]]])
+    return state, phi, OK if (abs(y[0]) <= limit and abs(y[1]) <= limit) else DIVERGED
+
+
+@numba.njit(cache=True, inline="always")
+def _tangent_rk4_on_nodes(p, v, wp, wv, i0, i1, i2, h, t, gap):
+    """RK4 step of the state and one tangent vector (wp, wv) on table nodes; f' and the
+    coefficients of the contact side taken at each stage's p."""
+    c, s, q = _node(t, i0, p, gap)
+    a1 = q - c * v - s * restoring_force(p, gap)
+    b1 = -c * wv - s * _slope(p, gap) * wp
+    p2, v2, wp2, wv2 = p + 0.5 * h * v, v + 0.5 * h * a1, wp + 0.5 * h * wv, wv + 0.5 * h * b1
+    c, s, q = _node(t, i1, p2, gap)
+    a2 = q - c * v2 - s * restoring_force(p2, gap)
+    b2 = -c * wv2 - s * _slope(p2, gap) * wp2
+    p3, v3, wp3, wv3 = p + 0.5 * h * v2, v + 0.5 * h * a2, wp + 0.5 * h * wv2, wv + 0.5 * h * b2
+    c, s, q = _node(t, i1, p3, gap)
+    a3 = q - c * v3 - s * restoring_force(p3, gap)
+    b3 = -c * wv3 - s * _slope(p3, gap) * wp3
+    p4, v4, wp4, wv4 = p + h * v3, v + h * a3, wp + h * wv3, wv + h * b3
+    c, s, q = _node(t, i2, p4, gap)
+    a4 = q - c * v4 - s * restoring_force(p4, gap)
+    b4 = -c * wv4 - s * _slope(p4, gap) * wp4
+    return (p + h / 6.0 * (v + 2.0 * v2 + 2.0 * v3 + v4), v + h / 6.0 * (a1 + 2.0 * a2 + 2.0 * a3 + a4),
+            wp + h / 6.0 * (wv + 2.0 * wv2 + 2.0 * wv3 + wv4), wv + h / 6.0 * (b1 + 2.0 * b2 + 2.0 * b3 + b4))  # fmt: skip
+
+
+@numba.njit(cache=True)
+def lyapunov_kernel(p, v, omega, t, gap, n_steps, n_burn, n_periods, n_blocks, locate_kinks):
+    """Largest Lyapunov exponent [per unit t~] from (p, v) at phase 0, and its standard error.
+
+    A tangent vector, started at (1, 0), is integrated alongside the state and renormalised
+    once per period. The first ``n_burn`` periods turn it into the most expanding direction
+    and are discarded; the exponent is the mean logarithmic growth rate over the next
+    ``n_periods``, and its standard error the spread of the rates of ``n_blocks`` consecutive
+    blocks of them over sqrt(n_blocks) (NaN with fewer than two blocks). Steps are those of
+    :func:`run_periods` with the same ``locate_kinks``. Returns (NaN, NaN) if the state or the
+    tangent vector leaves the floating-point range.
+    """
+    h = 2.0 * np.pi / (omega * n_steps)
+    split = gap != 0.0 and locate_kinks
+    blocks = max(1, min(n_blocks, n_periods))
+    sums = np.zeros(blocks)
+    counts = np.zeros(blocks)
+    wp, wv = 1.0, 0.0
+    for k in range(n_burn + n_periods):
+        for j in range(n_steps):
+            i0 = 2 * j
+            i2 = i0 + 2 if j + 1 < n_steps else 0
+            pn, vn, wpn, wvn = _tangent_rk4_on_nodes(p, v, wp, wv, i0, i0 + 1, i2, h, t, gap)
+            if split and _crossed(p, pn):  # the tangent vector through the split step's Jacobian
+                y = _split((p, v, 0.0, 0.0, 0.0, 0.0), (pn, vn, 0.0, 0.0, 0.0, 0.0), i0, h, t, gap)
+                j00, j01, j10, j11 = _split_jacobian(p, v, i0, h, t, gap)
+                pn, vn, wpn, wvn = y[0], y[1], j00 * wp + j01 * wv, j10 * wp + j11 * wv
+            p, v, wp, wv = pn, vn, wpn, wvn
+        norm = np.sqrt(wp * wp + wv * wv)
+        if not (0.0 < norm < np.inf and abs(p) < np.inf and abs(v) < np.inf):
+            return np.nan, np.nan
+        wp /= norm
+        wv /= norm
+        if k >= n_burn:
+            b = (k - n_burn) * blocks // n_periods
+            sums[b] += np.log(norm)
+            counts[b] += 1.0
+    period = 2.0 * np.pi / omega
+    exponent = sums.sum() / (n_periods * period)
+    if blocks < 2:
+        return exponent, np.nan
+    rates = sums / (counts * period)
+    spread = np.sqrt(np.sum((rates - rates.mean()) ** 2) / (blocks - 1))
+    return exponent, spread / np.sqrt(blocks)

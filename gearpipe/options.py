@@ -1,0 +1,174 @@
+"""Options of the solvers: small immutable objects, checked when they are made.
+
+:class:`FrequencyGrid` (the frequencies of a sweep), :class:`SolverOptions` (the fixed-step
+integrator and the steady-state classification; also the shooting and the continuation's
+corrector use its step settings) and :class:`ContinuationOptions` (the step control of the
+continuation). The config's ``grid``, ``solver`` and ``continuation`` keys map onto their
+fields one to one.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .errors import GearpipeError
+
+
+def _require(ok: bool, message: str) -> None:
+    if not ok:
+        raise GearpipeError(message)
+
+
+def _finite(name: str, value: float) -> float:
+    _require(isinstance(value, (int, float)) and math.isfinite(value), f"{name} must be a finite number, got {value!r}")
+    return float(value)
+
+
+@dataclass(frozen=True)
+class FrequencyGrid:
+    """Uniform grid of dimensionless mesh frequencies ω~ = ω/ωn, both ends included."""
+
+    start: float = 0.25
+    stop: float = 2.5
+    step: float = 0.0125
+
+    def __post_init__(self):
+        for name in ("start", "stop", "step"):
+            _finite(f"grid {name}", getattr(self, name))
+        _require(self.start > 0, f"grid start must be > 0 (ω~ is a frequency), got {self.start}")
+        _require(self.step > 0, f"grid step must be > 0, got {self.step}")
+        _require(self.stop >= self.start, f"grid is empty: stop {self.stop} < start {self.start}")
+
+    @property
+    def size(self) -> int:
+        """Number of grid points (without building them)."""
+        return int(math.floor((self.stop - self.start) / self.step + 1e-9)) + 1
+
+    def values(self) -> np.ndarray:
+        """The grid points, rounded to 12 digits so that a grid point is the number it reads as."""
+        return np.round(self.start + self.step * np.arange(self.size), 12)
+
+
+@dataclass(frozen=True)
+class SolverOptions:
+    """Settings of the fixed-step integrator and of the steady-state classification.
+
+    Attributes
+    ----------
+    steps_per_period : int
+        RK4 steps per excitation period (≥ 16); more where the step would be too long for the
+        free oscillation (low frequency) or straddle a mesh-model breakpoint
+        (:class:`gearpipe.integrate.Discretisation`).
+    transient_periods : int
+        Periods integrated and discarded at each frequency before recording.
+    record_periods : int
+        Periods recorded for the statistics and the Poincaré section (≥ 2·max_period).
+    max_period : int
+        Largest subharmonic period n looked for on the Poincaré section.
+    period_tol : float
+        Relative tolerance for two Poincaré points to count as the same.
+    divergence_limit : float
+        |p~| or |p~'| above this (in units of b: 1000 b is far beyond any real DTE) is taken
+        as a diverging response.
+    locate_kinks : bool
+        Split RK steps at the dead-zone kinks p~ = ±1 (keeps fourth order through impacts); the
+        same setting governs the sweep, the Floquet multipliers, the Lyapunov exponents and
+        the continuation, so that all see one discrete map.
+    max_growth : float
+        A record whose rms grows from quarter to quarter, the last more than this times the
+        first, is not yet steady: the frequency gets another transient and record, up to three
+        times, and if it still grows it counts as diverging.
+    stability : bool
+        Compute Floquet multipliers and Lyapunov exponents (NaN columns when false).
+    lyapunov_tol : float
+        A state without a period is chaotic when its largest Lyapunov exponent exceeds this
+        [per unit t~] by more than twice its standard error, quasi-periodic when it is below
+        by as much, else quasi-periodic-or-chaotic.
+    on_divergence : str
+        ``error``: a diverging response is an error naming the case and frequency. ``mark``:
+        the frequency is marked ``unbounded`` in the table and the sweep goes on (from the
+        static equilibrium when |p~| passed the limit); for cases that are parametrically
+        unstable somewhere on the grid.
+    """
+
+    steps_per_period: int = 256
+    transient_periods: int = 200
+    record_periods: int = 64
+    max_period: int = 32
+    period_tol: float = 1e-5
+    divergence_limit: float = 1e3
+    max_growth: float = 1.5
+    stability: bool = True
+    lyapunov_tol: float = 0.01
+    locate_kinks: bool = True
+    on_divergence: str = "error"
+
+    def __post_init__(self):
+        for name in ("steps_per_period", "transient_periods", "record_periods", "max_period"):
+            value = getattr(self, name)
+            _require(isinstance(value, int) and not isinstance(value, bool), f"{name} must be an integer, got {value!r}")
+        _require(self.steps_per_period >= 16, f"steps_per_period must be ≥ 16, got {self.steps_per_period}")
+        _require(self.transient_periods >= 0, f"transient_periods must be ≥ 0, got {self.transient_periods}")
+        _require(self.max_period >= 1, f"max_period must be ≥ 1, got {self.max_period}")
+        _require(
+            self.record_periods >= 2 * self.max_period,
+            f"record_periods ({self.record_periods}) must be ≥ 2·max_period ({2 * self.max_period}) "
+            "so that a period-n orbit is seen to repeat",
+        )
+        _require(_finite("period_tol", self.period_tol) > 0, f"period_tol must be > 0, got {self.period_tol}")
+        _require(_finite("divergence_limit", self.divergence_limit) > 0, "divergence_limit must be > 0")
+        _require(_finite("max_growth", self.max_growth) > 1, f"max_growth must be > 1, got {self.max_growth}")
+        _require(_finite("lyapunov_tol", self.lyapunov_tol) > 0, f"lyapunov_tol must be > 0, got {self.lyapunov_tol}")
+        _require(self.on_divergence in ("error", "mark"), f"on_divergence must be error or mark, got {self.on_divergence!r}")
+
+
+@dataclass(frozen=True)
+class ContinuationOptions:
+    """Step control of the continuation.
+
+    Attributes
+    ----------
+    ds, ds_min, ds_max : float
+        Initial, smallest and largest arclength step in (p~, p~', ω~); where the orbit's
+        (p~, p~') at phase 0 is larger than at the start, the largest step grows in proportion.
+    max_points : int
+        Points per branch at most.
+    tol : float
+        Newton tolerance on the corrector step.
+    max_doublings : int
+        Period-doubling cascades followed to this depth (1: the period-2 branches only).
+    max_turn : float
+        Largest angle [rad] between the tangents of two successive points; a step that turns
+        more is redone at half the length (small steps where the branch bends, as near
+        bifurcations).
+    test_tol : float
+        A test function within this of zero has no sign (see the module docstring).
+    max_amplitude : float
+        A branch is followed until |(p~, p~')| at phase 0 passes this (status ``unbounded``):
+        branches whose amplitude grows without bound toward a parametric resonance.
+    """
+
+    ds: float = 0.02
+    ds_min: float = 1e-6
+    ds_max: float = 0.1
+    max_points: int = 1500
+    tol: float = 1e-9
+    max_doublings: int = 1
+    max_turn: float = 0.25
+    test_tol: float = 1e-6
+    max_amplitude: float = 100.0
+
+    def __post_init__(self):
+        for name in ("ds", "ds_min", "ds_max", "tol", "max_turn", "test_tol", "max_amplitude"):
+            value = getattr(self, name)
+            if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
+                raise GearpipeError(f"continuation {name} must be a finite number > 0, got {value!r}")
+        if not self.ds_min <= self.ds <= self.ds_max:
+            raise GearpipeError(f"continuation steps must satisfy ds_min <= ds <= ds_max, got {self.ds_min}, {self.ds}, {self.ds_max}")
+        for name in ("max_points", "max_doublings"):
+            value = getattr(self, name)
+            if not (isinstance(value, int) and not isinstance(value, bool) and value >= 0):
+                raise GearpipeError(f"continuation {name} must be an integer >= 0, got {value!r}")

@@ -1,14 +1,30 @@
-"""Wall time of the default workflow: ``snakemake --cores 2`` on the shipped config, from scratch.
+"""Wall time of the workflow from scratch, with a breakdown per rule and the start-up of each job.
 
-Runs in a temporary copy of the workflow (the project's results/ is left alone), so it includes
-Python start-up and numba's first compile in each job. Prints the time of each run and the median.
+Runs ``snakemake --cores N`` in a temporary copy of the workflow (the project's results/ is left
+alone), so it includes Python start-up and numba's first compile in each job. Prints:
 
-Run:  python benchmarks/bench_workflow.py [--repeat N] [--cores N]
+* the start-up of each gearpipe subcommand, measured in this process run before the workflow:
+  the wall and CPU time of a job that does (almost) nothing, e.g. a sweep of one frequency with
+  few periods, next to a bare ``python -c pass``; the machines are shared, so medians of
+  ``--startup-repeat`` runs, and CPU times, which other users' load inflates less than wall;
+* the workflow's wall time and, per rule, its jobs, their total and median wall time (from
+  Snakemake's metadata) and CPU time (from the ``timing`` line each gearpipe command writes to
+  its log), and the share of the jobs' CPU time that is start-up (jobs × start-up CPU).
+
+``--ref REF`` also measures the start-up of gearpipe at git commit REF (its package folder,
+extracted to a temporary folder, first on PYTHONPATH), so that two versions are compared back to
+back in one run.
+
+Run:  python benchmarks/bench_workflow.py [--repeat N] [--cores N] [--config FILE] [--startup-only]
 """
 
 from __future__ import annotations
 
 import argparse
+import collections
+import json
+import os
+import re
 import shutil
 import statistics
 import subprocess
@@ -17,30 +33,151 @@ import tempfile
 import time
 from pathlib import Path
 
+from gearpipe.cli import TINY_CONFIG
+
 ROOT = Path(__file__).resolve().parents[1]
+TIMING = re.compile(r"\[gearpipe\] timing: (\S+) wall ([0-9.]+) s, cpu ([0-9.]+) s")
 
 
-def run_once(cores: int) -> float:
+def _cpu_of_children() -> float:
+    t = os.times()
+    return t.children_user + t.children_system
+
+
+def timed(cmd, cwd, env=None) -> tuple[float, float]:
+    """Wall and CPU time [s] of one subprocess run of ``cmd`` (which must succeed)."""
+    c0, t0 = _cpu_of_children(), time.perf_counter()
+    r = subprocess.run(cmd, cwd=cwd, env=env, capture_output=True, text=True)
+    wall, cpu = time.perf_counter() - t0, _cpu_of_children() - c0
+    if r.returncode != 0:
+        raise SystemExit(f"{' '.join(map(str, cmd))} failed:\n{r.stderr[-2000:]}")
+    return wall, cpu
+
+
+def startup(source: Path, repeat: int) -> dict[str, tuple[float, float]]:
+    """Median wall and CPU time [s] of near-empty runs of each subcommand, with the gearpipe
+    package of ``source`` (a checkout's root folder)."""
+    import yaml
+
+    env = {**os.environ, "PYTHONPATH": str(source)}
+    py = [sys.executable]
     with tempfile.TemporaryDirectory() as tmp:
         work = Path(tmp)
-        shutil.copy(ROOT / "Snakefile", work)
-        for folder in ("workflow", "config", "data", "profiles"):
-            shutil.copytree(ROOT / folder, work / folder)
-        t0 = time.perf_counter()
+        (work / "config.yaml").write_text(yaml.safe_dump(TINY_CONFIG))
+        gp = [*py, "-m", "gearpipe"]
+        spec = subprocess.run([*gp, "cases", "--config", "config.yaml", "--json"], cwd=work, env=env, check=True,
+                              capture_output=True, text=True).stdout.split("\t")[2].strip()  # fmt: skip
+        commands = {
+            "python -c pass": [*py, "-c", "pass"],
+            "compile (warm cache)": [*gp, "compile"],
+            "gearpipe --version": [*gp, "--version"],
+            "sweep (1 frequency)": [*gp, "sweep", "--spec", spec, "--out", "s.parquet", "--poincare", "p.parquet"],
+            "map (1 table)": [*gp, "map", "s.parquet", "--out", "m.parquet"],
+            "detail (1 frequency)": [*gp, "detail", "--spec", spec, "--poincare", "p.parquet", "--omega", "1.0",
+                                     "--out-time", "t.parquet", "--out-spectrum", "f.parquet"],
+            "figure dead-zone": [*gp, "figure", "dead-zone", "--out", "d.png"],
+            "condense (T125)": [*gp, "condense", str(ROOT / "data" / "hypoid" / "T125.csv"), "--config",
+                                str(ROOT / "config" / "config.yaml"), "--out", "c.parquet", "--groups", "g.parquet"],
+        }
+        times = {}
+        for name, cmd in commands.items():
+            runs = [timed(cmd, work, env) for _ in range(repeat + 1)][1:]  # the first run warms numba's cache
+            times[name] = (statistics.median(r[0] for r in runs), statistics.median(r[1] for r in runs))
+    return times
+
+
+def print_startup(times, label: str) -> None:
+    print(f"start-up of a near-empty job ({label}): median wall, median CPU [s]")
+    for name, (wall, cpu) in times.items():
+        print(f"  {name:24s} {wall:6.2f} {cpu:6.2f}")
+
+
+def workflow_copy(work: Path, config: Path | None) -> None:
+    shutil.copy(ROOT / "Snakefile", work)
+    for folder in ("workflow", "config", "data", "profiles"):
+        shutil.copytree(ROOT / folder, work / folder)
+    if config is not None:
+        shutil.copy(config, work / "config" / "config.yaml")
+
+
+def jobs_of(work: Path) -> list[dict]:
+    """One record per job (rule, wall, CPU) from Snakemake's metadata and the jobs' logs."""
+    jobs = {}
+    for f in (work / ".snakemake" / "metadata").iterdir():
+        m = json.loads(f.read_text())
+        jobs[(m["rule"], m["job_hash"])] = m  # one record per output file: keep one per job
+    out = []
+    for (rule, _), m in jobs.items():
+        cpu = None
+        for log in m.get("log") or []:
+            hits = TIMING.findall((work / log).read_text(errors="replace")) if (work / log).is_file() else []
+            cpu = sum(float(h[2]) for h in hits) if hits else cpu
+        out.append({"rule": rule, "wall": m["endtime"] - m["starttime"], "cpu": cpu,
+                    "start": m["starttime"], "end": m["endtime"]})  # fmt: skip
+    return out
+
+
+#: The subcommand whose near-empty run is the start-up of a rule's jobs.
+STARTUP_OF = {"compile_kernels": "compile (warm cache)", "sweep": "sweep (1 frequency)", "study_map": "map (1 table)", "detail": "detail (1 frequency)",
+              "condense": "condense (T125)", "continuation": "detail (1 frequency)", "tca": "condense (T125)"}  # fmt: skip
+
+
+def print_breakdown(jobs, startup_times=None) -> None:
+    by_rule = collections.defaultdict(list)
+    for j in jobs:
+        by_rule[j["rule"]].append(j)
+    print(f"{'rule':30s} {'jobs':>4s} {'wall total':>10s} {'median':>7s} {'cpu total':>9s} {'median':>7s} {'start-up cpu':>12s}")
+    for rule, js in sorted(by_rule.items(), key=lambda kv: -sum(j["wall"] for j in kv[1])):
+        walls = [j["wall"] for j in js]
+        cpus = [j["cpu"] for j in js if j["cpu"] is not None]
+        cpu_text = f"{sum(cpus):9.1f} {statistics.median(cpus):7.2f}" if cpus else f"{'-':>9s} {'-':>7s}"
+        share = ""
+        if startup_times and cpus:
+            name = STARTUP_OF.get(rule, "figure dead-zone")
+            share = f"{min(1.0, len(js) * startup_times[name][1] / sum(cpus)):11.0%}"
+        print(f"{rule:30s} {len(js):4d} {sum(walls):10.1f} {statistics.median(walls):7.2f} {cpu_text} {share:>12s}")
+    cpus = [j["cpu"] for j in jobs if j["cpu"] is not None]
+    print(f"{'all jobs':30s} {len(jobs):4d} {sum(j['wall'] for j in jobs):10.1f} {'':7s} "
+          f"{sum(cpus) if cpus else float('nan'):9.1f}")  # fmt: skip
+
+
+def run_once(cores: int, config: Path | None, startup_times=None) -> float:
+    with tempfile.TemporaryDirectory() as tmp:
+        work = Path(tmp)
+        workflow_copy(work, config)
+        c0, t0 = _cpu_of_children(), time.perf_counter()
         subprocess.run([sys.executable, "-m", "snakemake", "--cores", str(cores), "--quiet"], cwd=work, check=True,
                        capture_output=True)  # fmt: skip
-        elapsed = time.perf_counter() - t0
-        jobs = len(list((work / "results" / "logs").rglob("*.log")))
-    print(f"snakemake --cores {cores}: {elapsed:.1f} s for {jobs} jobs", flush=True)
+        elapsed, cpu = time.perf_counter() - t0, _cpu_of_children() - c0
+        jobs = jobs_of(work)
+    print(f"snakemake --cores {cores}: {elapsed:.1f} s wall, {cpu:.1f} s CPU (Snakemake and its jobs) for "
+          f"{len(jobs)} jobs", flush=True)  # fmt: skip
+    print_breakdown(jobs, startup_times)
     return elapsed
 
 
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--repeat", type=int, default=1)
+    parser.add_argument("--repeat", type=int, default=1, help="workflow runs (default 1)")
     parser.add_argument("--cores", type=int, default=2)
+    parser.add_argument("--config", type=Path, help="config to run instead of config/config.yaml (e.g. .test/config/config.yaml)")
+    parser.add_argument("--startup-repeat", type=int, default=5, help="runs of each near-empty job (default 5)")
+    parser.add_argument("--startup-only", action="store_true", help="measure the start-up only, no workflow run")
+    parser.add_argument("--ref", action="append", default=[], help="also measure the start-up of gearpipe at this git commit")
     args = parser.parse_args()
-    times = [run_once(args.cores) for _ in range(args.repeat)]
+    startup_times = startup(ROOT, args.startup_repeat)
+    print_startup(startup_times, "this checkout")
+    for ref in args.ref:
+        with tempfile.TemporaryDirectory() as tmp:
+            archive = subprocess.run(["git", "archive", ref, "gearpipe"], cwd=ROOT, check=True, capture_output=True).stdout
+            subprocess.run(["tar", "-x", "-C", tmp], input=archive, check=True)
+            times = startup(Path(tmp), args.startup_repeat)
+        print_startup(times, f"git {ref}")
+        for name, (wall, cpu) in times.items():
+            print(f"  {name:24s} CPU ratio this checkout / {ref}: {startup_times[name][1] / cpu:5.2f}")
+    if args.startup_only:
+        return
+    times = [run_once(args.cores, args.config, startup_times) for _ in range(args.repeat)]
     print(f"median of {len(times)}: {statistics.median(times):.1f} s")
 
 

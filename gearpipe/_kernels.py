@@ -12,7 +12,7 @@ from collections import namedtuple
 import numba
 import numpy as np
 
-from .eom import restoring_force
+from . import eom
 
 #: Status codes returned by the compiled kernels.
 OK, DIVERGED = 0, 1
@@ -23,6 +23,8 @@ MAX_EXTENSIONS = 3
 LYAPUNOV_BURN_IN = 32
 #: Blocks of the Lyapunov average whose spread gives its standard error.
 LYAPUNOV_BLOCKS = 8
+#: f(p~) of Eq. (7)/(8), compiled from the one definition in :mod:`gearpipe.eom`.
+restoring_force = numba.njit(cache=True, inline="always")(eom.restoring_force)
 
 
 

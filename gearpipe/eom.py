@@ -18,21 +18,20 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-import numba
 import numpy as np
 
 from .mesh import MeshModel, MeshValues, flanks
 
 
-@numba.vectorize(["float64(float64, float64)"], cache=True)
 def restoring_force(p, gap):
     """Restoring function f(p~): the dead zone of Eq. (7) for ``gap`` = 1, f(p~) = p~ for 0.
 
     Eq. (7) reads f = p~ − 1 (p~ ≥ 1), 0 (|p~| < 1), p~ + 1 (p~ ≤ −1), i.e. p~ minus its clip
-    to [−1, 1]; ``gap`` = 0 removes the backlash (LTV, Eq. 8). A numba ufunc, so the compiled
-    integrator and numpy code share this one definition.
+    to [−1, 1]; ``gap`` = 0 removes the backlash (LTV, Eq. 8). Plain numpy on scalars or
+    arrays; :mod:`gearpipe._kernels` compiles this same function for the integrator (a compiled
+    function numba caches on disk, where a numba ufunc would be recompiled in every process).
     """
-    return p - gap * min(max(p, -1.0), 1.0)
+    return p - gap * np.minimum(np.maximum(p, -1.0), 1.0)
 
 
 def dead_zone(p):

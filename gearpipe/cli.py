@@ -4,19 +4,26 @@ The Snakemake rules call these subcommands, so every stage can also be run, and 
 inspected, by hand. Errors print one line ``gearpipe: ...`` and exit with status 2, leaving no
 output file behind. Output piped into a reader that stops early (``| head``) ends quietly with
 status 141, as a tool stopped by SIGPIPE does.
+
+A workflow stage imports only what it uses (``map`` and ``figure`` do not load numba, nor
+``condense`` the solver): a workflow runs many short jobs, and start-up is much of each. Each
+stage ends with a line ``[gearpipe] timing: STAGE wall W s, cpu C s`` on stderr (the job's log),
+from which ``benchmarks/bench_workflow.py`` sums the time per rule.
 """
 
 from __future__ import annotations
+
+import time
+
+_START = time.perf_counter()  # before the imports: the timing line includes them
 
 import argparse
 import io
 import json
 import os
+import shlex
 import sys
-import time
 from pathlib import Path
-
-import numpy as np
 
 from .errors import GearpipeError
 
@@ -93,6 +100,8 @@ def _case_model(spec, condensed_path):
 
 
 def cmd_sweep(args) -> None:
+    import numpy as np
+
     from .sweep import frequency_response
 
     spec = _case_spec(args)
@@ -234,6 +243,24 @@ def cmd_figure(args) -> None:
     figures.save_figure(fig, args.out)
 
 
+def cmd_figures(args) -> None:
+    """Several figures in one process, as one workflow job draws the figures that share their
+    inputs (one import of matplotlib for all); each argument is the command line of one
+    ``gearpipe figure``. All are checked before any is drawn; if one fails, those already drawn
+    are removed."""
+    parser = build_parser()
+    batch = [parser.parse_args(["figure", *shlex.split(line)]) for line in args.figures]
+    drawn = []
+    try:
+        for figure_args in batch:
+            cmd_figure(figure_args)
+            drawn.append(figure_args.out)
+    except BaseException:
+        for path in drawn:
+            Path(path).unlink(missing_ok=True)
+        raise
+
+
 def cmd_continuation(args) -> None:
     from .continuation import continue_case
 
@@ -262,6 +289,44 @@ def cmd_continuation(args) -> None:
     _log(f"{spec.study}/{spec.name}: {len(result.branches)} branches, {len(table)} points in "
          f"{time.perf_counter() - t0:.2f} s; " + ", ".join(f"{k} at {o:.4g}" for k, o in zip(marks["bifurcation"], marks["omega"])))  # fmt: skip
     _write_all([(table, args.out, "continuation", {**meta, "start_omega": w})], inputs=inputs)
+
+
+#: A case small enough that its sweep is almost all start-up (one frequency, few periods): what
+#: ``gearpipe compile`` runs, and the benchmarks' near-empty job.
+TINY_CONFIG = {
+    "baseline": {"Tp": 2.0, "xi": 0.03, "eta": 0.75, "ea_1": 0.5, "ka_1": 0.05},
+    "grid": {"start": 1.0, "stop": 1.0, "step": 0.1},
+    "solver": {"steps_per_period": 32, "transient_periods": 60, "record_periods": 8, "max_period": 2},
+    "studies": {"tiny": {"vary": {"Tp": [2.0]}}},
+}
+
+
+def cmd_compile(args) -> None:
+    """Compile every kernel the workflow's jobs call into numba's on-disk cache, by running the
+    sweep, detail and continuation stages on :data:`TINY_CONFIG`'s case in a temporary folder:
+    the workflow runs this once upstream of the sweeps, so that the first parallel jobs load
+    the kernels instead of each compiling them (about 20 s of CPU)."""
+    import tempfile
+
+    from .config import parse_config
+
+    spec = parse_config(TINY_CONFIG, source="compile").case("tiny", "Tp-2").to_json()
+    start = time.perf_counter()
+    with tempfile.TemporaryDirectory() as tmp:
+        t = {name: str(Path(tmp) / f"{name}.parquet") for name in ("sweep", "poincare", "time", "spectrum", "branches")}
+        parser = build_parser()
+        for argv in (["sweep", "--spec", spec, "--out", t["sweep"], "--poincare", t["poincare"]],
+                     ["detail", "--spec", spec, "--poincare", t["poincare"], "--omega", "1.0", "--out-time", t["time"],
+                      "--out-spectrum", t["spectrum"]],
+                     ["continuation", "--spec", spec, "--sweep", t["sweep"], "--poincare", t["poincare"],
+                      "--out", t["branches"]]):  # fmt: skip
+            stage = parser.parse_args(argv)
+            stage.func(stage)
+    _log(f"kernels compiled and cached in {time.perf_counter() - start:.2f} s")
+    if args.out:  # the workflow's marker that this has run
+        from .tables import atomic_write
+
+        atomic_write(args.out, lambda tmp: Path(tmp).write_text("numba kernels compiled and cached\n"))
 
 
 def _gear_pair(args):
@@ -445,6 +510,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", required=True, help="contact table: .csv or .parquet")
     p.set_defaults(func=cmd_tca)
 
+    p = sub.add_parser("compile", help="compile the numba kernels into their on-disk cache (a tiny case's stages)")
+    p.add_argument("--out", help="marker file to write when done (for the workflow)")
+    p.set_defaults(func=cmd_compile)
+
     p = sub.add_parser("sample-data", help="rewrite gearpipe's sample contact tables (simplified models, not TCA)")
     p.add_argument("--out", default="data", help="folder (default: data)")
     p.set_defaults(func=cmd_sample_data)
@@ -481,6 +550,13 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", required=True, help="PNG file")
     p.set_defaults(func=cmd_figure)
 
+    p = sub.add_parser("figures", help="draw several figures in one process",
+                       description="Draw several figures in one process: each argument is the command line of one "
+                                   "'gearpipe figure' (quoted as one word), e.g. gearpipe figures "
+                                   "'impact-map m.parquet --out i.png' 'dead-zone --out d.png'.")  # fmt: skip
+    p.add_argument("figures", nargs="+", metavar="FIGURE", help="arguments of one 'gearpipe figure' command, as one word")
+    p.set_defaults(func=cmd_figures)
+
     p = sub.add_parser("inspect", help="print a table's columns, units and provenance; check its inputs")
     p.add_argument("table")
     p.set_defaults(func=cmd_inspect)
@@ -495,10 +571,16 @@ def _quiet_stdout() -> None:
         pass
 
 
+#: Subcommands that are workflow stages: they end with a timing line.
+STAGES = frozenset({"compile", "sweep", "condense", "tca", "map", "detail", "continuation", "figure", "figures"})
+
+
 def main(argv: list[str] | None = None) -> int:
     try:
         args = build_parser().parse_args(argv)
         args.func(args)
+        if args.command in STAGES:
+            _log(f"timing: {args.command} wall {time.perf_counter() - _START:.2f} s, cpu {time.process_time():.2f} s")
     except GearpipeError as exc:
         print(f"gearpipe: {exc}", file=sys.stderr)
         return 2

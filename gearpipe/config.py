@@ -15,7 +15,7 @@ import json
 import math
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
-from typing import Any, Mapping
+from typing import TYPE_CHECKING, Any, Mapping
 
 import yaml
 
@@ -31,10 +31,11 @@ from .mesh import (
     check_harmonic_order,  # fmt: skip
 )
 from .options import FrequencyGrid, SolverOptions
-from .sweep import check_job_size
 from .tables import non_finite
 from .tca.contact import CONFLICT_MARKERS, GearPair
-from .tca.pairs import TcaGearPair, TcaLoadCase
+
+if TYPE_CHECKING:  # imported where used: a case spec read by a job needs neither numba nor scipy
+    from .tca.pairs import TcaGearPair, TcaLoadCase
 
 SCHEMA_PATH = Path(__file__).parent / "schemas" / "config.schema.yaml"
 
@@ -443,6 +444,8 @@ def _unevaluated_key(message: str) -> str:
 
 def parse_config(config: Mapping, source: str = "config") -> WorkflowConfig:
     """Build the studies and details of a schema-valid ``config``, checking values."""
+    from .sweep import check_job_size
+
     _check_finite(config, source)
     baseline = flatten_coast(config["baseline"])
     base_grid = dict(config.get("grid", {}))
@@ -540,6 +543,8 @@ def _load_case_names(exact: Mapping) -> set[str]:
 
 def _tca_section(exact: Mapping, source: str) -> tuple[dict[str, TcaGearPair], dict[str, TcaLoadCase]]:
     """Gear pairs declared by geometry and their load cases, checked (geometry included)."""
+    from .tca.pairs import TcaGearPair, TcaLoadCase
+
     if exact and not exact.get("load_cases") and not exact.get("tca_load_cases"):
         raise _fail(source, "exact", "give load_cases (contact tables) or tca_load_cases (gear pairs by geometry)")
     pairs = {name: _with_context(source, "", lambda: TcaGearPair.from_mapping(entry, f"exact.gear_pairs.{name}"))

@@ -1,4 +1,5 @@
-"""A small end-to-end Snakemake run: two studies, a short grid, checked tables and report."""
+"""A small end-to-end Snakemake run (the .test configuration: two studies, a short grid),
+checked tables and report, and the workflow's lint."""
 
 import re
 import shutil
@@ -16,16 +17,10 @@ from gearpipe.tables import read_metadata
 
 ROOT = Path(__file__).resolve().parents[1]
 
-CONFIG = {
-    "baseline": yaml.safe_load((ROOT / "config" / "config.yaml").read_text())["baseline"],
-    "grid": {"start": 0.9, "stop": 1.1, "step": 0.05},
-    "solver": {"steps_per_period": 64, "transient_periods": 40, "record_periods": 16, "max_period": 8},
-    "studies": {
-        "mean_load": {"title": "Mean load", "continuation": True, "vary": {"Tp": [0.2, 2.0]}},
-        "mesh_damping": {"vary": {"Tp": [0.2], "xi": [0.03, 0.12]}},
-    },
-    "details": {"light": {"study": "mean_load", "case": {"Tp": 0.2}, "direction": "up", "omega": [0.95, 1.0]}},
-}
+#: The small configuration that the tests and `snakemake --lint` share (as the
+#: snakemake-workflows catalogue runs a workflow's .test folder).
+TEST_CONFIG = ROOT / ".test" / "config" / "config.yaml"
+CONFIG = yaml.safe_load(TEST_CONFIG.read_text())
 
 
 def snakemake(workdir, *args):
@@ -34,7 +29,7 @@ def snakemake(workdir, *args):
 
 @pytest.fixture(scope="module")
 def workflow_run(tmp_path_factory):
-    work = workflow_copy(tmp_path_factory.mktemp("wf"), CONFIG)
+    work = workflow_copy(tmp_path_factory.mktemp("wf"), TEST_CONFIG.read_text())
     r = snakemake(work, "--cores", "2", "--quiet")
     assert r.returncode == 0, r.stdout + r.stderr
     return work
@@ -68,17 +63,20 @@ def test_tables_of_every_stage(workflow_run):
         "mean_load/stability/Tp-2.png", "mean_load/steady_state_map.png",
         "mesh_damping/frequency_response.png", "mesh_damping/impact_map.png", "mesh_damping/steady_state_map.png",
     ]  # fmt: skip
-    # One log per job, named by rule and wildcards; the sweep jobs log their progress there.
+    # One log per job, in a folder per rule, named by the wildcards; the sweep jobs log their
+    # progress there, and every job its timing (what benchmarks/bench_workflow.py sums).
     logs = sorted(p.relative_to(results / "logs").as_posix() for p in (results / "logs").rglob("*.log"))
     assert logs == sorted(
         [f"sweep/{s}/{c}.log" for s, c in (("mean_load", "Tp-0.2"), ("mean_load", "Tp-2"),
                                            ("mesh_damping", "Tp-0.2_xi-0.03"), ("mesh_damping", "Tp-0.2_xi-0.12"))]
-        + ["map/mean_load.log", "map/mesh_damping.log", "detail/light.log",
-           "continuation/mean_load/Tp-0.2.log", "continuation/mean_load/Tp-2.log", "figure/dead_zone.log",
-           "figure/light_omega-0.95.log", "figure/light_omega-1.log", "figure/light_time_histories.log",
-           "figure/mean_load_Tp-0.2_stability.log", "figure/mean_load_Tp-2_stability.log"]
-        + [f"figure/{s}_{f}.log" for s in ("mean_load", "mesh_damping") for f in ("frequency_response", "steady_state_map", "impact_map")]
+        + ["study_map/mean_load.log", "study_map/mesh_damping.log", "detail/light.log",
+           "continuation/mean_load/Tp-0.2.log", "continuation/mean_load/Tp-2.log", "dead_zone_figure/dead_zone.log",
+           "detail_figure/light_omega-0.95.log", "detail_figure/light_omega-1.log", "time_histories_figure/light.log",
+           "stability_figure/mean_load/Tp-0.2.log", "stability_figure/mean_load/Tp-2.log",
+           "study_figures/mean_load.log", "study_figures/mesh_damping.log", "compile_kernels/compile_kernels.log"]
     )  # fmt: skip
+    for log in (results / "logs").rglob("*.log"):
+        assert re.search(r"\[gearpipe\] timing: \S+ wall [0-9.]+ s, cpu [0-9.]+ s", log.read_text()), log
     assert "done in" in (results / "logs" / "sweep" / "mean_load" / "Tp-2.log").read_text()
     branches = pd.read_parquet(results / "mean_load" / "continuation" / "Tp-2.parquet")
     assert {"branch", "period", "omega", "rms", "floquet_max", "stable", "bifurcation"} <= set(branches)
@@ -146,6 +144,24 @@ def test_configfile_merges_into_the_default_and_run_studies_keeps_only_ones_own(
     (work / "mine.yaml").write_text(yaml.safe_dump({**mine, "run_studies": ["second_harmonic_te"]}))
     r = snakemake(work, "-n", "--configfile", "mine.yaml")
     assert r.returncode == 0, r.stderr
-    assert planned_jobs(r.stdout) == {"sweep": 3, "study_map": 1, "detail": 1, "frequency_response_figure": 1,
-                                      "steady_state_map_figure": 1, "impact_map_figure": 1, "detail_figure": 1,
-                                      "time_histories_figure": 1, "dead_zone_figure": 1, "all": 1, "total": 12}  # fmt: skip
+    # the study's three map figures are one job; one job compiles the kernels for the sweeps
+    assert planned_jobs(r.stdout) == {"compile_kernels": 1, "sweep": 3, "study_map": 1, "detail": 1, "study_figures": 1, "detail_figure": 1,
+                                      "time_histories_figure": 1, "dead_zone_figure": 1, "all": 1, "total": 11}  # fmt: skip
+
+
+#: The one lint the workflow keeps, by design: its jobs run the interpreter that runs Snakemake
+#: (common.smk puts its folder first on PATH), whose environment requirements/lock.txt pins, so
+#: the rules name no conda environment or container.
+ACCEPTED_LINT = "Specify a conda environment or container for each rule."
+
+
+def test_lint_of_the_test_configuration_is_clean(tmp_path):
+    # Reference: Snakemake's own linter (as the snakemake-workflows catalogue runs it on
+    # .test), which prints "Lints for rule NAME" followed by one "* message:" line per lint.
+    work = workflow_copy(tmp_path, TEST_CONFIG.read_text())
+    r = snakemake(work, "--lint")
+    out = r.stdout + r.stderr
+    lints = re.findall(r"^\s*\* (.+?):?$", out, re.MULTILINE)
+    assert "Lints for rule sweep" in out or r.returncode == 0, out  # the linter ran over the rules
+    assert set(lints) <= {ACCEPTED_LINT}, out
+

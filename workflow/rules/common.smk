@@ -28,6 +28,9 @@ except GearpipeError as exc:
 # on PATH, so no activation is needed (also in cluster jobs, which re-read this file).
 shell.prefix(f'set -euo pipefail; export PATH={shlex.quote(os.path.dirname(sys.executable))}:"$PATH"; ')
 RESULTS = "results"
+#: Marker of the job that fills numba's on-disk cache before the sweeps (and so before the
+#: details and continuations downstream of them), the jobs that call the kernels.
+COMPILED_KERNELS = f"{RESULTS}/logs/compile_kernels/compiled"
 
 
 wildcard_constraints:
@@ -40,8 +43,22 @@ wildcard_constraints:
     gear_pair="[A-Za-z][A-Za-z0-9_]*",
 
 
+def case_of(wildcards):
+    return WF.case(wildcards.study, wildcards.case)
+
+
 def case_spec(wildcards):
-    return WF.case(wildcards.study, wildcards.case).to_json()
+    return case_of(wildcards).to_json()
+
+
+def case_condensed(wildcards):
+    """The condensed table the case of ``{study}/{case}`` needs (none for a harmonic case)."""
+    return condensed_table(case_of(wildcards))
+
+
+def condensed_param(wildcards, input):
+    """``--condensed TABLE`` of a job whose ``input.condensed`` is its condensed table (or none)."""
+    return condensed_arg(input.condensed)
 
 
 def study_sweeps(wildcards):
@@ -53,11 +70,41 @@ def detail_case(wildcards):
     return WF.details[wildcards.detail].case
 
 
+def detail_table(kind):
+    """Input function: the ``kind`` table (sweeps, poincare) of the case of ``{detail}``."""
+
+    def table(wildcards):
+        case = detail_case(wildcards)
+        return f"{RESULTS}/{case.study}/{kind}/{case.name}.parquet"
+
+    return table
+
+
+def detail_condensed(wildcards):
+    return condensed_table(detail_case(wildcards))
+
+
+def figure_command(kind, tables=(), out=None, *options):
+    """One ``gearpipe figure`` command line (for ``gearpipe figures``): ``kind``, its input
+    ``tables``, ``options`` and ``--out``."""
+    return shlex.join([kind, *map(str, tables), *map(str, options), "--out", str(out)])
+
+
+def study_figure_commands(wildcards, input, output):
+    """The three figures of a study's map table, drawn in one job."""
+    return [figure_command(kind, [input.map], getattr(output, name)) for name, kind in STUDY_FIGURES.items()]
+
+
+#: The figures drawn from a study's map table: output name → ``gearpipe figure`` kind.
+STUDY_FIGURES = {"frequency_response": "frequency-response", "steady_state_map": "steady-state-map",
+                 "impact_map": "impact-map"}
+
+
 def condensed_table(case):
     """The condensed table an exact-model case needs (none for a harmonic case)."""
     if case.model != "exact":
         return []
-    return [f"{RESULTS}/exact/condensed/{case.parameters['load_case']}.parquet"]
+    return condensed_tables([case.parameters["load_case"]])
 
 
 def condensed_arg(paths):
@@ -74,6 +121,33 @@ def gear_pair_json(wildcards):
     if wildcards.load_case in WF.tca_load_cases:
         return json.dumps(asdict(WF.contact_pair(wildcards.load_case)), separators=(",", ":"))
     return json.dumps(config["exact"]["gear_pair"], separators=(",", ":"))
+
+
+def condensed_tables(load_cases):
+    return [f"{RESULTS}/exact/condensed/{name}.parquet" for name in load_cases]
+
+
+def condensed_tables_of_load_cases(wildcards):
+    """The condensed tables of the load cases of one's own TCA program (exact.load_cases)."""
+    return condensed_tables(WF.load_cases)
+
+
+def condensed_tables_of_gear_pair(wildcards):
+    """The condensed tables of the load cases of a gear pair declared by geometry."""
+    return condensed_tables(tca_load_cases_of(wildcards.gear_pair))
+
+
+def tca_tables_of_gear_pair(wildcards):
+    return [tca_table(name) for name in tca_load_cases_of(wildcards.gear_pair)]
+
+
+def coast_table(wildcards):
+    """The coast-flank contact table of a load case, if it has one."""
+    return [WF.coast_tables[wildcards.load_case]] if wildcards.load_case in WF.coast_tables else []
+
+
+def coast_param(wildcards, input):
+    return ["--coast", input.coast[0]] if input.coast else []
 
 
 def tca_table(load_case, flank="drive"):
@@ -99,7 +173,7 @@ def tca_pair_json(wildcards):
 def all_outputs():
     out = [f"{RESULTS}/figures/dead_zone.png"]
     for study in WF.studies:
-        out += [f"{RESULTS}/{study}/{fig}.png" for fig in ("frequency_response", "steady_state_map", "impact_map")]
+        out += [f"{RESULTS}/{study}/{fig}.png" for fig in STUDY_FIGURES]
         if WF.studies[study].continuation:
             out += [f"{RESULTS}/{study}/stability/{c.name}.png" for c in WF.studies[study].cases]
     if any(c.model == "exact" for s in WF.studies.values() for c in s.cases) and WF.load_cases:

@@ -1,8 +1,8 @@
 rule detail:
     """Time history and spectrum of one case at the detail frequencies, from its Poincaré table."""
     input:
-        poincare=lambda w: f"{RESULTS}/{detail_case(w).study}/poincare/{detail_case(w).name}.parquet",
-        condensed=lambda w: condensed_table(detail_case(w)),
+        poincare=detail_table("poincare"),
+        condensed=detail_condensed,
     output:
         time=f"{RESULTS}/details/{{detail}}/time.parquet",
         spectrum=f"{RESULTS}/details/{{detail}}/spectrum.parquet",
@@ -10,7 +10,7 @@ rule detail:
         spec=lambda w: detail_case(w).to_json(),
         direction=lambda w: WF.details[w.detail].direction,
         omega=lambda w: [gearpipe.config.omega_text(x) for x in WF.details[w.detail].omegas],
-        condensed=lambda w, input: condensed_arg(input.condensed),
+        condensed=condensed_param,
     log:
         f"{RESULTS}/logs/detail/{{detail}}.log",
     resources:

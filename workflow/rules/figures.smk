@@ -1,54 +1,38 @@
-rule frequency_response_figure:
+rule study_figures:
+    """Frequency response, steady-state map and impact map of a study, from its map table, in one
+    job (one start-up of matplotlib for the three)."""
     input:
-        f"{RESULTS}/{{study}}/map.parquet",
+        map=f"{RESULTS}/{{study}}/map.parquet",
     output:
-        report(
+        frequency_response=report(
             f"{RESULTS}/{{study}}/frequency_response.png",
             caption="../report/frequency_response.rst",
             category="Frequency response",
             labels={"study": "{study}"},
         ),
-    log:
-        f"{RESULTS}/logs/figure/{{study}}_frequency_response.log",
-    shell:
-        "python -m gearpipe figure frequency-response {input:q} --out {output:q} 2> {log:q}"
-
-
-rule steady_state_map_figure:
-    input:
-        f"{RESULTS}/{{study}}/map.parquet",
-    output:
-        report(
+        steady_state_map=report(
             f"{RESULTS}/{{study}}/steady_state_map.png",
             caption="../report/steady_state_map.rst",
             category="Steady-state maps",
             labels={"study": "{study}"},
         ),
-    log:
-        f"{RESULTS}/logs/figure/{{study}}_steady_state_map.log",
-    shell:
-        "python -m gearpipe figure steady-state-map {input:q} --out {output:q} 2> {log:q}"
-
-
-rule impact_map_figure:
-    input:
-        f"{RESULTS}/{{study}}/map.parquet",
-    output:
-        report(
+        impact_map=report(
             f"{RESULTS}/{{study}}/impact_map.png",
             caption="../report/impact_map.rst",
             category="Impact maps",
             labels={"study": "{study}"},
         ),
+    params:
+        figures=study_figure_commands,
     log:
-        f"{RESULTS}/logs/figure/{{study}}_impact_map.log",
+        f"{RESULTS}/logs/study_figures/{{study}}.log",
     shell:
-        "python -m gearpipe figure impact-map {input:q} --out {output:q} 2> {log:q}"
+        "python -m gearpipe figures {params.figures:q} 2> {log:q}"
 
 
 rule mesh_parameters_figure:
     input:
-        lambda w: [f"{RESULTS}/exact/condensed/{name}.parquet" for name in WF.load_cases],
+        condensed_tables_of_load_cases,
     output:
         report(
             f"{RESULTS}/exact/mesh_parameters.png",
@@ -57,7 +41,7 @@ rule mesh_parameters_figure:
             labels={"figure": "mesh parameters"},
         ),
     log:
-        f"{RESULTS}/logs/figure/mesh_parameters.log",
+        f"{RESULTS}/logs/mesh_parameters_figure/mesh_parameters.log",
     shell:
         "python -m gearpipe figure mesh-parameters {input:q} --out {output:q} 2> {log:q}"
 
@@ -74,14 +58,14 @@ rule detail_figure:
             labels={"detail": "{detail}", "omega": "{omega}"},
         ),
     log:
-        f"{RESULTS}/logs/figure/{{detail}}_omega-{{omega}}.log",
+        f"{RESULTS}/logs/detail_figure/{{detail}}_omega-{{omega}}.log",
     shell:
         "python -m gearpipe figure detail {input.time:q} {input.spectrum:q} --omega {wildcards.omega:q} --out {output:q} 2> {log:q}"
 
 
 rule time_histories_figure:
     input:
-        sweep=lambda w: f"{RESULTS}/{detail_case(w).study}/sweeps/{detail_case(w).name}.parquet",
+        sweep=detail_table("sweeps"),
         time=f"{RESULTS}/details/{{detail}}/time.parquet",
     output:
         report(
@@ -91,7 +75,7 @@ rule time_histories_figure:
             labels={"detail": "{detail}", "omega": "all"},
         ),
     log:
-        f"{RESULTS}/logs/figure/{{detail}}_time_histories.log",
+        f"{RESULTS}/logs/time_histories_figure/{{detail}}.log",
     shell:
         "python -m gearpipe figure time-histories {input.sweep:q} {input.time:q} --out {output:q} 2> {log:q}"
 
@@ -105,6 +89,6 @@ rule dead_zone_figure:
             labels={"figure": "dead zone"},
         ),
     log:
-        f"{RESULTS}/logs/figure/dead_zone.log",
+        f"{RESULTS}/logs/dead_zone_figure/dead_zone.log",
     shell:
         "python -m gearpipe figure dead-zone --out {output:q} 2> {log:q}"

@@ -3,12 +3,12 @@ rule continuation:
     input:
         sweep=f"{RESULTS}/{{study}}/sweeps/{{case}}.parquet",
         poincare=f"{RESULTS}/{{study}}/poincare/{{case}}.parquet",
-        condensed=lambda w: condensed_table(WF.case(w.study, w.case)),
+        condensed=case_condensed,
     output:
         f"{RESULTS}/{{study}}/continuation/{{case}}.parquet",
     params:
         spec=case_spec,
-        condensed=lambda w, input: condensed_arg(input.condensed),
+        condensed=condensed_param,
     log:
         f"{RESULTS}/logs/continuation/{{study}}/{{case}}.log",
     resources:
@@ -33,6 +33,6 @@ rule stability_figure:
             labels={"study": "{study}", "case": "{case}"},
         ),
     log:
-        f"{RESULTS}/logs/figure/{{study}}_{{case}}_stability.log",
+        f"{RESULTS}/logs/stability_figure/{{study}}/{{case}}.log",
     shell:
         "python -m gearpipe figure stability {input.sweep:q} {input.poincare:q} {input.branches:q} --out {output:q} 2> {log:q}"

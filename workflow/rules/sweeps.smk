@@ -2,13 +2,13 @@ rule condense:
     """Contact cells of one load case to mesh parameters per roll angle and its Eq. (6) groups."""
     input:
         table=contact_table,
-        coast=lambda w: [WF.coast_tables[w.load_case]] if w.load_case in WF.coast_tables else [],
+        coast=coast_table,
     output:
         condensed=f"{RESULTS}/exact/condensed/{{load_case}}.parquet",
         groups=f"{RESULTS}/exact/condensed/{{load_case}}_groups.parquet",
     params:
         pair=gear_pair_json,
-        coast=lambda w, input: ["--coast", input.coast[0]] if input.coast else [],
+        coast=coast_param,
     log:
         f"{RESULTS}/logs/condense/{{load_case}}.log",
     resources:
@@ -19,16 +19,31 @@ rule condense:
         " --out {output.condensed:q} --groups {output.groups:q} 2> {log:q}"
 
 
+rule compile_kernels:
+    """Compile the numba kernels once into their on-disk cache, so that the first parallel sweeps
+    load them instead of each compiling them (``ancient``: the marker never reruns a job)."""
+    output:
+        COMPILED_KERNELS,
+    log:
+        f"{RESULTS}/logs/compile_kernels/compile_kernels.log",
+    resources:
+        mem_mb=500,
+        runtime=5,
+    shell:
+        "python -m gearpipe compile --out {output:q} 2> {log:q}"
+
+
 rule sweep:
     """Increasing, decreasing and LTV sweeps of one case: its sweep and Poincaré tables."""
     input:
-        condensed=lambda w: condensed_table(WF.case(w.study, w.case)),
+        condensed=case_condensed,
+        kernels=ancient(COMPILED_KERNELS),
     output:
         sweep=f"{RESULTS}/{{study}}/sweeps/{{case}}.parquet",
         poincare=f"{RESULTS}/{{study}}/poincare/{{case}}.parquet",
     params:
         spec=case_spec,
-        condensed=lambda w, input: condensed_arg(input.condensed),
+        condensed=condensed_param,
     log:
         f"{RESULTS}/logs/sweep/{{study}}/{{case}}.log",
     resources:
@@ -48,7 +63,7 @@ rule study_map:
     params:
         title=lambda w: WF.studies[w.study].title,
     log:
-        f"{RESULTS}/logs/map/{{study}}.log",
+        f"{RESULTS}/logs/study_map/{{study}}.log",
     resources:
         mem_mb=500,
         runtime=5,

@@ -20,7 +20,7 @@ rule tca:
 rule contact_pattern_figure:
     """Load over the flank and loaded TE of every load case of a gear pair declared by geometry."""
     input:
-        lambda w: [tca_table(name) for name in tca_load_cases_of(w.gear_pair)],
+        tca_tables_of_gear_pair,
     output:
         report(
             f"{RESULTS}/exact/tca/{{gear_pair}}_contact_pattern.png",
@@ -31,7 +31,7 @@ rule contact_pattern_figure:
     params:
         pair=lambda w: WF.gear_pairs[w.gear_pair].to_json(),
     log:
-        f"{RESULTS}/logs/figure/{{gear_pair}}_contact_pattern.log",
+        f"{RESULTS}/logs/contact_pattern_figure/{{gear_pair}}.log",
     shell:
         "python -m gearpipe figure contact-pattern {input:q} --pair {params.pair:q} --pair-name {wildcards.gear_pair:q}"
         " --out {output:q} 2> {log:q}"
@@ -40,7 +40,7 @@ rule contact_pattern_figure:
 rule tca_mesh_parameters_figure:
     """Mesh parameters of the load cases of a gear pair declared by geometry."""
     input:
-        lambda w: [f"{RESULTS}/exact/condensed/{name}.parquet" for name in tca_load_cases_of(w.gear_pair)],
+        condensed_tables_of_gear_pair,
     output:
         report(
             f"{RESULTS}/exact/tca/{{gear_pair}}_mesh_parameters.png",
@@ -49,6 +49,6 @@ rule tca_mesh_parameters_figure:
             labels={"figure": "mesh parameters", "gear pair": "{gear_pair}"},
         ),
     log:
-        f"{RESULTS}/logs/figure/{{gear_pair}}_mesh_parameters.log",
+        f"{RESULTS}/logs/tca_mesh_parameters_figure/{{gear_pair}}.log",
     shell:
         "python -m gearpipe figure mesh-parameters {input:q} --out {output:q} 2> {log:q}"

@@ -61,3 +61,16 @@ def test_dead_zone_is_eq7():
     p = np.array([-3.0, -1.0, -0.5, 0.0, 0.999, 1.0, 2.5])
     np.testing.assert_array_equal(dead_zone(p), [-2.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.5])
     assert GearPairParameters(2.0, 0.03, 0.75).static_equilibrium() == pytest.approx(1 + 2.0 * 1.75)
+
+
+def test_compiled_restoring_force_is_the_numpy_one_and_eq7_eq8():
+    # Reference: Eq. (7) piecewise (p~ - 1, 0, p~ + 1) with backlash and Eq. (8) (f = p~) without;
+    # the integrator's compiled f is the same function as numpy's, so equal to the last bit.
+    from gearpipe._kernels import restoring_force as compiled
+    from gearpipe.eom import restoring_force
+
+    p = np.array([-3.5, -1.0 - 1e-12, -1.0, -0.3, 0.0, 0.7, 1.0, 1.0 + 1e-12, 2.25])
+    eq7 = np.where(p >= 1, p - 1, np.where(p <= -1, p + 1, 0.0))
+    for gap, expected in ((1.0, eq7), (0.0, p)):
+        np.testing.assert_array_equal(restoring_force(p, gap), expected)
+        np.testing.assert_array_equal([compiled(x, gap) for x in p], expected)

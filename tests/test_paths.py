@@ -1,6 +1,7 @@
 """Paths as users have them: spaces, non-ASCII letters and shell metacharacters in every path
 the workflow touches; provenance that resolves from any directory."""
 
+import re
 import shutil
 import subprocess
 import sys
@@ -66,7 +67,8 @@ def test_odd_paths_give_the_tables_of_plain_paths_and_no_stray_file(runs):
     base, plain, odd = runs
     assert sorted(p.name for p in base.iterdir()) == sorted(["plain", ODD])
     # Every file of the odd project is one of the plain run, or a figure and its log.
-    figure = lambda name: name.endswith(".png") or name.startswith("results/logs/figure/")  # noqa: E731
+    # (the logs of a figure rule are in a folder named by the rule: results/logs/*_figure(s)/)
+    figure = lambda name: name.endswith(".png") or re.match(r"results/logs/\w+_figures?/", name)  # noqa: E731
     assert [f.replace(ODD_TABLE, "data/T125.csv") for f in files(odd) if not figure(f)] == files(plain)
     assert len([f for f in files(odd) if f.endswith(".png")]) == 12
     tables = [f for f in files(plain) if f.endswith(".parquet")]

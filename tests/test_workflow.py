@@ -165,3 +165,21 @@ def test_lint_of_the_test_configuration_is_clean(tmp_path):
     assert "Lints for rule sweep" in out or r.returncode == 0, out  # the linter ran over the rules
     assert set(lints) <= {ACCEPTED_LINT}, out
 
+
+
+def test_figures_in_one_process_are_those_drawn_one_by_one_and_a_failure_leaves_none(tmp_path):
+    # Reference: the same figures drawn by separate 'gearpipe figure' processes (the PNG bytes
+    # carry no date, so equal drawings are equal files).
+    from gearpipe.cli import main
+
+    def run(*argv):
+        return subprocess.run([sys.executable, "-m", "gearpipe", *argv], cwd=tmp_path, capture_output=True, text=True)
+
+    assert run("figure", "dead-zone", "--out", "alone.png").returncode == 0
+    r = run("figures", "dead-zone --out 'one of two.png'", "dead-zone --out two.png")
+    assert r.returncode == 0 and "timing: figures" in r.stderr, r.stderr
+    alone = (tmp_path / "alone.png").read_bytes()
+    assert (tmp_path / "one of two.png").read_bytes() == alone and (tmp_path / "two.png").read_bytes() == alone
+    # The second figure has no map table: the first, drawn already, is removed, and the error is one line.
+    assert main(["figures", f"dead-zone --out {tmp_path / 'first.png'}", f"impact-map {tmp_path / 'none.parquet'} --out x.png"]) == 2
+    assert not (tmp_path / "first.png").exists() and not (tmp_path / "x.png").exists()

@@ -44,13 +44,15 @@ def _cpu_of_children() -> float:
     return t.children_user + t.children_system
 
 
-def timed(cmd, cwd, env=None) -> tuple[float, float]:
-    """Wall and CPU time [s] of one subprocess run of ``cmd`` (which must succeed)."""
+def timed(cmd, cwd, env=None) -> tuple[float, float] | None:
+    """Wall and CPU time [s] of one subprocess run of ``cmd``; None if it fails (a subcommand
+    that an older version does not have), with its last line of error printed."""
     c0, t0 = _cpu_of_children(), time.perf_counter()
     r = subprocess.run(cmd, cwd=cwd, env=env, capture_output=True, text=True)
     wall, cpu = time.perf_counter() - t0, _cpu_of_children() - c0
     if r.returncode != 0:
-        raise SystemExit(f"{' '.join(map(str, cmd))} failed:\n{r.stderr[-2000:]}")
+        print(f"  ({' '.join(map(str, cmd[:4]))} ... failed: {(r.stderr.strip().splitlines() or [''])[-1]})")
+        return None
     return wall, cpu
 
 
@@ -81,7 +83,9 @@ def startup(source: Path, repeat: int) -> dict[str, tuple[float, float]]:
         }
         times = {}
         for name, cmd in commands.items():
-            runs = [timed(cmd, work, env) for _ in range(repeat + 1)][1:]  # the first run warms numba's cache
+            if timed(cmd, work, env) is None:  # the first run warms numba's cache
+                continue
+            runs = [timed(cmd, work, env) for _ in range(repeat)]
             times[name] = (statistics.median(r[0] for r in runs), statistics.median(r[1] for r in runs))
     return times
 
@@ -134,7 +138,8 @@ def print_breakdown(jobs, startup_times=None) -> None:
         share = ""
         if startup_times and cpus:
             name = STARTUP_OF.get(rule, "figure dead-zone")
-            share = f"{min(1.0, len(js) * startup_times[name][1] / sum(cpus)):11.0%}"
+            if name in startup_times:
+                share = f"{min(1.0, len(js) * startup_times[name][1] / sum(cpus)):11.0%}"
         print(f"{rule:30s} {len(js):4d} {sum(walls):10.1f} {statistics.median(walls):7.2f} {cpu_text} {share:>12s}")
     cpus = [j["cpu"] for j in jobs if j["cpu"] is not None]
     print(f"{'all jobs':30s} {len(jobs):4d} {sum(j['wall'] for j in jobs):10.1f} {'':7s} "
@@ -161,7 +166,7 @@ def main():
     parser.add_argument("--repeat", type=int, default=1, help="workflow runs (default 1)")
     parser.add_argument("--cores", type=int, default=2)
     parser.add_argument("--config", type=Path, help="config to run instead of config/config.yaml (e.g. .test/config/config.yaml)")
-    parser.add_argument("--startup-repeat", type=int, default=5, help="runs of each near-empty job (default 5)")
+    parser.add_argument("--startup-repeat", type=int, default=3, help="runs of each near-empty job (default 3)")
     parser.add_argument("--startup-only", action="store_true", help="measure the start-up only, no workflow run")
     parser.add_argument("--ref", action="append", default=[], help="also measure the start-up of gearpipe at this git commit")
     args = parser.parse_args()
@@ -174,7 +179,8 @@ def main():
             times = startup(Path(tmp), args.startup_repeat)
         print_startup(times, f"git {ref}")
         for name, (wall, cpu) in times.items():
-            print(f"  {name:24s} CPU ratio this checkout / {ref}: {startup_times[name][1] / cpu:5.2f}")
+            if name in startup_times:
+                print(f"  {name:24s} CPU ratio this checkout / {ref}: {startup_times[name][1] / cpu:5.2f}")
     if args.startup_only:
         return
     times = [run_once(args.cores, args.config, startup_times) for _ in range(args.repeat)]

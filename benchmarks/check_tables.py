@@ -1,0 +1,156 @@
+"""Do two versions of gearpipe write the same tables? A check for refactors.
+
+Runs a small config (a harmonic study with an on_divergence: mark case, an exact-model study
+of one sample load case with its exact and fundamental-harmonic mesh, continuation and a
+detail in each) through the ``gearpipe`` commands the workflow calls (condense, sweep,
+continuation, detail, map), once with the gearpipe of a git revision (default ``main``) and
+once with the working tree, each in a fresh folder of the same layout, and compares every
+table: the same columns, dtypes and values (exactly, or within ``--rtol``), and the same
+metadata but for the git commit and gearpipe version.
+
+Run:  python benchmarks/check_tables.py [--rev main] [--rtol 0]   (about a minute)
+Prints one line per table and ``N identical, M differ``; exits 1 when any table differs.
+"""
+
+from __future__ import annotations
+
+import argparse
+import io
+import json
+import os
+import shutil
+import subprocess
+import sys
+import tarfile
+import tempfile
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pyarrow.parquet as pq
+import yaml
+
+ROOT = Path(__file__).resolve().parents[1]
+LOAD_CASE = "T125"
+
+CONFIG = {
+    "baseline": {"Tp": 2.0, "xi": 0.03, "eta": 0.75, "ea_1": 0.5, "phie_1": 1.5707963267948966, "ka_1": 0.05,
+                 "phik_1": -2.5132741228718345, "lpa_1": 0.01, "phip_1": 0.0, "lga_1": 0.01, "phig_1": 0.0},
+    "grid": {"start": 0.5, "stop": 2.2, "step": 0.05},
+    "solver": {"steps_per_period": 64, "transient_periods": 60, "record_periods": 32, "max_period": 8},
+    "studies": {
+        "load": {"continuation": True, "vary": {"Tp": [0.2, 2.0]}},
+        "unstable": {"vary": {"Tp": [2.0], "ka_1": [0.3]}, "solver": {"on_divergence": "mark"}},
+        "exact": {"model": "exact", "continuation": True, "vary": {"load_case": [LOAD_CASE], "mesh": ["exact", "harmonic_1"]},
+                  "solver": {"on_divergence": "mark"}},
+    },
+    "details": {
+        "light": {"study": "load", "case": {"Tp": 0.2}, "direction": "up", "omega": [0.6, 0.8]},
+        "exact_detail": {"study": "exact", "case": {"mesh": "exact"}, "direction": "down", "omega": [1.5]},
+    },
+    "exact": {
+        "gear_pair": {"pinion_teeth": 10, "gear_teeth": 43, "pinion_inertia": 0.002, "gear_inertia": 0.05,
+                      "backlash": 2.0e-5, "damping_ratio": 0.03,
+                      "pinion_axis": {"point": [0.0, 0.0, 0.0], "direction": [0.0, 0.0, 1.0]},
+                      "gear_axis": {"point": [0.0318, 0.0, 0.16798635534354062], "direction": [0.0, 1.0, 0.0]}},
+        "load_cases": {LOAD_CASE: f"data/{LOAD_CASE}.csv"},
+    },
+}  # fmt: skip
+
+
+def _gearpipe(src: Path, work: Path, *args: str) -> str:
+    env = {**os.environ, "PYTHONPATH": str(src)}
+    out = subprocess.run([sys.executable, "-m", "gearpipe", *args], check=False, cwd=work, env=env, capture_output=True, text=True)
+    if out.returncode != 0:
+        raise SystemExit(f"gearpipe {' '.join(args[:1])} failed with {src}:\n{out.stderr}")
+    return out.stdout
+
+
+def run(src: Path, work: Path) -> None:
+    """Run the small config with the gearpipe package under ``src`` in ``work``."""
+    (work / "data").mkdir(parents=True)
+    shutil.copy(ROOT / "data" / "hypoid" / f"{LOAD_CASE}.csv", work / "data")
+    (work / "config.yaml").write_text(yaml.safe_dump(CONFIG))
+    cfg = ["--config", "config.yaml"]
+    _gearpipe(src, work, "condense", f"data/{LOAD_CASE}.csv", *cfg, "--name", LOAD_CASE,
+              "--out", "condensed.parquet", "--groups", "groups.parquet")  # fmt: skip
+    cases = [line.split("\t") for line in _gearpipe(src, work, "cases", *cfg).splitlines()]
+    for study, case in cases:
+        one = [*cfg, "--study", study, "--case", case] + (["--condensed", "condensed.parquet"] if study == "exact" else [])
+        sweep, poincare = f"{study}-{case}-sweep.parquet", f"{study}-{case}-poincare.parquet"
+        _gearpipe(src, work, "sweep", *one, "--out", sweep, "--poincare", poincare)
+        if CONFIG["studies"][study].get("continuation"):
+            _gearpipe(src, work, "continuation", *one, "--sweep", sweep, "--poincare", poincare,
+                      "--out", f"{study}-{case}-continuation.parquet")  # fmt: skip
+    for study in CONFIG["studies"]:
+        _gearpipe(src, work, "map", *sorted(str(p.name) for p in work.glob(f"{study}-*-sweep.parquet")),
+                  "--out", f"{study}-map.parquet")  # fmt: skip
+    for name, (study, case, direction, omegas) in {
+        "light": ("load", "Tp-0.2", "up", ["0.6", "0.8"]),
+        "exact_detail": ("exact", f"load_case-{LOAD_CASE}_mesh-exact", "down", ["1.5"]),
+    }.items():
+        one = [*cfg, "--study", study, "--case", case] + (["--condensed", "condensed.parquet"] if study == "exact" else [])
+        _gearpipe(src, work, "detail", *one, "--poincare", f"{study}-{case}-poincare.parquet", "--direction", direction,
+                  "--omega", *omegas, "--out-time", f"{name}-time.parquet", "--out-spectrum", f"{name}-spectrum.parquet")  # fmt: skip
+
+
+def _metadata(path: Path) -> dict:
+    meta = json.loads(pq.read_schema(path).metadata[b"gearpipe"])
+    for key in ("git_commit", "gearpipe_version"):
+        meta.pop(key, None)
+    # Input digests differ through the inputs' own commit field: compare the names only.
+    meta["inputs"] = sorted(meta.get("inputs", {}))
+    return meta
+
+
+def compare(a: Path, b: Path, rtol: float) -> str:
+    """"" when the tables at ``a`` and ``b`` agree, else what differs."""
+    if _metadata(a) != _metadata(b):
+        return "metadata differ"
+    x, y = pd.read_parquet(a), pd.read_parquet(b)
+    if list(x.columns) != list(y.columns) or list(x.dtypes) != list(y.dtypes) or len(x) != len(y):
+        return f"columns or rows differ ({list(x.columns)} vs {list(y.columns)}, {len(x)} vs {len(y)} rows)"
+    for c in x.columns:
+        u, v = x[c].to_numpy(), y[c].to_numpy()
+        if u.dtype.kind == "f":
+            same = np.isclose(u, v, rtol=rtol, atol=0.0, equal_nan=True) if rtol else (u == v) | (np.isnan(u) & np.isnan(v))
+            if not same.all():
+                return f"column {c} differs at {int((~same).sum())} rows (largest {np.nanmax(np.abs(u - v)):.3g})"
+        elif not (u == v).all():
+            return f"column {c} differs at {int((u != v).sum())} rows"
+    return ""
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--rev", default="main", help="git revision to compare with (default main)")
+    parser.add_argument("--rtol", type=float, default=0.0, help="relative tolerance on floats (default 0: identical)")
+    parser.add_argument("--keep", help="folder to keep the two runs in (default: a temporary one)")
+    parser.add_argument("--reuse", action="store_true", help="reuse the --keep folder's run of --rev")
+    args = parser.parse_args()
+    with tempfile.TemporaryDirectory() as tmp:
+        top = Path(args.keep or tmp)
+        old, new = top / "old", top / "new"
+        if not (args.reuse and old.is_dir()):
+            shutil.rmtree(old, ignore_errors=True)
+            old_src = top / "old-src"
+            old_src.mkdir(parents=True, exist_ok=True)
+            archive = subprocess.run(["git", "archive", args.rev, "gearpipe"], cwd=ROOT, capture_output=True, check=True).stdout
+            with tarfile.open(fileobj=io.BytesIO(archive)) as tar:
+                tar.extractall(old_src, filter="data")
+            run(old_src, old)
+        shutil.rmtree(new, ignore_errors=True)
+        run(ROOT, new)
+        names = sorted({p.name for p in old.glob("*.parquet")} | {p.name for p in new.glob("*.parquet")})
+        bad = 0
+        for name in names:
+            a, b = old / name, new / name
+            problem = "missing on one side" if not (a.exists() and b.exists()) else compare(a, b, args.rtol)
+            bad += bool(problem)
+            print(f"{name}: {problem or 'identical'}")
+        print(f"{len(names) - bad} identical, {bad} differ (against {args.rev}, rtol {args.rtol:g})")
+        return 1 if bad else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -25,12 +25,11 @@ import time
 import numpy as np
 from timing import median_time
 
+from gearpipe.case import Case
 from gearpipe.config import load_config
 from gearpipe.options import FrequencyGrid, SolverOptions
 from gearpipe.reference import dop853_record
 from gearpipe.sweep import sweep
-from gearpipe.tca.condense import condense, mesh_groups
-from gearpipe.tca.contact import read_contact_table
 
 FREQUENCIES = (0.5, 1.0, 1.5)  # 1.0 has single-sided impacts
 RTOLS = (1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10)
@@ -39,17 +38,13 @@ RTOLS = (1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10)
 
 def exact_case(load_case="T125"):
     """Mesh model, groups and spec of an exact_mean_load case, built as the workflow does."""
-    config = load_config("config/config.yaml")
-    spec = config.case("exact_mean_load", f"load_case-{load_case}")
-    cells = read_contact_table(config.load_cases[load_case], config.gear_pair)
-    condensed = condense(cells, config.gear_pair)
-    groups = mesh_groups(condensed, config.gear_pair, cells["pinion_torque"].iloc[0]).to_dict()
-    return spec.mesh_model(condensed), spec.pair(groups), spec
+    case = Case.from_config(load_config("config/config.yaml"), "exact_mean_load", f"load_case-{load_case}")
+    return case.mesh, case.pair, case.spec
 
 
 def main():
-    case = load_config("config/config.yaml").case("mean_load", "Tp-2")  # the baseline
-    mesh, pair, options = case.mesh_model(), case.pair(), case.solver
+    case = Case.from_config(load_config("config/config.yaml"), "mean_load", "Tp-2")  # the baseline
+    mesh, pair, options = case.mesh, case.pair, case.spec.solver
     omegas = FrequencyGrid().values()
     periods = options.transient_periods + options.record_periods
 
@@ -69,9 +64,9 @@ def main():
     from gearpipe.continuation import continue_case
 
     for tp in (2.0, 0.2):
-        c = load_config("config/config.yaml").case("mean_load", f"Tp-{tp:g}")
-        m, pr = c.mesh_model(), c.pair()
-        first = sweep(m, pr, omegas[:1], c.solver)
+        c = Case.from_config(load_config("config/config.yaml"), "mean_load", f"Tp-{tp:g}")
+        m, pr = c.mesh, c.pair
+        first = sweep(m, pr, omegas[:1], c.spec.solver)
         t_c = median_time(lambda: continue_case(m, pr, omegas[0], first.section[0, 0], (omegas[0], omegas[-1])), repeat=3)
         res = continue_case(m, pr, omegas[0], first.section[0, 0], (omegas[0], omegas[-1]))
         print(f"continuation of case Tp~ = {tp:g} over the default grid: {t_c:.2f} s (median of 3), "

@@ -6,7 +6,8 @@ detail in each) through the ``gearpipe`` commands the workflow calls (condense, 
 continuation, detail, map), once with the gearpipe of a git revision (default ``main``) and
 once with the working tree, each in a fresh folder of the same layout, and compares every
 table: the same columns, dtypes and values (exactly, or within ``--rtol``), and the same
-metadata but for the git commit and gearpipe version.
+metadata but for the git commit and gearpipe version (the new metadata may add keys, which are
+listed: a new option is recorded, with its default value).
 
 Run:  python benchmarks/check_tables.py [--rev main] [--rtol 0]   (about a minute)
 Prints one line per table and ``N identical, M differ``; exits 1 when any table differs.
@@ -103,22 +104,43 @@ def _metadata(path: Path) -> dict:
     return meta
 
 
-def compare(a: Path, b: Path, rtol: float) -> str:
-    """"" when the tables at ``a`` and ``b`` agree, else what differs."""
-    if _metadata(a) != _metadata(b):
-        return "metadata differ"
+def _added(old, new, where: str = "") -> tuple[list[str], list[str]]:
+    """Keys ``new`` adds to ``old`` and keys whose values differ (dotted paths), recursively."""
+    added, changed = [], []
+    if isinstance(old, dict) and isinstance(new, dict):
+        for key in sorted(set(old) | set(new)):
+            path = f"{where}.{key}" if where else key
+            if key not in new:
+                changed.append(path + " (removed)")
+            elif key not in old:
+                added.append(path)
+            else:
+                a, c = _added(old[key], new[key], path)
+                added += a
+                changed += c
+    elif old != new:
+        changed.append(where)
+    return added, changed
+
+
+def compare(a: Path, b: Path, rtol: float) -> tuple[str, list[str]]:
+    """("", keys the new table's metadata adds) when the tables at ``a`` and ``b`` agree (the
+    new metadata may add keys), else (what differs, [])."""
+    added, changed = _added(_metadata(a), _metadata(b))
+    if changed:
+        return f"metadata differ at {', '.join(changed)}", []
     x, y = pd.read_parquet(a), pd.read_parquet(b)
     if list(x.columns) != list(y.columns) or list(x.dtypes) != list(y.dtypes) or len(x) != len(y):
-        return f"columns or rows differ ({list(x.columns)} vs {list(y.columns)}, {len(x)} vs {len(y)} rows)"
+        return f"columns or rows differ ({list(x.columns)} vs {list(y.columns)}, {len(x)} vs {len(y)} rows)", []
     for c in x.columns:
         u, v = x[c].to_numpy(), y[c].to_numpy()
         if u.dtype.kind == "f":
             same = np.isclose(u, v, rtol=rtol, atol=0.0, equal_nan=True) if rtol else (u == v) | (np.isnan(u) & np.isnan(v))
             if not same.all():
-                return f"column {c} differs at {int((~same).sum())} rows (largest {np.nanmax(np.abs(u - v)):.3g})"
+                return f"column {c} differs at {int((~same).sum())} rows (largest {np.nanmax(np.abs(u - v)):.3g})", []
         elif not (u == v).all():
-            return f"column {c} differs at {int((u != v).sum())} rows"
-    return ""
+            return f"column {c} differs at {int((u != v).sum())} rows", []
+    return "", added
 
 
 def main() -> int:
@@ -145,9 +167,9 @@ def main() -> int:
         bad = 0
         for name in names:
             a, b = old / name, new / name
-            problem = "missing on one side" if not (a.exists() and b.exists()) else compare(a, b, args.rtol)
+            problem, added = ("missing on one side", []) if not (a.exists() and b.exists()) else compare(a, b, args.rtol)
             bad += bool(problem)
-            print(f"{name}: {problem or 'identical'}")
+            print(f"{name}: {problem or 'identical'}" + (f" (metadata adds {', '.join(added)})" if added else ""))
         print(f"{len(names) - bad} identical, {bad} differ (against {args.rev}, rtol {args.rtol:g})")
         return 1 if bad else 0
 

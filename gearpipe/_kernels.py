@@ -1,8 +1,15 @@
 """Compiled kernels of the fixed-step integrator (private: use :mod:`gearpipe.integrate`).
 
-The method is described in :mod:`gearpipe.integrate`. The kernels take the coefficients as
-one named tuple (:class:`KernelTable`, :class:`SweepTable`), built by
-:func:`gearpipe.integrate.kernel_table` and :func:`gearpipe.integrate.sweep_table`.
+The method is described in :mod:`gearpipe.integrate`. Arguments come in named tuples (numba
+compiles them as structs): the coefficients (:data:`KernelTable`, :data:`SweepTable`, built by
+:func:`gearpipe.integrate.kernel_table` and :func:`gearpipe.integrate.sweep_table`), the
+discrete map (:data:`StepOptions`) and the sweep's record settings (:data:`RecordOptions`).
+The sweep kernel returns its arrays by name (:data:`SweepOutput`).
+
+To add a result array to the sweep: add its name to :data:`SweepOutput` (per-frequency arrays
+have the frequency as their first axis), allocate and fill it in :func:`sweep_kernel` and pass
+it to the constructor there; :func:`gearpipe.sweep.sweep` carries every per-frequency field
+through its reruns by name, and the new array is then ``record[name]`` there.
 """
 
 from __future__ import annotations
@@ -13,9 +20,9 @@ import numba
 import numpy as np
 
 from .eom import restoring_force
+from .status import KERNEL_DIVERGED as DIVERGED
+from .status import KERNEL_OK as OK
 
-#: Status codes returned by the compiled kernels.
-OK, DIVERGED = 0, 1
 #: Extra transients a frequency gets while its recorded rms keeps growing.
 MAX_EXTENSIONS = 3
 #: Periods a tangent vector is integrated before the Lyapunov average starts, so that it has
@@ -33,6 +40,15 @@ LYAPUNOV_BLOCKS = 8
 KernelTable = namedtuple("KernelTable", ["damping", "stiffness", "q", "nodes"])
 #: The same for a run of frequencies: ``excitation[i]`` is q at the i-th.
 SweepTable = namedtuple("SweepTable", ["damping", "stiffness", "excitation", "nodes"])
+#: The discrete map: ``gap`` 1 (NLTV dead zone) or 0 (LTV), ``n_steps`` RK4 steps per period,
+#: |p~| or |p~'| above ``limit`` diverges, ``locate_kinks`` splits steps at p~ = ±1.
+StepOptions = namedtuple("StepOptions", ["gap", "n_steps", "limit", "locate_kinks"])
+#: A sweep's record at each frequency: ``transient`` periods discarded, ``periods`` recorded;
+#: a record whose rms grows by more than ``max_growth`` is extended; after a divergence the
+#: sweep stops, or with ``restart`` goes on from its initial state.
+RecordOptions = namedtuple("RecordOptions", ["transient", "periods", "max_growth", "restart"])
+#: What :func:`sweep_kernel` returns; every field but ``final`` has the frequency as first axis.
+SweepOutput = namedtuple("SweepOutput", ["rms", "mean", "min", "max", "growth", "section", "start", "diverged", "final"])
 
 
 @numba.njit(cache=True, inline="always")
@@ -255,16 +271,18 @@ def _split_jacobian(p, v, i0, h, t, gap):
 
 
 @numba.njit(cache=True)
-def run_periods(p, v, omega, t, gap, n_steps, n_periods, out_p, out_v, limit, locate_kinks):
-    """Integrate ``n_periods`` excitation periods from (p, v) at phase 0.
+def run_periods(p, v, omega, t, step, n_periods, out_p, out_v):
+    """Integrate ``n_periods`` excitation periods from (p, v) at phase 0 with the map ``step``
+    (:data:`StepOptions`).
 
     When ``out_p``/``out_v`` have n_periods·n_steps entries, the state at the start of every
     step is stored there. Returns (p, v, status).
     """
+    gap, n_steps, limit = step.gap, step.n_steps, step.limit
     h = 2.0 * np.pi / (omega * n_steps)
     store = out_p.size > 0
     m = 0
-    split = gap != 0.0 and locate_kinks
+    split = gap != 0.0 and step.locate_kinks
     for _ in range(n_periods):
         for j in range(n_steps):
             if store:
@@ -322,31 +340,33 @@ def _growth(p, n_record, n_steps):
 
 
 @numba.njit(cache=True)
-def sweep_kernel(omegas, st, gap, p0, v0, n_steps, n_transient, n_record, limit, locate_kinks, restart, max_growth):
+def sweep_kernel(omegas, st, step, record, p0, v0):
     """Sweep ``omegas`` in order, each frequency starting from the state the previous one reached.
 
-    ``st`` is a :data:`SweepTable`: ``st.excitation[i]`` (and ``st.excitation_c[i]``) is the
-    tabulated right-hand side q of Eq. (6a) at ``omegas[i]``. A record
-    whose rms still grows by more than ``max_growth`` is followed by another transient and
-    record, up to MAX_EXTENSIONS times. When the response diverges at a frequency, the sweep
-    stops there, or with ``restart`` goes on from (p0, v0) at the next frequency.
+    ``st`` is a :data:`SweepTable`: ``st.excitation[i]`` is the tabulated right-hand side q of
+    Eq. (6a) at ``omegas[i]``; ``step`` the map (:data:`StepOptions`), ``record`` the record
+    (:data:`RecordOptions`). A record whose rms still grows by more than ``record.max_growth``
+    is followed by another transient and record, up to MAX_EXTENSIONS times. When the response
+    diverges at a frequency, the sweep stops there, or with ``record.restart`` goes on from
+    (p0, v0) at the next frequency.
 
     Returns
     -------
-    stats : (n_omega, 5) array
-        rms (mean removed), mean, min and max of p~ over the recorded periods, and the growth
-        of the rms over the record (see ``_growth``).
-    section : (n_omega, n_record, 2) array
-        Poincaré points (p~, p~') at the start of each recorded period.
-    start : (n_omega, 2) array
-        State at the start of each frequency (before its transient).
-    final : (2,) array
-        State reached at the end of the last frequency.
-    diverged : (n_omega,) bool array
-        True where the response diverged (its statistics are NaN).
+    SweepOutput
+        ``rms`` (mean removed), ``mean``, ``min``, ``max`` of p~ over the recorded periods and
+        ``growth`` of the rms over the record (see ``_growth``), NaN where it diverged;
+        ``section`` (n_omega, periods, 2): Poincaré points (p~, p~') at the start of each
+        recorded period; ``start`` (n_omega, 2): state at the start of each frequency (before its
+        transient); ``diverged``: true where the response diverged; ``final`` (2,): state
+        reached at the end of the last frequency.
     """
     nw = omegas.size
-    stats = np.full((nw, 5), np.nan)
+    n_steps, n_record, n_transient = step.n_steps, record.periods, record.transient
+    rms = np.full(nw, np.nan)
+    mean = np.full(nw, np.nan)
+    lo = np.full(nw, np.nan)
+    hi = np.full(nw, np.nan)
+    growths = np.full(nw, np.nan)
     section = np.full((nw, n_record, 2), np.nan)
     start = np.full((nw, 2), np.nan)
     buf_p = np.empty(n_record * n_steps)
@@ -359,49 +379,48 @@ def sweep_kernel(omegas, st, gap, p0, v0, n_steps, n_transient, n_record, limit,
         t = KernelTable(st.damping, st.stiffness, st.excitation[iw], st.nodes)
         start[iw, 0] = p
         start[iw, 1] = v
-        p, v, status = run_periods(p, v, w, t, gap, n_steps, n_transient, none, none,
-                                   limit, locate_kinks)
+        p, v, status = run_periods(p, v, w, t, step, n_transient, none, none)
         growth = 1.0
         for attempt in range(MAX_EXTENSIONS + 1):
             if status != OK:
                 break
             if attempt > 0:  # still growing: a slow transient or an instability; integrate on
-                p, v, status = run_periods(p, v, w, t, gap, n_steps, n_transient, none, none,
-                                           limit, locate_kinks)
+                p, v, status = run_periods(p, v, w, t, step, n_transient, none, none)
                 if status != OK:
                     break
-            p, v, status = run_periods(p, v, w, t, gap, n_steps, n_record, buf_p, buf_v,
-                                       limit, locate_kinks)
+            p, v, status = run_periods(p, v, w, t, step, n_record, buf_p, buf_v)
             if status == OK:
                 growth = _growth(buf_p, n_record, n_steps)
-                if growth <= max_growth:
+                if growth <= record.max_growth:
                     break
         if status != OK:
             diverged[iw] = True
-            if not restart:
+            if not record.restart:
                 break
             p, v = p0, v0
             continue
-        stats[iw, :4] = _record_stats(buf_p, 0, buf_p.size)
-        stats[iw, 4] = growth
+        stats = _record_stats(buf_p, 0, buf_p.size)
+        rms[iw], mean[iw], lo[iw], hi[iw] = stats[0], stats[1], stats[2], stats[3]
+        growths[iw] = growth
         for r in range(n_record):
             section[iw, r, 0] = buf_p[r * n_steps]
             section[iw, r, 1] = buf_v[r * n_steps]
-    return stats, section, start, np.array([p, v]), diverged
+    return SweepOutput(rms, mean, lo, hi, growths, section, start, diverged, np.array([p, v]))
 
 
 @numba.njit(cache=True)
-def monodromy_kernel(p, v, omega, t, gap, n_steps, n_periods, limit, locate_kinks):
+def monodromy_kernel(p, v, omega, t, step, n_periods):
     """Integrate ``n_periods`` periods from (p, v) with the variational equations alongside.
 
-    The same steps as :func:`run_periods` with the same ``locate_kinks``, so Φ is the
+    The same steps as :func:`run_periods` with the same ``step``, so Φ is the
     derivative of the same discrete map: the RK4 step of the variational equations where a step
     is not split, the Jacobian of the step from :func:`_split_jacobian` where it is.
     Returns (state (2,), Φ (2, 2), status), Φ the derivative of the final state by the initial one.
     """
+    gap, n_steps, limit = step.gap, step.n_steps, step.limit
     h = 2.0 * np.pi / (omega * n_steps)
     per_time = 2.0 / h
-    split = gap != 0.0 and locate_kinks
+    split = gap != 0.0 and step.locate_kinks
     y = (p, v, 1.0, 0.0, 0.0, 1.0)
     for _ in range(n_periods):
         for j in range(n_steps):
@@ -444,7 +463,7 @@ def _tangent_rk4_on_nodes(p, v, wp, wv, i0, i1, i2, h, t, gap):
 
 
 @numba.njit(cache=True)
-def lyapunov_kernel(p, v, omega, t, gap, n_steps, n_burn, n_periods, n_blocks, locate_kinks):
+def lyapunov_kernel(p, v, omega, t, step, n_burn, n_periods, n_blocks):
     """Largest Lyapunov exponent [per unit t~] from (p, v) at phase 0, and its standard error.
 
     A tangent vector, started at (1, 0), is integrated alongside the state and renormalised
@@ -452,11 +471,12 @@ def lyapunov_kernel(p, v, omega, t, gap, n_steps, n_burn, n_periods, n_blocks, l
     and are discarded; the exponent is the mean logarithmic growth rate over the next
     ``n_periods``, and its standard error the spread of the rates of ``n_blocks`` consecutive
     blocks of them over sqrt(n_blocks) (NaN with fewer than two blocks). Steps are those of
-    :func:`run_periods` with the same ``locate_kinks``. Returns (NaN, NaN) if the state or the
-    tangent vector leaves the floating-point range.
+    :func:`run_periods` with the same ``step`` (its ``limit`` unused). Returns (NaN, NaN) if the
+    state or the tangent vector leaves the floating-point range.
     """
+    gap, n_steps = step.gap, step.n_steps
     h = 2.0 * np.pi / (omega * n_steps)
-    split = gap != 0.0 and locate_kinks
+    split = gap != 0.0 and step.locate_kinks
     blocks = max(1, min(n_blocks, n_periods))
     sums = np.zeros(blocks)
     counts = np.zeros(blocks)

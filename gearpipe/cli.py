@@ -16,8 +16,6 @@ import sys
 import time
 from pathlib import Path
 
-import numpy as np
-
 from .errors import GearpipeError
 
 
@@ -29,11 +27,7 @@ def _read(path, kind: str):
     """Read a gearpipe table that must be of ``kind``; a one-line error says what it is otherwise."""
     from .tables import read_table
 
-    df = read_table(path)
-    found = df.attrs["gearpipe"].get("table")
-    if found != kind:
-        raise GearpipeError(f"{path}: {f'a {found} table' if found else 'not a gearpipe table'}; expected a {kind} table")
-    return df
+    return read_table(path, kind)
 
 
 def _case_spec(args):
@@ -61,11 +55,6 @@ def _write_all(tables, inputs=()) -> None:
         raise
 
 
-def _case_metadata(spec) -> dict:
-    return {"study": spec.study, "case": spec.name, "model": spec.model, "parameters": spec.parameters,
-            "varied": spec.varied, "grid": vars(spec.grid), "solver": vars(spec.solver)}  # fmt: skip
-
-
 def cmd_cases(args) -> None:
     from .config import load_config
 
@@ -77,45 +66,26 @@ def cmd_cases(args) -> None:
             print(f"{study.name}\t{c.name}" + (f"\t{c.to_json()}" if args.json else ""))
 
 
-def _case_model(spec, condensed_path):
-    """Mesh model, Eq. (6) groups and table parameters of a case; exact cases read their
-    condensed table (and its groups) from ``condensed_path``."""
-    if spec.model == "harmonic":
-        return spec.mesh_model(), spec.pair(), dict(spec.parameters), None
-    if not condensed_path:
-        raise GearpipeError(f"case {spec.study}/{spec.name} uses the exact mesh model: give --condensed TABLE")
-    condensed = _read(condensed_path, "condensed")
-    groups = condensed.attrs["gearpipe"]["parameters"]["groups"]
-    pair = spec.pair(groups)
-    params = {**spec.parameters, "damping_ratio": spec.damping_ratio(groups), "Tp": pair.Tp, "xi": pair.xi,
-              "eta": pair.eta, "pinion_torque": groups["pinion_torque"], "omega_n": groups["omega_n"]}  # fmt: skip
-    return spec.mesh_model(condensed), pair, params, condensed.attrs["gearpipe"]["parameters"]
+def _case(args):
+    """The :class:`gearpipe.case.Case` of the command's case arguments, and the input tables it read."""
+    from .case import Case
+
+    spec = _case_spec(args)
+    condensed = _read(args.condensed, "condensed") if args.condensed and spec.model == "exact" else None
+    return Case.from_spec(spec, condensed), [args.condensed] if args.condensed else []
 
 
 def cmd_sweep(args) -> None:
-    from .sweep import frequency_response
-
-    spec = _case_spec(args)
-    mesh, pair, params, exact = _case_model(spec, args.condensed)
-    n = len(spec.grid.values())
-    _log(f"{spec.study}/{spec.name}: increasing, decreasing and LTV sweeps over {n} frequencies")
+    case, inputs = _case(args)
+    _log(f"{case.label}: increasing, decreasing and LTV sweeps over {case.spec.grid.size} frequencies")
     start = time.perf_counter()
-    result = frequency_response(mesh, pair, spec.grid, spec.solver, params)
-    result.raise_for_status(f"{spec.study}/{spec.name}", spec.solver)
-    _log(f"{spec.study}/{spec.name}: done in {time.perf_counter() - start:.2f} s")
+    result = case.frequency_response()
+    _log(f"{case.label}: done in {time.perf_counter() - start:.2f} s")
     for s in result.sweeps:
         if s.status != "ok":
-            _log(f"{spec.study}/{spec.name}: {s.direction} sweep unbounded at {s.unbounded.sum()} frequencies "
-                 f"from omega = {s.failed_omega:g}")  # fmt: skip
-    meta = _case_metadata(spec)
-    table = result.to_pandas()
-    if exact:  # physical units: mesh frequency and pinion speed of each row
-        table["mesh_frequency_hz"] = table["omega"] * params["omega_n"] / (2 * np.pi)
-        table["pinion_speed_rpm"] = table["mesh_frequency_hz"] * 60 / exact["gear_pair"]["pinion_teeth"]
-        meta["groups"] = exact["groups"]
-    _write_all([(table, args.out, "sweep", meta),
-                (result.poincare_to_pandas(), args.poincare, "poincare", meta)],
-               inputs=[args.condensed] if args.condensed else [])  # fmt: skip
+            _log(f"{case.label}: {s.direction} sweep unbounded at {s.unbounded.sum()} frequencies from omega = {s.failed_omega:g}")
+    _write_all([(result.to_pandas(), args.out, "sweep", case.metadata),
+                (result.poincare_to_pandas(), args.poincare, "poincare", case.metadata)], inputs=inputs)  # fmt: skip
 
 
 def cmd_map(args) -> None:
@@ -144,38 +114,14 @@ def cmd_map(args) -> None:
 
 
 def cmd_detail(args) -> None:
-    import pandas as pd
-
-    from .steady_state import steady_state_detail
-
-    spec = _case_spec(args)
-    mesh, pair, _, exact = _case_model(spec, args.condensed)
-    poincare = _read(args.poincare, "poincare")
-    details = []
-    for w in args.omega:
-        row = poincare[(abs(poincare["omega"] - w) < 1e-9) & (poincare["direction"] == args.direction) & (poincare["point"] == 0)]
-        if row.empty or row[["p", "dp"]].isna().any(axis=None):
-            raise GearpipeError(f"{args.poincare}: no {args.direction} Poincaré point at omega = {w:g}")
-        state = (float(row["p"].iloc[0]), float(row["dp"].iloc[0]))
-        d = steady_state_detail(mesh, pair, w, state, spec.solver,
-                                nonlinear=args.direction != "ltv", direction=args.direction)  # fmt: skip
-        _log(f"{spec.study}/{spec.name} at omega = {w:g} ({args.direction}): {d.steady_state}, period {d.period}, impacts {d.impact}")
-        details.append(d)
-    meta = {**_case_metadata(spec), "direction": args.direction, "omega": list(args.omega)}
-    if exact:  # with physical units: DTE and mesh force
-        from .steady_state import physical_response
-        from .tca.condense import MeshGroups
-
-        groups = MeshGroups(**exact["groups"])
-        time_rows = [physical_response(d, mesh, pair, groups) for d in details]
-        meta["groups"] = exact["groups"]
-    else:
-        time_rows = [d.to_pandas() for d in details]
-    time_table = pd.concat(time_rows, ignore_index=True)
-    _write_all([
-        (time_table, args.out_time, "detail-time", meta),
-        (pd.concat([d.spectrum_to_pandas() for d in details], ignore_index=True), args.out_spectrum, "detail-spectrum", meta),
-    ], inputs=[args.poincare] + ([args.condensed] if args.condensed else []))  # fmt: skip
+    case, inputs = _case(args)
+    details = case.details(_read(args.poincare, "poincare"), args.direction, args.omega, source=args.poincare)
+    for d in details.details:
+        _log(f"{case.label} at omega = {d.omega:g} ({args.direction}): {d.steady_state}, period {d.period}, impacts {d.impact}")
+    meta = {**case.metadata, "direction": args.direction, "omega": list(args.omega)}
+    _write_all([(details.to_pandas(), args.out_time, "detail-time", meta),
+                (details.spectrum_to_pandas(), args.out_spectrum, "detail-spectrum", meta)],
+               inputs=[args.poincare] + inputs)  # fmt: skip
 
 
 def cmd_figure(args) -> None:
@@ -235,33 +181,19 @@ def cmd_figure(args) -> None:
 
 
 def cmd_continuation(args) -> None:
-    from .continuation import continue_case
-
-    spec = _case_spec(args)
-    mesh, pair, _, exact = _case_model(spec, args.condensed)
-    poincare = _read(args.poincare, "poincare")
-    sweep_t = _read(args.sweep, "sweep")
-    start = sweep_t[(sweep_t["direction"] == "up") & (sweep_t["period"] == 1)].sort_values("omega")
-    meta = _case_metadata(spec)
-    inputs = [args.sweep, args.poincare] + ([args.condensed] if args.condensed else [])
-    if start.empty:  # nothing to start from: an empty table, so the workflow goes on
-        _log(f"{spec.study}/{spec.name}: no period-one state on the increasing sweep; no branch continued")
-        from .continuation import ContinuationResult
-
-        _write_all([(ContinuationResult([]).to_pandas(), args.out, "continuation", meta)], inputs=inputs)
-        return
-    w = float(start["omega"].iloc[0])
-    row = poincare[(abs(poincare["omega"] - w) < 1e-9) & (poincare["direction"] == "up") & (poincare["point"] == 0)]
-    grid = spec.grid.values()
+    case, inputs = _case(args)
     t0 = time.perf_counter()
-    result = continue_case(mesh, pair, w, (float(row["p"].iloc[0]), float(row["dp"].iloc[0])), (grid[0], grid[-1]),
-                           steps_per_period=spec.solver.steps_per_period, limit=spec.solver.divergence_limit,
-                           locate_kinks=spec.solver.locate_kinks)  # fmt: skip
+    result = case.continuation(_read(args.sweep, "sweep"), _read(args.poincare, "poincare"))
     table = result.to_pandas()
-    marks = table[table["bifurcation"] != ""]
-    _log(f"{spec.study}/{spec.name}: {len(result.branches)} branches, {len(table)} points in "
-         f"{time.perf_counter() - t0:.2f} s; " + ", ".join(f"{k} at {o:.4g}" for k, o in zip(marks["bifurcation"], marks["omega"])))  # fmt: skip
-    _write_all([(table, args.out, "continuation", {**meta, "start_omega": w})], inputs=inputs)
+    meta = {**case.metadata, "continuation": vars(case.spec.continuation)}
+    if result.start_omega is None:  # nothing to start from: an empty table, so the workflow goes on
+        _log(f"{case.label}: no period-one state on the increasing sweep; no branch continued")
+    else:
+        marks = table[table["bifurcation"] != ""]
+        _log(f"{case.label}: {len(result.branches)} branches, {len(table)} points in {time.perf_counter() - t0:.2f} s; "
+             + ", ".join(f"{k} at {o:.4g}" for k, o in zip(marks["bifurcation"], marks["omega"])))  # fmt: skip
+        meta["start_omega"] = result.start_omega
+    _write_all([(table, args.out, "continuation", meta)], inputs=[args.sweep, args.poincare] + inputs)
 
 
 def _gear_pair(args):

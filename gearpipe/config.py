@@ -1,7 +1,7 @@
 """Workflow configuration: schema check, semantic checks, and the cases of each study.
 
 A config (``config/config.yaml``) declares a ``baseline`` of case parameters, a frequency
-``grid``, ``solver`` settings, ``studies`` (each the cartesian product of its ``vary`` values,
+``grid``, ``solver`` and ``continuation`` settings, ``studies`` (each the cartesian product of its ``vary`` values,
 the rest at baseline), steady-state ``details`` and optionally ``run_studies`` (the studies to
 run, with their details; default all). :func:`load_config` (CLI) and
 :func:`parse_config` (Snakefile, after ``snakemake.utils.validate``) turn it into
@@ -25,12 +25,11 @@ from .mesh import (
     HARMONIC_FAMILIES,
     MEAN_KEYS,
     HarmonicMeshModel,
-    InterpolatedMeshModel,
     MeshModel,
     TwoFlankMesh,
     check_harmonic_order,  # fmt: skip
 )
-from .options import FrequencyGrid, SolverOptions
+from .options import ContinuationOptions, FrequencyGrid, SolverOptions
 from .sweep import check_job_size
 from .tables import non_finite
 from .tca.contact import CONFLICT_MARKERS, GearPair
@@ -218,7 +217,10 @@ class CaseSpec:
     grid : FrequencyGrid
     solver : SolverOptions
     model : str
-        Mesh model kind (``harmonic``).
+        Mesh model kind: ``harmonic`` (its parameters), or ``exact`` (the condensed table of
+        its load case: see :class:`gearpipe.case.Case`).
+    continuation : ContinuationOptions
+        Step control of the case's continuation (studies with ``continuation: true``).
     """
 
     study: str
@@ -228,23 +230,11 @@ class CaseSpec:
     grid: FrequencyGrid = FrequencyGrid()
     solver: SolverOptions = SolverOptions()
     model: str = "harmonic"
+    continuation: ContinuationOptions = ContinuationOptions()
 
     def __post_init__(self):
         # One column order for the case's tables, whether it came from a config or from JSON.
         object.__setattr__(self, "parameters", canonical_parameters(self.parameters))
-
-    def mesh_model(self, condensed=None) -> MeshModel:
-        """The case's mesh model; exact-model cases need their ``condensed`` table."""
-        if self.model == "harmonic":
-            return harmonic_mesh(self.parameters)
-        columns = ("lambda_p_t", "lambda_g_t", "k_t", "e_t")
-        exact = InterpolatedMeshModel(condensed["theta"].to_numpy(), *(condensed[c].to_numpy() for c in columns))
-        n = mesh_harmonics(self.parameters.get("mesh", "exact"))
-        drive = exact if n is None else exact.harmonics(n)
-        if "coast_k_t" not in condensed:
-            return drive
-        coast = InterpolatedMeshModel(condensed["theta"].to_numpy(), *(condensed["coast_" + c].to_numpy() for c in columns))
-        return TwoFlankMesh(drive, coast if n is None else coast.harmonics(n, keep_means=True))
 
     def damping_ratio(self, groups: Mapping) -> float:
         """Mesh damping ratio ζ of an exact-model case: its own if it varies it, else the gear pair's."""
@@ -270,6 +260,7 @@ class CaseSpec:
             return cls(
                 study=d["study"], name=d["name"], parameters=d["parameters"], varied=d["varied"],
                 grid=FrequencyGrid(**d["grid"]), solver=SolverOptions(**d["solver"]), model=d.get("model", "harmonic"),
+                continuation=ContinuationOptions(**d.get("continuation", {})),
             )  # fmt: skip
         except (ValueError, KeyError, TypeError) as exc:
             raise GearpipeError(f"case spec is not valid JSON of a case ({exc})") from None
@@ -447,6 +438,7 @@ def parse_config(config: Mapping, source: str = "config") -> WorkflowConfig:
     baseline = flatten_coast(config["baseline"])
     base_grid = dict(config.get("grid", {}))
     base_solver = dict(config.get("solver", {}))
+    continuation = _with_context(source, "continuation", lambda: ContinuationOptions(**config.get("continuation", {})))
     studies = {}
     for sname, s in config["studies"].items():
         where = f"studies.{sname}"
@@ -467,7 +459,7 @@ def parse_config(config: Mapping, source: str = "config") -> WorkflowConfig:
                 n = mesh_harmonics(varied.get("mesh", "exact"))
                 if n is not None:
                     _with_context(source, f"{where}.vary.mesh", lambda: check_harmonic_order(varied["mesh"], n, solver.steps_per_period))
-                cases.append(CaseSpec(sname, name, dict(varied), varied, grid, solver, model))
+                cases.append(CaseSpec(sname, name, dict(varied), varied, grid, solver, model, continuation))
                 continue
             params = {**baseline, **varied}
             for target, src in s.get("tie", {}).items():
@@ -477,7 +469,7 @@ def parse_config(config: Mapping, source: str = "config") -> WorkflowConfig:
             name = case_name(varied)
             _check_parameters(params, f"{where} case {name}", source)
             _with_context(source, f"{where} case {name}", lambda: _check_resolution(params, solver.steps_per_period))
-            cases.append(CaseSpec(sname, name, params, varied, grid, solver, model))
+            cases.append(CaseSpec(sname, name, params, varied, grid, solver, model, continuation))
         if len({c.name for c in cases}) != len(cases):
             raise _fail(source, f"{where}.vary", "lists a value twice")
         studies[sname] = Study(sname, s.get("title", sname.replace("_", " ")), names, tuple(cases),

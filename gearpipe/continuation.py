@@ -26,15 +26,18 @@ from dataclasses import dataclass, field
 import numpy as np
 import pandas as pd
 
-from ._kernels import OK, monodromy_kernel, run_periods
+from ._kernels import monodromy_kernel, run_periods
 from .eom import GearPairParameters
-from .integrate import Discretisation, kernel_table
+from .integrate import Discretisation, kernel_table, step_options
 from .mesh import MeshModel
-from .options import ContinuationOptions
+from .options import ContinuationOptions, SolverOptions
 from .stability import UNIT_CIRCLE_TOL, multiplier_kind
+from .status import Status
 
 #: How a branch can end (the ``start_status`` and ``end_status`` columns).
-END_STATUSES = ("grid-end", "closed", "merged", "unbounded", "step-too-small", "diverged", "max-points", "period-doubling")
+END_STATUSES = tuple(s.value for s in (Status.GRID_END, Status.CLOSED, Status.MERGED, Status.UNBOUNDED,
+                                       Status.STEP_TOO_SMALL, Status.DIVERGED, Status.MAX_POINTS,
+                                       Status.PERIOD_DOUBLING))  # fmt: skip
 
 
 @dataclass
@@ -51,8 +54,8 @@ class Branch:
     multipliers: list = field(default_factory=list)
     stats: list = field(default_factory=list)  # rms, mean, min, max of p~ over the orbit
     bifurcations: list = field(default_factory=list)  # (index, kind, omega, corner)
-    status: str = "max-points"
-    start_status: str = "max-points"
+    status: Status = Status.MAX_POINTS
+    start_status: Status = Status.MAX_POINTS
 
     def to_pandas(self, branch_id: int) -> pd.DataFrame:
         mu = np.array(self.multipliers, dtype=complex).reshape(-1, 2)
@@ -67,15 +70,19 @@ class Branch:
             "rms": stats[:, 0], "mean": stats[:, 1], "min": stats[:, 2], "max": stats[:, 3],
             "floquet_max": np.abs(largest), "floquet_kind": [multiplier_kind(complex(m)) for m in largest],
             "stable": np.abs(largest) <= 1.0 + UNIT_CIRCLE_TOL, "bifurcation": marks, "corner": corners,
-            "start_status": self.start_status, "end_status": self.status,
+            "start_status": Status(self.start_status).value, "end_status": Status(self.status).value,
         })  # fmt: skip
 
 
 @dataclass
 class ContinuationResult:
-    """Branches of one case: the main period-one branch and those switched onto from it."""
+    """Branches of one case: the main period-one branch and those switched onto from it.
+
+    ``start_omega`` is the frequency the main branch was started at (None without branches).
+    """
 
     branches: list[Branch]
+    start_omega: float | None = None
 
     def to_pandas(self) -> pd.DataFrame:
         """Continuation table: one row per branch point (columns in the README)."""
@@ -89,44 +96,49 @@ class ContinuationResult:
 
 
 class _Problem:
-    """G(x, ω) and its Jacobian for one case, period n."""
+    """G(x, ω) and its Jacobian for one case, period n, on the sweep's discrete map."""
 
-    def __init__(self, mesh, pair, period, nonlinear, steps, limit, locate_kinks=True):
-        self.disc = Discretisation(mesh, pair, steps)  # the sweep's steps per period at each ω
-        self.n, self.gap, self.limit, self.locate_kinks = period, 1.0 if nonlinear else 0.0, limit, locate_kinks
+    def __init__(self, disc: Discretisation, period: int, nonlinear: bool, solver: SolverOptions):
+        self.disc, self.n, self.nonlinear, self.solver = disc, period, nonlinear, solver
+
+    def _at(self, omega):
+        steps, t = self.disc.at(float(omega))  # the sweep's steps per period at ω
+        return kernel_table(t, omega), step_options(self.nonlinear, steps, self.solver)
 
     def flow(self, x, omega):
-        steps, t = self.disc.at(float(omega))
-        end, M, status = monodromy_kernel(float(x[0]), float(x[1]), float(omega), kernel_table(t, omega), self.gap,
-                                          steps, self.n, self.limit,
-                                          self.locate_kinks)  # fmt: skip
-        if status != OK:
-            raise FloatingPointError("diverged")
-        return end, M
+        """End state, monodromy matrix and :class:`Status` (OK or DIVERGED) of the period-n map."""
+        table, step = self._at(omega)
+        end, M, code = monodromy_kernel(float(x[0]), float(x[1]), float(omega), table, step, self.n)
+        return end, M, Status.from_kernel(code)
 
     def residual_jacobian(self, y, finite_differences: bool = False):
-        """G, its 2×3 Jacobian and M at y; ∂G/∂x from central differences of the period map
+        """G, its 2×3 Jacobian, M and the status at y (DIVERGED where the map diverged on the way:
+        then G, J and M are not to be used); ∂G/∂x from central differences of the period map
         instead of M when ``finite_differences`` (near grazing orbits the period map is only
         piecewise smooth, and Newton with M can fail)."""
         x, w = y[:2], y[2]
-        end, M = self.flow(x, w)
+        end, M, status = self.flow(x, w)
         columns = []
         for k, scale in ((0, 1.0 + abs(x[0])), (1, 1.0 + abs(x[1])), (2, max(1.0, abs(w)))):
+            if status is not Status.OK:
+                break
             if k < 2 and not finite_differences:
                 columns.append(M[:, k] - np.eye(2)[:, k])
                 continue
             d = (1e-6 if k == 2 else 1e-7) * scale
             e = np.eye(3)[k] * d
-            plus, minus = self.flow((y + e)[:2], (y + e)[2])[0], self.flow((y - e)[:2], (y - e)[2])[0]
+            (plus, _, s_plus), (minus, _, s_minus) = self.flow((y + e)[:2], (y + e)[2]), self.flow((y - e)[:2], (y - e)[2])
+            status = Status.OK if s_plus is s_minus is Status.OK else Status.DIVERGED
             columns.append((plus - minus) / (2 * d) - (e[:2] / d if k < 2 else 0.0))
-        return end - x, np.column_stack(columns), M
+        if status is not Status.OK:
+            return None, None, None, status
+        return end - x, np.column_stack(columns), M, status
 
     def orbit_stats(self, x, omega):
-        steps, t = self.disc.at(float(omega))
-        out_p = np.empty(self.n * steps)
+        table, step = self._at(omega)
+        out_p = np.empty(self.n * step.n_steps)
         out_v = np.empty_like(out_p)
-        run_periods(float(x[0]), float(x[1]), float(omega), kernel_table(t, omega), self.gap,
-                    steps, self.n, out_p, out_v, self.limit, self.locate_kinks)  # fmt: skip
+        run_periods(float(x[0]), float(x[1]), float(omega), table, step, self.n, out_p, out_v)
         return [out_p.std(), out_p.mean(), out_p.min(), out_p.max()]
 
 
@@ -138,35 +150,46 @@ def _tangent(J, previous=None):
     return t
 
 
-def _correct(problem: _Problem, z, c, value: float, tol: float, previous):
-    """Newton on G(z) = 0 with the linear constraint c·z = ``value``, from ``z``.
+def _correct(problem: _Problem, z, c, value: float, options: ContinuationOptions, previous):
+    """Newton on G(z) = 0 with the linear constraint c·z = ``value``, from ``z``, to ``options.tol``.
 
     Returns the point (z, unit tangent oriented along ``previous``, M) and the iterations
-    taken, or None when Newton fails.
+    taken, or None when Newton fails (or the map diverges on the way).
     """
     start = np.asarray(z, dtype=float)
+    tol = options.tol
 
     def residual(z):
-        return np.append(problem.flow(z[:2], z[2])[0] - z[:2], np.dot(c, z) - value)
+        end, _, status = problem.flow(z[:2], z[2])
+        return np.append(end - z[:2], np.dot(c, z) - value) if status is Status.OK else None
 
     # The variational Jacobian first; else finite differences with a backtracking line search,
     # which also gets through the corners that grazing orbits put into G.
-    for fd, iterations in ((False, 8), (True, 40)):
+    for fd, iterations in ((False, options.newton_max_iterations), (True, options.fd_max_iterations)):
         z = start.copy()
         try:
             for it in range(1, iterations + 1):
-                G, J, _ = problem.residual_jacobian(z, fd)
+                G, J, _, status = problem.residual_jacobian(z, fd)
+                if status is not Status.OK:
+                    break
                 F = np.append(G, np.dot(c, z) - value)
                 step = np.linalg.solve(np.vstack([J, c]), -F)
                 if fd:
-                    norm = np.linalg.norm(F)
-                    while np.linalg.norm(step) > tol and not np.linalg.norm(residual(z + step)) < norm:
+                    norm, r = np.linalg.norm(F), F
+                    while np.linalg.norm(step) > tol:
+                        r = residual(z + step)
+                        if r is None or np.linalg.norm(r) < norm:
+                            break
                         step = step / 2
+                    if r is None:
+                        break
                 z = z + step
                 if np.linalg.norm(step) < tol * (1 + np.linalg.norm(z)):
-                    _, J, M = problem.residual_jacobian(z, fd)
+                    _, J, M, status = problem.residual_jacobian(z, fd)
+                    if status is not Status.OK:
+                        break
                     return (z, _tangent(J, previous), M), it
-        except (FloatingPointError, np.linalg.LinAlgError):
+        except np.linalg.LinAlgError:
             pass
     return None, 0
 
@@ -189,17 +212,18 @@ def _sign(g: float, tol: float) -> int:
     return 0 if not abs(g) > tol else (1 if g > 0 else -1)
 
 
-def _locate(problem: _Problem, a, h: float, kind: str, g_a: float, g_b: float, tol: float):
+def _locate(problem: _Problem, a, h: float, kind: str, g_a: float, g_b: float, options: ContinuationOptions):
     """Zero of test function ``kind`` on the step of arclength ``h`` from point ``a``, by
-    regula falsi (Illinois) on the corrected points of the step; returns (s, point)."""
+    regula falsi (Illinois) on the corrected points of the step, at most
+    ``options.locate_max_iterations`` of them; returns (s, point)."""
     y, t, _ = a
     s0, s1, g0, g1 = 0.0, h, g_a, g_b
     best, side = None, 0
-    for _ in range(40):
+    for _ in range(options.locate_max_iterations):
         s = s1 - g1 * (s1 - s0) / (g1 - g0) if g1 != g0 else 0.5 * (s0 + s1)
         if not s0 < s < s1:
             s = 0.5 * (s0 + s1)
-        point, _ = _correct(problem, y + s * t, t, float(np.dot(t, y)) + s, tol, t)
+        point, _ = _correct(problem, y + s * t, t, float(np.dot(t, y)) + s, options, t)
         if point is None:
             break
         g = _test(kind, point)
@@ -233,10 +257,9 @@ def continue_branch(problem: _Problem, y0, omega_range, options: ContinuationOpt
     branch = Branch(problem.n)
     lo, hi = omega_range
     y = np.asarray(y0, dtype=float)
-    try:
-        _, J, M = problem.residual_jacobian(y)
-    except FloatingPointError:
-        branch.status = "diverged"
+    _, J, M, status = problem.residual_jacobian(y)
+    if status is not Status.OK:
+        branch.status = Status.DIVERGED
         return branch
     t = _tangent(J) if tangent is None else np.asarray(tangent, dtype=float) / np.linalg.norm(tangent)
     if tangent is None and t[2] * direction < 0:
@@ -265,7 +288,7 @@ def continue_branch(problem: _Problem, y0, omega_range, options: ContinuationOpt
                     if branch.omega and not any(m[0] == len(branch.omega) - 1 for m in branch.bifurcations):
                         branch.bifurcations.append((len(branch.omega) - 1, kind, branch.omega[-1], False))
                 else:
-                    located = _locate(problem, a, h, kind, g_a, g_b, options.tol)
+                    located = _locate(problem, a, h, kind, g_a, g_b, options)
                     if located is not None:
                         s_at, point = located
                         # A test function that jumps across zero at a corner of the computed
@@ -290,15 +313,15 @@ def continue_branch(problem: _Problem, y0, omega_range, options: ContinuationOpt
     ds = options.ds
     while True:
         if len(branch.omega) >= options.max_points:
-            branch.status = "max-points"
+            branch.status = Status.MAX_POINTS
             break
         y, t = a[0], a[1]
-        b, iterations = _correct(problem, y + ds * t, t, float(np.dot(t, y)) + ds, options.tol, t)
+        b, iterations = _correct(problem, y + ds * t, t, float(np.dot(t, y)) + ds, options, t)
         turn = np.arccos(np.clip(np.dot(t, b[1]), -1.0, 1.0)) if b is not None else np.inf
         if b is None or (turn > options.max_turn and ds > 100 * options.ds_min):
             ds /= 2
             if ds < options.ds_min:
-                branch.status = "step-too-small"
+                branch.status = Status.STEP_TOO_SMALL
                 break
             continue
         h = ds
@@ -306,10 +329,10 @@ def continue_branch(problem: _Problem, y0, omega_range, options: ContinuationOpt
         if end is not None:  # the step leaves the grid: end on the point at its end
             if abs(y[2] - end) > 1e-12:  # (unless already there)
                 f = (end - y[2]) / (b[0][2] - y[2])
-                b, _ = _correct(problem, y + f * (b[0] - y), np.array([0.0, 0.0, 1.0]), end, options.tol, t)
+                b, _ = _correct(problem, y + f * (b[0] - y), np.array([0.0, 0.0, 1.0]), end, options, t)
                 if b is not None:
                     advance(a, b, f * h)
-            branch.status = "grid-end"
+            branch.status = Status.GRID_END
             break
         if advance(a, b, h):
             ds = max(ds / 2, options.ds_min)  # small steps past a bifurcation
@@ -318,21 +341,19 @@ def continue_branch(problem: _Problem, y0, omega_range, options: ContinuationOpt
         a = b
         y = b[0]
         if np.linalg.norm(y[:2]) > options.max_amplitude:
-            branch.status = "unbounded"
+            branch.status = Status.UNBOUNDED
             break
         if len(branch.omega) > 20 and np.linalg.norm(y - start) < 1.5 * ds:  # a closed branch: once round
-            branch.status = "closed"
+            branch.status = Status.CLOSED
             break
         if parent is not None:  # back on a period-n orbit (the next period doubling): merged
-            try:
-                gap = parent.flow(y[:2], y[2])[0] - y[:2]
-            except FloatingPointError:
-                gap = np.full(2, np.inf)
+            end_n, _, status = parent.flow(y[:2], y[2])
+            gap = end_n - y[:2] if status is Status.OK else np.full(2, np.inf)
             size = np.linalg.norm(gap) / (1 + np.linalg.norm(y[:2]))
             # The period-n residual vanishes there, and changes direction as the branch crosses.
             crossed = previous_gap is not None and np.dot(gap, previous_gap) < 0 and size < 0.1
             if away and (size < 1e-5 or crossed):
-                branch.status = "merged"
+                branch.status = Status.MERGED
                 # There the doubled branch has the multiplier +1 that is the parent's −1 squared:
                 # its turn at the parent's period doubling is not a fold of its own.
                 branch.bifurcations = [m for m in branch.bifurcations if not (m[1] == "fold" and m[0] >= approach)]
@@ -344,27 +365,27 @@ def continue_branch(problem: _Problem, y0, omega_range, options: ContinuationOpt
     return branch
 
 
-def _switch_at_period_doubling(mesh, pair, branch: Branch, index: int, nonlinear, steps, limit, omega_range, options,
-                               locate_kinks=True):  # fmt: skip
+def _switch_at_period_doubling(disc, branch: Branch, index: int, nonlinear, solver, omega_range, options):
     """Start the period-2n branch born at the period doubling located at point ``index`` of ``branch``."""
-    doubled = _Problem(mesh, pair, 2 * branch.period, nonlinear, steps, limit, locate_kinks)
+    doubled = _Problem(disc, 2 * branch.period, nonlinear, solver)
     x, w = branch.state[index], branch.omega[index]
-    single = _Problem(mesh, pair, branch.period, nonlinear, steps, limit, locate_kinks)
-    _, M = single.flow(x, w)
+    single = _Problem(disc, branch.period, nonlinear, solver)
+    _, M, status = single.flow(x, w)
+    if status is not Status.OK:
+        return None
     mu, vec = np.linalg.eig(M)
     v = np.real(vec[:, np.argmin(np.abs(mu + 1))])
     v /= np.linalg.norm(v)
 
+    def single_gap(x2, w2):
+        """|P^n(x2) − x2| relative to 1 + |x2| (inf where the map diverges)."""
+        end, _, status = single.flow(x2, w2)
+        return np.linalg.norm(end - x2) / (1 + np.linalg.norm(x2)) if status is Status.OK else np.inf
+
     def distinct(child):  # a branch of true period 2n, not the period-n one traced twice
         if child is None or len(child.omega) < 4:
             return False
-        gaps = []
-        for x2, w2 in zip(child.state, child.omega):
-            try:
-                gaps.append(np.linalg.norm(single.flow(x2, w2)[0] - x2) / (1 + np.linalg.norm(x2)))
-            except FloatingPointError:
-                gaps.append(np.inf)
-        return max(gaps) > 1e-3
+        return max(single_gap(x2, w2) for x2, w2 in zip(child.state, child.omega)) > 1e-3
 
     # At the located bifurcation point the period-2n branch crosses the period-n one along the
     # −1 eigenvector: a predictor along it lands on the new branch.
@@ -372,25 +393,36 @@ def _switch_at_period_doubling(mesh, pair, branch: Branch, index: int, nonlinear
         child = continue_branch(doubled, np.append(x, w), omega_range, options, parent=single,
                                 tangent=np.append(sign * v, 0.0))  # fmt: skip
         if distinct(child):
-            child.start_status = "period-doubling"
+            child.start_status = Status.PERIOD_DOUBLING
             return child
     # Else a period-2n orbit at the same ω, from off the period-n one.
     for eps in (0.05, -0.05, 0.2, -0.2):
-        guess = x + eps * v
-        try:
-            for _ in range(30):  # Newton on the period-2n map at fixed ω
-                end, M2 = doubled.flow(guess, w)
-                guess = guess + np.linalg.solve(M2 - np.eye(2), -(end - guess))
-            end, _ = doubled.flow(guess, w)
-            if np.linalg.norm(end - guess) > 1e-8 or np.linalg.norm(single.flow(guess, w)[0] - guess) < 1e-4:
-                continue
-        except (FloatingPointError, np.linalg.LinAlgError):
+        guess = _period_orbit_at(doubled, x + eps * v, w, options.switch_max_iterations)
+        if guess is None:
+            continue
+        end, _, status = single.flow(guess, w)
+        if status is not Status.OK or np.linalg.norm(end - guess) < 1e-4:  # the period-n orbit itself
             continue
         child = continue_branch(doubled, np.append(guess, w), omega_range, options, direction=1.0, parent=single)
         if distinct(child):
-            child.start_status = "period-doubling"
+            child.start_status = Status.PERIOD_DOUBLING
             return child
     return None
+
+
+def _period_orbit_at(problem: _Problem, guess, omega: float, iterations: int):
+    """A fixed point of ``problem``'s map at fixed ω after ``iterations`` Newton steps from
+    ``guess`` (to 1e-8), or None (not converged, diverged or singular)."""
+    try:
+        for _ in range(iterations):
+            end, M, status = problem.flow(guess, omega)
+            if status is not Status.OK:
+                return None
+            guess = guess + np.linalg.solve(M - np.eye(2), -(end - guess))
+        end, _, status = problem.flow(guess, omega)
+    except np.linalg.LinAlgError:
+        return None
+    return guess if status is Status.OK and np.linalg.norm(end - guess) <= 1e-8 else None
 
 
 def continue_case(
@@ -400,16 +432,17 @@ def continue_case(
     state,
     omega_range: tuple[float, float],
     options: ContinuationOptions = ContinuationOptions(),
+    solver: SolverOptions = SolverOptions(),
     *,
     nonlinear: bool = True,
-    steps_per_period: int = 256,
-    limit: float = 1e3,
-    locate_kinks: bool = True,
+    discretisation: Discretisation | None = None,
 ) -> ContinuationResult:
     """Period-one branch through the period-one state ``state`` at ``omega``, followed both
     ways across ``omega_range``, and the period-doubled branches switched onto from it.
-    ``steps_per_period`` and ``locate_kinks`` define the discrete map as for the sweep."""
-    problem = _Problem(mesh, pair, 1, nonlinear, steps_per_period, limit, locate_kinks)
+    ``solver`` (its ``steps_per_period``, ``divergence_limit`` and ``locate_kinks``) defines the
+    discrete map as for the sweep; ``discretisation`` is the case's (built when not given)."""
+    disc = discretisation or Discretisation(mesh, pair, solver.steps_per_period)
+    problem = _Problem(disc, 1, nonlinear, solver)
     y0 = np.array([state[0], state[1], omega], dtype=float)
     down = continue_branch(problem, y0, omega_range, options, direction=-1.0)
     up = continue_branch(problem, y0, omega_range, options, direction=1.0)
@@ -422,12 +455,23 @@ def continue_case(
             continue
         for index, kind, _, _ in b.bifurcations:
             if kind == "period-doubling":
-                child = _switch_at_period_doubling(mesh, pair, b, index, nonlinear, steps_per_period, limit,
-                                                   omega_range, options, locate_kinks)  # fmt: skip
+                child = _switch_at_period_doubling(disc, b, index, nonlinear, solver, omega_range, options)
                 if child is not None and child.omega and not _already_followed(child, branches, options):
                     branches.append(child)
                     todo.append((child, depth + 1))
-    return ContinuationResult(branches)
+    return ContinuationResult(branches, float(omega))
+
+
+def continuation_start(sweep: pd.DataFrame, poincare: pd.DataFrame) -> tuple[float, tuple[float, float]] | None:
+    """Where a case's continuation starts: the lowest frequency with a period-one state on the
+    increasing sweep, and that state (its first Poincaré point), from the case's ``sweep`` and
+    ``poincare`` tables; None when the increasing sweep has no period-one state."""
+    start = sweep[(sweep["direction"] == "up") & (sweep["period"] == 1)].sort_values("omega")
+    if start.empty:
+        return None
+    w = float(start["omega"].iloc[0])
+    row = poincare[(abs(poincare["omega"] - w) < 1e-9) & (poincare["direction"] == "up") & (poincare["point"] == 0)]
+    return w, (float(row["p"].iloc[0]), float(row["dp"].iloc[0]))
 
 
 def _already_followed(child: Branch, branches: list[Branch], options: ContinuationOptions, tol: float = 1e-5) -> bool:

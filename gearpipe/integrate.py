@@ -32,7 +32,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._kernels import KernelTable, SweepTable
+from ._kernels import KernelTable, StepOptions, SweepTable
 from .eom import Eq6aCoefficients, GearPairParameters, eq6a_coefficients
 from .errors import GearpipeError
 from .mesh import HarmonicMeshModel, MeshModel, flanks
@@ -54,6 +54,12 @@ def coefficient_table(mesh: MeshModel, pair: GearPairParameters, n_steps: int) -
             flank.check_resolution(n_steps)
     c = eq6a_coefficients(mesh, pair, np.pi * np.arange(2 * n_steps) / n_steps)
     return _contiguous(c, None if c.coast is None else _contiguous(c.coast))
+
+
+def step_options(nonlinear: bool, n_steps: int, options) -> StepOptions:
+    """The kernels' bundle of the discrete map: NLTV (dead zone) or LTV, ``n_steps`` RK4 steps
+    per period, and the divergence limit and kink location of ``options`` (:class:`SolverOptions`)."""
+    return StepOptions(1.0 if nonlinear else 0.0, int(n_steps), float(options.divergence_limit), bool(options.locate_kinks))
 
 
 def _both(drive: np.ndarray, coast: np.ndarray) -> np.ndarray:

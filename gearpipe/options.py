@@ -92,6 +92,13 @@ class SolverOptions:
         the frequency is marked ``unbounded`` in the table and the sweep goes on (from the
         static equilibrium when |p~| passed the limit); for cases that are parametrically
         unstable somewhere on the grid.
+    newton_tol : float
+        Shooting (:func:`gearpipe.stability.shoot`, which the sweep runs for the Floquet
+        multipliers of its periodic states): Newton stops when its step is below this relative
+        to 1 + |x|.
+    newton_max_iterations : int
+        Shooting: Newton iterations at most, with the variational Jacobian and then as many
+        again with finite differences.
     """
 
     steps_per_period: int = 256
@@ -105,9 +112,16 @@ class SolverOptions:
     lyapunov_tol: float = 0.01
     locate_kinks: bool = True
     on_divergence: str = "error"
+    newton_tol: float = 1e-10
+    newton_max_iterations: int = 8
+
+    @property
+    def policy(self) -> str:
+        """The status policy (:func:`gearpipe.status.enforce`) that ``on_divergence`` asks for."""
+        return "raise" if self.on_divergence == "error" else "return"
 
     def __post_init__(self):
-        for name in ("steps_per_period", "transient_periods", "record_periods", "max_period"):
+        for name in ("steps_per_period", "transient_periods", "record_periods", "max_period", "newton_max_iterations"):
             value = getattr(self, name)
             _require(isinstance(value, int) and not isinstance(value, bool), f"{name} must be an integer, got {value!r}")
         _require(self.steps_per_period >= 16, f"steps_per_period must be ≥ 16, got {self.steps_per_period}")
@@ -123,6 +137,8 @@ class SolverOptions:
         _require(_finite("max_growth", self.max_growth) > 1, f"max_growth must be > 1, got {self.max_growth}")
         _require(_finite("lyapunov_tol", self.lyapunov_tol) > 0, f"lyapunov_tol must be > 0, got {self.lyapunov_tol}")
         _require(self.on_divergence in ("error", "mark"), f"on_divergence must be error or mark, got {self.on_divergence!r}")
+        _require(_finite("newton_tol", self.newton_tol) > 0, f"newton_tol must be > 0, got {self.newton_tol}")
+        _require(self.newton_max_iterations >= 1, f"newton_max_iterations must be ≥ 1, got {self.newton_max_iterations}")
 
 
 @dataclass(frozen=True)
@@ -149,6 +165,17 @@ class ContinuationOptions:
     max_amplitude : float
         A branch is followed until |(p~, p~')| at phase 0 passes this (status ``unbounded``):
         branches whose amplitude grows without bound toward a parametric resonance.
+    newton_max_iterations : int
+        Corrector iterations with the variational Jacobian; where they fail, the corrector
+        tries again with
+    fd_max_iterations : int
+        iterations with a finite-difference Jacobian and a backtracking line search (which
+        get through the corners that grazing orbits put into the period map).
+    locate_max_iterations : int
+        Regula falsi steps that locate a bifurcation on a step at most.
+    switch_max_iterations : int
+        Newton iterations on the period-2n map at fixed ω~ when a period-doubled branch is
+        started off the period-n orbit (where the predictor along the −1 eigenvector fails).
     """
 
     ds: float = 0.02
@@ -160,6 +187,10 @@ class ContinuationOptions:
     max_turn: float = 0.25
     test_tol: float = 1e-6
     max_amplitude: float = 100.0
+    newton_max_iterations: int = 8
+    fd_max_iterations: int = 40
+    locate_max_iterations: int = 40
+    switch_max_iterations: int = 30
 
     def __post_init__(self):
         for name in ("ds", "ds_min", "ds_max", "tol", "max_turn", "test_tol", "max_amplitude"):
@@ -168,7 +199,8 @@ class ContinuationOptions:
                 raise GearpipeError(f"continuation {name} must be a finite number > 0, got {value!r}")
         if not self.ds_min <= self.ds <= self.ds_max:
             raise GearpipeError(f"continuation steps must satisfy ds_min <= ds <= ds_max, got {self.ds_min}, {self.ds}, {self.ds_max}")
-        for name in ("max_points", "max_doublings"):
+        for name in ("max_points", "max_doublings", "newton_max_iterations", "fd_max_iterations",
+                     "locate_max_iterations", "switch_max_iterations"):
             value = getattr(self, name)
             if not (isinstance(value, int) and not isinstance(value, bool) and value >= 0):
                 raise GearpipeError(f"continuation {name} must be an integer >= 0, got {value!r}")

@@ -14,10 +14,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ._kernels import OK, monodromy_kernel
-from .eom import Eq6aCoefficients, GearPairParameters
-from .integrate import Discretisation, kernel_table
+from ._kernels import monodromy_kernel
+from .eom import GearPairParameters
+from .integrate import Discretisation, kernel_table, step_options
 from .mesh import MeshModel
+from .options import SolverOptions
+from .status import Status
 
 #: A multiplier counts as outside the unit circle when its modulus exceeds 1 by more than this:
 #: well above the error of the computed multipliers of a converged orbit, and still far below
@@ -46,7 +48,7 @@ class PeriodicOrbit:
         Derivative of the period-n map at ``state``.
     multipliers : (2,) complex ndarray
         Eigenvalues of ``monodromy``, largest modulus first.
-    status : str
+    status : Status
         ``converged``, ``not-converged``, ``diverged`` or ``singular``.
     iterations : int
         Newton iterations taken.
@@ -56,7 +58,7 @@ class PeriodicOrbit:
     period: int
     monodromy: np.ndarray
     multipliers: np.ndarray
-    status: str
+    status: Status
     iterations: int
 
     @property
@@ -71,17 +73,18 @@ class PeriodicOrbit:
     @property
     def stable(self) -> bool:
         """Converged with every multiplier inside the unit circle (to ``UNIT_CIRCLE_TOL``)."""
-        return self.status == "converged" and self.largest_multiplier <= 1.0 + UNIT_CIRCLE_TOL
+        return self.status is Status.CONVERGED and self.largest_multiplier <= 1.0 + UNIT_CIRCLE_TOL
 
 
-def _flow(table: Eq6aCoefficients, omega: float, state, periods: int, n_steps: int, gap: float, limit: float,
-          locate_kinks: bool):  # fmt: skip
-    x, M, status = monodromy_kernel(float(state[0]), float(state[1]), omega, kernel_table(table, omega), gap, n_steps,
-                                    periods, limit, locate_kinks)  # fmt: skip
-    return x, M, status
+def _flow(disc: Discretisation, omega: float, state, periods: int, nonlinear: bool, options: SolverOptions):
+    """End state, monodromy matrix and status of ``periods`` periods of the sweep's map at ``omega``."""
+    n, table = disc.at(omega)
+    x, M, code = monodromy_kernel(float(state[0]), float(state[1]), omega, kernel_table(table, omega),
+                                  step_options(nonlinear, n, options), periods)  # fmt: skip
+    return x, M, Status.from_kernel(code)
 
 
-def _fd_jacobian(table, omega, x, end, periods, n_steps, gap, limit, locate_kinks):
+def _fd_jacobian(disc, omega, x, end, periods, nonlinear, options):
     """Forward differences of the period-n map at x (``end`` its image): a Newton Jacobian that
     does not rely on the variational equations."""
     J = np.empty((2, 2))
@@ -89,33 +92,33 @@ def _fd_jacobian(table, omega, x, end, periods, n_steps, gap, limit, locate_kink
         dx = 1e-7 * (1.0 + abs(x[k]))
         y = x.copy()
         y[k] += dx
-        moved, _, ok = _flow(table, omega, y, periods, n_steps, gap, limit, locate_kinks)
-        if ok != OK:
+        moved, _, status = _flow(disc, omega, y, periods, nonlinear, options)
+        if status is not Status.OK:
             return None
         J[:, k] = (moved - end) / dx
     return J
 
 
-def _newton(table, omega, x, period, steps, gap, limit, locate_kinks, tol, max_iterations, finite_differences):
+def _newton(disc, omega, x, period, nonlinear, options: SolverOptions, finite_differences: bool):
     """Newton on P^n(x) − x; returns (x, status, iterations)."""
-    for it in range(1, max_iterations + 1):
-        end, M, ok = _flow(table, omega, x, period, steps, gap, limit, locate_kinks)
-        if ok != OK:
-            return x, "diverged", it
+    for it in range(1, options.newton_max_iterations + 1):
+        end, M, status = _flow(disc, omega, x, period, nonlinear, options)
+        if status is not Status.OK:
+            return x, Status.DIVERGED, it
         if finite_differences:
-            M = _fd_jacobian(table, omega, x, end, period, steps, gap, limit, locate_kinks)
+            M = _fd_jacobian(disc, omega, x, end, period, nonlinear, options)
             if M is None:
-                return x, "diverged", it
+                return x, Status.DIVERGED, it
         try:
             step = np.linalg.solve(M - np.eye(2), -(end - x))
         except np.linalg.LinAlgError:  # a multiplier exactly 1: a fold of the period-n map
-            return x, "singular", it
+            return x, Status.SINGULAR, it
         if not np.all(np.isfinite(step)):
-            return x, "singular", it
+            return x, Status.SINGULAR, it
         x = x + step
-        if np.linalg.norm(step) <= tol * (1.0 + np.linalg.norm(x)):
-            return x, "converged", it
-    return x, "not-converged", max_iterations
+        if np.linalg.norm(step) <= options.newton_tol * (1.0 + np.linalg.norm(x)):
+            return x, Status.CONVERGED, it
+    return x, Status.NOT_CONVERGED, options.newton_max_iterations
 
 
 def shoot(
@@ -124,37 +127,32 @@ def shoot(
     omega: float,
     guess,
     period: int = 1,
+    options: SolverOptions = SolverOptions(),
     *,
     nonlinear: bool = True,
-    steps_per_period: int = 256,
-    tol: float = 1e-10,
-    max_iterations: int = 20,
-    limit: float = 1e3,
-    table: Eq6aCoefficients | None = None,
-    locate_kinks: bool = True,
+    discretisation: Discretisation | None = None,
 ) -> PeriodicOrbit:
     """Newton's method on P^n(x) − x = 0 from ``guess``, with the monodromy matrix as Jacobian.
 
-    The map is that of the sweep: the steps per period of
-    :class:`gearpipe.integrate.Discretisation` at ``omega`` (or ``steps_per_period`` steps
-    on a given ``table`` of that many), with ``locate_kinks`` as in :class:`SolverOptions`.
-    Where Newton does not converge, it is rerun from ``guess`` with a finite-difference
-    Jacobian of the period-n map. The status is ``converged``, ``not-converged``, ``diverged``
-    or ``singular`` (M − I singular: a multiplier exactly 1, at a fold).
+    The map is that of the sweep with ``options`` (:class:`SolverOptions`: its steps per period
+    by :class:`gearpipe.integrate.Discretisation`, ``locate_kinks`` and ``divergence_limit``;
+    ``discretisation`` the case's, built when not given); Newton stops at ``newton_tol`` or
+    after ``newton_max_iterations``. Where it does not converge, it is rerun from ``guess``
+    with a finite-difference Jacobian of the period-n map. The status is ``converged``,
+    ``not-converged``, ``diverged`` or ``singular`` (M − I singular: a multiplier exactly 1,
+    at a fold).
     """
-    if table is None:
-        steps_per_period, table = Discretisation(mesh, pair, steps_per_period).at(omega)
-    gap = 1.0 if nonlinear else 0.0
+    disc = discretisation or Discretisation(mesh, pair, options.steps_per_period)
     start = np.asarray(guess, dtype=float).copy()
-    args = (table, omega, start, period, steps_per_period, gap, limit, locate_kinks, tol, max_iterations)
+    args = (disc, omega, start, period, nonlinear, options)
     x, status, it = _newton(*args, False)
-    if status == "not-converged":
+    if status is Status.NOT_CONVERGED:
         x2, status2, it2 = _newton(*args, True)
-        if status2 == "converged":
+        if status2 is Status.CONVERGED:
             x, status, it = x2, status2, it + it2
-    end, M, ok = _flow(table, omega, x, period, steps_per_period, gap, limit, locate_kinks)
-    if ok != OK or not np.all(np.isfinite(M)):
-        return PeriodicOrbit(x, period, M, np.full(2, np.nan, dtype=complex), "diverged", it)
+    end, M, ok = _flow(disc, omega, x, period, nonlinear, options)
+    if ok is not Status.OK or not np.all(np.isfinite(M)):
+        return PeriodicOrbit(x, period, M, np.full(2, np.nan, dtype=complex), Status.DIVERGED, it)
     mu = np.linalg.eigvals(M)
     mu = mu[np.argsort(-np.abs(mu))]
     return PeriodicOrbit(x, period, M, mu, status, it)

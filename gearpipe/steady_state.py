@@ -7,14 +7,15 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
-from ._kernels import OK, run_periods
+from ._kernels import run_periods
 from .classify import impact_class, poincare_period, steady_state_class
 from .eom import GearPairParameters
 from .errors import GearpipeError
-from .integrate import Discretisation, kernel_table
+from .integrate import Discretisation, kernel_table, step_options
 from .mesh import MeshModel
 from .options import SolverOptions
 from .spectra import amplitude_spectrum
+from .status import Status
 
 
 @dataclass(frozen=True)
@@ -81,25 +82,25 @@ def steady_state_detail(
     nonlinear: bool = True,
     direction: str = "up",
     transient_periods: int = 0,
+    discretisation: Discretisation | None = None,
 ) -> SteadyStateDetail:
     """Record ``options.record_periods`` periods at ``omega`` from ``state`` at mesh phase 0.
 
     Started from the first Poincaré point a sweep stored at ``omega``, with no transient, this
-    reproduces exactly the record that sweep classified.
+    reproduces exactly the record that sweep classified (``discretisation``: the case's, built
+    when not given).
     """
-    n, table = Discretisation(mesh, pair, options.steps_per_period).at(omega)  # the sweep's steps
-    t = kernel_table(table, omega)
-    gap = 1.0 if nonlinear else 0.0
+    disc = discretisation or Discretisation(mesh, pair, options.steps_per_period)
+    n, table = disc.at(omega)  # the sweep's steps
+    t, step = kernel_table(table, omega), step_options(nonlinear, n, options)
     none = np.empty(0)
     p, v = float(state[0]), float(state[1])
-    p, v, status = run_periods(p, v, omega, t, gap, n, transient_periods, none, none,
-                               options.divergence_limit, options.locate_kinks)  # fmt: skip
+    p, v, code = run_periods(p, v, omega, t, step, transient_periods, none, none)
     out_p = np.empty(options.record_periods * n)
     out_v = np.empty_like(out_p)
-    if status == OK:
-        _, _, status = run_periods(p, v, omega, t, gap, n, options.record_periods,
-                                   out_p, out_v, options.divergence_limit, options.locate_kinks)  # fmt: skip
-    if status != OK:
+    if Status.from_kernel(code) is Status.OK:
+        _, _, code = run_periods(p, v, omega, t, step, options.record_periods, out_p, out_v)
+    if Status.from_kernel(code) is not Status.OK:
         raise GearpipeError(f"the response diverged at omega = {omega:g} while recording the steady state")
     index = np.arange(out_p.size)
     poincare = index % n == 0
@@ -108,6 +109,39 @@ def steady_state_detail(
     return SteadyStateDetail(
         float(omega), direction, index * (2 * np.pi / (omega * n)), out_p, out_v, poincare, order, amplitude, period
     )
+
+
+def poincare_start(poincare: pd.DataFrame, omega: float, direction: str, source: str = "Poincaré table") -> tuple[float, float]:
+    """The first Poincaré point the ``direction`` sweep recorded at ``omega`` (from a case's
+    Poincaré table, named ``source`` in the error when there is none)."""
+    row = poincare[(abs(poincare["omega"] - omega) < 1e-9) & (poincare["direction"] == direction) & (poincare["point"] == 0)]
+    if row.empty or row[["p", "dp"]].isna().any(axis=None):
+        raise GearpipeError(f"{source}: no {direction} Poincaré point at omega = {omega:g}")
+    return float(row["p"].iloc[0]), float(row["dp"].iloc[0])
+
+
+@dataclass(frozen=True)
+class SteadyStateDetails:
+    """Steady-state details of one case at several frequencies, with its time and spectrum tables.
+
+    With ``groups`` (an exact-model case's :class:`gearpipe.tca.condense.MeshGroups`) the time
+    table has the physical columns of :func:`physical_response`.
+    """
+
+    details: tuple[SteadyStateDetail, ...]
+    mesh: MeshModel
+    pair: GearPairParameters
+    groups: object = None
+
+    def to_pandas(self) -> pd.DataFrame:
+        """Time-history table of all frequencies."""
+        if self.groups is None:
+            return pd.concat([d.to_pandas() for d in self.details], ignore_index=True)
+        return pd.concat([physical_response(d, self.mesh, self.pair, self.groups) for d in self.details], ignore_index=True)
+
+    def spectrum_to_pandas(self) -> pd.DataFrame:
+        """Spectrum table of all frequencies."""
+        return pd.concat([d.spectrum_to_pandas() for d in self.details], ignore_index=True)
 
 
 def physical_response(detail: SteadyStateDetail, mesh: MeshModel, pair: GearPairParameters, groups) -> pd.DataFrame:

@@ -18,16 +18,24 @@ from ._kernels import (
     LYAPUNOV_BLOCKS,
     LYAPUNOV_BURN_IN,
     MAX_EXTENSIONS,
+    RecordOptions,
+    SweepOutput,
     lyapunov_kernel,
     sweep_kernel,
 )
 from .classify import attractor_class, impact_class, poincare_period
 from .eom import GearPairParameters
 from .errors import GearpipeError
-from .integrate import Discretisation, kernel_table, sweep_table
+from .integrate import Discretisation, kernel_table, step_options, sweep_table
 from .mesh import MeshModel
 from .options import FrequencyGrid, SolverOptions
 from .stability import shoot
+from .status import Status, check_policy, enforce
+
+#: The kernel's per-frequency arrays (every field of its output but the final state).
+PER_FREQUENCY = tuple(f for f in SweepOutput._fields if f != "final")
+#: The statistics of p~ that are NaN wherever the response diverged.
+STATISTICS = ("rms", "mean", "min", "max", "growth")
 
 #: Largest memory [bytes] and work [RK4 steps] one job may need; a config asking more is
 #: refused when it is checked, before any job runs or any old result is removed.
@@ -126,9 +134,9 @@ class SweepResult:
     attractor: np.ndarray
 
     @property
-    def status(self) -> str:
-        """``ok`` when the response stayed bounded at every frequency, else ``diverged``."""
-        return "diverged" if self.unbounded.any() else "ok"
+    def status(self) -> Status:
+        """``Status.OK`` when the response stayed bounded at every frequency, else ``Status.DIVERGED``."""
+        return Status.DIVERGED if self.unbounded.any() else Status.OK
 
     @property
     def failed_omega(self) -> float | None:
@@ -148,7 +156,7 @@ class SweepResult:
                 "max": self.max,
                 "impact": self.impact,
                 "period": self.period.astype(np.int64),
-                "status": np.where(self.unbounded, "unbounded", "ok"),
+                "status": np.where(self.unbounded, Status.UNBOUNDED.value, Status.OK.value),
                 "floquet_max": self.floquet_max,
                 "floquet_kind": self.floquet_kind,
                 "lyapunov": self.lyapunov,
@@ -180,6 +188,7 @@ def sweep(
     nonlinear: bool = True,
     initial: tuple[float, float] | None = None,
     direction: str = "up",
+    discretisation: Discretisation | None = None,
 ) -> SweepResult:
     """Sweep Eq. (6a) over ``omegas`` in the given order.
 
@@ -197,54 +206,58 @@ def sweep(
         Starting state; the static equilibrium by default.
     direction : str
         Label stored with the result.
+    discretisation : Discretisation, optional
+        The case's steps and coefficient tables (built from ``mesh``, ``pair`` and
+        ``options.steps_per_period`` when not given).
     """
     omegas = np.ascontiguousarray(omegas, dtype=np.float64)
-    disc = Discretisation(mesh, pair, options.steps_per_period)
+    disc = discretisation or Discretisation(mesh, pair, options.steps_per_period)
     p0, v0 = initial if initial is not None else (pair.static_equilibrium(nonlinear), 0.0)
-    gap = 1.0 if nonlinear else 0.0
     n = len(omegas)
     steps = np.array([disc.steps(w) for w in omegas], dtype=np.int64)
     mark = options.on_divergence == "mark"
+    record_options = RecordOptions(options.transient_periods, options.record_periods, options.max_growth, False)
 
     def run(first: int, last: int, p: float, v: float):
-        """The sweep over omegas[first:last] from (p, v): one kernel call per run of frequencies
-        with the same steps per period, each from the state the previous one reached. After a
-        divergence the sweep stops there, or (``mark``) goes on from the sweep's initial state."""
-        m = last - first
-        stats, section = np.full((m, 5), np.nan), np.full((m, options.record_periods, 2), np.nan)
-        start, unbounded, final = np.full((m, 2), np.nan), np.zeros(m, dtype=bool), np.array([p, v], dtype=float)
+        """The kernel's arrays (by name) and final state of the sweep over omegas[first:last]
+        from (p, v): one kernel call per run of frequencies with the same steps per period,
+        each from the state the previous one reached. After a divergence the sweep stops
+        there, or (``mark``) goes on from the sweep's initial state."""
+        record, final = {}, np.array([p, v], dtype=float)
         a = first
         while a < last:
             b = a + int(np.argmax(np.append(steps[a:last] != steps[a], True)))
-            table = disc.table(int(steps[a]))
-            out = sweep_kernel(
-                omegas[a:b], sweep_table(table, omegas[a:b]), gap,
-                float(final[0]), float(final[1]), int(steps[a]), options.transient_periods, options.record_periods,
-                options.divergence_limit, options.locate_kinks, False, options.max_growth,
-            )  # fmt: skip
+            out = sweep_kernel(omegas[a:b], sweep_table(disc.table(int(steps[a])), omegas[a:b]),
+                               step_options(nonlinear, int(steps[a]), options), record_options,
+                               float(final[0]), float(final[1]))  # fmt: skip
+            if not record:  # the frequencies the kernel does not reach: unset (NaN, False)
+                record = {f: _unset((last - first, *getattr(out, f).shape[1:]), getattr(out, f).dtype) for f in PER_FREQUENCY}
             k = slice(a - first, b - first)
-            stats[k], section[k], start[k], final, unbounded[k] = out
-            if unbounded[k].any():
+            for f in PER_FREQUENCY:
+                record[f][k] = getattr(out, f)
+            final = out.final
+            if out.diverged.any():
                 if not mark:
                     break  # the kernel stopped at the diverging frequency
-                a += int(np.argmax(unbounded[k])) + 1  # the kernel stopped there: go on after it
+                a += int(np.argmax(out.diverged)) + 1  # the kernel stopped there: go on after it
                 final = np.array([p0, v0], dtype=float)
             else:
                 a = b
-        return stats, section, start, final, unbounded
+        return record, final
 
-    stats, section, start, final, unbounded = run(0, n, p0, v0)
+    record, final = run(0, n, p0, v0)
     floquet_max, floquet_kind = np.full(n, np.nan), np.full(n, "", dtype=object)
     lyapunov, lyapunov_error = np.full(n, np.nan), np.full(n, np.nan)
     transient = np.zeros(n, dtype=bool)
     if options.stability:
-        settle = _Settler(mesh, pair, options, nonlinear, disc, run, stats, section, start, final, unbounded)
+        settle = _Settler(mesh, pair, options, nonlinear, disc, run, record, final)
         floquet_max, floquet_kind, transient = settle.all(omegas)
         final = settle.final
-    growing = stats[:, 4] > options.max_growth
-    unbounded = unbounded | growing
-    stats[unbounded, :] = np.nan
-    impact = np.array([_impact(u, m, nonlinear) for u, m in zip(unbounded, stats[:, 2])], dtype=object)
+    unbounded = record["diverged"] | (record["growth"] > options.max_growth)
+    for f in STATISTICS:
+        record[f][unbounded] = np.nan
+    section = record["section"]
+    impact = np.array([_impact(u, m, nonlinear) for u, m in zip(unbounded, record["min"])], dtype=object)
     period = np.array([0 if u else poincare_period(x, options.max_period, options.period_tol)
                        for u, x in zip(unbounded, section)], dtype=np.int64)  # fmt: skip
     if options.stability:
@@ -252,13 +265,19 @@ def sweep(
             m, table = disc.at(omegas[i])
             lyapunov[i], lyapunov_error[i] = lyapunov_kernel(
                 section[i, 0, 0], section[i, 0, 1], omegas[i], kernel_table(table, omegas[i]),
-                gap, m, LYAPUNOV_BURN_IN, options.record_periods, LYAPUNOV_BLOCKS, options.locate_kinks,
+                step_options(nonlinear, m, options), LYAPUNOV_BURN_IN, options.record_periods, LYAPUNOV_BLOCKS,
             )  # fmt: skip
     attractor = np.array([attractor_class(k, lam, u, options.lyapunov_tol, err)
                           for k, lam, u, err in zip(period, lyapunov, unbounded, lyapunov_error)], dtype=object)  # fmt: skip
     attractor[transient & ~unbounded] = "transient"
-    return SweepResult(direction, omegas, *stats[:, :4].T, impact, period, section, start, final, unbounded,
-                       floquet_max, floquet_kind, lyapunov, lyapunov_error, attractor)  # fmt: skip
+    return SweepResult(direction, omegas, record["rms"], record["mean"], record["min"], record["max"], impact, period,
+                       section, record["start"], final, unbounded, floquet_max, floquet_kind, lyapunov, lyapunov_error,
+                       attractor)  # fmt: skip
+
+
+def _unset(shape, dtype) -> np.ndarray:
+    """An array of ``shape`` holding NaN (False for booleans): a frequency not yet swept."""
+    return np.zeros(shape, dtype=bool) if dtype == np.bool_ else np.full(shape, np.nan)
 
 
 def _impact(unbounded: bool, p_min: float, nonlinear: bool) -> str:
@@ -303,9 +322,10 @@ class _Settler:
     state whose orbit is still unstable after that is marked transient.
     """
 
-    def __init__(self, mesh, pair, options, nonlinear, disc, run, stats, section, start, final, unbounded):
+    def __init__(self, mesh, pair, options, nonlinear, disc, run, record, final):
         self.mesh, self.pair, self.options, self.nonlinear, self.disc, self.run = mesh, pair, options, nonlinear, disc, run
-        self.stats, self.section, self.start, self.final, self.unbounded = stats, section, start, final, unbounded
+        self.record, self.final = record, final  # the kernel's arrays by name, updated in place
+        self.section, self.start, self.unbounded = record["section"], record["start"], record["diverged"]
 
     def _end(self, i: int):
         """State reached at the end of frequency i."""
@@ -316,7 +336,7 @@ class _Settler:
         the multiplier is NaN for a record without a period unless it is leaving an orbit."""
         o = self.options
         none = (np.nan, "", False, False)
-        if self.unbounded[i] or not self.stats[i, 4] <= o.max_growth:
+        if self.unbounded[i] or not self.record["growth"][i] <= o.max_growth:
             return none
         x = self.section[i]
         n = poincare_period(x, o.max_period, o.period_tol)
@@ -327,7 +347,7 @@ class _Settler:
             candidates = [1, 2] if np.ptp(x, axis=0).max() < 2 * near else []
         for m in candidates:
             orbit = self._shoot(omega, x[0], m)
-            if orbit.status != "converged":
+            if orbit.status is not Status.CONVERGED:
                 continue
             d = np.linalg.norm(x[::m] - orbit.state, axis=1)
             if n < 1 and d.max() >= near:
@@ -341,16 +361,17 @@ class _Settler:
         return none
 
     def _shoot(self, omega, guess, n):
-        o = self.options
-        steps, table = self.disc.at(omega)  # the map the sweep integrated at omega
-        return shoot(self.mesh, self.pair, omega, guess, n, nonlinear=self.nonlinear, steps_per_period=steps,
-                     limit=o.divergence_limit, table=table, max_iterations=8, locate_kinks=o.locate_kinks)  # fmt: skip
+        # the map the sweep integrated at omega: its discretisation
+        return shoot(self.mesh, self.pair, omega, guess, n, self.options, nonlinear=self.nonlinear,
+                     discretisation=self.disc)  # fmt: skip
 
     def _redo(self, first: int, last: int, state) -> None:
         """Sweep omegas[first:last] again from ``state`` and store it in place."""
-        stats, section, start, final, unbounded = self.run(first, last, *state)
-        self.stats[first:last], self.section[first:last], self.unbounded[first:last] = stats, section, unbounded
-        self.start[first + 1:last] = start[1:]
+        record, final = self.run(first, last, *state)
+        for f in PER_FREQUENCY:
+            if f != "start":
+                self.record[f][first:last] = record[f]
+        self.start[first + 1:last] = record["start"][1:]
         if last == len(self.start):
             self.final = final
         elif last < len(self.start):
@@ -372,8 +393,8 @@ class _Settler:
                 redone = True
             if redone and i + 1 < n:
                 if self.unbounded[i] and self.options.on_divergence != "mark":
-                    self.stats[i + 1:], self.section[i + 1:] = np.nan, np.nan  # the kernel stops at a divergence
-                    self.start[i + 1:], self.unbounded[i + 1:] = np.nan, False
+                    for f in PER_FREQUENCY:  # the kernel stops at a divergence
+                        self.record[f][i + 1:] = _unset((), self.record[f].dtype)
                 else:
                     self._redo(i + 1, n, self._end(i) if not self.unbounded[i] else self.start[0])
         return largest, kind, transient
@@ -381,39 +402,47 @@ class _Settler:
 
 @dataclass(frozen=True)
 class FrequencyResponse:
-    """Increasing, decreasing and LTV sweeps of one case on one grid."""
+    """Increasing, decreasing and LTV sweeps of one case on one grid.
+
+    ``parameters`` are carried into the sweep table as columns; with ``scales`` (an
+    exact-model case's :class:`gearpipe.case.PhysicalScales`) the table also has the physical
+    ``mesh_frequency_hz`` and ``pinion_speed_rpm`` of each row.
+    """
 
     up: SweepResult
     down: SweepResult
     ltv: SweepResult
     parameters: dict = field(default_factory=dict)
+    scales: object = None
 
     @property
     def sweeps(self) -> tuple[SweepResult, SweepResult, SweepResult]:
         return (self.up, self.down, self.ltv)
 
     @property
-    def status(self) -> str:
-        """``ok`` when every sweep finished, else ``diverged``."""
-        return "ok" if all(s.status == "ok" for s in self.sweeps) else "diverged"
+    def status(self) -> Status:
+        """``Status.OK`` when every sweep stayed bounded, else ``Status.DIVERGED``."""
+        return Status.OK if all(s.status is Status.OK for s in self.sweeps) else Status.DIVERGED
 
-    def raise_for_status(self, case: str, options: SolverOptions) -> None:
-        """Raise :class:`GearpipeError` naming ``case`` and the frequency if a sweep diverged
-        and ``options.on_divergence`` is ``error``."""
+    def check(self, policy: str, case: str, options: SolverOptions = SolverOptions()) -> Status:
+        """The status; with ``policy="raise"`` a :class:`~gearpipe.status.StatusError` naming
+        ``case``, the sweep and the frequency if a sweep diverged (see :func:`gearpipe.status.enforce`;
+        ``options`` only for the divergence limit the message names)."""
+        check_policy(policy)
         for s in self.sweeps:
-            if s.status != "ok" and options.on_divergence == "error":
-                raise GearpipeError(
-                    f"case {case}: the {s.direction} sweep diverged at omega = {s.failed_omega:g} "
-                    f"(|p~| passed {options.divergence_limit:g} or kept growing); if the case is parametrically unstable there, "
-                    "set solver.on_divergence: mark to record such frequencies as unbounded"
-                )
+            if s.status is not Status.OK:
+                enforce(s.status, policy, f"case {case}",
+                        f"the {s.direction} sweep diverged at omega = {s.failed_omega:g} (|p~| passed "
+                        f"{options.divergence_limit:g} or kept growing); if the case is parametrically unstable there, "
+                        "set solver.on_divergence: mark to record such frequencies as unbounded")  # fmt: skip
+        return self.status
 
     def to_pandas(self) -> pd.DataFrame:
         """Sweep table of the README: one row per (direction, omega), plus the case parameters."""
         df = pd.concat([s.to_pandas() for s in self.sweeps], ignore_index=True)
         for key, value in self.parameters.items():
             df[key] = value
-        return df
+        return df if self.scales is None else self.scales.add_frequency_columns(df)
 
     def poincare_to_pandas(self) -> pd.DataFrame:
         """Poincaré table of the README for all three sweeps."""
@@ -426,14 +455,20 @@ def frequency_response(
     grid: FrequencyGrid = FrequencyGrid(),
     options: SolverOptions = SolverOptions(),
     parameters: dict | None = None,
+    *,
+    discretisation: Discretisation | None = None,
+    scales=None,
 ) -> FrequencyResponse:
     """Increasing and decreasing NLTV sweeps and the LTV sweep of one case.
 
-    ``parameters`` (the case's flat parameters) are carried into the table as columns.
+    ``parameters`` (the case's flat parameters) are carried into the table as columns, and
+    ``scales`` add the physical columns (see :class:`FrequencyResponse`); ``discretisation``
+    as for :func:`sweep`.
     """
     omegas = grid.values()
-    up = sweep(mesh, pair, omegas, options, direction="up")
+    disc = discretisation or Discretisation(mesh, pair, options.steps_per_period)  # one for the three sweeps
+    up = sweep(mesh, pair, omegas, options, direction="up", discretisation=disc)
     down_start = tuple(up.final) if np.all(np.isfinite(up.final)) and not up.unbounded[-1] else None
-    down = sweep(mesh, pair, omegas[::-1], options, initial=down_start, direction="down")
-    ltv = sweep(mesh, pair, omegas, options, nonlinear=False, direction="ltv")
-    return FrequencyResponse(up, down, ltv, dict(parameters or {}))
+    down = sweep(mesh, pair, omegas[::-1], options, initial=down_start, direction="down", discretisation=disc)
+    ltv = sweep(mesh, pair, omegas, options, nonlinear=False, direction="ltv", discretisation=disc)
+    return FrequencyResponse(up, down, ltv, dict(parameters or {}), scales)

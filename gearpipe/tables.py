@@ -303,8 +303,9 @@ def read_metadata(path: str | os.PathLike) -> dict:
     return json.loads(meta[METADATA_KEY]) if METADATA_KEY in meta else {}
 
 
-def read_table(path: str | os.PathLike) -> pd.DataFrame:
-    """Read a gearpipe Parquet table; its metadata is in ``df.attrs['gearpipe']``."""
+def read_table(path: str | os.PathLike, kind: str | None = None) -> pd.DataFrame:
+    """Read a gearpipe Parquet table; its metadata is in ``df.attrs['gearpipe']``. With
+    ``kind``, a table of another kind is a one-line error saying what it is."""
     path = Path(path)
     if not path.is_file():
         raise GearpipeError(f"{path}: no such table")
@@ -313,6 +314,9 @@ def read_table(path: str | os.PathLike) -> pd.DataFrame:
     except (pa.ArrowInvalid, OSError) as exc:
         raise GearpipeError(f"{path}: not a readable Parquet file ({exc})") from None
     df.attrs["gearpipe"] = read_metadata(path)
+    found = df.attrs["gearpipe"].get("table")
+    if kind is not None and found != kind:
+        raise GearpipeError(f"{path}: {f'a {found} table' if found else 'not a gearpipe table'}; expected a {kind} table")
     return df
 
 

@@ -11,19 +11,19 @@ from conftest import case
 from gearpipe._kernels import (
     LYAPUNOV_BLOCKS,
     LYAPUNOV_BURN_IN,
+    StepOptions,
     _growth,
     lyapunov_kernel,
     monodromy_kernel,
     run_periods,
 )
+from gearpipe.case import Case
 from gearpipe.config import load_config
 from gearpipe.integrate import Discretisation, coefficient_table, kernel_table
 from gearpipe.options import FrequencyGrid, SolverOptions
 from gearpipe.reference import dop853_lyapunov, dop853_record
 from gearpipe.stability import UNIT_CIRCLE_TOL, shoot
 from gearpipe.sweep import sweep
-from gearpipe.tca.condense import condense, mesh_groups
-from gearpipe.tca.contact import read_contact_table
 
 ROOT = Path(__file__).resolve().parents[1]
 CONFIG = load_config(ROOT / "config" / "config.yaml")
@@ -32,19 +32,16 @@ NONE = np.empty(0)
 
 def exact_case(study, name):
     """Mesh model, Eq. (6) groups and spec of a shipped exact-model case, built as the workflow does."""
-    spec = CONFIG.case(study, name)
-    cells = read_contact_table(ROOT / CONFIG.load_cases[spec.parameters["load_case"]], CONFIG.gear_pair)
-    condensed = condense(cells, CONFIG.gear_pair)
-    groups = mesh_groups(condensed, CONFIG.gear_pair, cells["pinion_torque"].iloc[0]).to_dict()
-    return spec.mesh_model(condensed), spec.pair(groups), spec
+    c = Case.from_config(CONFIG, study, name, ROOT)
+    return c.mesh, c.pair, c.spec
 
 
 def flow(mesh, pair, omega, x, periods, n, locate_kinks=True, store=False):
     """gearpipe's map over ``periods`` at n steps per period (and the stored steps)."""
     t = coefficient_table(mesh, pair, n)
     out = (np.empty(periods * n), np.empty(periods * n)) if store else (NONE, NONE)
-    p, v, _ = run_periods(float(x[0]), float(x[1]), omega, kernel_table(t, omega), 1.0, n, periods,
-                          *out, 1e3, locate_kinks)  # fmt: skip
+    p, v, _ = run_periods(float(x[0]), float(x[1]), omega, kernel_table(t, omega), StepOptions(1.0, n, 1e3, locate_kinks),
+                          periods, *out)  # fmt: skip
     return (np.array([p, v]), out[0]) if store else np.array([p, v])
 
 
@@ -124,7 +121,7 @@ def test_a_step_across_both_kinks_is_split_twice():
     # differences); 1.3e-4 with the split points held fixed in the variational equations,
     # 3.8e-2 before the in-step fix.
     t = coefficient_table(mesh, pair, n)
-    x, M, status = monodromy_kernel(x0[0], x0[1], w, kernel_table(t, w), 1.0, n, 4, 1e3, True)
+    x, M, status = monodromy_kernel(x0[0], x0[1], w, kernel_table(t, w), StepOptions(1.0, n, 1e3, True), 4)
     np.testing.assert_array_equal(x, end)  # the same steps
     eps = 1e-7
     fd = np.column_stack([(flow(mesh, pair, w, x0 + eps * e, 4, n) - flow(mesh, pair, w, x0 - eps * e, 4, n)) / (2 * eps)
@@ -143,7 +140,7 @@ def test_locate_kinks_governs_every_kernel():
     opts = SolverOptions(steps_per_period=n, locate_kinks=False, record_periods=16, max_period=8)
     r = sweep(mesh, pair, np.array([w]), opts)
     assert r.period[0] == 1 and r.impact[0] != "none"
-    orbit = shoot(mesh, pair, w, r.section[0, 0], 1, steps_per_period=n, locate_kinks=False)
+    orbit = shoot(mesh, pair, w, r.section[0, 0], 1, opts)
     assert np.abs(flow(mesh, pair, w, orbit.state, 1, n, locate_kinks=False) - orbit.state).max() < 1e-9
     assert np.abs(flow(mesh, pair, w, orbit.state, 1, n, locate_kinks=True) - orbit.state).max() > 1e-7
     eps = 1e-6
@@ -153,10 +150,14 @@ def test_locate_kinks_governs_every_kernel():
     assert r.floquet_max[0] == pytest.approx(orbit.largest_multiplier, rel=1e-9)
     # The Lyapunov exponent is that of the unsplit tangent map.
     t = coefficient_table(mesh, pair, n)
-    args = (w, kernel_table(t, w), 1.0, n, LYAPUNOV_BURN_IN, 16, LYAPUNOV_BLOCKS)
     x = r.section[0, 0]
-    assert r.lyapunov[0] == lyapunov_kernel(x[0], x[1], *args, False)[0] != lyapunov_kernel(x[0], x[1], *args, True)[0]
-    cont = continue_case(mesh, pair, w, orbit.state, (w - 0.01, w + 0.01), steps_per_period=n, locate_kinks=False)
+
+    def exponent(locate_kinks):
+        return lyapunov_kernel(x[0], x[1], w, kernel_table(t, w), StepOptions(1.0, n, 1e3, locate_kinks), LYAPUNOV_BURN_IN, 16,
+                               LYAPUNOV_BLOCKS)[0]  # fmt: skip
+
+    assert r.lyapunov[0] == exponent(False) != exponent(True)
+    cont = continue_case(mesh, pair, w, orbit.state, (w - 0.01, w + 0.01), solver=opts)
     b = cont.branches[0]
     k = int(np.argmin(np.abs(np.array(b.omega) - w)))
     assert b.omega[k] == pytest.approx(w, abs=1e-12)
@@ -218,7 +219,7 @@ def test_lyapunov_exponent_is_burnt_in():
     assert r.lyapunov[-1] == pytest.approx(floquet, abs=1e-6)
     assert r.lyapunov_error[-1] < 1e-6
     t = coefficient_table(mesh, pair, 256)
-    unburnt = lyapunov_kernel(x0[0], x0[1], w, kernel_table(t, w), 1.0, 256, 0, 64, 8, True)[0]
+    unburnt = lyapunov_kernel(x0[0], x0[1], w, kernel_table(t, w), StepOptions(1.0, 256, 1e3, True), 0, 64, 8)[0]
     assert abs(unburnt - floquet) > 5e-4  # the bias the burn-in removes
     # Measured agreement 8e-7 (16 periods after 16 of burn-in: any window of a periodic orbit).
     ref = dop853_lyapunov(mesh, pair, w, x0, 16, burn_in=16, rtol=1e-12)

@@ -11,7 +11,8 @@ import pytest
 import yaml
 from conftest import BASELINE, case
 
-from gearpipe._kernels import run_periods
+from gearpipe._kernels import StepOptions, run_periods
+from gearpipe.case import Case, mesh_from_condensed
 from gearpipe.config import check_schema, load_config, parse_config
 from gearpipe.eom import eq6a_coefficients
 from gearpipe.errors import GearpipeError
@@ -57,7 +58,7 @@ def impacting_orbit():
     r = sweep(mesh, pair, LIGHT.values(), SolverOptions(transient_periods=200, record_periods=16, max_period=8))
     i = int(np.argmin(abs(r.omega - 0.75)))
     assert r.impact[i] == "double" and r.period[i] == 1
-    orbit = shoot(mesh, pair, 0.75, r.section[i, 0], steps_per_period=256)
+    orbit = shoot(mesh, pair, 0.75, r.section[i, 0], 1, SolverOptions(steps_per_period=256))
     assert orbit.status == "converged"
     return drive, mesh, pair, orbit
 
@@ -70,7 +71,7 @@ def test_impacting_orbit_rms_agrees_with_dop853_split_at_the_switches(impacting_
     w = 0.75
     n, table = Discretisation(mesh, pair, 256).at(w)
     out_p, out_v = np.empty(n), np.empty(n)
-    run_periods(*orbit.state, w, kernel_table(table, w), 1.0, n, 1, out_p, out_v, 1e3, True)
+    run_periods(*orbit.state, w, kernel_table(table, w), StepOptions(1.0, n, 1e3, True), 1, out_p, out_v)
     assert out_p.min() < -1.0  # back-side contact
     ref = dop853_record(mesh, pair, w, orbit.state, 1, switching=True)
     np.testing.assert_allclose(ref.final, orbit.state, atol=1e-6)
@@ -155,13 +156,13 @@ def test_exact_model_with_an_equal_coast_table_reproduces_the_drive_only_sweep(t
     spec = config.case("exact_mesh_vs_harmonic", f"load_case-T125_mesh-{mesh_kind}")
     groups = mesh_groups(drive, config.gear_pair, cells["pinion_torque"].iloc[0]).to_dict()
     equal = drive.assign(**{coast_col: drive[col] for col, coast_col in COAST_COLUMNS.items()})
-    one, two = spec.mesh_model(drive), spec.mesh_model(equal)
+    one, two = mesh_from_condensed(drive, mesh_kind), mesh_from_condensed(equal, mesh_kind)
     assert isinstance(two, TwoFlankMesh) and not isinstance(one, TwoFlankMesh)
     options = SolverOptions(steps_per_period=64, transient_periods=40, record_periods=8, max_period=4)
     w = FrequencyGrid(1.0, 1.1, 0.05).values()
     a, b = (sweep(m, spec.pair(groups), w, options) for m in (one, two))
     assert np.array_equal(a.rms, b.rms) and np.array_equal(a.section, b.section)
-    stiff = spec.mesh_model(with_coast(drive, reversed_load(cells, 0.8), config.gear_pair))
+    stiff = mesh_from_condensed(with_coast(drive, reversed_load(cells, 0.8), config.gear_pair), mesh_kind)
     c = eq6a_coefficients(stiff, spec.pair(groups), np.linspace(0, 2 * np.pi, 64, endpoint=False))
     assert c.back.stiffness.mean() == pytest.approx(c.stiffness.mean() / 0.8, rel=0.02)
 
@@ -197,7 +198,7 @@ def test_harmonic_config_coast_block_defaults_to_the_drive_flank():
     check_schema(cfg)
     study = parse_config(cfg).studies["s"]
     spec = study.case("Tp-0.2_coast.ea_1-0.1")
-    mesh = spec.mesh_model()
+    mesh = Case.from_spec(spec).mesh
     assert isinstance(mesh, TwoFlankMesh)
     theta = np.linspace(0, 2 * np.pi, 16, endpoint=False)
     c, base = mesh.coast.evaluate(theta), cfg["baseline"]

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 from conftest import case, exact_case
 
-from gearpipe._kernels import monodromy_kernel, run_periods
+from gearpipe._kernels import StepOptions, monodromy_kernel, run_periods
 from gearpipe.integrate import Discretisation, coefficient_table, kernel_table
 from gearpipe.options import FrequencyGrid, SolverOptions
 from gearpipe.stability import UNIT_CIRCLE_TOL, shoot
@@ -14,11 +14,10 @@ GRID = FrequencyGrid().values()
 
 
 @pytest.mark.parametrize("Tp, omega, impact", [(2.0, 1.0, "single"), (0.2, 0.7, "double"), (0.2, 1.0, "single")])
-def test_monodromy_matches_finite_differences_across_impacting_orbits(Tp, omega, impact):
+def test_monodromy_matches_finite_differences_across_impacting_orbits(Tp, omega, impact, up_sweep):
     # Reference: central finite differences of the period-n map, and Liouville's formula
     # det M = exp(∫ trace J dt) = exp(−∫ c dt), which holds through the kinks.
-    mesh, pair = case(Tp=Tp)
-    swept = sweep(mesh, pair, GRID)
+    mesh, pair, swept = up_sweep(Tp)
     i = int(np.argmin(abs(GRID - omega)))
     assert swept.impact[i] == impact
     n = int(swept.period[i])
@@ -28,7 +27,7 @@ def test_monodromy_matches_finite_differences_across_impacting_orbits(Tp, omega,
     table = coefficient_table(mesh, pair, 256)
 
     def period_map(x):
-        return monodromy_kernel(x[0], x[1], GRID[i], kernel_table(table, GRID[i]), 1.0, 256, n, 1e3, True)[0]
+        return monodromy_kernel(x[0], x[1], GRID[i], kernel_table(table, GRID[i]), StepOptions(1.0, 256, 1e3, True), n)[0]
 
     eps = 1e-6
     fd = np.column_stack([(period_map(orbit.state + eps * e) - period_map(orbit.state - eps * e)) / (2 * eps)
@@ -49,10 +48,9 @@ def test_multipliers_of_the_linear_oscillator_are_closed_form():
     assert list(result.floquet_kind) == ["complex", "complex"]
 
 
-def test_every_swept_periodic_state_is_attracting():
+def test_every_swept_periodic_state_is_attracting(up_sweep):
     # A sweep only settles on attracting states: all their multipliers lie inside the unit circle.
-    mesh, pair = case(Tp=0.2)
-    result = sweep(mesh, pair, GRID)
+    mesh, pair, result = up_sweep(0.2)
     periodic = np.isin(result.attractor, ["period-one", "period-n"])
     assert periodic.sum() > 100
     assert np.all(result.floquet_max[periodic] <= 1.0 + UNIT_CIRCLE_TOL)
@@ -97,7 +95,7 @@ def test_monodromy_of_a_grazing_exact_model_orbit_matches_finite_differences(exa
     kt, none = kernel_table(table, w), np.empty(0)
 
     def period_map(x):
-        return np.array(run_periods(x[0], x[1], w, kt, 1.0, n, 2, none, none, 1e3, True)[:2])
+        return np.array(run_periods(x[0], x[1], w, kt, StepOptions(1.0, n, 1e3, True), 2, none, none)[:2])
 
     eps = 1e-6
     fd = np.column_stack([(period_map(orbit.state + eps * e) - period_map(orbit.state - eps * e)) / (2 * eps)
@@ -142,9 +140,8 @@ def test_a_record_leaving_an_unstable_orbit_is_marked_transient():
 
 
 @pytest.fixture(scope="module")
-def light_load_sweep():
-    mesh, pair = case(Tp=0.2)
-    return mesh, pair, sweep(mesh, pair, GRID)
+def light_load_sweep(up_sweep):
+    return up_sweep(0.2)
 
 
 @pytest.mark.parametrize("omega, expected", [(1.6, "chaotic"), (1.2, "quasi-periodic")])
@@ -180,14 +177,13 @@ def test_lyapunov_exponent_of_periodic_states_is_the_floquet_rate():
 
 
 @pytest.mark.parametrize("Tp", [2.0, 0.2])
-def test_sweep_jumps_sit_at_folds_and_stable_states_on_stable_branches(Tp):
+def test_sweep_jumps_sit_at_folds_and_stable_states_on_stable_branches(Tp, up_sweep):
     # Reference: the continued branches. A jump of a sweep is where its branch ends in a fold,
     # so it must lie within one grid step of a fold; a stable swept period-one state must lie
     # on a stable part of the period-one branch.
     from gearpipe.continuation import continue_case
 
-    mesh, pair = case(Tp=Tp)
-    up = sweep(mesh, pair, GRID)
+    mesh, pair, up = up_sweep(Tp)
     down = sweep(mesh, pair, GRID[::-1], initial=tuple(up.final), direction="down")
     result = continue_case(mesh, pair, GRID[0], up.section[0, 0], (GRID[0], GRID[-1]))
     folds = np.array(result.folds)

@@ -8,6 +8,7 @@ from scipy.integrate import solve_ivp
 from gearpipe.eom import eq6a_rhs
 from gearpipe.errors import GearpipeError
 from gearpipe.options import FrequencyGrid, SolverOptions
+from gearpipe.status import Status
 from gearpipe.steady_state import steady_state_detail
 from gearpipe.sweep import frequency_response, sweep
 
@@ -80,11 +81,13 @@ def test_divergence_names_case_and_frequency_or_is_marked():
     fr = frequency_response(mesh, pair, grid, SolverOptions(transient_periods=100))
     assert fr.up.status == fr.ltv.status == "diverged"
     with pytest.raises(GearpipeError, match=r"case demo: the up sweep diverged at omega = 1\.9 "):
-        fr.raise_for_status("demo", SolverOptions())
+        fr.check("raise", "demo")
     marked = frequency_response(mesh, pair, grid, SolverOptions(transient_periods=100, on_divergence="mark"))
     ltv = marked.to_pandas().query("direction == 'ltv'")
     assert (ltv["status"] == "unbounded").any() and ltv.loc[ltv.status == "unbounded", "rms"].isna().all()
-    marked.raise_for_status("demo", SolverOptions(on_divergence="mark"))  # marking is not an error
+    assert marked.check("return", "demo") is Status.DIVERGED  # marking is not an error
+    with pytest.raises(GearpipeError, match="policy must be one of raise, return"):
+        marked.check("ignore", "demo")
 
 
 @pytest.mark.parametrize(

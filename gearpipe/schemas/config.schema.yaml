@@ -156,6 +156,26 @@ $defs:
       stability: {type: boolean}
       locate_kinks: {type: boolean}
       on_divergence: {enum: [error, mark]}
+      newton_tol: {$ref: "#/$defs/number"}
+      newton_max_iterations: {type: integer}
+  continuation:
+    type: object
+    description: Step control of the continuation (gearpipe.options.ContinuationOptions).
+    additionalProperties: false
+    properties:
+      ds: {$ref: "#/$defs/number"}
+      ds_min: {$ref: "#/$defs/number"}
+      ds_max: {$ref: "#/$defs/number"}
+      max_points: {type: integer}
+      tol: {$ref: "#/$defs/number"}
+      max_doublings: {type: integer}
+      max_turn: {$ref: "#/$defs/number"}
+      test_tol: {$ref: "#/$defs/number"}
+      max_amplitude: {$ref: "#/$defs/number"}
+      newton_max_iterations: {type: integer}
+      fd_max_iterations: {type: integer}
+      locate_max_iterations: {type: integer}
+      switch_max_iterations: {type: integer}
 
 properties:
   baseline:
@@ -163,6 +183,7 @@ properties:
     required: [Tp, xi, eta]
   grid: {$ref: "#/$defs/grid"}
   solver: {$ref: "#/$defs/solver"}
+  continuation: {$ref: "#/$defs/continuation"}
   exact:
     type: object
     description: Gear pair and contact-analysis load cases of the exact-model studies.

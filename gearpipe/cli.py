@@ -361,6 +361,7 @@ def cmd_sample_data(args) -> None:
 def cmd_inspect(args) -> None:
     import pyarrow.parquet as pq
 
+    from .columns import describe
     from .tables import read_metadata, verify_inputs
 
     path = Path(args.table)
@@ -376,8 +377,8 @@ def cmd_inspect(args) -> None:
     print(f"{path}: {meta.get('table', 'foreign')} table, {rows} rows")
     print(f"gearpipe {meta.get('gearpipe_version', '?')}, git commit {meta.get('git_commit') or 'unknown'}")
     print("columns:")
-    for f in schema:
-        print(f"  {f.name:18s} {str(f.type):14s} [{units.get(f.name, '')}]")
+    for f in schema:  # the unit recorded in the file; the meaning from gearpipe.columns
+        print(f"  {f.name:18s} {str(f.type):14s} [{units.get(f.name, '')}]  {describe(meta.get('table'), f.name).meaning}")
     print("inputs:")
     for name, digest in meta.get("inputs", {}).items():
         print(f"  {name}  sha256 {digest}")
@@ -474,7 +475,7 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("figure", help="draw a figure from tables as PNG")
     p.add_argument("kind", choices=["frequency-response", "steady-state-map", "impact-map", "mesh-parameters", "detail",
                                     "time-histories", "stability", "dead-zone", "contact-pattern"])  # fmt: skip
-    p.add_argument("tables", nargs="*", help="input tables (see README)")
+    p.add_argument("tables", nargs="*", help="input tables (docs/workflow.md lists which)")
     p.add_argument("--omega", type=float, help="frequency, for 'detail'")
     tca_pair_args(p, "for 'contact-pattern': ")
     p.add_argument("--config", help="for 'contact-pattern': config file, with --gear-pair NAME")

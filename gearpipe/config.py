@@ -38,31 +38,8 @@ from .tca.pairs import TcaGearPair, TcaLoadCase
 
 SCHEMA_PATH = Path(__file__).parent / "schemas" / "config.schema.yaml"
 
-#: Unit and meaning of each case parameter (harmonic families by prefix).
-PARAMETER_DOCS: dict[str, tuple[str, str]] = {
-    "Tp": ("-", "mean pinion load Tp~ = λpm T_p/(b ωn² I_p), Eq. (6f)"),
-    "xi": ("-", "mesh damping parameter ξ = λpm² c_m/(2 I_p ωn), Eq. (6d)"),
-    "eta": ("-", "system parameter η = λgm² I_p/(λpm² I_g), Eq. (6e)"),
-    "lpa": ("-", "amplitude λpa_j of harmonic j of λp~"),
-    "lga": ("-", "amplitude λga_j of harmonic j of λg~"),
-    "ka": ("-", "amplitude ka_j of harmonic j of k~"),
-    "ea": ("-", "amplitude ea_j of harmonic j of e~ (units of b)"),
-    "phip": ("rad", "phase φp_j of harmonic j of λp~"),
-    "phig": ("rad", "phase φg_j of harmonic j of λg~"),
-    "phik": ("rad", "phase φk_j of harmonic j of k~"),
-    "phie": ("rad", "phase φe_j of harmonic j of e~"),
-    "load_case": ("", "contact-analysis load case (exact-model studies)"),
-    "mesh": ("", "mesh model: exact (interpolated contact data) or harmonic_N (its first N harmonics)"),
-    "damping_ratio": ("-", "mesh damping ratio ζ = c_m/(2 sqrt(k_mm m_em)) of an exact-model case; its ξ = ζ/(1+η)"),
-}
 #: Coast-flank parameters (docs/model.md §4a) are the keys of the ``coast:`` block with this prefix.
 COAST = "coast."
-PARAMETER_DOCS.update({COAST + k: (u, f"{d}, coast flank") for k, (u, d) in list(PARAMETER_DOCS.items()) if k[:2] in ("lp", "lg", "ka", "ea", "ph")})
-PARAMETER_DOCS.update({
-    "coast.lpm": ("-", "mean of λp~ on the coast flank (drive-flank means are 1)"),
-    "coast.lgm": ("-", "mean of λg~ on the coast flank"),
-    "coast.km": ("-", "mean of k~ on the coast flank"),
-})  # fmt: skip
 #: What an exact-model study may vary: its damping is the ratio ζ, as in exact.gear_pair.
 EXACT_VARY = ("load_case", "mesh", "damping_ratio")
 #: Exact-model keys whose values are names.

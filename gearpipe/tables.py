@@ -30,83 +30,16 @@ import pyarrow as pa
 import pyarrow.parquet as pq
 
 from . import __version__
+from .columns import TABLES, describe, nan_allowed
 from .errors import GearpipeError
 
 METADATA_KEY = b"gearpipe"
 
-#: Unit and meaning of every column gearpipe writes; "-" marks a dimensionless quantity.
-COLUMNS: dict[str, tuple[str, str]] = {
-    "omega": ("-", "mesh frequency over the natural frequency, ω~ = ω/ωn"),
-    "direction": ("", "sweep: up (increasing ω~), down (decreasing ω~), ltv (no backlash, increasing)"),
-    "rms": ("b", "rms of p~ over the recorded periods, mean removed"),
-    "mean": ("b", "mean of p~ over the recorded periods"),
-    "min": ("b", "minimum of p~ over the recorded periods"),
-    "max": ("b", "maximum of p~ over the recorded periods"),
-    "impact": ("", "tooth impact class: none, single (p~ < 1), double (p~ ≤ −1); for ltv rows none (p~ ≥ 0) "
-                   "or single (p~ < 0: the NLTV model would separate)"),
-    "period": ("", "Poincaré period n; 0 when no period up to max_period was found"),
-    "status": ("", "ok, or unbounded where the response diverged (statistics NaN)"),
-    "steady_state": ("", "period-one, period-n, quasi-periodic-or-chaotic, unbounded, or transient (no steady state)"),
-    "floquet_max": ("-", "largest modulus of the Floquet multipliers of the period-n state (stable < 1)"),
-    "floquet_kind": ("", "kind of that multiplier: real-positive, real-negative or complex"),
-    "lyapunov": ("ωn", "largest Lyapunov exponent, per unit t~ (tangent vector burnt in, then record_periods periods)"),
-    "lyapunov_error": ("ωn", "standard error of the Lyapunov exponent from block averages"),
-    "attractor": ("", "period-one, period-n, quasi-periodic, chaotic (Lyapunov exponent beyond lyapunov_tol by 2 standard "
-                      "errors), quasi-periodic-or-chaotic (within), unbounded, or transient (still leaving an unstable "
-                      "orbit)"),
-    "study": ("", "study name from the config"),
-    "case": ("", "case name within its study"),
-    "point": ("", "index of the Poincaré point in the record (one per excitation period)"),
-    "p": ("b", "dynamic transmission error minus kinematic error, p~ = (δ − e)/b"),
-    "dp": ("b", "dp~/dt~ (time in units of 1/ωn)"),
-    "t": ("1/ωn", "dimensionless time t~ = ωn t from the start of the record"),
-    "poincare": ("", "true at the samples of the Poincaré section (mesh phase 0)"),
-    "order": ("-", "frequency over the mesh frequency (mesh order)"),
-    "amplitude": ("b", "one-sided amplitude of p~ at that order"),
-    "mesh_frequency_hz": ("Hz", "mesh frequency ω~ ωn / 2π"),
-    "pinion_speed_rpm": ("rpm", "pinion speed: mesh frequency × 60 / N_p"),
-    "pinion_torque": ("N m", "pinion torque of the load case"),
-    "omega_n": ("rad/s", "natural frequency ωn = sqrt(k_mm/m_em), Eq. (6b)"),
-    "dte_um": ("µm", "dynamic transmission error δ = b (p~ + e~)"),
-    "mesh_force_n": ("N", "dynamic mesh force k_m b f(p~) + c_m b ωn dp~/dt~ along the LOA"),
-    "roll_angle": ("rad", "pinion roll angle"),
-    "theta": ("rad", "mesh phase N_p × roll angle (0 at roll angle 0; the Poincaré section)"),
-    "total_force": ("N", "|Σ f_i n_i|, Eq. (20)"),
-    "loa_x": ("-", "line of action F/|F|, Eq. (21)"), "loa_y": ("-", "line of action"), "loa_z": ("-", "line of action"),
-    "mesh_x": ("m", "audit: mesh point of Eq. (23) in the table's frame (NaN where F_x or F_y ≈ 0)"),
-    "mesh_y": ("m", "audit: mesh point of Eq. (23)"), "mesh_z": ("m", "audit: mesh point of Eq. (23)"),
-    "lambda_p": ("m", "pinion directional rotation radius λp: moment of the cell forces about the pinion axis / F_total"),
-    "lambda_g": ("m", "gear directional rotation radius λg: moment of the cell forces about the gear axis / F_total"),
-    "k_m": ("N/m", "mesh stiffness F_total/(e_loaded − e), Eq. (24)"),
-    "e": ("m", "unloaded (kinematic) transmission error along the LOA"),
-    "e_loaded": ("m", "loaded transmission error along the LOA"),
-    "lambda_p_t": ("-", "λp~ = λp/λpm, Eq. (25)"), "lambda_g_t": ("-", "λg~ = λg/λgm, Eq. (26)"),
-    "k_t": ("-", "k~ = k_m/k_mm, Eq. (27)"), "e_t": ("-", "e~ = e/b, Eq. (28)"),
-    "coast_lambda_p_t": ("-", "coast flank's λp over the drive flank's λpm"),
-    "coast_lambda_g_t": ("-", "coast flank's λg over the drive flank's λgm"),
-    "coast_k_t": ("-", "coast flank's k_m over the drive flank's k_mm"), "coast_e_t": ("-", "coast flank's e/b, drive sense"),
-    "n_loaded": ("", "number of cells with load > 0"),
-    "wrench_pitch": ("m", "audit: F·M/F_total², couple of the cell forces along the LOA per unit force (0: one force)"),
-    "fx_fraction": ("-", "|F_x|/F_total, a divisor of Eq. (23)"), "fy_fraction": ("-", "|F_y|/F_total, a divisor of Eq. (23)"),
-    "lambda_pm": ("m", "mean λp"), "lambda_gm": ("m", "mean λg"), "k_mm": ("N/m", "mean k_m"),
-    "m_em": ("kg", "equivalent mass, Eq. (6c)"), "c_m": ("N s/m", "mesh damping 2ζ sqrt(k_mm m_em)"),
-    "b": ("m", "backlash half-width"),
-    # contact-cell tables (gearpipe.tca.contact; written by gearpipe tca)
-    "cell": ("", "contact cell index within its roll angle"),
-    "rx": ("m", "cell position"), "ry": ("m", "cell position"), "rz": ("m", "cell position"),
-    "nx": ("-", "unit normal: direction of the load on the pinion"), "ny": ("-", "unit normal"), "nz": ("-", "unit normal"),
-    "f": ("N", "normal load of the cell"),
-    "e_unloaded": ("m", "unloaded (kinematic) transmission error along the LOA"),
-    "flank": ("", "loaded flank: drive (pinion driving) or coast"),
-}
-
-
-_STATISTICS = ("rms", "mean", "min", "max", "floquet_max", "lyapunov", "lyapunov_error")
 #: Columns that hold NaN by design (where a response diverged, no period-n state exists, or an
-#: audit value is undefined in the table's frame), by table kind. Every other number gearpipe
-#: writes must be finite: a NaN or infinity elsewhere is a wrong result and the table is not written.
-NAN_ALLOWED: dict[str, tuple[str, ...]] = {"sweep": _STATISTICS, "map": _STATISTICS, "poincare": ("p", "dp"),
-                                           "condensed": ("mesh_x", "mesh_y", "mesh_z")}
+#: audit value is undefined in the table's frame), by table kind: those marked ``nan`` in
+#: :mod:`gearpipe.columns`. Every other number gearpipe writes must be finite: a NaN or infinity
+#: elsewhere is a wrong result and the table is not written.
+NAN_ALLOWED: dict[str, tuple[str, ...]] = {kind: nan_allowed(kind) for kind in TABLES}
 
 
 def non_finite(node, where: str = "") -> tuple[str, float] | None:
@@ -137,20 +70,9 @@ def check_finite(df: pd.DataFrame, parameters: Mapping, path, kind: str) -> None
         raise GearpipeError(f"{path}: not written: parameter {hit[0]} is {hit[1]}, not a finite number")
 
 
-def describe_parameter(name: str) -> tuple[str, str]:
-    """Unit and meaning of a case-parameter column (``Tp``, ``xi``, ``ka_1``, ...)."""
-    from .config import PARAMETER_DOCS
-
-    family = name.split("_")[0]
-    doc = PARAMETER_DOCS.get(name) or PARAMETER_DOCS.get(family)
-    if doc is None:
-        return "", "case parameter"
-    return doc
-
-
-def column_units(columns) -> dict[str, str]:
-    """Unit of each column, known columns first, case parameters from their documentation."""
-    return {c: (COLUMNS[c][0] if c in COLUMNS else describe_parameter(c)[0]) for c in columns}
+def column_units(columns, kind: str | None = None) -> dict[str, str]:
+    """Unit of each column of a ``kind`` table, from :mod:`gearpipe.columns` ("" if undocumented)."""
+    return {c: describe(kind, c).unit for c in columns}
 
 
 def file_sha256(path: str | os.PathLike) -> str:
@@ -222,7 +144,8 @@ def write_table(
     path : path
         Destination; parent folders are created.
     kind : str
-        Table kind (``sweep``, ``poincare``, ``map``, ``detail-time``, ``detail-spectrum``).
+        Table kind: a key of :data:`gearpipe.columns.TABLES` (``sweep``, ``poincare``, ``map``, ...),
+        which gives the unit recorded for each column.
     parameters : mapping, optional
         Parameters that produced the table (JSON-serialisable).
     inputs : paths
@@ -237,7 +160,7 @@ def write_table(
         "table": kind,
         "gearpipe_version": __version__,
         "git_commit": git_commit(),
-        "units": column_units(df.columns),
+        "units": column_units(df.columns, kind),
         "parameters": dict(parameters or {}),
         "inputs": {str(p): file_sha256(p) for p in inputs},
         "input_paths": {str(p): _relative_to(p, path.parent) for p in inputs},

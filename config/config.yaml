@@ -1,7 +1,7 @@
 # gearpipe default studies: the six harmonic studies of Wang, Lim & Li (2007), docs/model.md §6,
 # a drive/coast flank study (docs/model.md §4a) and the exact-model studies.
 # Checked against gearpipe/schemas/config.schema.yaml; an unknown key is an error.
-# The README ("Configuration") documents every key.
+# docs/config.md documents every key; config/README.md is the short guide.
 
 # Case parameters of the baseline; every study varies some of them.
 baseline:

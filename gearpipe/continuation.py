@@ -78,7 +78,7 @@ class ContinuationResult:
     branches: list[Branch]
 
     def to_pandas(self) -> pd.DataFrame:
-        """Continuation table: one row per branch point (columns in the README)."""
+        """Continuation table: one row per branch point (columns in docs/tables.md)."""
         if not self.branches:
             return Branch(1).to_pandas(0)
         return pd.concat([b.to_pandas(i) for i, b in enumerate(self.branches)], ignore_index=True)

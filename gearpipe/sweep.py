@@ -3,7 +3,7 @@
 :func:`frequency_response` runs, for one case, the increasing (``up``) and decreasing
 (``down``) NLTV sweeps and the LTV response on the same grid, and returns a
 :class:`FrequencyResponse` whose :meth:`~FrequencyResponse.to_pandas` gives the sweep table of
-the README. Each frequency starts from the state the previous one reached; the decreasing
+docs/tables.md. Each frequency starts from the state the previous one reached; the decreasing
 sweep starts from the state the increasing sweep reached at the top of the grid.
 """
 
@@ -409,14 +409,14 @@ class FrequencyResponse:
                 )
 
     def to_pandas(self) -> pd.DataFrame:
-        """Sweep table of the README: one row per (direction, omega), plus the case parameters."""
+        """Sweep table (docs/tables.md): one row per (direction, omega), plus the case parameters."""
         df = pd.concat([s.to_pandas() for s in self.sweeps], ignore_index=True)
         for key, value in self.parameters.items():
             df[key] = value
         return df
 
     def poincare_to_pandas(self) -> pd.DataFrame:
-        """Poincaré table of the README for all three sweeps."""
+        """Poincaré table (docs/tables.md) for all three sweeps."""
         return pd.concat([s.poincare_to_pandas() for s in self.sweeps], ignore_index=True)
 
 

@@ -5,7 +5,7 @@ import pytest
 from gearpipe.eom import GearPairParameters
 from gearpipe.mesh import HarmonicMeshModel
 
-#: Baseline of the harmonic studies, MODEL.md §3.
+#: Baseline of the harmonic studies, docs/model.md §6.
 BASELINE = dict(
     Tp=2.0, xi=0.03, eta=0.75, ea_1=0.5, ka_1=0.05, lpa_1=0.01, lga_1=0.01,
     phip_1=0.0, phig_1=0.0, phik_1=-4 * math.pi / 5, phie_1=math.pi / 2,

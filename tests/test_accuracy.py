@@ -226,7 +226,7 @@ def test_lyapunov_exponent_is_burnt_in():
 
 
 def test_chaos_is_called_only_beyond_the_exponents_error():
-    # Reference: the rule of the README. 0.05 ± 0.01 lies above lyapunov_tol = 0.01 by four
+    # Reference: the rule of docs/numerics.md (Lyapunov exponents). 0.05 ± 0.01 lies above lyapunov_tol = 0.01 by four
     # standard errors; 0.05 ± 0.025 by 1.6 only, so the estimate cannot tell; −0.001 ± 1e-5
     # lies below it (quasi-periodic). Before, 0.05 was chaotic whatever its error.
     from gearpipe.classify import ATTRACTOR_CLASSES, attractor_class

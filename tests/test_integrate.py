@@ -24,7 +24,7 @@ def test_linear_case_matches_closed_form_rms():
     assert np.all(result.min > 1.0), "the reference needs a state without separation"
     expected = linear_amplitude(omegas, 0.1, pair.xi, pair.eta) / np.sqrt(2)
     np.testing.assert_allclose(result.rms, expected, rtol=1e-6)
-    # The mean is the static equilibrium 1 + Tp~(1+η) of MODEL.md §2.
+    # The mean is the static equilibrium 1 + Tp~(1+η) of docs/model.md §2.
     np.testing.assert_allclose(result.mean, pair.static_equilibrium(), rtol=1e-9)
     assert set(result.impact) == {"none"} and set(result.period) == {1}
     # Without separation the dead zone only shifts p~ by 1: the LTV response is the same motion.

@@ -27,7 +27,7 @@ def test_harmonic_terms_and_means():
     assert isinstance(mesh, MeshModel)
     theta = np.linspace(0, 2 * np.pi, 1000, endpoint=False)
     v = mesh.evaluate(theta)
-    # Means over a mesh cycle are 1 (λ~, k~) and 0 (e~) by construction of the scales (MODEL.md §2).
+    # Means over a mesh cycle are 1 (λ~, k~) and 0 (e~) by construction of the scales (docs/model.md §2).
     for x, mean in ((v.lambda_p, 1), (v.lambda_g, 1), (v.k, 1), (v.e, 0)):
         assert x.mean() == pytest.approx(mean, abs=1e-12)
     assert np.ptp(v.k) == pytest.approx(2 * BASELINE["ka_1"], rel=1e-5)

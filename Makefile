@@ -13,15 +13,19 @@ LOCK := requirements/lock.txt
 PIP := $(VPY) -m pip --disable-pip-version-check
 # Extra arguments for snakemake (run, report) or pytest (test), e.g. ARGS="--cores 4".
 ARGS :=
+# The linter and formatter, installed into $(VENV) by `make lint` (not a dependency of gearpipe);
+# one minor version, so that everyone formats alike.
+RUFF := ruff>=0.17,<0.18
 # The installed environment is stamped with a checksum of the lock and pyproject.toml.
 STAMP := $(VENV)/.installed-$(shell cat $(LOCK) pyproject.toml 2>/dev/null | cksum 2>/dev/null | cut -d' ' -f1)
 
-.PHONY: help setup run test report lock clean
+.PHONY: help setup run test report lint lock clean
 
 help:
 	@echo "make run      set up $(VENV) from $(LOCK) if needed, then snakemake --cores 2 \$$ARGS (results/)"
 	@echo "make test     the same set-up, then the test suite (pytest \$$ARGS)"
 	@echo "make report   run the workflow if needed, then the HTML report results/report.html"
+	@echo "make lint     ruff format --check and ruff check (the settings of pyproject.toml)"
 	@echo "make lock     regenerate $(LOCK) from pyproject.toml (UPGRADE=1: newest allowed versions)"
 	@echo "make clean    remove results/, .snakemake/ and $(VENV)"
 	@echo "Options: PYTHON=python3.12 (Python >= 3.11 that creates $(VENV)), ARGS=\"...\""
@@ -65,6 +69,11 @@ report: setup
 	$(VENV)/bin/snakemake --cores 2 $(ARGS)
 	$(VENV)/bin/snakemake --report results/report.html $(ARGS)
 	@echo "==> report: results/report.html"
+
+lint: | $(VPY)
+	@$(VENV)/bin/ruff --version >/dev/null 2>&1 || { echo "==> installing $(RUFF) into $(VENV)"; $(PIP) install --quiet "$(RUFF)"; }
+	$(VENV)/bin/ruff format --check .
+	$(VENV)/bin/ruff check .
 
 lock: | $(VPY)
 	@echo "==> installing uv (the lock tool) into $(VENV)"

@@ -85,8 +85,11 @@ def parameter_column(name: str) -> C | None:
 
 # ---- columns shared by several tables -----------------------------------------------------------
 OMEGA = C("-", "mesh frequency over the natural frequency, ω~ = ω/ωn")
-DIRECTION = C("", "up (increasing ω~), down (decreasing ω~, starting from the state up reached at the top), "
-                  "ltv (no backlash, increasing)")  # fmt: skip
+DIRECTION = C(
+    "",
+    "up (increasing ω~), down (decreasing ω~, starting from the state up reached at the top), "
+    "ltv (no backlash, increasing)",
+)
 FLOQUET_KIND = C("", "kind of that multiplier: real-positive, real-negative or complex")
 ROLL_ANGLE = C("rad", "pinion roll angle")
 PINION_TORQUE = C("N m", "pinion torque of the load case")
@@ -100,23 +103,37 @@ SWEEP = {
     "mean": C("b", "mean of p~ over the recorded periods" + NAN_UNBOUNDED, nan=True),
     "min": C("b", "minimum of p~ over the recorded periods" + NAN_UNBOUNDED, nan=True),
     "max": C("b", "maximum of p~ over the recorded periods" + NAN_UNBOUNDED, nan=True),
-    "impact": C("", "tooth impacts: none (p~ ≥ 1 throughout), single (p~ < 1 but > −1), double (p~ ≤ −1). For ltv "
-                    "rows (no backlash; their p~ is the NLTV p~ − 1 while in contact): none where the LTV p~ stays "
-                    "≥ 0 (the contact force stays compressive: the NLTV model has the same state), single where it "
-                    "drops below 0 (the NLTV model would separate there); never double unless unbounded"),  # fmt: skip
+    "impact": C(
+        "",
+        "tooth impacts: none (p~ ≥ 1 throughout), single (p~ < 1 but > −1), double (p~ ≤ −1). For ltv "
+        "rows (no backlash; their p~ is the NLTV p~ − 1 while in contact): none where the LTV p~ stays "
+        "≥ 0 (the contact force stays compressive: the NLTV model has the same state), single where it "
+        "drops below 0 (the NLTV model would separate there); never double unless unbounded",
+    ),
     "period": C("", "Poincaré period n; 0 when none up to max_period (quasi-periodic or chaotic, or unbounded)"),
     "status": C("", "ok, or unbounded (the response diverged: statistics NaN)"),
-    "floquet_max": C("-", "largest modulus of the Floquet multipliers of the period-n state (by shooting from its "
-                          "Poincaré point); ≤ 1 + 1e-4 for every state classified periodic; NaN without a period; for "
-                          "a transient state, that of the unstable orbit it leaves", nan=True),  # fmt: skip
+    "floquet_max": C(
+        "-",
+        "largest modulus of the Floquet multipliers of the period-n state (by shooting from its "
+        "Poincaré point); ≤ 1 + 1e-4 for every state classified periodic; NaN without a period; for "
+        "a transient state, that of the unstable orbit it leaves",
+        nan=True,
+    ),
     "floquet_kind": FLOQUET_KIND,
-    "lyapunov": C("ωn", "largest Lyapunov exponent per unit t~, after a burn-in of the tangent vector, over "
-                        "record_periods periods" + NAN_UNBOUNDED, nan=True),  # fmt: skip
+    "lyapunov": C(
+        "ωn",
+        "largest Lyapunov exponent per unit t~, after a burn-in of the tangent vector, over "
+        "record_periods periods" + NAN_UNBOUNDED,
+        nan=True,
+    ),
     "lyapunov_error": C("ωn", "its standard error, from 8 block averages" + NAN_UNBOUNDED, nan=True),
-    "attractor": C("", "period-one, period-n, quasi-periodic, chaotic (exponent above lyapunov_tol by more than two "
-                       "standard errors), quasi-periodic-or-chaotic (within two standard errors of lyapunov_tol), "
-                       "unbounded, or transient (the record still leaves an unstable periodic orbit: not a steady "
-                       "state)"),  # fmt: skip
+    "attractor": C(
+        "",
+        "period-one, period-n, quasi-periodic, chaotic (exponent above lyapunov_tol by more than two "
+        "standard errors), quasi-periodic-or-chaotic (within two standard errors of lyapunov_tol), "
+        "unbounded, or transient (the record still leaves an unstable periodic orbit: not a steady "
+        "state)",
+    ),
     # exact-model cases only (after the case parameters)
     "pinion_torque": PINION_TORQUE,
     "omega_n": OMEGA_N,
@@ -133,11 +150,11 @@ TABLES: dict[str, TableKind] = {
         columns=SWEEP,
         parameters=True,
         notes="After `attractor` come the case's parameters, named as in the config, in one fixed order whether "
-              "the case came from `--config` or `--spec`: the exact-model keys (`load_case`, `mesh`, "
-              "`damping_ratio`), `Tp`, `xi`, `eta`, then for λp~, λg~, k~, e~ each harmonic's amplitude and "
-              "phase, then the coast flank's (`coast.*`). Exact-model tables carry `load_case`, `mesh` (where "
-              "varied) and `damping_ratio` (ζ, varied or the gear pair's), `Tp`, `xi` (ξ = ζ/(1+η), what Eq. 6a "
-              "ran at), `eta`, then `pinion_torque`, `omega_n`, `mesh_frequency_hz` and `pinion_speed_rpm`.",
+        "the case came from `--config` or `--spec`: the exact-model keys (`load_case`, `mesh`, "
+        "`damping_ratio`), `Tp`, `xi`, `eta`, then for λp~, λg~, k~, e~ each harmonic's amplitude and "
+        "phase, then the coast flank's (`coast.*`). Exact-model tables carry `load_case`, `mesh` (where "
+        "varied) and `damping_ratio` (ζ, varied or the gear pair's), `Tp`, `xi` (ξ = ζ/(1+η), what Eq. 6a "
+        "ran at), `eta`, then `pinion_torque`, `omega_n`, `mesh_frequency_hz` and `pinion_speed_rpm`.",
     ),
     "poincare": TableKind(
         title="Poincaré table",
@@ -147,9 +164,12 @@ TABLES: dict[str, TableKind] = {
         columns={
             "omega": OMEGA,
             "direction": DIRECTION,
-            "point": C("", "index of the section point in the record, 0 .. record_periods − 1 (one per excitation "
-                           "period, at mesh phase 0); point 0 is the state at the start of the record, from which "
-                           "gearpipe detail replays it"),  # fmt: skip
+            "point": C(
+                "",
+                "index of the section point in the record, 0 .. record_periods − 1 (one per excitation "
+                "period, at mesh phase 0); point 0 is the state at the start of the record, from which "
+                "gearpipe detail replays it",
+            ),
             "p": C("b", "p~ = (δ − e)/b at the section point" + NAN_UNBOUNDED, nan=True),
             "dp": C("b", "dp~/dt~ (b per 1/ωn) at the section point" + NAN_UNBOUNDED, nan=True),
         },
@@ -163,13 +183,16 @@ TABLES: dict[str, TableKind] = {
             "study": C("", "study name from the config"),
             "case": C("", "case name within its study (built from the varied values, e.g. Tp-0.2_ea_2-0.1)"),
             **SWEEP,
-            "steady_state": C("", "period-one, period-n, quasi-periodic-or-chaotic, unbounded, or transient where the "
-                                  "sweep's attractor is transient (no steady state, whatever its Poincaré section "
-                                  "shows; drawn as ▲ in the steady-state map)"),  # fmt: skip
+            "steady_state": C(
+                "",
+                "period-one, period-n, quasi-periodic-or-chaotic, unbounded, or transient where the "
+                "sweep's attractor is transient (no steady state, whatever its Poincaré section "
+                "shows; drawn as ▲ in the steady-state map)",
+            ),
         },
         parameters=True,
         notes="The case parameters of each sweep table come between `attractor` and `steady_state`, as in the "
-              "sweep table.",
+        "sweep table.",
     ),
     "detail-time": TableKind(
         title="Detail time table",
@@ -184,8 +207,11 @@ TABLES: dict[str, TableKind] = {
             "dp": C("b", "dp~/dt~ (b per 1/ωn)"),
             "poincare": C("", "true at the samples of the Poincaré section (mesh phase 0)"),
             "dte_um": C("µm", "dynamic transmission error δ = b (p~ + e~) (exact-model cases)"),
-            "mesh_force_n": C("N", "dynamic mesh force k_m b f(p~) + c_m b ωn dp~/dt~ along the LOA, with the case's "
-                                   "c_m and, in back-side contact, the coast flank's k_m and e (exact-model cases)"),
+            "mesh_force_n": C(
+                "N",
+                "dynamic mesh force k_m b f(p~) + c_m b ωn dp~/dt~ along the LOA, with the case's "
+                "c_m and, in back-side contact, the coast flank's k_m and e (exact-model cases)",
+            ),
         },
     ),
     "detail-spectrum": TableKind(
@@ -196,8 +222,9 @@ TABLES: dict[str, TableKind] = {
         columns={
             "omega": OMEGA,
             "direction": DIRECTION,
-            "order": C("-", "frequency over the mesh frequency (mesh order); a period-n state has lines at multiples "
-                            "of 1/n"),  # fmt: skip
+            "order": C(
+                "-", "frequency over the mesh frequency (mesh order); a period-n state has lines at multiples of 1/n"
+            ),
             "amplitude": C("b", "one-sided amplitude of p~ at that order"),
         },
     ),
@@ -207,8 +234,9 @@ TABLES: dict[str, TableKind] = {
         writer="gearpipe continuation",
         rows="one row per branch point, branches one after the other",
         columns={
-            "branch": C("", "branch number; 0 is the period-one branch, the others are switched onto at period "
-                            "doublings"),  # fmt: skip
+            "branch": C(
+                "", "branch number; 0 is the period-one branch, the others are switched onto at period doublings"
+            ),
             "period": C("", "period n of the branch's orbits"),
             "point": C("", "order of the point along its branch"),
             "omega": OMEGA,
@@ -221,31 +249,45 @@ TABLES: dict[str, TableKind] = {
             "floquet_max": C("-", "largest modulus of the orbit's Floquet multipliers"),
             "floquet_kind": FLOQUET_KIND,
             "stable": C("", "true where floquet_max ≤ 1 + 1e-4"),
-            "bifurcation": C("", "fold, period-doubling, neimark-sacker or empty: the point is the located zero of "
-                                 "that test function"),  # fmt: skip
-            "corner": C("", "true where the test function jumps across zero at a corner of the branch instead of "
-                            "passing through it"),  # fmt: skip
-            "start_status": C("", "how the branch ends at its first point: grid-end, merged, closed, unbounded, "
-                                  "period-doubling (where a switched branch starts), step-too-small, diverged or "
-                                  "max-points"),  # fmt: skip
+            "bifurcation": C(
+                "",
+                "fold, period-doubling, neimark-sacker or empty: the point is the located zero of that test function",
+            ),
+            "corner": C(
+                "",
+                "true where the test function jumps across zero at a corner of the branch instead of "
+                "passing through it",
+            ),
+            "start_status": C(
+                "",
+                "how the branch ends at its first point: grid-end, merged, closed, unbounded, "
+                "period-doubling (where a switched branch starts), step-too-small, diverged or "
+                "max-points",
+            ),
             "end_status": C("", "how the branch ends at its last point (the same values)"),
         },
     ),
     "contact": TableKind(
         title="Contact-cell table",
         files="results/exact/tca/{load_case}_{flank}.parquet (gearpipe tca), or your own TCA program's CSV or "
-              "Parquet file named under exact.load_cases",
+        "Parquet file named under exact.load_cases",
         writer="gearpipe tca",
         rows="one row per (roll angle, cell)",
         columns={
-            "roll_angle": C("rad", "pinion roll angle; the roll angles of a file are evenly spaced over one mesh cycle "
-                                   "2π/N_p, end excluded (at least 8; the shipped data has 64)"),  # fmt: skip
+            "roll_angle": C(
+                "rad",
+                "pinion roll angle; the roll angles of a file are evenly spaced over one mesh cycle "
+                "2π/N_p, end excluded (at least 8; the shipped data has 64)",
+            ),
             "cell": C("", "cell number within its roll angle"),
             "rx": C("m", "cell position in the TCA frame, x"),
             "ry": C("m", "cell position, y"),
             "rz": C("m", "cell position, z"),
-            "nx": C("-", "unit normal of the cell, x: along the force the pinion exerts on the gear (drive flank; a "
-                         "coast table's normals may point either way, docs/exact.md)"),  # fmt: skip
+            "nx": C(
+                "-",
+                "unit normal of the cell, x: along the force the pinion exerts on the gear (drive flank; a "
+                "coast table's normals may point either way, docs/exact.md)",
+            ),
             "ny": C("-", "unit normal, y"),
             "nz": C("-", "unit normal, z"),
             "f": C("N", "normal load of the cell, ≥ 0 (0: cell out of contact)"),
@@ -255,7 +297,7 @@ TABLES: dict[str, TableKind] = {
             "flank": C("", "loaded flank: drive (pinion driving) or coast; written by gearpipe tca, not read"),
         },
         notes="Input tables of your own TCA program have the same columns without `flank`; their conventions and "
-              "checks are in [exact.md](exact.md#contact-cell-tables).",
+        "checks are in [exact.md](exact.md#contact-cell-tables).",
     ),
     "condensed": TableKind(
         title="Condensed table",
@@ -264,16 +306,20 @@ TABLES: dict[str, TableKind] = {
         rows="one row per roll angle",
         columns={
             "roll_angle": ROLL_ANGLE,
-            "theta": C("rad", "mesh phase θ = N_p × roll angle (0 at roll angle 0 of the TCA frame; the Poincaré "
-                              "section)"),  # fmt: skip
+            "theta": C(
+                "rad", "mesh phase θ = N_p × roll angle (0 at roll angle 0 of the TCA frame; the Poincaré section)"
+            ),
             "total_force": C("N", "F_total = |Σ f_i n_i|, Eq. (20)"),
             "loa_x": C("-", "line of action n = F/F_total, Eq. (21), x"),
             "loa_y": C("-", "line of action, y"),
             "loa_z": C("-", "line of action, z"),
-            "lambda_p": C("m", "pinion directional rotation radius λp: moment of the cell forces about the pinion axis "
-                               "over F_total"),  # fmt: skip
-            "lambda_g": C("m", "gear directional rotation radius λg: moment of the cell forces about the gear axis over "
-                               "F_total"),  # fmt: skip
+            "lambda_p": C(
+                "m",
+                "pinion directional rotation radius λp: moment of the cell forces about the pinion axis over F_total",
+            ),
+            "lambda_g": C(
+                "m", "gear directional rotation radius λg: moment of the cell forces about the gear axis over F_total"
+            ),
             "k_m": C("N/m", "mesh stiffness F_total/(e_loaded − e), Eq. (24)"),
             "e": C("m", "unloaded (kinematic) transmission error along the LOA"),
             "e_loaded": C("m", "loaded transmission error along the LOA"),
@@ -282,15 +328,21 @@ TABLES: dict[str, TableKind] = {
             "k_t": C("-", "k~ = k_m/k_mm, Eq. (27)"),
             "e_t": C("-", "e~ = e/b, Eq. (28)"),
             "n_loaded": C("", "number of loaded cells (load > 0)"),
-            "mesh_x": C("m", "audit: mesh point of Eq. (23) in the table's frame, x; NaN where F_x or F_y < 1e-3 "
-                             "F_total", nan=True),  # fmt: skip
+            "mesh_x": C(
+                "m",
+                "audit: mesh point of Eq. (23) in the table's frame, x; NaN where F_x or F_y < 1e-3 F_total",
+                nan=True,
+            ),
             "mesh_y": C("m", "audit: mesh point of Eq. (23), y; NaN as mesh_x", nan=True),
             "mesh_z": C("m", "audit: mesh point of Eq. (23), z; NaN as mesh_x", nan=True),
             "fx_fraction": C("-", "|F_x|/F_total, a divisor of Eq. (23)"),
             "fy_fraction": C("-", "|F_y|/F_total, a divisor of Eq. (23)"),
-            "wrench_pitch": C("m", "audit: F·M/F_total², the couple of the cell forces along the LOA per unit force; 0 "
-                                   "when they reduce to a single force (then the Eq. 23 mesh point does not depend on "
-                                   "the frame)"),  # fmt: skip
+            "wrench_pitch": C(
+                "m",
+                "audit: F·M/F_total², the couple of the cell forces along the LOA per unit force; 0 "
+                "when they reduce to a single force (then the Eq. 23 mesh point does not depend on "
+                "the frame)",
+            ),
             "coast_lambda_p_t": C("-", "coast flank's λp over the drive flank's λpm (load cases with a coast table)"),
             "coast_lambda_g_t": C("-", "coast flank's λg over the drive flank's λgm (with a coast table)"),
             "coast_k_t": C("-", "coast flank's k_m over the drive flank's k_mm (with a coast table)"),
@@ -391,8 +443,9 @@ def _cell(text: str) -> str:
 def markdown() -> str:
     """docs/tables.md: the header, then a section per table kind with its column table."""
     parts = [HEADER]
-    parts.append("Kinds: " + ", ".join(f"[{t.title.lower()}](#{_anchor(t.title)}) (`{k}`)" for k, t in TABLES.items())
-                 + ".\n")  # fmt: skip
+    parts.append(
+        "Kinds: " + ", ".join(f"[{t.title.lower()}](#{_anchor(t.title)}) (`{k}`)" for k, t in TABLES.items()) + ".\n"
+    )
     for kind, table in TABLES.items():
         parts.append(f"## {table.title}\n")
         parts.append(f"Kind `{kind}`, written by `{table.writer}` to `{table.files}`; {table.rows}.\n")
@@ -405,9 +458,11 @@ def markdown() -> str:
         if table.notes:
             parts.append(table.notes + "\n")
     parts.append("## Case parameters\n")
-    parts.append("Sweep and map tables carry the case's parameters as columns, named as in the config "
-                 "([config.md](config.md)): `<family>_<j>` is harmonic j ≥ 1, `coast.<key>` the coast flank's value "
-                 "([model.md §4a](model.md#4a-drive-and-coast-flanks-with-their-own-mesh-parameters)).\n")  # fmt: skip
+    parts.append(
+        "Sweep and map tables carry the case's parameters as columns, named as in the config "
+        "([config.md](config.md)): `<family>_<j>` is harmonic j ≥ 1, `coast.<key>` the coast flank's value "
+        "([model.md §4a](model.md#4a-drive-and-coast-flanks-with-their-own-mesh-parameters)).\n"
+    )
     lines = ["| column | unit | meaning |", "|---|---|---|"]
     for name, c in PARAMETERS.items():
         shown = f"{name}_<j>" if name in FAMILIES else name

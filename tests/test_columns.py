@@ -17,9 +17,18 @@ ROOT = Path(__file__).resolve().parents[1]
 DEFAULT = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
 
 #: A small spur pair for gearpipe's own TCA: a coarse resolution keeps the analysis to a second.
-SPUR = {"type": "involute", "pinion_teeth": 20, "gear_teeth": 40, "normal_module": 3.0e-3, "face_width": 0.020,
-        "pinion_inertia": 0.002, "gear_inertia": 0.016, "backlash": 2.0e-5, "damping_ratio": 0.03,
-        "resolution": {"roll_angles": 16, "face_cells": 6}}  # fmt: skip
+SPUR = {
+    "type": "involute",
+    "pinion_teeth": 20,
+    "gear_teeth": 40,
+    "normal_module": 3.0e-3,
+    "face_width": 0.020,
+    "pinion_inertia": 0.002,
+    "gear_inertia": 0.016,
+    "backlash": 2.0e-5,
+    "damping_ratio": 0.03,
+    "resolution": {"roll_angles": 16, "face_cells": 6},
+}
 
 
 def tiny_config():
@@ -32,8 +41,11 @@ def tiny_config():
         "x": {"model": "exact", "vary": {"load_case": ["S150"]}, "solver": {"on_divergence": "mark"}},
     }
     c["details"] = {}
-    c["exact"] = {"gear_pair": DEFAULT["exact"]["gear_pair"], "gear_pairs": {"spur": SPUR},
-                  "tca_load_cases": {"S150": {"gear_pair": "spur", "pinion_torque": 150.0}}}  # fmt: skip
+    c["exact"] = {
+        "gear_pair": DEFAULT["exact"]["gear_pair"],
+        "gear_pairs": {"spur": SPUR},
+        "tca_load_cases": {"S150": {"gear_pair": "spur", "pinion_torque": 150.0}},
+    }
     return c
 
 
@@ -50,18 +62,58 @@ def written(tmp_path_factory):
     h = ["--config", cfg, "--study", "h", "--case", "Tp-0.2_coast.km-1.2"]
     run("sweep", *h, "--out", d / "sweep.parquet", "--poincare", d / "poincare.parquet")
     run("map", d / "sweep.parquet", "--out", d / "map.parquet")
-    run("detail", *h, "--poincare", d / "poincare.parquet", "--omega", 0.55,
-        "--out-time", d / "time.parquet", "--out-spectrum", d / "spectrum.parquet")  # fmt: skip
-    run("continuation", *h, "--sweep", d / "sweep.parquet", "--poincare", d / "poincare.parquet",
-        "--out", d / "continuation.parquet")  # fmt: skip
+    run(
+        "detail",
+        *h,
+        "--poincare",
+        d / "poincare.parquet",
+        "--omega",
+        0.55,
+        "--out-time",
+        d / "time.parquet",
+        "--out-spectrum",
+        d / "spectrum.parquet",
+    )
+    run(
+        "continuation",
+        *h,
+        "--sweep",
+        d / "sweep.parquet",
+        "--poincare",
+        d / "poincare.parquet",
+        "--out",
+        d / "continuation.parquet",
+    )
     for flank in ("drive", "coast"):
         run("tca", "--config", cfg, "--load-case", "S150", "--flank", flank, "--out", d / f"S150_{flank}.parquet")
-    run("condense", d / "S150_drive.parquet", "--config", cfg, "--name", "S150", "--coast", d / "S150_coast.parquet",
-        "--out", d / "condensed.parquet", "--groups", d / "groups.parquet")  # fmt: skip
+    run(
+        "condense",
+        d / "S150_drive.parquet",
+        "--config",
+        cfg,
+        "--name",
+        "S150",
+        "--coast",
+        d / "S150_coast.parquet",
+        "--out",
+        d / "condensed.parquet",
+        "--groups",
+        d / "groups.parquet",
+    )
     x = ["--config", cfg, "--study", "x", "--case", "load_case-S150", "--condensed", d / "condensed.parquet"]
     run("sweep", *x, "--out", d / "exact_sweep.parquet", "--poincare", d / "exact_poincare.parquet")
-    run("detail", *x, "--poincare", d / "exact_poincare.parquet", "--omega", 0.55,
-        "--out-time", d / "exact_time.parquet", "--out-spectrum", d / "exact_spectrum.parquet")  # fmt: skip
+    run(
+        "detail",
+        *x,
+        "--poincare",
+        d / "exact_poincare.parquet",
+        "--omega",
+        0.55,
+        "--out-time",
+        d / "exact_time.parquet",
+        "--out-spectrum",
+        d / "exact_spectrum.parquet",
+    )
     return d
 
 
@@ -94,7 +146,8 @@ def test_the_tiny_case_reaches_the_optional_columns(written):
 def test_docs_tables_page_is_generated_from_the_columns():
     # Reference: the generator. Regenerate with  python -m gearpipe.columns > docs/tables.md
     assert (ROOT / "docs" / "tables.md").read_text(encoding="utf-8") == columns.markdown(), (
-        "docs/tables.md is out of date: run  python -m gearpipe.columns > docs/tables.md")
+        "docs/tables.md is out of date: run  python -m gearpipe.columns > docs/tables.md"
+    )
 
 
 def test_nan_columns_say_where_they_hold_nan():

@@ -378,7 +378,8 @@ def cmd_inspect(args) -> None:
     print(f"gearpipe {meta.get('gearpipe_version', '?')}, git commit {meta.get('git_commit') or 'unknown'}")
     print("columns:")
     for f in schema:  # the unit recorded in the file; the meaning from gearpipe.columns
-        print(f"  {f.name:18s} {str(f.type):14s} [{units.get(f.name, '')}]  {describe(meta.get('table'), f.name).meaning}")
+        unit = f"[{units.get(f.name, '')}]"
+        print(f"  {f.name:18s} {str(f.type):14s} {unit:8s} {describe(meta.get('table'), f.name).meaning}")
     print("inputs:")
     for name, digest in meta.get("inputs", {}).items():
         print(f"  {name}  sha256 {digest}")

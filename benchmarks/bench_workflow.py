@@ -67,6 +67,7 @@ def startup(source: Path, repeat: int) -> dict[str, tuple[float, float]]:
         work = Path(tmp)
         (work / "config.yaml").write_text(yaml.safe_dump(TINY_CONFIG))
         gp = [*py, "-m", "gearpipe"]
+        pair = json.dumps(yaml.safe_load((ROOT / "config" / "config.yaml").read_text())["exact"]["gear_pair"])
         spec = subprocess.run([*gp, "cases", "--config", "config.yaml", "--json"], cwd=work, env=env, check=True,
                               capture_output=True, text=True).stdout.split("\t")[2].strip()  # fmt: skip
         commands = {
@@ -75,11 +76,32 @@ def startup(source: Path, repeat: int) -> dict[str, tuple[float, float]]:
             "gearpipe --version": [*gp, "--version"],
             "sweep (1 frequency)": [*gp, "sweep", "--spec", spec, "--out", "s.parquet", "--poincare", "p.parquet"],
             "map (1 table)": [*gp, "map", "s.parquet", "--out", "m.parquet"],
-            "detail (1 frequency)": [*gp, "detail", "--spec", spec, "--poincare", "p.parquet", "--omega", "1.0",
-                                     "--out-time", "t.parquet", "--out-spectrum", "f.parquet"],
+            "detail (1 frequency)": [
+                *gp,
+                "detail",
+                "--spec",
+                spec,
+                "--poincare",
+                "p.parquet",
+                "--omega",
+                "1.0",
+                "--out-time",
+                "t.parquet",
+                "--out-spectrum",
+                "f.parquet",
+            ],
             "figure dead-zone": [*gp, "figure", "dead-zone", "--out", "d.png"],
-            "condense (T125)": [*gp, "condense", str(ROOT / "data" / "hypoid" / "T125.csv"), "--config",
-                                str(ROOT / "config" / "config.yaml"), "--out", "c.parquet", "--groups", "g.parquet"],
+            "condense (T125)": [
+                *gp,
+                "condense",
+                str(ROOT / "data" / "hypoid" / "T125.csv"),
+                "--pair",
+                pair,
+                "--out",
+                "c.parquet",
+                "--groups",
+                "g.parquet",
+            ],  # --pair JSON, as the workflow runs it
         }
         times = {}
         for name, cmd in commands.items():
@@ -130,7 +152,9 @@ def print_breakdown(jobs, startup_times=None) -> None:
     by_rule = collections.defaultdict(list)
     for j in jobs:
         by_rule[j["rule"]].append(j)
-    print(f"{'rule':30s} {'jobs':>4s} {'wall total':>10s} {'median':>7s} {'cpu total':>9s} {'median':>7s} {'start-up cpu':>12s}")
+    print(
+        f"{'rule':30s} {'jobs':>4s} {'wall total':>10s} {'median':>7s} {'cpu total':>9s} {'median':>7s} {'start-up cpu':>12s}"
+    )
     for rule, js in sorted(by_rule.items(), key=lambda kv: -sum(j["wall"] for j in kv[1])):
         walls = [j["wall"] for j in js]
         cpus = [j["cpu"] for j in js if j["cpu"] is not None]
@@ -146,17 +170,21 @@ def print_breakdown(jobs, startup_times=None) -> None:
           f"{sum(cpus) if cpus else float('nan'):9.1f}")  # fmt: skip
 
 
-def run_once(cores: int, config: Path | None, startup_times=None) -> float:
+def run_once(cores: int, config: Path | None, startup_times=None, extra=()) -> float:
     with tempfile.TemporaryDirectory() as tmp:
         work = Path(tmp)
         workflow_copy(work, config)
+        # A fresh clone has no compiled kernels: numba's cache starts empty, as there.
+        env = {**os.environ, "NUMBA_CACHE_DIR": str(work / "numba-cache")}
         c0, t0 = _cpu_of_children(), time.perf_counter()
-        subprocess.run([sys.executable, "-m", "snakemake", "--cores", str(cores), "--quiet"], cwd=work, check=True,
-                       capture_output=True)  # fmt: skip
+        subprocess.run([sys.executable, "-m", "snakemake", "--cores", str(cores), "--quiet", *extra], cwd=work, check=True,
+                       capture_output=True, env=env)  # fmt: skip
         elapsed, cpu = time.perf_counter() - t0, _cpu_of_children() - c0
         jobs = jobs_of(work)
-    print(f"snakemake --cores {cores}: {elapsed:.1f} s wall, {cpu:.1f} s CPU (Snakemake and its jobs) for "
-          f"{len(jobs)} jobs", flush=True)  # fmt: skip
+    jobs_cpu = sum(j["cpu"] for j in jobs if j["cpu"] is not None)
+    print(f"snakemake --cores {cores} {' '.join(extra)}: {elapsed:.1f} s wall, {cpu:.1f} s CPU (Snakemake and its jobs) for "
+          f"{len(jobs)} jobs, of which {cpu - jobs_cpu:.1f} s CPU outside the jobs' gearpipe processes (Snakemake, its "
+          f"scheduler, shells)", flush=True)  # fmt: skip
     print_breakdown(jobs, startup_times)
     return elapsed
 
@@ -165,25 +193,37 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeat", type=int, default=1, help="workflow runs (default 1)")
     parser.add_argument("--cores", type=int, default=2)
-    parser.add_argument("--config", type=Path, help="config to run instead of config/config.yaml (e.g. .test/config/config.yaml)")
+    parser.add_argument(
+        "--config", type=Path, help="config to run instead of config/config.yaml (e.g. .test/config/config.yaml)"
+    )
     parser.add_argument("--startup-repeat", type=int, default=3, help="runs of each near-empty job (default 3)")
     parser.add_argument("--startup-only", action="store_true", help="measure the start-up only, no workflow run")
-    parser.add_argument("--ref", action="append", default=[], help="also measure the start-up of gearpipe at this git commit")
+    parser.add_argument("--no-startup", action="store_true", help="run the workflow only")
+    parser.add_argument(
+        "--scheduler", choices=["ilp", "greedy"], help="Snakemake's job scheduler (default: the profile's)"
+    )
+    parser.add_argument(
+        "--ref", action="append", default=[], help="also measure the start-up of gearpipe at this git commit"
+    )
     args = parser.parse_args()
-    startup_times = startup(ROOT, args.startup_repeat)
-    print_startup(startup_times, "this checkout")
+    startup_times = None if args.no_startup else startup(ROOT, args.startup_repeat)
+    if startup_times:
+        print_startup(startup_times, "this checkout")
     for ref in args.ref:
         with tempfile.TemporaryDirectory() as tmp:
-            archive = subprocess.run(["git", "archive", ref, "gearpipe"], cwd=ROOT, check=True, capture_output=True).stdout
+            archive = subprocess.run(
+                ["git", "archive", ref, "gearpipe"], cwd=ROOT, check=True, capture_output=True
+            ).stdout
             subprocess.run(["tar", "-x", "-C", tmp], input=archive, check=True)
             times = startup(Path(tmp), args.startup_repeat)
         print_startup(times, f"git {ref}")
-        for name, (wall, cpu) in times.items():
+        for name, (_, cpu) in times.items():
             if name in startup_times:
                 print(f"  {name:24s} CPU ratio this checkout / {ref}: {startup_times[name][1] / cpu:5.2f}")
     if args.startup_only:
         return
-    times = [run_once(args.cores, args.config, startup_times) for _ in range(args.repeat)]
+    extra = ["--scheduler", args.scheduler] if args.scheduler else []
+    times = [run_once(args.cores, args.config, startup_times, extra) for _ in range(args.repeat)]
     print(f"median of {len(times)}: {statistics.median(times):.1f} s")
 
 

@@ -488,7 +488,7 @@ def build_parser() -> argparse.ArgumentParser:
                        description="Draw several figures in one process: each argument is the command line of one "
                                    "'gearpipe figure' (quoted as one word), e.g. gearpipe figures "
                                    "'impact-map m.parquet --out i.png' 'dead-zone --out d.png'.")  # fmt: skip
-    p.add_argument("figures", nargs="+", metavar="FIGURE", help="arguments of one 'gearpipe figure' command, as one word")
+    p.add_argument("figures", nargs="+", metavar="FIGURE", help="the arguments of one 'gearpipe figure', as one word")
     p.set_defaults(func=cmd_figures)
 
     p = sub.add_parser("inspect", help="print a table's columns, units and provenance; check its inputs")

@@ -145,8 +145,10 @@ def test_configfile_merges_into_the_default_and_run_studies_keeps_only_ones_own(
     r = snakemake(work, "-n", "--configfile", "mine.yaml")
     assert r.returncode == 0, r.stderr
     # the study's three map figures are one job; one job compiles the kernels for the sweeps
-    assert planned_jobs(r.stdout) == {"compile_kernels": 1, "sweep": 3, "study_map": 1, "detail": 1, "study_figures": 1, "detail_figure": 1,
-                                      "time_histories_figure": 1, "dead_zone_figure": 1, "all": 1, "total": 11}  # fmt: skip
+    assert planned_jobs(r.stdout) == {
+        "compile_kernels": 1, "sweep": 3, "study_map": 1, "detail": 1, "study_figures": 1, "detail_figure": 1,
+        "time_histories_figure": 1, "dead_zone_figure": 1, "all": 1, "total": 11,
+    }  # fmt: skip
 
 
 #: The one lint the workflow keeps, by design: its jobs run the interpreter that runs Snakemake
@@ -181,5 +183,6 @@ def test_figures_in_one_process_are_those_drawn_one_by_one_and_a_failure_leaves_
     alone = (tmp_path / "alone.png").read_bytes()
     assert (tmp_path / "one of two.png").read_bytes() == alone and (tmp_path / "two.png").read_bytes() == alone
     # The second figure has no map table: the first, drawn already, is removed, and the error is one line.
-    assert main(["figures", f"dead-zone --out {tmp_path / 'first.png'}", f"impact-map {tmp_path / 'none.parquet'} --out x.png"]) == 2
-    assert not (tmp_path / "first.png").exists() and not (tmp_path / "x.png").exists()
+    first, missing = tmp_path / "first.png", tmp_path / "none.parquet"
+    assert main(["figures", f"dead-zone --out {first}", f"impact-map {missing} --out x.png"]) == 2
+    assert not first.exists() and not (tmp_path / "x.png").exists()

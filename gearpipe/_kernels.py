@@ -322,14 +322,18 @@ def _growth(p, n_record, n_steps):
 
 
 @numba.njit(cache=True)
-def sweep_kernel(omegas, st, gap, p0, v0, n_steps, n_transient, n_record, limit, locate_kinks, restart, max_growth):
+def sweep_kernel(omegas, st, gap, p0, v0, n_steps, n_transient, n_record, limit, locate_kinks, restart, max_growth,
+                 record):
     """Sweep ``omegas`` in order, each frequency starting from the state the previous one reached.
 
     ``st`` is a :data:`SweepTable`: ``st.excitation[i]`` (and ``st.excitation_c[i]``) is the
     tabulated right-hand side q of Eq. (6a) at ``omegas[i]``. A record
     whose rms still grows by more than ``max_growth`` is followed by another transient and
     record, up to MAX_EXTENSIONS times. When the response diverges at a frequency, the sweep
-    stops there, or with ``restart`` goes on from (p0, v0) at the next frequency.
+    stops there, or with ``restart`` goes on from (p0, v0) at the next frequency. When
+    ``record`` has n_omega rows (shape (n_omega, 2, n_record·n_steps)), the accepted record of
+    each frequency, p~ and p~' at the start of every step, is copied into it (for the order
+    content, docs/nvh.md); pass an array of no rows to keep only the statistics.
 
     Returns
     -------
@@ -384,6 +388,9 @@ def sweep_kernel(omegas, st, gap, p0, v0, n_steps, n_transient, n_record, limit,
             continue
         stats[iw, :4] = _record_stats(buf_p, 0, buf_p.size)
         stats[iw, 4] = growth
+        if record.shape[0] > 0:
+            record[iw, 0, :] = buf_p
+            record[iw, 1, :] = buf_v
         for r in range(n_record):
             section[iw, r, 0] = buf_p[r * n_steps]
             section[iw, r, 1] = buf_v[r * n_steps]

@@ -16,8 +16,6 @@ import sys
 import time
 from pathlib import Path
 
-import numpy as np
-
 from .errors import GearpipeError
 
 
@@ -108,14 +106,18 @@ def cmd_sweep(args) -> None:
             _log(f"{spec.study}/{spec.name}: {s.direction} sweep unbounded at {s.unbounded.sum()} frequencies "
                  f"from omega = {s.failed_omega:g}")  # fmt: skip
     meta = _case_metadata(spec)
-    table = result.to_pandas()
-    if exact:  # physical units: mesh frequency and pinion speed of each row
-        table["mesh_frequency_hz"] = table["omega"] * params["omega_n"] / (2 * np.pi)
-        table["pinion_speed_rpm"] = table["mesh_frequency_hz"] * 60 / exact["gear_pair"]["pinion_teeth"]
+    table, orders = result.to_pandas(), result.orders_to_pandas() if args.orders else None
+    if exact:  # physical units: mesh and line frequencies, pinion speed, amplitudes in µm, forces in N
+        from .orders import add_physical_columns
+
+        groups = {**exact["groups"], "omega_n": params["omega_n"]}
+        for df in (table, orders) if orders is not None else (table,):
+            add_physical_columns(df, groups, exact["gear_pair"]["pinion_teeth"])
         meta["groups"] = exact["groups"]
-    _write_all([(table, args.out, "sweep", meta),
-                (result.poincare_to_pandas(), args.poincare, "poincare", meta)],
-               inputs=[args.condensed] if args.condensed else [])  # fmt: skip
+    tables = [(table, args.out, "sweep", meta), (result.poincare_to_pandas(), args.poincare, "poincare", meta)]
+    if orders is not None:
+        tables.append((orders, args.orders, "orders", meta))
+    _write_all(tables, inputs=[args.condensed] if args.condensed else [])
 
 
 def cmd_map(args) -> None:
@@ -418,6 +420,7 @@ def build_parser() -> argparse.ArgumentParser:
     case_args(p)
     p.add_argument("--out", required=True, help="sweep table (Parquet)")
     p.add_argument("--poincare", required=True, help="Poincaré table (Parquet)")
+    p.add_argument("--orders", help="order table (Parquet, docs/nvh.md): p~ and mesh force per mesh order")
     p.set_defaults(func=cmd_sweep)
 
     p = sub.add_parser("condense", help="contact-cell table to mesh parameters per roll angle (Eqs. 20-28)")

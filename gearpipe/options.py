@@ -92,6 +92,9 @@ class SolverOptions:
         the frequency is marked ``unbounded`` in the table and the sweep goes on (from the
         static equilibrium when |p~| passed the limit); for cases that are parametrically
         unstable somewhere on the grid.
+    max_order : int
+        Highest mesh order of the order table (docs/nvh.md): each swept state's p~ and mesh
+        force at orders 1/n, 2/n, ... up to this (n its period); below half the steps per period.
     """
 
     steps_per_period: int = 256
@@ -105,9 +108,10 @@ class SolverOptions:
     lyapunov_tol: float = 0.01
     locate_kinks: bool = True
     on_divergence: str = "error"
+    max_order: int = 6
 
     def __post_init__(self):
-        for name in ("steps_per_period", "transient_periods", "record_periods", "max_period"):
+        for name in ("steps_per_period", "transient_periods", "record_periods", "max_period", "max_order"):
             value = getattr(self, name)
             _require(isinstance(value, int) and not isinstance(value, bool), f"{name} must be an integer, got {value!r}")
         _require(self.steps_per_period >= 16, f"steps_per_period must be ≥ 16, got {self.steps_per_period}")
@@ -122,6 +126,9 @@ class SolverOptions:
         _require(_finite("divergence_limit", self.divergence_limit) > 0, "divergence_limit must be > 0")
         _require(_finite("max_growth", self.max_growth) > 1, f"max_growth must be > 1, got {self.max_growth}")
         _require(_finite("lyapunov_tol", self.lyapunov_tol) > 0, f"lyapunov_tol must be > 0, got {self.lyapunov_tol}")
+        _require(1 <= self.max_order < self.steps_per_period / 2,
+                 f"max_order must be ≥ 1 and below steps_per_period/2 ({self.steps_per_period / 2:g}, the highest order "
+                 f"the record resolves), got {self.max_order}")  # fmt: skip
         _require(self.on_divergence in ("error", "mark"), f"on_divergence must be error or mark, got {self.on_divergence!r}")
 
 

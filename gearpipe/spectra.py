@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 
 
-def amplitude_spectrum(p: np.ndarray, samples_per_period: int) -> tuple[np.ndarray, np.ndarray]:
-    """One-sided amplitude spectrum of ``p`` (mean removed) against mesh order.
+def fourier_coefficients(p: np.ndarray, samples_per_period: int) -> tuple[np.ndarray, np.ndarray]:
+    """One-sided complex Fourier coefficients of ``p`` against mesh order.
 
     ``p`` holds a whole number of excitation (mesh) periods sampled ``samples_per_period``
     times each, so no window is needed for periodic states: a period-n state shows lines at
@@ -17,15 +17,23 @@ def amplitude_spectrum(p: np.ndarray, samples_per_period: int) -> tuple[np.ndarr
     -------
     order : ndarray
         Frequency over the mesh frequency [-].
-    amplitude : ndarray
-        Amplitude of each harmonic [same unit as p]; a pure A cos(...) shows as A.
+    coefficient : complex ndarray
+        A e^{iφ} of each harmonic A cos(order·θ + φ), θ the mesh phase from the first sample
+        [same unit as p]; at order 0 the mean.
     """
     p = np.asarray(p, dtype=float)
     n = p.size
-    spectrum = np.fft.rfft(p - p.mean()) / n
-    amplitude = np.abs(spectrum)
-    amplitude[1:] *= 2.0
+    coefficient = np.fft.rfft(p) / n
+    coefficient[1:] *= 2.0
     if n % 2 == 0:
-        amplitude[-1] /= 2.0  # the Nyquist bin has no mirror image
-    order = np.arange(amplitude.size) * samples_per_period / n
+        coefficient[-1] /= 2.0  # the Nyquist bin has no mirror image
+    return np.arange(coefficient.size) * samples_per_period / n, coefficient
+
+
+def amplitude_spectrum(p: np.ndarray, samples_per_period: int) -> tuple[np.ndarray, np.ndarray]:
+    """One-sided amplitude spectrum of ``p`` (mean removed) against mesh order: the moduli of
+    :func:`fourier_coefficients` (a pure A cos(...) shows as A), 0 at order 0."""
+    order, coefficient = fourier_coefficients(p, samples_per_period)
+    amplitude = np.abs(coefficient)
+    amplitude[0] = 0.0
     return order, amplitude

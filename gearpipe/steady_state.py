@@ -119,14 +119,13 @@ def physical_response(detail: SteadyStateDetail, mesh: MeshModel, pair: GearPair
     back-side contact e~ and k_m are the coast flank's.
     ``groups`` is the load case's :class:`gearpipe.tca.condense.MeshGroups`.
     """
-    from .eom import dead_zone
     from .mesh import flanks
+    from .orders import mesh_force
 
     df = detail.to_pandas()
     drive, coast = (f.evaluate(detail.omega * detail.t) for f in flanks(mesh))
     back = detail.p <= -1.0  # back-side contact: the coast flank's k~ and e~ (docs/model.md §4a)
-    e, k = np.where(back, coast.e, drive.e), np.where(back, coast.k, drive.k)
-    c_m = 2 * pair.xi * (1 + pair.eta) * np.sqrt(groups.k_mm * groups.m_em)
-    df["dte_um"] = groups.b * (detail.p + e) * 1e6
-    df["mesh_force_n"] = groups.k_mm * k * groups.b * dead_zone(detail.p) + c_m * groups.b * groups.omega_n * detail.dp
+    df["dte_um"] = groups.b * (detail.p + np.where(back, coast.e, drive.e)) * 1e6
+    # c_m b ωn p~' = 2ξ(1+η) k_mm b p~', since c_m ωn = 2ζ sqrt(k_mm m_em) sqrt(k_mm/m_em)
+    df["mesh_force_n"] = groups.k_mm * groups.b * mesh_force(detail.p, detail.dp, drive.k, coast.k, pair)
     return df

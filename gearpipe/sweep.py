@@ -27,12 +27,22 @@ from .errors import GearpipeError
 from .integrate import Discretisation, kernel_table, sweep_table
 from .mesh import MeshModel
 from .options import FrequencyGrid, SolverOptions
+from .orders import (
+    StateOrders,
+    dynamic_factor,
+    node_stiffness,
+    record_orders,
+    static_mesh_force,
+)
 from .stability import shoot
 
 #: Largest memory [bytes] and work [RK4 steps] one job may need; a config asking more is
 #: refused when it is checked, before any job runs or any old result is removed.
 MEMORY_LIMIT = 4e9
 WORK_LIMIT = 1e12
+#: Bytes of recorded states (p~, p~') one sweep kernel call hands over for the order content; a
+#: run of frequencies is swept in as many calls as this needs.
+RECORD_BUFFER = 2**25
 
 
 def check_job_size(grid: FrequencyGrid, options: SolverOptions, detail_omegas: int = 0) -> None:
@@ -41,8 +51,10 @@ def check_job_size(grid: FrequencyGrid, options: SolverOptions, detail_omegas: i
     than :data:`MEMORY_LIMIT` or :data:`WORK_LIMIT`.
 
     The sweep holds the Eq. (6a) coefficients (5 × 2n values), the excitation at every
-    frequency (W × 2n) and the Poincaré table (3 W R rows); it takes 3 W n (T + R) RK4 steps,
-    for W frequencies, n steps per period, T transient and R recorded periods. A detail holds
+    frequency (W × 2n), the records handed over for the order content (:data:`RECORD_BUFFER`,
+    or one record if larger), the Poincaré table (3 W R rows) and the order table (at most
+    3 W K R rows, K = ``max_order``: every state without a period); it takes 3 W n (T + R) RK4
+    steps, for W frequencies, n steps per period, T transient and R recorded periods. A detail holds
     its time table (R n rows per frequency). Each estimate is rounded up (table rows at 400 bytes).
     """
     w, n, r = grid.size, options.steps_per_period, options.record_periods
@@ -52,7 +64,8 @@ def check_job_size(grid: FrequencyGrid, options: SolverOptions, detail_omegas: i
         memory, what = 400.0 * detail_omegas * r * n, f"the detail job at {detail_omegas} frequencies"
         work = float(detail_omegas) * n * (options.transient_periods + r)
     else:
-        memory, what = 80.0 * n + 16.0 * n * w + 400.0 * 3 * w * r, "each sweep job"
+        rows = 3 * w * r * (1 + options.max_order)
+        memory, what = 80.0 * n + 16.0 * n * w + max(RECORD_BUFFER, 16.0 * r * n) + 400.0 * rows, "each sweep job"
         work = 3.0 * w * n * (options.transient_periods + r)
     if memory > MEMORY_LIMIT:
         raise GearpipeError(f"{what} would need about {memory / 1e9:.3g} GB of memory, over the {MEMORY_LIMIT / 1e9:g} GB "
@@ -105,6 +118,11 @@ class SweepResult:
         ``quasi-periodic-or-chaotic`` (the exponent is within its error of ``lyapunov_tol``),
         ``unbounded``, or ``transient``: the record still leaves an unstable periodic orbit
         after ``MAX_EXTENSIONS`` further transients (not a steady state).
+    orders : tuple of StateOrders
+        Order content and mesh-force statistics of each state's record (docs/nvh.md; NaN where
+        unbounded).
+    static_force : float
+        Mesh force F~ of the static equilibrium, Tp~(1+η) [k_mm b].
     """
 
     direction: str
@@ -124,6 +142,16 @@ class SweepResult:
     lyapunov: np.ndarray
     lyapunov_error: np.ndarray
     attractor: np.ndarray
+    orders: tuple = ()
+    static_force: float = np.nan
+
+    def _order_stat(self, name: str) -> np.ndarray:
+        return np.array([getattr(o, name) for o in self.orders], dtype=float)
+
+    @property
+    def dynamic_factor(self) -> np.ndarray:
+        """Largest dynamic mesh force over the static one, per frequency."""
+        return dynamic_factor(self._order_stat("force_max"), self.static_force)
 
     @property
     def status(self) -> str:
@@ -137,8 +165,9 @@ class SweepResult:
 
     def to_pandas(self) -> pd.DataFrame:
         """Sweep table: omega, direction, rms, mean, min, max, impact, period, status, floquet_max,
-        floquet_kind, lyapunov, lyapunov_error, attractor."""
-        return pd.DataFrame(
+        floquet_kind, lyapunov, lyapunov_error, attractor; with the order content, mesh_force_max,
+        mesh_force_rms, dynamic_factor, separation_fraction, back_contact_fraction."""
+        df = pd.DataFrame(
             {
                 "omega": self.omega,
                 "direction": self.direction,
@@ -154,6 +183,32 @@ class SweepResult:
                 "lyapunov": self.lyapunov,
                 "lyapunov_error": self.lyapunov_error,
                 "attractor": self.attractor,
+            }
+        )
+        if self.orders:
+            df["mesh_force_max"] = self._order_stat("force_max")
+            df["mesh_force_rms"] = self._order_stat("force_rms")
+            df["dynamic_factor"] = self.dynamic_factor
+            df["separation_fraction"] = self._order_stat("separation")
+            df["back_contact_fraction"] = self._order_stat("back_contact")
+        return df
+
+    def orders_to_pandas(self) -> pd.DataFrame:
+        """Order table (docs/nvh.md): omega, direction, period, order, amplitude, phase,
+        force_amplitude, force_phase; one row per frequency and order."""
+        counts = [o.order.size for o in self.orders]
+        p = np.concatenate([o.p for o in self.orders]) if self.orders else np.zeros(0, complex)
+        force = np.concatenate([o.force for o in self.orders]) if self.orders else np.zeros(0, complex)
+        return pd.DataFrame(
+            {
+                "omega": np.repeat(self.omega[:len(counts)], counts),
+                "direction": self.direction,
+                "period": np.repeat(self.period[:len(counts)].astype(np.int64), counts),
+                "order": np.concatenate([o.order for o in self.orders]) if self.orders else np.zeros(0),
+                "amplitude": np.abs(p),
+                "phase": np.angle(p),
+                "force_amplitude": np.abs(force),
+                "force_phase": np.angle(force),
             }
         )
 
@@ -205,25 +260,38 @@ def sweep(
     n = len(omegas)
     steps = np.array([disc.steps(w) for w in omegas], dtype=np.int64)
     mark = options.on_divergence == "mark"
+    stiffness = {}  # k~ of both flanks at the record samples, by steps per period
 
     def run(first: int, last: int, p: float, v: float):
-        """The sweep over omegas[first:last] from (p, v): one kernel call per run of frequencies
-        with the same steps per period, each from the state the previous one reached. After a
-        divergence the sweep stops there, or (``mark``) goes on from the sweep's initial state."""
+        """The sweep over omegas[first:last] from (p, v): kernel calls over runs of frequencies
+        with the same steps per period (as many as :data:`RECORD_BUFFER` needs), each from the
+        state the previous one reached. After a divergence the sweep stops there, or (``mark``)
+        goes on from the sweep's initial state."""
         m = last - first
         stats, section = np.full((m, 5), np.nan), np.full((m, options.record_periods, 2), np.nan)
         start, unbounded, final = np.full((m, 2), np.nan), np.zeros(m, dtype=bool), np.array([p, v], dtype=float)
+        orders = [None] * m
         a = first
         while a < last:
+            n_steps = int(steps[a])
+            size = 2 * options.record_periods * n_steps
             b = a + int(np.argmax(np.append(steps[a:last] != steps[a], True)))
-            table = disc.table(int(steps[a]))
+            b = min(b, a + max(1, RECORD_BUFFER // (8 * size)))
+            record = np.empty((b - a, 2, size // 2))
+            table = disc.table(n_steps)
             out = sweep_kernel(
                 omegas[a:b], sweep_table(table, omegas[a:b]), gap,
-                float(final[0]), float(final[1]), int(steps[a]), options.transient_periods, options.record_periods,
-                options.divergence_limit, options.locate_kinks, False, options.max_growth,
+                float(final[0]), float(final[1]), n_steps, options.transient_periods, options.record_periods,
+                options.divergence_limit, options.locate_kinks, False, options.max_growth, record,
             )  # fmt: skip
             k = slice(a - first, b - first)
             stats[k], section[k], start[k], final, unbounded[k] = out
+            if n_steps not in stiffness:
+                stiffness[n_steps] = node_stiffness(mesh, n_steps)
+            for j in np.flatnonzero(np.isfinite(stats[k, 0])):
+                period = poincare_period(section[a - first + j], options.max_period, options.period_tol)
+                orders[a - first + j] = record_orders(record[j, 0], record[j, 1], n_steps, period, options.max_order,
+                                                      stiffness[n_steps], pair, nonlinear)  # fmt: skip
             if unbounded[k].any():
                 if not mark:
                     break  # the kernel stopped at the diverging frequency
@@ -231,14 +299,14 @@ def sweep(
                 final = np.array([p0, v0], dtype=float)
             else:
                 a = b
-        return stats, section, start, final, unbounded
+        return stats, section, start, final, unbounded, orders
 
-    stats, section, start, final, unbounded = run(0, n, p0, v0)
+    stats, section, start, final, unbounded, orders = run(0, n, p0, v0)
     floquet_max, floquet_kind = np.full(n, np.nan), np.full(n, "", dtype=object)
     lyapunov, lyapunov_error = np.full(n, np.nan), np.full(n, np.nan)
     transient = np.zeros(n, dtype=bool)
     if options.stability:
-        settle = _Settler(mesh, pair, options, nonlinear, disc, run, stats, section, start, final, unbounded)
+        settle = _Settler(mesh, pair, options, nonlinear, disc, run, stats, section, start, final, unbounded, orders)
         floquet_max, floquet_kind, transient = settle.all(omegas)
         final = settle.final
     growing = stats[:, 4] > options.max_growth
@@ -257,8 +325,11 @@ def sweep(
     attractor = np.array([attractor_class(k, lam, u, options.lyapunov_tol, err)
                           for k, lam, u, err in zip(period, lyapunov, unbounded, lyapunov_error)], dtype=object)  # fmt: skip
     attractor[transient & ~unbounded] = "transient"
+    orders = tuple(o if (o is not None and not u) else StateOrders.unbounded(options.max_order)
+                   for o, u in zip(orders, unbounded | ~np.isfinite(stats[:, 0])))  # fmt: skip
     return SweepResult(direction, omegas, *stats[:, :4].T, impact, period, section, start, final, unbounded,
-                       floquet_max, floquet_kind, lyapunov, lyapunov_error, attractor)  # fmt: skip
+                       floquet_max, floquet_kind, lyapunov, lyapunov_error, attractor, orders,
+                       static_mesh_force(pair))  # fmt: skip
 
 
 def _impact(unbounded: bool, p_min: float, nonlinear: bool) -> str:
@@ -303,9 +374,10 @@ class _Settler:
     state whose orbit is still unstable after that is marked transient.
     """
 
-    def __init__(self, mesh, pair, options, nonlinear, disc, run, stats, section, start, final, unbounded):
+    def __init__(self, mesh, pair, options, nonlinear, disc, run, stats, section, start, final, unbounded, orders):
         self.mesh, self.pair, self.options, self.nonlinear, self.disc, self.run = mesh, pair, options, nonlinear, disc, run
         self.stats, self.section, self.start, self.final, self.unbounded = stats, section, start, final, unbounded
+        self.orders = orders  # a list, redone in place with the records
 
     def _end(self, i: int):
         """State reached at the end of frequency i."""
@@ -348,8 +420,9 @@ class _Settler:
 
     def _redo(self, first: int, last: int, state) -> None:
         """Sweep omegas[first:last] again from ``state`` and store it in place."""
-        stats, section, start, final, unbounded = self.run(first, last, *state)
+        stats, section, start, final, unbounded, orders = self.run(first, last, *state)
         self.stats[first:last], self.section[first:last], self.unbounded[first:last] = stats, section, unbounded
+        self.orders[first:last] = orders
         self.start[first + 1:last] = start[1:]
         if last == len(self.start):
             self.final = final
@@ -418,6 +491,10 @@ class FrequencyResponse:
     def poincare_to_pandas(self) -> pd.DataFrame:
         """Poincaré table of the README for all three sweeps."""
         return pd.concat([s.poincare_to_pandas() for s in self.sweeps], ignore_index=True)
+
+    def orders_to_pandas(self) -> pd.DataFrame:
+        """Order table (docs/nvh.md) for all three sweeps."""
+        return pd.concat([s.orders_to_pandas() for s in self.sweeps], ignore_index=True)
 
 
 def frequency_response(

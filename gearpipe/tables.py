@@ -63,6 +63,20 @@ COLUMNS: dict[str, tuple[str, str]] = {
     "poincare": ("", "true at the samples of the Poincaré section (mesh phase 0)"),
     "order": ("-", "frequency over the mesh frequency (mesh order)"),
     "amplitude": ("b", "one-sided amplitude of p~ at that order"),
+    # order tables and mesh-force columns of the sweep tables (gearpipe.orders, docs/nvh.md)
+    "phase": ("rad", "phase φ of p~ ≈ mean + Σ amplitude cos(order·θ + φ), θ = ω~ t~ from the record's start (mesh phase 0)"),
+    "force_amplitude": ("k_mm b", "one-sided amplitude of the dynamic mesh force F~ = k~ f(p~) + 2ξ(1+η) dp~/dt~ at that order"),
+    "force_phase": ("rad", "phase of the dynamic mesh force at that order, as phase"),
+    "mesh_force_max": ("k_mm b", "largest dynamic mesh force F~ = k~ f(p~) + 2ξ(1+η) dp~/dt~ over the recorded periods"),
+    "mesh_force_rms": ("k_mm b", "rms of the dynamic mesh force over the recorded periods, mean removed"),
+    "dynamic_factor": ("-", "largest dynamic mesh force over the static one, Tp~(1+η) (T_p/λpm in N)"),
+    "separation_fraction": ("-", "fraction of the record with the teeth separated, |p~| < 1 (ltv rows: p~ < 0)"),
+    "back_contact_fraction": ("-", "fraction of the record in back-side contact, p~ ≤ −1 (ltv rows: NaN)"),
+    "amplitude_um": ("µm", "one-sided amplitude of p = b p~ = δ − e at that order"),
+    "force_amplitude_n": ("N", "one-sided amplitude of the dynamic mesh force at that order"),
+    "mesh_force_max_n": ("N", "largest dynamic mesh force over the recorded periods"),
+    "mesh_force_rms_n": ("N", "rms of the dynamic mesh force over the recorded periods, mean removed"),
+    "frequency_hz": ("Hz", "frequency of the order line: order × mesh frequency"),
     "mesh_frequency_hz": ("Hz", "mesh frequency ω~ ωn / 2π"),
     "pinion_speed_rpm": ("rpm", "pinion speed: mesh frequency × 60 / N_p"),
     "pinion_torque": ("N m", "pinion torque of the load case"),
@@ -101,12 +115,16 @@ COLUMNS: dict[str, tuple[str, str]] = {
 }
 
 
-_STATISTICS = ("rms", "mean", "min", "max", "floquet_max", "lyapunov", "lyapunov_error")
+_FORCE = ("mesh_force_max", "mesh_force_rms", "dynamic_factor", "separation_fraction", "back_contact_fraction",
+          "mesh_force_max_n", "mesh_force_rms_n")
+_STATISTICS = ("rms", "mean", "min", "max", "floquet_max", "lyapunov", "lyapunov_error") + _FORCE
 #: Columns that hold NaN by design (where a response diverged, no period-n state exists, or an
 #: audit value is undefined in the table's frame), by table kind. Every other number gearpipe
 #: writes must be finite: a NaN or infinity elsewhere is a wrong result and the table is not written.
 NAN_ALLOWED: dict[str, tuple[str, ...]] = {"sweep": _STATISTICS, "map": _STATISTICS, "poincare": ("p", "dp"),
-                                           "condensed": ("mesh_x", "mesh_y", "mesh_z")}
+                                           "condensed": ("mesh_x", "mesh_y", "mesh_z"),
+                                           "orders": ("amplitude", "phase", "force_amplitude", "force_phase", "amplitude_um",
+                                                      "force_amplitude_n")}
 
 
 def non_finite(node, where: str = "") -> tuple[str, float] | None:
@@ -222,7 +240,7 @@ def write_table(
     path : path
         Destination; parent folders are created.
     kind : str
-        Table kind (``sweep``, ``poincare``, ``map``, ``detail-time``, ``detail-spectrum``).
+        Table kind (``sweep``, ``poincare``, ``orders``, ``map``, ``detail-time``, ``detail-spectrum``).
     parameters : mapping, optional
         Parameters that produced the table (JSON-serialisable).
     inputs : paths

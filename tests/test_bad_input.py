@@ -312,12 +312,12 @@ def test_bad_parquet_cells_are_named_by_row(tmp_path):
 # ---- class 6: work that cannot fit ----------------------------------------------------------
 
 TOO_BIG = [
-    (("grid", "step"), 1e-9, "studies.mean_load: each sweep job would need about 1.01e+03 GB of memory, over the 4 GB "
+    (("grid", "step"), 1e-9, "studies.mean_load: each sweep job would need about 6.77e+03 GB of memory, over the 4 GB "
      "limit, with grid.step = 1e-09 (1e+08 frequencies from 0.5 to 0.6), solver.steps_per_period = 32"),
-    (("solver", "steps_per_period"), 10**9, "studies.mean_load: each sweep job would need about 128 GB of memory, "
+    (("solver", "steps_per_period"), 10**9, "studies.mean_load: each sweep job would need about 256 GB of memory, "
      "over the 4 GB limit, with grid.step = 0.05 (3 frequencies from 0.5 to 0.6), solver.steps_per_period = 1000000000"),
     (("solver", "transient_periods"), 10**12, "each sweep job would take about 2.88e+14 RK4 steps, over the 1e+12 limit"),
-    (("solver", "record_periods"), 10**7, "each sweep job would need about 36 GB of memory, over the 4 GB limit, with "
+    (("solver", "record_periods"), 10**7, "each sweep job would need about 257 GB of memory, over the 4 GB limit, with "
      "grid.step = 0.05 (3 frequencies from 0.5 to 0.6), solver.steps_per_period = 32, solver.record_periods = 10000000"),
 ]
 
@@ -340,7 +340,7 @@ def test_snakemake_refuses_work_that_cannot_fit_before_touching_results(tmp_path
     old.write_bytes(b"an earlier result")
     r = snakemake(work, "-n", "--cores", "1")
     out = r.stdout + r.stderr
-    assert r.returncode != 0 and "config: studies.mean_load: each sweep job would need about 1.01e+03 GB" in out, out
+    assert r.returncode != 0 and "config: studies.mean_load: each sweep job would need about 6.77e+03 GB" in out, out
     assert old.read_bytes() == b"an earlier result"
 
 

@@ -156,6 +156,7 @@ $defs:
       stability: {type: boolean}
       locate_kinks: {type: boolean}
       on_divergence: {enum: [error, mark]}
+      max_order: {type: integer, minimum: 1, description: "highest mesh order of the order table (docs/nvh.md); default 6"}
 
 properties:
   baseline:

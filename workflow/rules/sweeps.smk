@@ -20,12 +20,13 @@ rule condense:
 
 
 rule sweep:
-    """Increasing, decreasing and LTV sweeps of one case: its sweep and Poincaré tables."""
+    """Increasing, decreasing and LTV sweeps of one case: its sweep, Poincaré and order tables."""
     input:
         condensed=lambda w: condensed_table(WF.case(w.study, w.case)),
     output:
         sweep=f"{RESULTS}/{{study}}/sweeps/{{case}}.parquet",
         poincare=f"{RESULTS}/{{study}}/poincare/{{case}}.parquet",
+        orders=f"{RESULTS}/{{study}}/orders/{{case}}.parquet",
     params:
         spec=case_spec,
         condensed=lambda w, input: condensed_arg(input.condensed),
@@ -36,7 +37,7 @@ rule sweep:
         runtime=20,
     shell:
         "python -m gearpipe sweep --spec {params.spec:q} {params.condensed:q} --out {output.sweep:q} --poincare {output.poincare:q}"
-        " 2> {log:q}"
+        " --orders {output.orders:q} 2> {log:q}"
 
 
 rule study_map:

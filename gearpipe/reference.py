@@ -45,16 +45,22 @@ def _event(level, direction):
 _EXITS = {1: ((1.0, -1),), 0: ((1.0, 1), (-1.0, -1)), -1: ((-1.0, 1),)}
 
 
-def _piecewise(rhs, t_span, y0, rtol, atol):
+def _piecewise(rhs, t_span, y0, rtol, atol, samples=None):
     """solve_ivp DOP853 over ``t_span`` in pieces that end where p~ (y[0]) reaches ±1, each with
     ``rhs(side)`` of its contact side, so that no adaptive step straddles the jump of a
-    two-flank right-hand side at p~ = −1 (or the kink at +1). Returns (y, evaluations)."""
+    two-flank right-hand side at p~ = −1 (or the kink at +1). Returns (y, evaluations). With
+    ``samples``, a list holding the sample times, the dense output (t, y) at the times of each
+    piece is appended to it."""
     t0, t1, y, nfev = t_span[0], t_span[1], np.asarray(y0, dtype=float), 0
     while t0 < t1:
         side = _side(y)
         events = [_event(level, d) for level, d in _EXITS[side]]
-        sol = solve_ivp(rhs(side), (t0, t1), y, method="DOP853", rtol=rtol, atol=atol, events=events)
+        sol = solve_ivp(rhs(side), (t0, t1), y, method="DOP853", rtol=rtol, atol=atol, events=events,
+                        dense_output=samples is not None)  # fmt: skip
         nfev += sol.nfev
+        if samples is not None:
+            times = samples[0][(samples[0] >= t0) & (samples[0] < sol.t[-1])]
+            samples.append((times, sol.sol(times)) if times.size else (times, np.zeros((len(y), 0))))
         y, t0 = sol.y[:, -1], sol.t[-1]
         if sol.status == 1:  # stopped on a switch: put p~ on it (the root is found to ~1e-15)
             y = y.copy()
@@ -69,6 +75,18 @@ def dop853_flow(mesh: MeshModel, pair: GearPairParameters, omega: float, state, 
     rhs = lambda side: eq6a_rhs(mesh, pair, omega, nonlinear, side)  # noqa: E731
     y, _ = _piecewise(rhs, (0.0, periods * 2 * np.pi / omega), state, rtol, rtol * 1e-2)
     return y
+
+
+def dop853_samples(mesh: MeshModel, pair: GearPairParameters, omega: float, state, periods: int,
+                   samples_per_period: int, rtol: float = 1e-12, nonlinear: bool = True) -> np.ndarray:
+    """p~ and p~' at ``samples_per_period`` equally spaced times of each of ``periods``
+    excitation periods from ``state`` at mesh phase 0 (the first sample), by DOP853 split at
+    every contact switch and read from its dense output: an independent record, shape (2, N)."""
+    rhs = lambda side: eq6a_rhs(mesh, pair, omega, nonlinear, side)  # noqa: E731
+    times = np.arange(periods * samples_per_period) * (2 * np.pi / (omega * samples_per_period))
+    samples = [times]
+    _piecewise(rhs, (0.0, periods * 2 * np.pi / omega), state, rtol, rtol * 1e-2, samples)
+    return np.concatenate([y for _, y in samples[1:]], axis=1)
 
 
 def dop853_record(

@@ -14,6 +14,7 @@ include: "workflow/rules/sweeps.smk"
 include: "workflow/rules/details.smk"
 include: "workflow/rules/figures.smk"
 include: "workflow/rules/stability.smk"
+include: "workflow/rules/nvh.smk"
 
 
 rule all:

@@ -180,10 +180,60 @@ def cmd_detail(args) -> None:
     ], inputs=[args.poincare] + ([args.condensed] if args.condensed else []))  # fmt: skip
 
 
+#: NVH figures of a study (docs/nvh.md): figure kind -> (figures function, takes the order tables).
+NVH_FIGURES = {"order-tracking": ("order_tracking_figure", True), "order-map": ("order_map_figure", True),
+               "dynamic-factor": ("dynamic_factor_figure", False)}  # fmt: skip
+
+
+def _nvh_figures(args) -> dict:
+    """The NVH figures of a study asked for, by kind: from its map table (``args.tables[0]``)
+    and, for the order figures, the order tables of its cases (the rest)."""
+    import pandas as pd
+
+    from . import figures
+
+    if args.kind == "nvh":
+        wanted = {k: getattr(args, f"out_{k.replace('-', '_')}") for k in NVH_FIGURES}
+        wanted = {k: out for k, out in wanted.items() if out}
+        if not wanted:
+            raise GearpipeError("figure nvh: give --out-order-tracking, --out-order-map and/or --out-dynamic-factor")
+    else:
+        wanted = {args.kind: args.out}
+    if not args.tables:
+        raise GearpipeError(f"figure {args.kind} takes a study map table and the order tables of its cases")
+    study_map = _read(args.tables[0], "map")
+    m = study_map.attrs["gearpipe"]["parameters"]
+    frames = []
+    for path in args.tables[1:]:
+        df = _read(path, "orders")
+        p = df.attrs["gearpipe"]["parameters"]
+        if p["study"] != m["study"]:
+            raise GearpipeError(f"{path}: belongs to study {p['study']}, not {m['study']}")
+        frames.append(df.assign(case=p["case"]))
+    if any(NVH_FIGURES[k][1] for k in wanted):
+        missing = sorted(set(study_map["case"]) - {f["case"].iloc[0] for f in frames if len(f)})
+        if missing:
+            raise GearpipeError(f"figure {args.kind}: no order table of case(s) {', '.join(missing)} of study {m['study']}")
+    orders = pd.concat(frames, ignore_index=True) if frames else None
+    title = m.get("title", "")
+    out = {}
+    for kind, path in wanted.items():
+        name, takes_orders = NVH_FIGURES[kind]
+        draw = getattr(figures, name)
+        out[path] = draw(study_map, orders, m["varied"], title) if takes_orders else draw(study_map, m["varied"], title)
+    return out
+
+
 def cmd_figure(args) -> None:
     from . import figures
 
     kind = args.kind
+    if kind in NVH_FIGURES or kind == "nvh":
+        for path, fig in _nvh_figures(args).items():
+            figures.save_figure(fig, path)
+        return
+    if not args.out:
+        raise GearpipeError(f"figure {kind} needs --out PNG")
     if kind == "dead-zone":
         fig = figures.dead_zone_figure()
     elif kind in ("frequency-response", "steady-state-map", "impact-map"):
@@ -476,12 +526,15 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("figure", help="draw a figure from tables as PNG")
     p.add_argument("kind", choices=["frequency-response", "steady-state-map", "impact-map", "mesh-parameters", "detail",
-                                    "time-histories", "stability", "dead-zone", "contact-pattern"])  # fmt: skip
+                                    "time-histories", "stability", "dead-zone", "contact-pattern", *NVH_FIGURES,
+                                    "nvh"])  # fmt: skip
     p.add_argument("tables", nargs="*", help="input tables (see README)")
     p.add_argument("--omega", type=float, help="frequency, for 'detail'")
     tca_pair_args(p, "for 'contact-pattern': ")
     p.add_argument("--config", help="for 'contact-pattern': config file, with --gear-pair NAME")
-    p.add_argument("--out", required=True, help="PNG file")
+    p.add_argument("--out", help="PNG file (for 'nvh': the --out-* options)")
+    for k in NVH_FIGURES:
+        p.add_argument(f"--out-{k}", help=f"for 'nvh' (all NVH figures of a study in one run): the {k} PNG")
     p.set_defaults(func=cmd_figure)
 
     p = sub.add_parser("inspect", help="print a table's columns, units and provenance; check its inputs")

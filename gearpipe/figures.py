@@ -343,3 +343,223 @@ def save_figure(fig: plt.Figure, path: str | Path, dpi: int = 130) -> Path:
         return atomic_write(path, lambda tmp: fig.savefig(tmp, format="png", dpi=dpi, metadata={"Software": None}))
     finally:
         plt.close(fig)
+
+
+# ---- NVH figures: mesh orders and dynamic factor across speed (docs/nvh.md) -----------------
+# Drawn from the sweep (or map) and order tables only. The plot_* functions draw one case on
+# one Axes (``ax=``, a new figure when omitted) and return it, so that they compose in a
+# notebook; the *_figure functions put every case of a study in a panel of its own.
+
+ORDER_COLORS = ("tab:blue", "tab:orange", "tab:green", "tab:red", "tab:purple", "tab:brown")
+IMPACT_COLORS = {"single": "tab:orange", "double": "tab:red"}
+
+
+def _new_axes(ax, size=(6.0, 3.6)):
+    if ax is None:
+        _, ax = plt.subplots(figsize=size)
+    return ax
+
+
+def _speed_ticks(ax) -> None:
+    ax.xaxis.set_major_locator(matplotlib.ticker.MaxNLocator(5))
+
+
+def _speed(df: pd.DataFrame) -> tuple[str, str]:
+    """Column and label of the speed axis: pinion speed in exact-model tables, else ω~."""
+    return ("pinion_speed_rpm", "pinion speed [rpm]") if "pinion_speed_rpm" in df else ("omega", "ω~")
+
+
+def _mesh_hz_axis(ax, df: pd.DataFrame) -> None:
+    """A second x axis in mesh frequency [Hz] over a pinion-speed axis."""
+    if "pinion_speed_rpm" not in df or "mesh_frequency_hz" not in df or not len(df):
+        return
+    hz_per_rpm = float(df["mesh_frequency_hz"].iloc[0] / df["pinion_speed_rpm"].iloc[0])
+    top = ax.secondary_xaxis("top", functions=(lambda x: x * hz_per_rpm, lambda f: f / hz_per_rpm))
+    top.set_xlabel("mesh frequency [Hz]", fontsize=8)
+
+
+def _order_quantity(orders: pd.DataFrame, quantity: str) -> tuple[str, str]:
+    """Column and axis label of the plotted amplitude: p or the mesh force, in physical units
+    where the table has them."""
+    if quantity == "force":
+        return ("force_amplitude_n", "mesh force amplitude [N]") if "force_amplitude_n" in orders else \
+            ("force_amplitude", "mesh force amplitude [k_mm b]")
+    return ("amplitude_um", "amplitude of p [µm]") if "amplitude_um" in orders else ("amplitude", "amplitude of p~ [b]")
+
+
+def _half_step(x: np.ndarray) -> float:
+    """Half the spacing of a sorted frequency or speed grid (0.5 for a single point)."""
+    return 0.5 * float(np.min(np.diff(x))) if len(x) > 1 else 0.5
+
+
+def _runs(x: np.ndarray, mask: np.ndarray):
+    """(start, stop) of each run of consecutive True in ``mask`` over the sorted grid ``x``,
+    extended by half a grid step on each side (the frequencies the run stands for)."""
+    half = _half_step(x)
+    edges = np.flatnonzero(np.diff(np.concatenate([[0], mask.astype(int), [0]])))
+    return [(x[a] - half, x[b - 1] + half) for a, b in zip(edges[::2], edges[1::2])]
+
+
+def plot_order_tracking(orders: pd.DataFrame, ax=None, shown=(1, 2, 3), directions=("up", "down"),
+                        quantity: str = "p"):  # fmt: skip
+    """Amplitude of the mesh orders ``shown`` against pinion speed (ω~ for dimensionless cases),
+    one colour per order, solid on the increasing and dashed on the decreasing sweep.
+
+    ``orders``: one case's order table; ``quantity``: ``p`` (DTE relative to the kinematic
+    error) or ``force`` (dynamic mesh force). Returns the Axes.
+    """
+    ax = _new_axes(ax)
+    x, xlabel = _speed(orders)
+    y, ylabel = _order_quantity(orders, quantity)
+    for k, color in zip(shown, ORDER_COLORS * 4):
+        for direction in directions:
+            d = orders[(orders["direction"] == direction) & np.isclose(orders["order"], k)].sort_values(x)
+            if len(d):
+                ax.plot(d[x], d[y], LINESTYLES[direction], color=color, lw=1.0,
+                        label=f"order {k:g} ({LABELS[direction]})")  # fmt: skip
+    if ax.has_data():
+        ax.set_yscale("log")
+    ax.set_xlabel(xlabel)
+    _speed_ticks(ax)
+    ax.set_ylabel(ylabel)
+    _mesh_hz_axis(ax, orders)
+    return ax
+
+
+def _mark_impacts(ax, sweep: pd.DataFrame, x: str) -> None:
+    """Impact regions of a sweep as coloured bars along the top of the panel."""
+    d = sweep.sort_values(x)
+    for cls, color in IMPACT_COLORS.items():
+        for i, (a, b) in enumerate(_runs(d[x].to_numpy(), (d["impact"] == cls).to_numpy())):
+            ax.axvspan(a, b, ymin=0.94, ymax=1.0, color=color, lw=0, label=None if i else f"{IMPACT_NAMES[cls]} impacts")
+
+
+def order_map_grid(orders: pd.DataFrame, direction: str = "up", quantity: str = "p", resolution: int | None = None):
+    """The colour map of :func:`plot_order_map` as arrays: cell edges in speed and in order,
+    and the amplitude [dB re 1 µm, or re 1 b] of the strongest line in each cell (NaN: none).
+
+    Orders are binned at 1/``resolution`` (default: the largest period of the sweep's periodic
+    states, at most 8, at least 2); a state without a period contributes its record's spectrum.
+    """
+    d = orders[orders["direction"] == direction]
+    x, _ = _speed(d)
+    y, _ = _order_quantity(d, quantity)
+    periods = d.loc[d["period"] > 0, "period"]
+    q = resolution or min(max(int(periods.max()) if len(periods) else 1, 2), 8)
+    speeds = np.sort(d[x].unique())
+    half = _half_step(speeds)
+    x_edges = np.concatenate([speeds - half, [speeds[-1] + half]])
+    n_bins = round(float(d["order"].max()) * q)
+    y_edges = (np.arange(n_bins + 1) + 0.5) / q
+    level = np.full((n_bins, len(speeds)), np.nan)
+    col = np.searchsorted(speeds, d[x].to_numpy())
+    row = np.rint(d["order"].to_numpy() * q).astype(int) - 1
+    with np.errstate(divide="ignore"):
+        db = 20 * np.log10(d[y].to_numpy())
+    keep = (row >= 0) & (row < n_bins) & np.isfinite(db)
+    for r, c, v in zip(row[keep], col[keep], db[keep]):
+        if not v <= level[r, c]:  # NaN (empty) or a weaker line
+            level[r, c] = v
+    return x_edges, y_edges, level
+
+
+def plot_order_map(orders: pd.DataFrame, sweep: pd.DataFrame, ax=None, direction: str = "up", quantity: str = "p",
+                   range_db: float = 60.0, resolution: int | None = None):  # fmt: skip
+    """Waterfall as a colour map: speed × mesh order × amplitude in dB (re 1 µm for exact-model
+    cases, re 1 b otherwise) of one sweep direction, the impact regions of ``sweep`` (that
+    case's sweep table) marked along the top. Cells ``range_db`` below the strongest line are
+    left blank. Returns the Axes; the QuadMesh is ``ax.collections[0]``.
+    """
+    ax = _new_axes(ax)
+    x_edges, y_edges, level = order_map_grid(orders, direction, quantity, resolution)
+    top = np.nanmax(level) if np.isfinite(level).any() else 0.0
+    mesh = ax.pcolormesh(x_edges, y_edges, np.ma.masked_invalid(level), cmap="viridis", vmin=top - range_db, vmax=top,
+                         shading="flat")  # fmt: skip
+    unit = "µm" if "amplitude_um" in orders else "b"
+    if quantity == "force":
+        unit = "N" if "force_amplitude_n" in orders else "k_mm b"
+    ax.figure.colorbar(mesh, ax=ax, label=f"dB re 1 {unit}", pad=0.02)
+    x, xlabel = _speed(orders)
+    ax.set_ylim(y_edges[0], y_edges[-1] + 0.08 * (y_edges[-1] - y_edges[0]))  # room for the impact bars
+    _mark_impacts(ax, sweep[sweep["direction"] == direction], x)
+    ax.set_xlabel(xlabel)
+    _speed_ticks(ax)
+    ax.set_ylabel("mesh order")
+    return ax
+
+
+def plot_dynamic_factor(sweep: pd.DataFrame, ax=None, directions=("up", "down", "ltv"), shade: str = "up"):
+    """Dynamic factor (largest over static mesh force) against pinion speed (ω~ for
+    dimensionless cases); where the ``shade`` sweep's teeth separate, and where they reach the
+    back side, shaded. Returns the Axes."""
+    ax = _new_axes(ax)
+    x, xlabel = _speed(sweep)
+    s = sweep[sweep["direction"] == shade].sort_values(x)
+    for column, color, label in (("separation_fraction", "tab:blue", "teeth separate"),
+                                 ("back_contact_fraction", "tab:red", "back-side contact")):  # fmt: skip
+        for i, (a, b) in enumerate(_runs(s[x].to_numpy(), (s[column] > 0).to_numpy())):
+            ax.axvspan(a, b, color=color, alpha=0.15, lw=0, label=None if i else f"{label} ({LABELS[shade]})")
+    for direction in directions:
+        d = sweep[sweep["direction"] == direction].sort_values(x)
+        if len(d):
+            ax.plot(d[x], d["dynamic_factor"], LINESTYLES[direction], color="k", lw=0.9, label=LABELS[direction])
+    ax.axhline(1.0, color="0.5", lw=0.6, ls=":")
+    # An LTV peak near a parametric instability can dwarf the NLTV response: scale to the latter.
+    nltv = sweep.loc[sweep["direction"] != "ltv", "dynamic_factor"].max()
+    if np.isfinite(nltv) and sweep["dynamic_factor"].max() > 1.5 * nltv:
+        ax.set_ylim(min(0.9, float(sweep["dynamic_factor"].min())), 1.25 * nltv)
+    ax.set_xlabel(xlabel)
+    _speed_ticks(ax)
+    ax.set_ylabel("dynamic factor")
+    _mesh_hz_axis(ax, sweep)
+    return ax
+
+
+def _study_panels(study_map: pd.DataFrame, varied: list[str], title: str, draw, size=(4.6, 3.2)) -> plt.Figure:
+    """One panel per case of a study, ``draw(ax, case_name, case_rows)`` drawing each; one
+    legend for the figure below the panels."""
+    cases = list(_case_tables(study_map, varied))
+    ncols = min(3, len(cases)) or 1
+    nrows = max(1, math.ceil(len(cases) / ncols))
+    fig, axes = plt.subplots(nrows, ncols, figsize=(size[0] * ncols, size[1] * nrows), squeeze=False)
+    for ax, (name, values, d) in zip(axes.flat, cases):
+        draw(ax, name, d)
+        ax.set_title(case_label(values), fontsize=9)
+    for ax in list(axes.flat)[len(cases):]:
+        ax.set_visible(False)
+    legend = {}
+    for ax in axes.flat:
+        for h, label in zip(*ax.get_legend_handles_labels()):
+            legend.setdefault(label, h)
+    rows = math.ceil(len(legend) / 6)
+    top = 0.95 if "pinion_speed_rpm" in study_map else 0.5  # room for a mesh-frequency axis on top
+    width, height = size[0] * ncols, size[1] * nrows + top + 0.15 + 0.22 * rows
+    fig.set_size_inches(width, height)
+    if legend:
+        fig.legend(legend.values(), legend.keys(), loc="lower center", ncol=min(len(legend), 6), fontsize=8, frameon=False)
+    fig.suptitle(title)
+    # Fixed margins [in]: tight_layout costs seconds with log and secondary axes.
+    fig.subplots_adjust(left=0.8 / width, right=1 - 0.25 / width, top=1 - top / height,
+                        bottom=(0.65 + 0.22 * rows) / height, wspace=0.4, hspace=0.75 + top - 0.5)  # fmt: skip
+    return fig
+
+
+def order_tracking_figure(study_map: pd.DataFrame, orders: pd.DataFrame, varied: list[str], title: str = "",
+                          quantity: str = "p") -> plt.Figure:  # fmt: skip
+    """Order tracking of every case of a study (:func:`plot_order_tracking`); ``orders`` is
+    the study's order tables with a ``case`` column."""
+    return _study_panels(study_map, varied, title,
+                         lambda ax, name, d: plot_order_tracking(orders[orders["case"] == name], ax, quantity=quantity))
+
+
+def order_map_figure(study_map: pd.DataFrame, orders: pd.DataFrame, varied: list[str], title: str = "",
+                     direction: str = "up") -> plt.Figure:  # fmt: skip
+    """Order colour map of every case of a study (:func:`plot_order_map`), ``direction`` sweep."""
+    return _study_panels(study_map, varied, title,
+                         lambda ax, name, d: plot_order_map(orders[orders["case"] == name], d, ax, direction=direction),
+                         size=(5.2, 3.2))  # fmt: skip
+
+
+def dynamic_factor_figure(study_map: pd.DataFrame, varied: list[str], title: str = "") -> plt.Figure:
+    """Dynamic factor of every case of a study (:func:`plot_dynamic_factor`)."""
+    return _study_panels(study_map, varied, title, lambda ax, name, d: plot_dynamic_factor(d, ax))

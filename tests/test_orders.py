@@ -163,3 +163,58 @@ def test_exact_model_tables_carry_the_forces_in_newtons(tmp_path):
     assert len(up) and (up["mesh_force_max_n"] > static_n).all()
     np.testing.assert_allclose(up["mesh_force_max_n"] / up["dynamic_factor"], static_n, rtol=1e-9)
     assert o.attrs["gearpipe"]["units"]["force_amplitude_n"] == "N" and o.attrs["gearpipe"]["units"]["amplitude_um"] == "µm"
+
+
+def test_nvh_figures_plot_the_table_values(light_load, tmp_path):
+    # Reference: the tables themselves. The order-tracking lines are the order table's order-1
+    # and order-2 amplitudes, the dynamic-factor line the sweep table's column, the colour map's
+    # cells 20 log10 of the lines' amplitudes; the separation shading spans the frequencies
+    # whose records separate.
+    from matplotlib.colors import to_rgb
+
+    from gearpipe import figures
+
+    _, _, result = light_load
+    sweep_t, orders = result.to_pandas(), result.orders_to_pandas()
+    ax = figures.plot_order_tracking(orders, shown=(1, 2), directions=("up",))
+    for line, k in zip(ax.get_lines(), (1, 2)):
+        np.testing.assert_array_equal(line.get_ydata(), orders.loc[orders["order"] == k, "amplitude"])
+        np.testing.assert_array_equal(line.get_xdata(), result.omega)
+    ax = figures.plot_dynamic_factor(sweep_t, directions=("up",))
+    np.testing.assert_array_equal(ax.get_lines()[0].get_ydata(), sweep_t["dynamic_factor"])
+    assert len(ax.patches) == 1 and ax.patches[0].get_x() == pytest.approx(0.9 - 0.025)  # all three separate
+    x_edges, _, level = figures.order_map_grid(orders, resolution=2)
+    np.testing.assert_allclose(x_edges, [0.875, 0.925, 0.975, 1.025])
+    half = orders[(orders["omega"] == 1.0) & (orders["order"] == 0.5)]["amplitude"].iloc[0]
+    assert level[0, 2] == pytest.approx(20 * np.log10(half))  # the period-two line at order 1/2
+    assert np.isnan(level[0, 0])  # no line at order 1/2 in the period-one state at 0.9
+    one = orders[(orders["omega"] == 0.9) & (orders["order"] == 1.0)]["amplitude"].iloc[0]
+    assert level[1, 0] == pytest.approx(20 * np.log10(one))
+    ax = figures.plot_order_map(orders, sweep_t)
+    assert ax.collections[0].get_array().max() == pytest.approx(np.nanmax(level))
+    assert {p.get_facecolor()[:3] for p in ax.patches} == {to_rgb("tab:orange")}  # single-sided impacts
+    # The CLI draws all three study figures of a study in one run, from the map and order tables.
+    from gearpipe.tables import write_table
+
+    meta = {"study": "s", "case": "c", "varied": {"Tp": 0.2}}
+    write_table(sweep_t.assign(Tp=0.2), tmp_path / "sweep.parquet", "sweep", meta)
+    write_table(orders, tmp_path / "orders.parquet", "orders", meta)
+    assert main(["map", str(tmp_path / "sweep.parquet"), "--out", str(tmp_path / "map.parquet")]) == 0
+    pngs = [tmp_path / f"{k}.png" for k in ("ot", "om", "df")]
+    assert main(["figure", "nvh", str(tmp_path / "map.parquet"), str(tmp_path / "orders.parquet"),
+                 "--out-order-tracking", str(pngs[0]), "--out-order-map", str(pngs[1]),
+                 "--out-dynamic-factor", str(pngs[2])]) == 0  # fmt: skip
+    assert all(p.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" for p in pngs)
+
+
+def test_order_figures_without_order_tables_are_a_one_line_error(light_load, tmp_path, capsys):
+    from gearpipe.tables import write_table
+
+    _, _, result = light_load
+    meta = {"study": "s", "case": "c", "varied": {"Tp": 0.2}}
+    write_table(result.to_pandas().assign(Tp=0.2), tmp_path / "sweep.parquet", "sweep", meta)
+    assert main(["map", str(tmp_path / "sweep.parquet"), "--out", str(tmp_path / "map.parquet")]) == 0
+    capsys.readouterr()
+    assert main(["figure", "order-map", str(tmp_path / "map.parquet"), "--out", str(tmp_path / "f.png")]) == 2
+    assert capsys.readouterr().err.strip() == "gearpipe: figure order-map: no order table of case(s) c of study s"
+    assert not (tmp_path / "f.png").exists()

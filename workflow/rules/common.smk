@@ -100,6 +100,7 @@ def all_outputs():
     out = [f"{RESULTS}/figures/dead_zone.png"]
     for study in WF.studies:
         out += [f"{RESULTS}/{study}/{fig}.png" for fig in ("frequency_response", "steady_state_map", "impact_map")]
+        out += [f"{RESULTS}/{study}/{fig}.png" for fig in ("order_tracking", "order_map", "dynamic_factor")]  # nvh.smk
         if WF.studies[study].continuation:
             out += [f"{RESULTS}/{study}/stability/{c.name}.png" for c in WF.studies[study].cases]
     if any(c.model == "exact" for s in WF.studies.values() for c in s.cases) and WF.load_cases:

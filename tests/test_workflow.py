@@ -64,9 +64,11 @@ def test_tables_of_every_stage(workflow_run):
     assert figures == [
         "details/light/steady_state_omega-0.95.png", "details/light/steady_state_omega-1.png",
         "details/light/time_histories.png", "figures/dead_zone.png",
-        "mean_load/frequency_response.png", "mean_load/impact_map.png", "mean_load/stability/Tp-0.2.png",
+        "mean_load/dynamic_factor.png", "mean_load/frequency_response.png", "mean_load/impact_map.png",
+        "mean_load/order_map.png", "mean_load/order_tracking.png", "mean_load/stability/Tp-0.2.png",
         "mean_load/stability/Tp-2.png", "mean_load/steady_state_map.png",
-        "mesh_damping/frequency_response.png", "mesh_damping/impact_map.png", "mesh_damping/steady_state_map.png",
+        "mesh_damping/dynamic_factor.png", "mesh_damping/frequency_response.png", "mesh_damping/impact_map.png",
+        "mesh_damping/order_map.png", "mesh_damping/order_tracking.png", "mesh_damping/steady_state_map.png",
     ]  # fmt: skip
     # One log per job, named by rule and wildcards; the sweep jobs log their progress there.
     logs = sorted(p.relative_to(results / "logs").as_posix() for p in (results / "logs").rglob("*.log"))
@@ -77,7 +79,8 @@ def test_tables_of_every_stage(workflow_run):
            "continuation/mean_load/Tp-0.2.log", "continuation/mean_load/Tp-2.log", "figure/dead_zone.log",
            "figure/light_omega-0.95.log", "figure/light_omega-1.log", "figure/light_time_histories.log",
            "figure/mean_load_Tp-0.2_stability.log", "figure/mean_load_Tp-2_stability.log"]
-        + [f"figure/{s}_{f}.log" for s in ("mean_load", "mesh_damping") for f in ("frequency_response", "steady_state_map", "impact_map")]
+        + [f"figure/{s}_{f}.log" for s in ("mean_load", "mesh_damping")
+           for f in ("frequency_response", "steady_state_map", "impact_map", "nvh")]
     )  # fmt: skip
     assert "done in" in (results / "logs" / "sweep" / "mean_load" / "Tp-2.log").read_text()
     branches = pd.read_parquet(results / "mean_load" / "continuation" / "Tp-2.parquet")
@@ -92,10 +95,12 @@ def test_rerun_has_nothing_to_do_and_report_has_every_figure(workflow_run):
     assert r.returncode == 0, r.stderr
     html = (workflow_run / "report.html").read_text(errors="replace")
     for name in ("frequency_response.png", "steady_state_map.png", "impact_map.png", "time_histories.png",
-                 "dead_zone.png", "steady_state_omega-0.95.png"):  # fmt: skip
+                 "dead_zone.png", "steady_state_omega-0.95.png", "order_tracking.png", "order_map.png",
+                 "dynamic_factor.png"):  # fmt: skip
         assert name in html
     for caption in ("Frequency response of study", "Steady-state map of study", "Impact map of study",
-                    "Dead-zone restoring function", "Steady state of detail", "frequency response of the case"):
+                    "Dead-zone restoring function", "Steady state of detail", "frequency response of the case",
+                    "Order tracking of study", "Order colour map", "Dynamic factor of study"):
         assert caption in html, caption  # fmt: skip
 
 

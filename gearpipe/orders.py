@@ -20,22 +20,53 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import numba
 import numpy as np
 
 from .eom import GearPairParameters, restoring_force
 from .mesh import MeshModel, flanks
+from .spectra import fourier_coefficients
+
+
+@numba.njit(cache=True)
+def _force_pass(p, dp, drive_k, coast_k, damping, gap):
+    """One pass over a record: F~ at every sample (sample m at the phase of k~ index
+    m % drive_k.size), its largest value and rms (mean removed), and the samples separated and
+    in back-side contact (LTV, ``gap`` = 0: with p~ < 0, and none)."""
+    n, period = p.size, drive_k.size
+    force = np.empty(n)
+    top, s1, s2, separated, back = -np.inf, 0.0, 0.0, 0, 0
+    ref = 0.0
+    for m in range(n):
+        x = p[m]
+        k = coast_k[m % period] if (gap != 0.0 and x <= -1.0) else drive_k[m % period]
+        f = k * restoring_force(x, gap) + damping * dp[m]
+        force[m] = f
+        if m == 0:
+            ref = f  # shift, so the variance does not cancel against a large mean
+        d = f - ref
+        s1 += d
+        s2 += d * d
+        top = max(top, f)
+        if gap != 0.0:
+            separated += abs(x) < 1.0
+            back += x <= -1.0
+        else:
+            separated += x < 0.0
+    mean_d = s1 / n
+    return force, top, np.sqrt(max(s2 / n - mean_d * mean_d, 0.0)), separated / n, back / n
 
 
 def mesh_force(p, dp, drive_k, coast_k, pair: GearPairParameters, nonlinear: bool = True):
     """Dynamic mesh force F~ = k~_s f(p~) + 2ξ(1+η) p~' in units of k_mm b.
 
     ``drive_k``, ``coast_k``: k~ of the two flanks at the samples' mesh phases (equal for one
-    flank); the coast flank's applies in back-side contact (p~ ≤ −1) of the NLTV model. The LTV
-    model (``nonlinear`` false) has f(p~) = p~ and always the drive flank.
+    flank), or over one period of a record of whole periods; the coast flank's applies in
+    back-side contact (p~ ≤ −1) of the NLTV model. The LTV model (``nonlinear`` false) has
+    f(p~) = p~ and always the drive flank.
     """
-    p, dp = np.asarray(p, dtype=float), np.asarray(dp, dtype=float)
-    k = np.where(p <= -1.0, coast_k, drive_k) if nonlinear else drive_k
-    return k * restoring_force(p, 1.0 if nonlinear else 0.0) + 2.0 * pair.xi * (1.0 + pair.eta) * dp
+    arrays = (np.ascontiguousarray(a, dtype=np.float64) for a in (p, dp, drive_k, coast_k))
+    return _force_pass(*arrays, 2.0 * pair.xi * (1.0 + pair.eta), 1.0 if nonlinear else 0.0)[0]
 
 
 def static_mesh_force(pair: GearPairParameters) -> float:
@@ -91,8 +122,6 @@ def _fold_coefficients(x: np.ndarray, samples: int, m: int, n_orders: int) -> np
     """Fourier coefficients at orders j/m (j = 1..n_orders) of ``x``, ``samples`` per period:
     the mean over the record of its m-period waveform, transformed. Exact for a state of period
     m, whose lines all fall on these bins (no window, no leakage)."""
-    from .spectra import fourier_coefficients
-
     whole = (x.size // (m * samples)) * m * samples
     folded = x[:whole].reshape(-1, m * samples).mean(axis=0)
     return fourier_coefficients(folded, samples)[1][1:n_orders + 1]
@@ -118,16 +147,13 @@ def record_orders(p: np.ndarray, dp: np.ndarray, n_steps: int, period: int, max_
     pair, nonlinear
         Gear-pair groups; NLTV or LTV model.
     """
-    periods = p.size // n_steps
-    m = period if period >= 1 else periods
-    drive_k, coast_k = (np.tile(k, periods) for k in stiffness)
-    force = mesh_force(p, dp, drive_k, coast_k, pair, nonlinear)
+    m = period if period >= 1 else p.size // n_steps
+    force, top, rms, separated, back = _force_pass(p, dp, stiffness[0], stiffness[1], 2.0 * pair.xi * (1.0 + pair.eta),
+                                                   1.0 if nonlinear else 0.0)  # fmt: skip
     n_orders = max_order * m
     order = np.arange(1, n_orders + 1) / m
-    separated = float(np.mean(np.abs(p) < 1.0)) if nonlinear else float(np.mean(p < 0.0))
-    back = float(np.mean(p <= -1.0)) if nonlinear else np.nan
     return StateOrders(order, _fold_coefficients(p, n_steps, m, n_orders), _fold_coefficients(force, n_steps, m, n_orders),
-                       float(force.max()), float(force.std()), separated, back)  # fmt: skip
+                       float(top), float(rms), float(separated), float(back) if nonlinear else np.nan)  # fmt: skip
 
 
 def dynamic_factor(force_max, static: float):

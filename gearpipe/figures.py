@@ -531,12 +531,14 @@ def _study_panels(study_map: pd.DataFrame, varied: list[str], title: str, draw, 
     for ax in axes.flat:
         for h, label in zip(*ax.get_legend_handles_labels()):
             legend.setdefault(label, h)
-    rows = math.ceil(len(legend) / 6)
+    width = size[0] * ncols
+    columns = max(1, min(len(legend), int(width // 2.1)))  # entries of up to ~25 characters
+    rows = math.ceil(len(legend) / columns)
     top = 0.95 if "pinion_speed_rpm" in study_map else 0.5  # room for a mesh-frequency axis on top
-    width, height = size[0] * ncols, size[1] * nrows + top + 0.15 + 0.22 * rows
+    height = size[1] * nrows + top + 0.15 + 0.22 * rows
     fig.set_size_inches(width, height)
     if legend:
-        fig.legend(legend.values(), legend.keys(), loc="lower center", ncol=min(len(legend), 6), fontsize=8, frameon=False)
+        fig.legend(legend.values(), legend.keys(), loc="lower center", ncol=columns, fontsize=8, frameon=False)
     fig.suptitle(title)
     # Fixed margins [in]: tight_layout costs seconds with log and secondary axes.
     fig.subplots_adjust(left=0.8 / width, right=1 - 0.25 / width, top=1 - top / height,

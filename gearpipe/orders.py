@@ -164,25 +164,24 @@ def dynamic_factor(force_max, static: float):
 
 
 #: Dimensionless columns and their physical versions in exact-model tables: (name, factor), the
-#: factor a function of the load case's groups.
+#: factor a function of the load case's groups (:class:`gearpipe.tca.condense.MeshGroups`).
 PHYSICAL = {
-    "amplitude": ("amplitude_um", lambda g: g["b"] * 1e6),
-    "force_amplitude": ("force_amplitude_n", lambda g: g["k_mm"] * g["b"]),
-    "mesh_force_max": ("mesh_force_max_n", lambda g: g["k_mm"] * g["b"]),
-    "mesh_force_rms": ("mesh_force_rms_n", lambda g: g["k_mm"] * g["b"]),
+    "amplitude": ("amplitude_um", lambda g: g.b * 1e6),
+    "force_amplitude": ("force_amplitude_n", lambda g: g.k_mm * g.b),
+    "mesh_force_max": ("mesh_force_max_n", lambda g: g.k_mm * g.b),
+    "mesh_force_rms": ("mesh_force_rms_n", lambda g: g.k_mm * g.b),
 }
 
 
-def add_physical_columns(df, groups: dict, pinion_teeth: int):
+def add_physical_columns(df, scales):
     """Add the physical columns of an exact-model sweep or order table, in place, and return it:
-    mesh frequency [Hz] and pinion speed [rpm] of each row, the frequency of each order line
-    [Hz], p amplitudes in µm and mesh forces in N (:data:`PHYSICAL`). ``groups``: the load
-    case's Eq. (6) groups (:class:`gearpipe.tca.condense.MeshGroups` as a dict)."""
-    df["mesh_frequency_hz"] = df["omega"] * groups["omega_n"] / (2 * np.pi)
-    df["pinion_speed_rpm"] = df["mesh_frequency_hz"] * 60 / pinion_teeth
+    mesh frequency [Hz] and pinion speed [rpm] of each row (``scales.add_frequency_columns``),
+    the frequency of each order line [Hz], p amplitudes in µm and mesh forces in N
+    (:data:`PHYSICAL`). ``scales``: the case's :class:`gearpipe.case.PhysicalScales`."""
+    scales.add_frequency_columns(df)
     if "order" in df:
         df["frequency_hz"] = df["order"] * df["mesh_frequency_hz"]
     for column, (name, factor) in PHYSICAL.items():
         if column in df:
-            df[name] = df[column] * factor(groups)
+            df[name] = df[column] * factor(scales.groups)
     return df

@@ -9,14 +9,17 @@ import pandas as pd
 import pytest
 from conftest import case
 
+from gearpipe.case import PhysicalScales
 from gearpipe.cli import main
+from gearpipe.columns import column
 from gearpipe.eom import GearPairParameters
 from gearpipe.mesh import HarmonicMeshModel
 from gearpipe.options import FrequencyGrid, SolverOptions
 from gearpipe.orders import add_physical_columns, static_mesh_force
 from gearpipe.reference import dop853_samples
 from gearpipe.sweep import frequency_response, sweep
-from gearpipe.tables import COLUMNS, read_table
+from gearpipe.tables import read_table
+from gearpipe.tca.condense import MeshGroups
 
 ROOT = Path(__file__).resolve().parents[1]
 #: Small and fast; the records still hold whole periods of every state.
@@ -91,10 +94,11 @@ def test_dynamic_factor_is_one_for_a_static_load():
     m_em = 1 / (lpm**2 / I_p + lgm**2 / I_g)
     omega_n, eta = np.sqrt(k_mm / m_em), lgm**2 * I_p / (lpm**2 * I_g)
     Tp = lpm * torque / (b * omega_n**2 * I_p)
-    groups = {"omega_n": omega_n, "k_mm": k_mm, "b": b}
+    groups = MeshGroups(torque, lpm, lgm, k_mm, m_em, omega_n, 0.03, 0.0, 0.03 / (1 + eta), eta, Tp, b)
     static = GearPairParameters(Tp, 0.03, eta)
     row = pd.DataFrame({"omega": [1.0], "mesh_force_max": [static_mesh_force(static)]})
-    assert add_physical_columns(row, groups, 10)["mesh_force_max_n"].iloc[0] == pytest.approx(torque / lpm, rel=1e-12)
+    row = add_physical_columns(row, PhysicalScales(groups, 10))
+    assert row["mesh_force_max_n"].iloc[0] == pytest.approx(torque / lpm, rel=1e-12)
 
 
 def test_order_table_contract_and_metadata(tmp_path):
@@ -114,7 +118,7 @@ def test_order_table_contract_and_metadata(tmp_path):
         "omega": "float64", "period": "int64", "order": "float64", "amplitude": "float64", "phase": "float64",
         "force_amplitude": "float64", "force_phase": "float64"}  # fmt: skip
     meta = orders.attrs["gearpipe"]
-    assert meta["table"] == "orders" and meta["units"] == {c: COLUMNS[c][0] for c in orders.columns}
+    assert meta["table"] == "orders" and meta["units"] == {c: column("orders", c).unit for c in orders.columns}
     assert meta["parameters"] == sweep_t.attrs["gearpipe"]["parameters"]  # the same case, grid and solver
     assert meta["parameters"]["solver"]["max_order"] == 3
     # One row per direction, frequency and order: orders k/n up to 3 for a period-n state, the
@@ -127,7 +131,7 @@ def test_order_table_contract_and_metadata(tmp_path):
         assert set(rows["order"]) >= {1.0, 2.0, 3.0}
     new = ["mesh_force_max", "mesh_force_rms", "dynamic_factor", "separation_fraction", "back_contact_fraction"]
     assert list(sweep_t.columns[14:19]) == new
-    assert all(sweep_t.attrs["gearpipe"]["units"][c] == COLUMNS[c][0] for c in new)
+    assert all(sweep_t.attrs["gearpipe"]["units"][c] == column("sweep", c).unit for c in new)
     np.testing.assert_allclose(sweep_t["dynamic_factor"], sweep_t["mesh_force_max"] / (0.2 * 1.75), rtol=1e-12)
 
 

@@ -210,9 +210,9 @@ class SweepResult:
         force = np.concatenate([o.force for o in self.orders]) if self.orders else np.zeros(0, complex)
         return pd.DataFrame(
             {
-                "omega": np.repeat(self.omega[:len(counts)], counts),
+                "omega": np.repeat(self.omega, counts),
                 "direction": self.direction,
-                "period": np.repeat(self.period[:len(counts)].astype(np.int64), counts),
+                "period": np.repeat(self.period.astype(np.int64), counts),
                 "order": np.concatenate([o.order for o in self.orders]) if self.orders else np.zeros(0),
                 "amplitude": np.abs(p),
                 "phase": np.angle(p),

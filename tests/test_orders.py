@@ -2,6 +2,7 @@
 
 import json
 import math
+import re
 from pathlib import Path
 
 import numpy as np
@@ -222,3 +223,17 @@ def test_order_figures_without_order_tables_are_a_one_line_error(light_load, tmp
     assert main(["figure", "order-map", str(tmp_path / "map.parquet"), "--out", str(tmp_path / "f.png")]) == 2
     assert capsys.readouterr().err.strip() == "gearpipe: figure order-map: no order table of case(s) c of study s"
     assert not (tmp_path / "f.png").exists()
+
+
+@pytest.mark.parametrize("value, message", [
+    (0, "max_order must be ≥ 1 and below steps_per_period/2 (64, the highest order the record resolves), got 0"),
+    (64, "max_order must be ≥ 1 and below steps_per_period/2 (64, the highest order the record resolves), got 64"),
+    (2.5, "max_order must be an integer, got 2.5"),
+])  # fmt: skip
+def test_max_order_outside_what_the_record_resolves_is_refused(value, message):
+    # Reference: the sampling theorem. A record of 128 samples per mesh period resolves orders
+    # below 64 (the Nyquist order has no phase).
+    from gearpipe.errors import GearpipeError
+
+    with pytest.raises(GearpipeError, match=f"^{re.escape(message)}$"):
+        SolverOptions(steps_per_period=128, max_order=value)

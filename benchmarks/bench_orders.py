@@ -16,9 +16,9 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from timing import median_time  # noqa: E402
 
-from gearpipe._kernels import sweep_kernel  # noqa: E402
+from gearpipe._kernels import RecordOptions, sweep_kernel  # noqa: E402
 from gearpipe.eom import GearPairParameters  # noqa: E402
-from gearpipe.integrate import Discretisation, sweep_table  # noqa: E402
+from gearpipe.integrate import Discretisation, step_options, sweep_table  # noqa: E402
 from gearpipe.mesh import HarmonicMeshModel  # noqa: E402
 from gearpipe.options import FrequencyGrid, SolverOptions  # noqa: E402
 from gearpipe.orders import node_stiffness, record_orders  # noqa: E402
@@ -39,8 +39,9 @@ def main() -> None:
     n = options.steps_per_period
     sel = omegas[[disc.steps(w) == n for w in omegas]]
     record = np.empty((sel.size, 2, options.record_periods * n))
-    sweep_kernel(sel, sweep_table(disc.table(n), sel), 1.0, pair.static_equilibrium(), 0.0, n, options.transient_periods,
-                 options.record_periods, options.divergence_limit, True, False, options.max_growth, record)
+    record_options = RecordOptions(options.transient_periods, options.record_periods, options.max_growth, False)
+    sweep_kernel(sel, sweep_table(disc.table(n), sel), step_options(True, n, options), record_options,
+                 pair.static_equilibrium(), 0.0, record)  # fmt: skip
     k = node_stiffness(mesh, n)
     periods = [1] * sel.size  # a period-one state: fold over one period (the common case)
 

@@ -153,4 +153,5 @@ def test_configfile_merges_into_the_default_and_run_studies_keeps_only_ones_own(
     assert r.returncode == 0, r.stderr
     assert planned_jobs(r.stdout) == {"sweep": 3, "study_map": 1, "detail": 1, "frequency_response_figure": 1,
                                       "steady_state_map_figure": 1, "impact_map_figure": 1, "detail_figure": 1,
-                                      "time_histories_figure": 1, "dead_zone_figure": 1, "all": 1, "total": 12}  # fmt: skip
+                                      "time_histories_figure": 1, "dead_zone_figure": 1, "nvh_figures": 1, "all": 1,
+                                      "total": 13}  # fmt: skip

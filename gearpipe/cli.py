@@ -179,6 +179,9 @@ def cmd_detail(args) -> None:
 
 
 def cmd_figure(args) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")  # the command writes files: no display; the library itself picks no backend
     from . import figures
 
     kind = args.kind
@@ -199,12 +202,12 @@ def cmd_figure(args) -> None:
             raise GearpipeError("figure stability takes the sweep, Poincaré and continuation tables of a case")
         sweep_t, poincare_t, branches = (_read(p, k) for p, k in zip(args.tables, ("sweep", "poincare", "continuation")))
         m = sweep_t.attrs["gearpipe"]["parameters"]
-        fig = figures.stability_figure(sweep_t, poincare_t, branches, f"{m['study']} {m['case']}")
+        fig = figures.stability_figure(sweep_t, poincare_t, branches)
     elif kind == "mesh-parameters":
         tables = [_read(p, "condensed") for p in args.tables]
         if not tables:
             raise GearpipeError("figure mesh-parameters takes condensed tables")
-        fig = figures.mesh_parameters_figure({t.attrs["gearpipe"]["parameters"]["load_case"]: t for t in tables})
+        fig = figures.mesh_parameters_figure({figures.load_case_label(t): t for t in tables})
     elif kind == "contact-pattern":
         from .tca.contact import read_contact_table
         from .tca.figures import contact_pattern_of_tables
@@ -221,14 +224,14 @@ def cmd_figure(args) -> None:
         if sel(time_t).empty:
             raise GearpipeError(f"{args.tables[0]}: no detail at omega = {args.omega:g}")
         m = time_t.attrs["gearpipe"]["parameters"]
-        title = f"{m['study']} {m['case']}, ω~ = {args.omega:g} ({m['direction']})"
+        title = f"{m['study']}: {figures.case_label(m['varied'], time_t)}, " + figures.frequency_label(args.omega, m["direction"])
         fig = figures.steady_state_detail_figure(sel(time_t), sel(spec_t), title)
     elif kind == "time-histories":
         if len(args.tables) != 2:
             raise GearpipeError("figure time-histories takes a sweep table and a detail time table")
         sweep_t, time_t = (_read(p, k) for p, k in zip(args.tables, ("sweep", "detail-time")))
         m = sweep_t.attrs["gearpipe"]["parameters"]
-        fig = figures.time_histories_figure(sweep_t, time_t, f"{m['study']} {m['case']}")
+        fig = figures.time_histories_figure(sweep_t, time_t, f"{m['study']}: {figures.case_label(m['varied'], sweep_t)}")
     else:  # argparse restricts the choices
         raise GearpipeError(f"unknown figure {kind}")
     figures.save_figure(fig, args.out)

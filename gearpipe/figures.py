@@ -1,5 +1,15 @@
-"""Figures in the conventions of the source (docs/model.md §5). Plotting only: every function takes
-tables that the computation wrote (or their DataFrames) and returns a matplotlib Figure.
+"""Figures in the conventions of the source (docs/model.md §5), drawn from the tables only.
+
+Library-safe, as python-control's plotting is: importing this module chooses no matplotlib
+backend (the ``gearpipe figure`` command picks Agg); every function draws into a passed ``ax``
+(or ``fig``), or into a new pyplot figure when none is given, and returns what it drew. Labels
+come from the tables: symbols and units of their columns (``units`` in the metadata), the
+case's parameters, and its physical scales where the table has them (``pinion_torque``,
+``mesh_frequency_hz``), so nothing here knows a study.
+
+Shared helpers for figure functions (also those of other modules): :func:`axis_label`,
+:func:`case_label`, :func:`bounded_top` / :func:`bounded_range`, :func:`clip_ylim`,
+:func:`mark_off_scale`, :func:`physical_axis`, :func:`style_legends`, :func:`class_color`.
 """
 
 from __future__ import annotations
@@ -7,14 +17,250 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
-import matplotlib
+import matplotlib.pyplot as plt
+import numpy as np
+import pandas as pd
+from matplotlib.colors import BoundaryNorm, ListedColormap
+from matplotlib.legend_handler import HandlerTuple
+from matplotlib.lines import Line2D
+from matplotlib.patches import Patch
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-import pandas as pd  # noqa: E402
+from .eom import dead_zone
 
-from .eom import dead_zone  # noqa: E402
+# -- labels ----------------------------------------------------------------------------------
+
+#: Mathtext symbol of each column (docs/model.md names); units come from the table.
+SYMBOLS = {
+    "omega": r"$\tilde{\omega}$", "t": r"$\tilde{t}$", "p": r"$\tilde{p}$",
+    "dp": r"$\mathrm{d}\tilde{p}/\mathrm{d}\tilde{t}$", "rms": r"$\tilde{p}_\mathrm{rms}$",
+    "mean": r"$\overline{\tilde{p}}$", "min": r"$\tilde{p}_\min$", "max": r"$\tilde{p}_\max$",
+    "Tp": r"$\tilde{T}_p$", "xi": r"$\xi$", "eta": r"$\eta$", "damping_ratio": r"$\zeta$",
+    "lpa_1": r"$\lambda_{pa1}$", "lga_1": r"$\lambda_{ga1}$", "ka_1": r"$k_{a1}$", "ea_1": r"$e_{a1}$",
+    "phip_1": r"$\phi_{p1}$", "phig_1": r"$\phi_{g1}$", "phik_1": r"$\phi_{k1}$", "phie_1": r"$\phi_{e1}$",
+    "floquet_max": r"largest $|\mu|$ (Floquet)", "pinion_torque": r"$T_p$",
+    "mesh_frequency_hz": "mesh frequency", "pinion_speed_rpm": "pinion speed",
+    "dte_um": "DTE", "mesh_force_n": "mesh force", "order": "mesh order", "amplitude": r"amplitude of $\tilde{p}$",
+    "lambda_p_t": r"$\tilde{\lambda}_p$", "lambda_g_t": r"$\tilde{\lambda}_g$", "k_t": r"$\tilde{k}$",
+    "e_t": r"$\tilde{e} = e/b$", "roll_angle": "pinion roll angle",
+}  # fmt: skip
+
+
+def column_unit(column: str, table: pd.DataFrame | None = None) -> str:
+    """Unit of ``column``: from ``table``'s metadata when it has one, else the package's column list."""
+    units = (getattr(table, "attrs", None) or {}).get("gearpipe", {}).get("units", {})
+    if column in units:
+        return units[column]
+    from .tables import column_units
+
+    return column_units([column])[column]
+
+
+def axis_label(column: str, table: pd.DataFrame | None = None, unit: str | None = None) -> str:
+    """``symbol [unit]`` of a column (mathtext symbol of :data:`SYMBOLS`; no unit if dimensionless)."""
+    symbol = SYMBOLS.get(column, column.replace("_", " "))
+    unit = column_unit(column, table) if unit is None else unit
+    return f"{symbol} [{unit}]" if unit and unit != "-" else symbol
+
+
+#: Columns of a result table that are not case parameters.
+RESULT_COLUMNS = frozenset({
+    "study", "case", "omega", "direction", "rms", "mean", "min", "max", "impact", "period", "status", "floquet_max",
+    "floquet_kind", "lyapunov", "lyapunov_error", "attractor", "steady_state", "omega_n", "mesh_frequency_hz",
+    "pinion_speed_rpm", "pinion_torque",
+})  # fmt: skip
+
+
+def _tied(table: pd.DataFrame, key: str) -> list[str]:
+    """Parameter columns equal to ``key`` in every row (a study that varies them together)."""
+    if table is None or key not in table or not pd.api.types.is_numeric_dtype(table[key]) or table[key].nunique() < 2:
+        return []
+    return [c for c in table.columns if c != key and c not in RESULT_COLUMNS and pd.api.types.is_numeric_dtype(table[c])
+            and np.array_equal(table[c].to_numpy(), table[key].to_numpy())]  # fmt: skip
+
+
+def _torque(table: pd.DataFrame | None) -> str | None:
+    """The case's pinion torque in N m, when the table carries it (exact-model cases): a column, or
+    the ``groups`` of its metadata."""
+    if table is None:
+        return None
+    if "pinion_torque" in table and table["pinion_torque"].nunique() == 1:
+        value, unit = float(table["pinion_torque"].iloc[0]), column_unit("pinion_torque", table)
+    else:
+        value = (table.attrs.get("gearpipe", {}).get("parameters", {}).get("groups") or {}).get("pinion_torque")
+        if value is None:
+            return None
+        value, unit = float(value), "N m"  # the unit of the groups' pinion_torque (gearpipe.tca.condense)
+    return f"{SYMBOLS['pinion_torque']} = {value:g} {unit}"
+
+
+def load_case_label(condensed: pd.DataFrame) -> str:
+    """``T125 (T_p = 125 N m)``: a condensed table's load case and its torque, from its metadata."""
+    name = str(condensed.attrs.get("gearpipe", {}).get("parameters", {}).get("load_case", ""))
+    torque = _torque(condensed)
+    return f"{name} ({torque})" if name and torque else name or torque or ""
+
+
+def frequency_label(omega: float, direction: str | None = None) -> str:
+    """``ω~ = 1.975 (increasing sweep)``."""
+    return rf"$\tilde{{\omega}}$ = {omega:g}" + (f" ({LABELS.get(direction, direction)} sweep)" if direction else "")
+
+
+def case_label(varied: dict, table: pd.DataFrame | None = None, study: pd.DataFrame | None = None) -> str:
+    """Label of a case from its varied parameters, e.g. ``T~p = 0.2, ξ = 0.03``.
+
+    A named load case (a string parameter) is shown as its pinion torque in N m when ``table`` (the
+    case's rows) has it; parameters that ``study`` (the whole map) varies together are written
+    ``λpa1 = λga1 = 0.1``.
+    """
+    parts = []
+    for key, value in varied.items():
+        if isinstance(value, str):
+            torque = _torque(table) if key == "load_case" or key.endswith("load") else None
+            parts.append(torque or f"{key.replace('_', ' ')}: {value}")
+            continue
+        names = " = ".join(SYMBOLS.get(k, k) for k in [key, *_tied(study, key)])
+        parts.append(f"{names} = {value:g}")
+    return ", ".join(parts)
+
+
+# -- y-limits that show the bounded states ---------------------------------------------------------
+
+
+def bounded_top(values, factor: float = 7.0, quantile: float = 0.9) -> float:
+    """Top of a y-axis that shows the bounded states and leaves out a few huge ones.
+
+    A state counts as off-scale when it exceeds ``factor`` times the ``quantile`` of the finite
+    values: a response growing towards divergence (hundreds of b) or one huge period-two branch
+    would otherwise flatten all the rest. The largest resonance peaks of the default studies reach
+    about six times the 90 % quantile of their sweep, hence the factor 7.
+
+    Returns
+    -------
+    float
+        1.08 times the largest value kept (1 when there is none).
+    """
+    y = np.asarray(values, dtype=float)
+    y = y[np.isfinite(y)]
+    if not len(y):
+        return 1.0
+    kept = y[y <= factor * max(np.quantile(y, quantile), 1e-300)]
+    top = float(kept.max()) if len(kept) else float(y.max())
+    return 1.08 * top if top > 0 else 1.0
+
+
+def bounded_range(values, factor: float = 7.0, quantile: float = 0.9) -> tuple[float, float]:
+    """(bottom, top) of an axis around the median, each side as :func:`bounded_top` would choose."""
+    y = np.asarray(values, dtype=float)
+    y = y[np.isfinite(y)]
+    if not len(y):
+        return -1.0, 1.0
+    mid = float(np.median(y))
+    return mid - bounded_top(mid - y[y < mid], factor, quantile), mid + bounded_top(y[y > mid] - mid, factor, quantile)
+
+
+def clip_ylim(ax, values, bottom: float | None = 0.0, **kw) -> float:
+    """Set ``ax``'s y-limits to the bounded part of ``values`` (:func:`bounded_top`); returns the top."""
+    top = bounded_top(values, **kw)
+    ax.set_ylim(bottom if bottom is not None else ax.get_ylim()[0], top)
+    return top
+
+
+OFF_SCALE_LABEL = "off scale (peak written)"
+
+
+def mark_off_scale(ax, x, y, top: float, color="k", fmt: str = "{:.3g}") -> list:
+    """One ▲ on the top edge of ``ax`` per run of consecutive points of (``x``, ``y``) above ``top``,
+    at the run's peak, with the peak value written under it.
+
+    Returns
+    -------
+    list
+        The marker lines drawn (empty when nothing is off scale); the first is labelled
+        :data:`OFF_SCALE_LABEL` for a legend.
+    """
+    x, y = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
+    above = np.isfinite(y) & (y > top)
+    drawn = []
+    edges = np.flatnonzero(np.diff(np.concatenate(([0], above.astype(int), [0]))))
+    for start, stop in zip(edges[::2], edges[1::2]):
+        i = start + int(np.argmax(y[start:stop]))
+        (line,) = ax.plot([x[i]], [1.0], marker=10, ls="none", color=color, ms=7, clip_on=False,
+                          transform=ax.get_xaxis_transform(), label="_off_scale")  # fmt: skip
+        ax.annotate(fmt.format(y[i]), (x[i], 1.0), xycoords=ax.get_xaxis_transform(), xytext=(0, -9),
+                    textcoords="offset points", ha="center", va="top", fontsize=6, color=color)  # fmt: skip
+        drawn.append(line)
+    return drawn
+
+
+def _mark_unbounded(ax, d: pd.DataFrame, y: float = 0.94) -> list:
+    """Frequencies where the response diverged, as crosses near the top of the panel."""
+    sel = d[d["status"] == "unbounded"] if "status" in d else d.iloc[:0]
+    if not len(sel):
+        return []
+    return ax.plot(sel["omega"], np.full(len(sel), y), "x", color="tab:red", ms=4, transform=ax.get_xaxis_transform())
+
+
+def physical_axis(ax, table: pd.DataFrame, column: str = "mesh_frequency_hz", x: str = "omega", where="top"):
+    """A second x-axis in physical units (``mesh_frequency_hz``, ``pinion_speed_rpm``) when ``table``
+    has the column and it is proportional to ``x``; else None."""
+    if table is None or column not in table or x not in table:
+        return None
+    ratio = (table[column] / table[x]).to_numpy(dtype=float)
+    ratio = ratio[np.isfinite(ratio)]
+    if not len(ratio) or not np.allclose(ratio, ratio[0], rtol=1e-6) or ratio[0] <= 0:
+        return None
+    r = float(ratio[0])
+    sec = ax.secondary_xaxis(where, functions=(lambda w: w * r, lambda f: f / r))
+    sec.set_xlabel(axis_label(column, table), fontsize=8)
+    sec.tick_params(labelsize=7)
+    return sec
+
+
+# -- legends: one for line styles, one for markers, outside the data ------------------------------
+
+
+def style_legends(target, lines: dict, markers: dict, where: str = "right", fontsize: int = 7,
+                  marker_title: str = "") -> list:  # fmt: skip
+    """Two legends outside the data: ``lines`` (label → handle) and ``markers`` (label → handle or
+    tuple of handles, drawn side by side).
+
+    ``target`` is an Axes (legends right of it, or ``below`` it) or a Figure (legends under the
+    panels; leave room with ``tight_layout(rect=...)``). Returns the legends drawn.
+    """
+    is_fig = not hasattr(target, "transAxes")
+    specs = [(lines, "lines"), (markers, marker_title or "markers")]
+    specs = [(h, t) for h, t in specs if h]
+    drawn = []
+    for i, (handles, title) in enumerate(specs):
+        if is_fig:
+            kw = {"loc": "lower center", "bbox_to_anchor": ((i + 0.5) / len(specs), 0.0), "ncol": 2 if len(handles) > 4 else 1}
+        elif where == "below":
+            kw = {"loc": "upper center", "bbox_to_anchor": ((i + 0.5) / len(specs), -0.16), "ncol": 1}
+        else:
+            kw = {"loc": "upper left" if i == 0 else "lower left", "bbox_to_anchor": (1.01, 1.0 if i == 0 else 0.0)}
+        leg = target.legend(list(handles.values()), list(handles.keys()), fontsize=fontsize, frameon=False,
+                            title=title, title_fontsize=fontsize, handler_map={tuple: HandlerTuple(ndivide=None)}, **kw)  # fmt: skip
+        if not is_fig and i < len(specs) - 1:
+            target.add_artist(leg)  # keep it when the next legend is drawn
+        drawn.append(leg)
+    return drawn
+
+
+def _line(ls="-", color="k", lw=1.0) -> Line2D:
+    return Line2D([], [], ls=ls, color=color, lw=lw)
+
+
+def _marker(marker, filled=True, color="k", ms=5) -> Line2D:
+    return Line2D([], [], ls="none", marker=marker, color=color, ms=ms, mfc=color if filled else "none", mew=0.8)
+
+
+def _new_axes(ax, figsize=(6, 3.6)):
+    if ax is not None:
+        return ax
+    return plt.subplots(figsize=figsize, layout="constrained")[1]
+
+
+# -- frequency response ----------------------------------------------------------------------------
 
 LINESTYLES = {"up": "-", "down": "--", "ltv": ":"}
 LABELS = {"up": "increasing", "down": "decreasing", "ltv": "LTV"}
@@ -24,70 +270,107 @@ IMPACT_MARKERS = {
     ("single", "up"): ("o", True), ("single", "down"): ("o", False),
     ("double", "up"): ("+", True), ("double", "down"): ("v", False),
 }  # fmt: skip
-STEADY_STATE_MARKERS = {
-    ("period-one", "up"): ("+", True), ("period-one", "down"): ("D", False),
-    ("period-n", "up"): ("o", True), ("period-n", "down"): ("s", False),
-    ("quasi-periodic-or-chaotic", "up"): ("*", True), ("quasi-periodic-or-chaotic", "down"): ("o", False),
-    ("transient", "up"): ("^", True), ("transient", "down"): ("^", False),  # not a steady state: not in the source
-}  # fmt: skip
-IMPACT_NAMES = {"none": "no impact", "single": "single-sided", "double": "double-sided"}
+IMPACT_NAMES = {"none": "no impact", "single": "single-sided impact", "double": "double-sided impact"}
+MESH_COLORS = ("k", "tab:blue", "tab:orange", "tab:green")
 
 
-def _mark_unbounded(ax, d: pd.DataFrame, label: str) -> None:
-    """Frequencies where the response diverged, as crosses along the top of the panel."""
-    sel = d[d["status"] == "unbounded"] if "status" in d else d.iloc[:0]
-    if len(sel):
-        ax.plot(sel["omega"], np.full(len(sel), 0.97), "x", color="tab:red", ms=4, label=label,
-                transform=ax.get_xaxis_transform())  # fmt: skip
-
-
-def _scatter(ax, x, y, marker, filled, label, size=14, color="k"):
+def _scatter(ax, x, y, marker, filled, size=14, color="k"):
     if marker == "+":  # a line marker: no face to fill
-        ax.scatter(x, y, s=size, marker=marker, c=color, linewidths=0.7, label=label)
-    else:
-        ax.scatter(x, y, s=size, marker=marker, edgecolors=color, facecolors=color if filled else "none",
-                   linewidths=0.7, label=label)  # fmt: skip
+        return ax.scatter(x, y, s=size, marker=marker, c=color, linewidths=0.7)
+    return ax.scatter(x, y, s=size, marker=marker, edgecolors=color, facecolors=color if filled else "none",
+                      linewidths=0.7)  # fmt: skip
 
 
-def _last_periods(time: pd.DataFrame, n: int) -> pd.DataFrame:
-    """The last ``n`` excitation periods of a detail time-history table."""
-    per_period = len(time) // max(int(time["poincare"].sum()), 1)
-    return time.iloc[-n * per_period:]
+def _rms(sweep: pd.DataFrame) -> np.ndarray:
+    return sweep["rms"].to_numpy(dtype=float)
 
 
-def case_label(varied: dict) -> str:
-    names = {"Tp": "Tp~", "xi": "ξ", "damping_ratio": "ζ", "eta": "η", "ka_1": "ka1", "ea_1": "ea1", "lpa_1": "λpa1=λga1"}
-    return ", ".join(f"{names.get(k, k)} = {v:g}" if isinstance(v, float) else f"{names.get(k, k)}: {v}"
-                     for k, v in varied.items())  # fmt: skip
-
-
-def plot_frequency_response(ax, sweep: pd.DataFrame, markers: bool = True, every: int = 2, color: str = "k",
-                            prefix: str = "") -> None:  # fmt: skip
+def plot_frequency_response(sweep: pd.DataFrame, ax=None, *, markers: bool = True, every: int = 2, color="k",
+                            top: float | None = None, legend: bool = True, legend_where: str = "right"):  # fmt: skip
     """p~_rms against ω~ of one case: lines per direction, impact markers on the NLTV sweeps.
 
-    ``color`` and the label ``prefix`` tell cases apart when several share a panel.
+    Parameters
+    ----------
+    sweep : DataFrame
+        A sweep table (or one case of a map table).
+    ax : Axes, optional
+        Where to draw; a new figure when omitted.
+    markers, every : bool, int
+        Impact-class markers on every ``every``-th frequency of the NLTV sweeps.
+    color : color
+        Colour of this case's lines (to tell cases apart on one panel).
+    top : float, optional
+        Top of the y-axis; by default that of the bounded states (:func:`bounded_top`). States
+        above it (a response growing towards divergence, an LTV curve near a parametric
+        resonance) are marked off scale.
+    legend : bool
+        Draw the line-style and marker legends beside (``legend_where``) the axes.
+
+    Returns
+    -------
+    Axes
     """
+    ax = _new_axes(ax)
+    top = bounded_top(_rms(sweep)) if top is None else top
     for direction in ("up", "down", "ltv"):
         d = sweep[sweep["direction"] == direction].sort_values("omega")
         if d.empty:
             continue
-        ax.plot(d["omega"], d["rms"], LINESTYLES[direction], color=color, lw=0.9, label=prefix + LABELS[direction])
-        _mark_unbounded(ax, d, f"{prefix}unbounded ({direction})")
+        ax.plot(d["omega"], d["rms"], LINESTYLES[direction], color=color, lw=0.9)
+        mark_off_scale(ax, d["omega"], d["rms"], top, color=color)
+        _mark_unbounded(ax, d)
         if not markers or direction == "ltv":
             continue
         d = d.iloc[::every]
+        d = d[d["rms"] <= top]
         for cls in ("none", "single", "double"):
             sel = d[d["impact"] == cls]
             if len(sel):
                 marker, filled = IMPACT_MARKERS[(cls, direction)]
-                _scatter(ax, sel["omega"], sel["rms"], marker, filled, f"{prefix}{IMPACT_NAMES[cls]} ({direction})",
-                         color=color)  # fmt: skip
-    # An LTV curve near a parametric instability can dwarf the NLTV response: scale to the latter.
-    nltv = sweep.loc[sweep["direction"] != "ltv", "rms"].max()
-    if np.isfinite(nltv) and sweep["rms"].max() > 1.5 * nltv:
-        ax.set_ylim(0, 1.25 * nltv)
-    ax.set_xlabel("ω~")
-    ax.set_ylabel("p~ rms")
+                _scatter(ax, sel["omega"], sel["rms"], marker, filled, color=color)
+    ax.set_ylim(0, top)
+    ax.set_xlabel(axis_label("omega", sweep))
+    ax.set_ylabel(axis_label("rms", sweep))
+    if legend:
+        style_legends(ax, *frequency_response_handles([sweep]), where=legend_where)
+    return ax
+
+
+def frequency_response_handles(tables, colors: dict | None = None, branches: pd.DataFrame | None = None):
+    """Legend handles (lines, markers) for the curves and classes present in ``tables``;
+    ``colors`` maps a label (e.g. a mesh model) to its colour, ``branches`` adds continued branches."""
+    d = pd.concat(list(tables), ignore_index=True)
+    lines = {LABELS[k] + (" sweep" if branches is not None else ""): _line(LINESTYLES[k])
+             for k in LINESTYLES if (d["direction"] == k).any()}  # fmt: skip
+    for label, c in (colors or {}).items():
+        lines[label] = _line("-", c, lw=2.5)
+    if branches is not None:
+        for n in sorted(branches["period"].unique()):
+            for flag, ls in ((True, "-"), (False, "--")):
+                if (branches[branches["period"] == n]["stable"] == flag).any():
+                    lines[f"period-{n} branch, {'stable' if flag else 'unstable'}"] = _line(ls, branch_color(n))
+    nltv = d[d["direction"] != "ltv"]
+    markers = {}
+    for cls in ("none", "single", "double"):
+        dirs = [k for k in ("up", "down") if ((nltv["impact"] == cls) & (nltv["direction"] == k)).any()]
+        if dirs:
+            markers[IMPACT_NAMES[cls]] = tuple(_marker(*IMPACT_MARKERS[(cls, k)]) for k in dirs)
+    if branches is not None:
+        for kind, (marker, c) in BIFURCATION_MARKERS.items():
+            if (branches["bifurcation"] == kind).any():
+                markers[kind] = _marker(marker, False, c, ms=6)
+    if "status" in d and (d["status"] == "unbounded").any():
+        markers["unbounded"] = _marker("x", True, "tab:red")
+    markers[OFF_SCALE_LABEL] = _marker(10, True, "k", ms=7)
+    return lines, markers
+
+
+MARKER_TITLE = "filled: increasing, open: decreasing"
+
+
+def _case_tables(study_map: pd.DataFrame, varied: list[str]):
+    for name, d in study_map.groupby("case", sort=False):
+        yield name, {k: d[k].iloc[0] if isinstance(d[k].iloc[0], str) else float(d[k].iloc[0]) for k in varied}, d
 
 
 def _panel_grid(cases: list[dict]) -> tuple[int, int, list[tuple[int, int]]]:
@@ -102,240 +385,415 @@ def _panel_grid(cases: list[dict]) -> tuple[int, int, list[tuple[int, int]]]:
     return nrows, ncols, [(i // ncols, i % ncols) for i in range(len(cases))]
 
 
-def _case_tables(study_map: pd.DataFrame, varied: list[str]):
-    for name, d in study_map.groupby("case", sort=False):
-        yield name, {k: d[k].iloc[0] if isinstance(d[k].iloc[0], str) else float(d[k].iloc[0]) for k in varied}, d
+def frequency_response_figure(study_map: pd.DataFrame, varied: list[str] | None = None, title: str | None = None,
+                              fig=None):  # fmt: skip
+    """One panel per case of a study map: increasing, decreasing and LTV curves with impact markers.
 
-
-MESH_COLORS = ("k", "tab:blue", "tab:orange", "tab:green")
-
-
-def frequency_response_figure(study_map: pd.DataFrame, varied: list[str], title: str = "") -> plt.Figure:
-    """One panel per case of a study: increasing, decreasing and LTV curves with impact markers.
-
-    When the study varies the mesh model with something else, the mesh models of the same
-    gear pair share a panel (exact in black), so they can be compared directly.
+    When the study varies the mesh model with something else, the mesh models of the same gear
+    pair share a panel (the first in black), so they can be compared directly. ``varied`` and
+    ``title`` default to the map's metadata. Panels of exact-model cases are titled by the
+    pinion torque and have a second x-axis in Hz.
     """
+    meta = study_map.attrs.get("gearpipe", {}).get("parameters", {})
+    varied = list(meta.get("varied", []) if varied is None else varied)
+    title = meta.get("title", "") if title is None else title
     overlay = "mesh" in varied and len(varied) > 1
     keys = [k for k in varied if not (overlay and k == "mesh")]
     cases = list(_case_tables(study_map, varied))
     panels = list(dict.fromkeys(tuple((k, v[k]) for k in keys) for _, v, _ in cases))
     nrows, ncols, where = _panel_grid([dict(p) for p in panels])
-    fig, axes = plt.subplots(nrows, ncols, figsize=(max(4.2 * ncols, 9), 2.9 * nrows + 0.8), squeeze=False,
-                             sharex=True)  # fmt: skip
+    physical = "mesh_frequency_hz" in study_map
+    size = (max(4.2 * ncols, 9), (3.1 if physical else 2.8) * nrows + 1.6)
+    fig = fig or plt.figure(figsize=size)
+    axes = fig.subplots(nrows, ncols, squeeze=False, sharex=True)
     meshes = list(dict.fromkeys(v.get("mesh") for _, v, _ in cases))
+    colors = {m: MESH_COLORS[i % len(MESH_COLORS)] for i, m in enumerate(meshes)} if overlay else {}
+    by_panel: dict[tuple, list] = {}
     for name, values, d in cases:
-        panel = tuple((k, values[k]) for k in keys)
+        by_panel.setdefault(tuple((k, values[k]) for k in keys), []).append((values, d))
+    for panel, members in by_panel.items():
         r, c = where[panels.index(panel)]
         ax = axes[r][c]
-        if overlay:
-            plot_frequency_response(ax, d, color=MESH_COLORS[meshes.index(values["mesh"]) % len(MESH_COLORS)],
-                                    prefix=f"{values['mesh']}: ")  # fmt: skip
-        else:
-            plot_frequency_response(ax, d)
-        ax.set_title(case_label(dict(panel)), fontsize=9)
-    for ax in axes.flat:
-        if not ax.has_data():
-            ax.set_visible(False)
-    legend = {}
-    for ax in axes.flat:
-        for h, label in zip(*ax.get_legend_handles_labels()):
-            legend.setdefault(label, h)
-    ncol = 4 if overlay else 5
-    height = 2.9 * nrows + 0.8 + 0.2 * math.ceil(len(legend) / ncol)
-    fig.set_size_inches(fig.get_size_inches()[0], height)
-    fig.legend(legend.values(), legend.keys(), loc="lower center", ncol=ncol, fontsize=8, frameon=False)
+        top = bounded_top(np.concatenate([_rms(d) for _, d in members]))
+        for values, d in members:
+            plot_frequency_response(d, ax, color=colors.get(values.get("mesh"), "k"), top=top, legend=False)
+        ax.set_title(case_label(dict(panel), members[0][1], study_map), fontsize=9)
+        if physical_axis(ax, members[0][1]) is not None and r:
+            ax.secondary_xaxis("top").set_visible(False)
+    for r, c in np.ndindex(nrows, ncols):
+        if not axes[r][c].has_data():
+            axes[r][c].set_visible(False)
+        elif r + 1 < nrows and axes[r + 1][c].has_data():
+            axes[r][c].set_xlabel("")  # shared with the panel below
+    lines, markers = frequency_response_handles([d for _, _, d in cases], colors)
+    style_legends(fig, lines, markers, marker_title=MARKER_TITLE)
     fig.suptitle(title)
-    fig.tight_layout(rect=(0, (0.3 + 0.2 * math.ceil(len(legend) / ncol)) / height, 1, 0.97))
+    rows_needed = max(math.ceil(len(lines) / (2 if len(lines) > 4 else 1)), math.ceil(len(markers) / (2 if len(markers) > 4 else 1)))
+    fig.tight_layout(rect=(0, (0.5 + 0.17 * rows_needed) / fig.get_size_inches()[1], 1, 0.97))
     return fig
 
 
-def class_map_figure(study_map: pd.DataFrame, varied: list[str], column: str = "steady_state", title: str = "") -> plt.Figure:
-    """Class of each swept state against ω~, one row per case (increasing above, decreasing below).
+# -- class maps: colour bands -----------------------------------------------------------------
 
-    ``column`` is ``steady_state`` (the steady-state map) or ``impact`` (the impact map).
+#: Colour per class of the impact and steady-state maps (period-n: :func:`period_color`).
+CLASS_COLORS = {
+    "no impact": "#dcdcdc", "single-sided impact": "#6baed6", "double-sided impact": "#08306b",
+    "period-1": "#dcdcdc", "quasi-periodic": "tab:pink", "chaotic": "black",
+    "quasi-periodic or chaotic": "tab:purple", "transient": "khaki", "unbounded": "tab:red",
+}  # fmt: skip
+_PERIOD_COLORS = {2: "tab:blue", 3: "tab:cyan", 4: "tab:green", 5: "gold", 6: "tab:olive", 7: "lightseagreen",
+                  8: "tab:orange", 16: "tab:brown", 32: "sienna"}  # fmt: skip
+
+
+def period_color(n: int):
+    """Colour of a period-``n`` state (n ≥ 2) in the steady-state map; others from a colour map."""
+    return _PERIOD_COLORS.get(int(n), plt.get_cmap("viridis")(min(math.log2(max(n, 2)) / 6, 1.0)))
+
+
+def class_color(category: str):
+    """Colour of a map category as :func:`map_categories` names it."""
+    if category.startswith("period-") and category != "period-1":
+        return period_color(int(category.split("-")[1]))
+    return CLASS_COLORS[category]
+
+
+def map_categories(d: pd.DataFrame, column: str = "steady_state") -> pd.Series:
+    """Category of each swept state for a map: ``column`` ``impact`` gives the impact class,
+    ``steady_state`` the attractor with its period (``period-2``, ...) and quasi-periodic and
+    chaotic apart (from the ``attractor`` column where the table has it); ``unbounded`` where the
+    response diverged."""
+    if column == "impact":
+        cat = d["impact"].map(IMPACT_NAMES).astype(object)
+    else:
+        kind = d["attractor"] if "attractor" in d else d["steady_state"]
+        period = d["period"].astype(int).astype(str)
+        cat = kind.astype(object).replace({"quasi-periodic-or-chaotic": "quasi-periodic or chaotic"})
+        cat = cat.where(~kind.isin(["period-one", "period-n"]), "period-" + period)
+    if "status" in d:
+        cat = cat.where(d["status"] != "unbounded", "unbounded")
+    return cat.astype(str)
+
+
+def _category_order(categories) -> list[str]:
+    fixed = list(IMPACT_NAMES.values()) + ["period-1"]
+    periods = sorted({c for c in categories if c.startswith("period-") and c != "period-1"}, key=lambda c: int(c[7:]))
+    rest = ["quasi-periodic", "quasi-periodic or chaotic", "chaotic", "transient", "unbounded"]
+    return [c for c in fixed + periods + rest if c in set(categories)]
+
+
+def _edges(omega: np.ndarray) -> np.ndarray:
+    mid = (omega[1:] + omega[:-1]) / 2
+    first = omega[0] - (mid[0] - omega[0]) if len(mid) else omega[0] - 0.5
+    last = omega[-1] + (omega[-1] - mid[-1]) if len(mid) else omega[-1] + 0.5
+    return np.concatenate(([first], mid, [last]))
+
+
+def plot_class_bands(study_map: pd.DataFrame, column: str = "steady_state", ax=None, varied: list[str] | None = None,
+                     legend: bool = True) -> dict:  # fmt: skip
+    """Map of classes as colour bands against ω~: one row per case, the increasing sweep in the
+    upper and the decreasing in the lower half. See :func:`map_categories` for the classes.
+
+    Returns
+    -------
+    dict
+        ``(case, direction)`` → the QuadMesh of that band (its colours decode with :func:`class_color`).
     """
-    markers = STEADY_STATE_MARKERS if column == "steady_state" else IMPACT_MARKERS
-    names = {} if column == "steady_state" else IMPACT_NAMES
-    classes = list(dict.fromkeys(cls for cls, _ in markers))
+    varied = list(study_map.attrs.get("gearpipe", {}).get("parameters", {}).get("varied", []) if varied is None else varied)
     cases = list(_case_tables(study_map, varied))
-    fig, ax = plt.subplots(figsize=(11, 0.55 * len(cases) + 1.6))
-    seen = set()
+    ax = _new_axes(ax, (11, 0.5 * len(cases) + 1.6))
+    nltv = study_map[study_map["direction"].isin(["up", "down"])]
+    order = _category_order(map_categories(nltv, column))
+    cmap = ListedColormap([class_color(c) for c in order])
+    norm = BoundaryNorm(np.arange(len(order) + 1) - 0.5, len(order))
+    bands = {}
     for row, (name, values, d) in enumerate(cases):
-        for direction, offset in (("up", 0.17), ("down", -0.17)):
-            s = d[d["direction"] == direction]
-            unbounded = s[s["status"] == "unbounded"] if "status" in s else s.iloc[:0]
-            if len(unbounded):
-                ax.plot(unbounded["omega"], np.full(len(unbounded), row + offset), "x", color="tab:red", ms=4,
-                        label=None if "unbounded" in seen else "unbounded")  # fmt: skip
-                seen.add("unbounded")
-            s = s.drop(unbounded.index)
-            for cls in classes:
-                sel = s[s[column] == cls]
-                if len(sel):
-                    marker, filled = markers[(cls, direction)]
-                    label = f"{names.get(cls, cls)} ({direction})"
-                    _scatter(ax, sel["omega"], np.full(len(sel), row + offset), marker, filled,
-                             None if label in seen else label, size=10)  # fmt: skip
-                    seen.add(label)
-    ax.set_yticks(range(len(cases)), [case_label(v) for _, v, _ in cases], fontsize=8)
-    ax.set_ylim(-0.6, len(cases) - 0.4)
-    ax.set_xlabel("ω~")
-    ax.legend(loc="center left", bbox_to_anchor=(1.01, 0.5), fontsize=7, frameon=False)
+        for direction, (y0, y1) in (("up", (row - 0.42, row - 0.02)), ("down", (row + 0.02, row + 0.42))):
+            s = d[d["direction"] == direction].sort_values("omega")
+            if s.empty:
+                continue
+            codes = map_categories(s, column).map({c: i for i, c in enumerate(order)}).to_numpy(dtype=float)
+            bands[(name, direction)] = ax.pcolormesh(_edges(s["omega"].to_numpy(dtype=float)), [y0, y1], codes[None, :],
+                                                     cmap=cmap, norm=norm, shading="flat", rasterized=False)  # fmt: skip
+    ax.set_yticks(range(len(cases)), [case_label(v, d, study_map) for _, v, d in cases], fontsize=8)
+    ax.set_ylim(len(cases) - 0.5, -0.5)
+    ax.set_xlabel(axis_label("omega", study_map))
+    if len(cases) and all(physical_axis(ax, d) is not None for _, _, d in cases[:1]) and len(
+        {round(float((d["mesh_frequency_hz"] / d["omega"]).iloc[0]), 6) for _, _, d in cases}) > 1:  # fmt: skip
+        for sec in ax.child_axes:  # cases of different natural frequencies share no Hz scale
+            sec.remove()
+    if legend:
+        handles = {c: Patch(facecolor=class_color(c), edgecolor="0.5", lw=0.4) for c in order}
+        ax.legend(list(handles.values()), list(handles.keys()), loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=7,
+                  frameon=False, title="each row: increasing sweep above,\ndecreasing below", title_fontsize=7)  # fmt: skip
+    return bands
+
+
+def class_map_figure(study_map: pd.DataFrame, varied: list[str] | None = None, column: str = "steady_state",
+                     title: str | None = None, fig=None):  # fmt: skip
+    """The steady-state (``column`` ``steady_state``) or impact (``impact``) map of a study as colour bands."""
+    n = study_map["case"].nunique()
+    fig = fig or plt.figure(figsize=(11, 0.5 * n + 1.9))
+    ax = fig.add_subplot()
+    plot_class_bands(study_map, column, ax, varied)
+    title = study_map.attrs.get("gearpipe", {}).get("parameters", {}).get("title", "") if title is None else title
     ax.set_title(title)
     fig.tight_layout()
     return fig
 
 
-def mesh_parameters_figure(condensed: dict[str, pd.DataFrame]) -> plt.Figure:
-    """λp~, λg~, k~ and e~ against pinion roll angle over one mesh cycle, one line per load case."""
-    fig, axes = plt.subplots(2, 2, figsize=(9, 6), sharex=True)
+# -- model figures -------------------------------------------------------------------------------------
+
+
+def mesh_parameters_figure(condensed: dict[str, pd.DataFrame], fig=None):
+    """λp~, λg~, k~ and e~ against pinion roll angle over one mesh cycle, one line per load case
+    (``condensed`` maps a label to a condensed table)."""
+    fig = fig or plt.figure(figsize=(9, 6))
+    axes = fig.subplots(2, 2, sharex=True)
     styles = ["-", "--", "-.", ":", (0, (5, 1)), (0, (1, 1))]
+    columns = ("lambda_p_t", "lambda_g_t", "k_t", "e_t")
     for (label, c), ls in zip(condensed.items(), styles * 4):
         x = np.degrees(c["roll_angle"] - c["roll_angle"].iloc[0])
-        for ax, col in zip(axes.flat, ("lambda_p_t", "lambda_g_t", "k_t", "e_t")):
+        for ax, col in zip(axes.flat, columns):
             ax.plot(np.append(x, x.iloc[-1] + x.iloc[1]), np.append(c[col], c[col].iloc[0]), color="k", ls=ls, lw=1,
                     label=label)  # fmt: skip
-    for ax, name in zip(axes.flat, ("λp~", "λg~", "k~", "e~ = e/b")):
-        ax.set_ylabel(name)
+    first = next(iter(condensed.values()), None)
+    for ax, col in zip(axes.flat, columns):
+        ax.set_ylabel(axis_label(col, first))
     for ax in axes[1]:
-        ax.set_xlabel("pinion roll angle [deg]")
+        ax.set_xlabel(axis_label("roll_angle", unit="deg"))
     axes[0][0].legend(fontsize=8)
     fig.tight_layout()
     return fig
 
 
-def plot_steady_state_detail(axes, time: pd.DataFrame, spectrum: pd.DataFrame, periods_shown: int = 10) -> None:
-    """Four panels: time history, phase plane, Poincaré map, amplitude spectrum."""
-    ax_t, ax_ph, ax_pc, ax_f = axes
+def dead_zone_figure(ax=None):
+    """The dead-zone restoring function f(p~) of Eq. (7)."""
+    ax = _new_axes(ax, (5, 3.6))
+    p = np.linspace(-3, 3, 601)
+    ax.plot(p, dead_zone(p), "k", lw=1.2, label=r"$f(\tilde{p})$, Eq. (7)")
+    ax.plot(p, p, "k:", lw=0.8, label=r"$f(\tilde{p}) = \tilde{p}$ (LTV)")
+    ax.axvspan(-1, 1, color="0.9")
+    ax.text(0, 1.8, "tooth\nseparation", ha="center", fontsize=8)
+    ax.text(2.1, -1.5, "drive-side\ncontact", ha="center", fontsize=8)
+    ax.text(-2.1, 1.0, "back-side\ncontact", ha="center", fontsize=8)
+    ax.set_xlabel(r"$\tilde{p} = (\delta - e)/b$")
+    ax.set_ylabel(r"$f(\tilde{p})$")
+    ax.axhline(0, color="0.5", lw=0.5)
+    ax.legend(fontsize=8, loc="lower right")
+    return ax.figure
+
+
+# -- steady-state details --------------------------------------------------------------------------
+
+
+def _last_periods(time: pd.DataFrame, n: int) -> pd.DataFrame:
+    """The last ``n`` excitation periods of a detail time-history table."""
+    per_period = len(time) // max(int(time["poincare"].sum()), 1)
+    return time.iloc[-n * per_period:]
+
+
+def detail_class(time: pd.DataFrame) -> tuple[str, int]:
+    """Steady-state class and Poincaré period n of a detail time history, by the classifier of the
+    sweeps (:func:`gearpipe.classify.poincare_period`) with the solver options of its metadata."""
+    from .classify import poincare_period, steady_state_class
+
+    solver = time.attrs.get("gearpipe", {}).get("parameters", {}).get("solver", {})
+    pc = time.loc[time["poincare"].astype(bool), ["p", "dp"]].to_numpy(dtype=float)
+    n = poincare_period(pc, int(solver.get("max_period", 32)), float(solver.get("period_tol", 1e-5)))
+    return steady_state_class(n), n
+
+
+def _backlash_edges(ax, vertical: bool) -> None:
+    for level in (1, -1):
+        (ax.axvline if vertical else ax.axhline)(level, color="0.6", lw=0.6, ls=":")
+
+
+def plot_steady_state_detail(time: pd.DataFrame, spectrum: pd.DataFrame, axes=None, periods_shown: int = 10,
+                             max_order: float = 4.0, period: int | None = None):  # fmt: skip
+    """Time history, phase plane, Poincaré map and amplitude spectrum of one steady state and, when
+    the table has them (exact-model cases), the DTE [µm] and the mesh force [N] against time.
+
+    The Poincaré map shares the phase plane's limits, shows the orbit in grey and says its class
+    and period n (``period``, or found by :func:`detail_class`); the spectrum is on a log scale.
+
+    Returns
+    -------
+    list of Axes
+    """
+    physical = [c for c in ("dte_um", "mesh_force_n") if c in time]
+    if axes is None:
+        fig = plt.figure(figsize=(8, 6 + 2.6 * math.ceil(len(physical) / 2)), layout="constrained")
+        axes = fig.subplots(2 + math.ceil(len(physical) / 2), 2).flat
+    axes = list(axes)
+    ax_t, ax_ph, ax_pc, ax_f = axes[:4]
     tail = _last_periods(time, periods_shown)
-    ax_t.plot(tail["t"] - tail["t"].iloc[0], tail["p"], "k", lw=0.8)
-    ax_t.set_xlabel("t~")
-    ax_t.set_ylabel("p~")
-    ax_ph.plot(time["p"], time["dp"], "k", lw=0.4)
-    ax_ph.set_xlabel("p~")
-    ax_ph.set_ylabel("dp~/dt~")
-    pc = time[time["poincare"]]
-    ax_pc.plot(pc["p"], pc["dp"], "k.", ms=4)
-    ax_pc.set_xlabel("p~")
-    ax_pc.set_ylabel("dp~/dt~")
-    for ax in (ax_t, ax_ph, ax_pc):
-        for level in (1, -1):
-            (ax.axhline if ax is ax_t else ax.axvline)(level, color="0.6", lw=0.6, ls=":")
-    s = spectrum[spectrum["order"] <= 4]
-    ax_f.vlines(s["order"], 0, s["amplitude"], color="k", lw=0.8)
-    ax_f.set_xlabel("mesh order")
-    ax_f.set_ylabel("amplitude of p~")
+    t0 = tail["t"] - tail["t"].iloc[0]
+    ax_t.plot(t0, tail["p"], "k", lw=0.8)
+    ax_t.set_xlabel(axis_label("t", time))
+    ax_t.set_ylabel(axis_label("p", time))
+    for ax in (ax_ph, ax_pc):
+        ax.plot(time["p"], time["dp"], color="k" if ax is ax_ph else "0.8", lw=0.4)
+        ax.set_xlabel(axis_label("p", time))
+        ax.set_ylabel(axis_label("dp", time))
+        _backlash_edges(ax, vertical=True)
+    _backlash_edges(ax_t, vertical=False)
+    pc = time[time["poincare"].astype(bool)]
+    ax_pc.plot(pc["p"], pc["dp"], "o", color="k", ms=4, mfc="tab:red", mew=0.6)
+    ax_pc.set_xlim(ax_ph.get_xlim())
+    ax_pc.set_ylim(ax_ph.get_ylim())
+    ax_pc.ticklabel_format(useOffset=False)
+    if period is None:
+        cls, n = detail_class(time)
+    else:
+        from .classify import steady_state_class
+
+        cls, n = steady_state_class(period), period
+    ax_pc.text(0.03, 0.95, f"{cls}, n = {n}" if n else cls, transform=ax_pc.transAxes, va="top", fontsize=8,
+               bbox={"fc": "white", "ec": "0.7", "lw": 0.5})  # fmt: skip
+    s = spectrum[(spectrum["order"] > 0) & (spectrum["order"] <= max_order)]
+    peak = float(s["amplitude"].max()) if len(s) else 1.0
+    floor = peak * 1e-5
+    s = s[s["amplitude"] > floor]
+    ax_f.vlines(s["order"], floor, s["amplitude"], color="k", lw=0.8)
+    ax_f.set_yscale("log")
+    ax_f.set_ylim(floor, peak * 2)
+    ax_f.set_xlim(0, max_order + 0.2)
+    ax_f.set_xlabel(axis_label("order", spectrum))
+    ax_f.set_ylabel(axis_label("amplitude", spectrum))
+    omega_n = time.attrs.get("gearpipe", {}).get("parameters", {}).get("groups", {}).get("omega_n")
+    for ax, column in zip(axes[4:], physical):
+        t_ms = t0 / omega_n * 1e3 if omega_n else t0
+        ax.plot(t_ms, tail[column], "k", lw=0.8)
+        ax.set_xlabel("$t$ [ms]" if omega_n else axis_label("t", time))  # physical time t~/ωn
+        ax.set_ylabel(axis_label(column, time))
+    for ax in axes[4 + len(physical):]:
+        ax.set_visible(False)
+    return axes
 
 
-def steady_state_detail_figure(time: pd.DataFrame, spectrum: pd.DataFrame, title: str = "") -> plt.Figure:
-    """The four-panel steady-state figure of the source for one frequency."""
-    fig, axes = plt.subplots(2, 2, figsize=(8, 6))
-    plot_steady_state_detail(axes.flat, time, spectrum)
-    titles = ("time history", "phase plane", "Poincaré map", "spectrum")
-    for ax, t in zip(axes.flat, titles):
+DETAIL_TITLES = ("time history", "phase plane", "Poincaré map", "spectrum", "dynamic transmission error", "mesh force")
+
+
+def steady_state_detail_figure(time: pd.DataFrame, spectrum: pd.DataFrame, title: str = "", fig=None):
+    """The four-panel steady-state figure of the source for one frequency (six panels with the
+    physical DTE and mesh force of an exact-model case)."""
+    rows = 2 + math.ceil(sum(c in time for c in ("dte_um", "mesh_force_n")) / 2)
+    fig = fig or plt.figure(figsize=(8, 3 * rows), layout="constrained")
+    axes = plot_steady_state_detail(time, spectrum, fig.subplots(rows, 2).flat)
+    for ax, t in zip(axes, DETAIL_TITLES):
         ax.set_title(t, fontsize=9)
     fig.suptitle(title)
-    fig.tight_layout()
     return fig
 
 
-def time_histories_figure(sweep: pd.DataFrame, time: pd.DataFrame, title: str = "", periods_shown: int = 10) -> plt.Figure:
+def time_histories_figure(sweep: pd.DataFrame, time: pd.DataFrame, title: str = "", periods_shown: int = 10, fig=None):
     """Frequency response of a case beside its time histories at the detail frequencies."""
     omegas = sorted(time["omega"].unique())
-    fig = plt.figure(figsize=(11, 1.5 * len(omegas) + 1.5))
+    fig = fig or plt.figure(figsize=(11, max(1.5 * len(omegas), 3.2) + 2.4))
     grid = fig.add_gridspec(len(omegas), 2, width_ratios=(1.1, 1))
     ax_fr = fig.add_subplot(grid[:, 0])
-    plot_frequency_response(ax_fr, sweep)
-    up = sweep[sweep["direction"] == "up"].set_index("omega")["rms"]
+    plot_frequency_response(sweep, ax_fr, legend=False)
+    physical_axis(ax_fr, sweep)
+    up = sweep[sweep["direction"] == time["direction"].iloc[0]].set_index("omega")["rms"]
     for w in omegas:
-        ax_fr.annotate(f"{w:g}", (w, up.get(w, np.nan)), xytext=(0, 12), textcoords="offset points",
-                       ha="center", fontsize=7, arrowprops=dict(arrowstyle="-", lw=0.5))  # fmt: skip
-    ax_fr.legend(fontsize=7, loc="upper right")
+        ax_fr.annotate(f"{w:g}", (w, min(up.get(w, np.nan), ax_fr.get_ylim()[1])), xytext=(0, 14),
+                       textcoords="offset points", ha="center", fontsize=7, arrowprops={"arrowstyle": "-", "lw": 0.5})  # fmt: skip
+    style_legends(ax_fr, *frequency_response_handles([sweep]), where="below")
     ax_fr.set_title(title, fontsize=10)
     for i, w in enumerate(omegas):
         ax = fig.add_subplot(grid[i, 1])
         d = _last_periods(time[time["omega"] == w], periods_shown)
         ax.plot(d["t"] - d["t"].iloc[0], d["p"], "k", lw=0.8)
-        ax.axhline(1, color="0.6", lw=0.6, ls=":")
-        ax.axhline(-1, color="0.6", lw=0.6, ls=":")
-        ax.set_ylabel(f"p~, ω~={w:g}", fontsize=8)
+        _backlash_edges(ax, vertical=False)
+        ax.set_ylabel(axis_label("p", time) + rf", $\tilde{{\omega}}$ = {w:g}", fontsize=8)
         if i == len(omegas) - 1:
-            ax.set_xlabel("t~")
-    fig.tight_layout()
+            ax.set_xlabel(axis_label("t", time))
+    fig.tight_layout(rect=(0, 0.12, 1, 1))
     return fig
 
 
-def dead_zone_figure() -> plt.Figure:
-    """The dead-zone restoring function f(p~) of Eq. (7)."""
-    p = np.linspace(-3, 3, 601)
-    fig, ax = plt.subplots(figsize=(5, 3.6))
-    ax.plot(p, dead_zone(p), "k", lw=1.2, label="f(p~), Eq. (7)")
-    ax.plot(p, p, "k:", lw=0.8, label="f(p~) = p~ (LTV)")
-    ax.axvspan(-1, 1, color="0.9")
-    ax.text(0, 1.8, "tooth\nseparation", ha="center", fontsize=8)
-    ax.text(2.1, -1.5, "drive-side\ncontact", ha="center", fontsize=8)
-    ax.text(-2.1, 1.0, "back-side\ncontact", ha="center", fontsize=8)
-    ax.set_xlabel("p~ = (δ − e)/b")
-    ax.set_ylabel("f(p~)")
-    ax.axhline(0, color="0.5", lw=0.5)
-    ax.legend(fontsize=8, loc="lower right")
-    fig.tight_layout()
-    return fig
-
+# -- stability ----------------------------------------------------------------------------------------
 
 BIFURCATION_MARKERS = {"fold": ("^", "tab:red"), "period-doubling": ("D", "tab:green"), "neimark-sacker": ("s", "tab:purple")}
+_BRANCH_COLORS = {1: "tab:blue", 2: "tab:orange", 4: "tab:green", 8: "tab:purple"}
 
 
-def plot_branches(ax, branches: pd.DataFrame, column: str = "rms") -> None:
-    """Continued branches: stable parts solid, unstable dashed; bifurcation points marked."""
+def branch_color(period: int):
+    """Colour of a continued period-``period`` branch."""
+    return _BRANCH_COLORS.get(int(period), "tab:brown")
+
+
+def plot_branches(branches: pd.DataFrame, ax=None, column: str = "rms", top: float | None = None) -> object:
+    """Continued branches: stable parts solid, unstable dashed; bifurcation points marked.
+
+    ``top`` (default: the axes' current top) is where a branch leaving the panel is marked
+    off scale with its peak value. Returns the Axes.
+    """
+    ax = _new_axes(ax)
+    top = ax.get_ylim()[1] if top is None else top
     for _, b in branches.groupby("branch"):
-        color = "tab:blue" if b["period"].iloc[0] == 1 else "tab:orange"
+        color = branch_color(b["period"].iloc[0])
         stable = b["stable"].to_numpy()
         for flag, ls in ((True, "-"), (False, "--")):
             y = np.where(stable == flag, b[column], np.nan)
             # extend each piece by one point so stable and unstable parts meet
             y = np.where(np.isnan(y) & np.roll(stable == flag, 1), b[column], y)
-            ax.plot(b["omega"], y, ls, color=color, lw=1.1, label=f"period-{b['period'].iloc[0]} branch, {'stable' if flag else 'unstable'}")
+            ax.plot(b["omega"], y, ls, color=color, lw=1.1)
+        mark_off_scale(ax, b["omega"], b[column], top, color=color)
     for kind, (marker, color) in BIFURCATION_MARKERS.items():
-        sel = branches[branches["bifurcation"] == kind]
+        sel = branches[(branches["bifurcation"] == kind) & (branches[column] <= top)]
         if len(sel):
-            ax.plot(sel["omega"], sel[column], marker, color=color, ms=6, mfc="none", label=kind)
+            ax.plot(sel["omega"], sel[column], marker, color=color, ms=6, mfc="none")
+    ax.set_ylim(ax.get_ylim()[0], top)
+    return ax
 
 
-def stability_figure(sweep: pd.DataFrame, poincare: pd.DataFrame, branches: pd.DataFrame, title: str = "") -> plt.Figure:
+def stability_figure(sweep: pd.DataFrame, poincare: pd.DataFrame, branches: pd.DataFrame, title: str | None = None,
+                     fig=None):  # fmt: skip
     """Frequency response with the continued branches over the sweep markers; bifurcation
-    diagram (Poincaré points of p~ against ω~); largest Floquet multiplier against ω~."""
-    fig, (ax_fr, ax_bd, ax_fl) = plt.subplots(3, 1, figsize=(10, 11), sharex=True)
-    plot_frequency_response(ax_fr, sweep[sweep["direction"] != "ltv"], every=1)
-    plot_branches(ax_fr, branches)
-    handles = {}
-    for h, label in zip(*ax_fr.get_legend_handles_labels()):
-        handles.setdefault(label, h)
-    ax_fr.legend(handles.values(), handles.keys(), fontsize=6, ncol=3, loc="upper right")
+    diagram (Poincaré points of p~ against ω~); largest Floquet multiplier against ω~.
+
+    The y-axes show the bounded swept states; branches and states beyond are marked off scale.
+    """
+    if title is None:
+        m = sweep.attrs.get("gearpipe", {}).get("parameters", {})
+        title = f"{m.get('study', '')}: {case_label(m.get('varied', {}), sweep)}"
+    fig = fig or plt.figure(figsize=(12, 11))
+    ax_fr, ax_bd, ax_fl = fig.subplots(3, 1, sharex=True)
+    nltv = sweep[sweep["direction"] != "ltv"]
+    plot_frequency_response(nltv, ax_fr, every=1, legend=False)
+    plot_branches(branches, ax_fr, top=ax_fr.get_ylim()[1])
+    style_legends(ax_fr, *frequency_response_handles([nltv], branches=branches), marker_title=MARKER_TITLE)
+    physical_axis(ax_fr, sweep)
     ax_fr.set_title(title)
-    for direction, color, marker in (("up", "k", "."), ("down", "tab:red", "x")):
+    for direction, style in (("down", {"marker": "o", "color": "tab:red", "ms": 2.5, "mfc": "none", "mew": 0.5}),
+                             ("up", {"marker": ".", "color": "k", "ms": 1.5})):  # fmt: skip
         d = poincare[poincare["direction"] == direction]
-        ax_bd.plot(d["omega"], d["p"], marker, color=color, ms=1.5, label=f"{LABELS[direction]} sweep")
-    ax_bd.set_ylabel("p~ at mesh phase 0 (Poincaré points)")
-    ax_bd.legend(fontsize=7, markerscale=5)
+        ax_bd.plot(d["omega"], d["p"], ls="none", **style)
+    ax_bd.set_ylim(*bounded_range(poincare["p"]))
+    ax_bd.set_ylabel(axis_label("p", poincare) + "\nat mesh phase 0 (Poincaré points)")
+    style_legends(ax_bd, {}, {f"{LABELS[k]} sweep": _marker(m, f, c, ms=4) for k, m, f, c in
+                              (("up", ".", True, "k"), ("down", "o", False, "tab:red"))})  # fmt: skip
     for _, b in branches.groupby("branch"):
-        ax_fl.plot(b["omega"], b["floquet_max"], "-", lw=0.9, color="tab:blue" if b["period"].iloc[0] == 1 else "tab:orange",
-                   label=f"period-{b['period'].iloc[0]} branch")  # fmt: skip
+        ax_fl.plot(b["omega"], b["floquet_max"], "-", lw=0.9, color=branch_color(b["period"].iloc[0]))
     for direction, marker in (("up", "*"), ("down", "s")):
         d = sweep[sweep["direction"] == direction]
-        ax_fl.plot(d["omega"], d["floquet_max"], marker, color="k", ms=3, mfc="none", label=f"swept ({direction})")
+        ax_fl.plot(d["omega"], d["floquet_max"], marker, color="k", ms=3, mfc="none")
     ax_fl.axhline(1, color="0.5", lw=0.8, ls=":")
-    if len(branches):
-        ax_fl.set_ylim(0, min(3.0, float(np.nanmax(branches["floquet_max"])) * 1.05 + 0.05))
-    ax_fl.set_ylabel("largest |Floquet multiplier|")
-    ax_fl.set_xlabel("ω~")
-    ax_fl.legend(fontsize=7)
+    top = min(3.0, float(np.nanmax(branches["floquet_max"])) * 1.05 + 0.05) if len(branches) else 3.0
+    ax_fl.set_ylim(0, top)
+    for _, b in branches.groupby("branch"):
+        mark_off_scale(ax_fl, b["omega"], b["floquet_max"], top, color=branch_color(b["period"].iloc[0]))
+    ax_fl.set_ylabel(axis_label("floquet_max", sweep))
+    ax_fl.set_xlabel(axis_label("omega", sweep))
+    ax_fr.set_xlabel("")  # the x-axis is shared: labelled once, at the bottom
+    lines = {f"period-{n} branch": _line("-", branch_color(n)) for n in sorted(branches["period"].unique())}
+    style_legends(ax_fl, lines, {f"swept ({k})": _marker(m, False) for k, m in (("up", "*"), ("down", "s"))})
     fig.tight_layout()
     return fig
 
 
-def save_figure(fig: plt.Figure, path: str | Path, dpi: int = 130) -> Path:
+def save_figure(fig, path: str | Path, dpi: int = 130) -> Path:
     """Save ``fig`` as PNG at ``path`` (written to a unique temporary name, then renamed)."""
     from .tables import atomic_write
 

@@ -70,6 +70,14 @@ class SteadyStateDetail:
             {"omega": self.omega, "direction": self.direction, "order": self.order, "amplitude": self.amplitude}
         )
 
+    def plot(self, axes=None, **kwargs):
+        """Draw time history, phase plane, Poincaré map and spectrum into ``axes`` (four Axes; a new
+        figure if None); keywords and the returned Axes as
+        :func:`gearpipe.figures.plot_steady_state_detail`."""
+        from .figures import plot_steady_state_detail
+
+        return plot_steady_state_detail(self.to_pandas(), self.spectrum_to_pandas(), axes, period=self.period, **kwargs)
+
 
 def steady_state_detail(
     mesh: MeshModel,

@@ -419,6 +419,13 @@ class FrequencyResponse:
         """Poincaré table of the README for all three sweeps."""
         return pd.concat([s.poincare_to_pandas() for s in self.sweeps], ignore_index=True)
 
+    def plot(self, ax=None, **kwargs):
+        """Draw the frequency response into ``ax`` (a new figure if None); keywords and the
+        returned Axes as :func:`gearpipe.figures.plot_frequency_response`."""
+        from .figures import plot_frequency_response
+
+        return plot_frequency_response(self.to_pandas(), ax, **kwargs)
+
 
 def frequency_response(
     mesh: MeshModel,

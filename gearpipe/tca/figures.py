@@ -1,15 +1,19 @@
-"""The engineer's contact-pattern plot (load over the flank) and the loaded TE per load."""
+"""The engineer's contact-pattern plot (load over the flank) and the loaded TE per load.
+
+Library-safe as :mod:`gearpipe.figures`: no backend is chosen here; functions draw into a passed
+``fig`` (or a new pyplot figure) and return it.
+"""
 
 from __future__ import annotations
 
 from typing import Mapping, Sequence
 
-import matplotlib.pyplot as plt  # noqa: E402 - after the backend is set
+import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
 
 from ..errors import GearpipeError
-from ..figures import save_figure  # noqa: F401 - sets the Agg backend; re-exported for callers
+from ..figures import save_figure  # noqa: F401 - re-exported for callers
 from .load_distribution import LoadedContact
 
 
@@ -32,11 +36,13 @@ def contact_pattern(result: LoadedContact) -> pd.DataFrame:
     })  # fmt: skip
 
 
-def contact_pattern_figure(results: Mapping[str, LoadedContact], title: str = "") -> plt.Figure:
+def contact_pattern_figure(results: Mapping[str, LoadedContact], title: str = "", fig=None) -> plt.Figure:
     """One contact-pattern panel per load case (line load over face × profile, all roll angles
-    of the mesh cycle superposed) and a panel of the loaded and unloaded TE against roll angle."""
+    of the mesh cycle superposed) and a panel of the loaded and unloaded TE against roll angle;
+    drawn into ``fig`` (a new figure if None), which is returned."""
     n = len(results)
-    fig, axes = plt.subplots(1, n + 1, figsize=(3.2 * (n + 1), 3.6), constrained_layout=True)
+    fig = fig or plt.figure(figsize=(3.2 * (n + 1), 3.6), layout="constrained")
+    axes = fig.subplots(1, n + 1)
     vmax = max(contact_pattern(r)["line_load"].max() for r in results.values()) / 1e3
     for ax, (label, result) in zip(axes[:-1], results.items()):
         p = contact_pattern(result)
@@ -63,7 +69,7 @@ def contact_pattern_figure(results: Mapping[str, LoadedContact], title: str = ""
     return fig
 
 
-def contact_pattern_of_tables(pair, tables: Sequence[pd.DataFrame], names: Sequence[str] = ()) -> plt.Figure:
+def contact_pattern_of_tables(pair, tables: Sequence[pd.DataFrame], names: Sequence[str] = (), fig=None) -> plt.Figure:
     """:func:`contact_pattern_figure` of contact tables that gearpipe's TCA wrote for ``pair``.
 
     The tables carry the cell loads but not their place on the flank, so each load case
@@ -96,4 +102,4 @@ def contact_pattern_of_tables(pair, tables: Sequence[pd.DataFrame], names: Seque
             raise GearpipeError(f"{name}: its loads are not those of gear pair {pair.name} at {torque:g} N m "
                                 "(another gear pair or resolution?)")  # fmt: skip
         results[f"{torque:g} N m ({flank})"] = result
-    return contact_pattern_figure(results, pair.name.rpartition(".")[2])
+    return contact_pattern_figure(results, pair.name.rpartition(".")[2], fig)

@@ -9,7 +9,8 @@ case's parameters, and its physical scales where the table has them (``pinion_to
 
 Shared helpers for figure functions (also those of other modules): :func:`axis_label`,
 :func:`case_label`, :func:`bounded_top` / :func:`bounded_range`, :func:`clip_ylim`,
-:func:`mark_off_scale`, :func:`physical_axis`, :func:`style_legends`, :func:`class_color`.
+:func:`mark_off_scale`, :func:`physical_axis`, :func:`style_legends` / :func:`legend_room`,
+:func:`class_color`, :func:`new_axes`.
 """
 
 from __future__ import annotations
@@ -37,6 +38,7 @@ SYMBOLS = {
     "Tp": r"$\tilde{T}_p$", "xi": r"$\xi$", "eta": r"$\eta$", "damping_ratio": r"$\zeta$",
     "lpa_1": r"$\lambda_{pa1}$", "lga_1": r"$\lambda_{ga1}$", "ka_1": r"$k_{a1}$", "ea_1": r"$e_{a1}$",
     "phip_1": r"$\phi_{p1}$", "phig_1": r"$\phi_{g1}$", "phik_1": r"$\phi_{k1}$", "phie_1": r"$\phi_{e1}$",
+    "km": r"$\tilde{k}_m$", "lpm": r"$\tilde{\lambda}_{pm}$", "lgm": r"$\tilde{\lambda}_{gm}$",
     "floquet_max": r"largest $|\mu|$ (Floquet)", "pinion_torque": r"$T_p$",
     "mesh_frequency_hz": "mesh frequency", "pinion_speed_rpm": "pinion speed",
     "dte_um": "DTE", "mesh_force_n": "mesh force", "order": "mesh order", "amplitude": r"amplitude of $\tilde{p}$",
@@ -55,11 +57,22 @@ def column_unit(column: str, table: pd.DataFrame | None = None) -> str:
     return column_units([column])[column]
 
 
+def symbol(column: str) -> str:
+    """Mathtext symbol of a column or parameter (:data:`SYMBOLS`); ``coast.ea_1`` is ``coast`` and
+    the symbol of ``ea_1``; unknown names as they are, underscores as spaces."""
+    if column in SYMBOLS:
+        return SYMBOLS[column]
+    prefix, dot, rest = column.rpartition(".")
+    if dot and rest in SYMBOLS:
+        return f"{prefix} {SYMBOLS[rest]}"
+    return column.replace("_", " ")
+
+
 def axis_label(column: str, table: pd.DataFrame | None = None, unit: str | None = None) -> str:
-    """``symbol [unit]`` of a column (mathtext symbol of :data:`SYMBOLS`; no unit if dimensionless)."""
-    symbol = SYMBOLS.get(column, column.replace("_", " "))
+    """``symbol [unit]`` of a column (:func:`symbol`; no unit if dimensionless)."""
+    symbol_ = symbol(column)
     unit = column_unit(column, table) if unit is None else unit
-    return f"{symbol} [{unit}]" if unit and unit != "-" else symbol
+    return f"{symbol_} [{unit}]" if unit and unit != "-" else symbol_
 
 
 #: Columns of a result table that are not case parameters.
@@ -118,7 +131,7 @@ def case_label(varied: dict, table: pd.DataFrame | None = None, study: pd.DataFr
             torque = _torque(table) if key == "load_case" or key.endswith("load") else None
             parts.append(torque or f"{key.replace('_', ' ')}: {value}")
             continue
-        names = " = ".join(SYMBOLS.get(k, k) for k in [key, *_tied(study, key)])
+        names = " = ".join(symbol(k) for k in [key, *_tied(study, key)])
         parts.append(f"{names} = {value:g}")
     return ", ".join(parts)
 
@@ -220,12 +233,13 @@ def physical_axis(ax, table: pd.DataFrame, column: str = "mesh_frequency_hz", x:
 
 
 def style_legends(target, lines: dict, markers: dict, where: str = "right", fontsize: int = 7,
-                  marker_title: str = "") -> list:  # fmt: skip
+                  marker_title: str = "", top: float | None = None) -> list:  # fmt: skip
     """Two legends outside the data: ``lines`` (label → handle) and ``markers`` (label → handle or
     tuple of handles, drawn side by side).
 
-    ``target`` is an Axes (legends right of it, or ``below`` it) or a Figure (legends under the
-    panels; leave room with ``tight_layout(rect=...)``). Returns the legends drawn.
+    ``target`` is an Axes (legends right of it, or ``below`` it) or a Figure (legends side by side
+    hanging from ``top``, a fraction of the figure's height, or at its bottom edge; leave them room
+    with ``tight_layout(rect=...)``, see :func:`legend_room`). Returns the legends drawn.
     """
     is_fig = not hasattr(target, "transAxes")
     specs = [(lines, "lines"), (markers, marker_title or "markers")]
@@ -233,7 +247,8 @@ def style_legends(target, lines: dict, markers: dict, where: str = "right", font
     drawn = []
     for i, (handles, title) in enumerate(specs):
         if is_fig:
-            kw = {"loc": "lower center", "bbox_to_anchor": ((i + 0.5) / len(specs), 0.0), "ncol": 2 if len(handles) > 4 else 1}
+            kw = {"loc": "lower center" if top is None else "upper center",
+                  "bbox_to_anchor": ((i + 0.5) / len(specs), top or 0.0), "ncol": 2 if len(handles) > 4 else 1}  # fmt: skip
         elif where == "below":
             kw = {"loc": "upper center", "bbox_to_anchor": ((i + 0.5) / len(specs), -0.16), "ncol": 1}
         else:
@@ -246,6 +261,13 @@ def style_legends(target, lines: dict, markers: dict, where: str = "right", font
     return drawn
 
 
+def legend_room(*handle_sets: dict) -> float:
+    """Height in inches that :func:`style_legends` needs under the panels of a figure for these
+    handle sets (up to four entries in one column, more in two)."""
+    rows = max((math.ceil(len(h) / (2 if len(h) > 4 else 1)) for h in handle_sets if h), default=0)
+    return 0.45 + 0.17 * rows
+
+
 def _line(ls="-", color="k", lw=1.0) -> Line2D:
     return Line2D([], [], ls=ls, color=color, lw=lw)
 
@@ -254,7 +276,8 @@ def _marker(marker, filled=True, color="k", ms=5) -> Line2D:
     return Line2D([], [], ls="none", marker=marker, color=color, ms=ms, mfc=color if filled else "none", mew=0.8)
 
 
-def _new_axes(ax, figsize=(6, 3.6)):
+def new_axes(ax, figsize=(6, 3.6)):
+    """``ax``, or the Axes of a new pyplot figure of ``figsize`` when it is None."""
     if ax is not None:
         return ax
     return plt.subplots(figsize=figsize, layout="constrained")[1]
@@ -310,7 +333,7 @@ def plot_frequency_response(sweep: pd.DataFrame, ax=None, *, markers: bool = Tru
     -------
     Axes
     """
-    ax = _new_axes(ax)
+    ax = new_axes(ax)
     top = bounded_top(_rms(sweep)) if top is None else top
     for direction in ("up", "down", "ltv"):
         d = sweep[sweep["direction"] == direction].sort_values("omega")
@@ -332,13 +355,15 @@ def plot_frequency_response(sweep: pd.DataFrame, ax=None, *, markers: bool = Tru
     ax.set_xlabel(axis_label("omega", sweep))
     ax.set_ylabel(axis_label("rms", sweep))
     if legend:
-        style_legends(ax, *frequency_response_handles([sweep]), where=legend_where)
+        style_legends(ax, *frequency_response_handles([sweep], off_scale=has_off_scale(ax)), where=legend_where)
     return ax
 
 
-def frequency_response_handles(tables, colors: dict | None = None, branches: pd.DataFrame | None = None):
+def frequency_response_handles(tables, colors: dict | None = None, branches: pd.DataFrame | None = None,
+                               off_scale: bool = True):  # fmt: skip
     """Legend handles (lines, markers) for the curves and classes present in ``tables``;
-    ``colors`` maps a label (e.g. a mesh model) to its colour, ``branches`` adds continued branches."""
+    ``colors`` maps a label (e.g. a mesh model) to its colour, ``branches`` adds continued branches,
+    ``off_scale`` the off-scale mark (see :func:`has_off_scale`)."""
     d = pd.concat(list(tables), ignore_index=True)
     lines = {LABELS[k] + (" sweep" if branches is not None else ""): _line(LINESTYLES[k])
              for k in LINESTYLES if (d["direction"] == k).any()}  # fmt: skip
@@ -361,8 +386,14 @@ def frequency_response_handles(tables, colors: dict | None = None, branches: pd.
                 markers[kind] = _marker(marker, False, c, ms=6)
     if "status" in d and (d["status"] == "unbounded").any():
         markers["unbounded"] = _marker("x", True, "tab:red")
-    markers[OFF_SCALE_LABEL] = _marker(10, True, "k", ms=7)
+    if off_scale:
+        markers[OFF_SCALE_LABEL] = _marker(10, True, "k", ms=7)
     return lines, markers
+
+
+def has_off_scale(*axes) -> bool:
+    """Whether :func:`mark_off_scale` marked anything on ``axes``."""
+    return any(line.get_label() == "_off_scale" for ax in axes for line in ax.get_lines())
 
 
 MARKER_TITLE = "filled: increasing, open: decreasing"
@@ -425,11 +456,11 @@ def frequency_response_figure(study_map: pd.DataFrame, varied: list[str] | None 
             axes[r][c].set_visible(False)
         elif r + 1 < nrows and axes[r + 1][c].has_data():
             axes[r][c].set_xlabel("")  # shared with the panel below
-    lines, markers = frequency_response_handles([d for _, _, d in cases], colors)
-    style_legends(fig, lines, markers, marker_title=MARKER_TITLE)
+    lines, markers = frequency_response_handles([d for _, _, d in cases], colors, off_scale=has_off_scale(*axes.flat))
+    room = legend_room(lines, markers) / fig.get_size_inches()[1]
+    style_legends(fig, lines, markers, marker_title=MARKER_TITLE, top=room)
     fig.suptitle(title)
-    rows_needed = max(math.ceil(len(lines) / (2 if len(lines) > 4 else 1)), math.ceil(len(markers) / (2 if len(markers) > 4 else 1)))
-    fig.tight_layout(rect=(0, (0.5 + 0.17 * rows_needed) / fig.get_size_inches()[1], 1, 0.97))
+    fig.tight_layout(rect=(0, room, 1, 0.97))
     return fig
 
 
@@ -500,7 +531,7 @@ def plot_class_bands(study_map: pd.DataFrame, column: str = "steady_state", ax=N
     """
     varied = list(study_map.attrs.get("gearpipe", {}).get("parameters", {}).get("varied", []) if varied is None else varied)
     cases = list(_case_tables(study_map, varied))
-    ax = _new_axes(ax, (11, 0.5 * len(cases) + 1.6))
+    ax = new_axes(ax, (11, 0.5 * len(cases) + 1.6))
     nltv = study_map[study_map["direction"].isin(["up", "down"])]
     order = _category_order(map_categories(nltv, column))
     cmap = ListedColormap([class_color(c) for c in order])
@@ -568,7 +599,7 @@ def mesh_parameters_figure(condensed: dict[str, pd.DataFrame], fig=None):
 
 def dead_zone_figure(ax=None):
     """The dead-zone restoring function f(p~) of Eq. (7)."""
-    ax = _new_axes(ax, (5, 3.6))
+    ax = new_axes(ax, (5, 3.6))
     p = np.linspace(-3, 3, 601)
     ax.plot(p, dead_zone(p), "k", lw=1.2, label=r"$f(\tilde{p})$, Eq. (7)")
     ax.plot(p, p, "k:", lw=0.8, label=r"$f(\tilde{p}) = \tilde{p}$ (LTV)")
@@ -689,7 +720,7 @@ def steady_state_detail_figure(time: pd.DataFrame, spectrum: pd.DataFrame, title
 def time_histories_figure(sweep: pd.DataFrame, time: pd.DataFrame, title: str = "", periods_shown: int = 10, fig=None):
     """Frequency response of a case beside its time histories at the detail frequencies."""
     omegas = sorted(time["omega"].unique())
-    fig = fig or plt.figure(figsize=(11, max(1.5 * len(omegas), 3.2) + 2.4))
+    fig = fig or plt.figure(figsize=(11, max(1.5 * len(omegas), 3.2) + 1.8))
     grid = fig.add_gridspec(len(omegas), 2, width_ratios=(1.1, 1))
     ax_fr = fig.add_subplot(grid[:, 0])
     plot_frequency_response(sweep, ax_fr, legend=False)
@@ -698,7 +729,7 @@ def time_histories_figure(sweep: pd.DataFrame, time: pd.DataFrame, title: str = 
     for w in omegas:
         ax_fr.annotate(f"{w:g}", (w, min(up.get(w, np.nan), ax_fr.get_ylim()[1])), xytext=(0, 14),
                        textcoords="offset points", ha="center", fontsize=7, arrowprops={"arrowstyle": "-", "lw": 0.5})  # fmt: skip
-    style_legends(ax_fr, *frequency_response_handles([sweep]), where="below")
+    style_legends(ax_fr, *frequency_response_handles([sweep], off_scale=has_off_scale(ax_fr)), where="below")
     ax_fr.set_title(title, fontsize=10)
     for i, w in enumerate(omegas):
         ax = fig.add_subplot(grid[i, 1])
@@ -708,7 +739,7 @@ def time_histories_figure(sweep: pd.DataFrame, time: pd.DataFrame, title: str = 
         ax.set_ylabel(axis_label("p", time) + rf", $\tilde{{\omega}}$ = {w:g}", fontsize=8)
         if i == len(omegas) - 1:
             ax.set_xlabel(axis_label("t", time))
-    fig.tight_layout(rect=(0, 0.12, 1, 1))
+    fig.tight_layout(rect=(0, 1.6 / fig.get_size_inches()[1], 1, 1))  # room for the legends below
     return fig
 
 
@@ -729,7 +760,7 @@ def plot_branches(branches: pd.DataFrame, ax=None, column: str = "rms", top: flo
     ``top`` (default: the axes' current top) is where a branch leaving the panel is marked
     off scale with its peak value. Returns the Axes.
     """
-    ax = _new_axes(ax)
+    ax = new_axes(ax)
     top = ax.get_ylim()[1] if top is None else top
     for _, b in branches.groupby("branch"):
         color = branch_color(b["period"].iloc[0])
@@ -763,7 +794,8 @@ def stability_figure(sweep: pd.DataFrame, poincare: pd.DataFrame, branches: pd.D
     nltv = sweep[sweep["direction"] != "ltv"]
     plot_frequency_response(nltv, ax_fr, every=1, legend=False)
     plot_branches(branches, ax_fr, top=ax_fr.get_ylim()[1])
-    style_legends(ax_fr, *frequency_response_handles([nltv], branches=branches), marker_title=MARKER_TITLE)
+    handles = frequency_response_handles([nltv], branches=branches, off_scale=has_off_scale(ax_fr))
+    style_legends(ax_fr, *handles, marker_title=MARKER_TITLE)
     physical_axis(ax_fr, sweep)
     ax_fr.set_title(title)
     for direction, style in (("down", {"marker": "o", "color": "tab:red", "ms": 2.5, "mfc": "none", "mew": 0.5}),

@@ -139,13 +139,14 @@ def case_label(varied: dict, table: pd.DataFrame | None = None, study: pd.DataFr
 # -- y-limits that show the bounded states ---------------------------------------------------------
 
 
-def bounded_top(values, factor: float = 7.0, quantile: float = 0.9) -> float:
+def bounded_top(values, factor: float = 7.0, quantile: float = 0.9, reference=None) -> float:
     """Top of a y-axis that shows the bounded states and leaves out a few huge ones.
 
     A state counts as off-scale when it exceeds ``factor`` times the ``quantile`` of the finite
-    values: a response growing towards divergence (hundreds of b) or one huge period-two branch
-    would otherwise flatten all the rest. The largest resonance peaks of the default studies reach
-    about six times the 90 % quantile of their sweep, hence the factor 7.
+    values (of ``reference`` when given, e.g. the NLTV sweeps when ``values`` also hold an LTV curve
+    near a parametric resonance): a response growing towards divergence (hundreds of b) or one huge
+    period-two branch would otherwise flatten all the rest. The largest resonance peaks of the
+    default studies reach about six times the 90 % quantile of their NLTV sweeps, hence the factor 7.
 
     Returns
     -------
@@ -156,7 +157,9 @@ def bounded_top(values, factor: float = 7.0, quantile: float = 0.9) -> float:
     y = y[np.isfinite(y)]
     if not len(y):
         return 1.0
-    kept = y[y <= factor * max(np.quantile(y, quantile), 1e-300)]
+    ref = y if reference is None else np.asarray(reference, dtype=float)
+    ref = ref[np.isfinite(ref)]
+    kept = y[y <= factor * max(np.quantile(ref if len(ref) else y, quantile), 1e-300)]
     top = float(kept.max()) if len(kept) else float(y.max())
     return 1.08 * top if top > 0 else 1.0
 
@@ -304,8 +307,10 @@ def _scatter(ax, x, y, marker, filled, size=14, color="k"):
                       linewidths=0.7)  # fmt: skip
 
 
-def _rms(sweep: pd.DataFrame) -> np.ndarray:
-    return sweep["rms"].to_numpy(dtype=float)
+def _top(sweeps) -> float:
+    """Top of a frequency-response panel: all curves, scaled by the NLTV sweeps (:func:`bounded_top`)."""
+    d = pd.concat(list(sweeps), ignore_index=True)
+    return bounded_top(d["rms"], reference=d.loc[d["direction"] != "ltv", "rms"])
 
 
 def plot_frequency_response(sweep: pd.DataFrame, ax=None, *, markers: bool = True, every: int = 2, color="k",
@@ -334,7 +339,7 @@ def plot_frequency_response(sweep: pd.DataFrame, ax=None, *, markers: bool = Tru
     Axes
     """
     ax = new_axes(ax)
-    top = bounded_top(_rms(sweep)) if top is None else top
+    top = _top([sweep]) if top is None else top
     for direction in ("up", "down", "ltv"):
         d = sweep[sweep["direction"] == direction].sort_values("omega")
         if d.empty:
@@ -445,7 +450,7 @@ def frequency_response_figure(study_map: pd.DataFrame, varied: list[str] | None 
     for panel, members in by_panel.items():
         r, c = where[panels.index(panel)]
         ax = axes[r][c]
-        top = bounded_top(np.concatenate([_rms(d) for _, d in members]))
+        top = _top(d for _, d in members)
         for values, d in members:
             plot_frequency_response(d, ax, color=colors.get(values.get("mesh"), "k"), top=top, legend=False)
         ax.set_title(case_label(dict(panel), members[0][1], study_map), fontsize=9)
@@ -592,8 +597,9 @@ def mesh_parameters_figure(condensed: dict[str, pd.DataFrame], fig=None):
         ax.set_ylabel(axis_label(col, first))
     for ax in axes[1]:
         ax.set_xlabel(axis_label("roll_angle", unit="deg"))
-    axes[0][0].legend(fontsize=8)
-    fig.tight_layout()
+    handles, labels = axes[0][0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="lower center", ncol=min(len(labels), 4), fontsize=8, frameon=False)
+    fig.tight_layout(rect=(0, 0.45 / fig.get_size_inches()[1], 1, 1))  # the legend under the panels
     return fig
 
 
@@ -720,7 +726,7 @@ def steady_state_detail_figure(time: pd.DataFrame, spectrum: pd.DataFrame, title
 def time_histories_figure(sweep: pd.DataFrame, time: pd.DataFrame, title: str = "", periods_shown: int = 10, fig=None):
     """Frequency response of a case beside its time histories at the detail frequencies."""
     omegas = sorted(time["omega"].unique())
-    fig = fig or plt.figure(figsize=(11, max(1.5 * len(omegas), 3.2) + 1.8))
+    fig = fig or plt.figure(figsize=(11, max(1.5 * len(omegas), 3.2) + 1.6))
     grid = fig.add_gridspec(len(omegas), 2, width_ratios=(1.1, 1))
     ax_fr = fig.add_subplot(grid[:, 0])
     plot_frequency_response(sweep, ax_fr, legend=False)
@@ -739,7 +745,7 @@ def time_histories_figure(sweep: pd.DataFrame, time: pd.DataFrame, title: str = 
         ax.set_ylabel(axis_label("p", time) + rf", $\tilde{{\omega}}$ = {w:g}", fontsize=8)
         if i == len(omegas) - 1:
             ax.set_xlabel(axis_label("t", time))
-    fig.tight_layout(rect=(0, 1.6 / fig.get_size_inches()[1], 1, 1))  # room for the legends below
+    fig.tight_layout()  # makes room for the legends below the left panel too
     return fig
 
 

@@ -83,6 +83,19 @@ def test_y_limits_keep_a_whole_resonance_and_mark_nothing():
     assert off_scale_marks(ax) == []
 
 
+def test_an_ltv_spike_goes_off_scale_but_a_peak_of_the_nltv_sweeps_stays():
+    # The y-scale follows the NLTV sweeps: an LTV curve near a parametric resonance (16 b here)
+    # is marked, a period-two peak of the down sweep (twice the linear peak, 5x the 90 % quantile)
+    # is drawn whole.
+    d = sweep_table()
+    ltv, down = d["direction"] == "ltv", d["direction"] == "down"
+    d.loc[ltv & np.isclose(d["omega"], 1.5), "rms"] = 16.0
+    d.loc[down & np.isclose(d["omega"], 1.8), "rms"] = 2 * linear_rms(OMEGA).max()
+    ax = figures.plot_frequency_response(d, new_ax(), legend=False)
+    assert 2 * linear_rms(OMEGA).max() <= ax.get_ylim()[1] < 16.0
+    assert [m.get_xdata()[0] for m in off_scale_marks(ax)] == [pytest.approx(1.5)]
+
+
 def test_stability_figure_clips_a_huge_period_two_branch_to_the_sweeps():
     sweep = sweep_table()
     poincare = pd.DataFrame({"omega": np.tile(OMEGA, 2), "direction": np.repeat(["up", "down"], len(OMEGA)),

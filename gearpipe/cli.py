@@ -147,7 +147,6 @@ def cmd_figure(args) -> None:
         if len(args.tables) != 3:
             raise GearpipeError("figure stability takes the sweep, Poincaré and continuation tables of a case")
         sweep_t, poincare_t, branches = (_read(p, k) for p, k in zip(args.tables, ("sweep", "poincare", "continuation")))
-        m = sweep_t.attrs["gearpipe"]["parameters"]
         fig = figures.stability_figure(sweep_t, poincare_t, branches)
     elif kind == "mesh-parameters":
         tables = [_read(p, "condensed") for p in args.tables]

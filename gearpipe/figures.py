@@ -32,19 +32,43 @@ from .eom import dead_zone
 
 #: Mathtext symbol of each column (docs/model.md names); units come from the table.
 SYMBOLS = {
-    "omega": r"$\tilde{\omega}$", "t": r"$\tilde{t}$", "p": r"$\tilde{p}$",
-    "dp": r"$\mathrm{d}\tilde{p}/\mathrm{d}\tilde{t}$", "rms": r"$\tilde{p}_\mathrm{rms}$",
-    "mean": r"$\overline{\tilde{p}}$", "min": r"$\tilde{p}_\min$", "max": r"$\tilde{p}_\max$",
-    "Tp": r"$\tilde{T}_p$", "xi": r"$\xi$", "eta": r"$\eta$", "damping_ratio": r"$\zeta$",
-    "lpa_1": r"$\lambda_{pa1}$", "lga_1": r"$\lambda_{ga1}$", "ka_1": r"$k_{a1}$", "ea_1": r"$e_{a1}$",
-    "phip_1": r"$\phi_{p1}$", "phig_1": r"$\phi_{g1}$", "phik_1": r"$\phi_{k1}$", "phie_1": r"$\phi_{e1}$",
-    "km": r"$\tilde{k}_m$", "lpm": r"$\tilde{\lambda}_{pm}$", "lgm": r"$\tilde{\lambda}_{gm}$",
-    "floquet_max": r"largest $|\mu|$ (Floquet)", "pinion_torque": r"$T_p$",
-    "mesh_frequency_hz": "mesh frequency", "pinion_speed_rpm": "pinion speed",
-    "dte_um": "DTE", "mesh_force_n": "mesh force", "order": "mesh order", "amplitude": r"amplitude of $\tilde{p}$",
-    "lambda_p_t": r"$\tilde{\lambda}_p$", "lambda_g_t": r"$\tilde{\lambda}_g$", "k_t": r"$\tilde{k}$",
-    "e_t": r"$\tilde{e} = e/b$", "roll_angle": "pinion roll angle",
-}  # fmt: skip
+    "omega": r"$\tilde{\omega}$",
+    "t": r"$\tilde{t}$",
+    "p": r"$\tilde{p}$",
+    "dp": r"$\mathrm{d}\tilde{p}/\mathrm{d}\tilde{t}$",
+    "rms": r"$\tilde{p}_\mathrm{rms}$",
+    "mean": r"$\overline{\tilde{p}}$",
+    "min": r"$\tilde{p}_\min$",
+    "max": r"$\tilde{p}_\max$",
+    "Tp": r"$\tilde{T}_p$",
+    "xi": r"$\xi$",
+    "eta": r"$\eta$",
+    "damping_ratio": r"$\zeta$",
+    "lpa_1": r"$\lambda_{pa1}$",
+    "lga_1": r"$\lambda_{ga1}$",
+    "ka_1": r"$k_{a1}$",
+    "ea_1": r"$e_{a1}$",
+    "phip_1": r"$\phi_{p1}$",
+    "phig_1": r"$\phi_{g1}$",
+    "phik_1": r"$\phi_{k1}$",
+    "phie_1": r"$\phi_{e1}$",
+    "km": r"$\tilde{k}_m$",
+    "lpm": r"$\tilde{\lambda}_{pm}$",
+    "lgm": r"$\tilde{\lambda}_{gm}$",
+    "floquet_max": r"largest $|\mu|$ (Floquet)",
+    "pinion_torque": r"$T_p$",
+    "mesh_frequency_hz": "mesh frequency",
+    "pinion_speed_rpm": "pinion speed",
+    "dte_um": "DTE",
+    "mesh_force_n": "mesh force",
+    "order": "mesh order",
+    "amplitude": r"amplitude of $\tilde{p}$",
+    "lambda_p_t": r"$\tilde{\lambda}_p$",
+    "lambda_g_t": r"$\tilde{\lambda}_g$",
+    "k_t": r"$\tilde{k}$",
+    "e_t": r"$\tilde{e} = e/b$",
+    "roll_angle": "pinion roll angle",
+}
 
 
 def column_unit(column: str, table: pd.DataFrame | None = None) -> str:
@@ -76,19 +100,45 @@ def axis_label(column: str, table: pd.DataFrame | None = None, unit: str | None 
 
 
 #: Columns of a result table that are not case parameters.
-RESULT_COLUMNS = frozenset({
-    "study", "case", "omega", "direction", "rms", "mean", "min", "max", "impact", "period", "status", "floquet_max",
-    "floquet_kind", "lyapunov", "lyapunov_error", "attractor", "steady_state", "omega_n", "mesh_frequency_hz",
-    "pinion_speed_rpm", "pinion_torque",
-})  # fmt: skip
+RESULT_COLUMNS = frozenset(
+    {
+        "study",
+        "case",
+        "omega",
+        "direction",
+        "rms",
+        "mean",
+        "min",
+        "max",
+        "impact",
+        "period",
+        "status",
+        "floquet_max",
+        "floquet_kind",
+        "lyapunov",
+        "lyapunov_error",
+        "attractor",
+        "steady_state",
+        "omega_n",
+        "mesh_frequency_hz",
+        "pinion_speed_rpm",
+        "pinion_torque",
+    }
+)
 
 
 def _tied(table: pd.DataFrame, key: str) -> list[str]:
     """Parameter columns equal to ``key`` in every row (a study that varies them together)."""
     if table is None or key not in table or not pd.api.types.is_numeric_dtype(table[key]) or table[key].nunique() < 2:
         return []
-    return [c for c in table.columns if c != key and c not in RESULT_COLUMNS and pd.api.types.is_numeric_dtype(table[c])
-            and np.array_equal(table[c].to_numpy(), table[key].to_numpy())]  # fmt: skip
+    return [
+        c
+        for c in table.columns
+        if c != key
+        and c not in RESULT_COLUMNS
+        and pd.api.types.is_numeric_dtype(table[c])
+        and np.array_equal(table[c].to_numpy(), table[key].to_numpy())
+    ]
 
 
 def _torque(table: pd.DataFrame | None) -> str | None:
@@ -200,10 +250,28 @@ def mark_off_scale(ax, x, y, top: float, color="k", fmt: str = "{:.3g}") -> list
     edges = np.flatnonzero(np.diff(np.concatenate(([0], above.astype(int), [0]))))
     for start, stop in zip(edges[::2], edges[1::2]):
         i = start + int(np.argmax(y[start:stop]))
-        (line,) = ax.plot([x[i]], [1.0], marker=10, ls="none", color=color, ms=7, clip_on=False,
-                          transform=ax.get_xaxis_transform(), label="_off_scale")  # fmt: skip
-        ax.annotate(fmt.format(y[i]), (x[i], 1.0), xycoords=ax.get_xaxis_transform(), xytext=(0, -9),
-                    textcoords="offset points", ha="center", va="top", fontsize=6, color=color)  # fmt: skip
+        (line,) = ax.plot(
+            [x[i]],
+            [1.0],
+            marker=10,
+            ls="none",
+            color=color,
+            ms=7,
+            clip_on=False,
+            transform=ax.get_xaxis_transform(),
+            label="_off_scale",
+        )
+        ax.annotate(
+            fmt.format(y[i]),
+            (x[i], 1.0),
+            xycoords=ax.get_xaxis_transform(),
+            xytext=(0, -9),
+            textcoords="offset points",
+            ha="center",
+            va="top",
+            fontsize=6,
+            color=color,
+        )
         drawn.append(line)
     return drawn
 
@@ -235,8 +303,15 @@ def physical_axis(ax, table: pd.DataFrame, column: str = "mesh_frequency_hz", x:
 # -- legends: one for line styles, one for markers, outside the data ------------------------------
 
 
-def style_legends(target, lines: dict, markers: dict, where: str = "right", fontsize: int = 7,
-                  marker_title: str = "", top: float | None = None) -> list:  # fmt: skip
+def style_legends(
+    target,
+    lines: dict,
+    markers: dict,
+    where: str = "right",
+    fontsize: int = 7,
+    marker_title: str = "",
+    top: float | None = None,
+) -> list:
     """Two legends outside the data: ``lines`` (label → handle) and ``markers`` (label → handle or
     tuple of handles, drawn side by side).
 
@@ -250,14 +325,25 @@ def style_legends(target, lines: dict, markers: dict, where: str = "right", font
     drawn = []
     for i, (handles, title) in enumerate(specs):
         if is_fig:
-            kw = {"loc": "lower center" if top is None else "upper center",
-                  "bbox_to_anchor": ((i + 0.5) / len(specs), top or 0.0), "ncol": 2 if len(handles) > 4 else 1}  # fmt: skip
+            kw = {
+                "loc": "lower center" if top is None else "upper center",
+                "bbox_to_anchor": ((i + 0.5) / len(specs), top or 0.0),
+                "ncol": 2 if len(handles) > 4 else 1,
+            }
         elif where == "below":
             kw = {"loc": "upper center", "bbox_to_anchor": ((i + 0.5) / len(specs), -0.16), "ncol": 1}
         else:
             kw = {"loc": "upper left" if i == 0 else "lower left", "bbox_to_anchor": (1.01, 1.0 if i == 0 else 0.0)}
-        leg = target.legend(list(handles.values()), list(handles.keys()), fontsize=fontsize, frameon=False,
-                            title=title, title_fontsize=fontsize, handler_map={tuple: HandlerTuple(ndivide=None)}, **kw)  # fmt: skip
+        leg = target.legend(
+            list(handles.values()),
+            list(handles.keys()),
+            fontsize=fontsize,
+            frameon=False,
+            title=title,
+            title_fontsize=fontsize,
+            handler_map={tuple: HandlerTuple(ndivide=None)},
+            **kw,
+        )
         if not is_fig and i < len(specs) - 1:
             target.add_artist(leg)  # keep it when the next legend is drawn
         drawn.append(leg)
@@ -292,10 +378,13 @@ LINESTYLES = {"up": "-", "down": "--", "ltv": ":"}
 LABELS = {"up": "increasing", "down": "decreasing", "ltv": "LTV"}
 # (marker, filled) per (class, direction); docs/model.md §5.
 IMPACT_MARKERS = {
-    ("none", "up"): ("*", True), ("none", "down"): ("s", False),
-    ("single", "up"): ("o", True), ("single", "down"): ("o", False),
-    ("double", "up"): ("+", True), ("double", "down"): ("v", False),
-}  # fmt: skip
+    ("none", "up"): ("*", True),
+    ("none", "down"): ("s", False),
+    ("single", "up"): ("o", True),
+    ("single", "down"): ("o", False),
+    ("double", "up"): ("+", True),
+    ("double", "down"): ("v", False),
+}
 IMPACT_NAMES = {"none": "no impact", "single": "single-sided impact", "double": "double-sided impact"}
 MESH_COLORS = ("k", "tab:blue", "tab:orange", "tab:green")
 
@@ -303,8 +392,9 @@ MESH_COLORS = ("k", "tab:blue", "tab:orange", "tab:green")
 def _scatter(ax, x, y, marker, filled, size=14, color="k"):
     if marker == "+":  # a line marker: no face to fill
         return ax.scatter(x, y, s=size, marker=marker, c=color, linewidths=0.7)
-    return ax.scatter(x, y, s=size, marker=marker, edgecolors=color, facecolors=color if filled else "none",
-                      linewidths=0.7)  # fmt: skip
+    return ax.scatter(
+        x, y, s=size, marker=marker, edgecolors=color, facecolors=color if filled else "none", linewidths=0.7
+    )
 
 
 def _top(sweeps) -> float:
@@ -313,8 +403,17 @@ def _top(sweeps) -> float:
     return bounded_top(d["rms"], reference=d.loc[d["direction"] != "ltv", "rms"])
 
 
-def plot_frequency_response(sweep: pd.DataFrame, ax=None, *, markers: bool = True, every: int = 2, color="k",
-                            top: float | None = None, legend: bool = True, legend_where: str = "right"):  # fmt: skip
+def plot_frequency_response(
+    sweep: pd.DataFrame,
+    ax=None,
+    *,
+    markers: bool = True,
+    every: int = 2,
+    color="k",
+    top: float | None = None,
+    legend: bool = True,
+    legend_where: str = "right",
+):
     """p~_rms against ω~ of one case: lines per direction, impact markers on the NLTV sweeps.
 
     Parameters
@@ -364,14 +463,18 @@ def plot_frequency_response(sweep: pd.DataFrame, ax=None, *, markers: bool = Tru
     return ax
 
 
-def frequency_response_handles(tables, colors: dict | None = None, branches: pd.DataFrame | None = None,
-                               off_scale: bool = True):  # fmt: skip
+def frequency_response_handles(
+    tables, colors: dict | None = None, branches: pd.DataFrame | None = None, off_scale: bool = True
+):
     """Legend handles (lines, markers) for the curves and classes present in ``tables``;
     ``colors`` maps a label (e.g. a mesh model) to its colour, ``branches`` adds continued branches,
     ``off_scale`` the off-scale mark (see :func:`has_off_scale`)."""
     d = pd.concat(list(tables), ignore_index=True)
-    lines = {LABELS[k] + (" sweep" if branches is not None else ""): _line(LINESTYLES[k])
-             for k in LINESTYLES if (d["direction"] == k).any()}  # fmt: skip
+    lines = {
+        LABELS[k] + (" sweep" if branches is not None else ""): _line(LINESTYLES[k])
+        for k in LINESTYLES
+        if (d["direction"] == k).any()
+    }
     for label, c in (colors or {}).items():
         lines[label] = _line("-", c, lw=2.5)
     if branches is not None:
@@ -421,8 +524,9 @@ def _panel_grid(cases: list[dict]) -> tuple[int, int, list[tuple[int, int]]]:
     return nrows, ncols, [(i // ncols, i % ncols) for i in range(len(cases))]
 
 
-def frequency_response_figure(study_map: pd.DataFrame, varied: list[str] | None = None, title: str | None = None,
-                              fig=None):  # fmt: skip
+def frequency_response_figure(
+    study_map: pd.DataFrame, varied: list[str] | None = None, title: str | None = None, fig=None
+):
     """One panel per case of a study map: increasing, decreasing and LTV curves with impact markers.
 
     When the study varies the mesh model with something else, the mesh models of the same gear
@@ -445,7 +549,7 @@ def frequency_response_figure(study_map: pd.DataFrame, varied: list[str] | None 
     meshes = list(dict.fromkeys(v.get("mesh") for _, v, _ in cases))
     colors = {m: MESH_COLORS[i % len(MESH_COLORS)] for i, m in enumerate(meshes)} if overlay else {}
     by_panel: dict[tuple, list] = {}
-    for name, values, d in cases:
+    for _name, values, d in cases:
         by_panel.setdefault(tuple((k, values[k]) for k in keys), []).append((values, d))
     for panel, members in by_panel.items():
         r, c = where[panels.index(panel)]
@@ -473,12 +577,27 @@ def frequency_response_figure(study_map: pd.DataFrame, varied: list[str] | None 
 
 #: Colour per class of the impact and steady-state maps (period-n: :func:`period_color`).
 CLASS_COLORS = {
-    "no impact": "#dcdcdc", "single-sided impact": "#6baed6", "double-sided impact": "#08306b",
-    "period-1": "#dcdcdc", "quasi-periodic": "tab:pink", "chaotic": "black",
-    "quasi-periodic or chaotic": "tab:purple", "transient": "khaki", "unbounded": "tab:red",
-}  # fmt: skip
-_PERIOD_COLORS = {2: "tab:blue", 3: "tab:cyan", 4: "tab:green", 5: "gold", 6: "tab:olive", 7: "lightseagreen",
-                  8: "tab:orange", 16: "tab:brown", 32: "sienna"}  # fmt: skip
+    "no impact": "#dcdcdc",
+    "single-sided impact": "#6baed6",
+    "double-sided impact": "#08306b",
+    "period-1": "#dcdcdc",
+    "quasi-periodic": "tab:pink",
+    "chaotic": "black",
+    "quasi-periodic or chaotic": "tab:purple",
+    "transient": "khaki",
+    "unbounded": "tab:red",
+}
+_PERIOD_COLORS = {
+    2: "tab:blue",
+    3: "tab:cyan",
+    4: "tab:green",
+    5: "gold",
+    6: "tab:olive",
+    7: "lightseagreen",
+    8: "tab:orange",
+    16: "tab:brown",
+    32: "sienna",
+}
 
 
 def period_color(n: int):
@@ -524,8 +643,9 @@ def _edges(omega: np.ndarray) -> np.ndarray:
     return np.concatenate(([first], mid, [last]))
 
 
-def plot_class_bands(study_map: pd.DataFrame, column: str = "steady_state", ax=None, varied: list[str] | None = None,
-                     legend: bool = True) -> dict:  # fmt: skip
+def plot_class_bands(
+    study_map: pd.DataFrame, column: str = "steady_state", ax=None, varied: list[str] | None = None, legend: bool = True
+) -> dict:
     """Map of classes as colour bands against ω~: one row per case, the increasing sweep in the
     upper and the decreasing in the lower half. See :func:`map_categories` for the classes.
 
@@ -534,7 +654,9 @@ def plot_class_bands(study_map: pd.DataFrame, column: str = "steady_state", ax=N
     dict
         ``(case, direction)`` → the QuadMesh of that band (its colours decode with :func:`class_color`).
     """
-    varied = list(study_map.attrs.get("gearpipe", {}).get("parameters", {}).get("varied", []) if varied is None else varied)
+    varied = list(
+        study_map.attrs.get("gearpipe", {}).get("parameters", {}).get("varied", []) if varied is None else varied
+    )
     cases = list(_case_tables(study_map, varied))
     ax = new_axes(ax, (11, 0.5 * len(cases) + 1.6))
     nltv = study_map[study_map["direction"].isin(["up", "down"])]
@@ -542,30 +664,53 @@ def plot_class_bands(study_map: pd.DataFrame, column: str = "steady_state", ax=N
     cmap = ListedColormap([class_color(c) for c in order])
     norm = BoundaryNorm(np.arange(len(order) + 1) - 0.5, len(order))
     bands = {}
-    for row, (name, values, d) in enumerate(cases):
+    for row, (name, _values, d) in enumerate(cases):
         for direction, (y0, y1) in (("up", (row - 0.42, row - 0.02)), ("down", (row + 0.02, row + 0.42))):
             s = d[d["direction"] == direction].sort_values("omega")
             if s.empty:
                 continue
             codes = map_categories(s, column).map({c: i for i, c in enumerate(order)}).to_numpy(dtype=float)
-            bands[(name, direction)] = ax.pcolormesh(_edges(s["omega"].to_numpy(dtype=float)), [y0, y1], codes[None, :],
-                                                     cmap=cmap, norm=norm, shading="flat", rasterized=False)  # fmt: skip
+            bands[(name, direction)] = ax.pcolormesh(
+                _edges(s["omega"].to_numpy(dtype=float)),
+                [y0, y1],
+                codes[None, :],
+                cmap=cmap,
+                norm=norm,
+                shading="flat",
+                rasterized=False,
+            )
     ax.set_yticks(range(len(cases)), [case_label(v, d, study_map) for _, v, d in cases], fontsize=8)
     ax.set_ylim(len(cases) - 0.5, -0.5)
     ax.set_xlabel(axis_label("omega", study_map))
-    if len(cases) and all(physical_axis(ax, d) is not None for _, _, d in cases[:1]) and len(
-        {round(float((d["mesh_frequency_hz"] / d["omega"]).iloc[0]), 6) for _, _, d in cases}) > 1:  # fmt: skip
+    if (
+        len(cases)
+        and all(physical_axis(ax, d) is not None for _, _, d in cases[:1])
+        and len({round(float((d["mesh_frequency_hz"] / d["omega"]).iloc[0]), 6) for _, _, d in cases}) > 1
+    ):
         for sec in ax.child_axes:  # cases of different natural frequencies share no Hz scale
             sec.remove()
     if legend:
         handles = {c: Patch(facecolor=class_color(c), edgecolor="0.5", lw=0.4) for c in order}
-        ax.legend(list(handles.values()), list(handles.keys()), loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=7,
-                  frameon=False, title="each row: increasing sweep above,\ndecreasing below", title_fontsize=7)  # fmt: skip
+        ax.legend(
+            list(handles.values()),
+            list(handles.keys()),
+            loc="upper left",
+            bbox_to_anchor=(1.01, 1.0),
+            fontsize=7,
+            frameon=False,
+            title="each row: increasing sweep above,\ndecreasing below",
+            title_fontsize=7,
+        )
     return bands
 
 
-def class_map_figure(study_map: pd.DataFrame, varied: list[str] | None = None, column: str = "steady_state",
-                     title: str | None = None, fig=None):  # fmt: skip
+def class_map_figure(
+    study_map: pd.DataFrame,
+    varied: list[str] | None = None,
+    column: str = "steady_state",
+    title: str | None = None,
+    fig=None,
+):
     """The steady-state (``column`` ``steady_state``) or impact (``impact``) map of a study as colour bands."""
     n = study_map["case"].nunique()
     fig = fig or plt.figure(figsize=(11, 0.5 * n + 1.9))
@@ -590,8 +735,14 @@ def mesh_parameters_figure(condensed: dict[str, pd.DataFrame], fig=None):
     for (label, c), ls in zip(condensed.items(), styles * 4):
         x = np.degrees(c["roll_angle"] - c["roll_angle"].iloc[0])
         for ax, col in zip(axes.flat, columns):
-            ax.plot(np.append(x, x.iloc[-1] + x.iloc[1]), np.append(c[col], c[col].iloc[0]), color="k", ls=ls, lw=1,
-                    label=label)  # fmt: skip
+            ax.plot(
+                np.append(x, x.iloc[-1] + x.iloc[1]),
+                np.append(c[col], c[col].iloc[0]),
+                color="k",
+                ls=ls,
+                lw=1,
+                label=label,
+            )
     first = next(iter(condensed.values()), None)
     for ax, col in zip(axes.flat, columns):
         ax.set_ylabel(axis_label(col, first))
@@ -626,7 +777,7 @@ def dead_zone_figure(ax=None):
 def _last_periods(time: pd.DataFrame, n: int) -> pd.DataFrame:
     """The last ``n`` excitation periods of a detail time-history table."""
     per_period = len(time) // max(int(time["poincare"].sum()), 1)
-    return time.iloc[-n * per_period:]
+    return time.iloc[-n * per_period :]
 
 
 def detail_class(time: pd.DataFrame) -> tuple[str, int]:
@@ -645,8 +796,14 @@ def _backlash_edges(ax, vertical: bool) -> None:
         (ax.axvline if vertical else ax.axhline)(level, color="0.6", lw=0.6, ls=":")
 
 
-def plot_steady_state_detail(time: pd.DataFrame, spectrum: pd.DataFrame, axes=None, periods_shown: int = 10,
-                             max_order: float = 4.0, period: int | None = None):  # fmt: skip
+def plot_steady_state_detail(
+    time: pd.DataFrame,
+    spectrum: pd.DataFrame,
+    axes=None,
+    periods_shown: int = 10,
+    max_order: float = 4.0,
+    period: int | None = None,
+):
     """Time history, phase plane, Poincaré map and amplitude spectrum of one steady state and, when
     the table has them (exact-model cases), the DTE [µm] and the mesh force [N] against time.
 
@@ -685,8 +842,15 @@ def plot_steady_state_detail(time: pd.DataFrame, spectrum: pd.DataFrame, axes=No
         from .classify import steady_state_class
 
         cls, n = steady_state_class(period), period
-    ax_pc.text(0.03, 0.95, f"{cls}, n = {n}" if n else cls, transform=ax_pc.transAxes, va="top", fontsize=8,
-               bbox={"fc": "white", "ec": "0.7", "lw": 0.5})  # fmt: skip
+    ax_pc.text(
+        0.03,
+        0.95,
+        f"{cls}, n = {n}" if n else cls,
+        transform=ax_pc.transAxes,
+        va="top",
+        fontsize=8,
+        bbox={"fc": "white", "ec": "0.7", "lw": 0.5},
+    )
     s = spectrum[(spectrum["order"] > 0) & (spectrum["order"] <= max_order)]
     peak = float(s["amplitude"].max()) if len(s) else 1.0
     floor = peak * 1e-5
@@ -703,7 +867,7 @@ def plot_steady_state_detail(time: pd.DataFrame, spectrum: pd.DataFrame, axes=No
         ax.plot(t_ms, tail[column], "k", lw=0.8)
         ax.set_xlabel("$t$ [ms]" if omega_n else axis_label("t", time))  # physical time t~/ωn
         ax.set_ylabel(axis_label(column, time))
-    for ax in axes[4 + len(physical):]:
+    for ax in axes[4 + len(physical) :]:
         ax.set_visible(False)
     return axes
 
@@ -733,8 +897,15 @@ def time_histories_figure(sweep: pd.DataFrame, time: pd.DataFrame, title: str = 
     physical_axis(ax_fr, sweep)
     up = sweep[sweep["direction"] == time["direction"].iloc[0]].set_index("omega")["rms"]
     for w in omegas:
-        ax_fr.annotate(f"{w:g}", (w, min(up.get(w, np.nan), ax_fr.get_ylim()[1])), xytext=(0, 14),
-                       textcoords="offset points", ha="center", fontsize=7, arrowprops={"arrowstyle": "-", "lw": 0.5})  # fmt: skip
+        ax_fr.annotate(
+            f"{w:g}",
+            (w, min(up.get(w, np.nan), ax_fr.get_ylim()[1])),
+            xytext=(0, 14),
+            textcoords="offset points",
+            ha="center",
+            fontsize=7,
+            arrowprops={"arrowstyle": "-", "lw": 0.5},
+        )
     style_legends(ax_fr, *frequency_response_handles([sweep], off_scale=has_off_scale(ax_fr)), where="below")
     ax_fr.set_title(title, fontsize=10)
     for i, w in enumerate(omegas):
@@ -751,7 +922,11 @@ def time_histories_figure(sweep: pd.DataFrame, time: pd.DataFrame, title: str = 
 
 # -- stability ----------------------------------------------------------------------------------------
 
-BIFURCATION_MARKERS = {"fold": ("^", "tab:red"), "period-doubling": ("D", "tab:green"), "neimark-sacker": ("s", "tab:purple")}
+BIFURCATION_MARKERS = {
+    "fold": ("^", "tab:red"),
+    "period-doubling": ("D", "tab:green"),
+    "neimark-sacker": ("s", "tab:purple"),
+}
 _BRANCH_COLORS = {1: "tab:blue", 2: "tab:orange", 4: "tab:green", 8: "tab:purple"}
 
 
@@ -785,8 +960,9 @@ def plot_branches(branches: pd.DataFrame, ax=None, column: str = "rms", top: flo
     return ax
 
 
-def stability_figure(sweep: pd.DataFrame, poincare: pd.DataFrame, branches: pd.DataFrame, title: str | None = None,
-                     fig=None):  # fmt: skip
+def stability_figure(
+    sweep: pd.DataFrame, poincare: pd.DataFrame, branches: pd.DataFrame, title: str | None = None, fig=None
+):
     """Frequency response with the continued branches over the sweep markers; bifurcation
     diagram (Poincaré points of p~ against ω~); largest Floquet multiplier against ω~.
 
@@ -804,14 +980,22 @@ def stability_figure(sweep: pd.DataFrame, poincare: pd.DataFrame, branches: pd.D
     style_legends(ax_fr, *handles, marker_title=MARKER_TITLE)
     physical_axis(ax_fr, sweep)
     ax_fr.set_title(title)
-    for direction, style in (("down", {"marker": "o", "color": "tab:red", "ms": 2.5, "mfc": "none", "mew": 0.5}),
-                             ("up", {"marker": ".", "color": "k", "ms": 1.5})):  # fmt: skip
+    for direction, style in (
+        ("down", {"marker": "o", "color": "tab:red", "ms": 2.5, "mfc": "none", "mew": 0.5}),
+        ("up", {"marker": ".", "color": "k", "ms": 1.5}),
+    ):
         d = poincare[poincare["direction"] == direction]
         ax_bd.plot(d["omega"], d["p"], ls="none", **style)
     ax_bd.set_ylim(*bounded_range(poincare["p"]))
     ax_bd.set_ylabel(axis_label("p", poincare) + "\nat mesh phase 0 (Poincaré points)")
-    style_legends(ax_bd, {}, {f"{LABELS[k]} sweep": _marker(m, f, c, ms=4) for k, m, f, c in
-                              (("up", ".", True, "k"), ("down", "o", False, "tab:red"))})  # fmt: skip
+    style_legends(
+        ax_bd,
+        {},
+        {
+            f"{LABELS[k]} sweep": _marker(m, f, c, ms=4)
+            for k, m, f, c in (("up", ".", True, "k"), ("down", "o", False, "tab:red"))
+        },
+    )
     for _, b in branches.groupby("branch"):
         ax_fl.plot(b["omega"], b["floquet_max"], "-", lw=0.9, color=branch_color(b["period"].iloc[0]))
     for direction, marker in (("up", "*"), ("down", "s")):

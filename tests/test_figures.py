@@ -38,8 +38,19 @@ def sweep_table(blow_up: dict | None = None) -> pd.DataFrame:
                 rms[np.isclose(OMEGA, w)] = value
             after = np.flatnonzero(np.isclose(OMEGA, max(blow_up)))[0] + 1
             rms[after], status[after] = np.nan, "unbounded"
-        rows.append(pd.DataFrame({"omega": OMEGA, "direction": direction, "rms": rms, "status": status,
-                                  "impact": "none", "period": 1, "floquet_max": 0.5}))  # fmt: skip
+        rows.append(
+            pd.DataFrame(
+                {
+                    "omega": OMEGA,
+                    "direction": direction,
+                    "rms": rms,
+                    "status": status,
+                    "impact": "none",
+                    "period": 1,
+                    "floquet_max": 0.5,
+                }
+            )
+        )
     d = pd.concat(rows, ignore_index=True)
     d.attrs["gearpipe"] = {"units": {"omega": "-", "rms": "b"}, "parameters": {"study": "s", "varied": {"Tp": 0.2}}}
     return d
@@ -56,8 +67,10 @@ def off_scale_marks(ax):
 def test_importing_figures_chooses_no_backend():
     # Library code must leave the backend to the application (python-control does the same):
     # a backend chosen before the import is still the backend after it.
-    code = ("import matplotlib; matplotlib.use('svg'); import gearpipe.figures, gearpipe.tca.figures; "
-            "print(matplotlib.get_backend())")  # fmt: skip
+    code = (
+        "import matplotlib; matplotlib.use('svg'); import gearpipe.figures, gearpipe.tca.figures; "
+        "print(matplotlib.get_backend())"
+    )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
     assert out.strip() == "svg"
 
@@ -98,15 +111,42 @@ def test_an_ltv_spike_goes_off_scale_but_a_peak_of_the_nltv_sweeps_stays():
 
 def test_stability_figure_clips_a_huge_period_two_branch_to_the_sweeps():
     sweep = sweep_table()
-    poincare = pd.DataFrame({"omega": np.tile(OMEGA, 2), "direction": np.repeat(["up", "down"], len(OMEGA)),
-                             "point": 0, "p": np.tile(1 + linear_rms(OMEGA), 2)})  # fmt: skip
+    poincare = pd.DataFrame(
+        {
+            "omega": np.tile(OMEGA, 2),
+            "direction": np.repeat(["up", "down"], len(OMEGA)),
+            "point": 0,
+            "p": np.tile(1 + linear_rms(OMEGA), 2),
+        }
+    )
     w2 = OMEGA[(OMEGA > 1.6) & (OMEGA < 1.9)]
-    branches = pd.concat([
-        pd.DataFrame({"branch": 0, "period": 1, "omega": OMEGA, "rms": linear_rms(OMEGA), "stable": True,
-                      "bifurcation": "", "floquet_max": 0.5}),
-        pd.DataFrame({"branch": 1, "period": 2, "omega": w2, "rms": 2 + 70 * (w2 - w2[0]) ** 3 / (w2[-1] - w2[0]) ** 3,
-                      "stable": False, "bifurcation": "", "floquet_max": 1.5}),
-    ], ignore_index=True)  # fmt: skip
+    branches = pd.concat(
+        [
+            pd.DataFrame(
+                {
+                    "branch": 0,
+                    "period": 1,
+                    "omega": OMEGA,
+                    "rms": linear_rms(OMEGA),
+                    "stable": True,
+                    "bifurcation": "",
+                    "floquet_max": 0.5,
+                }
+            ),
+            pd.DataFrame(
+                {
+                    "branch": 1,
+                    "period": 2,
+                    "omega": w2,
+                    "rms": 2 + 70 * (w2 - w2[0]) ** 3 / (w2[-1] - w2[0]) ** 3,
+                    "stable": False,
+                    "bifurcation": "",
+                    "floquet_max": 1.5,
+                }
+            ),
+        ],
+        ignore_index=True,
+    )
     fig = figures.stability_figure(sweep, poincare, branches, fig=Figure(figsize=(12, 11)))
     ax = fig.axes[0]
     assert linear_rms(OMEGA).max() <= ax.get_ylim()[1] < 10  # the sweeps fill the panel, not the 72 b branch
@@ -118,18 +158,33 @@ def test_stability_figure_clips_a_huge_period_two_branch_to_the_sweeps():
 def random_map() -> pd.DataFrame:
     """A map of two cases with every kind of class at random frequencies."""
     rng = np.random.default_rng(7)
-    kinds = [("period-one", 1), ("period-n", 2), ("period-n", 3), ("quasi-periodic", 0), ("chaotic", 0),
-             ("quasi-periodic-or-chaotic", 0), ("unbounded", 0)]  # fmt: skip
+    kinds = [
+        ("period-one", 1),
+        ("period-n", 2),
+        ("period-n", 3),
+        ("quasi-periodic", 0),
+        ("chaotic", 0),
+        ("quasi-periodic-or-chaotic", 0),
+        ("unbounded", 0),
+    ]
     rows = []
     for case, tp in (("Tp-0.2", 0.2), ("Tp-2", 2.0)):
         for direction in ("up", "down", "ltv"):
             pick = rng.integers(0, len(kinds), len(OMEGA))
-            rows.append(pd.DataFrame({
-                "case": case, "Tp": tp, "omega": OMEGA, "direction": direction,
-                "attractor": [kinds[i][0] for i in pick], "period": [kinds[i][1] for i in pick],
-                "status": ["unbounded" if kinds[i][0] == "unbounded" else "ok" for i in pick],
-                "impact": rng.choice(["none", "single", "double"], len(OMEGA)),
-            }))  # fmt: skip
+            rows.append(
+                pd.DataFrame(
+                    {
+                        "case": case,
+                        "Tp": tp,
+                        "omega": OMEGA,
+                        "direction": direction,
+                        "attractor": [kinds[i][0] for i in pick],
+                        "period": [kinds[i][1] for i in pick],
+                        "status": ["unbounded" if kinds[i][0] == "unbounded" else "ok" for i in pick],
+                        "impact": rng.choice(["none", "single", "double"], len(OMEGA)),
+                    }
+                )
+            )
     d = pd.concat(rows, ignore_index=True)
     d["steady_state"] = d["attractor"]
     d.attrs["gearpipe"] = {"parameters": {"varied": ["Tp"], "title": "t"}}
@@ -148,15 +203,22 @@ def test_colour_bands_show_the_tables_classes(column):
         if column == "impact":
             expected = [("unbounded" if s == "unbounded" else names[i]) for s, i in zip(rows["status"], rows["impact"])]
         else:
-            expected = [{"period-one": "period-1", "period-n": f"period-{n}",
-                         "quasi-periodic-or-chaotic": "quasi-periodic or chaotic"}.get(a, a)
-                        for a, n in zip(rows["attractor"], rows["period"])]  # fmt: skip
+            expected = [
+                {
+                    "period-one": "period-1",
+                    "period-n": f"period-{n}",
+                    "quasi-periodic-or-chaotic": "quasi-periodic or chaotic",
+                }.get(a, a)
+                for a, n in zip(rows["attractor"], rows["period"])
+            ]
         drawn = mesh.to_rgba(mesh.get_array()).reshape(-1, 4)
         np.testing.assert_allclose(drawn, [to_rgba(figures.class_color(c)) for c in expected])
         # one cell per frequency, each centred on its ω
         x = mesh.get_coordinates()[0, :, 0]
         np.testing.assert_allclose((x[1:] + x[:-1]) / 2, rows["omega"], atol=1e-12)
-    colours = {to_rgba(figures.class_color(c)) for c in ("quasi-periodic", "chaotic", "period-2", "period-3", "period-1")}
+    colours = {
+        to_rgba(figures.class_color(c)) for c in ("quasi-periodic", "chaotic", "period-2", "period-3", "period-1")
+    }
     assert len(colours) == 5  # quasi-periodic, chaotic and each period n told apart
 
 
@@ -164,11 +226,23 @@ def detail_tables(n_periods=20, steps=64, omega=0.55):
     """Time and spectrum tables of the period-one orbit p~ = 1.3 + 0.2 cos(ω~ t~)."""
     t = np.arange(n_periods * steps) * (2 * np.pi / omega) / steps
     p = 1.3 + 0.2 * np.cos(omega * t) + 1e-13 * np.sin(3 * omega * t)  # a round-off smear
-    time = pd.DataFrame({"omega": omega, "direction": "up", "t": t, "p": p, "dp": -0.2 * omega * np.sin(omega * t),
-                         "poincare": np.arange(len(t)) % steps == 0})  # fmt: skip
-    time.attrs["gearpipe"] = {"units": {"p": "b", "dp": "b", "t": "1/ωn"},
-                              "parameters": {"solver": {"max_period": 8, "period_tol": 1e-5}}}  # fmt: skip
-    spectrum = pd.DataFrame({"omega": omega, "direction": "up", "order": [0.0, 1.0, 2.0], "amplitude": [1.3, 0.2, 1e-9]})
+    time = pd.DataFrame(
+        {
+            "omega": omega,
+            "direction": "up",
+            "t": t,
+            "p": p,
+            "dp": -0.2 * omega * np.sin(omega * t),
+            "poincare": np.arange(len(t)) % steps == 0,
+        }
+    )
+    time.attrs["gearpipe"] = {
+        "units": {"p": "b", "dp": "b", "t": "1/ωn"},
+        "parameters": {"solver": {"max_period": 8, "period_tol": 1e-5}},
+    }
+    spectrum = pd.DataFrame(
+        {"omega": omega, "direction": "up", "order": [0.0, 1.0, 2.0], "amplitude": [1.3, 0.2, 1e-9]}
+    )
     return time, spectrum
 
 

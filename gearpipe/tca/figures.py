@@ -6,7 +6,7 @@ Library-safe as :mod:`gearpipe.figures`: no backend is chosen here; functions dr
 
 from __future__ import annotations
 
-from typing import Mapping, Sequence
+from collections.abc import Mapping, Sequence
 
 import matplotlib.pyplot as plt
 import numpy as np
@@ -48,7 +48,9 @@ def contact_pattern_figure(results: Mapping[str, LoadedContact], title: str = ""
         p = contact_pattern(result)
         geom = result.geometry
         s_a, s_e = geom.path_of_contact
-        sc = ax.scatter(p["y"] * 1e3, (p["s"] - s_a) * 1e3, c=p["line_load"] / 1e3, s=6, cmap="viridis", vmin=0, vmax=vmax)
+        sc = ax.scatter(
+            p["y"] * 1e3, (p["s"] - s_a) * 1e3, c=p["line_load"] / 1e3, s=6, cmap="viridis", vmin=0, vmax=vmax
+        )
         ax.set_xlim(0, geom.face_width * 1e3)
         ax.set_ylim(0, (s_e - s_a) * 1e3)
         ax.set_xlabel("face position [mm]")

@@ -272,6 +272,20 @@ def test_functions_draw_into_the_axes_they_are_given():
     ax = new_ax()
     assert FrequencyResponse.plot(SimpleNamespace(to_pandas=sweep_table), ax, legend=False) is ax
     assert len(ax.get_lines()) >= 3
+    # SteadyStateDetail.plot draws its record into the four Axes it is given
+    from gearpipe.steady_state import SteadyStateDetail
+
+    time, spectrum = detail_tables()
+    detail = SteadyStateDetail(
+        0.55,
+        "up",
+        *(time[c].to_numpy() for c in ("t", "p", "dp", "poincare")),
+        spectrum["order"].to_numpy(),
+        spectrum["amplitude"].to_numpy(),
+        period=1,
+    )
+    given = list(Figure().subplots(2, 2).flat)
+    assert detail.plot(given) == given and all(ax.has_data() for ax in given)
 
 
 def test_labels_come_from_the_tables():

@@ -236,7 +236,7 @@ OFF_SCALE_LABEL = "off scale (peak written)"
 
 def mark_off_scale(ax, x, y, top: float, color="k", fmt: str = "{:.3g}") -> list:
     """One ▲ on the top edge of ``ax`` per run of consecutive points of (``x``, ``y``) above ``top``,
-    at the run's peak, with the peak value written under it.
+    at the run's peak, with the peak value written beside it.
 
     Returns
     -------
@@ -265,12 +265,13 @@ def mark_off_scale(ax, x, y, top: float, color="k", fmt: str = "{:.3g}") -> list
             fmt.format(y[i]),
             (x[i], 1.0),
             xycoords=ax.get_xaxis_transform(),
-            xytext=(0, -9),
+            xytext=(-5, -4),
             textcoords="offset points",
-            ha="center",
+            ha="right",
             va="top",
             fontsize=6,
             color=color,
+            bbox={"fc": "white", "ec": "none", "pad": 0.5, "alpha": 0.8},  # readable over crosses and curves
         )
         drawn.append(line)
     return drawn

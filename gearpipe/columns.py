@@ -269,8 +269,7 @@ TABLES: dict[str, TableKind] = {
     ),
     "contact": TableKind(
         title="Contact-cell table",
-        files="results/exact/tca/{load_case}_{flank}.parquet (gearpipe tca), or your own TCA program's CSV or "
-        "Parquet file named under exact.load_cases",
+        files="results/exact/tca/{load_case}_{flank}.parquet",
         writer="gearpipe tca",
         rows="one row per (roll angle, cell)",
         columns={
@@ -296,8 +295,9 @@ TABLES: dict[str, TableKind] = {
             "pinion_torque": C("N m", "pinion torque of the load case (the same on every row)"),
             "flank": C("", "loaded flank: drive (pinion driving) or coast; written by gearpipe tca, not read"),
         },
-        notes="Input tables of your own TCA program have the same columns without `flank`; their conventions and "
-        "checks are in [exact.md](exact.md#contact-cell-tables).",
+        notes="The tables of your own TCA program (CSV or Parquet files named under `exact.load_cases`) have the "
+        "same columns without `flank`; their conventions and checks are in "
+        "[exact.md](exact.md#contact-cell-tables).",
     ),
     "condensed": TableKind(
         title="Condensed table",

@@ -163,16 +163,6 @@ def test_nan_columns_say_where_they_hold_nan():
     assert NAN_ALLOWED["condensed"] == ("mesh_x", "mesh_y", "mesh_z") and NAN_ALLOWED["continuation"] == ()
 
 
-def test_contact_reader_units_agree_with_the_list():
-    # Reference: the contact-table reader's own column list (gearpipe.tca.contact), which names
-    # units in its error messages.
-    from gearpipe.tca.contact import CONTACT_COLUMNS
-
-    listed = columns.TABLES["contact"].columns
-    for name, unit in CONTACT_COLUMNS.items():
-        assert listed[name].unit == unit, name
-
-
 def test_parameter_columns():
     assert columns.parameter_column("ka_12").unit == "-"
     assert columns.parameter_column("coast.phie_3") == ("rad", "phase φe_j of harmonic j of e~, coast flank", False)

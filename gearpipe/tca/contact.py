@@ -1,23 +1,9 @@
 """Contact-cell tables from loaded tooth contact analysis (TCA), and the gear pair they belong to.
 
-A contact-cell table (CSV or Parquet, one file per load case) has one row per (roll angle, cell):
-
-==============  =====  ==============================================================
-column          unit   meaning
-==============  =====  ==============================================================
-roll_angle      rad    pinion roll angle; one mesh cycle (2π/N_p), evenly spaced, end
-                       excluded
-cell            -      cell number within the roll angle
-rx, ry, rz      m      cell position in the TCA frame
-nx, ny, nz      -      unit normal of the cell, pointing along the force the pinion
-                       exerts on the gear
-f               N      normal load of the cell (≥ 0; 0 for a cell out of contact)
-e_loaded        m      loaded transmission error along the LOA (same on every row of a
-                       roll angle)
-e_unloaded      m      unloaded (kinematic) transmission error along the LOA; e_loaded >
-                       e_unloaded
-pinion_torque   N m    pinion torque of the load case (same on every row)
-==============  =====  ==============================================================
+A contact-cell table (CSV or Parquet, one file per load case) has one row per (roll angle, cell)
+and the columns of the ``contact`` table of :mod:`gearpipe.columns` (docs/tables.md) but
+``flank``: roll angle, cell number, cell position and unit normal (along the force the pinion
+exerts on the gear), normal load, loaded and unloaded transmission error and pinion torque.
 
 :func:`read_contact_table` checks all of this and reports the first problem naming the file,
 roll angle, cell and column.
@@ -36,12 +22,12 @@ from typing import Mapping
 import numpy as np
 import pandas as pd
 
+from ..columns import TABLES
 from ..errors import GearpipeError
 
-CONTACT_COLUMNS = {
-    "roll_angle": "rad", "cell": "", "rx": "m", "ry": "m", "rz": "m", "nx": "-", "ny": "-", "nz": "-",
-    "f": "N", "e_loaded": "m", "e_unloaded": "m", "pinion_torque": "N m",
-}  # fmt: skip
+#: Columns a contact table must have, with their units (from :mod:`gearpipe.columns`; ``flank`` is
+#: written by gearpipe's TCA, not read).
+CONTACT_COLUMNS = {name: c.unit for name, c in TABLES["contact"].columns.items() if name != "flank"}
 PER_ROLL_ANGLE = ("e_loaded", "e_unloaded", "pinion_torque")
 #: Smallest total load of a roll angle [N]: below it the load is numerically zero.
 MIN_TOTAL_LOAD = 1e-6

@@ -111,7 +111,7 @@ SWEEP = {
         "drops below 0 (the NLTV model would separate there); never double unless unbounded",
     ),
     "period": C("", "Poincaré period n; 0 when none up to max_period (quasi-periodic or chaotic, or unbounded)"),
-    "status": C("", "ok, or unbounded (the response diverged: statistics NaN)"),
+    "status": C("", "ok, or unbounded (the response diverged: statistics NaN); a gearpipe.status.Status"),
     "floquet_max": C(
         "-",
         "largest modulus of the Floquet multipliers of the period-n state (by shooting from its "
@@ -262,7 +262,7 @@ TABLES: dict[str, TableKind] = {
                 "",
                 "how the branch ends at its first point: grid-end, merged, closed, unbounded, "
                 "period-doubling (where a switched branch starts), step-too-small, diverged or "
-                "max-points",
+                "max-points (gearpipe.status.Status)",
             ),
             "end_status": C("", "how the branch ends at its last point (the same values)"),
         },

@@ -47,8 +47,8 @@ def test_readme_reaches_each_equation_table_and_option_in_two_clicks():
     # The README links each reference page; each page opens with an index of its sections.
     readme = ROOT / "README.md"
     links = {t.partition("#")[0] for t in LINK.findall(readme.read_text(encoding="utf-8"))}
-    for page in ("docs/model.md", "docs/config.md", "docs/tables.md", "docs/numerics.md", "docs/accuracy.md",
-                 "docs/performance.md"):  # fmt: skip
+    pages = ("model", "config", "tables", "numerics", "accuracy", "performance")
+    for page in (f"docs/{name}.md" for name in pages):
         assert page in links, page
         index = (ROOT / page).read_text(encoding="utf-8").split("\n## ")[0]
         assert len(LINK.findall(index)) >= 3, f"{page} has no index of its sections before the first section"
@@ -68,3 +68,32 @@ def test_nothing_points_outside_the_repository():
             continue
         text = path.read_text(encoding="utf-8", errors="replace")
         assert not outside.search(text), f"{name}: {outside.search(text).group(0)}"
+
+
+def schema_keys(node, defs, seen=()) -> set[str]:
+    """Every property name the config schema allows, through $ref, allOf/if/then and nesting."""
+    keys = set()
+    if isinstance(node, dict):
+        ref = node.get("$ref", "")
+        if ref.startswith("#/$defs/") and ref not in seen:
+            keys |= schema_keys(defs[ref.split("/")[-1]], defs, (*seen, ref))
+        for name, sub in node.get("properties", {}).items():
+            keys.add(name)
+            keys |= schema_keys(sub, defs, seen)
+        for word in ("additionalProperties", "items", "then", "if"):
+            keys |= schema_keys(node.get(word), defs, seen)
+        for sub in node.get("allOf", []) + node.get("oneOf", []):
+            keys |= schema_keys(sub, defs, seen)
+    return keys
+
+
+def test_config_page_documents_every_schema_key():
+    # Reference: the schema the config is checked against; a key added there must be documented.
+    import yaml
+
+    schema = yaml.safe_load((ROOT / "gearpipe" / "schemas" / "config.schema.yaml").read_text(encoding="utf-8"))
+    page = (ROOT / "docs" / "config.md").read_text(encoding="utf-8")
+    keys = schema_keys(schema, schema["$defs"])
+    assert {"steps_per_period", "youngs_modulus", "mean_point", "run_studies"} <= keys  # the walk reaches them
+    missing = sorted(k for k in keys if f"`{k}`" not in page and f".{k}`" not in page)
+    assert not missing, f"docs/config.md does not document {missing}"

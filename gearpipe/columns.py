@@ -111,7 +111,7 @@ SWEEP = {
         "drops below 0 (the NLTV model would separate there); never double unless unbounded",
     ),
     "period": C("", "Poincaré period n; 0 when none up to max_period (quasi-periodic or chaotic, or unbounded)"),
-    "status": C("", "ok, or unbounded (the response diverged: statistics NaN)"),
+    "status": C("", "ok, or unbounded (the response diverged: statistics NaN); a gearpipe.status.Status"),
     "floquet_max": C(
         "-",
         "largest modulus of the Floquet multipliers of the period-n state (by shooting from its "
@@ -262,15 +262,14 @@ TABLES: dict[str, TableKind] = {
                 "",
                 "how the branch ends at its first point: grid-end, merged, closed, unbounded, "
                 "period-doubling (where a switched branch starts), step-too-small, diverged or "
-                "max-points",
+                "max-points (gearpipe.status.Status)",
             ),
             "end_status": C("", "how the branch ends at its last point (the same values)"),
         },
     ),
     "contact": TableKind(
         title="Contact-cell table",
-        files="results/exact/tca/{load_case}_{flank}.parquet (gearpipe tca), or your own TCA program's CSV or "
-        "Parquet file named under exact.load_cases",
+        files="results/exact/tca/{load_case}_{flank}.parquet",
         writer="gearpipe tca",
         rows="one row per (roll angle, cell)",
         columns={
@@ -296,8 +295,9 @@ TABLES: dict[str, TableKind] = {
             "pinion_torque": C("N m", "pinion torque of the load case (the same on every row)"),
             "flank": C("", "loaded flank: drive (pinion driving) or coast; written by gearpipe tca, not read"),
         },
-        notes="Input tables of your own TCA program have the same columns without `flank`; their conventions and "
-        "checks are in [exact.md](exact.md#contact-cell-tables).",
+        notes="The tables of your own TCA program (CSV or Parquet files named under `exact.load_cases`) have the "
+        "same columns without `flank`; their conventions and checks are in "
+        "[exact.md](exact.md#contact-cell-tables).",
     ),
     "condensed": TableKind(
         title="Condensed table",

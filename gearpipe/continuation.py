@@ -90,6 +90,13 @@ class ContinuationResult:
             return Branch(1).to_pandas(0)
         return pd.concat([b.to_pandas(i) for i, b in enumerate(self.branches)], ignore_index=True)
 
+    def plot(self, ax=None, **kwargs):
+        """Draw the branches into ``ax`` (a new figure if None); keywords and the returned Axes as
+        :func:`gearpipe.figures.plot_branches`."""
+        from .figures import plot_branches
+
+        return plot_branches(self.to_pandas(), ax, **kwargs)
+
     @property
     def folds(self) -> list[float]:
         return [w for b in self.branches for _, kind, w, _ in b.bifurcations if kind == "fold"]

@@ -272,6 +272,15 @@ def test_functions_draw_into_the_axes_they_are_given():
     ax = new_ax()
     assert FrequencyResponse.plot(SimpleNamespace(to_pandas=sweep_table), ax, legend=False) is ax
     assert len(ax.get_lines()) >= 3
+    # ContinuationResult.plot hands its table to plot_branches
+    from gearpipe.continuation import ContinuationResult
+
+    branches = pd.DataFrame(
+        {"branch": 0, "period": 1, "omega": OMEGA, "rms": linear_rms(OMEGA), "stable": True, "bifurcation": ""}
+    )
+    ax = new_ax()
+    ax.set_ylim(0, 5)
+    assert ContinuationResult.plot(SimpleNamespace(to_pandas=lambda: branches), ax) is ax and ax.get_lines()
     # SteadyStateDetail.plot draws its record into the four Axes it is given
     from gearpipe.steady_state import SteadyStateDetail
 

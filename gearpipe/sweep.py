@@ -530,6 +530,13 @@ class FrequencyResponse:
         df = pd.concat([s.orders_to_pandas() for s in self.sweeps], ignore_index=True)
         return df if self.scales is None else add_physical_columns(df, self.scales)
 
+    def plot(self, ax=None, **kwargs):
+        """Draw the frequency response into ``ax`` (a new figure if None); keywords and the
+        returned Axes as :func:`gearpipe.figures.plot_frequency_response`."""
+        from .figures import plot_frequency_response
+
+        return plot_frequency_response(self.to_pandas(), ax, **kwargs)
+
 
 def frequency_response(
     mesh: MeshModel,

@@ -1033,39 +1033,31 @@ def save_figure(fig, path: str | Path, dpi: int = 130) -> Path:
 
 ORDER_COLORS = ("tab:blue", "tab:orange", "tab:green", "tab:red", "tab:purple", "tab:brown")
 IMPACT_COLORS = {"single": "tab:orange", "double": "tab:red"}
+SYMBOLS.update({"amplitude_um": "amplitude of $p$", "force_amplitude": r"amplitude of $\tilde{F}$",
+                "force_amplitude_n": "amplitude of the mesh force", "dynamic_factor": "dynamic factor"})  # fmt: skip
 
 
-def _new_axes(ax, size=(6.0, 3.6)):
-    if ax is None:
-        _, ax = plt.subplots(figsize=size)
-    return ax
+def _speed_axis(ax, df: pd.DataFrame, x: str) -> None:
+    """Label the speed axis; over pinion speed, a second axis in mesh frequency."""
+    from matplotlib.ticker import MaxNLocator
+
+    ax.xaxis.set_major_locator(MaxNLocator(5))
+    ax.set_xlabel(axis_label(x, df))
+    if x == "pinion_speed_rpm":
+        physical_axis(ax, df, "mesh_frequency_hz", x=x)
 
 
-def _speed_ticks(ax) -> None:
-    ax.xaxis.set_major_locator(matplotlib.ticker.MaxNLocator(5))
+def _speed(df: pd.DataFrame) -> str:
+    """Column of the speed axis: pinion speed in exact-model tables, else ω~."""
+    return "pinion_speed_rpm" if "pinion_speed_rpm" in df else "omega"
 
 
-def _speed(df: pd.DataFrame) -> tuple[str, str]:
-    """Column and label of the speed axis: pinion speed in exact-model tables, else ω~."""
-    return ("pinion_speed_rpm", "pinion speed [rpm]") if "pinion_speed_rpm" in df else ("omega", "ω~")
-
-
-def _mesh_hz_axis(ax, df: pd.DataFrame) -> None:
-    """A second x axis in mesh frequency [Hz] over a pinion-speed axis."""
-    if "pinion_speed_rpm" not in df or "mesh_frequency_hz" not in df or not len(df):
-        return
-    hz_per_rpm = float(df["mesh_frequency_hz"].iloc[0] / df["pinion_speed_rpm"].iloc[0])
-    top = ax.secondary_xaxis("top", functions=(lambda x: x * hz_per_rpm, lambda f: f / hz_per_rpm))
-    top.set_xlabel("mesh frequency [Hz]", fontsize=8)
-
-
-def _order_quantity(orders: pd.DataFrame, quantity: str) -> tuple[str, str]:
-    """Column and axis label of the plotted amplitude: p or the mesh force, in physical units
+def _order_quantity(orders: pd.DataFrame, quantity: str) -> str:
+    """Column of the plotted amplitude: of p or (``force``) of the mesh force, in physical units
     where the table has them."""
     if quantity == "force":
-        return ("force_amplitude_n", "mesh force amplitude [N]") if "force_amplitude_n" in orders else \
-            ("force_amplitude", "mesh force amplitude [k_mm b]")
-    return ("amplitude_um", "amplitude of p [µm]") if "amplitude_um" in orders else ("amplitude", "amplitude of p~ [b]")
+        return "force_amplitude_n" if "force_amplitude_n" in orders else "force_amplitude"
+    return "amplitude_um" if "amplitude_um" in orders else "amplitude"
 
 
 def _half_step(x: np.ndarray) -> float:
@@ -1089,9 +1081,8 @@ def plot_order_tracking(orders: pd.DataFrame, ax=None, shown=(1, 2, 3), directio
     ``orders``: one case's order table; ``quantity``: ``p`` (DTE relative to the kinematic
     error) or ``force`` (dynamic mesh force). Returns the Axes.
     """
-    ax = _new_axes(ax)
-    x, xlabel = _speed(orders)
-    y, ylabel = _order_quantity(orders, quantity)
+    ax = new_axes(ax)
+    x, y = _speed(orders), _order_quantity(orders, quantity)
     for k, color in zip(shown, ORDER_COLORS * 4):
         for direction in directions:
             d = orders[(orders["direction"] == direction) & np.isclose(orders["order"], k)].sort_values(x)
@@ -1100,10 +1091,8 @@ def plot_order_tracking(orders: pd.DataFrame, ax=None, shown=(1, 2, 3), directio
                         label=f"order {k:g} ({LABELS[direction]})")  # fmt: skip
     if ax.has_data():
         ax.set_yscale("log")
-    ax.set_xlabel(xlabel)
-    _speed_ticks(ax)
-    ax.set_ylabel(ylabel)
-    _mesh_hz_axis(ax, orders)
+    ax.set_ylabel(axis_label(y, orders))
+    _speed_axis(ax, orders, x)
     return ax
 
 
@@ -1112,7 +1101,7 @@ def _mark_impacts(ax, sweep: pd.DataFrame, x: str) -> None:
     d = sweep.sort_values(x)
     for cls, color in IMPACT_COLORS.items():
         for i, (a, b) in enumerate(_runs(d[x].to_numpy(), (d["impact"] == cls).to_numpy())):
-            ax.axvspan(a, b, ymin=0.94, ymax=1.0, color=color, lw=0, label=None if i else f"{IMPACT_NAMES[cls]} impacts")
+            ax.axvspan(a, b, ymin=0.94, ymax=1.0, color=color, lw=0, label=None if i else f"{IMPACT_NAMES[cls]}s")
 
 
 def order_map_grid(orders: pd.DataFrame, direction: str = "up", quantity: str = "p", resolution: int | None = None):
@@ -1123,8 +1112,7 @@ def order_map_grid(orders: pd.DataFrame, direction: str = "up", quantity: str = 
     states, at most 8, at least 2); a state without a period contributes its record's spectrum.
     """
     d = orders[orders["direction"] == direction]
-    x, _ = _speed(d)
-    y, _ = _order_quantity(d, quantity)
+    x, y = _speed(d), _order_quantity(d, quantity)
     periods = d.loc[d["period"] > 0, "period"]
     q = resolution or min(max(int(periods.max()) if len(periods) else 1, 2), 8)
     speeds = np.sort(d[x].unique())
@@ -1151,7 +1139,7 @@ def plot_order_map(orders: pd.DataFrame, sweep: pd.DataFrame, ax=None, direction
     case's sweep table) marked along the top. Cells ``range_db`` below the strongest line are
     left blank. Returns the Axes; the QuadMesh is ``ax.collections[0]``.
     """
-    ax = _new_axes(ax)
+    ax = new_axes(ax)
     x_edges, y_edges, level = order_map_grid(orders, direction, quantity, resolution)
     top = np.nanmax(level) if np.isfinite(level).any() else 0.0
     mesh = ax.pcolormesh(x_edges, y_edges, np.ma.masked_invalid(level), cmap="viridis", vmin=top - range_db, vmax=top,
@@ -1160,12 +1148,11 @@ def plot_order_map(orders: pd.DataFrame, sweep: pd.DataFrame, ax=None, direction
     if quantity == "force":
         unit = "N" if "force_amplitude_n" in orders else "k_mm b"
     ax.figure.colorbar(mesh, ax=ax, label=f"dB re 1 {unit}", pad=0.02)
-    x, xlabel = _speed(orders)
+    x = _speed(orders)
     ax.set_ylim(y_edges[0], y_edges[-1] + 0.08 * (y_edges[-1] - y_edges[0]))  # room for the impact bars
     _mark_impacts(ax, sweep[sweep["direction"] == direction], x)
-    ax.set_xlabel(xlabel)
-    _speed_ticks(ax)
     ax.set_ylabel("mesh order")
+    _speed_axis(ax, orders, x)
     return ax
 
 
@@ -1173,8 +1160,8 @@ def plot_dynamic_factor(sweep: pd.DataFrame, ax=None, directions=("up", "down", 
     """Dynamic factor (largest over static mesh force) against pinion speed (ω~ for
     dimensionless cases); where the ``shade`` sweep's teeth separate, and where they reach the
     back side, shaded. Returns the Axes."""
-    ax = _new_axes(ax)
-    x, xlabel = _speed(sweep)
+    ax = new_axes(ax)
+    x = _speed(sweep)
     s = sweep[sweep["direction"] == shade].sort_values(x)
     for column, color, label in (("separation_fraction", "tab:blue", "teeth separate"),
                                  ("back_contact_fraction", "tab:red", "back-side contact")):  # fmt: skip
@@ -1189,10 +1176,8 @@ def plot_dynamic_factor(sweep: pd.DataFrame, ax=None, directions=("up", "down", 
     nltv = sweep.loc[sweep["direction"] != "ltv", "dynamic_factor"].max()
     if np.isfinite(nltv) and sweep["dynamic_factor"].max() > 1.5 * nltv:
         ax.set_ylim(min(0.9, float(sweep["dynamic_factor"].min())), 1.25 * nltv)
-    ax.set_xlabel(xlabel)
-    _speed_ticks(ax)
     ax.set_ylabel("dynamic factor")
-    _mesh_hz_axis(ax, sweep)
+    _speed_axis(ax, sweep, x)
     return ax
 
 
@@ -1205,7 +1190,7 @@ def _study_panels(study_map: pd.DataFrame, varied: list[str], title: str, draw, 
     fig, axes = plt.subplots(nrows, ncols, figsize=(size[0] * ncols, size[1] * nrows), squeeze=False)
     for ax, (name, values, d) in zip(axes.flat, cases):
         draw(ax, name, d)
-        ax.set_title(case_label(values), fontsize=9)
+        ax.set_title(case_label(values, d, study_map), fontsize=9)
     for ax in list(axes.flat)[len(cases):]:
         ax.set_visible(False)
     legend = {}

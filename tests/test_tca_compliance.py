@@ -11,8 +11,10 @@ from gearpipe.tca.compliance import (
     ComplianceOptions,
     Material,
     face_coupling,
+    flattening,
     foundation_compliance,
     hertz_compliance,  # fmt: skip
+    hertz_half_width,
     tooth_compliance,
     tooth_section,
 )
@@ -98,18 +100,60 @@ def test_foundation_sensitivity_to_the_body():
             != tooth_compliance(SPUR, 0, s))  # fmt: skip
 
 
-def test_hertz_term_depends_on_load_as_the_weber_law():
-    # Reference: with b_H ∝ √q, the Weber–Banaschek flattening δ(q) = q c_H(q) has the exact
-    # derivative dδ/dq = c_H(q) − Σ (1 − ν_i²)/(π E_i); checked by central differences, and the
-    # secant compliance falls with load (the contact stiffens).
-    s = np.array([0.006, 0.01, 0.015])
-    q = 2e5
-    dq = q * 1e-5
-    delta = lambda load: load * hertz_compliance(SPUR, s, load)  # noqa: E731
-    slope = (delta(q + dq) - delta(q - dq)) / (2 * dq)
-    expected = hertz_compliance(SPUR, s, q) - 2 * (1 - 0.3**2) / (math.pi * 206e9)
-    np.testing.assert_allclose(slope, expected, rtol=1e-6)
-    assert np.all(hertz_compliance(SPUR, s, 4e5) < hertz_compliance(SPUR, s, 1e5))
+def _flattening_by_flamant(q, a, depth, mat):
+    """Independent route: the Hertz pressure p(x) = p0 √(1 − x²/a²) superposed from Flamant's
+    line-load solution (Johnson 1985, eq. 2.23) on the axis, σ_z(z) = −(2z³/π) ∫ p/(x² + z²)² dx,
+    σ_x(z) = −(2z/π) ∫ p x²/(x² + z²)² dx, both by adaptive quad, then the plane-strain
+    ε_z = [(1 − ν²) σ_z − ν(1 + ν) σ_x]/E integrated from the surface to ``depth``."""
+    nu, E = mat.poisson_ratio, mat.youngs_modulus
+    p0 = 2 * q / (math.pi * a)
+    p = lambda x: p0 * math.sqrt(max(1 - (x / a) ** 2, 0.0))  # noqa: E731
+
+    def strain(z):
+        if z == 0.0:  # at the surface: σ_x = σ_z = −p0
+            return -(1 - nu**2 - nu * (1 + nu)) * p0 / E
+        sz = -2 * z**3 / math.pi * 2 * quad(lambda x: p(x) / (x * x + z * z) ** 2, 0, a, epsabs=0, epsrel=1e-12)[0]
+        sx = -2 * z / math.pi * 2 * quad(lambda x: p(x) * x * x / (x * x + z * z) ** 2, 0, a, epsabs=0, epsrel=1e-12)[0]
+        return ((1 - nu**2) * sz - nu * (1 + nu) * sx) / E
+
+    return -quad(strain, 0, depth, epsabs=0, epsrel=1e-11, limit=200, points=[a])[0]
+
+
+@pytest.mark.parametrize("ratio", [0.2, 1.0, 3.0, 30.0])
+def test_flattening_is_the_half_space_integral_of_the_hertz_field(ratio):
+    # Reference: Flamant superposition of the Hertz pressure by quadrature (above), at depths
+    # from a fifth of the half-width (where the Weber–Banaschek form is negative) to 30 of it.
+    mat, q, a = Material(), 3e5, 2e-4
+    assert flattening(q, a, ratio * a, mat) == pytest.approx(_flattening_by_flamant(q, a, ratio * a, mat), rel=1e-7)
+
+
+def test_flattening_tends_to_the_weber_banaschek_form():
+    # Reference: Weber & Banaschek (1953), δ = 2q(1 − ν²)/(πE) [ln(2d/a) − ν/(2(1 − ν))], the
+    # d ≫ a asymptote; the exact integral differs from it by O((a/d)²).
+    mat, q, a = Material(youngs_modulus=2.1e11, poisson_ratio=0.28), 1e5, 1e-4
+    nu, E = mat.poisson_ratio, mat.youngs_modulus
+    for t, tol in ((100.0, 1e-4), (1e4, 1e-8)):
+        weber = 2 * q * (1 - nu**2) / (math.pi * E) * (math.log(2 * t) - nu / (2 * (1 - nu)))
+        assert flattening(q, a, t * a, mat) == pytest.approx(weber, rel=tol)
+
+
+def test_hertz_compliance_is_positive_and_stiffening_at_every_load():
+    # Reference: with b_H ∝ √q (Johnson §4.2) the secant compliance must stay positive and fall
+    # with load, and the flattening δ = q c_H must rise with load (a positive tangent stiffness),
+    # from 1 N/mm to line loads where b_H is tens of tooth thicknesses (the Weber–Banaschek
+    # form turned negative at b_H ≈ 1.6 h, which made the contact matrix indefinite).
+    s = np.array([0.006, 0.01, 0.015])[:, None]
+    q = np.logspace(3, 13, 400)[None, :]
+    c = hertz_compliance(SPUR, s, q)
+    h = tooth_section(SPUR, 0, s[:, 0]).half_thickness
+    assert hertz_half_width(SPUR, s, q)[:, -1].min() > 10 * h.max()
+    assert np.all(c > 0)
+    assert np.all(np.diff(c, axis=1) < 0)
+    assert np.all(np.diff(q * c, axis=1) > 0)
+    # b_H from Johnson's closed form for two cylinders of radii ρ1, ρ2 (normal section).
+    rho1, rho2 = 0.01, SPUR.line_of_action_length - 0.01
+    e_star = 206e9 / (2 * (1 - 0.3**2))
+    assert hertz_half_width(SPUR, 0.01, 2e5) == pytest.approx(math.sqrt(4 * 2e5 * rho1 * rho2 / (rho1 + rho2) / (math.pi * e_star)), rel=1e-12)
 
 
 def test_face_coupling_is_the_neumann_green_function():

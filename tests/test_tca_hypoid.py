@@ -118,6 +118,24 @@ def test_coast_flank_of_the_hypoid_condenses_with_the_same_pair(tmp_path):
     np.testing.assert_allclose(c["lambda_g"] / c["lambda_p"], 4.3, rtol=1e-9)
 
 
+def test_coast_flank_of_the_baseline_hypoid_solves_at_every_load():
+    # Regression of the indefinite contact matrix (the Weber–Banaschek term went negative for
+    # a sliver cell at the end of the path, whose first iterate carried a large line load):
+    # at the config's resolution the coast flank solves at all four loads, with loads ≥ 0 and
+    # the moments about the real pinion axis equal to the torque (Eq. 4), and stiffens with load.
+    k_mm = []
+    for torque in (125.0, 200.0, 500.0, 1000.0):
+        result = hypoid_contact(HYPOID, LoadCase(torque, "coast", BASELINE_EASE_OFF),
+                                solver=SolverOptions(roll_angles=64, face_cells=24))  # fmt: skip
+        cells = result.cells
+        assert (cells["f"] >= 0).all()
+        n, r = cells[["nx", "ny", "nz"]].to_numpy(), cells[["rx", "ry", "rz"]].to_numpy()
+        lp = np.einsum("ij,ij->i", n, np.cross([0.0, 0.0, 1.0], r))
+        np.testing.assert_allclose((cells["f"] * lp).groupby(cells["roll_angle"]).sum(), torque, rtol=1e-12)
+        k_mm.append(result.per_roll_angle["k_m"].mean())
+    assert np.all(np.diff(k_mm) > 0)
+
+
 def test_spiral_bevel_rotation_radius_at_the_mean_point():
     # Reference: for a spiral bevel pair at the pitch point the flank normal has the
     # tangential component cos α_n cos β_m, so λp = r_m1 cos α_n cos β_m and λg = r_m2 cos α_n

@@ -184,13 +184,48 @@ def foundation_compliance(geom: GearPairGeometry, member: int, load: ToothSectio
         coeff["L"] * ratio**2 + coeff["M"] * ratio + coeff["P"] * (1 + coeff["Q"] * tan_a**2))
 
 
+def flattening(line_load, half_width, depth, material: Material):
+    """Approach δ [m] of the contact centre and a point at ``depth`` below it, in one body under a
+    Hertzian line contact of ``line_load`` q [N/m] and half-width ``half_width`` a [m].
+
+    The strain ε_z on the axis of symmetry, integrated from the surface to the depth d, in plane
+    strain, with the exact subsurface stresses of the Hertz pressure (Johnson 1985, eq. 4.49:
+    σ_z = −p0 a/√(a² + z²), σ_x = −p0 [(a² + 2z²)/√(a² + z²) − 2z]/a, p0 = 2q/(π a)):
+
+        δ = 2q/(π E) · [(1 − ν²) asinh(t) − ν(1 + ν) t (√(1 + t²) − t)],   t = d/a.
+
+    For d ≫ a it is the Weber–Banaschek form 2q(1 − ν²)/(π E) [ln(2d/a) − ν/(2(1 − ν))] (the
+    second term tends to ν(1 + ν)/2); unlike that asymptote it is positive for every width: the
+    bracket is 0 at t = 0 and strictly increasing (its derivative is (1 + ν)/√(1 + t²) ·
+    [1 − 2ν + 2ν t (√(1 + t²) − t)] > 0), so δ/q falls with load and stays positive.
+    """
+    t = np.asarray(depth, dtype=float) / np.asarray(half_width, dtype=float)
+    nu = material.poisson_ratio
+    # t (√(1 + t²) − t) = t / (√(1 + t²) + t): no cancellation at large t.
+    bracket = (1 - nu**2) * np.arcsinh(t) - nu * (1 + nu) * t / (np.sqrt(1 + t * t) + t)
+    return 2 * np.asarray(line_load, dtype=float) / (math.pi * material.youngs_modulus) * bracket
+
+
+def hertz_half_width(geom: GearPairGeometry, s, line_load, options: ComplianceOptions = ComplianceOptions()):
+    """Hertz half-width b_H = √(4 q R / (π E*)) [m] of the line contact at roll length ``s``
+    from T1 (Johnson 1985, §4.2), R from the involute radii of curvature in the normal section,
+    ρ_i / cos β_b, and 1/E* = Σ (1 − ν_i²)/E_i."""
+    s = np.asarray(s, dtype=float)
+    cos_bb = math.cos(geom.base_helix_angle)
+    rho = [s / cos_bb, (geom.line_of_action_length - s) / cos_bb]
+    inv_e_star = sum((1 - options.material(i).poisson_ratio ** 2) / options.material(i).youngs_modulus for i in (0, 1))
+    r_eff = rho[0] * rho[1] / (rho[0] + rho[1])
+    return np.sqrt(4 * np.asarray(line_load, dtype=float) * r_eff * inv_e_star / math.pi)
+
+
 def hertz_compliance(geom: GearPairGeometry, s, line_load, options: ComplianceOptions = ComplianceOptions()):
     """Secant Hertzian compliance δ_H/q of the line contact at roll length ``s`` from T1 [m²/N].
 
-    Weber–Banaschek flattening of each body down to its tooth centreline,
-    δ_i = 2q(1 − ν_i²)/(π E_i) [ln(2 h_i / b_H) − ν_i / (2(1 − ν_i))], with the Hertz
-    half-width b_H = sqrt(4 q R / (π E*)) (Johnson 1985, §4.2) from the radii of curvature of
-    the involutes in the normal section, ρ_i / cos β_b. It depends on the load through ln b_H.
+    Each body flattens down to its tooth centreline (depth h_i, the half tooth thickness at the
+    contact) by :func:`flattening`, the exact half-space integral of the Hertz field, which is
+    the Weber–Banaschek form δ_i = 2q(1 − ν_i²)/(π E_i) [ln(2 h_i / b_H) − ν_i / (2(1 − ν_i))]
+    while b_H ≪ h_i and stays positive where that form would not (b_H ≳ 1.6 h_i). It depends on
+    the load through b_H (:func:`hertz_half_width`).
 
     Parameters
     ----------
@@ -201,18 +236,11 @@ def hertz_compliance(geom: GearPairGeometry, s, line_load, options: ComplianceOp
     """
     s = np.asarray(s, dtype=float)
     q = np.asarray(line_load, dtype=float)
-    cos_bb = math.cos(geom.base_helix_angle)
+    b_h = hertz_half_width(geom, s, q, options)
     rolls = (s, geom.line_of_action_length - s)
-    radii = [r / cos_bb for r in rolls]
-    inv_e_star = sum((1 - options.material(i).poisson_ratio ** 2) / options.material(i).youngs_modulus for i in (0, 1))
-    r_eff = radii[0] * radii[1] / (radii[0] + radii[1])
-    b_h = np.sqrt(4 * q * r_eff * inv_e_star / math.pi)
     out = np.zeros(np.broadcast(s, q).shape)
     for i in (0, 1):
-        mat = options.material(i)
-        h = tooth_section(geom, i, rolls[i]).half_thickness
-        out = out + 2 * (1 - mat.poisson_ratio**2) / (math.pi * mat.youngs_modulus) * (
-            np.log(2 * h / b_h) - mat.poisson_ratio / (2 * (1 - mat.poisson_ratio)))
+        out = out + flattening(1.0, b_h, tooth_section(geom, i, rolls[i]).half_thickness, options.material(i))
     return out
 
 

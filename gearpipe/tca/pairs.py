@@ -101,7 +101,7 @@ class TcaGearPair:
             raise GearpipeError(f"{self.name}: {exc}") from None
         except np.linalg.LinAlgError as exc:
             raise GearpipeError(f"{self.name}: the contact problem has no solution: its compliance matrix is not "
-                                f"positive definite ({exc}; docs/tca.md §2, the Hertz term at large line loads)") from None
+                                f"positive definite ({exc}; docs/tca.md §2)") from None
         except (TypeError, ValueError) as exc:
             raise GearpipeError(f"{self.name}: bad gear data ({exc})") from None
 

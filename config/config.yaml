@@ -77,40 +77,42 @@ studies:
       coast.km: [1.0, 1.5]
       coast.ea_1: [0.5, 0.25]
 
-  # ---- exact mesh model from contact analysis (docs/model.md §4) -------------------------
+  # ---- exact mesh model from contact analysis (docs/model.md §4, docs/tca.md) --------------
+  # The load cases are the baseline hypoid pair by geometry (exact.gear_pairs below): gearpipe's
+  # own TCA computes the drive and coast tables of each, condense makes the two-flank mesh.
   exact_mesh_vs_harmonic:
     title: Exact vs fundamental-harmonic mesh model
     model: exact
     vary:
       load_case: [T125, T500]
       mesh: [exact, harmonic_1]     # harmonic_1: first Fourier harmonic of the same data
-    solver: {on_divergence: mark}   # k~ varies strongly in the sample data (see exact_mesh_damping)
+    solver: {on_divergence: mark}   # frequencies where the linear part is parametrically unstable are marked
   exact_mean_load:
     title: Mean load, exact mesh model
     model: exact
     continuation: true
     vary:
       load_case: [T125, T200, T500, T1000]
-    solver: {on_divergence: mark}   # parametric instability near ω~ = 1 and 2 (see exact_mesh_damping)
+    solver: {on_divergence: mark}
   exact_mesh_damping:
     title: Mesh damping ratio, exact mesh model at 125 N m
     model: exact
     vary:
       load_case: [T125]
-      # Mesh damping ratio ζ, as exact.gear_pair.damping_ratio (so ζ = 0.03 is the T125 case of
-      # exact_mean_load); the tables show both ζ and ξ = ζ/(1+η) of Eq. (6a).
+      # Mesh damping ratio ζ, as exact.gear_pairs.baseline_hypoid.damping_ratio (so ζ = 0.03 is
+      # the T125 case of exact_mean_load); the tables show both ζ and ξ = ζ/(1+η) of Eq. (6a).
       damping_ratio: [0.01, 0.03, 0.06, 0.12]
-    # The sample data's k~ varies by ±37 % at 125 N m (±29 % at 1000 N m), more than in the
-    # source's TCA data: the model is then parametrically unstable near ω~ = 2 and, at low
-    # damping, ω~ = 1, so such frequencies are recorded as unbounded.
     solver: {on_divergence: mark}
-  tca_mean_load:
-    title: Mean load, exact mesh model from gearpipe's TCA
+  exact_flank_asymmetry:
+    title: Symmetric vs asymmetric flanks, exact mesh model at 125 N m
     model: exact
     vary:
-      # the baseline hypoid pair by geometry (exact.gear_pairs), its tables from gearpipe's own TCA
-      load_case: [TCA125, TCA200, TCA500, TCA1000]
-    solver: {on_divergence: mark}   # frequencies where the linear part is parametrically unstable are marked
+      # T125sym: the drive flank's mesh on both sides (Eq. 7); T125: back-side contact on the
+      # coast flank's own TCA table (docs/tca.md §7), at the damping study's lightest and
+      # default damping
+      load_case: [T125sym, T125]
+      damping_ratio: [0.01, 0.03]
+    solver: {on_divergence: mark}
 
 details:
   light_load_time_histories:     # the Tp~ = 0.2 time histories, increasing sweep
@@ -125,9 +127,15 @@ details:
     study: exact_mesh_damping
     omega: [1.8625]
 
-# Gear pair and load cases of the exact-model studies. The shipped tables come from gearpipe's
-# own simplified contact model of the baseline hypoid pair (gearpipe sample-data), not from
-# a TCA program; replace them with your TCA output.
+# Gear pairs and load cases of the exact-model studies. Two ways in (docs/tca.md, "Two paths"):
+#  * tables of your own TCA program: exact.gear_pair (the pair that condenses them) and
+#    exact.load_cases, e.g. T125: data/hypoid/T125_drive.csv, or
+#    T125: {drive: data/hypoid/T125_drive.csv, coast: data/hypoid/T125_coast.csv};
+#  * a gear pair by geometry (exact.gear_pairs) with exact.tca_load_cases: gearpipe's own TCA
+#    writes its contact tables (results/exact/tca/NAME_drive.parquet, NAME_coast.parquet)
+#    upstream of condense. Load-case names share one namespace.
+# The default studies take the second way; the shipped tables in data/ are the same TCA's
+# output (gearpipe sample-data) and show the format of the first.
 exact:
   gear_pair:
     pinion_teeth: 10
@@ -138,15 +146,7 @@ exact:
     damping_ratio: 0.03            # mesh damping ratio ζ (exact-model studies run at ξ = ζ/(1+η))
     pinion_axis: {point: [0.0, 0.0, 0.0], direction: [0.0, 0.0, 1.0]}
     gear_axis: {point: [0.0318, 0.0, 0.16798635534354062], direction: [0.0, 1.0, 0.0]}
-  load_cases:
-    T125: data/hypoid/T125.csv
-    T200: data/hypoid/T200.csv
-    T500: data/hypoid/T500.csv
-    T1000: data/hypoid/T1000.csv
 
-  # Gear pairs declared by geometry: gearpipe's own loaded TCA (docs/tca.md) writes their
-  # contact tables (results/exact/tca/NAME_drive.parquet; NAME_coast.parquet on request)
-  # upstream of condense. Load-case names share one namespace with load_cases above.
   gear_pairs:
     baseline_hypoid:             # the baseline hypoid pair by geometry (docs/tca.md §6)
       type: hypoid
@@ -171,9 +171,11 @@ exact:
       gear_inertia: 0.05           # kg m²
       backlash: 2.0e-5             # m
       damping_ratio: 0.03
-      resolution: {roll_angles: 64, face_cells: 24}   # about 1 s per table
+      resolution: {roll_angles: 64, face_cells: 24}   # about 0.4 s per table
   tca_load_cases:
-    TCA125: {gear_pair: baseline_hypoid, pinion_torque: 125.0}
-    TCA200: {gear_pair: baseline_hypoid, pinion_torque: 200.0}
-    TCA500: {gear_pair: baseline_hypoid, pinion_torque: 500.0}
-    TCA1000: {gear_pair: baseline_hypoid, pinion_torque: 1000.0}
+    T125: {gear_pair: baseline_hypoid, pinion_torque: 125.0}
+    T200: {gear_pair: baseline_hypoid, pinion_torque: 200.0}
+    T500: {gear_pair: baseline_hypoid, pinion_torque: 500.0}
+    T1000: {gear_pair: baseline_hypoid, pinion_torque: 1000.0}
+    # the same tables, with the drive flank's mesh on both sides (symmetric flanks)
+    T125sym: {gear_pair: baseline_hypoid, pinion_torque: 125.0, coast: false}

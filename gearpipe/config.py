@@ -553,7 +553,7 @@ def _tca_section(exact: Mapping, source: str) -> tuple[dict[str, TcaGearPair], d
             raise _fail(source, f"{where}.gear_pair", f"no gear pair {c['gear_pair']!r} under exact.gear_pairs")
         if not c["pinion_torque"] > 0:
             raise _fail(source, f"{where}.pinion_torque", f"{c['pinion_torque']:g} N m is not positive")
-        cases[name] = TcaLoadCase(name, c["gear_pair"], float(c["pinion_torque"]))
+        cases[name] = TcaLoadCase(name, c["gear_pair"], float(c["pinion_torque"]), bool(c.get("coast", True)))
     return pairs, cases
 
 

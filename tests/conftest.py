@@ -23,9 +23,15 @@ def baseline():
     return case()
 
 
+#: The hypoid tables gearpipe shipped before its own TCA (tests/data/README.md): the states,
+#: multipliers and accuracy figures the tests pin were computed on them.
+POWERLAW_TABLES = "tests/data/hypoid_powerlaw"
+
+
 def exact_case(load_case: str, xi: float | None = None):
-    """Exact (spline) mesh model and Eq. (6) groups of a shipped sample load case, condensed as
-    ``gearpipe condense`` does; ``xi`` replaces the load case's damping parameter."""
+    """Exact (spline) mesh model and Eq. (6) groups of a load case of the old power-law hypoid
+    tables (``POWERLAW_TABLES``), condensed with ``exact.gear_pair`` as ``gearpipe condense``
+    does; ``xi`` replaces the load case's damping parameter."""
     from pathlib import Path
 
     import yaml
@@ -37,7 +43,7 @@ def exact_case(load_case: str, xi: float | None = None):
     root = Path(__file__).resolve().parents[1]
     cfg = yaml.safe_load((root / "config" / "config.yaml").read_text())["exact"]
     pair = GearPair.from_config(cfg["gear_pair"])
-    cells = read_contact_table(root / cfg["load_cases"][load_case], pair)
+    cells = read_contact_table(root / POWERLAW_TABLES / f"{load_case}.csv", pair)
     condensed = condense(cells, pair)
     groups = mesh_groups(condensed, pair, float(cells["pinion_torque"].iloc[0]))
     mesh = InterpolatedMeshModel(*(condensed[c].to_numpy() for c in ("theta", "lambda_p_t", "lambda_g_t", "k_t", "e_t")))

@@ -6,7 +6,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from conftest import case
+from conftest import POWERLAW_TABLES, case
 
 from gearpipe._kernels import (
     LYAPUNOV_BLOCKS,
@@ -31,9 +31,11 @@ NONE = np.empty(0)
 
 
 def exact_case(study, name):
-    """Mesh model, Eq. (6) groups and spec of a shipped exact-model case, built as the workflow does."""
+    """Mesh model, Eq. (6) groups and spec of a default exact-model case, built as the workflow
+    does, on the old power-law hypoid tables (conftest.POWERLAW_TABLES) that the pinned states
+    come from."""
     spec = CONFIG.case(study, name)
-    cells = read_contact_table(ROOT / CONFIG.load_cases[spec.parameters["load_case"]], CONFIG.gear_pair)
+    cells = read_contact_table(ROOT / POWERLAW_TABLES / f"{spec.parameters['load_case']}.csv", CONFIG.gear_pair)
     condensed = condense(cells, CONFIG.gear_pair)
     groups = mesh_groups(condensed, CONFIG.gear_pair, cells["pinion_torque"].iloc[0]).to_dict()
     return spec.mesh_model(condensed), spec.pair(groups), spec

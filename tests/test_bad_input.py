@@ -139,9 +139,10 @@ def test_exact_study_harmonic_truncation_beyond_the_table_is_refused(tmp_path):
 def test_missing_load_case_fails_whatever_is_in_results(tmp_path):
     c = small_config()
     c["exact"]["load_cases"] = {"T125": "data/T125.csv"}
+    del c["exact"]["tca_load_cases"]  # the same name, computed by gearpipe's TCA
     work = workdir(tmp_path, c)
     (work / "data").mkdir()
-    shutil.copy(ROOT / "data" / "hypoid" / "T125.csv", work / "data")
+    shutil.copy(ROOT / "data" / "hypoid" / "T125_drive.csv", work / "data" / "T125.csv")
     target = "results/exact/condensed/T125.parquet"
     assert snakemake(work, "--cores", "1", target).returncode == 0
     (work / "data" / "T125.csv").unlink()

@@ -9,7 +9,7 @@ import numpy as np
 import pandas as pd
 import pytest
 import yaml
-from conftest import BASELINE, case
+from conftest import BASELINE, POWERLAW_TABLES, case
 
 from gearpipe._kernels import run_periods
 from gearpipe.config import check_schema, load_config, parse_config
@@ -125,7 +125,7 @@ def reversed_load(cells, deflection=1.0):
 @pytest.fixture(scope="module")
 def t125():
     config = load_config(ROOT / "config" / "config.yaml")
-    cells = read_contact_table(ROOT / config.load_cases["T125"], config.gear_pair)
+    cells = read_contact_table(ROOT / POWERLAW_TABLES / "T125.csv", config.gear_pair)
     return config, cells, condense(cells, config.gear_pair)
 
 
@@ -170,13 +170,14 @@ def test_config_names_a_coast_table_per_load_case_and_the_cli_condenses_it(tmp_p
     config, cells, drive = t125
     reversed_load(cells, 0.8).to_csv(tmp_path / "T125_coast.csv", index=False)
     cfg = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
-    cfg["exact"]["load_cases"] = {"T125": {"drive": str(ROOT / config.load_cases["T125"]),
-                                           "coast": str(tmp_path / "T125_coast.csv")}, "T200": "data/hypoid/T200.csv"}  # fmt: skip
+    cfg["exact"]["load_cases"] = {"T125": {"drive": str(ROOT / POWERLAW_TABLES / "T125.csv"),
+                                           "coast": str(tmp_path / "T125_coast.csv")}, "T200": "data/hypoid/T200_drive.csv"}  # fmt: skip
+    del cfg["exact"]["tca_load_cases"]  # the same names, computed by gearpipe's TCA
     cfg["studies"] = {"s": {"model": "exact", "vary": {"load_case": ["T125", "T200"]}}}
     cfg["details"] = {}
     check_schema(cfg)
     wf = parse_config(cfg)
-    assert wf.load_cases["T200"] == "data/hypoid/T200.csv" and "T200" not in wf.coast_tables
+    assert wf.load_cases["T200"] == "data/hypoid/T200_drive.csv" and "T200" not in wf.coast_tables
     assert wf.coast_tables["T125"] == str(tmp_path / "T125_coast.csv")
     pair = json.dumps(cfg["exact"]["gear_pair"])
     out = tmp_path / "T125.parquet"

@@ -91,7 +91,7 @@ def test_default_config_has_the_six_harmonic_the_flank_and_four_exact_studies():
     assert sizes == {"mean_load": 6, "mesh_damping": 10, "stiffness_variation": 8, "rotation_radius_variation": 8,
                      "kinematic_te_variation": 8, "system_parameter": 10, "flank_asymmetry": 4,
                      "exact_mesh_vs_harmonic": 4, "exact_mean_load": 4, "exact_mesh_damping": 4,
-                     "tca_mean_load": 4}  # fmt: skip
+                     "exact_flank_asymmetry": 4}  # fmt: skip
     rr = wf.studies["rotation_radius_variation"].cases
     assert all(c.parameters["lga_1"] == c.parameters["lpa_1"] for c in rr)
 
@@ -173,7 +173,7 @@ def test_exact_studies_share_one_damping_convention():
     from gearpipe.tca.contact import read_contact_table
 
     wf = load_config(ROOT / "config" / "config.yaml")
-    cells = read_contact_table(ROOT / wf.load_cases["T125"], wf.gear_pair)
+    cells = read_contact_table(ROOT / "data" / "hypoid" / "T125_drive.csv", wf.gear_pair)
     groups = mesh_groups(condense(cells, wf.gear_pair), wf.gear_pair, 125.0).to_dict()
     assert groups["xi"] == pytest.approx(groups["damping_ratio"] / (1 + groups["eta"]), rel=1e-14)
     mean_load = wf.case("exact_mean_load", "load_case-T125").pair(groups)

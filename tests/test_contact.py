@@ -23,12 +23,14 @@ CONFIG = load_config(ROOT / "config" / "config.yaml")
 
 @pytest.fixture(scope="module")
 def hypoid():
-    """Condensed tables and groups of the shipped hypoid load cases, read as the workflow does."""
+    """Condensed tables and groups of the shipped hypoid tables (gearpipe's TCA), by load and
+    flank, read with the config's exact.gear_pair as a table of one's own TCA program is."""
     out = {}
-    for name, path in CONFIG.load_cases.items():
-        cells = read_contact_table(ROOT / path, CONFIG.gear_pair)
-        c = condense(cells, CONFIG.gear_pair)
-        out[name] = (c, mesh_groups(c, CONFIG.gear_pair, cells["pinion_torque"].iloc[0]))
+    for torque in sd.HYPOID_TORQUES:
+        for flank in ("drive", "coast"):
+            cells = read_contact_table(ROOT / "data" / "hypoid" / f"T{torque:g}_{flank}.csv", CONFIG.gear_pair)
+            c = condense(cells, CONFIG.gear_pair)
+            out[f"T{torque:g}", flank] = (c, mesh_groups(c, CONFIG.gear_pair, cells["pinion_torque"].iloc[0]))
     return out
 
 
@@ -58,29 +60,28 @@ def test_helical_rotation_radius_is_the_base_radius_times_cos_base_helix():
     assert np.ptp(c["k_t"]) < 0.5  # overlapping contact lines smooth the stiffness
 
 
-def test_hypoid_sample_data_shows_the_trends_of_model_section_4(hypoid):
+def test_shipped_hypoid_tables_show_the_trends_of_model_section_4(hypoid):
     names = ["T125", "T200", "T500", "T1000"]
-    groups = [hypoid[n][1] for n in names]
-    # Conjugate action: λgm/λpm = N_g/N_p.
-    for g in groups:
-        assert g.lambda_gm / g.lambda_pm == pytest.approx(43 / 10, rel=0.01)
-    k_mm = [g.k_mm for g in groups]
-    assert np.all(np.diff(k_mm) > 0)
-    for col in ("lambda_p_t", "lambda_g_t", "k_t"):
-        ptp = [np.ptp(hypoid[n][0][col]) for n in names]
-        assert np.all(np.diff(ptp) < 0), (col, ptp)
-    e = [hypoid[n][0]["e_t"].to_numpy() for n in names]
-    for other in e[1:]:
-        np.testing.assert_allclose(other, e[0], rtol=1e-12)
-    np.testing.assert_allclose([g.Tp for g in groups], [0.65, 0.98, 2.01, 3.28], rtol=0.25)
+    for flank in ("drive", "coast"):
+        groups = [hypoid[n, flank][1] for n in names]
+        # Conjugate action: λgm/λpm = N_g/N_p (Eq. 4).
+        for g in groups:
+            assert g.lambda_gm / g.lambda_pm == pytest.approx(43 / 10, rel=1e-9)
+        # Wang, Lim & Li (2007), trends of TCA data: k_mm grows with load (the Hertz contact
+        # stiffens and the pattern spreads) and k~ varies less.
+        assert np.all(np.diff([g.k_mm for g in groups]) > 0)
+        ptp = [np.ptp(hypoid[n, flank][0]["k_t"]) for n in names]
+        assert np.all(np.diff(ptp) < 0), (flank, ptp)
+        # The unloaded TE comes from the ease-off alone: the same at every load.
+        for n in names[1:]:
+            np.testing.assert_allclose(hypoid[n, flank][0]["e"], hypoid["T125", flank][0]["e"], rtol=1e-12)
     # Audit columns: in the shipped frame (axes along z and y) the Eq. (23) mesh point matches the
     # moments about z and y, so λ at that point equals the moments about both axes.
     for c, _ in hypoid.values():
         loa, mesh = c[["loa_x", "loa_y", "loa_z"]].to_numpy(), c[["mesh_x", "mesh_y", "mesh_z"]].to_numpy()
         np.testing.assert_allclose(lambda_p(loa, mesh, CONFIG.gear_pair), c["lambda_p"], rtol=1e-9)
         np.testing.assert_allclose(lambda_g(loa, mesh, CONFIG.gear_pair), c["lambda_g"], rtol=1e-9)
-        assert c["n_loaded"].max() >= 2 * 9  # several tooth pairs in contact
-    assert hypoid["T1000"][0]["n_loaded"].min() >= 2 * 9
+    assert (hypoid["T1000", "drive"][0]["n_loaded"] > hypoid["T125", "drive"][0]["n_loaded"]).mean() > 0.5
 
 
 def rigid_motion(cells, pair, rotation, shift):
@@ -99,7 +100,7 @@ MOTIONS = [(np.array([[1.0, 0, 0], [0, 0, -1], [0, 1, 0]]), np.zeros(3))] + [
     (Rotation.random(random_state=seed).as_matrix(), np.random.default_rng(seed).normal(0, 0.5, 3)) for seed in range(4)]
 
 
-@pytest.mark.parametrize("table", ["hypoid/T1000.csv", "involute/helical.csv"])
+@pytest.mark.parametrize("table", ["hypoid/T1000_drive.csv", "hypoid/T1000_coast.csv", "involute/helical.csv"])
 def test_condensation_is_invariant_under_rigid_motions_of_the_input(table):
     # Reference: geometry. λp, λg, k_m and e are moments and lengths relative to the axes, so a
     # rotation and translation of the cells together with the axes must not change them.
@@ -127,14 +128,35 @@ def test_condensation_is_invariant_under_rigid_motions_of_the_input(table):
 
 
 def test_config_gear_pair_is_the_sample_models_pair():
+    # The shipped tables are the TCA of the config's baseline hypoid entry, which condenses with
+    # exact.gear_pair: the same pair three ways.
     assert CONFIG.gear_pair == sd.HYPOID_PAIR
+    import yaml
+
+    entry = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())["exact"]["gear_pairs"]["baseline_hypoid"]
+    assert entry == sd.BASELINE_HYPOID
+    assert CONFIG.gear_pairs["baseline_hypoid"].contact_pair() == CONFIG.gear_pair
+
+
+def test_shipped_tables_come_from_the_tca_and_record_their_flank():
+    # Reference: a fresh TCA of the config's entry at 200 N m (coast) and of the involute spur
+    # sample, on this machine, against the shipped numbers (tolerance: other CPUs, see below).
+    for entry, torque, flank, rel in ((sd.BASELINE_HYPOID, 200.0, "coast", "hypoid/T200_coast.csv"),
+                                      (sd.INVOLUTE_SAMPLES["spur"], sd.INVOLUTE_TORQUE, "drive", "involute/spur.csv")):  # fmt: skip
+        from gearpipe.tca.pairs import TcaGearPair
+
+        fresh = TcaGearPair.from_mapping(entry).run(torque, flank).to_pandas()
+        shipped = pd.read_csv(ROOT / "data" / rel)
+        assert set(shipped["flank"]) == {flank}
+        for col in ("f", "e_loaded", "rx", "nx"):
+            np.testing.assert_allclose(shipped[col], fresh[col], rtol=SAMPLE_RTOL, atol=SAMPLE_RTOL * np.abs(fresh[col]).max())
 
 
 #: Shipped sample tables against a regeneration on another CPU: vectorised transcendental
-#: functions round differently per instruction set (AVX2 vs AVX-512), and the root finders
-#: (stiffness calibration, torque equilibrium) carry that to ~1e-14 relative; 1e-10 of each
-#: column's largest magnitude is far above that and far below anything the condensation sees.
-SAMPLE_RTOL = 1e-10
+#: functions round differently per instruction set (AVX2 vs AVX-512), and the LTCA's iterations
+#: (NNLS, the Hertz fixed point converged to 1e-10 of the largest load) carry that on; 1e-8 of
+#: each column's largest magnitude is above that and far below anything the condensation sees.
+SAMPLE_RTOL = 1e-8
 
 
 def test_sample_data_regenerates_identically_here_and_within_tolerance_of_the_shipped_files(tmp_path):
@@ -151,7 +173,8 @@ def test_sample_data_regenerates_identically_here_and_within_tolerance_of_the_sh
         new, old = pd.read_csv(tmp_path / "cli" / rel), pd.read_csv(ROOT / "data" / rel)
         assert list(new.columns) == list(old.columns) and new.shape == old.shape, rel
         assert (new["cell"] == old["cell"]).all(), rel
-        for col in new.columns.drop("cell"):
+        assert (new["flank"] == old["flank"]).all(), rel
+        for col in new.columns.drop(["cell", "flank"]):
             scale = np.abs(old[col]).max()
             np.testing.assert_allclose(new[col], old[col], rtol=SAMPLE_RTOL, atol=SAMPLE_RTOL * scale, err_msg=f"{rel} {col}")
 

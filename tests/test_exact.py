@@ -8,7 +8,7 @@ import numpy as np
 import pandas as pd
 import pytest
 import yaml
-from conftest import BASELINE, case, workflow_copy
+from conftest import BASELINE, POWERLAW_TABLES, case, workflow_copy
 
 from gearpipe.mesh import HarmonicMeshModel, InterpolatedMeshModel, harmonic_truncation
 from gearpipe.options import FrequencyGrid, SolverOptions
@@ -80,7 +80,9 @@ def test_exact_workflow_tables_carry_physical_units(tmp_path):
     cfg["studies"] = {"exact_mean_load": {"model": "exact", "vary": {"load_case": ["T125", "T1000"]},
                                           "solver": {"on_divergence": "mark"}, "continuation": True}}  # fmt: skip
     cfg["details"] = {"loads": {"study": "exact_mean_load", "omega": [1.95]}}
-    cfg["exact"]["load_cases"] = {k: str(ROOT / v) for k, v in cfg["exact"]["load_cases"].items() if k in ("T125", "T1000")}
+    # Tables of one's own TCA program (here the old power-law ones) in place of gearpipe's TCA.
+    cfg["exact"]["load_cases"] = {k: str(ROOT / POWERLAW_TABLES / f"{k}.csv") for k in ("T125", "T1000")}
+    del cfg["exact"]["tca_load_cases"]
     workflow_copy(tmp_path, cfg)
     r = subprocess.run([sys.executable, "-m", "snakemake", "--cores", "2", "--quiet"], cwd=tmp_path, capture_output=True, text=True)
     assert r.returncode == 0, r.stderr[-3000:]
@@ -129,7 +131,7 @@ def test_mesh_phase_is_pinion_teeth_times_roll_angle_wherever_the_table_starts()
     from gearpipe.tca.contact import read_contact_table
 
     wf = load_config(ROOT / "config" / "config.yaml")
-    cells = read_contact_table(ROOT / "data" / "hypoid" / "T500.csv", wf.gear_pair)
+    cells = read_contact_table(ROOT / "data" / "hypoid" / "T500_drive.csv", wf.gear_pair)
     angles = np.sort(cells["roll_angle"].unique())
     later = cells.assign(roll_angle=np.where(cells["roll_angle"] < angles[5], cells["roll_angle"] + wf.gear_pair.mesh_cycle,
                                              cells["roll_angle"]))  # fmt: skip

@@ -37,13 +37,14 @@ def project(path: Path, table: str, title: str, *targets: str) -> Path:
     }  # fmt: skip
     cfg["details"] = {"one": {"study": "exact", "omega": [1.95, 2.0]}}
     cfg["exact"]["load_cases"] = {"T125": table}  # relative: to the project (working) directory
+    del cfg["exact"]["tca_load_cases"]  # the same name, computed by gearpipe's TCA
     path.mkdir(parents=True)
     shutil.copy(ROOT / "Snakefile", path)
     shutil.copytree(ROOT / "workflow", path / "workflow")
     (path / "config").mkdir()
     (path / "config" / "config.yaml").write_text(yaml.safe_dump(cfg, allow_unicode=True), encoding="utf-8")
     (path / table).parent.mkdir(parents=True, exist_ok=True)
-    shutil.copy(ROOT / "data" / "hypoid" / "T125.csv", path / table)
+    shutil.copy(ROOT / "data" / "hypoid" / "T125_drive.csv", path / table)
     r = subprocess.run([sys.executable, "-m", "snakemake", "--cores", "2", *targets, "--quiet"], cwd=path,
                        capture_output=True, text=True)  # fmt: skip
     assert r.returncode == 0, r.stderr[-3000:]

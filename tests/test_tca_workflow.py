@@ -20,7 +20,7 @@ from gearpipe.tables import read_metadata
 from gearpipe.tca import GearPairGeometry, tca
 from gearpipe.tca.condense import condense
 from gearpipe.tca.contact import read_contact_table
-from gearpipe.tca.pairs import TcaGearPair
+from gearpipe.tca.pairs import TcaGearPair, table_owner
 
 ROOT = Path(__file__).resolve().parents[1]
 DEFAULT = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
@@ -101,7 +101,7 @@ def config_with(**exact_changes):
     """The default config with entries added under exact.gear_pairs / exact.tca_load_cases."""
     c = copy.deepcopy(DEFAULT)
     for key, entries in exact_changes.items():
-        c["exact"][key].update(entries)
+        c["exact"].setdefault(key, {}).update(entries)
     return c
 
 
@@ -126,10 +126,11 @@ def test_config_rejects_bad_gear_pairs_naming_the_key(tmp_path, entry, message):
 def test_config_rejects_bad_tca_load_cases(tmp_path):
     path = tmp_path / "c.yaml"
     for cases, message in (({"X": {"gear_pair": "q", "pinion_torque": 1.0}}, r"tca_load_cases\.X\.gear_pair: no gear pair 'q'"),
-                           ({"T125": {"gear_pair": "p", "pinion_torque": 1.0}}, r"tca_load_cases\.T125: also a name under"),
+                           ({"U1": {"gear_pair": "p", "pinion_torque": 1.0}}, r"tca_load_cases\.U1: also a name under"),
                            ({"X": {"gear_pair": "p", "pinion_torque": 0}}, r"tca_load_cases\.X\.pinion_torque: 0 is less"),
                            ({"X": {"gear_pair": "p"}}, r"tca_load_cases\.X: 'pinion_torque' is a required")):  # fmt: skip
-        path.write_text(yaml.safe_dump(config_with(gear_pairs={"p": SPUR}, tca_load_cases=cases)))
+        path.write_text(yaml.safe_dump(config_with(gear_pairs={"p": SPUR}, tca_load_cases=cases,
+                                                   load_cases={"U1": "data/hypoid/T125_drive.csv"})))  # fmt: skip
         with pytest.raises(GearpipeError, match=message):
             load_config(path)
 
@@ -143,9 +144,13 @@ def test_default_config_declares_the_baseline_hypoid_by_geometry():
     assert hyp.offset == pytest.approx(0.0318, rel=1e-12)
     assert (hyp.mean_radius(0), hyp.mean_radius(1)) == pytest.approx((0.048, 0.168), rel=1e-12)
     assert pair.contact_pair() == wf.gear_pair
-    assert {n: c.pinion_torque for n, c in wf.tca_load_cases.items()} == {
-        "TCA125": 125.0, "TCA200": 200.0, "TCA500": 500.0, "TCA1000": 1000.0}
-    assert [c.parameters["load_case"] for c in wf.studies["tca_mean_load"].cases] == list(wf.tca_load_cases)
+    assert {n: (c.pinion_torque, c.coast) for n, c in wf.tca_load_cases.items()} == {
+        "T125": (125.0, True), "T200": (200.0, True), "T500": (500.0, True), "T1000": (1000.0, True),
+        "T125sym": (125.0, False)}  # fmt: skip
+    assert [c.parameters["load_case"] for c in wf.studies["exact_mean_load"].cases] == ["T125", "T200", "T500", "T1000"]
+    # The symmetric variant shares the tables of its load (one TCA run per gear pair and torque).
+    assert [table_owner(wf.tca_load_cases, n) for n in wf.tca_load_cases] == ["T125", "T200", "T500", "T1000", "T125"]
+    assert not wf.load_cases  # the default studies go from geometry
 
 
 TINY = {
@@ -166,7 +171,7 @@ def test_tiny_workflow_goes_from_geometry_to_sweeps(tmp_path):
     assert r.returncode == 0, r.stderr[-3000:]
     res = tmp_path / "results"
     assert sorted(p.name for p in (res / "exact" / "tca").iterdir()) == [
-        "S150_drive.parquet", "spur_contact_pattern.png", "spur_mesh_parameters.png"]
+        "S150_coast.parquet", "S150_drive.parquet", "spur_contact_pattern.png", "spur_mesh_parameters.png"]
     sweep = pd.read_parquet(res / "tca_load" / "sweeps" / "load_case-S150.parquet")
     assert sorted(sweep["omega"].unique()) == pytest.approx([1.9, 1.95, 2.0])
     assert (res / "tca_load" / "frequency_response.png").is_file() and (res / "logs" / "tca" / "S150_drive.log").is_file()
@@ -175,16 +180,15 @@ def test_tiny_workflow_goes_from_geometry_to_sweeps(tmp_path):
     assert main(["tca", "--config", str(tmp_path / "config" / "config.yaml"), "--load-case", "S150",
                  "--out", str(mine / "S150.parquet")]) == 0  # fmt: skip
     pair_json = json.dumps(asdict(TcaGearPair.from_mapping(SPUR).contact_pair()))
-    assert main(["condense", str(mine / "S150.parquet"), "--pair", pair_json, "--name", "S150",
+    assert main(["tca", "--config", str(tmp_path / "config" / "config.yaml"), "--load-case", "S150", "--flank", "coast",
+                 "--out", str(mine / "S150_coast.parquet")]) == 0  # fmt: skip
+    assert main(["condense", str(mine / "S150.parquet"), "--coast", str(mine / "S150_coast.parquet"), "--pair", pair_json, "--name", "S150",
                  "--out", str(mine / "c.parquet"), "--groups", str(mine / "g.parquet")]) == 0  # fmt: skip
     pd.testing.assert_frame_equal(pd.read_parquet(res / "exact" / "condensed" / "S150.parquet"), pd.read_parquet(mine / "c.parquet"))
     pd.testing.assert_frame_equal(pd.read_parquet(res / "exact" / "condensed" / "S150_groups.parquet"),
                                   pd.read_parquet(mine / "g.parquet"))  # fmt: skip
-    # The coast flank is a target of its own.
-    r = subprocess.run([sys.executable, "-m", "snakemake", "results/exact/tca/S150_coast.parquet", "--cores", "1", "--quiet"],
-                       cwd=tmp_path, capture_output=True, text=True)  # fmt: skip
-    assert r.returncode == 0, r.stderr[-3000:]
     assert set(pd.read_parquet(res / "exact" / "tca" / "S150_coast.parquet")["flank"]) == {"coast"}
+    assert "coast_k_t" in pd.read_parquet(res / "exact" / "condensed" / "S150.parquet")
 
 
 def test_contact_pattern_figure_checks_its_tables_against_the_pair(tmp_path, capsys):

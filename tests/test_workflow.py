@@ -129,9 +129,9 @@ def planned_jobs(output: str) -> dict[str, int]:
 def test_configfile_merges_into_the_default_and_run_studies_keeps_only_ones_own(tmp_path):
     # Reference: Snakemake's documented merge of --configfile into the Snakefile's configfile,
     # and the config's own case list: the default config has 70 cases (62, flank_asymmetry's 4
-    # and tca_mean_load's 4), this file adds 3; the tca_mean_load study's four load cases of the
-    # baseline hypoid by geometry are planned as one tca job each (drive flank) upstream of their
-    # condense jobs, with their two figures.
+    # and exact_flank_asymmetry's 4), this file adds 3; the five load cases of the baseline hypoid
+    # by geometry (T125sym shares T125's tables) are planned as one tca job per torque and flank
+    # upstream of their five condense jobs, with their two figures.
     work = tmp_path
     shutil.copy(ROOT / "Snakefile", work)
     shutil.copytree(ROOT / "workflow", work / "workflow")
@@ -141,8 +141,8 @@ def test_configfile_merges_into_the_default_and_run_studies_keeps_only_ones_own(
             "details": {"mine": {"study": "second_harmonic_te", "case": {"ea_2": 0.1}, "omega": [1.0]}}}  # fmt: skip
     (work / "mine.yaml").write_text(yaml.safe_dump(mine))
     merged = planned_jobs(snakemake(work, "-n", "--configfile", "mine.yaml").stdout)
-    assert merged["sweep"] == 70 + 3 and merged["condense"] == 4 + 4 and merged["detail"] == 9 + 1
-    assert merged["tca"] == 4 and merged["contact_pattern_figure"] == 1 and merged["tca_mesh_parameters_figure"] == 1
+    assert merged["sweep"] == 70 + 3 and merged["condense"] == 5 and merged["detail"] == 9 + 1
+    assert merged["tca"] == 4 * 2 and merged["contact_pattern_figure"] == 1 and merged["tca_mesh_parameters_figure"] == 1
     (work / "mine.yaml").write_text(yaml.safe_dump({**mine, "run_studies": ["second_harmonic_te"]}))
     r = snakemake(work, "-n", "--configfile", "mine.yaml")
     assert r.returncode == 0, r.stderr

@@ -207,8 +207,9 @@ properties:
         type: object
         description: >
           Load cases computed by gearpipe's TCA, by name (one namespace with load_cases): the
-          workflow writes results/exact/tca/NAME_drive.parquet and condenses it (NAME_coast.parquet,
-          the coast flank, on request).
+          workflow writes results/exact/tca/NAME_drive.parquet and NAME_coast.parquet and condenses
+          them (the coast flank only with coast: true, the default). Load cases of one gear pair
+          at one torque share their tables.
         propertyNames: {pattern: "^[A-Za-z][A-Za-z0-9_]*$"}
         additionalProperties:
           type: object
@@ -217,6 +218,11 @@ properties:
           properties:
             gear_pair: {type: string, description: "name under exact.gear_pairs"}
             pinion_torque: {type: number, exclusiveMinimum: 0, description: "pinion torque T [N m]"}
+            coast:
+              type: boolean
+              description: >
+                true (default): back-side contact on the coast flank's own TCA table (two-flank
+                mesh); false: the drive flank's mesh on both sides (symmetric flanks, Eq. 7).
   studies:
     type: object
     description: Studies by name; each is the cartesian product of its varied values.

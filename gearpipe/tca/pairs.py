@@ -152,11 +152,22 @@ class TcaLoadCase:
         Key under ``exact.gear_pairs``.
     pinion_torque : float
         [N m], on the drive flank and (the pair loaded the other way) on the coast flank.
+    coast : bool
+        True: back-side contact uses the coast flank's own table (issue 11, the two-flank mesh);
+        False: the drive flank's mesh on both sides (Eq. 7, symmetric flanks).
     """
 
     name: str
     gear_pair: str
     pinion_torque: float
+    coast: bool = True
+
+
+def table_owner(cases: Mapping[str, TcaLoadCase], name: str) -> str:
+    """The load case whose contact tables ``name`` uses: the first one with the same gear pair
+    and torque (so a symmetric and an asymmetric variant of one load share one TCA run)."""
+    case = cases[name]
+    return next(n for n, c in cases.items() if (c.gear_pair, c.pinion_torque) == (case.gear_pair, case.pinion_torque))
 
 
 def read_gear_pair_file(path: str | Path) -> TcaGearPair:

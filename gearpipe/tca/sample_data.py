@@ -1,30 +1,24 @@
-"""gearpipe's own simplified contact models, to make sample contact-cell tables.
+"""The shipped contact-cell tables, and the small kinematic tables the tests build on.
 
-**These are not a substitute for a tooth contact analysis program.** No public TCA output of a
-hypoid pair exists, so gearpipe ships tables from two simplified models, to exercise the
-pipeline and to show the trends of docs/model.md §4:
+``gearpipe sample-data --out data`` writes every shipped table from gearpipe's own loaded tooth
+contact analysis (docs/tca.md), from gear data and material constants, no calibration:
 
-* :func:`involute_table`: spur and helical pairs from involute geometry. Contact lines lie in
-  the plane of action (inclined at the base helix angle for a helical pair); cells along them
-  carry load by a thin-slice model (linear stiffness per unit length of contact line, no tooth
-  modifications), so the kinematic TE is zero and k_m is the slice stiffness times the total
-  length of contact lines.
-* :func:`hypoid_table`: the baseline hypoid pair of docs/model.md §6 with crossed, offset axes.
-  Tooth pair k is in contact while its mesh progress s = roll/mesh cycle + k is below the
-  contact ratio; its contact line moves along a straight path across the tooth through a
-  mean point, cells spread along the line. Each cell's normal is made conjugate (normal to
-  the relative velocity of the two members, at a fixed pressure angle), so λg/λp = N_g/N_p at
-  every cell. Ease-off (a parabola along the path and crowning along the line) gives each
-  cell an initial gap, hence an unloaded TE that does not depend on load; a cell carries
-  K_c (approach − gap)^1.1, so the contact spreads and stiffens with load, and the loaded TE
-  is found from torque equilibrium about the pinion axis at every roll angle. K_c is set once
-  so that Tp~ at 125 N m is the source's 0.65; the other loads follow from the model.
+* ``hypoid/T125_drive.csv`` ... ``T1000_coast.csv``: the baseline hypoid pair
+  (:data:`BASELINE_HYPOID`, the ``exact.gear_pairs.baseline_hypoid`` entry of the default
+  config) at 125, 200, 500 and 1000 N m, drive and coast flank (column ``flank``), at the
+  resolution of that entry, so they are the tables the workflow's ``tca`` rule computes;
+* ``involute/spur.csv``, ``involute/helical.csv``: a 20/40 spur pair and its 15° helical
+  counterpart (:data:`INVOLUTE_SAMPLES`) at 200 N m, drive flank.
 
-TEs are written along the LOA as pinion rotation times a nominal rotation radius.
-``gearpipe sample-data`` rewrites the shipped CSV files. On the same machine a rerun gives the
-same bytes; on another CPU the last digits may differ (vectorised transcendental functions round
-differently per instruction set, and the root finders carry that on), within about 1e-14
-relative of the shipped numbers. The tests check both.
+On the same machine a rerun gives the same bytes (round-trip float formatting); on another CPU
+the last digits may differ (vectorised transcendental functions round differently per
+instruction set, and the solver's iterations carry that on), far below anything the
+condensation sees. The tests check both.
+
+:func:`involute_table` is not a contact analysis: it spreads the load of an unmodified involute
+pair evenly over the cells of its contact lines (a linear thin slice, no modifications), which
+makes its condensed mesh parameters known in closed form (base radii, single- and double-pair
+stiffness levels); the tests of the table reader and the condensation use it.
 """
 
 from __future__ import annotations
@@ -34,9 +28,6 @@ from pathlib import Path
 
 import numpy as np
 import pandas as pd
-from scipy.optimize import brentq
-
-from .condense import condense, lambda_p, mesh_groups
 from .contact import Axis, GearPair
 
 # ---- involute spur and helical pairs ---------------------------------------------------------
@@ -116,110 +107,6 @@ HYPOID_PAIR = GearPair(10, 43, 0.002, 0.05, 20e-6, 0.03,
                        Axis((0.0, 0.0, 0.0), (0.0, 0.0, 1.0)),
                        Axis((HYPOID_OFFSET, 0.0, HYPOID_GEAR_AXIS_Z), (0.0, 1.0, 0.0)))  # fmt: skip
 HYPOID_TORQUES = (125.0, 200.0, 500.0, 1000.0)
-#: Exponent of the cell load law f = K_c·approach^exponent (> 1: stiffening, load-dependent compliance).
-CELL_EXPONENT = 1.1
-
-
-def _unit(v):
-    return v / np.linalg.norm(v, axis=-1, keepdims=True)
-
-
-def conjugate_normals(r: np.ndarray, pair: GearPair, pressure_angle: float) -> np.ndarray:
-    """Unit normals at points ``r`` perpendicular to the relative velocity of pinion and gear.
-
-    n·(v_p − v_g) = 0 is the condition of conjugate action; it makes ω_p λp = ω_g λg, i.e.
-    λg/λp = N_g/N_p. Of the normals that satisfy it, take the one at ``pressure_angle`` [rad]
-    from the pinion's velocity (with the sliding part removed).
-    """
-    jp, ap = np.asarray(pair.pinion_axis.direction), np.asarray(pair.pinion_axis.point)
-    jg, ag = np.asarray(pair.gear_axis.direction), np.asarray(pair.gear_axis.point)
-    v_p = np.cross(jp, r - ap)
-    v_g = -pair.pinion_teeth / pair.gear_teeth * np.cross(jg, r - ag)
-    sliding = _unit(v_p - v_g)
-    u1 = _unit(v_p - np.sum(v_p * sliding, axis=-1, keepdims=True) * sliding)
-    u2 = _unit(np.cross(sliding, u1))
-    return math.cos(pressure_angle) * u1 + math.sin(pressure_angle) * u2
-
-
-def hypoid_cells(
-    roll_angles: int = 64,
-    contact_ratio: float = 2.8,
-    cells_per_line: int = 9,
-    path_length: float = 0.015,
-    line_length: float = 0.004,
-    path_ease_off: float = 60e-6,
-    crowning: float = 0.0,
-    pressure_angle: float = 20.0,
-    path_tilt: float = 0.0,
-    ease_off_power: float = 2.0,
-    pair: GearPair = HYPOID_PAIR,
-) -> pd.DataFrame:
-    """Potential contact cells of the hypoid model per roll angle, with their initial gaps [m]."""
-    alpha = math.radians(pressure_angle)
-    n0 = conjugate_normals(HYPOID_MEAN_POINT[None, :], pair, alpha)[0]
-    # Path across the tooth (toe to heel and root to tip), and the contact line across it.
-    radial = _unit(HYPOID_MEAN_POINT * np.array([1.0, 1.0, 0.0]))
-    along = np.array([0.0, 0.0, 1.0]) + path_tilt * radial
-    d = _unit(along - np.dot(along, n0) * n0)
-    c = _unit(np.cross(n0, d))
-    offsets = np.linspace(-0.5, 0.5, cells_per_line)
-    rows = []
-    for i in range(roll_angles):
-        roll = i * pair.mesh_cycle / roll_angles
-        cell = 0
-        for k in range(int(math.ceil(contact_ratio)) + 1):
-            s = i / roll_angles + k  # mesh progress of tooth pair k, in mesh cycles
-            if s >= contact_ratio:
-                continue
-            x = 2 * s / contact_ratio - 1  # −1 at the start of contact, +1 at the end
-            centre = HYPOID_MEAN_POINT + 0.5 * x * path_length * d
-            for o in offsets:
-                rows.append((roll, cell, *(centre + o * line_length * c), path_ease_off * abs(x) ** ease_off_power + crowning * (2 * o) ** 2))
-                cell += 1
-    df = pd.DataFrame(rows, columns=["roll_angle", "cell", "rx", "ry", "rz", "gap"])
-    n = conjugate_normals(df[["rx", "ry", "rz"]].to_numpy(), pair, alpha)
-    df["nx"], df["ny"], df["nz"] = n.T
-    return df
-
-
-def load_cells(cells: pd.DataFrame, torque: float, stiffness: float, exponent: float = CELL_EXPONENT,
-               pair: GearPair = HYPOID_PAIR) -> pd.DataFrame:
-    """Loads of the cells in torque equilibrium: f = stiffness·max(0, φ λp − gap)^exponent.
-
-    φ is the pinion rotation [rad] found at each roll angle so that Σ f λp equals ``torque``;
-    the TEs along the LOA are rotations times the nominal radius λp at the mean point.
-    """
-    r = cells[["rx", "ry", "rz"]].to_numpy()
-    arm = lambda_p(cells[["nx", "ny", "nz"]].to_numpy(), r, pair)
-    nominal = float(lambda_p(conjugate_normals(HYPOID_MEAN_POINT[None, :], pair, math.radians(20.0)), HYPOID_MEAN_POINT[None, :], pair)[0])
-    out = []
-    for _, g in cells.groupby("roll_angle", sort=True):
-        a, gap = arm[g.index], g["gap"].to_numpy()
-        first = float(np.min(gap / a))  # rotation at first contact: the unloaded TE
-        load = lambda phi: stiffness * np.maximum(phi * a - gap, 0.0) ** exponent  # noqa: E731
-        hi = first + 1e-6
-        while np.sum(load(hi) * a) < torque:
-            hi = first + 2 * (hi - first)
-        phi = brentq(lambda p: np.sum(load(p) * a) - torque, first, hi, xtol=1e-16, rtol=1e-14, maxiter=200)
-        out.append(g.assign(f=load(phi), e_loaded=phi * nominal, e_unloaded=first * nominal, pinion_torque=torque))
-    df = pd.concat(out, ignore_index=True)
-    return df[["roll_angle", "cell", "rx", "ry", "rz", "nx", "ny", "nz", "f", "e_loaded", "e_unloaded", "pinion_torque"]]
-
-
-def calibrated_stiffness(target_tp: float = 0.65, torque: float = 125.0, exponent: float = CELL_EXPONENT) -> float:
-    """Cell stiffness K_c that gives Tp~ = ``target_tp`` at ``torque`` (the source's 0.65 at 125 N m)."""
-    cells = hypoid_cells()
-
-    def tp(log_k):
-        df = load_cells(cells, torque, math.exp(log_k), exponent)
-        return mesh_groups(condense(df, HYPOID_PAIR), HYPOID_PAIR, torque).Tp - target_tp
-
-    return math.exp(brentq(tp, math.log(1e5), math.log(1e16), xtol=1e-12))
-
-
-def hypoid_table(torque: float, stiffness: float | None = None) -> pd.DataFrame:
-    """Contact-cell table of the baseline hypoid model at pinion ``torque`` [N m]."""
-    return load_cells(hypoid_cells(), torque, stiffness if stiffness is not None else calibrated_stiffness())
 
 
 def write_csv(df: pd.DataFrame, path: Path) -> Path:
@@ -231,11 +118,52 @@ def write_csv(df: pd.DataFrame, path: Path) -> Path:
     return path
 
 
+#: The baseline hypoid pair by geometry (docs/tca.md §6), as an ``exact.gear_pairs`` entry of
+#: the config (the default config declares the same entry; a test checks that they agree).
+BASELINE_HYPOID = {
+    "type": "hypoid", "pinion_teeth": 10, "gear_teeth": 43,
+    "pinion_axis": {"point": [0.0, 0.0, 0.0], "direction": [0.0, 0.0, 1.0]},
+    "gear_axis": {"point": [HYPOID_OFFSET, 0.0, HYPOID_GEAR_AXIS_Z], "direction": [0.0, 1.0, 0.0]},
+    "mean_point": [float(v) for v in HYPOID_MEAN_POINT],
+    "pinion_spiral_angle": 50.0, "face_width": 0.040, "drive_pressure_angle": 20.0, "coast_pressure_angle": 20.0,
+    "pinion_shift": 0.3, "gear_shift": -0.3,
+    "modifications": {"lead_crowning": 40.0e-6, "profile_crowning": 15.0e-6},
+    "material": {"youngs_modulus": 2.06e11, "poisson_ratio": 0.3},
+    "pinion_inertia": HYPOID_PAIR.pinion_inertia, "gear_inertia": HYPOID_PAIR.gear_inertia,
+    "backlash": HYPOID_PAIR.backlash, "damping_ratio": HYPOID_PAIR.damping_ratio,
+    "resolution": {"roll_angles": 64, "face_cells": 24},
+}  # fmt: skip
+
+#: The shipped involute pairs: 20/40 teeth, m_n = 3 mm, α_n = 20°, b = 20 mm, steel, a short
+#: linear tip relief on both members (roll length 1.5 mm, 8 µm); spur and 15° helical.
+_INVOLUTE = {
+    "type": "involute", "pinion_teeth": 20, "gear_teeth": 40, "normal_module": 3e-3, "normal_pressure_angle": 20.0,
+    "face_width": 20e-3,
+    "modifications": {"pinion_tip_relief": 8e-6, "pinion_tip_relief_length": 1.5e-3,
+                      "gear_tip_relief": 8e-6, "gear_tip_relief_length": 1.5e-3},
+    "material": {"youngs_modulus": 2.06e11, "poisson_ratio": 0.3},
+    "pinion_inertia": 2e-3, "gear_inertia": 1.6e-2, "backlash": 20e-6, "damping_ratio": 0.03,
+    "resolution": {"roll_angles": 64, "face_cells": 20},
+}  # fmt: skip
+INVOLUTE_SAMPLES = {"spur": {**_INVOLUTE, "helix_angle": 0.0}, "helical": {**_INVOLUTE, "helix_angle": 15.0}}
+INVOLUTE_TORQUE = 200.0
+
+
 def write_sample_data(folder: str | Path) -> list[Path]:
-    """Write every shipped sample table under ``folder``: hypoid/T*.csv, spur.csv, helical.csv."""
+    """Write every shipped table under ``folder`` from gearpipe's LTCA:
+    hypoid/T{torque}_{flank}.csv and involute/{spur,helical}.csv."""
+    from .pairs import TcaGearPair
+
     folder = Path(folder)
-    k = calibrated_stiffness()
-    paths = [write_csv(hypoid_table(t, k), folder / "hypoid" / f"T{t:g}.csv") for t in HYPOID_TORQUES]
-    paths.append(write_csv(involute_table(), folder / "involute" / "spur.csv"))
-    paths.append(write_csv(involute_table(helix_angle=15.0), folder / "involute" / "helical.csv"))
+    paths = []
+    hypoid = TcaGearPair.from_mapping(BASELINE_HYPOID, "baseline_hypoid")
+    for torque in HYPOID_TORQUES:
+        for flank in ("drive", "coast"):
+            out = folder / "hypoid" / f"T{torque:g}_{flank}.csv"
+            hypoid.run(torque, flank, out=out)
+            paths.append(out)
+    for name, entry in INVOLUTE_SAMPLES.items():
+        out = folder / "involute" / f"{name}.csv"
+        TcaGearPair.from_mapping(entry, name).run(INVOLUTE_TORQUE, "drive", out=out)
+        paths.append(out)
     return paths

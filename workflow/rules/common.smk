@@ -80,15 +80,31 @@ def tca_table(load_case, flank="drive"):
     return f"{RESULTS}/exact/tca/{load_case}_{flank}.parquet"
 
 
+def tca_owner(load_case):
+    """The TCA load case whose tables ``load_case`` uses (one run per gear pair and torque)."""
+    from gearpipe.tca.pairs import table_owner
+
+    return table_owner(WF.tca_load_cases, load_case)
+
+
 def contact_table(wildcards):
     """The contact table of a load case: a file of one's own TCA program, or gearpipe's TCA output."""
     if wildcards.load_case in WF.tca_load_cases:
-        return tca_table(wildcards.load_case)
+        return tca_table(tca_owner(wildcards.load_case))
     return WF.load_cases[wildcards.load_case]
 
 
+def coast_table(wildcards):
+    """The coast-flank table of a load case, if it has one (as a list)."""
+    case = WF.tca_load_cases.get(wildcards.load_case)
+    if case is not None:
+        return [tca_table(tca_owner(case.name), "coast")] if case.coast else []
+    return [WF.coast_tables[wildcards.load_case]] if wildcards.load_case in WF.coast_tables else []
+
+
 def tca_load_cases_of(gear_pair):
-    return [name for name, c in WF.tca_load_cases.items() if c.gear_pair == gear_pair]
+    """The TCA load cases of a gear pair that have tables of their own."""
+    return [name for name, c in WF.tca_load_cases.items() if c.gear_pair == gear_pair and tca_owner(name) == name]
 
 
 def tca_pair_json(wildcards):
@@ -105,11 +121,11 @@ def all_outputs():
     if any(c.model == "exact" for s in WF.studies.values() for c in s.cases) and WF.load_cases:
         out.append(f"{RESULTS}/exact/mesh_parameters.png")
     # Gearpipe's TCA: the drive-flank table of every TCA load case that a study to run uses (the
-    # coast tables are targets of their own, results/exact/tca/NAME_coast.parquet), and the
-    # figures of their gear pairs.
+    # coast tables come in through condense, or as targets of their own,
+    # results/exact/tca/NAME_coast.parquet), and the figures of their gear pairs.
     used = {c.parameters["load_case"] for s in WF.studies.values() for c in s.cases if c.model == "exact"}
     tca_cases = [name for name in WF.tca_load_cases if name in used]
-    out += [tca_table(name) for name in tca_cases]
+    out += list(dict.fromkeys(tca_table(tca_owner(name)) for name in tca_cases))
     for pair in dict.fromkeys(WF.tca_load_cases[name].gear_pair for name in tca_cases):
         out += [f"{RESULTS}/exact/tca/{pair}_{fig}.png" for fig in ("contact_pattern", "mesh_parameters")]
     for name, d in WF.details.items():

@@ -2,7 +2,7 @@ rule condense:
     """Contact cells of one load case to mesh parameters per roll angle and its Eq. (6) groups."""
     input:
         table=contact_table,
-        coast=lambda w: [WF.coast_tables[w.load_case]] if w.load_case in WF.coast_tables else [],
+        coast=coast_table,
     output:
         condensed=f"{RESULTS}/exact/condensed/{{load_case}}.parquet",
         groups=f"{RESULTS}/exact/condensed/{{load_case}}_groups.parquet",

@@ -202,3 +202,20 @@ def test_contact_pattern_figure_checks_its_tables_against_the_pair(tmp_path, cap
     assert main(["figure", "contact-pattern", str(table), "--pair", other, "--pair-name", "wide", "--out", str(tmp_path / "x.png")]) == 2
     assert "its loads are not those of gear pair wide at 150 N m" in capsys.readouterr().err
     assert not (tmp_path / "x.png").exists()
+
+
+def test_coast_flank_takes_its_own_modifications():
+    # Reference: tca() called directly with the coast flank's modifications (same machine: the
+    # same loads); without coast_modifications the coast flank takes the drive flank's, and the
+    # entry's JSON round-trips with them.
+    entry = {**SPUR, "coast_modifications": {"lead_crowning": 12e-6, "pinion_tip_relief": 5e-6,
+                                             "pinion_tip_relief_length": 1e-3}}  # fmt: skip
+    pair = TcaGearPair.from_mapping(entry)
+    own = pair.run(TORQUE, "coast")
+    direct = tca(**{**direct_arguments(), "flank": "coast", "modifications": entry["coast_modifications"]})
+    np.testing.assert_array_equal(own.cells["f"], direct.cells["f"])
+    np.testing.assert_array_equal(pair.run(TORQUE, "drive").cells["f"], tca(**direct_arguments()).cells["f"])
+    same = TcaGearPair.from_mapping(SPUR).run(TORQUE, "coast")
+    np.testing.assert_array_equal(same.cells["f"], tca(**{**direct_arguments(), "flank": "coast"}).cells["f"])
+    assert not np.allclose(own.per_roll_angle["e_unloaded"], same.per_roll_angle["e_unloaded"])
+    assert TcaGearPair.from_mapping(json.loads(pair.to_json())) == pair

@@ -34,6 +34,23 @@ $defs:
     properties:
       youngs_modulus: {type: number, exclusiveMinimum: 0, description: "Young's modulus E [Pa] (default 206e9)"}
       poisson_ratio: {type: number, minimum: 0, exclusiveMaximum: 0.5, description: "Poisson's ratio ν [-] (default 0.3)"}
+  flank_modifications:
+    type: object
+    description: Flank modifications of one flank [m] (docs/tca.md §1).
+    additionalProperties: false
+    properties:
+      pinion_tip_relief: {type: number, minimum: 0, description: "C_a1 [m]"}
+      pinion_tip_relief_length: {type: number, minimum: 0, description: "L_a1 [m] of roll length from the tip"}
+      gear_tip_relief: {type: number, minimum: 0, description: "C_a2 [m]"}
+      gear_tip_relief_length: {type: number, minimum: 0, description: "L_a2 [m]"}
+      pinion_root_relief: {type: number, minimum: 0, description: "[m]"}
+      pinion_root_relief_length: {type: number, minimum: 0, description: "[m] from the start of the active profile"}
+      gear_root_relief: {type: number, minimum: 0, description: "[m]"}
+      gear_root_relief_length: {type: number, minimum: 0, description: "[m]"}
+      relief_shape: {enum: [linear, parabolic], description: "shape of the reliefs (default linear)"}
+      profile_crowning: {type: number, minimum: 0, description: "C_c [m], both members, at the ends of the active profile"}
+      lead_crowning: {type: number, minimum: 0, description: "C_b [m] at the ends of the face"}
+      lead_slope: {type: number, description: "helix deviation f_Hβ [m] across the face"}
   tca_gear_pair:
     type: object
     description: >
@@ -61,25 +78,15 @@ $defs:
       pinion_bore_radius: {type: number, exclusiveMinimum: 0, description: "inner radius of the pinion body [m] (default 0.4 r)"}
       gear_bore_radius: {type: number, exclusiveMinimum: 0, description: "inner radius of the gear body [m] (default 0.4 r)"}
       modifications:
-        type: object
+        $ref: "#/$defs/flank_modifications"
         description: >
-          Flank modifications of the loaded flank (drive and coast alike) as material removed
-          normal to the flank [m]; relief lengths along the path of contact [m]. For a hypoid
-          pair, the ease-off of its virtual pair (lead_crowning = lengthwise crowning).
-        additionalProperties: false
-        properties:
-          pinion_tip_relief: {type: number, minimum: 0, description: "C_a1 [m]"}
-          pinion_tip_relief_length: {type: number, minimum: 0, description: "L_a1 [m] of roll length from the tip"}
-          gear_tip_relief: {type: number, minimum: 0, description: "C_a2 [m]"}
-          gear_tip_relief_length: {type: number, minimum: 0, description: "L_a2 [m]"}
-          pinion_root_relief: {type: number, minimum: 0, description: "[m]"}
-          pinion_root_relief_length: {type: number, minimum: 0, description: "[m] from the start of the active profile"}
-          gear_root_relief: {type: number, minimum: 0, description: "[m]"}
-          gear_root_relief_length: {type: number, minimum: 0, description: "[m]"}
-          relief_shape: {enum: [linear, parabolic], description: "shape of the reliefs (default linear)"}
-          profile_crowning: {type: number, minimum: 0, description: "C_c [m], both members, at the ends of the active profile"}
-          lead_crowning: {type: number, minimum: 0, description: "C_b [m] at the ends of the face"}
-          lead_slope: {type: number, description: "helix deviation f_Hβ [m] across the face"}
+          Flank modifications of the loaded flank (drive, and coast unless coast_modifications
+          is given) as material removed normal to the flank [m]; relief lengths along the path of
+          contact [m]. For a hypoid pair, the ease-off of its virtual pair (lead_crowning =
+          lengthwise crowning).
+      coast_modifications:
+        $ref: "#/$defs/flank_modifications"
+        description: Flank modifications of the coast flank (default the same as modifications).
       misalignment:
         type: object
         description: Shaft misalignment of the gear relative to the pinion [rad].

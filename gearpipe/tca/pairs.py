@@ -7,8 +7,8 @@ An entry is one flat mapping: ``type`` (``involute`` or ``hypoid``), the geometr
 :class:`~gearpipe.tca.hypoid.HypoidGeometry`, the dynamic data the tables do not carry
 (``pinion_inertia``, ``gear_inertia``, ``backlash``, ``damping_ratio``, as ``exact.gear_pair``),
 the materials (``material`` for both members, or ``pinion_material`` / ``gear_material``, each
-``{youngs_modulus, poisson_ratio}``), optional body bores, ``modifications`` (of both flanks)
-and ``misalignment``, and the ``resolution`` of the analysis (``roll_angles``, ``face_cells``).
+``{youngs_modulus, poisson_ratio}``), optional body bores, ``modifications`` (of the drive flank,
+and of the coast flank unless ``coast_modifications`` gives its own) and ``misalignment``, and the ``resolution`` of the analysis (``roll_angles``, ``face_cells``).
 """
 
 from __future__ import annotations
@@ -48,6 +48,8 @@ class TcaGearPair:
     type : {"involute", "hypoid"}
     geometry, modifications, misalignment, compliance, resolution : dict
         Arguments of :func:`~gearpipe.tca.run.tca` (``resolution`` is its ``solver``).
+    coast_modifications : dict or None
+        Modifications of the coast flank; None: ``modifications`` on both flanks.
     dynamics : dict
         ``pinion_inertia`` [kg m²], ``gear_inertia`` [kg m²], ``backlash`` (2b) [m],
         ``damping_ratio`` ζ [-].
@@ -61,6 +63,7 @@ class TcaGearPair:
     misalignment: dict = field(default_factory=dict)
     compliance: dict = field(default_factory=dict)
     resolution: dict = field(default_factory=dict)
+    coast_modifications: dict | None = None
 
     @classmethod
     def from_mapping(cls, data: Mapping, name: str = "gear_pair") -> "TcaGearPair":
@@ -86,11 +89,13 @@ class TcaGearPair:
         for key in resolution:
             if key not in RESOLUTION_KEYS:
                 raise GearpipeError(f"{name}.resolution.{key}: unknown key (known: {', '.join(RESOLUTION_KEYS)})")
+        coast = data.get("coast_modifications")
         pair = cls(name, kind, geometry={k: v for k, v in data.items() if k not in DYNAMICS_KEYS + COMPLIANCE_KEYS
-                                         + ("modifications", "misalignment")},
+                                         + ("modifications", "coast_modifications", "misalignment")},
                    dynamics={k: data[k] for k in DYNAMICS_KEYS},
                    modifications=dict(data.get("modifications") or {}), misalignment=dict(data.get("misalignment") or {}),
-                   compliance={k: data[k] for k in COMPLIANCE_KEYS if k in data}, resolution=resolution)  # fmt: skip
+                   compliance={k: data[k] for k in COMPLIANCE_KEYS if k in data}, resolution=resolution,
+                   coast_modifications=dict(coast) if coast is not None else None)  # fmt: skip
         pair.contact_pair()  # the geometry checks itself now, not in the middle of a workflow
         return pair
 
@@ -122,8 +127,9 @@ class TcaGearPair:
     def tca_arguments(self, pinion_torque: float, flank: str = "drive", resolution: Mapping | None = None) -> dict:
         """Keyword arguments of :func:`~gearpipe.tca.run.tca` for one load case and flank;
         ``resolution`` overrides the entry's."""
+        own = flank == "coast" and self.coast_modifications is not None
         return {"geometry": self.geometry, "pinion_torque": float(pinion_torque), "flank": flank,
-                "modifications": self.modifications, "misalignment": self.misalignment, "compliance": self.compliance,
+                "modifications": self.coast_modifications if own else self.modifications, "misalignment": self.misalignment, "compliance": self.compliance,
                 "solver": {**self.resolution, **(resolution or {})}}  # fmt: skip
 
     def run(self, pinion_torque: float, flank: str = "drive", resolution: Mapping | None = None,
@@ -137,7 +143,8 @@ class TcaGearPair:
     def to_json(self) -> str:
         """Compact JSON of the entry as the config gives it (what :meth:`from_mapping` reads)."""
         entry = {"type": self.type, **self.geometry, **self.dynamics, **self.compliance,
-                 "modifications": self.modifications, "misalignment": self.misalignment, "resolution": self.resolution}  # fmt: skip
+                 "modifications": self.modifications, "misalignment": self.misalignment, "resolution": self.resolution,
+                 **({"coast_modifications": self.coast_modifications} if self.coast_modifications is not None else {})}  # fmt: skip
         return json.dumps(entry, sort_keys=True, separators=(",", ":"))
 
 

@@ -167,3 +167,33 @@ def write_sample_data(folder: str | Path) -> list[Path]:
         TcaGearPair.from_mapping(entry, name).run(INVOLUTE_TORQUE, "drive", out=out)
         paths.append(out)
     return paths
+
+
+def hypoid_summary(folder: str | Path = "data", pair: GearPair = HYPOID_PAIR) -> pd.DataFrame:
+    """Mesh parameters of the shipped hypoid tables under ``folder``, one row per load and flank
+    (the numbers of docs/tca.md §6): Tp~, k_mm, the peak-to-peak of λp~, λg~, k~ and of the
+    unloaded TE, the loaded cells per roll angle, and the coast flank's means over the drive
+    flank's (``coast_lambda_pm``, ``coast_km``: the scaled means of the two-flank mesh).
+
+    ``python -c "from gearpipe.tca.sample_data import hypoid_summary; print(hypoid_summary())"``
+    """
+    from .condense import condense, mesh_groups, with_coast
+    from .contact import read_contact_table
+
+    folder = Path(folder)
+    rows = []
+    for torque in HYPOID_TORQUES:
+        tables = {flank: read_contact_table(folder / "hypoid" / f"T{torque:g}_{flank}.csv", pair, flank=flank)
+                  for flank in ("drive", "coast")}  # fmt: skip
+        drive = condense(tables["drive"], pair)
+        both = with_coast(drive, tables["coast"], pair)
+        for flank, cells in tables.items():
+            c = condense(cells, pair)
+            g = mesh_groups(c, pair, torque)
+            rows.append({"pinion_torque": torque, "flank": flank, "Tp": g.Tp, "k_mm": g.k_mm,
+                         "pp_lambda_p": np.ptp(c["lambda_p_t"]), "pp_lambda_g": np.ptp(c["lambda_g_t"]),
+                         "pp_k": np.ptp(c["k_t"]), "pp_e_unloaded_um": np.ptp(c["e"]) * 1e6,
+                         "loaded_cells": f"{c['n_loaded'].min()}-{c['n_loaded'].max()}",
+                         "coast_lambda_pm": both["coast_lambda_p_t"].mean() if flank == "coast" else 1.0,
+                         "coast_km": both["coast_k_t"].mean() if flank == "coast" else 1.0})  # fmt: skip
+    return pd.DataFrame(rows)

@@ -5,7 +5,7 @@ import pytest
 from gearpipe.eom import GearPairParameters
 from gearpipe.mesh import HarmonicMeshModel
 
-#: Baseline of the harmonic studies, MODEL.md §3.
+#: Baseline of the harmonic studies, docs/model.md §6.
 BASELINE = dict(
     Tp=2.0, xi=0.03, eta=0.75, ea_1=0.5, ka_1=0.05, lpa_1=0.01, lga_1=0.01,
     phip_1=0.0, phig_1=0.0, phik_1=-4 * math.pi / 5, phie_1=math.pi / 2,
@@ -26,6 +26,27 @@ def baseline():
 #: The hypoid tables gearpipe shipped before its own TCA (tests/data/README.md): the states,
 #: multipliers and accuracy figures the tests pin were computed on them.
 POWERLAW_TABLES = "tests/data/hypoid_powerlaw"
+
+
+def powerlaw_config():
+    """The default config with its exact studies on the old power-law tables (``POWERLAW_TABLES``)
+    as tables of one's own TCA program, in place of gearpipe's TCA load cases of the same names;
+    the studies over other load cases are left out."""
+    from pathlib import Path
+
+    import yaml
+
+    from gearpipe.config import parse_config
+
+    root = Path(__file__).resolve().parents[1]
+    cfg = yaml.safe_load((root / "config" / "config.yaml").read_text())
+    names = [p.stem for p in sorted((root / POWERLAW_TABLES).glob("T*.csv"))]
+    cfg["exact"]["load_cases"] = {name: f"{POWERLAW_TABLES}/{name}.csv" for name in names}
+    del cfg["exact"]["tca_load_cases"]
+    cfg["studies"] = {k: s for k, s in cfg["studies"].items()
+                      if s.get("model") != "exact" or set(s["vary"].get("load_case", [])) <= set(names)}  # fmt: skip
+    cfg["details"] = {k: d for k, d in cfg["details"].items() if d["study"] in cfg["studies"]}
+    return parse_config(cfg)
 
 
 def exact_case(load_case: str, xi: float | None = None):

@@ -28,6 +28,7 @@ from pathlib import Path
 
 import numpy as np
 import pandas as pd
+
 from .contact import Axis, GearPair
 
 # ---- involute spur and helical pairs ---------------------------------------------------------

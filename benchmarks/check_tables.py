@@ -70,7 +70,7 @@ def _gearpipe(src: Path, work: Path, *args: str) -> str:
 def run(src: Path, work: Path) -> None:
     """Run the small config with the gearpipe package under ``src`` in ``work``."""
     (work / "data").mkdir(parents=True)
-    shutil.copy(ROOT / "data" / "hypoid" / f"{LOAD_CASE}.csv", work / "data")
+    shutil.copy(ROOT / "tests" / "data" / "hypoid_powerlaw" / f"{LOAD_CASE}.csv", work / "data")  # the old sample table
     (work / "config.yaml").write_text(yaml.safe_dump(CONFIG))
     cfg = ["--config", "config.yaml"]
     _gearpipe(src, work, "condense", f"data/{LOAD_CASE}.csv", *cfg, "--name", LOAD_CASE,

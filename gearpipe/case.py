@@ -122,7 +122,8 @@ class Case:
     def from_config(cls, config, study: str, name: str, root=".") -> "Case":
         """The case ``name`` of ``study`` in a :class:`~gearpipe.config.WorkflowConfig`; an
         exact-model case condenses its load case's contact tables (``exact.load_cases``,
-        relative to ``root``) in memory, as ``gearpipe condense`` does."""
+        relative to ``root``, or gearpipe's TCA of ``exact.tca_load_cases``) in memory, as
+        ``gearpipe condense`` does (:func:`condensed_load_case`)."""
         spec = config.case(study, name)
         if spec.model == "harmonic":
             return cls.from_spec(spec)
@@ -186,23 +187,36 @@ class Case:
 
 
 def condensed_load_case(config, load_case: str, root=".") -> pd.DataFrame:
-    """The condensed table of a load case of ``config`` with contact tables (``exact.load_cases``,
-    paths relative to ``root``), with the metadata :meth:`Case.from_spec` reads, as
-    ``gearpipe condense`` writes it."""
+    """The condensed table of a load case of ``config``, with the metadata :meth:`Case.from_spec`
+    reads, as ``gearpipe condense`` writes it: from its contact tables (``exact.load_cases``,
+    paths relative to ``root``), or for a load case of gearpipe's TCA (``exact.tca_load_cases``)
+    from the TCA of its gear pair run in memory (drive flank, and coast unless ``coast: false``)."""
     from dataclasses import asdict
     from pathlib import Path
 
     from .tca.condense import condense, mesh_groups, with_coast
     from .tca.contact import read_contact_table
 
-    if load_case not in config.load_cases:
-        raise GearpipeError(f"no load case {load_case!r} under exact.load_cases")
-    pair = config.contact_pair(load_case)
-    cells = read_contact_table(Path(root) / config.load_cases[load_case], pair)
+    pair = config.contact_pair(load_case)  # raises naming the load case if there is none
+    tca_case = config.tca_load_cases.get(load_case)
+    if tca_case is not None:  # gearpipe's TCA, written and read back as the tca and condense rules do
+        import tempfile
+
+        gear_pair = config.gear_pairs[tca_case.gear_pair]
+        with tempfile.TemporaryDirectory() as tmp:
+            tables = {}
+            for flank in ("drive", "coast") if tca_case.coast else ("drive",):
+                path = Path(tmp) / f"{flank}.parquet"
+                gear_pair.run(tca_case.pinion_torque, flank, out=path)
+                tables[flank] = read_contact_table(path, pair, flank=flank)
+        cells, coast = tables["drive"], tables.get("coast")
+    else:
+        cells = read_contact_table(Path(root) / config.load_cases[load_case], pair)
+        coast = (read_contact_table(Path(root) / config.coast_tables[load_case], pair, flank="coast")
+                 if load_case in config.coast_tables else None)  # fmt: skip
     condensed = condense(cells, pair)
     groups = mesh_groups(condensed, pair, float(cells["pinion_torque"].iloc[0]))
-    if load_case in config.coast_tables:
-        coast = read_contact_table(Path(root) / config.coast_tables[load_case], pair, flank="coast")
+    if coast is not None:
         condensed = with_coast(condensed, coast, pair)
     condensed.attrs["gearpipe"] = {"parameters": {"load_case": load_case, "gear_pair": asdict(pair), "groups": groups.to_dict()}}
     return condensed

@@ -189,6 +189,15 @@ def test_tiny_workflow_goes_from_geometry_to_sweeps(tmp_path):
                                   pd.read_parquet(mine / "g.parquet"))  # fmt: skip
     assert set(pd.read_parquet(res / "exact" / "tca" / "S150_coast.parquet")["flank"]) == {"coast"}
     assert "coast_k_t" in pd.read_parquet(res / "exact" / "condensed" / "S150.parquet")
+    # Reference: the workflow's condensed table; the in-process route (Case.from_config runs the
+    # TCA of a TCA load case in memory) must give the same numbers.
+    from gearpipe.case import condensed_load_case
+
+    in_memory = condensed_load_case(load_config(tmp_path / "config" / "config.yaml"), "S150")
+    on_disk = pd.read_parquet(res / "exact" / "condensed" / "S150.parquet")
+    assert list(in_memory.columns) == list(on_disk.columns)
+    for col in in_memory.columns:
+        np.testing.assert_array_equal(in_memory[col].to_numpy(), on_disk[col].to_numpy(), err_msg=col)
 
 
 def test_contact_pattern_figure_checks_its_tables_against_the_pair(tmp_path, capsys):

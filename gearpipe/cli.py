@@ -379,7 +379,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", required=True, help="contact table: .csv or .parquet")
     p.set_defaults(func=cmd_tca)
 
-    p = sub.add_parser("sample-data", help="rewrite gearpipe's sample contact tables (simplified models, not TCA)")
+    p = sub.add_parser("sample-data", help="rewrite the shipped contact tables (gearpipe's own TCA of the sample pairs)")
     p.add_argument("--out", default="data", help="folder (default: data)")
     p.set_defaults(func=cmd_sample_data)
 

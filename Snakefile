@@ -6,6 +6,7 @@ min_version("9.0")
 
 
 configfile: "config/config.yaml"
+report: "workflow/report/workflow.rst"
 
 
 include: "workflow/rules/common.smk"
@@ -14,6 +15,7 @@ include: "workflow/rules/sweeps.smk"
 include: "workflow/rules/details.smk"
 include: "workflow/rules/figures.smk"
 include: "workflow/rules/stability.smk"
+include: "workflow/rules/nvh.smk"
 
 
 rule all:

@@ -342,7 +342,7 @@ def _growth(p, n_record, n_steps):
 
 
 @numba.njit(cache=True)
-def sweep_kernel(omegas, st, step, record, p0, v0):
+def sweep_kernel(omegas, st, step, record, p0, v0, states):
     """Sweep ``omegas`` in order, each frequency starting from the state the previous one reached.
 
     ``st`` is a :data:`SweepTable`: ``st.excitation[i]`` is the tabulated right-hand side q of
@@ -350,7 +350,10 @@ def sweep_kernel(omegas, st, step, record, p0, v0):
     (:data:`RecordOptions`). A record whose rms still grows by more than ``record.max_growth``
     is followed by another transient and record, up to MAX_EXTENSIONS times. When the response
     diverges at a frequency, the sweep stops there, or with ``record.restart`` goes on from
-    (p0, v0) at the next frequency.
+    (p0, v0) at the next frequency. When ``states`` has n_omega rows (shape
+    (n_omega, 2, periods·n_steps)), the accepted record of each frequency, p~ and p~' at the
+    start of every step, is copied into it (for the order content, docs/nvh.md); pass an array
+    of no rows to keep only the statistics.
 
     Returns
     -------
@@ -404,6 +407,9 @@ def sweep_kernel(omegas, st, step, record, p0, v0):
         stats = _record_stats(buf_p, 0, buf_p.size)
         rms[iw], mean[iw], lo[iw], hi[iw] = stats[0], stats[1], stats[2], stats[3]
         growths[iw] = growth
+        if states.shape[0] > 0:
+            states[iw, 0, :] = buf_p
+            states[iw, 1, :] = buf_v
         for r in range(n_record):
             section[iw, r, 0] = buf_p[r * n_steps]
             section[iw, r, 1] = buf_v[r * n_steps]

@@ -93,8 +93,11 @@ def cmd_sweep(args) -> None:
     for s in result.sweeps:
         if s.status != "ok":
             _log(f"{case.label}: {s.direction} sweep unbounded at {s.unbounded.sum()} frequencies from omega = {s.failed_omega:g}")
-    _write_all([(result.to_pandas(), args.out, "sweep", case.metadata),
-                (result.poincare_to_pandas(), args.poincare, "poincare", case.metadata)], inputs=inputs)  # fmt: skip
+    tables = [(result.to_pandas(), args.out, "sweep", case.metadata),
+              (result.poincare_to_pandas(), args.poincare, "poincare", case.metadata)]
+    if args.orders:
+        tables.append((result.orders_to_pandas(), args.orders, "orders", case.metadata))
+    _write_all(tables, inputs=inputs)
 
 
 def cmd_map(args) -> None:
@@ -133,10 +136,63 @@ def cmd_detail(args) -> None:
                inputs=[args.poincare] + inputs)  # fmt: skip
 
 
+#: NVH figures of a study (docs/nvh.md): figure kind -> (figures function, takes the order tables).
+NVH_FIGURES = {"order-tracking": ("order_tracking_figure", True), "order-map": ("order_map_figure", True),
+               "dynamic-factor": ("dynamic_factor_figure", False)}  # fmt: skip
+
+
+def _nvh_figures(args) -> dict:
+    """The NVH figures of a study asked for, by kind: from its map table (``args.tables[0]``)
+    and, for the order figures, the order tables of its cases (the rest)."""
+    import pandas as pd
+
+    from . import figures
+
+    if args.kind == "nvh":
+        wanted = {k: getattr(args, f"out_{k.replace('-', '_')}") for k in NVH_FIGURES}
+        wanted = {k: out for k, out in wanted.items() if out}
+        if not wanted:
+            raise GearpipeError("figure nvh: give --out-order-tracking, --out-order-map and/or --out-dynamic-factor")
+    else:
+        wanted = {args.kind: args.out}
+    if not args.tables:
+        raise GearpipeError(f"figure {args.kind} takes a study map table and the order tables of its cases")
+    study_map = _read(args.tables[0], "map")
+    m = study_map.attrs["gearpipe"]["parameters"]
+    frames = []
+    for path in args.tables[1:]:
+        df = _read(path, "orders")
+        p = df.attrs["gearpipe"]["parameters"]
+        if p["study"] != m["study"]:
+            raise GearpipeError(f"{path}: belongs to study {p['study']}, not {m['study']}")
+        frames.append(df.assign(case=p["case"]))
+    if any(NVH_FIGURES[k][1] for k in wanted):
+        missing = sorted(set(study_map["case"]) - {f["case"].iloc[0] for f in frames if len(f)})
+        if missing:
+            raise GearpipeError(f"figure {args.kind}: no order table of case(s) {', '.join(missing)} of study {m['study']}")
+    orders = pd.concat(frames, ignore_index=True) if frames else None
+    title = m.get("title", "")
+    out = {}
+    for kind, path in wanted.items():
+        name, takes_orders = NVH_FIGURES[kind]
+        draw = getattr(figures, name)
+        out[path] = draw(study_map, orders, m["varied"], title) if takes_orders else draw(study_map, m["varied"], title)
+    return out
+
+
 def cmd_figure(args) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")  # the command writes files: no display; the library itself picks no backend
     from . import figures
 
     kind = args.kind
+    if kind in NVH_FIGURES or kind == "nvh":
+        for path, fig in _nvh_figures(args).items():
+            figures.save_figure(fig, path)
+        return
+    if not args.out:
+        raise GearpipeError(f"figure {kind} needs --out PNG")
     if kind == "dead-zone":
         fig = figures.dead_zone_figure()
     elif kind in ("frequency-response", "steady-state-map", "impact-map"):
@@ -153,13 +209,12 @@ def cmd_figure(args) -> None:
         if len(args.tables) != 3:
             raise GearpipeError("figure stability takes the sweep, Poincaré and continuation tables of a case")
         sweep_t, poincare_t, branches = (_read(p, k) for p, k in zip(args.tables, ("sweep", "poincare", "continuation")))
-        m = sweep_t.attrs["gearpipe"]["parameters"]
-        fig = figures.stability_figure(sweep_t, poincare_t, branches, f"{m['study']} {m['case']}")
+        fig = figures.stability_figure(sweep_t, poincare_t, branches)
     elif kind == "mesh-parameters":
         tables = [_read(p, "condensed") for p in args.tables]
         if not tables:
             raise GearpipeError("figure mesh-parameters takes condensed tables")
-        fig = figures.mesh_parameters_figure({t.attrs["gearpipe"]["parameters"]["load_case"]: t for t in tables})
+        fig = figures.mesh_parameters_figure({figures.load_case_label(t): t for t in tables})
     elif kind == "contact-pattern":
         from .tca.contact import read_contact_table
         from .tca.figures import contact_pattern_of_tables
@@ -176,14 +231,14 @@ def cmd_figure(args) -> None:
         if sel(time_t).empty:
             raise GearpipeError(f"{args.tables[0]}: no detail at omega = {args.omega:g}")
         m = time_t.attrs["gearpipe"]["parameters"]
-        title = f"{m['study']} {m['case']}, ω~ = {args.omega:g} ({m['direction']})"
+        title = f"{m['study']}: {figures.case_label(m['varied'], time_t)}, " + figures.frequency_label(args.omega, m["direction"])
         fig = figures.steady_state_detail_figure(sel(time_t), sel(spec_t), title)
     elif kind == "time-histories":
         if len(args.tables) != 2:
             raise GearpipeError("figure time-histories takes a sweep table and a detail time table")
         sweep_t, time_t = (_read(p, k) for p, k in zip(args.tables, ("sweep", "detail-time")))
         m = sweep_t.attrs["gearpipe"]["parameters"]
-        fig = figures.time_histories_figure(sweep_t, time_t, f"{m['study']} {m['case']}")
+        fig = figures.time_histories_figure(sweep_t, time_t, f"{m['study']}: {figures.case_label(m['varied'], sweep_t)}")
     else:  # argparse restricts the choices
         raise GearpipeError(f"unknown figure {kind}")
     figures.save_figure(fig, args.out)
@@ -200,9 +255,9 @@ def cmd_figures(args) -> None:
     try:
         for figure_args in batch:
             cmd_figure(figure_args)
-            drawn.append(figure_args.out)
+            drawn += [figure_args.out] + [getattr(figure_args, f"out_{k.replace('-', '_')}") for k in NVH_FIGURES]
     except BaseException:
-        for path in drawn:
+        for path in filter(None, drawn):
             Path(path).unlink(missing_ok=True)
         raise
 
@@ -417,6 +472,7 @@ def build_parser() -> argparse.ArgumentParser:
     case_args(p)
     p.add_argument("--out", required=True, help="sweep table (Parquet)")
     p.add_argument("--poincare", required=True, help="Poincaré table (Parquet)")
+    p.add_argument("--orders", help="order table (Parquet, docs/nvh.md): p~ and mesh force per mesh order")
     p.set_defaults(func=cmd_sweep)
 
     p = sub.add_parser("condense", help="contact-cell table to mesh parameters per roll angle (Eqs. 20-28)")
@@ -448,7 +504,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", help="marker file to write when done (for the workflow)")
     p.set_defaults(func=cmd_compile)
 
-    p = sub.add_parser("sample-data", help="rewrite gearpipe's sample contact tables (simplified models, not TCA)")
+    p = sub.add_parser("sample-data", help="rewrite the shipped contact tables (gearpipe's own TCA of the sample pairs)")
     p.add_argument("--out", default="data", help="folder (default: data)")
     p.set_defaults(func=cmd_sample_data)
 
@@ -476,12 +532,15 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("figure", help="draw a figure from tables as PNG")
     p.add_argument("kind", choices=["frequency-response", "steady-state-map", "impact-map", "mesh-parameters", "detail",
-                                    "time-histories", "stability", "dead-zone", "contact-pattern"])  # fmt: skip
+                                    "time-histories", "stability", "dead-zone", "contact-pattern", *NVH_FIGURES,
+                                    "nvh"])  # fmt: skip
     p.add_argument("tables", nargs="*", help="input tables (docs/workflow.md lists which)")
     p.add_argument("--omega", type=float, help="frequency, for 'detail'")
     tca_pair_args(p, "for 'contact-pattern': ")
     p.add_argument("--config", help="for 'contact-pattern': config file, with --gear-pair NAME")
-    p.add_argument("--out", required=True, help="PNG file")
+    p.add_argument("--out", help="PNG file (for 'nvh': the --out-* options)")
+    for k in NVH_FIGURES:
+        p.add_argument(f"--out-{k}", help=f"for 'nvh' (all NVH figures of a study in one run): the {k} PNG")
     p.set_defaults(func=cmd_figure)
 
     p = sub.add_parser("figures", help="draw several figures in one process",

@@ -111,7 +111,7 @@ SWEEP = {
         "drops below 0 (the NLTV model would separate there); never double unless unbounded",
     ),
     "period": C("", "Poincaré period n; 0 when none up to max_period (quasi-periodic or chaotic, or unbounded)"),
-    "status": C("", "ok, or unbounded (the response diverged: statistics NaN)"),
+    "status": C("", "ok, or unbounded (the response diverged: statistics NaN); a gearpipe.status.Status"),
     "floquet_max": C(
         "-",
         "largest modulus of the Floquet multipliers of the period-n state (by shooting from its "
@@ -134,11 +134,36 @@ SWEEP = {
         "unbounded, or transient (the record still leaves an unstable periodic orbit: not a steady "
         "state)",
     ),
+    # dynamic mesh force of the record (gearpipe.orders, docs/nvh.md)
+    "mesh_force_max": C(
+        "k_mm b",
+        "largest dynamic mesh force F~ = k~ f(p~) + 2ξ(1+η) dp~/dt~ over the recorded periods (the stiffness "
+        "and damping terms of the mesh; the coast flank's k~ in back-side contact)" + NAN_UNBOUNDED,
+        nan=True,
+    ),
+    "mesh_force_rms": C("k_mm b", "rms of F~ over the recorded periods, mean removed" + NAN_UNBOUNDED, nan=True),
+    "dynamic_factor": C(
+        "-",
+        "mesh_force_max over the static mesh force Tp~(1+η) (T_p/λpm in N)" + NAN_UNBOUNDED + " or Tp~ = 0",
+        nan=True,
+    ),
+    "separation_fraction": C(
+        "-",
+        "fraction of the record with the teeth separated, |p~| < 1 (ltv rows: p~ < 0, where the NLTV model "
+        "would separate)" + NAN_UNBOUNDED,
+        nan=True,
+    ),
+    "back_contact_fraction": C(
+        "-", "fraction of the record in back-side contact, p~ ≤ −1; NaN on ltv rows (it cannot tell) and where "
+        "unbounded", nan=True,
+    ),  # fmt: skip
     # exact-model cases only (after the case parameters)
     "pinion_torque": PINION_TORQUE,
     "omega_n": OMEGA_N,
     "mesh_frequency_hz": C("Hz", "mesh frequency ω~ ωn / 2π (exact-model cases)"),
     "pinion_speed_rpm": C("rpm", "pinion speed: mesh frequency × 60 / N_p (exact-model cases)"),
+    "mesh_force_max_n": C("N", "mesh_force_max × k_mm b (exact-model cases)" + NAN_UNBOUNDED, nan=True),
+    "mesh_force_rms_n": C("N", "mesh_force_rms × k_mm b (exact-model cases)" + NAN_UNBOUNDED, nan=True),
 }
 
 TABLES: dict[str, TableKind] = {
@@ -193,6 +218,47 @@ TABLES: dict[str, TableKind] = {
         parameters=True,
         notes="The case parameters of each sweep table come between `attractor` and `steady_state`, as in the "
         "sweep table.",
+    ),
+    "orders": TableKind(
+        title="Order table",
+        files="results/{study}/orders/{case}.parquet",
+        writer="gearpipe sweep",
+        rows="one row per (direction, frequency, mesh order), directions in the order swept (up, down, ltv); "
+        "docs/nvh.md",
+        columns={
+            "omega": OMEGA,
+            "direction": DIRECTION,
+            "period": C(
+                "",
+                "Poincaré period n of the state; 0 when none (then the rows are the bins k/record_periods of "
+                "the record's spectrum)",
+            ),
+            "order": C("-", "frequency of the line over the mesh frequency: k/n, k = 1 .. max_order·n"),
+            "amplitude": C("b", "one-sided amplitude of p~ at that order" + NAN_UNBOUNDED, nan=True),
+            "phase": C(
+                "rad",
+                "phase φ of p~ ≈ mean + Σ amplitude cos(order·θ + φ), θ = ω~ t~ from the record's start (mesh "
+                "phase 0)" + NAN_UNBOUNDED,
+                nan=True,
+            ),
+            "force_amplitude": C(
+                "k_mm b", "one-sided amplitude of the dynamic mesh force F~ at that order" + NAN_UNBOUNDED, nan=True
+            ),
+            "force_phase": C("rad", "phase of F~ at that order, as phase" + NAN_UNBOUNDED, nan=True),
+            # exact-model cases only
+            "mesh_frequency_hz": C("Hz", "mesh frequency ω~ ωn / 2π (exact-model cases)"),
+            "pinion_speed_rpm": C("rpm", "pinion speed: mesh frequency × 60 / N_p (exact-model cases)"),
+            "frequency_hz": C("Hz", "frequency of the line: order × mesh frequency (exact-model cases)"),
+            "amplitude_um": C(
+                "µm", "amplitude of p = b p~ = δ − e at that order (exact-model cases)" + NAN_UNBOUNDED, nan=True
+            ),
+            "force_amplitude_n": C(
+                "N", "amplitude of the dynamic mesh force at that order (exact-model cases)" + NAN_UNBOUNDED, nan=True
+            ),
+        },
+        notes="Each state's record is folded over its period n and its Fourier coefficients taken at the orders "
+        "k/n, exact for a period-n state; a state without a period has its whole record's spectrum. See "
+        "[nvh.md](nvh.md).",
     ),
     "detail-time": TableKind(
         title="Detail time table",
@@ -262,15 +328,14 @@ TABLES: dict[str, TableKind] = {
                 "",
                 "how the branch ends at its first point: grid-end, merged, closed, unbounded, "
                 "period-doubling (where a switched branch starts), step-too-small, diverged or "
-                "max-points",
+                "max-points (gearpipe.status.Status)",
             ),
             "end_status": C("", "how the branch ends at its last point (the same values)"),
         },
     ),
     "contact": TableKind(
         title="Contact-cell table",
-        files="results/exact/tca/{load_case}_{flank}.parquet (gearpipe tca), or your own TCA program's CSV or "
-        "Parquet file named under exact.load_cases",
+        files="results/exact/tca/{load_case}_{flank}.parquet",
         writer="gearpipe tca",
         rows="one row per (roll angle, cell)",
         columns={
@@ -296,8 +361,9 @@ TABLES: dict[str, TableKind] = {
             "pinion_torque": C("N m", "pinion torque of the load case (the same on every row)"),
             "flank": C("", "loaded flank: drive (pinion driving) or coast; written by gearpipe tca, not read"),
         },
-        notes="Input tables of your own TCA program have the same columns without `flank`; their conventions and "
-        "checks are in [exact.md](exact.md#contact-cell-tables).",
+        notes="The tables of your own TCA program (CSV or Parquet files named under `exact.load_cases`) have the "
+        "same columns without `flank`; their conventions and checks are in "
+        "[exact.md](exact.md#contact-cell-tables).",
     ),
     "condensed": TableKind(
         title="Condensed table",

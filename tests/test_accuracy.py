@@ -6,7 +6,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from conftest import case
+from conftest import case, powerlaw_config
 
 from gearpipe._kernels import (
     LYAPUNOV_BLOCKS,
@@ -18,7 +18,6 @@ from gearpipe._kernels import (
     run_periods,
 )
 from gearpipe.case import Case
-from gearpipe.config import load_config
 from gearpipe.integrate import Discretisation, coefficient_table, kernel_table
 from gearpipe.options import FrequencyGrid, SolverOptions
 from gearpipe.reference import dop853_lyapunov, dop853_record
@@ -26,7 +25,8 @@ from gearpipe.stability import UNIT_CIRCLE_TOL, shoot
 from gearpipe.sweep import sweep
 
 ROOT = Path(__file__).resolve().parents[1]
-CONFIG = load_config(ROOT / "config" / "config.yaml")
+#: The default exact studies on the old power-law hypoid tables, which the pinned states come from.
+CONFIG = powerlaw_config()
 NONE = np.empty(0)
 
 

@@ -59,9 +59,11 @@ def test_tables_of_every_stage(workflow_run):
     assert figures == [
         "details/light/steady_state_omega-0.95.png", "details/light/steady_state_omega-1.png",
         "details/light/time_histories.png", "figures/dead_zone.png",
-        "mean_load/frequency_response.png", "mean_load/impact_map.png", "mean_load/stability/Tp-0.2.png",
+        "mean_load/dynamic_factor.png", "mean_load/frequency_response.png", "mean_load/impact_map.png",
+        "mean_load/order_map.png", "mean_load/order_tracking.png", "mean_load/stability/Tp-0.2.png",
         "mean_load/stability/Tp-2.png", "mean_load/steady_state_map.png",
-        "mesh_damping/frequency_response.png", "mesh_damping/impact_map.png", "mesh_damping/steady_state_map.png",
+        "mesh_damping/dynamic_factor.png", "mesh_damping/frequency_response.png", "mesh_damping/impact_map.png",
+        "mesh_damping/order_map.png", "mesh_damping/order_tracking.png", "mesh_damping/steady_state_map.png",
     ]  # fmt: skip
     # One log per job, in a folder per rule, named by the wildcards; the sweep jobs log their
     # progress there, and every job its timing (what benchmarks/bench_workflow.py sums).
@@ -73,7 +75,8 @@ def test_tables_of_every_stage(workflow_run):
            "continuation/mean_load/Tp-0.2.log", "continuation/mean_load/Tp-2.log", "dead_zone_figure/dead_zone.log",
            "detail_figure/light_omega-0.95.log", "detail_figure/light_omega-1.log", "time_histories_figure/light.log",
            "stability_figure/mean_load/Tp-0.2.log", "stability_figure/mean_load/Tp-2.log",
-           "study_figures/mean_load.log", "study_figures/mesh_damping.log", "compile_kernels/compile_kernels.log"]
+           "study_figures/mean_load.log", "study_figures/mesh_damping.log", "compile_kernels/compile_kernels.log",
+           "nvh_figures/mean_load.log", "nvh_figures/mesh_damping.log"]
     )  # fmt: skip
     for log in (results / "logs").rglob("*.log"):
         assert re.search(r"\[gearpipe\] timing: \S+ wall [0-9.]+ s, cpu [0-9.]+ s", log.read_text()), log
@@ -90,10 +93,12 @@ def test_rerun_has_nothing_to_do_and_report_has_every_figure(workflow_run):
     assert r.returncode == 0, r.stderr
     html = (workflow_run / "report.html").read_text(errors="replace")
     for name in ("frequency_response.png", "steady_state_map.png", "impact_map.png", "time_histories.png",
-                 "dead_zone.png", "steady_state_omega-0.95.png"):  # fmt: skip
+                 "dead_zone.png", "steady_state_omega-0.95.png", "order_tracking.png", "order_map.png",
+                 "dynamic_factor.png"):  # fmt: skip
         assert name in html
     for caption in ("Frequency response of study", "Steady-state map of study", "Impact map of study",
-                    "Dead-zone restoring function", "Steady state of detail", "frequency response of the case"):
+                    "Dead-zone restoring function", "Steady state of detail", "frequency response of the case",
+                    "Order tracking of study", "Order colour map", "Dynamic factor of study"):
         assert caption in html, caption  # fmt: skip
 
 
@@ -127,9 +132,9 @@ def planned_jobs(output: str) -> dict[str, int]:
 def test_configfile_merges_into_the_default_and_run_studies_keeps_only_ones_own(tmp_path):
     # Reference: Snakemake's documented merge of --configfile into the Snakefile's configfile,
     # and the config's own case list: the default config has 70 cases (62, flank_asymmetry's 4
-    # and tca_mean_load's 4), this file adds 3; the tca_mean_load study's four load cases of the
-    # baseline hypoid by geometry are planned as one tca job each (drive flank) upstream of their
-    # condense jobs, with their two figures.
+    # and exact_flank_asymmetry's 4), this file adds 3; the five load cases of the baseline hypoid
+    # by geometry (T125sym shares T125's tables) are planned as one tca job per torque and flank
+    # upstream of their five condense jobs, with their two figures.
     work = tmp_path
     shutil.copy(ROOT / "Snakefile", work)
     shutil.copytree(ROOT / "workflow", work / "workflow")
@@ -139,15 +144,15 @@ def test_configfile_merges_into_the_default_and_run_studies_keeps_only_ones_own(
             "details": {"mine": {"study": "second_harmonic_te", "case": {"ea_2": 0.1}, "omega": [1.0]}}}  # fmt: skip
     (work / "mine.yaml").write_text(yaml.safe_dump(mine))
     merged = planned_jobs(snakemake(work, "-n", "--configfile", "mine.yaml").stdout)
-    assert merged["sweep"] == 70 + 3 and merged["condense"] == 4 + 4 and merged["detail"] == 9 + 1
-    assert merged["tca"] == 4 and merged["contact_pattern_figure"] == 1 and merged["tca_mesh_parameters_figure"] == 1
+    assert merged["sweep"] == 70 + 3 and merged["condense"] == 5 and merged["detail"] == 9 + 1
+    assert merged["tca"] == 4 * 2 and merged["contact_pattern_figure"] == 1 and merged["tca_mesh_parameters_figure"] == 1
     (work / "mine.yaml").write_text(yaml.safe_dump({**mine, "run_studies": ["second_harmonic_te"]}))
     r = snakemake(work, "-n", "--configfile", "mine.yaml")
     assert r.returncode == 0, r.stderr
     # the study's three map figures are one job; one job compiles the kernels for the sweeps
     assert planned_jobs(r.stdout) == {
         "compile_kernels": 1, "sweep": 3, "study_map": 1, "detail": 1, "study_figures": 1, "detail_figure": 1,
-        "time_histories_figure": 1, "dead_zone_figure": 1, "all": 1, "total": 11,
+        "time_histories_figure": 1, "dead_zone_figure": 1, "nvh_figures": 1, "all": 1, "total": 12,
     }  # fmt: skip
 
 
@@ -166,7 +171,6 @@ def test_lint_of_the_test_configuration_is_clean(tmp_path):
     lints = re.findall(r"^\s*\* (.+?):?$", out, re.MULTILINE)
     assert "Lints for rule sweep" in out or r.returncode == 0, out  # the linter ran over the rules
     assert set(lints) <= {ACCEPTED_LINT}, out
-
 
 
 def test_figures_in_one_process_are_those_drawn_one_by_one_and_a_failure_leaves_none(tmp_path):

@@ -34,13 +34,14 @@ rule compile_kernels:
 
 
 rule sweep:
-    """Increasing, decreasing and LTV sweeps of one case: its sweep and Poincaré tables."""
+    """Increasing, decreasing and LTV sweeps of one case: its sweep, Poincaré and order tables."""
     input:
         condensed=case_condensed,
         kernels=ancient(COMPILED_KERNELS),
     output:
         sweep=f"{RESULTS}/{{study}}/sweeps/{{case}}.parquet",
         poincare=f"{RESULTS}/{{study}}/poincare/{{case}}.parquet",
+        orders=f"{RESULTS}/{{study}}/orders/{{case}}.parquet",
     params:
         spec=case_spec,
         condensed=condensed_param,
@@ -51,7 +52,7 @@ rule sweep:
         runtime=20,
     shell:
         "python -m gearpipe sweep --spec {params.spec:q} {params.condensed:q} --out {output.sweep:q} --poincare {output.poincare:q}"
-        " 2> {log:q}"
+        " --orders {output.orders:q} 2> {log:q}"
 
 
 rule study_map:

@@ -300,9 +300,10 @@ def cmd_compile(args) -> None:
     spec = parse_config(TINY_CONFIG, source="compile").case("tiny", "Tp-2").to_json()
     start = time.perf_counter()
     with tempfile.TemporaryDirectory() as tmp:
-        t = {name: str(Path(tmp) / f"{name}.parquet") for name in ("sweep", "poincare", "time", "spectrum", "branches")}
+        names = ("sweep", "poincare", "orders", "time", "spectrum", "branches")
+        t = {name: str(Path(tmp) / f"{name}.parquet") for name in names}
         parser = build_parser()
-        for argv in (["sweep", "--spec", spec, "--out", t["sweep"], "--poincare", t["poincare"]],
+        for argv in (["sweep", "--spec", spec, "--out", t["sweep"], "--poincare", t["poincare"], "--orders", t["orders"]],
                      ["detail", "--spec", spec, "--poincare", t["poincare"], "--omega", "1.0", "--out-time", t["time"],
                       "--out-spectrum", t["spectrum"]],
                      ["continuation", "--spec", spec, "--sweep", t["sweep"], "--poincare", t["poincare"],

@@ -23,7 +23,8 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
-from .eom import GearPairParameters, restoring_force
+from ._kernels import restoring_force  # the compiled f(p~): this module's kernel calls it
+from .eom import GearPairParameters
 from .mesh import MeshModel, flanks
 from .spectra import fourier_coefficients
 

@@ -1,10 +1,6 @@
 # NVH figures of each study (docs/nvh.md): order tracking, order colour map, dynamic factor.
-# One job per study draws all three from its map table and the order tables the sweeps wrote.
-
-
-def study_orders(wildcards):
-    study = WF.studies[wildcards.study]
-    return [f"{RESULTS}/{study.name}/orders/{c.name}.parquet" for c in study.cases]
+# One job per study draws all three from its map table and the order tables the sweeps wrote
+# (study_orders, in common.smk: the lint wants functions there, not beside rules).
 
 
 rule nvh_figures:

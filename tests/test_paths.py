@@ -71,7 +71,7 @@ def test_odd_paths_give_the_tables_of_plain_paths_and_no_stray_file(runs):
     # (the logs of a figure rule are in a folder named by the rule: results/logs/*_figure(s)/)
     figure = lambda name: name.endswith(".png") or re.match(r"results/logs/\w+_figures?/", name)  # noqa: E731
     assert [f.replace(ODD_TABLE, "data/T125.csv") for f in files(odd) if not figure(f)] == files(plain)
-    assert len([f for f in files(odd) if f.endswith(".png")]) == 12
+    assert len([f for f in files(odd) if f.endswith(".png")]) == 12 + 6  # and the three NVH figures of each study
     tables = [f for f in files(plain) if f.endswith(".parquet")]
     assert len(tables) == 11  # condensed + groups, 2 × (sweep + Poincaré), continuation, 2 maps, 2 detail tables
     for name in tables:

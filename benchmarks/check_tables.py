@@ -127,6 +127,11 @@ def compare(a: Path, b: Path, rtol: float) -> tuple[str, list[str]]:
     """("", keys the new table's metadata adds) when the tables at ``a`` and ``b`` agree (the
     new metadata may add keys), else (what differs, [])."""
     added, changed = _added(_metadata(a), _metadata(b))
+    # pandas' own metadata (column dtypes); its "attributes" (DataFrame.attrs) are left out:
+    # before the refactor the map of a one-case study carried its sweep's attrs there.
+    pandas = [{k: v for k, v in json.loads(pq.read_schema(p).metadata[b"pandas"]).items() if k != "attributes"} for p in (a, b)]
+    if pandas[0] != pandas[1]:
+        changed.append("pandas metadata")
     if changed:
         return f"metadata differ at {', '.join(changed)}", []
     x, y = pd.read_parquet(a), pd.read_parquet(b)

@@ -185,24 +185,39 @@ class Case:
         return SteadyStateDetails(details, self.mesh, self.pair, None if self.scales is None else self.scales.groups)
 
 
-def condensed_load_case(config, load_case: str, root=".") -> pd.DataFrame:
-    """The condensed table of a load case of ``config`` with contact tables (``exact.load_cases``,
-    paths relative to ``root``), with the metadata :meth:`Case.from_spec` reads, as
-    ``gearpipe condense`` writes it."""
+def condense_tables(cells: pd.DataFrame, pair, coast: pd.DataFrame | None = None, *, load_case: str,
+                    source: str = "contact table", coast_source: str | None = None):
+    """The condensed table of a load case's contact ``cells`` (and ``coast`` cells, the coast
+    flank's), its :class:`~gearpipe.tca.condense.MeshGroups` and the table's metadata (source,
+    load case, gear pair, groups: what :meth:`Case.from_spec` reads), as ``gearpipe condense``
+    writes them."""
     from dataclasses import asdict
-    from pathlib import Path
 
     from .tca.condense import condense, mesh_groups, with_coast
+
+    condensed = condense(cells, pair, source=source)
+    groups = mesh_groups(condensed, pair, float(cells["pinion_torque"].iloc[0]))
+    if coast is not None:  # the coast flank's columns, scaled by the drive flank's means
+        condensed = with_coast(condensed, coast, pair, source=coast_source or "coast table")
+    meta = {"source": source, "load_case": load_case, "gear_pair": asdict(pair), "groups": groups.to_dict(),
+            **({"coast_source": coast_source} if coast is not None else {})}  # fmt: skip
+    return condensed, groups, meta
+
+
+def condensed_load_case(config, load_case: str, root=".") -> pd.DataFrame:
+    """The condensed table of a load case of ``config`` with contact tables (``exact.load_cases``,
+    paths relative to ``root``), as ``gearpipe condense`` writes it (:func:`condense_tables`)."""
+    from pathlib import Path
+
     from .tca.contact import read_contact_table
 
     if load_case not in config.load_cases:
         raise GearpipeError(f"no load case {load_case!r} under exact.load_cases")
     pair = config.contact_pair(load_case)
-    cells = read_contact_table(Path(root) / config.load_cases[load_case], pair)
-    condensed = condense(cells, pair)
-    groups = mesh_groups(condensed, pair, float(cells["pinion_torque"].iloc[0]))
+    path = Path(root) / config.load_cases[load_case]
+    coast = None
     if load_case in config.coast_tables:
         coast = read_contact_table(Path(root) / config.coast_tables[load_case], pair, flank="coast")
-        condensed = with_coast(condensed, coast, pair)
-    condensed.attrs["gearpipe"] = {"parameters": {"load_case": load_case, "gear_pair": asdict(pair), "groups": groups.to_dict()}}
+    condensed, _, meta = condense_tables(read_contact_table(path, pair), pair, coast, load_case=load_case, source=str(path))
+    condensed.attrs["gearpipe"] = {"parameters": meta}  # as read_table gives it
     return condensed

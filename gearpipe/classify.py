@@ -87,3 +87,34 @@ def attractor_class(period: int, lyapunov: float, unbounded: bool = False, tol: 
     if lyapunov + margin <= tol:
         return "quasi-periodic"
     return "quasi-periodic-or-chaotic"
+
+
+def study_map(sweeps, sources, title: str | None = None):
+    """The map table of a study from the sweep tables of its cases (as :func:`gearpipe.tables.read_table`
+    returns them; ``sources`` name them in errors): their rows with the ``study`` and ``case``
+    columns in front and each row's ``steady_state`` class, and the map's metadata (study,
+    varied keys, ``title``, default the study's name, and the cases in order)."""
+    import pandas as pd
+
+    from .errors import GearpipeError
+    from .status import Status
+
+    frames, meta = [], None
+    for df, path in zip(sweeps, sources):
+        m = df.attrs["gearpipe"]["parameters"]
+        if meta is not None and m["study"] != meta["study"]:
+            raise GearpipeError(f"{path}: belongs to study {m['study']}, not {meta['study']}")
+        meta = meta or {"study": m["study"], "varied": list(m["varied"])}
+        df = df.copy()
+        df.insert(0, "case", m["case"])
+        df.insert(0, "study", m["study"])
+        frames.append(df)
+    if not frames:
+        raise GearpipeError("no sweep tables given")
+    table = pd.concat(frames, ignore_index=True)
+    table.attrs = {}  # not the metadata of a sweep table (concat keeps that of one input)
+    table["steady_state"] = [steady_state_class(n, s == Status.UNBOUNDED.value, a == "transient")
+                             for n, s, a in zip(table["period"], table["status"], table["attractor"])]  # fmt: skip
+    meta["title"] = title or meta["study"]
+    meta["cases"] = list(dict.fromkeys(table["case"]))
+    return table, meta

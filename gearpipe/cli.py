@@ -89,28 +89,10 @@ def cmd_sweep(args) -> None:
 
 
 def cmd_map(args) -> None:
-    import pandas as pd
+    from .classify import study_map
 
-    from .classify import steady_state_class
-
-    frames, meta = [], None
-    for path in args.sweeps:
-        df = _read(path, "sweep")
-        m = df.attrs["gearpipe"]
-        if meta is not None and m["parameters"]["study"] != meta["study"]:
-            raise GearpipeError(f"{path}: belongs to study {m['parameters']['study']}, not {meta['study']}")
-        meta = meta or {"study": m["parameters"]["study"], "varied": list(m["parameters"]["varied"])}
-        df.insert(0, "case", m["parameters"]["case"])
-        df.insert(0, "study", m["parameters"]["study"])
-        frames.append(df)
-    if not frames:
-        raise GearpipeError("no sweep tables given")
-    study_map = pd.concat(frames, ignore_index=True)
-    study_map["steady_state"] = [steady_state_class(n, s == "unbounded", a == "transient")
-                                 for n, s, a in zip(study_map["period"], study_map["status"], study_map["attractor"])]
-    meta["title"] = args.title or meta["study"]
-    meta["cases"] = list(dict.fromkeys(study_map["case"]))
-    _write_all([(study_map, args.out, "map", meta)], inputs=args.sweeps)
+    table, meta = study_map([_read(p, "sweep") for p in args.sweeps], args.sweeps, args.title)
+    _write_all([(table, args.out, "map", meta)], inputs=args.sweeps)
 
 
 def cmd_detail(args) -> None:
@@ -216,23 +198,15 @@ def _gear_pair(args):
 
 
 def cmd_condense(args) -> None:
-    from dataclasses import asdict
-
-    from .tca.condense import condense, mesh_groups
+    from .case import condense_tables
     from .tca.contact import read_contact_table
 
     pair = _gear_pair(args)
-    cells = read_contact_table(args.table, pair)
-    condensed = condense(cells, pair, source=str(args.table))
-    groups = mesh_groups(condensed, pair, float(cells["pinion_torque"].iloc[0]))
-    if args.coast:  # the coast flank's columns, scaled by the drive flank's means
-        from .tca.condense import with_coast
-
-        condensed = with_coast(condensed, read_contact_table(args.coast, pair, flank="coast"), pair, source=str(args.coast))
+    coast = read_contact_table(args.coast, pair, flank="coast") if args.coast else None
+    condensed, groups, meta = condense_tables(read_contact_table(args.table, pair), pair, coast, load_case=args.name or Path(args.table).stem,
+                                        source=str(args.table), coast_source=str(args.coast) if args.coast else None)  # fmt: skip
     _log(f"{args.table}: {len(condensed)} roll angles; Tp~ = {groups.Tp:.4g}, xi = {groups.xi:.4g}, "
          f"eta = {groups.eta:.4g}, omega_n = {groups.omega_n:.6g} rad/s")  # fmt: skip
-    meta = {"source": str(args.table), "load_case": args.name or Path(args.table).stem, "gear_pair": asdict(pair),
-            "groups": groups.to_dict(), **({"coast_source": str(args.coast)} if args.coast else {})}  # fmt: skip
     import pandas as pd
 
     _write_all([(condensed, args.out, "condensed", meta),

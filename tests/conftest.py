@@ -1,5 +1,6 @@
 import math
 
+import numpy as np
 import pytest
 
 from gearpipe.eom import GearPairParameters
@@ -18,9 +19,35 @@ def case(**changes):
     return HarmonicMeshModel.from_parameters(params), GearPairParameters(params["Tp"], params["xi"], params["eta"])
 
 
+def convergence_order(steps, errors) -> float:
+    """Order p of a method whose error is C h^p, h ∝ 1/steps: the least-squares slope of
+    log(error) against log(h) over all the refinements (as diffrax's tests fit it), which one
+    erratic ratio of successive errors does not decide."""
+    return float(np.polyfit(-np.log(np.asarray(steps, dtype=float)), np.log(np.asarray(errors, dtype=float)), 1)[0])
+
+
 @pytest.fixture
 def baseline():
     return case()
+
+
+@pytest.fixture(scope="session")
+def up_sweep():
+    """``up_sweep(Tp)``: mesh model, groups and increasing sweep of the baseline at that Tp~ over
+    the default grid with the default options, computed once per test session (several test
+    modules read the same sweep; none may change it)."""
+    from gearpipe.options import FrequencyGrid
+    from gearpipe.sweep import sweep
+
+    cache = {}
+
+    def get(Tp: float):
+        if Tp not in cache:
+            mesh, pair = case(Tp=Tp)
+            cache[Tp] = (mesh, pair, sweep(mesh, pair, FrequencyGrid().values()))
+        return cache[Tp]
+
+    return get
 
 
 def exact_case(load_case: str, xi: float | None = None):

@@ -6,7 +6,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from conftest import case
+from conftest import case, convergence_order
 
 from gearpipe._kernels import (
     LYAPUNOV_BLOCKS,
@@ -84,7 +84,7 @@ def test_exact_model_converges_at_fourth_order_through_impacts(t125):
     exact = dop853_record(mesh, pair, w, x0, 2, rtol=1e-12).final
     steps = np.array([32, 64, 128, 256])
     errors = [np.abs(flow(mesh, pair, w, x0, 2, n) - exact).max() for n in steps]
-    order = np.polyfit(np.log(2 * np.pi / (w * steps)), np.log(errors), 1)[0]
+    order = convergence_order(steps, errors)
     assert order > 3.6, (order, errors)
     assert errors[-1] < 1e-7
 

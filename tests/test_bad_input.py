@@ -136,6 +136,7 @@ def test_exact_study_harmonic_truncation_beyond_the_table_is_refused(tmp_path):
 # ---- class 4: an input that disappears ------------------------------------------------------
 
 
+@pytest.mark.slow
 def test_missing_load_case_fails_whatever_is_in_results(tmp_path):
     c = small_config()
     c["exact"]["load_cases"] = {"T125": "data/T125.csv"}

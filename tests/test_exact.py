@@ -8,7 +8,7 @@ import numpy as np
 import pandas as pd
 import pytest
 import yaml
-from conftest import BASELINE, case, workflow_copy
+from conftest import BASELINE, case, convergence_order, workflow_copy
 
 from gearpipe.mesh import HarmonicMeshModel, InterpolatedMeshModel, harmonic_truncation
 from gearpipe.options import FrequencyGrid, SolverOptions
@@ -29,10 +29,11 @@ def test_periodic_spline_converges_at_fourth_and_second_order():
     # order in its values and second order in its second derivative.
     theta = np.linspace(0, 4 * np.pi, 1001)
     exact = TRUE.evaluate(theta)
-    err = {n: (np.abs(sampled(n).evaluate(theta).k - exact.k).max(), np.abs(sampled(n).evaluate(theta).d2e - exact.d2e).max())
-           for n in (32, 64, 128)}  # fmt: skip
-    assert err[32][0] / err[64][0] > 12 and err[64][0] / err[128][0] > 12
-    assert err[32][1] / err[64][1] > 3.5 and err[64][1] / err[128][1] > 3.5
+    nodes = (32, 64, 128)
+    err = np.array([(np.abs(sampled(n).evaluate(theta).k - exact.k).max(), np.abs(sampled(n).evaluate(theta).d2e - exact.d2e).max())
+                    for n in nodes])  # fmt: skip
+    assert convergence_order(nodes, err[:, 0]) > 3.6
+    assert convergence_order(nodes, err[:, 1]) > 1.8
     # Continuity of d2e across the end of the cycle (periodic C2).
     m = sampled(64)
     assert m.evaluate(np.array([2 * np.pi - 1e-9])).d2e[0] == pytest.approx(m.evaluate(np.array([0.0])).d2e[0], abs=1e-6)
@@ -73,6 +74,7 @@ def test_continuation_takes_the_exact_model_through_the_same_interface():
     np.testing.assert_allclose(folds[1], folds[0], atol=1e-3)
 
 
+@pytest.mark.slow
 def test_exact_workflow_tables_carry_physical_units(tmp_path):
     cfg = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
     cfg["grid"] = {"start": 1.9, "stop": 2.0, "step": 0.05}

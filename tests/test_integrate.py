@@ -2,7 +2,7 @@
 
 import numpy as np
 import pytest
-from conftest import case
+from conftest import case, convergence_order
 
 from gearpipe.options import FrequencyGrid, SolverOptions
 from gearpipe.reference import dop853_record
@@ -33,10 +33,9 @@ def test_linear_case_matches_closed_form_rms():
     np.testing.assert_allclose(ltv.mean, result.mean - 1, rtol=1e-9)
 
 
-def test_baseline_sweep_matches_dop853_at_period_one_points(baseline):
-    mesh, pair = baseline
-    options = SolverOptions(record_periods=64)
-    result = sweep(mesh, pair, FrequencyGrid().values(), options)
+def test_baseline_sweep_matches_dop853_at_period_one_points(up_sweep):
+    mesh, pair, result = up_sweep(2.0)  # the baseline over the default grid, default options
+    options = SolverOptions()
     assert result.status == "ok"
     chosen = [0.5, 0.95, 1.0, 1.05, 1.5]  # 0.95-1.05 separate (single-sided impacts)
     index = [int(np.argmin(np.abs(result.omega - w))) for w in chosen]
@@ -51,8 +50,8 @@ def test_baseline_sweep_matches_dop853_at_period_one_points(baseline):
 
 
 def test_kink_location_restores_fourth_order(baseline):
-    # Reference: Richardson — for a fourth-order method the error falls 16-fold per halving of
-    # the step. Without splitting steps at p~ = ±1 the order drops; with it, it is kept.
+    # Reference: Richardson — against the 1024-step result the error of a fourth-order method
+    # falls as h^4. Without splitting steps at p~ = ±1 the order drops; with it, it is kept.
     mesh, pair = baseline
     omegas = np.array([1.0])
     start = (pair.static_equilibrium(), 0.0)
@@ -61,7 +60,9 @@ def test_kink_location_restores_fourth_order(baseline):
         r = sweep(mesh, pair, omegas, SolverOptions(steps_per_period=n, transient_periods=300), initial=start)
         assert r.impact[0] == "single"
         rms[n] = r.rms[0]
-    errors = [abs(rms[n] - rms[1024]) for n in (32, 64, 128, 256)]
-    ratios = np.array(errors[:-1]) / np.array(errors[1:])
-    # Measured: about 17 with splitting, 1.3 to 28 (erratic) without.
-    assert np.all(ratios > 12), ratios
+    steps = (32, 64, 128, 256)
+    errors = [abs(rms[n] - rms[1024]) for n in steps]
+    # Measured: a fitted order of about 4.1 with splitting (successive error ratios about 17),
+    # ratios 1.3 to 28 (erratic) without.
+    order = convergence_order(steps, errors)
+    assert order > 3.6, (order, errors)

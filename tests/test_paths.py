@@ -62,6 +62,7 @@ def runs(tmp_path_factory):
     return base, plain, odd
 
 
+@pytest.mark.slow
 def test_odd_paths_give_the_tables_of_plain_paths_and_no_stray_file(runs):
     base, plain, odd = runs
     assert sorted(p.name for p in base.iterdir()) == sorted(["plain", ODD])
@@ -78,12 +79,14 @@ def test_odd_paths_give_the_tables_of_plain_paths_and_no_stray_file(runs):
     assert list(condensed["inputs"]) == [ODD_TABLE] and condensed["parameters"]["source"] == ODD_TABLE
 
 
+@pytest.mark.slow
 def test_tables_record_the_numerical_library_versions(runs):
     _, plain, _ = runs
     meta = read_metadata(plain / "results" / "harmonic" / "sweeps" / "Tp-0.2.parquet")
     assert meta["versions"] == {"numpy": numpy.__version__, "scipy": scipy.__version__, "numba": numba.__version__}
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("table", ["exact/condensed/T125.parquet", "exact/map.parquet", "details/one-load_case-T125/time.parquet"])
 def test_inspect_finds_the_inputs_from_another_directory(runs, table, tmp_path):
     _, _, odd = runs

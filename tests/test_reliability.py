@@ -44,6 +44,7 @@ def clean_run(tmp_path_factory):
     return path, tables(path)
 
 
+@pytest.mark.slow
 def test_rerun_and_core_count_give_byte_identical_tables(clean_run, tmp_path):
     path, reference = clean_run
     assert len(reference) == 2 * 6 + 2 + 2  # sweep and Poincaré per case, maps, detail tables
@@ -64,6 +65,7 @@ if "sweep" in sys.argv and any('"name":"Tp-2"' in a and '"study":"mean_load"' in
 """
 
 
+@pytest.mark.slow
 def test_hard_kill_then_rerun_finishes_identically(clean_run, tmp_path):
     # No timing: the kill lands when one job hangs (so the run is unfinished) and another job
     # has written its table (so it is under way), whatever the speed of the machine.
@@ -95,6 +97,7 @@ def test_hard_kill_then_rerun_finishes_identically(clean_run, tmp_path):
     assert not list((path / "results").rglob(".*.tmp-*"))
 
 
+@pytest.mark.slow
 def test_cluster_generic_executor_runs_self_contained_jobs(clean_run, tmp_path):
     # Each job script is submitted to a plain local shell: it must carry all it needs.
     _, reference = clean_run
@@ -105,6 +108,7 @@ def test_cluster_generic_executor_runs_self_contained_jobs(clean_run, tmp_path):
     assert tables(path) == reference
 
 
+@pytest.mark.slow
 def test_inspect_reports_provenance_and_changed_inputs(clean_run, tmp_path):
     path, _ = clean_run
     target = shutil.copytree(path / "results", tmp_path / "results")

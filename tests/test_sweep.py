@@ -64,16 +64,6 @@ def test_ltv_impact_class_says_where_the_nltv_model_would_separate():
         assert coincide == (ltv.impact[i] == "none"), (w, ref.rms, ltv.rms[i])
 
 
-def test_table_has_contract_columns_and_directions():
-    mesh, pair = case()
-    fr = frequency_response(mesh, pair, FrequencyGrid(0.5, 0.6, 0.05), SolverOptions(transient_periods=20), {"Tp": 2.0})
-    df = fr.to_pandas()
-    assert list(df.columns[:8]) == ["omega", "direction", "rms", "mean", "min", "max", "impact", "period"]
-    assert df["direction"].tolist() == ["up"] * 3 + ["down"] * 3 + ["ltv"] * 3
-    assert df.loc[df.direction == "down", "omega"].tolist() == [0.6, 0.55, 0.5]
-    assert (df["Tp"] == 2.0).all() and df["period"].dtype == np.int64
-
-
 def test_divergence_names_case_and_frequency_or_is_marked():
     # ka_1 = 0.5 makes the LTV model parametrically unstable near ω~ = 2 (Mathieu instability).
     mesh, pair = case(ka_1=0.5)

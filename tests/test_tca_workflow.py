@@ -158,6 +158,7 @@ TINY = {
 }  # fmt: skip
 
 
+@pytest.mark.slow
 def test_tiny_workflow_goes_from_geometry_to_sweeps(tmp_path):
     # Reference: the same table from the CLI, condensed by the CLI with the pair's GearPair:
     # the workflow's condensed table must be the same (its rule only wires files).

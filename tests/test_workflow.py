@@ -40,6 +40,7 @@ def workflow_run(tmp_path_factory):
     return work
 
 
+@pytest.mark.slow
 def test_tables_of_every_stage(workflow_run):
     results = workflow_run / "results"
     for study, cases in (("mean_load", ["Tp-0.2", "Tp-2"]), ("mesh_damping", ["Tp-0.2_xi-0.03", "Tp-0.2_xi-0.12"])):
@@ -85,6 +86,7 @@ def test_tables_of_every_stage(workflow_run):
     assert branches["omega"].between(0.8, 1.2).all() and branches["stable"].any()  # one step past the ends at most
 
 
+@pytest.mark.slow
 def test_rerun_has_nothing_to_do_and_report_has_every_figure(workflow_run):
     r = snakemake(workflow_run, "-n", "--cores", "1")
     assert r.returncode == 0 and "Nothing to be done" in r.stdout + r.stderr
@@ -99,6 +101,7 @@ def test_rerun_has_nothing_to_do_and_report_has_every_figure(workflow_run):
         assert caption in html, caption  # fmt: skip
 
 
+@pytest.mark.slow
 def test_detail_frequency_needing_seven_digits_reaches_the_cli_intact(tmp_path):
     # Reference: the grid itself. 1.0000125 is a grid point; printed with %g (6 digits) it
     # would be 1.00001, which is no grid point, and the detail job would find no Poincaré point.

@@ -35,33 +35,56 @@ ROOT = Path(__file__).resolve().parents[1]
 LOAD_CASE = "T125"
 
 CONFIG = {
-    "baseline": {"Tp": 2.0, "xi": 0.03, "eta": 0.75, "ea_1": 0.5, "phie_1": 1.5707963267948966, "ka_1": 0.05,
-                 "phik_1": -2.5132741228718345, "lpa_1": 0.01, "phip_1": 0.0, "lga_1": 0.01, "phig_1": 0.0},
+    "baseline": {
+        "Tp": 2.0,
+        "xi": 0.03,
+        "eta": 0.75,
+        "ea_1": 0.5,
+        "phie_1": 1.5707963267948966,
+        "ka_1": 0.05,
+        "phik_1": -2.5132741228718345,
+        "lpa_1": 0.01,
+        "phip_1": 0.0,
+        "lga_1": 0.01,
+        "phig_1": 0.0,
+    },
     "grid": {"start": 0.5, "stop": 2.2, "step": 0.05},
     "solver": {"steps_per_period": 64, "transient_periods": 60, "record_periods": 32, "max_period": 8},
     "studies": {
         "load": {"continuation": True, "vary": {"Tp": [0.2, 2.0]}},
         "unstable": {"vary": {"Tp": [2.0], "ka_1": [0.3]}, "solver": {"on_divergence": "mark"}},
-        "exact": {"model": "exact", "continuation": True, "vary": {"load_case": [LOAD_CASE], "mesh": ["exact", "harmonic_1"]},
-                  "solver": {"on_divergence": "mark"}},
+        "exact": {
+            "model": "exact",
+            "continuation": True,
+            "vary": {"load_case": [LOAD_CASE], "mesh": ["exact", "harmonic_1"]},
+            "solver": {"on_divergence": "mark"},
+        },
     },
     "details": {
         "light": {"study": "load", "case": {"Tp": 0.2}, "direction": "up", "omega": [0.6, 0.8]},
         "exact_detail": {"study": "exact", "case": {"mesh": "exact"}, "direction": "down", "omega": [1.5]},
     },
     "exact": {
-        "gear_pair": {"pinion_teeth": 10, "gear_teeth": 43, "pinion_inertia": 0.002, "gear_inertia": 0.05,
-                      "backlash": 2.0e-5, "damping_ratio": 0.03,
-                      "pinion_axis": {"point": [0.0, 0.0, 0.0], "direction": [0.0, 0.0, 1.0]},
-                      "gear_axis": {"point": [0.0318, 0.0, 0.16798635534354062], "direction": [0.0, 1.0, 0.0]}},
+        "gear_pair": {
+            "pinion_teeth": 10,
+            "gear_teeth": 43,
+            "pinion_inertia": 0.002,
+            "gear_inertia": 0.05,
+            "backlash": 2.0e-5,
+            "damping_ratio": 0.03,
+            "pinion_axis": {"point": [0.0, 0.0, 0.0], "direction": [0.0, 0.0, 1.0]},
+            "gear_axis": {"point": [0.0318, 0.0, 0.16798635534354062], "direction": [0.0, 1.0, 0.0]},
+        },
         "load_cases": {LOAD_CASE: f"data/{LOAD_CASE}.csv"},
     },
-}  # fmt: skip
+}
 
 
 def _gearpipe(src: Path, work: Path, *args: str) -> str:
     env = {**os.environ, "PYTHONPATH": str(src)}
-    out = subprocess.run([sys.executable, "-m", "gearpipe", *args], check=False, cwd=work, env=env, capture_output=True, text=True)
+    out = subprocess.run(
+        [sys.executable, "-m", "gearpipe", *args], check=False, cwd=work, env=env, capture_output=True, text=True
+    )
     if out.returncode != 0:
         raise SystemExit(f"gearpipe {' '.join(args[:1])} failed with {src}:\n{out.stderr}")
     return out.stdout
@@ -73,26 +96,71 @@ def run(src: Path, work: Path) -> None:
     shutil.copy(ROOT / "data" / "hypoid" / f"{LOAD_CASE}.csv", work / "data")
     (work / "config.yaml").write_text(yaml.safe_dump(CONFIG))
     cfg = ["--config", "config.yaml"]
-    _gearpipe(src, work, "condense", f"data/{LOAD_CASE}.csv", *cfg, "--name", LOAD_CASE,
-              "--out", "condensed.parquet", "--groups", "groups.parquet")  # fmt: skip
+    _gearpipe(
+        src,
+        work,
+        "condense",
+        f"data/{LOAD_CASE}.csv",
+        *cfg,
+        "--name",
+        LOAD_CASE,
+        "--out",
+        "condensed.parquet",
+        "--groups",
+        "groups.parquet",
+    )
     cases = [line.split("\t") for line in _gearpipe(src, work, "cases", *cfg).splitlines()]
     for study, case in cases:
-        one = [*cfg, "--study", study, "--case", case] + (["--condensed", "condensed.parquet"] if study == "exact" else [])
+        one = [*cfg, "--study", study, "--case", case] + (
+            ["--condensed", "condensed.parquet"] if study == "exact" else []
+        )
         sweep, poincare = f"{study}-{case}-sweep.parquet", f"{study}-{case}-poincare.parquet"
         _gearpipe(src, work, "sweep", *one, "--out", sweep, "--poincare", poincare)
         if CONFIG["studies"][study].get("continuation"):
-            _gearpipe(src, work, "continuation", *one, "--sweep", sweep, "--poincare", poincare,
-                      "--out", f"{study}-{case}-continuation.parquet")  # fmt: skip
+            _gearpipe(
+                src,
+                work,
+                "continuation",
+                *one,
+                "--sweep",
+                sweep,
+                "--poincare",
+                poincare,
+                "--out",
+                f"{study}-{case}-continuation.parquet",
+            )
     for study in CONFIG["studies"]:
-        _gearpipe(src, work, "map", *sorted(str(p.name) for p in work.glob(f"{study}-*-sweep.parquet")),
-                  "--out", f"{study}-map.parquet")  # fmt: skip
+        _gearpipe(
+            src,
+            work,
+            "map",
+            *sorted(str(p.name) for p in work.glob(f"{study}-*-sweep.parquet")),
+            "--out",
+            f"{study}-map.parquet",
+        )
     for name, (study, case, direction, omegas) in {
         "light": ("load", "Tp-0.2", "up", ["0.6", "0.8"]),
         "exact_detail": ("exact", f"load_case-{LOAD_CASE}_mesh-exact", "down", ["1.5"]),
     }.items():
-        one = [*cfg, "--study", study, "--case", case] + (["--condensed", "condensed.parquet"] if study == "exact" else [])
-        _gearpipe(src, work, "detail", *one, "--poincare", f"{study}-{case}-poincare.parquet", "--direction", direction,
-                  "--omega", *omegas, "--out-time", f"{name}-time.parquet", "--out-spectrum", f"{name}-spectrum.parquet")  # fmt: skip
+        one = [*cfg, "--study", study, "--case", case] + (
+            ["--condensed", "condensed.parquet"] if study == "exact" else []
+        )
+        _gearpipe(
+            src,
+            work,
+            "detail",
+            *one,
+            "--poincare",
+            f"{study}-{case}-poincare.parquet",
+            "--direction",
+            direction,
+            "--omega",
+            *omegas,
+            "--out-time",
+            f"{name}-time.parquet",
+            "--out-spectrum",
+            f"{name}-spectrum.parquet",
+        )
 
 
 def _metadata(path: Path) -> dict:
@@ -129,7 +197,10 @@ def compare(a: Path, b: Path, rtol: float) -> tuple[str, list[str]]:
     added, changed = _added(_metadata(a), _metadata(b))
     # pandas' own metadata (column dtypes); its "attributes" (DataFrame.attrs) are left out:
     # before the refactor the map of a one-case study carried its sweep's attrs there.
-    pandas = [{k: v for k, v in json.loads(pq.read_schema(p).metadata[b"pandas"]).items() if k != "attributes"} for p in (a, b)]
+    pandas = [
+        {k: v for k, v in json.loads(pq.read_schema(p).metadata[b"pandas"]).items() if k != "attributes"}
+        for p in (a, b)
+    ]
     if pandas[0] != pandas[1]:
         changed.append("pandas metadata")
     if changed:
@@ -140,7 +211,11 @@ def compare(a: Path, b: Path, rtol: float) -> tuple[str, list[str]]:
     for c in x.columns:
         u, v = x[c].to_numpy(), y[c].to_numpy()
         if u.dtype.kind == "f":
-            same = np.isclose(u, v, rtol=rtol, atol=0.0, equal_nan=True) if rtol else (u == v) | (np.isnan(u) & np.isnan(v))
+            same = (
+                np.isclose(u, v, rtol=rtol, atol=0.0, equal_nan=True)
+                if rtol
+                else (u == v) | (np.isnan(u) & np.isnan(v))
+            )
             if not same.all():
                 return f"column {c} differs at {int((~same).sum())} rows (largest {np.nanmax(np.abs(u - v)):.3g})", []
         elif not (u == v).all():
@@ -162,7 +237,9 @@ def main() -> int:
             shutil.rmtree(old, ignore_errors=True)
             old_src = top / "old-src"
             old_src.mkdir(parents=True, exist_ok=True)
-            archive = subprocess.run(["git", "archive", args.rev, "gearpipe"], cwd=ROOT, capture_output=True, check=True).stdout
+            archive = subprocess.run(
+                ["git", "archive", args.rev, "gearpipe"], cwd=ROOT, capture_output=True, check=True
+            ).stdout
             with tarfile.open(fileobj=io.BytesIO(archive)) as tar:
                 tar.extractall(old_src, filter="data")
             run(old_src, old)
@@ -172,7 +249,9 @@ def main() -> int:
         bad = 0
         for name in names:
             a, b = old / name, new / name
-            problem, added = ("missing on one side", []) if not (a.exists() and b.exists()) else compare(a, b, args.rtol)
+            problem, added = (
+                ("missing on one side", []) if not (a.exists() and b.exists()) else compare(a, b, args.rtol)
+            )
             bad += bool(problem)
             print(f"{name}: {problem or 'identical'}" + (f" (metadata adds {', '.join(added)})" if added else ""))
         print(f"{len(names) - bad} identical, {bad} differ (against {args.rev}, rtol {args.rtol:g})")

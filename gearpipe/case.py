@@ -16,7 +16,7 @@ stages of the workflow, each returning a result object whose ``to_pandas()`` is 
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from functools import cached_property
 
 import numpy as np
@@ -86,8 +86,6 @@ class Case:
         The parameters the case's tables carry as columns.
     scales : PhysicalScales or None
         Physical units of an exact-model case (None for a harmonic one).
-    metadata : dict
-        The parameters recorded in the metadata of the case's tables.
     """
 
     spec: CaseSpec
@@ -95,16 +93,13 @@ class Case:
     pair: GearPairParameters
     parameters: dict
     scales: PhysicalScales | None = None
-    metadata: dict = field(default_factory=dict)
 
     @classmethod
-    def from_spec(cls, spec: CaseSpec, condensed: pd.DataFrame | None = None) -> "Case":
+    def from_spec(cls, spec: CaseSpec, condensed: pd.DataFrame | None = None) -> Case:
         """The case of ``spec``; an exact-model case needs the ``condensed`` table of its load
         case (as :func:`gearpipe.tables.read_table` returns it, with its metadata)."""
-        meta = {"study": spec.study, "case": spec.name, "model": spec.model, "parameters": spec.parameters,
-                "varied": spec.varied, "grid": vars(spec.grid), "solver": vars(spec.solver)}  # fmt: skip
         if spec.model == "harmonic":
-            return cls(spec, harmonic_mesh(spec.parameters), spec.pair(), dict(spec.parameters), None, meta)
+            return cls(spec, harmonic_mesh(spec.parameters), spec.pair(), dict(spec.parameters))
         if condensed is None:
             raise GearpipeError(f"case {spec.study}/{spec.name} uses the exact mesh model: give --condensed TABLE")
         from .tca.condense import MeshGroups
@@ -112,14 +107,21 @@ class Case:
         exact = condensed.attrs["gearpipe"]["parameters"]
         groups = exact["groups"]
         pair = spec.pair(groups)
-        params = {**spec.parameters, "damping_ratio": spec.damping_ratio(groups), "Tp": pair.Tp, "xi": pair.xi,
-                  "eta": pair.eta, "pinion_torque": groups["pinion_torque"], "omega_n": groups["omega_n"]}  # fmt: skip
+        params = {
+            **spec.parameters,
+            "damping_ratio": spec.damping_ratio(groups),
+            "Tp": pair.Tp,
+            "xi": pair.xi,
+            "eta": pair.eta,
+            "pinion_torque": groups["pinion_torque"],
+            "omega_n": groups["omega_n"],
+        }
         scales = PhysicalScales(MeshGroups(**groups), int(exact["gear_pair"]["pinion_teeth"]))
         mesh = mesh_from_condensed(condensed, spec.parameters.get("mesh", "exact"))
-        return cls(spec, mesh, pair, params, scales, {**meta, "groups": groups})
+        return cls(spec, mesh, pair, params, scales)
 
     @classmethod
-    def from_config(cls, config, study: str, name: str, root=".") -> "Case":
+    def from_config(cls, config, study: str, name: str, root=".") -> Case:
         """The case ``name`` of ``study`` in a :class:`~gearpipe.config.WorkflowConfig`; an
         exact-model case condenses its load case's contact tables (``exact.load_cases``,
         relative to ``root``) in memory, as ``gearpipe condense`` does."""
@@ -132,6 +134,22 @@ class Case:
     def label(self) -> str:
         """``study/case``, for messages."""
         return f"{self.spec.study}/{self.spec.name}"
+
+    @property
+    def metadata(self) -> dict:
+        """The parameters the case's tables record in their metadata: the spec, and the load
+        case's groups for an exact-model case."""
+        s = self.spec
+        meta = {
+            "study": s.study,
+            "case": s.name,
+            "model": s.model,
+            "parameters": s.parameters,
+            "varied": s.varied,
+            "grid": vars(s.grid),
+            "solver": vars(s.solver),
+        }
+        return meta if self.scales is None else {**meta, "groups": self.scales.groups.to_dict()}
 
     @cached_property
     def discretisation(self) -> Discretisation:
@@ -147,8 +165,15 @@ class Case:
         """
         from .sweep import frequency_response
 
-        response = frequency_response(self.mesh, self.pair, self.spec.grid, self.spec.solver, self.parameters,
-                                      discretisation=self.discretisation, scales=self.scales)  # fmt: skip
+        response = frequency_response(
+            self.mesh,
+            self.pair,
+            self.spec.grid,
+            self.spec.solver,
+            self.parameters,
+            discretisation=self.discretisation,
+            scales=self.scales,
+        )
         response.check(policy or self.spec.solver.policy, self.label, self.spec.solver)
         return response
 
@@ -165,8 +190,16 @@ class Case:
             return ContinuationResult([])
         omega, state = start
         grid = self.spec.grid.values()
-        return continue_case(self.mesh, self.pair, omega, state, (grid[0], grid[-1]), self.spec.continuation,
-                             self.spec.solver, discretisation=self.discretisation)  # fmt: skip
+        return continue_case(
+            self.mesh,
+            self.pair,
+            omega,
+            state,
+            (grid[0], grid[-1]),
+            self.spec.continuation,
+            self.spec.solver,
+            discretisation=self.discretisation,
+        )
 
     def details(self, poincare: pd.DataFrame, direction: str, omegas, source: str = "Poincaré table"):
         """Steady-state details at ``omegas`` of the ``direction`` sweep, each from the first
@@ -178,15 +211,30 @@ class Case:
         )
 
         details = tuple(
-            steady_state_detail(self.mesh, self.pair, w, poincare_start(poincare, w, direction, source), self.spec.solver,
-                                nonlinear=direction != "ltv", direction=direction, discretisation=self.discretisation)
+            steady_state_detail(
+                self.mesh,
+                self.pair,
+                w,
+                poincare_start(poincare, w, direction, source),
+                self.spec.solver,
+                nonlinear=direction != "ltv",
+                direction=direction,
+                discretisation=self.discretisation,
+            )
             for w in omegas
-        )  # fmt: skip
+        )
         return SteadyStateDetails(details, self.mesh, self.pair, None if self.scales is None else self.scales.groups)
 
 
-def condense_tables(cells: pd.DataFrame, pair, coast: pd.DataFrame | None = None, *, load_case: str,
-                    source: str = "contact table", coast_source: str | None = None):
+def condense_tables(
+    cells: pd.DataFrame,
+    pair,
+    coast: pd.DataFrame | None = None,
+    *,
+    load_case: str,
+    source: str = "contact table",
+    coast_source: str | None = None,
+):
     """The condensed table of a load case's contact ``cells`` (and ``coast`` cells, the coast
     flank's), its :class:`~gearpipe.tca.condense.MeshGroups` and the table's metadata (source,
     load case, gear pair, groups: what :meth:`Case.from_spec` reads), as ``gearpipe condense``
@@ -199,8 +247,13 @@ def condense_tables(cells: pd.DataFrame, pair, coast: pd.DataFrame | None = None
     groups = mesh_groups(condensed, pair, float(cells["pinion_torque"].iloc[0]))
     if coast is not None:  # the coast flank's columns, scaled by the drive flank's means
         condensed = with_coast(condensed, coast, pair, source=coast_source or "coast table")
-    meta = {"source": source, "load_case": load_case, "gear_pair": asdict(pair), "groups": groups.to_dict(),
-            **({"coast_source": coast_source} if coast is not None else {})}  # fmt: skip
+    meta = {
+        "source": source,
+        "load_case": load_case,
+        "gear_pair": asdict(pair),
+        "groups": groups.to_dict(),
+        **({"coast_source": coast_source} if coast is not None else {}),
+    }
     return condensed, groups, meta
 
 
@@ -218,6 +271,8 @@ def condensed_load_case(config, load_case: str, root=".") -> pd.DataFrame:
     coast = None
     if load_case in config.coast_tables:
         coast = read_contact_table(Path(root) / config.coast_tables[load_case], pair, flank="coast")
-    condensed, _, meta = condense_tables(read_contact_table(path, pair), pair, coast, load_case=load_case, source=str(path))
+    condensed, _, meta = condense_tables(
+        read_contact_table(path, pair), pair, coast, load_case=load_case, source=str(path)
+    )
     condensed.attrs["gearpipe"] = {"parameters": meta}  # as read_table gives it
     return condensed

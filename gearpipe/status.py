@@ -11,7 +11,7 @@ one :class:`StatusError` naming where it happened.
 
 from __future__ import annotations
 
-from enum import Enum
+from enum import StrEnum
 
 from .errors import GearpipeError
 
@@ -19,7 +19,7 @@ from .errors import GearpipeError
 KERNEL_OK, KERNEL_DIVERGED = 0, 1
 
 
-class Status(str, Enum):
+class Status(StrEnum):
     """How a computation ended; the value is the text written to tables."""
 
     #: Sweep row or whole sweep: the response stayed bounded.
@@ -48,9 +48,6 @@ class Status(str, Enum):
     #: Branch start: a branch switched onto at a period doubling.
     PERIOD_DOUBLING = "period-doubling"
 
-    def __str__(self) -> str:
-        return self.value
-
     @property
     def message(self) -> str:
         """One line saying what the status means."""
@@ -62,7 +59,7 @@ class Status(str, Enum):
         return self.name in _FAILURES
 
     @classmethod
-    def from_kernel(cls, code: int) -> "Status":
+    def from_kernel(cls, code: int) -> Status:
         """The status of a kernel's return code."""
         return cls.OK if code == KERNEL_OK else cls.DIVERGED
 
@@ -70,7 +67,7 @@ class Status(str, Enum):
 _MESSAGES = {
     "OK": "the response stayed bounded",
     "UNBOUNDED": "unbounded (the response passed solver.divergence_limit or kept growing; a branch's amplitude "
-                 "passed continuation.max_amplitude)",
+    "passed continuation.max_amplitude)",
     "DIVERGED": "the response diverged (|p~| or |p~'| passed solver.divergence_limit, or kept growing)",
     "CONVERGED": "Newton converged",
     "NOT_CONVERGED": "Newton did not converge in solver.newton_max_iterations iterations",

@@ -19,8 +19,22 @@ CONFIG = load_config(ROOT / "config" / "config.yaml")
 #: A small grid through the period-one resonance of both models, and a short record.
 GRID = FrequencyGrid(0.9, 1.1, 0.05)
 SOLVER = SolverOptions(steps_per_period=64, transient_periods=60, record_periods=16, max_period=8, on_divergence="mark")
-SWEEP_COLUMNS = ["omega", "direction", "rms", "mean", "min", "max", "impact", "period", "status", "floquet_max",
-                 "floquet_kind", "lyapunov", "lyapunov_error", "attractor"]  # fmt: skip
+SWEEP_COLUMNS = [
+    "omega",
+    "direction",
+    "rms",
+    "mean",
+    "min",
+    "max",
+    "impact",
+    "period",
+    "status",
+    "floquet_max",
+    "floquet_kind",
+    "lyapunov",
+    "lyapunov_error",
+    "attractor",
+]
 #: One case of each mesh model (pysindy runs one test over all its methods; we over both models).
 MODELS = {"harmonic": ("mean_load", "Tp-0.2"), "exact": ("exact_mean_load", "load_case-T125")}
 
@@ -65,8 +79,15 @@ def test_periodic_states_are_fixed_points_of_the_shot_map_for_both_mesh_models(c
     periodic = np.flatnonzero(up.period >= 1)
     assert len(periodic) >= 3
     for i in periodic:
-        orbit = shoot(case.mesh, case.pair, up.omega[i], up.section[i, 0], int(up.period[i]), SOLVER,
-                      discretisation=case.discretisation)  # fmt: skip
+        orbit = shoot(
+            case.mesh,
+            case.pair,
+            up.omega[i],
+            up.section[i, 0],
+            int(up.period[i]),
+            SOLVER,
+            discretisation=case.discretisation,
+        )
         assert orbit.status is Status.CONVERGED
         np.testing.assert_allclose(orbit.state, up.section[i, 0], atol=1e-5)
         assert up.floquet_max[i] == pytest.approx(orbit.largest_multiplier, rel=1e-6)

@@ -124,7 +124,8 @@ class Case:
     def from_config(cls, config, study: str, name: str, root=".") -> Case:
         """The case ``name`` of ``study`` in a :class:`~gearpipe.config.WorkflowConfig`; an
         exact-model case condenses its load case's contact tables (``exact.load_cases``,
-        relative to ``root``) in memory, as ``gearpipe condense`` does."""
+        relative to ``root``, or gearpipe's TCA of ``exact.tca_load_cases``) in memory, as
+        ``gearpipe condense`` does (:func:`condensed_load_case`)."""
         spec = config.case(study, name)
         if spec.model == "harmonic":
             return cls.from_spec(spec)
@@ -258,21 +259,35 @@ def condense_tables(
 
 
 def condensed_load_case(config, load_case: str, root=".") -> pd.DataFrame:
-    """The condensed table of a load case of ``config`` with contact tables (``exact.load_cases``,
-    paths relative to ``root``), as ``gearpipe condense`` writes it (:func:`condense_tables`)."""
+    """The condensed table of a load case of ``config``, with the metadata :meth:`Case.from_spec`
+    reads, as ``gearpipe condense`` writes it (:func:`condense_tables`): from its contact tables
+    (``exact.load_cases``, paths relative to ``root``), or for a load case of gearpipe's TCA
+    (``exact.tca_load_cases``) from the TCA of its gear pair run in memory (drive flank, and
+    coast unless ``coast: false``)."""
     from pathlib import Path
 
     from .tca.contact import read_contact_table
 
-    if load_case not in config.load_cases:
-        raise GearpipeError(f"no load case {load_case!r} under exact.load_cases")
-    pair = config.contact_pair(load_case)
-    path = Path(root) / config.load_cases[load_case]
-    coast = None
-    if load_case in config.coast_tables:
-        coast = read_contact_table(Path(root) / config.coast_tables[load_case], pair, flank="coast")
-    condensed, _, meta = condense_tables(
-        read_contact_table(path, pair), pair, coast, load_case=load_case, source=str(path)
-    )
+    pair = config.contact_pair(load_case)  # raises naming the load case if there is none
+    tca_case = config.tca_load_cases.get(load_case)
+    source = "contact table"
+    if tca_case is not None:  # gearpipe's TCA, written and read back as the tca and condense rules do
+        import tempfile
+
+        gear_pair = config.gear_pairs[tca_case.gear_pair]
+        with tempfile.TemporaryDirectory() as tmp:
+            tables = {}
+            for flank in ("drive", "coast") if tca_case.coast else ("drive",):
+                path = Path(tmp) / f"{flank}.parquet"
+                gear_pair.run(tca_case.pinion_torque, flank, out=path)
+                tables[flank] = read_contact_table(path, pair, flank=flank)
+        cells, coast = tables["drive"], tables.get("coast")
+    else:
+        path = Path(root) / config.load_cases[load_case]
+        cells, source = read_contact_table(path, pair), str(path)
+        coast = None
+        if load_case in config.coast_tables:
+            coast = read_contact_table(Path(root) / config.coast_tables[load_case], pair, flank="coast")
+    condensed, _, meta = condense_tables(cells, pair, coast, load_case=load_case, source=source)
     condensed.attrs["gearpipe"] = {"parameters": meta}  # as read_table gives it
     return condensed

@@ -29,6 +29,14 @@ from .errors import GearpipeError
 from .integrate import Discretisation, kernel_table, step_options, sweep_table
 from .mesh import MeshModel
 from .options import FrequencyGrid, SolverOptions
+from .orders import (
+    StateOrders,
+    add_physical_columns,
+    dynamic_factor,
+    node_stiffness,
+    record_orders,
+    static_mesh_force,
+)
 from .stability import shoot
 from .status import Status, check_policy, enforce
 
@@ -41,6 +49,9 @@ STATISTICS = ("rms", "mean", "min", "max", "growth")
 #: refused when it is checked, before any job runs or any old result is removed.
 MEMORY_LIMIT = 4e9
 WORK_LIMIT = 1e12
+#: Bytes of recorded states (p~, p~') one sweep kernel call hands over for the order content; a
+#: run of frequencies is swept in as many calls as this needs.
+RECORD_BUFFER = 2**25
 
 
 def check_job_size(grid: FrequencyGrid, options: SolverOptions, detail_omegas: int = 0) -> None:
@@ -49,8 +60,10 @@ def check_job_size(grid: FrequencyGrid, options: SolverOptions, detail_omegas: i
     than :data:`MEMORY_LIMIT` or :data:`WORK_LIMIT`.
 
     The sweep holds the Eq. (6a) coefficients (5 × 2n values), the excitation at every
-    frequency (W × 2n) and the Poincaré table (3 W R rows); it takes 3 W n (T + R) RK4 steps,
-    for W frequencies, n steps per period, T transient and R recorded periods. A detail holds
+    frequency (W × 2n), the records handed over for the order content (:data:`RECORD_BUFFER`,
+    or one record if larger), the Poincaré table (3 W R rows) and the order table (at most
+    3 W K R rows, K = ``max_order``: every state without a period); it takes 3 W n (T + R) RK4
+    steps, for W frequencies, n steps per period, T transient and R recorded periods. A detail holds
     its time table (R n rows per frequency). Each estimate is rounded up (table rows at 400 bytes).
     """
     w, n, r = grid.size, options.steps_per_period, options.record_periods
@@ -60,7 +73,8 @@ def check_job_size(grid: FrequencyGrid, options: SolverOptions, detail_omegas: i
         memory, what = 400.0 * detail_omegas * r * n, f"the detail job at {detail_omegas} frequencies"
         work = float(detail_omegas) * n * (options.transient_periods + r)
     else:
-        memory, what = 80.0 * n + 16.0 * n * w + 400.0 * 3 * w * r, "each sweep job"
+        rows = 3 * w * r * (1 + options.max_order)
+        memory, what = 80.0 * n + 16.0 * n * w + max(RECORD_BUFFER, 16.0 * r * n) + 400.0 * rows, "each sweep job"
         work = 3.0 * w * n * (options.transient_periods + r)
     if memory > MEMORY_LIMIT:
         raise GearpipeError(f"{what} would need about {memory / 1e9:.3g} GB of memory, over the {MEMORY_LIMIT / 1e9:g} GB "
@@ -113,6 +127,11 @@ class SweepResult:
         ``quasi-periodic-or-chaotic`` (the exponent is within its error of ``lyapunov_tol``),
         ``unbounded``, or ``transient``: the record still leaves an unstable periodic orbit
         after ``MAX_EXTENSIONS`` further transients (not a steady state).
+    orders : tuple of StateOrders
+        Order content and mesh-force statistics of each state's record (docs/nvh.md; NaN where
+        unbounded).
+    static_force : float
+        Mesh force F~ of the static equilibrium, Tp~(1+η) [k_mm b].
     """
 
     direction: str
@@ -132,6 +151,16 @@ class SweepResult:
     lyapunov: np.ndarray
     lyapunov_error: np.ndarray
     attractor: np.ndarray
+    orders: tuple = ()
+    static_force: float = np.nan
+
+    def _order_stat(self, name: str) -> np.ndarray:
+        return np.array([getattr(o, name) for o in self.orders], dtype=float)
+
+    @property
+    def dynamic_factor(self) -> np.ndarray:
+        """Largest dynamic mesh force over the static one, per frequency."""
+        return dynamic_factor(self._order_stat("force_max"), self.static_force)
 
     @property
     def status(self) -> Status:
@@ -145,8 +174,9 @@ class SweepResult:
 
     def to_pandas(self) -> pd.DataFrame:
         """Sweep table: omega, direction, rms, mean, min, max, impact, period, status, floquet_max,
-        floquet_kind, lyapunov, lyapunov_error, attractor."""
-        return pd.DataFrame(
+        floquet_kind, lyapunov, lyapunov_error, attractor; with the order content, mesh_force_max,
+        mesh_force_rms, dynamic_factor, separation_fraction, back_contact_fraction."""
+        df = pd.DataFrame(
             {
                 "omega": self.omega,
                 "direction": self.direction,
@@ -162,6 +192,32 @@ class SweepResult:
                 "lyapunov": self.lyapunov,
                 "lyapunov_error": self.lyapunov_error,
                 "attractor": self.attractor,
+            }
+        )
+        if self.orders:
+            df["mesh_force_max"] = self._order_stat("force_max")
+            df["mesh_force_rms"] = self._order_stat("force_rms")
+            df["dynamic_factor"] = self.dynamic_factor
+            df["separation_fraction"] = self._order_stat("separation")
+            df["back_contact_fraction"] = self._order_stat("back_contact")
+        return df
+
+    def orders_to_pandas(self) -> pd.DataFrame:
+        """Order table (docs/nvh.md): omega, direction, period, order, amplitude, phase,
+        force_amplitude, force_phase; one row per frequency and order."""
+        counts = [o.order.size for o in self.orders]
+        p = np.concatenate([o.p for o in self.orders]) if self.orders else np.zeros(0, complex)
+        force = np.concatenate([o.force for o in self.orders]) if self.orders else np.zeros(0, complex)
+        return pd.DataFrame(
+            {
+                "omega": np.repeat(self.omega, counts),
+                "direction": self.direction,
+                "period": np.repeat(self.period.astype(np.int64), counts),
+                "order": np.concatenate([o.order for o in self.orders]) if self.orders else np.zeros(0),
+                "amplitude": np.abs(p),
+                "phase": np.angle(p),
+                "force_amplitude": np.abs(force),
+                "force_phase": np.angle(force),
             }
         )
 
@@ -217,24 +273,42 @@ def sweep(
     steps = np.array([disc.steps(w) for w in omegas], dtype=np.int64)
     mark = options.on_divergence == "mark"
     record_options = RecordOptions(options.transient_periods, options.record_periods, options.max_growth, False)
+    stiffness = {}  # k~ of both flanks at the record samples, by steps per period
+
+    def state_orders(out, states, n_steps):
+        """Order content of each frequency the kernel reached (None for the others)."""
+        if n_steps not in stiffness:
+            stiffness[n_steps] = node_stiffness(mesh, n_steps)
+        orders = np.full(out.rms.size, None, dtype=object)
+        for j in np.flatnonzero(np.isfinite(out.rms)):
+            period = poincare_period(out.section[j], options.max_period, options.period_tol)
+            orders[j] = record_orders(states[j, 0], states[j, 1], n_steps, period, options.max_order, stiffness[n_steps],
+                                      pair, nonlinear)  # fmt: skip
+        return orders
 
     def run(first: int, last: int, p: float, v: float):
-        """The kernel's arrays (by name) and final state of the sweep over omegas[first:last]
-        from (p, v): one kernel call per run of frequencies with the same steps per period,
-        each from the state the previous one reached. After a divergence the sweep stops
-        there, or (``mark``) goes on from the sweep's initial state."""
+        """The kernel's arrays (by name; with ``orders``, the order content) and final state of
+        the sweep over omegas[first:last] from (p, v): kernel calls over runs of frequencies
+        with the same steps per period (as many as :data:`RECORD_BUFFER` needs), each from the
+        state the previous one reached. After a divergence the sweep stops there, or (``mark``)
+        goes on from the sweep's initial state."""
         record, final = {}, np.array([p, v], dtype=float)
+        orders = np.full(last - first, None, dtype=object)
         a = first
         while a < last:
+            n_steps = int(steps[a])
             b = a + int(np.argmax(np.append(steps[a:last] != steps[a], True)))
-            out = sweep_kernel(omegas[a:b], sweep_table(disc.table(int(steps[a])), omegas[a:b]),
-                               step_options(nonlinear, int(steps[a]), options), record_options,
-                               float(final[0]), float(final[1]))  # fmt: skip
+            b = min(b, a + max(1, RECORD_BUFFER // (16 * options.record_periods * n_steps)))
+            states = np.empty((b - a, 2, options.record_periods * n_steps))
+            out = sweep_kernel(omegas[a:b], sweep_table(disc.table(n_steps), omegas[a:b]),
+                               step_options(nonlinear, n_steps, options), record_options,
+                               float(final[0]), float(final[1]), states)  # fmt: skip
             if not record:  # the frequencies the kernel does not reach: unset (NaN, False)
                 record = {f: _unset((last - first, *getattr(out, f).shape[1:]), getattr(out, f).dtype) for f in PER_FREQUENCY}
             k = slice(a - first, b - first)
             for f in PER_FREQUENCY:
                 record[f][k] = getattr(out, f)
+            orders[k] = state_orders(out, states, n_steps)
             final = out.final
             if out.diverged.any():
                 if not mark:
@@ -243,6 +317,7 @@ def sweep(
                 final = np.array([p0, v0], dtype=float)
             else:
                 a = b
+        record["orders"] = orders
         return record, final
 
     record, final = run(0, n, p0, v0)
@@ -270,9 +345,11 @@ def sweep(
     attractor = np.array([attractor_class(k, lam, u, options.lyapunov_tol, err)
                           for k, lam, u, err in zip(period, lyapunov, unbounded, lyapunov_error)], dtype=object)  # fmt: skip
     attractor[transient & ~unbounded] = "transient"
+    orders = tuple(o if (o is not None and not u) else StateOrders.unbounded(options.max_order)
+                   for o, u in zip(record["orders"], unbounded | ~np.isfinite(record["rms"])))  # fmt: skip
     return SweepResult(direction, omegas, record["rms"], record["mean"], record["min"], record["max"], impact, period,
                        section, record["start"], final, unbounded, floquet_max, floquet_kind, lyapunov, lyapunov_error,
-                       attractor)  # fmt: skip
+                       attractor, orders, static_mesh_force(pair))  # fmt: skip
 
 
 def _unset(shape, dtype) -> np.ndarray:
@@ -368,7 +445,7 @@ class _Settler:
     def _redo(self, first: int, last: int, state) -> None:
         """Sweep omegas[first:last] again from ``state`` and store it in place."""
         record, final = self.run(first, last, *state)
-        for f in PER_FREQUENCY:
+        for f in (*PER_FREQUENCY, "orders"):
             if f != "start":
                 self.record[f][first:last] = record[f]
         self.start[first + 1:last] = record["start"][1:]
@@ -405,8 +482,8 @@ class FrequencyResponse:
     """Increasing, decreasing and LTV sweeps of one case on one grid.
 
     ``parameters`` are carried into the sweep table as columns; with ``scales`` (an
-    exact-model case's :class:`gearpipe.case.PhysicalScales`) the table also has the physical
-    ``mesh_frequency_hz`` and ``pinion_speed_rpm`` of each row.
+    exact-model case's :class:`gearpipe.case.PhysicalScales`) the tables also have the physical
+    columns (:func:`gearpipe.orders.add_physical_columns`).
     """
 
     up: SweepResult
@@ -442,11 +519,23 @@ class FrequencyResponse:
         df = pd.concat([s.to_pandas() for s in self.sweeps], ignore_index=True)
         for key, value in self.parameters.items():
             df[key] = value
-        return df if self.scales is None else self.scales.add_frequency_columns(df)
+        return df if self.scales is None else add_physical_columns(df, self.scales)
 
     def poincare_to_pandas(self) -> pd.DataFrame:
         """Poincaré table (docs/tables.md) for all three sweeps."""
         return pd.concat([s.poincare_to_pandas() for s in self.sweeps], ignore_index=True)
+
+    def orders_to_pandas(self) -> pd.DataFrame:
+        """Order table (docs/nvh.md) for all three sweeps; with ``scales``, its physical columns."""
+        df = pd.concat([s.orders_to_pandas() for s in self.sweeps], ignore_index=True)
+        return df if self.scales is None else add_physical_columns(df, self.scales)
+
+    def plot(self, ax=None, **kwargs):
+        """Draw the frequency response into ``ax`` (a new figure if None); keywords and the
+        returned Axes as :func:`gearpipe.figures.plot_frequency_response`."""
+        from .figures import plot_frequency_response
+
+        return plot_frequency_response(self.to_pandas(), ax, **kwargs)
 
 
 def frequency_response(

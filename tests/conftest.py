@@ -50,9 +50,36 @@ def up_sweep():
     return get
 
 
+#: The hypoid tables gearpipe shipped before its own TCA (tests/data/README.md): the states,
+#: multipliers and accuracy figures the tests pin were computed on them.
+POWERLAW_TABLES = "tests/data/hypoid_powerlaw"
+
+
+def powerlaw_config():
+    """The default config with its exact studies on the old power-law tables (``POWERLAW_TABLES``)
+    as tables of one's own TCA program, in place of gearpipe's TCA load cases of the same names;
+    the studies over other load cases are left out."""
+    from pathlib import Path
+
+    import yaml
+
+    from gearpipe.config import parse_config
+
+    root = Path(__file__).resolve().parents[1]
+    cfg = yaml.safe_load((root / "config" / "config.yaml").read_text())
+    names = [p.stem for p in sorted((root / POWERLAW_TABLES).glob("T*.csv"))]
+    cfg["exact"]["load_cases"] = {name: f"{POWERLAW_TABLES}/{name}.csv" for name in names}
+    del cfg["exact"]["tca_load_cases"]
+    cfg["studies"] = {k: s for k, s in cfg["studies"].items()
+                      if s.get("model") != "exact" or set(s["vary"].get("load_case", [])) <= set(names)}  # fmt: skip
+    cfg["details"] = {k: d for k, d in cfg["details"].items() if d["study"] in cfg["studies"]}
+    return parse_config(cfg)
+
+
 def exact_case(load_case: str, xi: float | None = None):
-    """Exact (spline) mesh model and Eq. (6) groups of a shipped sample load case, condensed as
-    ``gearpipe condense`` does; ``xi`` replaces the load case's damping parameter."""
+    """Exact (spline) mesh model and Eq. (6) groups of a load case of the old power-law hypoid
+    tables (``POWERLAW_TABLES``), condensed with ``exact.gear_pair`` as ``gearpipe condense``
+    does; ``xi`` replaces the load case's damping parameter."""
     from pathlib import Path
 
     import yaml
@@ -64,7 +91,7 @@ def exact_case(load_case: str, xi: float | None = None):
     root = Path(__file__).resolve().parents[1]
     cfg = yaml.safe_load((root / "config" / "config.yaml").read_text())["exact"]
     pair = GearPair.from_config(cfg["gear_pair"])
-    cells = read_contact_table(root / cfg["load_cases"][load_case], pair)
+    cells = read_contact_table(root / POWERLAW_TABLES / f"{load_case}.csv", pair)
     condensed = condense(cells, pair)
     groups = mesh_groups(condensed, pair, float(cells["pinion_torque"].iloc[0]))
     mesh = InterpolatedMeshModel(*(condensed[c].to_numpy() for c in ("theta", "lambda_p_t", "lambda_g_t", "k_t", "e_t")))

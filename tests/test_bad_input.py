@@ -140,9 +140,10 @@ def test_exact_study_harmonic_truncation_beyond_the_table_is_refused(tmp_path):
 def test_missing_load_case_fails_whatever_is_in_results(tmp_path):
     c = small_config()
     c["exact"]["load_cases"] = {"T125": "data/T125.csv"}
+    del c["exact"]["tca_load_cases"]  # the same name, computed by gearpipe's TCA
     work = workdir(tmp_path, c)
     (work / "data").mkdir()
-    shutil.copy(ROOT / "data" / "hypoid" / "T125.csv", work / "data")
+    shutil.copy(ROOT / "data" / "hypoid" / "T125_drive.csv", work / "data" / "T125.csv")
     target = "results/exact/condensed/T125.parquet"
     assert snakemake(work, "--cores", "1", target).returncode == 0
     (work / "data" / "T125.csv").unlink()
@@ -313,12 +314,12 @@ def test_bad_parquet_cells_are_named_by_row(tmp_path):
 # ---- class 6: work that cannot fit ----------------------------------------------------------
 
 TOO_BIG = [
-    (("grid", "step"), 1e-9, "studies.mean_load: each sweep job would need about 1.01e+03 GB of memory, over the 4 GB "
+    (("grid", "step"), 1e-9, "studies.mean_load: each sweep job would need about 6.77e+03 GB of memory, over the 4 GB "
      "limit, with grid.step = 1e-09 (1e+08 frequencies from 0.5 to 0.6), solver.steps_per_period = 32"),
-    (("solver", "steps_per_period"), 10**9, "studies.mean_load: each sweep job would need about 128 GB of memory, "
+    (("solver", "steps_per_period"), 10**9, "studies.mean_load: each sweep job would need about 256 GB of memory, "
      "over the 4 GB limit, with grid.step = 0.05 (3 frequencies from 0.5 to 0.6), solver.steps_per_period = 1000000000"),
     (("solver", "transient_periods"), 10**12, "each sweep job would take about 2.88e+14 RK4 steps, over the 1e+12 limit"),
-    (("solver", "record_periods"), 10**7, "each sweep job would need about 36 GB of memory, over the 4 GB limit, with "
+    (("solver", "record_periods"), 10**7, "each sweep job would need about 257 GB of memory, over the 4 GB limit, with "
      "grid.step = 0.05 (3 frequencies from 0.5 to 0.6), solver.steps_per_period = 32, solver.record_periods = 10000000"),
 ]
 
@@ -341,7 +342,7 @@ def test_snakemake_refuses_work_that_cannot_fit_before_touching_results(tmp_path
     old.write_bytes(b"an earlier result")
     r = snakemake(work, "-n", "--cores", "1")
     out = r.stdout + r.stderr
-    assert r.returncode != 0 and "config: studies.mean_load: each sweep job would need about 1.01e+03 GB" in out, out
+    assert r.returncode != 0 and "config: studies.mean_load: each sweep job would need about 6.77e+03 GB" in out, out
     assert old.read_bytes() == b"an earlier result"
 
 

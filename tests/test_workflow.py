@@ -65,9 +65,11 @@ def test_tables_of_every_stage(workflow_run):
     assert figures == [
         "details/light/steady_state_omega-0.95.png", "details/light/steady_state_omega-1.png",
         "details/light/time_histories.png", "figures/dead_zone.png",
-        "mean_load/frequency_response.png", "mean_load/impact_map.png", "mean_load/stability/Tp-0.2.png",
+        "mean_load/dynamic_factor.png", "mean_load/frequency_response.png", "mean_load/impact_map.png",
+        "mean_load/order_map.png", "mean_load/order_tracking.png", "mean_load/stability/Tp-0.2.png",
         "mean_load/stability/Tp-2.png", "mean_load/steady_state_map.png",
-        "mesh_damping/frequency_response.png", "mesh_damping/impact_map.png", "mesh_damping/steady_state_map.png",
+        "mesh_damping/dynamic_factor.png", "mesh_damping/frequency_response.png", "mesh_damping/impact_map.png",
+        "mesh_damping/order_map.png", "mesh_damping/order_tracking.png", "mesh_damping/steady_state_map.png",
     ]  # fmt: skip
     # One log per job, named by rule and wildcards; the sweep jobs log their progress there.
     logs = sorted(p.relative_to(results / "logs").as_posix() for p in (results / "logs").rglob("*.log"))
@@ -78,7 +80,8 @@ def test_tables_of_every_stage(workflow_run):
            "continuation/mean_load/Tp-0.2.log", "continuation/mean_load/Tp-2.log", "figure/dead_zone.log",
            "figure/light_omega-0.95.log", "figure/light_omega-1.log", "figure/light_time_histories.log",
            "figure/mean_load_Tp-0.2_stability.log", "figure/mean_load_Tp-2_stability.log"]
-        + [f"figure/{s}_{f}.log" for s in ("mean_load", "mesh_damping") for f in ("frequency_response", "steady_state_map", "impact_map")]
+        + [f"figure/{s}_{f}.log" for s in ("mean_load", "mesh_damping")
+           for f in ("frequency_response", "steady_state_map", "impact_map", "nvh")]
     )  # fmt: skip
     assert "done in" in (results / "logs" / "sweep" / "mean_load" / "Tp-2.log").read_text()
     branches = pd.read_parquet(results / "mean_load" / "continuation" / "Tp-2.parquet")
@@ -94,10 +97,12 @@ def test_rerun_has_nothing_to_do_and_report_has_every_figure(workflow_run):
     assert r.returncode == 0, r.stderr
     html = (workflow_run / "report.html").read_text(errors="replace")
     for name in ("frequency_response.png", "steady_state_map.png", "impact_map.png", "time_histories.png",
-                 "dead_zone.png", "steady_state_omega-0.95.png"):  # fmt: skip
+                 "dead_zone.png", "steady_state_omega-0.95.png", "order_tracking.png", "order_map.png",
+                 "dynamic_factor.png"):  # fmt: skip
         assert name in html
     for caption in ("Frequency response of study", "Steady-state map of study", "Impact map of study",
-                    "Dead-zone restoring function", "Steady state of detail", "frequency response of the case"):
+                    "Dead-zone restoring function", "Steady state of detail", "frequency response of the case",
+                    "Order tracking of study", "Order colour map", "Dynamic factor of study"):
         assert caption in html, caption  # fmt: skip
 
 
@@ -132,9 +137,9 @@ def planned_jobs(output: str) -> dict[str, int]:
 def test_configfile_merges_into_the_default_and_run_studies_keeps_only_ones_own(tmp_path):
     # Reference: Snakemake's documented merge of --configfile into the Snakefile's configfile,
     # and the config's own case list: the default config has 70 cases (62, flank_asymmetry's 4
-    # and tca_mean_load's 4), this file adds 3; the tca_mean_load study's four load cases of the
-    # baseline hypoid by geometry are planned as one tca job each (drive flank) upstream of their
-    # condense jobs, with their two figures.
+    # and exact_flank_asymmetry's 4), this file adds 3; the five load cases of the baseline hypoid
+    # by geometry (T125sym shares T125's tables) are planned as one tca job per torque and flank
+    # upstream of their five condense jobs, with their two figures.
     work = tmp_path
     shutil.copy(ROOT / "Snakefile", work)
     shutil.copytree(ROOT / "workflow", work / "workflow")
@@ -144,11 +149,12 @@ def test_configfile_merges_into_the_default_and_run_studies_keeps_only_ones_own(
             "details": {"mine": {"study": "second_harmonic_te", "case": {"ea_2": 0.1}, "omega": [1.0]}}}  # fmt: skip
     (work / "mine.yaml").write_text(yaml.safe_dump(mine))
     merged = planned_jobs(snakemake(work, "-n", "--configfile", "mine.yaml").stdout)
-    assert merged["sweep"] == 70 + 3 and merged["condense"] == 4 + 4 and merged["detail"] == 9 + 1
-    assert merged["tca"] == 4 and merged["contact_pattern_figure"] == 1 and merged["tca_mesh_parameters_figure"] == 1
+    assert merged["sweep"] == 70 + 3 and merged["condense"] == 5 and merged["detail"] == 9 + 1
+    assert merged["tca"] == 4 * 2 and merged["contact_pattern_figure"] == 1 and merged["tca_mesh_parameters_figure"] == 1
     (work / "mine.yaml").write_text(yaml.safe_dump({**mine, "run_studies": ["second_harmonic_te"]}))
     r = snakemake(work, "-n", "--configfile", "mine.yaml")
     assert r.returncode == 0, r.stderr
     assert planned_jobs(r.stdout) == {"sweep": 3, "study_map": 1, "detail": 1, "frequency_response_figure": 1,
                                       "steady_state_map_figure": 1, "impact_map_figure": 1, "detail_figure": 1,
-                                      "time_histories_figure": 1, "dead_zone_figure": 1, "all": 1, "total": 12}  # fmt: skip
+                                      "time_histories_figure": 1, "dead_zone_figure": 1, "nvh_figures": 1, "all": 1,
+                                      "total": 13}  # fmt: skip

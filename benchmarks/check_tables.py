@@ -194,6 +194,10 @@ def _added(old, new, where: str = "") -> tuple[list[str], list[str]]:
 def compare(a: Path, b: Path, rtol: float) -> tuple[str, list[str]]:
     """("", keys the new table's metadata adds) when the tables at ``a`` and ``b`` agree (the
     new metadata may add keys), else (what differs, [])."""
+    x, y = pd.read_parquet(a), pd.read_parquet(b)
+    if list(x.columns) != list(y.columns):
+        new, gone = [c for c in y.columns if c not in x.columns], [c for c in x.columns if c not in y.columns]
+        return f"columns differ (added {new or 'none'}, removed {gone or 'none'})", []
     added, changed = _added(_metadata(a), _metadata(b))
     # pandas' own metadata (column dtypes); its "attributes" (DataFrame.attrs) are left out:
     # before the refactor the map of a one-case study carried its sweep's attrs there.
@@ -205,8 +209,7 @@ def compare(a: Path, b: Path, rtol: float) -> tuple[str, list[str]]:
         changed.append("pandas metadata")
     if changed:
         return f"metadata differ at {', '.join(changed)}", []
-    x, y = pd.read_parquet(a), pd.read_parquet(b)
-    if list(x.columns) != list(y.columns) or list(x.dtypes) != list(y.dtypes) or len(x) != len(y):
+    if list(x.dtypes) != list(y.dtypes) or len(x) != len(y):
         return f"columns or rows differ ({list(x.columns)} vs {list(y.columns)}, {len(x)} vs {len(y)} rows)", []
     for c in x.columns:
         u, v = x[c].to_numpy(), y[c].to_numpy()

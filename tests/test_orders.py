@@ -147,7 +147,8 @@ def test_exact_model_tables_carry_the_forces_in_newtons(tmp_path):
     cfg = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
     pair = json.dumps(cfg["exact"]["gear_pair"])
     condensed, groups_t = tmp_path / "T1000.parquet", tmp_path / "T1000_groups.parquet"
-    assert main(["condense", str(ROOT / cfg["exact"]["load_cases"]["T1000"]), "--pair", pair, "--name", "T1000",
+    hypoid = ROOT / "data" / "hypoid"  # the shipped tables: the TCA load case T1000 of the default config
+    assert main(["condense", str(hypoid / "T1000_drive.csv"), "--coast", str(hypoid / "T1000_coast.csv"), "--pair", pair, "--name", "T1000",
                  "--out", str(condensed), "--groups", str(groups_t)]) == 0  # fmt: skip
     from dataclasses import replace
 

@@ -70,7 +70,7 @@ def test_odd_paths_give_the_tables_of_plain_paths_and_no_stray_file(runs):
     # Every file of the odd project is one of the plain run, or a figure and its log.
     figure = lambda name: name.endswith(".png") or name.startswith("results/logs/figure/")  # noqa: E731
     assert [f.replace(ODD_TABLE, "data/T125.csv") for f in files(odd) if not figure(f)] == files(plain)
-    assert len([f for f in files(odd) if f.endswith(".png")]) == 12
+    assert len([f for f in files(odd) if f.endswith(".png")]) == 12 + 2 * 3  # and 3 NVH figures per study
     tables = [f for f in files(plain) if f.endswith(".parquet")]
     assert len(tables) == 11  # condensed + groups, 2 × (sweep + Poincaré), continuation, 2 maps, 2 detail tables
     for name in tables:

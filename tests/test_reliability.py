@@ -47,7 +47,7 @@ def clean_run(tmp_path_factory):
 @pytest.mark.slow
 def test_rerun_and_core_count_give_byte_identical_tables(clean_run, tmp_path):
     path, reference = clean_run
-    assert len(reference) == 2 * 6 + 2 + 2  # sweep and Poincaré per case, maps, detail tables
+    assert len(reference) == 3 * 6 + 2 + 2  # sweep, Poincaré and order table per case, maps, detail tables
     one = workdir(tmp_path / "one")
     assert snakemake(one, "--cores", "1").returncode == 0
     assert tables(one) == reference

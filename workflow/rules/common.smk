@@ -49,6 +49,12 @@ def study_sweeps(wildcards):
     return [f"{RESULTS}/{study.name}/sweeps/{c.name}.parquet" for c in study.cases]
 
 
+def study_orders(wildcards):
+    """The order tables of a study's cases (input of its NVH figures)."""
+    study = WF.studies[wildcards.study]
+    return [f"{RESULTS}/{study.name}/orders/{c.name}.parquet" for c in study.cases]
+
+
 def detail_case(wildcards):
     return WF.details[wildcards.detail].case
 

@@ -2,11 +2,6 @@
 # One job per study draws all three from its map table and the order tables the sweeps wrote.
 
 
-def study_orders(wildcards):
-    study = WF.studies[wildcards.study]
-    return [f"{RESULTS}/{study.name}/orders/{c.name}.parquet" for c in study.cases]
-
-
 rule nvh_figures:
     """Order tracking, order colour map and dynamic factor of one study, in one job."""
     input:

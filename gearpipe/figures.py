@@ -26,6 +26,7 @@ from matplotlib.legend_handler import HandlerTuple
 from matplotlib.lines import Line2D
 from matplotlib.patches import Patch
 
+from .columns import TABLES
 from .eom import dead_zone
 
 # -- labels ----------------------------------------------------------------------------------
@@ -99,32 +100,8 @@ def axis_label(column: str, table: pd.DataFrame | None = None, unit: str | None 
     return f"{symbol_} [{unit}]" if unit and unit != "-" else symbol_
 
 
-#: Columns of a result table that are not case parameters.
-RESULT_COLUMNS = frozenset(
-    {
-        "study",
-        "case",
-        "omega",
-        "direction",
-        "rms",
-        "mean",
-        "min",
-        "max",
-        "impact",
-        "period",
-        "status",
-        "floquet_max",
-        "floquet_kind",
-        "lyapunov",
-        "lyapunov_error",
-        "attractor",
-        "steady_state",
-        "omega_n",
-        "mesh_frequency_hz",
-        "pinion_speed_rpm",
-        "pinion_torque",
-    }
-)
+#: Columns of a result table that are not case parameters (those of gearpipe.columns).
+RESULT_COLUMNS = frozenset(TABLES["sweep"].columns) | frozenset(TABLES["map"].columns) | {"pinion_torque"}
 
 
 def _tied(table: pd.DataFrame, key: str) -> list[str]:

@@ -16,7 +16,7 @@ stages of the workflow, each returning a result object whose ``to_pandas()`` is 
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from functools import cached_property
 
 import numpy as np
@@ -86,8 +86,6 @@ class Case:
         The parameters the case's tables carry as columns.
     scales : PhysicalScales or None
         Physical units of an exact-model case (None for a harmonic one).
-    metadata : dict
-        The parameters recorded in the metadata of the case's tables.
     """
 
     spec: CaseSpec
@@ -95,16 +93,13 @@ class Case:
     pair: GearPairParameters
     parameters: dict
     scales: PhysicalScales | None = None
-    metadata: dict = field(default_factory=dict)
 
     @classmethod
-    def from_spec(cls, spec: CaseSpec, condensed: pd.DataFrame | None = None) -> "Case":
+    def from_spec(cls, spec: CaseSpec, condensed: pd.DataFrame | None = None) -> Case:
         """The case of ``spec``; an exact-model case needs the ``condensed`` table of its load
         case (as :func:`gearpipe.tables.read_table` returns it, with its metadata)."""
-        meta = {"study": spec.study, "case": spec.name, "model": spec.model, "parameters": spec.parameters,
-                "varied": spec.varied, "grid": vars(spec.grid), "solver": vars(spec.solver)}  # fmt: skip
         if spec.model == "harmonic":
-            return cls(spec, harmonic_mesh(spec.parameters), spec.pair(), dict(spec.parameters), None, meta)
+            return cls(spec, harmonic_mesh(spec.parameters), spec.pair(), dict(spec.parameters))
         if condensed is None:
             raise GearpipeError(f"case {spec.study}/{spec.name} uses the exact mesh model: give --condensed TABLE")
         from .tca.condense import MeshGroups
@@ -112,14 +107,21 @@ class Case:
         exact = condensed.attrs["gearpipe"]["parameters"]
         groups = exact["groups"]
         pair = spec.pair(groups)
-        params = {**spec.parameters, "damping_ratio": spec.damping_ratio(groups), "Tp": pair.Tp, "xi": pair.xi,
-                  "eta": pair.eta, "pinion_torque": groups["pinion_torque"], "omega_n": groups["omega_n"]}  # fmt: skip
+        params = {
+            **spec.parameters,
+            "damping_ratio": spec.damping_ratio(groups),
+            "Tp": pair.Tp,
+            "xi": pair.xi,
+            "eta": pair.eta,
+            "pinion_torque": groups["pinion_torque"],
+            "omega_n": groups["omega_n"],
+        }
         scales = PhysicalScales(MeshGroups(**groups), int(exact["gear_pair"]["pinion_teeth"]))
         mesh = mesh_from_condensed(condensed, spec.parameters.get("mesh", "exact"))
-        return cls(spec, mesh, pair, params, scales, {**meta, "groups": groups})
+        return cls(spec, mesh, pair, params, scales)
 
     @classmethod
-    def from_config(cls, config, study: str, name: str, root=".") -> "Case":
+    def from_config(cls, config, study: str, name: str, root=".") -> Case:
         """The case ``name`` of ``study`` in a :class:`~gearpipe.config.WorkflowConfig`; an
         exact-model case condenses its load case's contact tables (``exact.load_cases``,
         relative to ``root``, or gearpipe's TCA of ``exact.tca_load_cases``) in memory, as
@@ -133,6 +135,22 @@ class Case:
     def label(self) -> str:
         """``study/case``, for messages."""
         return f"{self.spec.study}/{self.spec.name}"
+
+    @property
+    def metadata(self) -> dict:
+        """The parameters the case's tables record in their metadata: the spec, and the load
+        case's groups for an exact-model case."""
+        s = self.spec
+        meta = {
+            "study": s.study,
+            "case": s.name,
+            "model": s.model,
+            "parameters": s.parameters,
+            "varied": s.varied,
+            "grid": vars(s.grid),
+            "solver": vars(s.solver),
+        }
+        return meta if self.scales is None else {**meta, "groups": self.scales.groups.to_dict()}
 
     @cached_property
     def discretisation(self) -> Discretisation:
@@ -148,8 +166,15 @@ class Case:
         """
         from .sweep import frequency_response
 
-        response = frequency_response(self.mesh, self.pair, self.spec.grid, self.spec.solver, self.parameters,
-                                      discretisation=self.discretisation, scales=self.scales)  # fmt: skip
+        response = frequency_response(
+            self.mesh,
+            self.pair,
+            self.spec.grid,
+            self.spec.solver,
+            self.parameters,
+            discretisation=self.discretisation,
+            scales=self.scales,
+        )
         response.check(policy or self.spec.solver.policy, self.label, self.spec.solver)
         return response
 
@@ -166,8 +191,16 @@ class Case:
             return ContinuationResult([])
         omega, state = start
         grid = self.spec.grid.values()
-        return continue_case(self.mesh, self.pair, omega, state, (grid[0], grid[-1]), self.spec.continuation,
-                             self.spec.solver, discretisation=self.discretisation)  # fmt: skip
+        return continue_case(
+            self.mesh,
+            self.pair,
+            omega,
+            state,
+            (grid[0], grid[-1]),
+            self.spec.continuation,
+            self.spec.solver,
+            discretisation=self.discretisation,
+        )
 
     def details(self, poincare: pd.DataFrame, direction: str, omegas, source: str = "Poincaré table"):
         """Steady-state details at ``omegas`` of the ``direction`` sweep, each from the first
@@ -179,26 +212,65 @@ class Case:
         )
 
         details = tuple(
-            steady_state_detail(self.mesh, self.pair, w, poincare_start(poincare, w, direction, source), self.spec.solver,
-                                nonlinear=direction != "ltv", direction=direction, discretisation=self.discretisation)
+            steady_state_detail(
+                self.mesh,
+                self.pair,
+                w,
+                poincare_start(poincare, w, direction, source),
+                self.spec.solver,
+                nonlinear=direction != "ltv",
+                direction=direction,
+                discretisation=self.discretisation,
+            )
             for w in omegas
-        )  # fmt: skip
+        )
         return SteadyStateDetails(details, self.mesh, self.pair, None if self.scales is None else self.scales.groups)
+
+
+def condense_tables(
+    cells: pd.DataFrame,
+    pair,
+    coast: pd.DataFrame | None = None,
+    *,
+    load_case: str,
+    source: str = "contact table",
+    coast_source: str | None = None,
+):
+    """The condensed table of a load case's contact ``cells`` (and ``coast`` cells, the coast
+    flank's), its :class:`~gearpipe.tca.condense.MeshGroups` and the table's metadata (source,
+    load case, gear pair, groups: what :meth:`Case.from_spec` reads), as ``gearpipe condense``
+    writes them."""
+    from dataclasses import asdict
+
+    from .tca.condense import condense, mesh_groups, with_coast
+
+    condensed = condense(cells, pair, source=source)
+    groups = mesh_groups(condensed, pair, float(cells["pinion_torque"].iloc[0]))
+    if coast is not None:  # the coast flank's columns, scaled by the drive flank's means
+        condensed = with_coast(condensed, coast, pair, source=coast_source or "coast table")
+    meta = {
+        "source": source,
+        "load_case": load_case,
+        "gear_pair": asdict(pair),
+        "groups": groups.to_dict(),
+        **({"coast_source": coast_source} if coast is not None else {}),
+    }
+    return condensed, groups, meta
 
 
 def condensed_load_case(config, load_case: str, root=".") -> pd.DataFrame:
     """The condensed table of a load case of ``config``, with the metadata :meth:`Case.from_spec`
-    reads, as ``gearpipe condense`` writes it: from its contact tables (``exact.load_cases``,
-    paths relative to ``root``), or for a load case of gearpipe's TCA (``exact.tca_load_cases``)
-    from the TCA of its gear pair run in memory (drive flank, and coast unless ``coast: false``)."""
-    from dataclasses import asdict
+    reads, as ``gearpipe condense`` writes it (:func:`condense_tables`): from its contact tables
+    (``exact.load_cases``, paths relative to ``root``), or for a load case of gearpipe's TCA
+    (``exact.tca_load_cases``) from the TCA of its gear pair run in memory (drive flank, and
+    coast unless ``coast: false``)."""
     from pathlib import Path
 
-    from .tca.condense import condense, mesh_groups, with_coast
     from .tca.contact import read_contact_table
 
     pair = config.contact_pair(load_case)  # raises naming the load case if there is none
     tca_case = config.tca_load_cases.get(load_case)
+    source = "contact table"
     if tca_case is not None:  # gearpipe's TCA, written and read back as the tca and condense rules do
         import tempfile
 
@@ -211,12 +283,11 @@ def condensed_load_case(config, load_case: str, root=".") -> pd.DataFrame:
                 tables[flank] = read_contact_table(path, pair, flank=flank)
         cells, coast = tables["drive"], tables.get("coast")
     else:
-        cells = read_contact_table(Path(root) / config.load_cases[load_case], pair)
-        coast = (read_contact_table(Path(root) / config.coast_tables[load_case], pair, flank="coast")
-                 if load_case in config.coast_tables else None)  # fmt: skip
-    condensed = condense(cells, pair)
-    groups = mesh_groups(condensed, pair, float(cells["pinion_torque"].iloc[0]))
-    if coast is not None:
-        condensed = with_coast(condensed, coast, pair)
-    condensed.attrs["gearpipe"] = {"parameters": {"load_case": load_case, "gear_pair": asdict(pair), "groups": groups.to_dict()}}
+        path = Path(root) / config.load_cases[load_case]
+        cells, source = read_contact_table(path, pair), str(path)
+        coast = None
+        if load_case in config.coast_tables:
+            coast = read_contact_table(Path(root) / config.coast_tables[load_case], pair, flank="coast")
+    condensed, _, meta = condense_tables(cells, pair, coast, load_case=load_case, source=source)
+    condensed.attrs["gearpipe"] = {"parameters": meta}  # as read_table gives it
     return condensed

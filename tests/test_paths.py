@@ -64,6 +64,7 @@ def runs(tmp_path_factory):
     return base, plain, odd
 
 
+@pytest.mark.slow
 def test_odd_paths_give_the_tables_of_plain_paths_and_no_stray_file(runs):
     base, plain, odd = runs
     assert sorted(p.name for p in base.iterdir()) == sorted(["plain", ODD])
@@ -71,7 +72,7 @@ def test_odd_paths_give_the_tables_of_plain_paths_and_no_stray_file(runs):
     # (the logs of a figure rule are in a folder named by the rule: results/logs/*_figure(s)/)
     figure = lambda name: name.endswith(".png") or re.match(r"results/logs/\w+_figures?/", name)  # noqa: E731
     assert [f.replace(ODD_TABLE, "data/T125.csv") for f in files(odd) if not figure(f)] == files(plain)
-    assert len([f for f in files(odd) if f.endswith(".png")]) == 12 + 6  # and the three NVH figures of each study
+    assert len([f for f in files(odd) if f.endswith(".png")]) == 12 + 2 * 3  # and 3 NVH figures per study
     tables = [f for f in files(plain) if f.endswith(".parquet")]
     assert len(tables) == 11  # condensed + groups, 2 × (sweep + Poincaré), continuation, 2 maps, 2 detail tables
     for name in tables:
@@ -81,12 +82,14 @@ def test_odd_paths_give_the_tables_of_plain_paths_and_no_stray_file(runs):
     assert list(condensed["inputs"]) == [ODD_TABLE] and condensed["parameters"]["source"] == ODD_TABLE
 
 
+@pytest.mark.slow
 def test_tables_record_the_numerical_library_versions(runs):
     _, plain, _ = runs
     meta = read_metadata(plain / "results" / "harmonic" / "sweeps" / "Tp-0.2.parquet")
     assert meta["versions"] == {"numpy": numpy.__version__, "scipy": scipy.__version__, "numba": numba.__version__}
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("table", ["exact/condensed/T125.parquet", "exact/map.parquet", "details/one-load_case-T125/time.parquet"])
 def test_inspect_finds_the_inputs_from_another_directory(runs, table, tmp_path):
     _, _, odd = runs

@@ -67,7 +67,7 @@ def study_sweeps(wildcards):
 
 
 def study_orders(wildcards):
-    """The order tables of a study's cases (nvh.smk)."""
+    """The order tables of a study's cases (input of its NVH figures)."""
     study = WF.studies[wildcards.study]
     return [f"{RESULTS}/{study.name}/orders/{c.name}.parquet" for c in study.cases]
 

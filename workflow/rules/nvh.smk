@@ -1,6 +1,5 @@
 # NVH figures of each study (docs/nvh.md): order tracking, order colour map, dynamic factor.
-# One job per study draws all three from its map table and the order tables the sweeps wrote
-# (study_orders, in common.smk: the lint wants functions there, not beside rules).
+# One job per study draws all three from its map table and the order tables the sweeps wrote.
 
 
 rule nvh_figures:

@@ -74,7 +74,7 @@ def test_odd_paths_give_the_tables_of_plain_paths_and_no_stray_file(runs):
     assert [f.replace(ODD_TABLE, "data/T125.csv") for f in files(odd) if not figure(f)] == files(plain)
     assert len([f for f in files(odd) if f.endswith(".png")]) == 12 + 2 * 3  # and 3 NVH figures per study
     tables = [f for f in files(plain) if f.endswith(".parquet")]
-    assert len(tables) == 11  # condensed + groups, 2 × (sweep + Poincaré), continuation, 2 maps, 2 detail tables
+    assert len(tables) == 13  # condensed + groups, 2 × (sweep + Poincaré + orders), continuation, 2 maps, 2 detail tables
     for name in tables:
         pd.testing.assert_frame_equal(pd.read_parquet(odd / name), pd.read_parquet(plain / name), check_exact=True)
     assert read_metadata(odd / "results" / "exact" / "map.parquet")["parameters"]["title"] == ODD_TITLE

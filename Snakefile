@@ -15,7 +15,6 @@ include: "workflow/rules/sweeps.smk"
 include: "workflow/rules/details.smk"
 include: "workflow/rules/figures.smk"
 include: "workflow/rules/stability.smk"
-include: "workflow/rules/nvh.smk"
 
 
 rule all:

@@ -94,7 +94,7 @@ def startup(source: Path, repeat: int) -> dict[str, tuple[float, float]]:
             "condense (T125)": [
                 *gp,
                 "condense",
-                str(ROOT / "data" / "hypoid" / "T125.csv"),
+                str(ROOT / "data" / "hypoid" / "T125_drive.csv"),
                 "--pair",
                 pair,
                 "--out",

@@ -97,8 +97,15 @@ def figure_command(kind, tables=(), out=None, *options):
 
 
 def study_figure_commands(wildcards, input, output):
-    """The three figures of a study's map table, drawn in one job."""
-    return [figure_command(kind, [input.map], getattr(output, name)) for name, kind in STUDY_FIGURES.items()]
+    """The figures of a study's map table, and its NVH figures (map and order tables), drawn in
+    one job."""
+    lines = [figure_command(kind, [input.map], getattr(output, name)) for name, kind in STUDY_FIGURES.items()]
+    nvh = [a for name in NVH_FIGURE_OUTPUTS for a in (f"--out-{name.replace('_', '-')}", getattr(output, name))]
+    return lines + [shlex.join(map(str, ["nvh", input.map, *input.orders, *nvh]))]
+
+
+#: The NVH figures of a study (docs/nvh.md), by output name.
+NVH_FIGURE_OUTPUTS = ("order_tracking", "order_map", "dynamic_factor")
 
 
 #: The figures drawn from a study's map table: output name → ``gearpipe figure`` kind.
@@ -196,7 +203,7 @@ def all_outputs():
     out = [f"{RESULTS}/figures/dead_zone.png"]
     for study in WF.studies:
         out += [f"{RESULTS}/{study}/{fig}.png" for fig in STUDY_FIGURES]
-        out += [f"{RESULTS}/{study}/{fig}.png" for fig in ("order_tracking", "order_map", "dynamic_factor")]  # nvh.smk
+        out += [f"{RESULTS}/{study}/{fig}.png" for fig in NVH_FIGURE_OUTPUTS]
         if WF.studies[study].continuation:
             out += [f"{RESULTS}/{study}/stability/{c.name}.png" for c in WF.studies[study].cases]
     if any(c.model == "exact" for s in WF.studies.values() for c in s.cases) and WF.load_cases:

@@ -1,8 +1,10 @@
 rule study_figures:
-    """Frequency response, steady-state map and impact map of a study, from its map table, in one
-    job (one start-up of matplotlib for the three)."""
+    """Frequency response, steady-state map and impact map of a study, from its map table, and
+    its NVH figures (order tracking, order colour map, dynamic factor; docs/nvh.md), also from the
+    order tables of its cases, in one job (one start-up of matplotlib for the six)."""
     input:
         map=f"{RESULTS}/{{study}}/map.parquet",
+        orders=study_orders,
     output:
         frequency_response=report(
             f"{RESULTS}/{{study}}/frequency_response.png",
@@ -21,6 +23,24 @@ rule study_figures:
             caption="../report/impact_map.rst",
             category="Impact maps",
             labels={"study": "{study}"},
+        ),
+        order_tracking=report(
+            f"{RESULTS}/{{study}}/order_tracking.png",
+            caption="../report/order_tracking.rst",
+            category="NVH",
+            labels={"study": "{study}", "figure": "order tracking"},
+        ),
+        order_map=report(
+            f"{RESULTS}/{{study}}/order_map.png",
+            caption="../report/order_map.rst",
+            category="NVH",
+            labels={"study": "{study}", "figure": "order map"},
+        ),
+        dynamic_factor=report(
+            f"{RESULTS}/{{study}}/dynamic_factor.png",
+            caption="../report/dynamic_factor.rst",
+            category="NVH",
+            labels={"study": "{study}", "figure": "dynamic factor"},
         ),
     params:
         figures=study_figure_commands,

@@ -24,8 +24,9 @@ from gearpipe.options import FrequencyGrid, SolverOptions  # noqa: E402
 from gearpipe.orders import node_stiffness, record_orders  # noqa: E402
 from gearpipe.sweep import sweep  # noqa: E402
 
-BASELINE = dict(Tp=0.2, xi=0.03, eta=0.75, ea_1=0.5, ka_1=0.05, lpa_1=0.01, lga_1=0.01, phik_1=-4 * np.pi / 5,
-                phie_1=np.pi / 2)
+BASELINE = dict(
+    Tp=0.2, xi=0.03, eta=0.75, ea_1=0.5, ka_1=0.05, lpa_1=0.01, lga_1=0.01, phik_1=-4 * np.pi / 5, phie_1=np.pi / 2
+)
 
 
 def main() -> None:
@@ -40,8 +41,15 @@ def main() -> None:
     sel = omegas[[disc.steps(w) == n for w in omegas]]
     record = np.empty((sel.size, 2, options.record_periods * n))
     record_options = RecordOptions(options.transient_periods, options.record_periods, options.max_growth, False)
-    sweep_kernel(sel, sweep_table(disc.table(n), sel), step_options(True, n, options), record_options,
-                 pair.static_equilibrium(), 0.0, record)  # fmt: skip
+    sweep_kernel(
+        sel,
+        sweep_table(disc.table(n), sel),
+        step_options(True, n, options),
+        record_options,
+        pair.static_equilibrium(),
+        0.0,
+        record,
+    )
     k = node_stiffness(mesh, n)
     periods = [1] * sel.size  # a period-one state: fold over one period (the common case)
 
@@ -51,7 +59,9 @@ def main() -> None:
 
     t_reduce = median_time(reduce_all, repeat=5) * omegas.size / sel.size
     print(f"NLTV sweep of {omegas.size} frequencies (default solver, with stability): {t_sweep:.3f} s")
-    print(f"order content of its {omegas.size} records: {t_reduce:.3f} s ({100 * t_reduce / t_sweep:.1f} % of the sweep)")
+    print(
+        f"order content of its {omegas.size} records: {t_reduce:.3f} s ({100 * t_reduce / t_sweep:.1f} % of the sweep)"
+    )
 
 
 if __name__ == "__main__":

@@ -54,8 +54,10 @@ def main():
     cells = result.cells
     per_angle = cells[cells["f"] > 0].groupby("roll_angle").size()
     t_gp = median_time(lambda: loaded_contact(geom, case, solver=solver))
-    print(f"gearpipe loaded_contact: {solver.roll_angles} roll angles, {per_angle.mean():.0f} cells in contact per roll "
-          f"angle (min {per_angle.min()}, max {per_angle.max()}): {t_gp:.3f} s (median of 5; target < 2 s)")
+    print(
+        f"gearpipe loaded_contact: {solver.roll_angles} roll angles, {per_angle.mean():.0f} cells in contact per roll "
+        f"angle (min {per_angle.min()}, max {per_angle.max()}): {t_gp:.3f} s (median of 5; target < 2 s)"
+    )
     original = ld.solve_roll_angle
     try:
         ld.solve_roll_angle = solve_by_root_search
@@ -64,8 +66,10 @@ def main():
     finally:
         ld.solve_roll_angle = original
     err = np.max(np.abs(alt.cells["f"] - cells["f"])) / cells["f"].max()
-    print(f"brentq on the rotation with NNLS per trial: {t_alt:.3f} s (median of 3); ratio {t_alt / t_gp:.1f}x; "
-          f"largest load difference {err:.1e} of the largest load")
+    print(
+        f"brentq on the rotation with NNLS per trial: {t_alt:.3f} s (median of 3); ratio {t_alt / t_gp:.1f}x; "
+        f"largest load difference {err:.1e} of the largest load"
+    )
 
 
 if __name__ == "__main__":

@@ -68,8 +68,18 @@ def startup(source: Path, repeat: int) -> dict[str, tuple[float, float]]:
         (work / "config.yaml").write_text(yaml.safe_dump(TINY_CONFIG))
         gp = [*py, "-m", "gearpipe"]
         pair = json.dumps(yaml.safe_load((ROOT / "config" / "config.yaml").read_text())["exact"]["gear_pair"])
-        spec = subprocess.run([*gp, "cases", "--config", "config.yaml", "--json"], cwd=work, env=env, check=True,
-                              capture_output=True, text=True).stdout.split("\t")[2].strip()  # fmt: skip
+        spec = (
+            subprocess.run(
+                [*gp, "cases", "--config", "config.yaml", "--json"],
+                cwd=work,
+                env=env,
+                check=True,
+                capture_output=True,
+                text=True,
+            )
+            .stdout.split("\t")[2]
+            .strip()
+        )
         commands = {
             "python -c pass": [*py, "-c", "pass"],
             "compile (warm cache)": [*gp, "compile"],
@@ -138,14 +148,28 @@ def jobs_of(work: Path) -> list[dict]:
         for log in m.get("log") or []:
             hits = TIMING.findall((work / log).read_text(errors="replace")) if (work / log).is_file() else []
             cpu = sum(float(h[2]) for h in hits) if hits else cpu
-        out.append({"rule": rule, "wall": m["endtime"] - m["starttime"], "cpu": cpu,
-                    "start": m["starttime"], "end": m["endtime"]})  # fmt: skip
+        out.append(
+            {
+                "rule": rule,
+                "wall": m["endtime"] - m["starttime"],
+                "cpu": cpu,
+                "start": m["starttime"],
+                "end": m["endtime"],
+            }
+        )
     return out
 
 
 #: The subcommand whose near-empty run is the start-up of a rule's jobs.
-STARTUP_OF = {"compile_kernels": "compile (warm cache)", "sweep": "sweep (1 frequency)", "study_map": "map (1 table)", "detail": "detail (1 frequency)",
-              "condense": "condense (T125)", "continuation": "detail (1 frequency)", "tca": "condense (T125)"}  # fmt: skip
+STARTUP_OF = {
+    "compile_kernels": "compile (warm cache)",
+    "sweep": "sweep (1 frequency)",
+    "study_map": "map (1 table)",
+    "detail": "detail (1 frequency)",
+    "condense": "condense (T125)",
+    "continuation": "detail (1 frequency)",
+    "tca": "condense (T125)",
+}
 
 
 def print_breakdown(jobs, startup_times=None) -> None:
@@ -153,7 +177,8 @@ def print_breakdown(jobs, startup_times=None) -> None:
     for j in jobs:
         by_rule[j["rule"]].append(j)
     print(
-        f"{'rule':30s} {'jobs':>4s} {'wall total':>10s} {'median':>7s} {'cpu total':>9s} {'median':>7s} {'start-up cpu':>12s}"
+        f"{'rule':30s} {'jobs':>4s} {'wall total':>10s} {'median':>7s} "
+        f"{'cpu total':>9s} {'median':>7s} {'start-up cpu':>12s}"
     )
     for rule, js in sorted(by_rule.items(), key=lambda kv: -sum(j["wall"] for j in kv[1])):
         walls = [j["wall"] for j in js]
@@ -166,8 +191,10 @@ def print_breakdown(jobs, startup_times=None) -> None:
                 share = f"{min(1.0, len(js) * startup_times[name][1] / sum(cpus)):11.0%}"
         print(f"{rule:30s} {len(js):4d} {sum(walls):10.1f} {statistics.median(walls):7.2f} {cpu_text} {share:>12s}")
     cpus = [j["cpu"] for j in jobs if j["cpu"] is not None]
-    print(f"{'all jobs':30s} {len(jobs):4d} {sum(j['wall'] for j in jobs):10.1f} {'':7s} "
-          f"{sum(cpus) if cpus else float('nan'):9.1f}")  # fmt: skip
+    print(
+        f"{'all jobs':30s} {len(jobs):4d} {sum(j['wall'] for j in jobs):10.1f} {'':7s} "
+        f"{sum(cpus) if cpus else float('nan'):9.1f}"
+    )
 
 
 def run_once(cores: int, config: Path | None, startup_times=None, extra=()) -> float:
@@ -177,14 +204,23 @@ def run_once(cores: int, config: Path | None, startup_times=None, extra=()) -> f
         # A fresh clone has no compiled kernels: numba's cache starts empty, as there.
         env = {**os.environ, "NUMBA_CACHE_DIR": str(work / "numba-cache")}
         c0, t0 = _cpu_of_children(), time.perf_counter()
-        subprocess.run([sys.executable, "-m", "snakemake", "--cores", str(cores), "--quiet", *extra], cwd=work, check=True,
-                       capture_output=True, env=env)  # fmt: skip
+        subprocess.run(
+            [sys.executable, "-m", "snakemake", "--cores", str(cores), "--quiet", *extra],
+            cwd=work,
+            check=True,
+            capture_output=True,
+            env=env,
+        )
         elapsed, cpu = time.perf_counter() - t0, _cpu_of_children() - c0
         jobs = jobs_of(work)
     jobs_cpu = sum(j["cpu"] for j in jobs if j["cpu"] is not None)
-    print(f"snakemake --cores {cores} {' '.join(extra)}: {elapsed:.1f} s wall, {cpu:.1f} s CPU (Snakemake and its jobs) for "
-          f"{len(jobs)} jobs, of which {cpu - jobs_cpu:.1f} s CPU outside the jobs' gearpipe processes (Snakemake, its "
-          f"scheduler, shells)", flush=True)  # fmt: skip
+    print(
+        f"snakemake --cores {cores} {' '.join(extra)}: {elapsed:.1f} "
+        f"s wall, {cpu:.1f} s CPU (Snakemake and its jobs) for "
+        f"{len(jobs)} jobs, of which {cpu - jobs_cpu:.1f} s CPU outside the jobs' gearpipe processes (Snakemake, its "
+        f"scheduler, shells)",
+        flush=True,
+    )
     print_breakdown(jobs, startup_times)
     return elapsed
 

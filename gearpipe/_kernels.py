@@ -34,7 +34,6 @@ LYAPUNOV_BLOCKS = 8
 restoring_force = numba.njit(cache=True, inline="always")(eom.restoring_force)
 
 
-
 #: Coefficients of Eq. (6a) at one frequency as the kernels take them: damping c, stiffness s
 #: and excitation q on the ``nodes`` table nodes of the drive flank, followed by those of
 #: back-side contact (index + ``nodes``). One array per coefficient keeps the loops' live
@@ -50,7 +49,9 @@ StepOptions = namedtuple("StepOptions", ["gap", "n_steps", "limit", "locate_kink
 #: sweep stops, or with ``restart`` goes on from its initial state.
 RecordOptions = namedtuple("RecordOptions", ["transient", "periods", "max_growth", "restart"])
 #: What :func:`sweep_kernel` returns; every field but ``final`` has the frequency as first axis.
-SweepOutput = namedtuple("SweepOutput", ["rms", "mean", "min", "max", "growth", "section", "start", "diverged", "final"])
+SweepOutput = namedtuple(
+    "SweepOutput", ["rms", "mean", "min", "max", "growth", "section", "start", "diverged", "final"]
+)
 
 
 @numba.njit(cache=True, inline="always")
@@ -111,7 +112,14 @@ def _rates(p, v, a, b, c, d, i0, u, t, gap, side):
     cc = _within(t.damping, i0, u, t.nodes, off)
     s = _within(t.stiffness, i0, u, t.nodes, off)
     k = s * (0.0 if side == 0 else 1.0)
-    return (v, _within(t.q, i0, u, t.nodes, off) - cc * v - s * restoring_force(p, gap), c, d, -k * a - cc * c, -k * b - cc * d)
+    return (
+        v,
+        _within(t.q, i0, u, t.nodes, off) - cc * v - s * restoring_force(p, gap),
+        c,
+        d,
+        -k * a - cc * c,
+        -k * b - cc * d,
+    )
 
 
 @numba.njit(cache=True)
@@ -122,16 +130,54 @@ def _piece(y, i0, u0, dt, per_time, t, gap, side):
     u1 = u0 + dt * per_time
     k1 = _rates(y[0], y[1], y[2], y[3], y[4], y[5], i0, u0, t, gap, side)
     h2 = 0.5 * dt
-    k2 = _rates(y[0] + h2 * k1[0], y[1] + h2 * k1[1], y[2] + h2 * k1[2], y[3] + h2 * k1[3], y[4] + h2 * k1[4],
-                y[5] + h2 * k1[5], i0, um, t, gap, side)  # fmt: skip
-    k3 = _rates(y[0] + h2 * k2[0], y[1] + h2 * k2[1], y[2] + h2 * k2[2], y[3] + h2 * k2[3], y[4] + h2 * k2[4],
-                y[5] + h2 * k2[5], i0, um, t, gap, side)  # fmt: skip
-    k4 = _rates(y[0] + dt * k3[0], y[1] + dt * k3[1], y[2] + dt * k3[2], y[3] + dt * k3[3], y[4] + dt * k3[4],
-                y[5] + dt * k3[5], i0, u1, t, gap, side)  # fmt: skip
+    k2 = _rates(
+        y[0] + h2 * k1[0],
+        y[1] + h2 * k1[1],
+        y[2] + h2 * k1[2],
+        y[3] + h2 * k1[3],
+        y[4] + h2 * k1[4],
+        y[5] + h2 * k1[5],
+        i0,
+        um,
+        t,
+        gap,
+        side,
+    )
+    k3 = _rates(
+        y[0] + h2 * k2[0],
+        y[1] + h2 * k2[1],
+        y[2] + h2 * k2[2],
+        y[3] + h2 * k2[3],
+        y[4] + h2 * k2[4],
+        y[5] + h2 * k2[5],
+        i0,
+        um,
+        t,
+        gap,
+        side,
+    )
+    k4 = _rates(
+        y[0] + dt * k3[0],
+        y[1] + dt * k3[1],
+        y[2] + dt * k3[2],
+        y[3] + dt * k3[3],
+        y[4] + dt * k3[4],
+        y[5] + dt * k3[5],
+        i0,
+        u1,
+        t,
+        gap,
+        side,
+    )
     w = dt / 6.0
-    return (y[0] + w * (k1[0] + 2.0 * k2[0] + 2.0 * k3[0] + k4[0]), y[1] + w * (k1[1] + 2.0 * k2[1] + 2.0 * k3[1] + k4[1]),
-            y[2] + w * (k1[2] + 2.0 * k2[2] + 2.0 * k3[2] + k4[2]), y[3] + w * (k1[3] + 2.0 * k2[3] + 2.0 * k3[3] + k4[3]),
-            y[4] + w * (k1[4] + 2.0 * k2[4] + 2.0 * k3[4] + k4[4]), y[5] + w * (k1[5] + 2.0 * k2[5] + 2.0 * k3[5] + k4[5]))  # fmt: skip
+    return (
+        y[0] + w * (k1[0] + 2.0 * k2[0] + 2.0 * k3[0] + k4[0]),
+        y[1] + w * (k1[1] + 2.0 * k2[1] + 2.0 * k3[1] + k4[1]),
+        y[2] + w * (k1[2] + 2.0 * k2[2] + 2.0 * k3[2] + k4[2]),
+        y[3] + w * (k1[3] + 2.0 * k2[3] + 2.0 * k3[3] + k4[3]),
+        y[4] + w * (k1[4] + 2.0 * k2[4] + 2.0 * k3[4] + k4[4]),
+        y[5] + w * (k1[5] + 2.0 * k2[5] + 2.0 * k3[5] + k4[5]),
+    )
 
 
 @numba.njit(cache=True)
@@ -144,8 +190,19 @@ def _crossing_fraction(p0, v0, p1, v1, h, level):
     for _ in range(30):
         t2 = tau * tau
         t3 = t2 * tau
-        g = (2 * t3 - 3 * t2 + 1) * p0 + (t3 - 2 * t2 + tau) * h * v0 + (-2 * t3 + 3 * t2) * p1 + (t3 - t2) * h * v1 - level
-        dg = (6 * t2 - 6 * tau) * p0 + (3 * t2 - 4 * tau + 1) * h * v0 + (-6 * t2 + 6 * tau) * p1 + (3 * t2 - 2 * tau) * h * v1
+        g = (
+            (2 * t3 - 3 * t2 + 1) * p0
+            + (t3 - 2 * t2 + tau) * h * v0
+            + (-2 * t3 + 3 * t2) * p1
+            + (t3 - t2) * h * v1
+            - level
+        )
+        dg = (
+            (6 * t2 - 6 * tau) * p0
+            + (3 * t2 - 4 * tau + 1) * h * v0
+            + (-6 * t2 + 6 * tau) * p1
+            + (3 * t2 - 2 * tau) * h * v1
+        )
         if (g < 0.0) == (g0 < 0.0):
             lo = tau
         else:
@@ -196,8 +253,10 @@ MAX_PIECES = 4
 def _jump(y, i0, u, t, gap, before, after):
     """Jump Δa of p~'' at state y, ``u`` half-steps into the step, from contact side ``before``
     to ``after``: nonzero only across p~ = −1 when the flanks differ (docs/model.md §4a)."""
-    return _rates(y[0], y[1], 0.0, 0.0, 0.0, 0.0, i0, u, t, gap, after)[1] - \
-        _rates(y[0], y[1], 0.0, 0.0, 0.0, 0.0, i0, u, t, gap, before)[1]
+    return (
+        _rates(y[0], y[1], 0.0, 0.0, 0.0, 0.0, i0, u, t, gap, after)[1]
+        - _rates(y[0], y[1], 0.0, 0.0, 0.0, 0.0, i0, u, t, gap, before)[1]
+    )
 
 
 @numba.njit(cache=True)
@@ -437,8 +496,14 @@ def monodromy_kernel(p, v, omega, t, step, n_periods):
             if split and _crossed(y[0], yn[0]):
                 s = _split((y[0], y[1], 0.0, 0.0, 0.0, 0.0), yn, i0, h, t, gap)  # state only: Φ from the Jacobian
                 j00, j01, j10, j11 = _split_jacobian(y[0], y[1], i0, h, t, gap)
-                yn = (s[0], s[1], j00 * y[2] + j01 * y[4], j00 * y[3] + j01 * y[5], j10 * y[2] + j11 * y[4],
-                      j10 * y[3] + j11 * y[5])  # fmt: skip
+                yn = (
+                    s[0],
+                    s[1],
+                    j00 * y[2] + j01 * y[4],
+                    j00 * y[3] + j01 * y[5],
+                    j10 * y[2] + j11 * y[4],
+                    j10 * y[3] + j11 * y[5],
+                )
             y = yn
         if not (abs(y[0]) <= limit and abs(y[1]) <= limit):
             break
@@ -466,8 +531,12 @@ def _tangent_rk4_on_nodes(p, v, wp, wv, i0, i1, i2, h, t, gap):
     c, s, q = _node(t, i2, p4, gap)
     a4 = q - c * v4 - s * restoring_force(p4, gap)
     b4 = -c * wv4 - s * _slope(p4, gap) * wp4
-    return (p + h / 6.0 * (v + 2.0 * v2 + 2.0 * v3 + v4), v + h / 6.0 * (a1 + 2.0 * a2 + 2.0 * a3 + a4),
-            wp + h / 6.0 * (wv + 2.0 * wv2 + 2.0 * wv3 + wv4), wv + h / 6.0 * (b1 + 2.0 * b2 + 2.0 * b3 + b4))  # fmt: skip
+    return (
+        p + h / 6.0 * (v + 2.0 * v2 + 2.0 * v3 + v4),
+        v + h / 6.0 * (a1 + 2.0 * a2 + 2.0 * a3 + a4),
+        wp + h / 6.0 * (wv + 2.0 * wv2 + 2.0 * wv3 + wv4),
+        wv + h / 6.0 * (b1 + 2.0 * b2 + 2.0 * b3 + b4),
+    )
 
 
 @numba.njit(cache=True)

@@ -68,11 +68,20 @@ def steady_state_class(period: int, unbounded: bool = False, transient: bool = F
 
 
 #: ``transient`` (set by the sweep): a record still leaving an unstable periodic orbit.
-ATTRACTOR_CLASSES = ("period-one", "period-n", "quasi-periodic", "chaotic", "quasi-periodic-or-chaotic", "unbounded",
-                     "transient")  # fmt: skip
+ATTRACTOR_CLASSES = (
+    "period-one",
+    "period-n",
+    "quasi-periodic",
+    "chaotic",
+    "quasi-periodic-or-chaotic",
+    "unbounded",
+    "transient",
+)
 
 
-def attractor_class(period: int, lyapunov: float, unbounded: bool = False, tol: float = 0.01, error: float = 0.0) -> str:
+def attractor_class(
+    period: int, lyapunov: float, unbounded: bool = False, tol: float = 0.01, error: float = 0.0
+) -> str:
     """Steady-state class with quasi-periodic and chaotic told apart by the largest Lyapunov
     exponent: a state without a period is ``chaotic`` when the exponent exceeds ``tol`` (per
     unit t~) by more than twice its standard ``error``, ``quasi-periodic`` when it is below
@@ -113,8 +122,10 @@ def study_map(sweeps, sources, title: str | None = None):
         raise GearpipeError("no sweep tables given")
     table = pd.concat(frames, ignore_index=True)
     table.attrs = {}  # not the metadata of a sweep table (concat keeps that of one input)
-    table["steady_state"] = [steady_state_class(n, s == Status.UNBOUNDED.value, a == "transient")
-                             for n, s, a in zip(table["period"], table["status"], table["attractor"])]  # fmt: skip
+    table["steady_state"] = [
+        steady_state_class(n, s == Status.UNBOUNDED.value, a == "transient")
+        for n, s, a in zip(table["period"], table["status"], table["attractor"])
+    ]
     meta["title"] = title or meta["study"]
     meta["cases"] = list(dict.fromkeys(table["case"]))
     return table, meta

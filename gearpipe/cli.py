@@ -92,9 +92,14 @@ def cmd_sweep(args) -> None:
     _log(f"{case.label}: done in {time.perf_counter() - start:.2f} s")
     for s in result.sweeps:
         if s.status != "ok":
-            _log(f"{case.label}: {s.direction} sweep unbounded at {s.unbounded.sum()} frequencies from omega = {s.failed_omega:g}")
-    tables = [(result.to_pandas(), args.out, "sweep", case.metadata),
-              (result.poincare_to_pandas(), args.poincare, "poincare", case.metadata)]
+            _log(
+                f"{case.label}: {s.direction} sweep unbounded at {s.unbounded.sum()} "
+                f"frequencies from omega = {s.failed_omega:g}"
+            )
+    tables = [
+        (result.to_pandas(), args.out, "sweep", case.metadata),
+        (result.poincare_to_pandas(), args.poincare, "poincare", case.metadata),
+    ]
     if args.orders:
         tables.append((result.orders_to_pandas(), args.orders, "orders", case.metadata))
     _write_all(tables, inputs=inputs)
@@ -111,16 +116,26 @@ def cmd_detail(args) -> None:
     case, inputs = _case(args)
     details = case.details(_read(args.poincare, "poincare"), args.direction, args.omega, source=args.poincare)
     for d in details.details:
-        _log(f"{case.label} at omega = {d.omega:g} ({args.direction}): {d.steady_state}, period {d.period}, impacts {d.impact}")
+        _log(
+            f"{case.label} at omega = {d.omega:g} ({args.direction}): "
+            f"{d.steady_state}, period {d.period}, impacts {d.impact}"
+        )
     meta = {**case.metadata, "direction": args.direction, "omega": list(args.omega)}
-    _write_all([(details.to_pandas(), args.out_time, "detail-time", meta),
-                (details.spectrum_to_pandas(), args.out_spectrum, "detail-spectrum", meta)],
-               inputs=[args.poincare] + inputs)  # fmt: skip
+    _write_all(
+        [
+            (details.to_pandas(), args.out_time, "detail-time", meta),
+            (details.spectrum_to_pandas(), args.out_spectrum, "detail-spectrum", meta),
+        ],
+        inputs=[args.poincare] + inputs,
+    )
 
 
 #: NVH figures of a study (docs/nvh.md): figure kind -> (figures function, takes the order tables).
-NVH_FIGURES = {"order-tracking": ("order_tracking_figure", True), "order-map": ("order_map_figure", True),
-               "dynamic-factor": ("dynamic_factor_figure", False)}  # fmt: skip
+NVH_FIGURES = {
+    "order-tracking": ("order_tracking_figure", True),
+    "order-map": ("order_map_figure", True),
+    "dynamic-factor": ("dynamic_factor_figure", False),
+}
 
 
 def _nvh_figures(args) -> dict:
@@ -151,7 +166,9 @@ def _nvh_figures(args) -> dict:
     if any(NVH_FIGURES[k][1] for k in wanted):
         missing = sorted(set(study_map["case"]) - {f["case"].iloc[0] for f in frames if len(f)})
         if missing:
-            raise GearpipeError(f"figure {args.kind}: no order table of case(s) {', '.join(missing)} of study {m['study']}")
+            raise GearpipeError(
+                f"figure {args.kind}: no order table of case(s) {', '.join(missing)} of study {m['study']}"
+            )
     orders = pd.concat(frames, ignore_index=True) if frames else None
     title = m.get("title", "")
     out = {}
@@ -190,7 +207,9 @@ def cmd_figure(args) -> None:
     elif kind == "stability":
         if len(args.tables) != 3:
             raise GearpipeError("figure stability takes the sweep, Poincaré and continuation tables of a case")
-        sweep_t, poincare_t, branches = (_read(p, k) for p, k in zip(args.tables, ("sweep", "poincare", "continuation")))
+        sweep_t, poincare_t, branches = (
+            _read(p, k) for p, k in zip(args.tables, ("sweep", "poincare", "continuation"))
+        )
         fig = figures.stability_figure(sweep_t, poincare_t, branches)
     elif kind == "mesh-parameters":
         tables = [_read(p, "condensed") for p in args.tables]
@@ -202,9 +221,13 @@ def cmd_figure(args) -> None:
         from .tca.figures import contact_pattern_of_tables
 
         if not args.tables:
-            raise GearpipeError("figure contact-pattern takes contact tables of one gear pair and --pair JSON (or --geometry FILE)")
+            raise GearpipeError(
+                "figure contact-pattern takes contact tables of one gear pair and --pair JSON (or --geometry FILE)"
+            )
         pair, _ = _tca_gear_pair(args)
-        fig = contact_pattern_of_tables(pair, [read_contact_table(p, pair.contact_pair()) for p in args.tables], args.tables)
+        fig = contact_pattern_of_tables(
+            pair, [read_contact_table(p, pair.contact_pair()) for p in args.tables], args.tables
+        )
     elif kind == "detail":
         if len(args.tables) != 2 or args.omega is None:
             raise GearpipeError("figure detail takes the time and spectrum tables of a detail and --omega")
@@ -213,14 +236,18 @@ def cmd_figure(args) -> None:
         if sel(time_t).empty:
             raise GearpipeError(f"{args.tables[0]}: no detail at omega = {args.omega:g}")
         m = time_t.attrs["gearpipe"]["parameters"]
-        title = f"{m['study']}: {figures.case_label(m['varied'], time_t)}, " + figures.frequency_label(args.omega, m["direction"])
+        title = f"{m['study']}: {figures.case_label(m['varied'], time_t)}, " + figures.frequency_label(
+            args.omega, m["direction"]
+        )
         fig = figures.steady_state_detail_figure(sel(time_t), sel(spec_t), title)
     elif kind == "time-histories":
         if len(args.tables) != 2:
             raise GearpipeError("figure time-histories takes a sweep table and a detail time table")
         sweep_t, time_t = (_read(p, k) for p, k in zip(args.tables, ("sweep", "detail-time")))
         m = sweep_t.attrs["gearpipe"]["parameters"]
-        fig = figures.time_histories_figure(sweep_t, time_t, f"{m['study']}: {figures.case_label(m['varied'], sweep_t)}")
+        fig = figures.time_histories_figure(
+            sweep_t, time_t, f"{m['study']}: {figures.case_label(m['varied'], sweep_t)}"
+        )
     else:  # argparse restricts the choices
         raise GearpipeError(f"unknown figure {kind}")
     figures.save_figure(fig, args.out)
@@ -254,8 +281,10 @@ def cmd_continuation(args) -> None:
         _log(f"{case.label}: no period-one state on the increasing sweep; no branch continued")
     else:
         marks = table[table["bifurcation"] != ""]
-        _log(f"{case.label}: {len(result.branches)} branches, {len(table)} points in {time.perf_counter() - t0:.2f} s; "
-             + ", ".join(f"{k} at {o:.4g}" for k, o in zip(marks["bifurcation"], marks["omega"])))  # fmt: skip
+        _log(
+            f"{case.label}: {len(result.branches)} branches, {len(table)} points in {time.perf_counter() - t0:.2f} s; "
+            + ", ".join(f"{k} at {o:.4g}" for k, o in zip(marks["bifurcation"], marks["omega"]))
+        )
         meta["start_omega"] = result.start_omega
     _write_all([(table, args.out, "continuation", meta)], inputs=[args.sweep, args.poincare] + inputs)
 
@@ -285,11 +314,33 @@ def cmd_compile(args) -> None:
         names = ("sweep", "poincare", "orders", "time", "spectrum", "branches")
         t = {name: str(Path(tmp) / f"{name}.parquet") for name in names}
         parser = build_parser()
-        for argv in (["sweep", "--spec", spec, "--out", t["sweep"], "--poincare", t["poincare"], "--orders", t["orders"]],
-                     ["detail", "--spec", spec, "--poincare", t["poincare"], "--omega", "1.0", "--out-time", t["time"],
-                      "--out-spectrum", t["spectrum"]],
-                     ["continuation", "--spec", spec, "--sweep", t["sweep"], "--poincare", t["poincare"],
-                      "--out", t["branches"]]):  # fmt: skip
+        for argv in (
+            ["sweep", "--spec", spec, "--out", t["sweep"], "--poincare", t["poincare"], "--orders", t["orders"]],
+            [
+                "detail",
+                "--spec",
+                spec,
+                "--poincare",
+                t["poincare"],
+                "--omega",
+                "1.0",
+                "--out-time",
+                t["time"],
+                "--out-spectrum",
+                t["spectrum"],
+            ],
+            [
+                "continuation",
+                "--spec",
+                spec,
+                "--sweep",
+                t["sweep"],
+                "--poincare",
+                t["poincare"],
+                "--out",
+                t["branches"],
+            ],
+        ):
             stage = parser.parse_args(argv)
             stage.func(stage)
     _log(f"kernels compiled and cached in {time.perf_counter() - start:.2f} s")
@@ -324,15 +375,27 @@ def cmd_condense(args) -> None:
 
     pair = _gear_pair(args)
     coast = read_contact_table(args.coast, pair, flank="coast") if args.coast else None
-    condensed, groups, meta = condense_tables(read_contact_table(args.table, pair), pair, coast, load_case=args.name or Path(args.table).stem,
-                                        source=str(args.table), coast_source=str(args.coast) if args.coast else None)  # fmt: skip
-    _log(f"{args.table}: {len(condensed)} roll angles; Tp~ = {groups.Tp:.4g}, xi = {groups.xi:.4g}, "
-         f"eta = {groups.eta:.4g}, omega_n = {groups.omega_n:.6g} rad/s")  # fmt: skip
+    condensed, groups, meta = condense_tables(
+        read_contact_table(args.table, pair),
+        pair,
+        coast,
+        load_case=args.name or Path(args.table).stem,
+        source=str(args.table),
+        coast_source=str(args.coast) if args.coast else None,
+    )
+    _log(
+        f"{args.table}: {len(condensed)} roll angles; Tp~ = {groups.Tp:.4g}, xi = {groups.xi:.4g}, "
+        f"eta = {groups.eta:.4g}, omega_n = {groups.omega_n:.6g} rad/s"
+    )
     import pandas as pd
 
-    _write_all([(condensed, args.out, "condensed", meta),
-                (pd.DataFrame([{"load_case": meta["load_case"], **groups.to_dict()}]), args.groups, "groups", meta)],
-               inputs=[args.table] + ([args.coast] if args.coast else []))  # fmt: skip
+    _write_all(
+        [
+            (condensed, args.out, "condensed", meta),
+            (pd.DataFrame([{"load_case": meta["load_case"], **groups.to_dict()}]), args.groups, "groups", meta),
+        ],
+        inputs=[args.table] + ([args.coast] if args.coast else []),
+    )
 
 
 def _tca_gear_pair(args):
@@ -344,7 +407,9 @@ def _tca_gear_pair(args):
     load_case = getattr(args, "load_case", None)
     given = [x for x in (args.pair, args.geometry, args.gear_pair or load_case) if x]
     if len(given) != 1:
-        raise GearpipeError("give one of --pair JSON, --geometry FILE, or --config FILE with --gear-pair NAME or --load-case NAME")
+        raise GearpipeError(
+            "give one of --pair JSON, --geometry FILE, or --config FILE with --gear-pair NAME or --load-case NAME"
+        )
     if args.pair:
         return gear_pair_from_json(args.pair, args.pair_name or "--pair"), None
     if args.geometry:
@@ -358,8 +423,10 @@ def _tca_gear_pair(args):
         case = wf.tca_load_cases[load_case]
         return wf.gear_pairs[case.gear_pair], case.pinion_torque
     if args.gear_pair not in wf.gear_pairs:
-        raise GearpipeError(f"{args.config}: no gear pair {args.gear_pair!r} under exact.gear_pairs "
-                            f"(gear pairs: {', '.join(wf.gear_pairs) or 'none'})")  # fmt: skip
+        raise GearpipeError(
+            f"{args.config}: no gear pair {args.gear_pair!r} under exact.gear_pairs "
+            f"(gear pairs: {', '.join(wf.gear_pairs) or 'none'})"
+        )
     return wf.gear_pairs[args.gear_pair], None
 
 
@@ -369,13 +436,17 @@ def cmd_tca(args) -> None:
         torque = args.torque
     if torque is None:
         raise GearpipeError("give --torque N_M (or --load-case NAME of the config)")
-    resolution = {k: v for k, v in (("roll_angles", args.roll_angles), ("face_cells", args.face_cells)) if v is not None}
+    resolution = {
+        k: v for k, v in (("roll_angles", args.roll_angles), ("face_cells", args.face_cells)) if v is not None
+    }
     start = time.perf_counter()
     result = pair.run(torque, args.flank, resolution, out=args.out)
     per = result.per_roll_angle
-    _log(f"{pair.name}: {args.flank} flank at {torque:g} N m, {len(per)} roll angles, "
-         f"{int((result.cells['f'] > 0).sum())} loaded cells in {time.perf_counter() - start:.2f} s; "
-         f"mean k_m = {per['k_m'].mean():.4g} N/m; wrote {args.out}")  # fmt: skip
+    _log(
+        f"{pair.name}: {args.flank} flank at {torque:g} N m, {len(per)} roll angles, "
+        f"{int((result.cells['f'] > 0).sum())} loaded cells in {time.perf_counter() - start:.2f} s; "
+        f"mean k_m = {per['k_m'].mean():.4g} N/m; wrote {args.out}"
+    )
 
 
 def cmd_sample_data(args) -> None:
@@ -430,7 +501,7 @@ def build_parser() -> argparse.ArgumentParser:
         p.add_argument("--study")
         p.add_argument("--case")
         p.add_argument("--condensed", help="condensed table of the load case (exact-model cases)")
-    
+
     def tca_pair_args(p, prefix):
         p.add_argument("--pair", help=f"{prefix}gear pair by geometry as JSON (the keys of an exact.gear_pairs entry)")
         p.add_argument("--geometry", help=f"{prefix}gear pair by geometry as a YAML or JSON file (the same keys)")
@@ -453,24 +524,32 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("condense", help="contact-cell table to mesh parameters per roll angle (Eqs. 20-28)")
     p.add_argument("table", help="contact-cell table (CSV or Parquet)")
     p.add_argument("--pair", help="gear pair as JSON (the exact.gear_pair section of the config)")
-    p.add_argument("--config", help="config file with an exact.gear_pair section, instead of --pair (with --name of "
-                                    "an exact.tca_load_cases entry: its gear pair)")
+    p.add_argument(
+        "--config",
+        help="config file with an exact.gear_pair section, instead of --pair (with --name of "
+        "an exact.tca_load_cases entry: its gear pair)",
+    )
     p.add_argument("--name", help="load-case name (default: the file's stem)")
     p.add_argument("--out", required=True, help="condensed table (Parquet)")
     p.add_argument("--groups", required=True, help="one-row table of the Eq. (6) groups (Parquet)")
     p.add_argument("--coast", help="contact-cell table of the coast flank (same roll angles; docs/model.md §4a)")
     p.set_defaults(func=cmd_condense)
 
-    p = sub.add_parser("tca", help="loaded tooth contact analysis of one load case and flank: a contact table",
-                       description="Loaded tooth contact analysis (docs/tca.md) of one load case and flank of a gear "
-                                   "pair declared by geometry; writes the contact-cell table that 'gearpipe condense' "
-                                   "reads.")  # fmt: skip
+    p = sub.add_parser(
+        "tca",
+        help="loaded tooth contact analysis of one load case and flank: a contact table",
+        description="Loaded tooth contact analysis (docs/tca.md) of one load case and flank of a gear "
+        "pair declared by geometry; writes the contact-cell table that 'gearpipe condense' "
+        "reads.",
+    )
     tca_pair_args(p, "")
     p.add_argument("--config", help="config file, with --gear-pair NAME or --load-case NAME")
     p.add_argument("--load-case", help="a load case under exact.tca_load_cases of --config (its gear pair and torque)")
     p.add_argument("--torque", type=float, help="pinion torque [N m]")
     p.add_argument("--flank", default="drive", choices=["drive", "coast"], help="loaded flank (default drive)")
-    p.add_argument("--roll-angles", type=int, help="roll angles per mesh cycle (default: the pair's resolution, else 64)")
+    p.add_argument(
+        "--roll-angles", type=int, help="roll angles per mesh cycle (default: the pair's resolution, else 64)"
+    )
     p.add_argument("--face-cells", type=int, help="slices across the face (default: the pair's resolution, else 50)")
     p.add_argument("--out", required=True, help="contact table: .csv or .parquet")
     p.set_defaults(func=cmd_tca)
@@ -479,7 +558,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", help="marker file to write when done (for the workflow)")
     p.set_defaults(func=cmd_compile)
 
-    p = sub.add_parser("sample-data", help="rewrite the shipped contact tables (gearpipe's own TCA of the sample pairs)")
+    p = sub.add_parser(
+        "sample-data", help="rewrite the shipped contact tables (gearpipe's own TCA of the sample pairs)"
+    )
     p.add_argument("--out", default="data", help="folder (default: data)")
     p.set_defaults(func=cmd_sample_data)
 
@@ -506,9 +587,22 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=cmd_continuation)
 
     p = sub.add_parser("figure", help="draw a figure from tables as PNG")
-    p.add_argument("kind", choices=["frequency-response", "steady-state-map", "impact-map", "mesh-parameters", "detail",
-                                    "time-histories", "stability", "dead-zone", "contact-pattern", *NVH_FIGURES,
-                                    "nvh"])  # fmt: skip
+    p.add_argument(
+        "kind",
+        choices=[
+            "frequency-response",
+            "steady-state-map",
+            "impact-map",
+            "mesh-parameters",
+            "detail",
+            "time-histories",
+            "stability",
+            "dead-zone",
+            "contact-pattern",
+            *NVH_FIGURES,
+            "nvh",
+        ],
+    )
     p.add_argument("tables", nargs="*", help="input tables (docs/workflow.md lists which)")
     p.add_argument("--omega", type=float, help="frequency, for 'detail'")
     tca_pair_args(p, "for 'contact-pattern': ")
@@ -518,10 +612,13 @@ def build_parser() -> argparse.ArgumentParser:
         p.add_argument(f"--out-{k}", help=f"for 'nvh' (all NVH figures of a study in one run): the {k} PNG")
     p.set_defaults(func=cmd_figure)
 
-    p = sub.add_parser("figures", help="draw several figures in one process",
-                       description="Draw several figures in one process: each argument is the command line of one "
-                                   "'gearpipe figure' (quoted as one word), e.g. gearpipe figures "
-                                   "'impact-map m.parquet --out i.png' 'dead-zone --out d.png'.")  # fmt: skip
+    p = sub.add_parser(
+        "figures",
+        help="draw several figures in one process",
+        description="Draw several figures in one process: each argument is the command line of one "
+        "'gearpipe figure' (quoted as one word), e.g. gearpipe figures "
+        "'impact-map m.parquet --out i.png' 'dead-zone --out d.png'.",
+    )
     p.add_argument("figures", nargs="+", metavar="FIGURE", help="the arguments of one 'gearpipe figure', as one word")
     p.set_defaults(func=cmd_figures)
 

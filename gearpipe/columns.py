@@ -154,9 +154,10 @@ SWEEP = {
         nan=True,
     ),
     "back_contact_fraction": C(
-        "-", "fraction of the record in back-side contact, p~ ≤ −1; NaN on ltv rows (it cannot tell) and where "
-        "unbounded", nan=True,
-    ),  # fmt: skip
+        "-",
+        "fraction of the record in back-side contact, p~ ≤ −1; NaN on ltv rows (it cannot tell) and where unbounded",
+        nan=True,
+    ),
     # exact-model cases only (after the case parameters)
     "pinion_torque": PINION_TORQUE,
     "omega_n": OMEGA_N,

@@ -13,9 +13,10 @@ from __future__ import annotations
 import itertools
 import json
 import math
+from collections.abc import Mapping
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, Mapping
+from typing import TYPE_CHECKING, Any
 
 import yaml
 
@@ -27,7 +28,7 @@ from .mesh import (
     HarmonicMeshModel,
     MeshModel,
     TwoFlankMesh,
-    check_harmonic_order,  # fmt: skip
+    check_harmonic_order,
 )
 from .options import ContinuationOptions, FrequencyGrid, SolverOptions
 from .tables import non_finite
@@ -55,7 +56,7 @@ def _parameter_rank(key: str) -> tuple:
     if key in ("Tp", "xi", "eta"):
         return (1, ("Tp", "xi", "eta").index(key))
     if key.startswith(COAST):
-        rest = key[len(COAST):]
+        rest = key[len(COAST) :]
         if rest in MEAN_KEYS:
             return (3, 0, list(MEAN_KEYS).index(rest))
         inner = _parameter_rank(rest)
@@ -81,7 +82,7 @@ def flatten_coast(params: Mapping) -> dict:
 
 def coast_parameters(params: Mapping) -> dict:
     """The ``coast.<key>`` entries of flat case parameters, without the prefix."""
-    return {k[len(COAST):]: v for k, v in params.items() if k.startswith(COAST)}
+    return {k[len(COAST) :]: v for k, v in params.items() if k.startswith(COAST)}
 
 
 def _check_resolution(params: Mapping, steps_per_period: int) -> None:
@@ -117,7 +118,9 @@ def mesh_harmonics(kind: str) -> int | None:
 
 class _DuplicateKey(Exception):
     def __init__(self, key, line: int, first: int):
-        super().__init__(f"line {line}: duplicate key {key!r} (first given at line {first}); the file must give it once")
+        super().__init__(
+            f"line {line}: duplicate key {key!r} (first given at line {first}); the file must give it once"
+        )
 
 
 class _UniqueKeyLoader(yaml.SafeLoader):
@@ -232,14 +235,19 @@ class CaseSpec:
         return json.dumps(asdict(self), sort_keys=True, separators=(",", ":"))
 
     @classmethod
-    def from_json(cls, text: str) -> "CaseSpec":
+    def from_json(cls, text: str) -> CaseSpec:
         try:
             d = read_json(text)
             return cls(
-                study=d["study"], name=d["name"], parameters=d["parameters"], varied=d["varied"],
-                grid=FrequencyGrid(**d["grid"]), solver=SolverOptions(**d["solver"]), model=d.get("model", "harmonic"),
+                study=d["study"],
+                name=d["name"],
+                parameters=d["parameters"],
+                varied=d["varied"],
+                grid=FrequencyGrid(**d["grid"]),
+                solver=SolverOptions(**d["solver"]),
+                model=d.get("model", "harmonic"),
                 continuation=ContinuationOptions(**d.get("continuation", {})),
-            )  # fmt: skip
+            )
         except (ValueError, KeyError, TypeError) as exc:
             raise GearpipeError(f"case spec is not valid JSON of a case ({exc})") from None
 
@@ -341,7 +349,11 @@ def _check_vary(vary: Mapping, model: str, load_cases: Mapping, where: str, sour
             if texts != isinstance(v, str):
                 raise _fail(source, f"{where}.vary.{key}", f"{v!r} should be {'a name' if texts else 'a number'}")
             if key == "load_case" and v not in load_cases:
-                raise _fail(source, f"{where}.vary.load_case", f"no load case {v!r} under exact.load_cases or exact.tca_load_cases")
+                raise _fail(
+                    source,
+                    f"{where}.vary.load_case",
+                    f"no load case {v!r} under exact.load_cases or exact.tca_load_cases",
+                )
             if key == "mesh":
                 _with_context(source, f"{where}.vary.mesh", lambda: mesh_harmonics(v))
             if key in ("xi", "damping_ratio") and v < 0:
@@ -369,8 +381,12 @@ def _check_parameters(params: Mapping[str, float], where: str, source: str) -> N
         mean = coast.get(mean_key, 1.0)
         total = sum(abs(v) for k, v in coast_terms.items() if k.startswith(prefix + "_"))
         if total >= mean:
-            raise _fail(source, where, f"the coast-flank {prefix}_j amplitudes add up to {total:g} ≥ their mean "
-                                       f"{mean:g} ({mean_key}), so the coast {name}~ would reach 0")  # fmt: skip
+            raise _fail(
+                source,
+                where,
+                f"the coast-flank {prefix}_j amplitudes add up to {total:g} ≥ their mean "
+                f"{mean:g} ({mean_key}), so the coast {name}~ would reach 0",
+            )
 
 
 def _with_context(source: str, where: str, build):
@@ -396,7 +412,9 @@ def check_schema(config: Mapping, source: str = "config") -> None:
             message = f"unknown key {e.instance!r}"
         elif e.validator == "additionalProperties" and e.validator_value is False:
             unknown = sorted(set(e.instance) - set(e.schema.get("properties", {})))
-            message = f"unknown key {unknown[0]!r}" + (f" (allowed: {', '.join(e.schema['properties'])})" if e.schema.get("properties") else "")
+            message = f"unknown key {unknown[0]!r}" + (
+                f" (allowed: {', '.join(e.schema['properties'])})" if e.schema.get("properties") else ""
+            )
         elif e.validator == "unevaluatedProperties":
             message = f"unknown key {_unevaluated_key(e.message)!r}"
         raise _fail(source, where, message)
@@ -423,14 +441,19 @@ def parse_config(config: Mapping, source: str = "config") -> WorkflowConfig:
     for sname, s in config["studies"].items():
         where = f"studies.{sname}"
         grid = _with_context(source, f"{where}.grid", lambda: FrequencyGrid(**{**base_grid, **s.get("grid", {})}))
-        solver = _with_context(source, f"{where}.solver", lambda: SolverOptions(**{**base_solver, **s.get("solver", {})}))
+        solver = _with_context(
+            source, f"{where}.solver", lambda: SolverOptions(**{**base_solver, **s.get("solver", {})})
+        )
         _with_context(source, where, lambda: check_job_size(grid, solver))
         names = tuple(s["vary"])
         model = s.get("model", "harmonic")
         _check_vary(s["vary"], model, _load_case_names(config.get("exact", {})), where, source)
         if model == "exact" and "tie" in s:
-            raise _fail(source, f"{where}.tie", "exact-model studies take their mesh parameters from the contact tables: "
-                        "nothing to tie")  # fmt: skip
+            raise _fail(
+                source,
+                f"{where}.tie",
+                "exact-model studies take their mesh parameters from the contact tables: nothing to tie",
+            )
         cases = []
         for values in itertools.product(*(s["vary"][n] for n in names)):
             varied = {n: v if isinstance(v, str) else float(v) for n, v in zip(names, values)}
@@ -438,7 +461,11 @@ def parse_config(config: Mapping, source: str = "config") -> WorkflowConfig:
                 name = case_name(varied)
                 n = mesh_harmonics(varied.get("mesh", "exact"))
                 if n is not None:
-                    _with_context(source, f"{where}.vary.mesh", lambda: check_harmonic_order(varied["mesh"], n, solver.steps_per_period))
+                    _with_context(
+                        source,
+                        f"{where}.vary.mesh",
+                        lambda: check_harmonic_order(varied["mesh"], n, solver.steps_per_period),
+                    )
                 cases.append(CaseSpec(sname, name, dict(varied), varied, grid, solver, model, continuation))
                 continue
             params = {**baseline, **varied}
@@ -452,15 +479,18 @@ def parse_config(config: Mapping, source: str = "config") -> WorkflowConfig:
             cases.append(CaseSpec(sname, name, params, varied, grid, solver, model, continuation))
         if len({c.name for c in cases}) != len(cases):
             raise _fail(source, f"{where}.vary", "lists a value twice")
-        studies[sname] = Study(sname, s.get("title", sname.replace("_", " ")), names, tuple(cases),
-                               bool(s.get("continuation", False)))  # fmt: skip
+        studies[sname] = Study(
+            sname, s.get("title", sname.replace("_", " ")), names, tuple(cases), bool(s.get("continuation", False))
+        )
     details = {}
     for dname, d in config.get("details", {}).items():
         where = f"details.{dname}"
         if d["study"] not in studies:
             raise _fail(source, f"{where}.study", f"no study {d['study']!r}")
         study = studies[d["study"]]
-        _with_context(source, where, lambda: check_job_size(study.cases[0].grid, study.cases[0].solver, len(d["omega"])))
+        _with_context(
+            source, where, lambda: check_job_size(study.cases[0].grid, study.cases[0].solver, len(d["omega"]))
+        )
         wanted = d.get("case", {})
         match = [c for c in study.cases if all(_same(c.parameters.get(k), v) for k, v in wanted.items())]
         if "case" in d and len(match) != 1:
@@ -516,8 +546,10 @@ def _tca_section(exact: Mapping, source: str) -> tuple[dict[str, TcaGearPair], d
 
     if exact and not exact.get("load_cases") and not exact.get("tca_load_cases"):
         raise _fail(source, "exact", "give load_cases (contact tables) or tca_load_cases (gear pairs by geometry)")
-    pairs = {name: _with_context(source, "", lambda: TcaGearPair.from_mapping(entry, f"exact.gear_pairs.{name}"))
-             for name, entry in exact.get("gear_pairs", {}).items()}  # fmt: skip
+    pairs = {
+        name: _with_context(source, "", lambda: TcaGearPair.from_mapping(entry, f"exact.gear_pairs.{name}"))
+        for name, entry in exact.get("gear_pairs", {}).items()
+    }
     cases = {}
     for name, c in exact.get("tca_load_cases", {}).items():
         where = f"exact.tca_load_cases.{name}"

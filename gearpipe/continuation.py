@@ -35,9 +35,19 @@ from .stability import UNIT_CIRCLE_TOL, multiplier_kind
 from .status import Status
 
 #: How a branch can end (the ``start_status`` and ``end_status`` columns).
-END_STATUSES = tuple(s.value for s in (Status.GRID_END, Status.CLOSED, Status.MERGED, Status.UNBOUNDED,
-                                       Status.STEP_TOO_SMALL, Status.DIVERGED, Status.MAX_POINTS,
-                                       Status.PERIOD_DOUBLING))  # fmt: skip
+END_STATUSES = tuple(
+    s.value
+    for s in (
+        Status.GRID_END,
+        Status.CLOSED,
+        Status.MERGED,
+        Status.UNBOUNDED,
+        Status.STEP_TOO_SMALL,
+        Status.DIVERGED,
+        Status.MAX_POINTS,
+        Status.PERIOD_DOUBLING,
+    )
+)
 
 
 @dataclass
@@ -64,14 +74,27 @@ class Branch:
         marks, corners = [""] * len(self.omega), [False] * len(self.omega)
         for i, kind, _, corner in self.bifurcations:
             marks[i], corners[i] = kind, corner
-        return pd.DataFrame({
-            "branch": branch_id, "period": self.period, "point": np.arange(len(self.omega)),
-            "omega": self.omega, "p": [s[0] for s in self.state], "dp": [s[1] for s in self.state],
-            "rms": stats[:, 0], "mean": stats[:, 1], "min": stats[:, 2], "max": stats[:, 3],
-            "floquet_max": np.abs(largest), "floquet_kind": [multiplier_kind(complex(m)) for m in largest],
-            "stable": np.abs(largest) <= 1.0 + UNIT_CIRCLE_TOL, "bifurcation": marks, "corner": corners,
-            "start_status": Status(self.start_status).value, "end_status": Status(self.status).value,
-        })  # fmt: skip
+        return pd.DataFrame(
+            {
+                "branch": branch_id,
+                "period": self.period,
+                "point": np.arange(len(self.omega)),
+                "omega": self.omega,
+                "p": [s[0] for s in self.state],
+                "dp": [s[1] for s in self.state],
+                "rms": stats[:, 0],
+                "mean": stats[:, 1],
+                "min": stats[:, 2],
+                "max": stats[:, 3],
+                "floquet_max": np.abs(largest),
+                "floquet_kind": [multiplier_kind(complex(m)) for m in largest],
+                "stable": np.abs(largest) <= 1.0 + UNIT_CIRCLE_TOL,
+                "bifurcation": marks,
+                "corner": corners,
+                "start_status": Status(self.start_status).value,
+                "end_status": Status(self.status).value,
+            }
+        )
 
 
 @dataclass
@@ -134,7 +157,10 @@ class _Problem:
                 continue
             d = (1e-6 if k == 2 else 1e-7) * scale
             e = np.eye(3)[k] * d
-            (plus, _, s_plus), (minus, _, s_minus) = self.flow((y + e)[:2], (y + e)[2]), self.flow((y - e)[:2], (y - e)[2])
+            (plus, _, s_plus), (minus, _, s_minus) = (
+                self.flow((y + e)[:2], (y + e)[2]),
+                self.flow((y - e)[:2], (y - e)[2]),
+            )
             status = Status.OK if s_plus is s_minus is Status.OK else Status.DIVERGED
             columns.append((plus - minus) / (2 * d) - (e[:2] / d if k < 2 else 0.0))
         if status is not Status.OK:
@@ -252,8 +278,15 @@ def _locate(problem: _Problem, a, h: float, kind: str, g_a: float, g_b: float, o
     return best
 
 
-def continue_branch(problem: _Problem, y0, omega_range, options: ContinuationOptions, direction: float = 1.0,
-                    parent: _Problem | None = None, tangent=None) -> Branch:  # fmt: skip
+def continue_branch(
+    problem: _Problem,
+    y0,
+    omega_range,
+    options: ContinuationOptions,
+    direction: float = 1.0,
+    parent: _Problem | None = None,
+    tangent=None,
+) -> Branch:
     """Follow the branch through ``y0`` = (p, dp, ω) until it reaches an end of ``omega_range``
     (there the point at that ω ends it) or another end (``Branch.status``).
 
@@ -397,8 +430,9 @@ def _switch_at_period_doubling(disc, branch: Branch, index: int, nonlinear, solv
     # At the located bifurcation point the period-2n branch crosses the period-n one along the
     # −1 eigenvector: a predictor along it lands on the new branch.
     for sign in (1.0, -1.0):
-        child = continue_branch(doubled, np.append(x, w), omega_range, options, parent=single,
-                                tangent=np.append(sign * v, 0.0))  # fmt: skip
+        child = continue_branch(
+            doubled, np.append(x, w), omega_range, options, parent=single, tangent=np.append(sign * v, 0.0)
+        )
         if distinct(child):
             child.start_status = Status.PERIOD_DOUBLING
             return child

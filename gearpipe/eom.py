@@ -93,14 +93,14 @@ class Eq6aCoefficients:
     stiffness: np.ndarray
     load: np.ndarray
     d2e: np.ndarray
-    coast: "Eq6aCoefficients | None" = None
+    coast: Eq6aCoefficients | None = None
 
     @property
-    def back(self) -> "Eq6aCoefficients":
+    def back(self) -> Eq6aCoefficients:
         """Coefficients of back-side contact: the coast flank's, or these."""
         return self if self.coast is None else self.coast
 
-    def side(self, p: float, nonlinear: bool = True) -> "Eq6aCoefficients":
+    def side(self, p: float, nonlinear: bool = True) -> Eq6aCoefficients:
         """Coefficients in force at p~: the coast flank's in back-side contact (NLTV only)."""
         return self.back if (nonlinear and p <= -1.0) else self
 

@@ -1010,8 +1010,14 @@ def save_figure(fig, path: str | Path, dpi: int = 130) -> Path:
 
 ORDER_COLORS = ("tab:blue", "tab:orange", "tab:green", "tab:red", "tab:purple", "tab:brown")
 IMPACT_COLORS = {"single": "tab:orange", "double": "tab:red"}
-SYMBOLS.update({"amplitude_um": "amplitude of $p$", "force_amplitude": r"amplitude of $\tilde{F}$",
-                "force_amplitude_n": "amplitude of the mesh force", "dynamic_factor": "dynamic factor"})  # fmt: skip
+SYMBOLS.update(
+    {
+        "amplitude_um": "amplitude of $p$",
+        "force_amplitude": r"amplitude of $\tilde{F}$",
+        "force_amplitude_n": "amplitude of the mesh force",
+        "dynamic_factor": "dynamic factor",
+    }
+)
 
 
 def _speed_axis(ax, df: pd.DataFrame, x: str) -> None:
@@ -1050,8 +1056,7 @@ def _runs(x: np.ndarray, mask: np.ndarray):
     return [(x[a] - half, x[b - 1] + half) for a, b in zip(edges[::2], edges[1::2])]
 
 
-def plot_order_tracking(orders: pd.DataFrame, ax=None, shown=(1, 2, 3), directions=("up", "down"),
-                        quantity: str = "p"):  # fmt: skip
+def plot_order_tracking(orders: pd.DataFrame, ax=None, shown=(1, 2, 3), directions=("up", "down"), quantity: str = "p"):
     """Amplitude of the mesh orders ``shown`` against pinion speed (ω~ for dimensionless cases),
     one colour per order, solid on the increasing and dashed on the decreasing sweep.
 
@@ -1064,8 +1069,9 @@ def plot_order_tracking(orders: pd.DataFrame, ax=None, shown=(1, 2, 3), directio
         for direction in directions:
             d = orders[(orders["direction"] == direction) & np.isclose(orders["order"], k)].sort_values(x)
             if len(d):
-                ax.plot(d[x], d[y], LINESTYLES[direction], color=color, lw=1.0,
-                        label=f"order {k:g} ({LABELS[direction]})")  # fmt: skip
+                ax.plot(
+                    d[x], d[y], LINESTYLES[direction], color=color, lw=1.0, label=f"order {k:g} ({LABELS[direction]})"
+                )
     if ax.has_data():
         ax.set_yscale("log")
     ax.set_ylabel(axis_label(y, orders))
@@ -1109,8 +1115,15 @@ def order_map_grid(orders: pd.DataFrame, direction: str = "up", quantity: str = 
     return x_edges, y_edges, level
 
 
-def plot_order_map(orders: pd.DataFrame, sweep: pd.DataFrame, ax=None, direction: str = "up", quantity: str = "p",
-                   range_db: float = 60.0, resolution: int | None = None):  # fmt: skip
+def plot_order_map(
+    orders: pd.DataFrame,
+    sweep: pd.DataFrame,
+    ax=None,
+    direction: str = "up",
+    quantity: str = "p",
+    range_db: float = 60.0,
+    resolution: int | None = None,
+):
     """Waterfall as a colour map: speed × mesh order × amplitude in dB (re 1 µm for exact-model
     cases, re 1 b otherwise) of one sweep direction, the impact regions of ``sweep`` (that
     case's sweep table) marked along the top. Cells ``range_db`` below the strongest line are
@@ -1119,8 +1132,9 @@ def plot_order_map(orders: pd.DataFrame, sweep: pd.DataFrame, ax=None, direction
     ax = new_axes(ax)
     x_edges, y_edges, level = order_map_grid(orders, direction, quantity, resolution)
     top = np.nanmax(level) if np.isfinite(level).any() else 0.0
-    mesh = ax.pcolormesh(x_edges, y_edges, np.ma.masked_invalid(level), cmap="viridis", vmin=top - range_db, vmax=top,
-                         shading="flat")  # fmt: skip
+    mesh = ax.pcolormesh(
+        x_edges, y_edges, np.ma.masked_invalid(level), cmap="viridis", vmin=top - range_db, vmax=top, shading="flat"
+    )
     unit = "µm" if "amplitude_um" in orders else "b"
     if quantity == "force":
         unit = "N" if "force_amplitude_n" in orders else "k_mm b"
@@ -1140,8 +1154,10 @@ def plot_dynamic_factor(sweep: pd.DataFrame, ax=None, directions=("up", "down", 
     ax = new_axes(ax)
     x = _speed(sweep)
     s = sweep[sweep["direction"] == shade].sort_values(x)
-    for column, color, label in (("separation_fraction", "tab:blue", "teeth separate"),
-                                 ("back_contact_fraction", "tab:red", "back-side contact")):  # fmt: skip
+    for column, color, label in (
+        ("separation_fraction", "tab:blue", "teeth separate"),
+        ("back_contact_fraction", "tab:red", "back-side contact"),
+    ):
         for i, (a, b) in enumerate(_runs(s[x].to_numpy(), (s[column] > 0).to_numpy())):
             ax.axvspan(a, b, color=color, alpha=0.15, lw=0, label=None if i else f"{label} ({LABELS[shade]})")
     for direction in directions:
@@ -1168,7 +1184,7 @@ def _study_panels(study_map: pd.DataFrame, varied: list[str], title: str, draw, 
     for ax, (name, values, d) in zip(axes.flat, cases):
         draw(ax, name, d)
         ax.set_title(case_label(values, d, study_map), fontsize=9)
-    for ax in list(axes.flat)[len(cases):]:
+    for ax in list(axes.flat)[len(cases) :]:
         ax.set_visible(False)
     legend = {}
     for ax in axes.flat:
@@ -1184,25 +1200,41 @@ def _study_panels(study_map: pd.DataFrame, varied: list[str], title: str, draw, 
         fig.legend(legend.values(), legend.keys(), loc="lower center", ncol=columns, fontsize=8, frameon=False)
     fig.suptitle(title)
     # Fixed margins [in]: tight_layout costs seconds with log and secondary axes.
-    fig.subplots_adjust(left=0.8 / width, right=1 - 0.25 / width, top=1 - top / height,
-                        bottom=(0.65 + 0.22 * rows) / height, wspace=0.4, hspace=0.75 + top - 0.5)  # fmt: skip
+    fig.subplots_adjust(
+        left=0.8 / width,
+        right=1 - 0.25 / width,
+        top=1 - top / height,
+        bottom=(0.65 + 0.22 * rows) / height,
+        wspace=0.4,
+        hspace=0.75 + top - 0.5,
+    )
     return fig
 
 
-def order_tracking_figure(study_map: pd.DataFrame, orders: pd.DataFrame, varied: list[str], title: str = "",
-                          quantity: str = "p") -> plt.Figure:  # fmt: skip
+def order_tracking_figure(
+    study_map: pd.DataFrame, orders: pd.DataFrame, varied: list[str], title: str = "", quantity: str = "p"
+) -> plt.Figure:
     """Order tracking of every case of a study (:func:`plot_order_tracking`); ``orders`` is
     the study's order tables with a ``case`` column."""
-    return _study_panels(study_map, varied, title,
-                         lambda ax, name, d: plot_order_tracking(orders[orders["case"] == name], ax, quantity=quantity))
+    return _study_panels(
+        study_map,
+        varied,
+        title,
+        lambda ax, name, d: plot_order_tracking(orders[orders["case"] == name], ax, quantity=quantity),
+    )
 
 
-def order_map_figure(study_map: pd.DataFrame, orders: pd.DataFrame, varied: list[str], title: str = "",
-                     direction: str = "up") -> plt.Figure:  # fmt: skip
+def order_map_figure(
+    study_map: pd.DataFrame, orders: pd.DataFrame, varied: list[str], title: str = "", direction: str = "up"
+) -> plt.Figure:
     """Order colour map of every case of a study (:func:`plot_order_map`), ``direction`` sweep."""
-    return _study_panels(study_map, varied, title,
-                         lambda ax, name, d: plot_order_map(orders[orders["case"] == name], d, ax, direction=direction),
-                         size=(5.2, 3.2))  # fmt: skip
+    return _study_panels(
+        study_map,
+        varied,
+        title,
+        lambda ax, name, d: plot_order_map(orders[orders["case"] == name], d, ax, direction=direction),
+        size=(5.2, 3.2),
+    )
 
 
 def dynamic_factor_figure(study_map: pd.DataFrame, varied: list[str], title: str = "") -> plt.Figure:

@@ -42,6 +42,7 @@ from .mesh import HarmonicMeshModel, MeshModel, flanks
 #: the imaginary axis) and as fine as 32 steps per period give at ω~ = 0.5.
 MIN_STEPS_PER_CYCLE = 16
 
+
 def _contiguous(c: Eq6aCoefficients, coast=None) -> Eq6aCoefficients:
     arrays = (np.ascontiguousarray(a, dtype=np.float64) for a in (c.theta, c.damping, c.stiffness, c.load, c.d2e))
     return Eq6aCoefficients(*arrays, coast=coast)
@@ -59,7 +60,9 @@ def coefficient_table(mesh: MeshModel, pair: GearPairParameters, n_steps: int) -
 def step_options(nonlinear: bool, n_steps: int, options) -> StepOptions:
     """The kernels' bundle of the discrete map: NLTV (dead zone) or LTV, ``n_steps`` RK4 steps
     per period, and the divergence limit and kink location of ``options`` (:class:`SolverOptions`)."""
-    return StepOptions(1.0 if nonlinear else 0.0, int(n_steps), float(options.divergence_limit), bool(options.locate_kinks))
+    return StepOptions(
+        1.0 if nonlinear else 0.0, int(n_steps), float(options.divergence_limit), bool(options.locate_kinks)
+    )
 
 
 def _both(drive: np.ndarray, coast: np.ndarray) -> np.ndarray:
@@ -69,8 +72,12 @@ def _both(drive: np.ndarray, coast: np.ndarray) -> np.ndarray:
 def kernel_table(table: Eq6aCoefficients, omega: float) -> KernelTable:
     """The kernels' bundle of ``table`` at frequency ``omega``."""
     b = table.back
-    return KernelTable(_both(table.damping, b.damping), _both(table.stiffness, b.stiffness),
-                       _both(table.excitation(omega), b.excitation(omega)), table.damping.size)  # fmt: skip
+    return KernelTable(
+        _both(table.damping, b.damping),
+        _both(table.stiffness, b.stiffness),
+        _both(table.excitation(omega), b.excitation(omega)),
+        table.damping.size,
+    )
 
 
 def sweep_table(table: Eq6aCoefficients, omegas) -> SweepTable:
@@ -107,12 +114,15 @@ class Discretisation:
         breaks = np.sort(np.mod(np.asarray(getattr(mesh, "breakpoints", ()), dtype=float), 2 * np.pi))
         self._breaks = breaks
         if breaks.size and not np.allclose(breaks, 2 * np.pi * np.arange(breaks.size) / breaks.size, rtol=0, atol=1e-9):
-            raise GearpipeError("mesh model breakpoints must be evenly spaced over the mesh cycle from θ = 0 "
-                                "(so that they can lie on RK step boundaries)")  # fmt: skip
+            raise GearpipeError(
+                "mesh model breakpoints must be evenly spaced over the mesh cycle from θ = 0 "
+                "(so that they can lie on RK step boundaries)"
+            )
         # The stiffness and damping do not depend on ω~: one table gives the rate bound.
         t = self.table(self._aligned(self.steps_per_period))
-        self.rate = max(float(np.max(0.5 * f.damping + np.sqrt(0.25 * f.damping**2 + np.abs(f.stiffness))))
-                        for f in (t, t.back))  # fmt: skip
+        self.rate = max(
+            float(np.max(0.5 * f.damping + np.sqrt(0.25 * f.damping**2 + np.abs(f.stiffness)))) for f in (t, t.back)
+        )
 
     def _aligned(self, n: int) -> int:
         k = self._breaks.size

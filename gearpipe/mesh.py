@@ -10,8 +10,9 @@ contact-analysis data implements the same interface.
 from __future__ import annotations
 
 import re
+from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import Mapping, Protocol, runtime_checkable
+from typing import Protocol, runtime_checkable
 
 import numpy as np
 
@@ -42,9 +43,15 @@ def check_harmonic_order(key: str, order: int, steps_per_period: int) -> None:
         return
     nodes = 2 * steps_per_period
     alias = min(order % nodes, nodes - order % nodes)
-    aliased = f", and the coefficient table of {nodes} mesh phases would alias it onto harmonic {alias}" if order >= steps_per_period else ""
-    raise GearpipeError(f"{key}: harmonic {order} needs steps_per_period ≥ {STEPS_PER_HARMONIC * order} "
-                        f"({STEPS_PER_HARMONIC} RK4 steps per period of the harmonic), got {steps_per_period}{aliased}")  # fmt: skip
+    aliased = (
+        f", and the coefficient table of {nodes} mesh phases would alias it onto harmonic {alias}"
+        if order >= steps_per_period
+        else ""
+    )
+    raise GearpipeError(
+        f"{key}: harmonic {order} needs steps_per_period ≥ {STEPS_PER_HARMONIC * order} "
+        f"({STEPS_PER_HARMONIC} RK4 steps per period of the harmonic), got {steps_per_period}{aliased}"
+    )
 
 
 @dataclass(frozen=True)
@@ -126,7 +133,9 @@ class HarmonicMeshModel:
     mean_k: float = 1.0
 
     @classmethod
-    def from_parameters(cls, params: Mapping[str, float], means: Mapping[str, float] | None = None) -> "HarmonicMeshModel":
+    def from_parameters(
+        cls, params: Mapping[str, float], means: Mapping[str, float] | None = None
+    ) -> HarmonicMeshModel:
         """Build the model from flat case parameters such as ``ka_1``, ``phik_1``, ``ea_2``.
 
         Keys that are not harmonic parameters (``Tp``, ``xi``, ...) are ignored; a phase
@@ -157,16 +166,25 @@ class HarmonicMeshModel:
         """Raise :class:`GearpipeError` naming the key of the highest harmonic (non-zero
         amplitude) if ``steps_per_period`` cannot follow it (:func:`check_harmonic_order`)."""
         prefix = {name: amp for amp, (_, name) in HARMONIC_FAMILIES.items()}
-        terms = [(t.order, f"{prefix[name]}_{t.order}") for name in prefix for t in getattr(self, name) if t.amplitude != 0]
+        terms = [
+            (t.order, f"{prefix[name]}_{t.order}") for name in prefix for t in getattr(self, name) if t.amplitude != 0
+        ]
         if terms:
             order, key = max(terms)
             check_harmonic_order(key, order, steps_per_period)
 
-    def truncated(self, n_harmonics: int) -> "HarmonicMeshModel":
+    def truncated(self, n_harmonics: int) -> HarmonicMeshModel:
         """The same model keeping harmonics of order ≤ ``n_harmonics`` only."""
         keep = lambda terms: tuple(t for t in terms if t.order <= n_harmonics)  # noqa: E731
-        return HarmonicMeshModel(keep(self.lambda_p), keep(self.lambda_g), keep(self.k), keep(self.e),
-                                 self.mean_lambda_p, self.mean_lambda_g, self.mean_k)  # fmt: skip
+        return HarmonicMeshModel(
+            keep(self.lambda_p),
+            keep(self.lambda_g),
+            keep(self.k),
+            keep(self.e),
+            self.mean_lambda_p,
+            self.mean_lambda_g,
+            self.mean_k,
+        )
 
     def evaluate(self, theta: np.ndarray) -> MeshValues:
         theta = np.asarray(theta, dtype=float)
@@ -215,7 +233,9 @@ class InterpolatedMeshModel:
 
     def __post_init__(self):
         _check_cycle(np.asarray(self.theta, dtype=float))
-        splines = {name: _periodic_spline(self.theta, getattr(self, name)) for name in ("lambda_p", "lambda_g", "k", "e")}
+        splines = {
+            name: _periodic_spline(self.theta, getattr(self, name)) for name in ("lambda_p", "lambda_g", "k", "e")
+        }
         object.__setattr__(self, "_splines", splines)
 
     @property
@@ -228,8 +248,9 @@ class InterpolatedMeshModel:
         start = float(self.theta[0])
         wrapped = start + np.mod(theta - start, 2 * np.pi)
         s = self._splines
-        return MeshValues(theta, s["lambda_p"](wrapped), s["lambda_g"](wrapped), s["k"](wrapped), s["e"](wrapped),
-                          s["e"](wrapped, 2))  # fmt: skip
+        return MeshValues(
+            theta, s["lambda_p"](wrapped), s["lambda_g"](wrapped), s["k"](wrapped), s["e"](wrapped), s["e"](wrapped, 2)
+        )
 
     def harmonics(self, n_harmonics: int, keep_means: bool = False) -> HarmonicMeshModel:
         """Truncated Fourier series of the same samples: the N-harmonic model of this gear pair
@@ -243,11 +264,15 @@ def fourier_terms(values: np.ndarray, n_harmonics: int, start: float = 0.0) -> t
     if n_harmonics >= len(spectrum) - 1:
         raise GearpipeError(f"{n_harmonics} harmonics need more than {2 * n_harmonics} samples per mesh cycle")
     # The DFT sees cos(j(θ − start) + j·start + φ_j): remove j·start from its phase.
-    return tuple(Harmonic(j, 2 * float(abs(spectrum[j])), float(np.angle(spectrum[j] * np.exp(-1j * j * start))))
-                 for j in range(1, n_harmonics + 1))  # fmt: skip
+    return tuple(
+        Harmonic(j, 2 * float(abs(spectrum[j])), float(np.angle(spectrum[j] * np.exp(-1j * j * start))))
+        for j in range(1, n_harmonics + 1)
+    )
 
 
-def harmonic_truncation(theta, lambda_p, lambda_g, k, e, n_harmonics: int, keep_means: bool = False) -> HarmonicMeshModel:
+def harmonic_truncation(
+    theta, lambda_p, lambda_g, k, e, n_harmonics: int, keep_means: bool = False
+) -> HarmonicMeshModel:
     """N-harmonic mesh model from samples of λp~, λg~, k~ (means 1) and e~ at phases ``theta``.
 
     The means are taken as 1 for λp~, λg~, k~ (they are normalised by their means), or with
@@ -257,7 +282,9 @@ def harmonic_truncation(theta, lambda_p, lambda_g, k, e, n_harmonics: int, keep_
     theta = np.asarray(theta, dtype=float)
     _check_cycle(theta)
     means = tuple(float(np.mean(v)) for v in (lambda_p, lambda_g, k)) if keep_means else (1.0, 1.0, 1.0)
-    return HarmonicMeshModel(*(fourier_terms(v, n_harmonics, float(theta[0])) for v in (lambda_p, lambda_g, k, e)), *means)
+    return HarmonicMeshModel(
+        *(fourier_terms(v, n_harmonics, float(theta[0])) for v in (lambda_p, lambda_g, k, e)), *means
+    )
 
 
 @dataclass(frozen=True)

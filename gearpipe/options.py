@@ -125,10 +125,18 @@ class SolverOptions:
         return "raise" if self.on_divergence == "error" else "return"
 
     def __post_init__(self):
-        for name in ("steps_per_period", "transient_periods", "record_periods", "max_period", "newton_max_iterations",
-                     "max_order"):
+        for name in (
+            "steps_per_period",
+            "transient_periods",
+            "record_periods",
+            "max_period",
+            "newton_max_iterations",
+            "max_order",
+        ):
             value = getattr(self, name)
-            _require(isinstance(value, int) and not isinstance(value, bool), f"{name} must be an integer, got {value!r}")
+            _require(
+                isinstance(value, int) and not isinstance(value, bool), f"{name} must be an integer, got {value!r}"
+            )
         _require(self.steps_per_period >= 16, f"steps_per_period must be ≥ 16, got {self.steps_per_period}")
         _require(self.transient_periods >= 0, f"transient_periods must be ≥ 0, got {self.transient_periods}")
         _require(self.max_period >= 1, f"max_period must be ≥ 1, got {self.max_period}")
@@ -141,12 +149,18 @@ class SolverOptions:
         _require(_finite("divergence_limit", self.divergence_limit) > 0, "divergence_limit must be > 0")
         _require(_finite("max_growth", self.max_growth) > 1, f"max_growth must be > 1, got {self.max_growth}")
         _require(_finite("lyapunov_tol", self.lyapunov_tol) > 0, f"lyapunov_tol must be > 0, got {self.lyapunov_tol}")
-        _require(1 <= self.max_order < self.steps_per_period / 2,
-                 f"max_order must be ≥ 1 and below steps_per_period/2 ({self.steps_per_period / 2:g}, the highest order "
-                 f"the record resolves), got {self.max_order}")  # fmt: skip
-        _require(self.on_divergence in ("error", "mark"), f"on_divergence must be error or mark, got {self.on_divergence!r}")
+        _require(
+            1 <= self.max_order < self.steps_per_period / 2,
+            f"max_order must be ≥ 1 and below steps_per_period/2 ({self.steps_per_period / 2:g}, the highest order "
+            f"the record resolves), got {self.max_order}",
+        )
+        _require(
+            self.on_divergence in ("error", "mark"), f"on_divergence must be error or mark, got {self.on_divergence!r}"
+        )
         _require(_finite("newton_tol", self.newton_tol) > 0, f"newton_tol must be > 0, got {self.newton_tol}")
-        _require(self.newton_max_iterations >= 1, f"newton_max_iterations must be ≥ 1, got {self.newton_max_iterations}")
+        _require(
+            self.newton_max_iterations >= 1, f"newton_max_iterations must be ≥ 1, got {self.newton_max_iterations}"
+        )
 
 
 @dataclass(frozen=True)
@@ -206,9 +220,17 @@ class ContinuationOptions:
             if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
                 raise GearpipeError(f"continuation {name} must be a finite number > 0, got {value!r}")
         if not self.ds_min <= self.ds <= self.ds_max:
-            raise GearpipeError(f"continuation steps must satisfy ds_min <= ds <= ds_max, got {self.ds_min}, {self.ds}, {self.ds_max}")
-        for name in ("max_points", "max_doublings", "newton_max_iterations", "fd_max_iterations",
-                     "locate_max_iterations", "switch_max_iterations"):
+            raise GearpipeError(
+                f"continuation steps must satisfy ds_min <= ds <= ds_max, got {self.ds_min}, {self.ds}, {self.ds_max}"
+            )
+        for name in (
+            "max_points",
+            "max_doublings",
+            "newton_max_iterations",
+            "fd_max_iterations",
+            "locate_max_iterations",
+            "switch_max_iterations",
+        ):
             value = getattr(self, name)
             if not (isinstance(value, int) and not isinstance(value, bool) and value >= 0):
                 raise GearpipeError(f"continuation {name} must be an integer >= 0, got {value!r}")

@@ -125,12 +125,19 @@ def _fold_coefficients(x: np.ndarray, samples: int, m: int, n_orders: int) -> np
     m, whose lines all fall on these bins (no window, no leakage)."""
     whole = (x.size // (m * samples)) * m * samples
     folded = x[:whole].reshape(-1, m * samples).mean(axis=0)
-    return fourier_coefficients(folded, samples)[1][1:n_orders + 1]
+    return fourier_coefficients(folded, samples)[1][1 : n_orders + 1]
 
 
-def record_orders(p: np.ndarray, dp: np.ndarray, n_steps: int, period: int, max_order: int,
-                  stiffness: tuple[np.ndarray, np.ndarray], pair: GearPairParameters,
-                  nonlinear: bool = True) -> StateOrders:  # fmt: skip
+def record_orders(
+    p: np.ndarray,
+    dp: np.ndarray,
+    n_steps: int,
+    period: int,
+    max_order: int,
+    stiffness: tuple[np.ndarray, np.ndarray],
+    pair: GearPairParameters,
+    nonlinear: bool = True,
+) -> StateOrders:
     """Reduce one recorded steady state (whole periods of ``n_steps`` samples from mesh phase 0).
 
     Parameters
@@ -149,12 +156,20 @@ def record_orders(p: np.ndarray, dp: np.ndarray, n_steps: int, period: int, max_
         Gear-pair groups; NLTV or LTV model.
     """
     m = period if period >= 1 else p.size // n_steps
-    force, top, rms, separated, back = _force_pass(p, dp, stiffness[0], stiffness[1], 2.0 * pair.xi * (1.0 + pair.eta),
-                                                   1.0 if nonlinear else 0.0)  # fmt: skip
+    force, top, rms, separated, back = _force_pass(
+        p, dp, stiffness[0], stiffness[1], 2.0 * pair.xi * (1.0 + pair.eta), 1.0 if nonlinear else 0.0
+    )
     n_orders = max_order * m
     order = np.arange(1, n_orders + 1) / m
-    return StateOrders(order, _fold_coefficients(p, n_steps, m, n_orders), _fold_coefficients(force, n_steps, m, n_orders),
-                       float(top), float(rms), float(separated), float(back) if nonlinear else np.nan)  # fmt: skip
+    return StateOrders(
+        order,
+        _fold_coefficients(p, n_steps, m, n_orders),
+        _fold_coefficients(force, n_steps, m, n_orders),
+        float(top),
+        float(rms),
+        float(separated),
+        float(back) if nonlinear else np.nan,
+    )
 
 
 def dynamic_factor(force_max, static: float):

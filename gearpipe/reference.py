@@ -55,8 +55,16 @@ def _piecewise(rhs, t_span, y0, rtol, atol, samples=None):
     while t0 < t1:
         side = _side(y)
         events = [_event(level, d) for level, d in _EXITS[side]]
-        sol = solve_ivp(rhs(side), (t0, t1), y, method="DOP853", rtol=rtol, atol=atol, events=events,
-                        dense_output=samples is not None)  # fmt: skip
+        sol = solve_ivp(
+            rhs(side),
+            (t0, t1),
+            y,
+            method="DOP853",
+            rtol=rtol,
+            atol=atol,
+            events=events,
+            dense_output=samples is not None,
+        )
         nfev += sol.nfev
         if samples is not None:
             times = samples[0][(samples[0] >= t0) & (samples[0] < sol.t[-1])]
@@ -68,8 +76,15 @@ def _piecewise(rhs, t_span, y0, rtol, atol, samples=None):
     return y, nfev
 
 
-def dop853_flow(mesh: MeshModel, pair: GearPairParameters, omega: float, state, periods: int, rtol: float = 1e-12,
-                nonlinear: bool = True) -> np.ndarray:
+def dop853_flow(
+    mesh: MeshModel,
+    pair: GearPairParameters,
+    omega: float,
+    state,
+    periods: int,
+    rtol: float = 1e-12,
+    nonlinear: bool = True,
+) -> np.ndarray:
     """State (p~, p~') after ``periods`` excitation periods from ``state`` at phase 0, by DOP853
     split at every contact switch (as a two-flank model needs, docs/model.md §4a)."""
     rhs = lambda side: eq6a_rhs(mesh, pair, omega, nonlinear, side)  # noqa: E731
@@ -77,8 +92,16 @@ def dop853_flow(mesh: MeshModel, pair: GearPairParameters, omega: float, state, 
     return y
 
 
-def dop853_samples(mesh: MeshModel, pair: GearPairParameters, omega: float, state, periods: int,
-                   samples_per_period: int, rtol: float = 1e-12, nonlinear: bool = True) -> np.ndarray:
+def dop853_samples(
+    mesh: MeshModel,
+    pair: GearPairParameters,
+    omega: float,
+    state,
+    periods: int,
+    samples_per_period: int,
+    rtol: float = 1e-12,
+    nonlinear: bool = True,
+) -> np.ndarray:
     """p~ and p~' at ``samples_per_period`` equally spaced times of each of ``periods``
     excitation periods from ``state`` at mesh phase 0 (the first sample), by DOP853 split at
     every contact switch and read from its dense output: an independent record, shape (2, N)."""

@@ -79,8 +79,14 @@ class PeriodicOrbit:
 def _flow(disc: Discretisation, omega: float, state, periods: int, nonlinear: bool, options: SolverOptions):
     """End state, monodromy matrix and status of ``periods`` periods of the sweep's map at ``omega``."""
     n, table = disc.at(omega)
-    x, M, code = monodromy_kernel(float(state[0]), float(state[1]), omega, kernel_table(table, omega),
-                                  step_options(nonlinear, n, options), periods)  # fmt: skip
+    x, M, code = monodromy_kernel(
+        float(state[0]),
+        float(state[1]),
+        omega,
+        kernel_table(table, omega),
+        step_options(nonlinear, n, options),
+        periods,
+    )
     return x, M, Status.from_kernel(code)
 
 

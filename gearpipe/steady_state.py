@@ -61,9 +61,15 @@ class SteadyStateDetail:
     def to_pandas(self) -> pd.DataFrame:
         """Time-history table: omega, direction, t, p, dp, poincare."""
         return pd.DataFrame(
-            {"omega": self.omega, "direction": self.direction, "t": self.t, "p": self.p, "dp": self.dp,
-             "poincare": self.poincare}
-        )  # fmt: skip
+            {
+                "omega": self.omega,
+                "direction": self.direction,
+                "t": self.t,
+                "p": self.p,
+                "dp": self.dp,
+                "poincare": self.poincare,
+            }
+        )
 
     def spectrum_to_pandas(self) -> pd.DataFrame:
         """Spectrum table: omega, direction, order, amplitude."""
@@ -113,16 +119,22 @@ def steady_state_detail(
     index = np.arange(out_p.size)
     poincare = index % n == 0
     order, amplitude = amplitude_spectrum(out_p, n)
-    period = poincare_period(np.column_stack([out_p[poincare], out_v[poincare]]), options.max_period, options.period_tol)
+    period = poincare_period(
+        np.column_stack([out_p[poincare], out_v[poincare]]), options.max_period, options.period_tol
+    )
     return SteadyStateDetail(
         float(omega), direction, index * (2 * np.pi / (omega * n)), out_p, out_v, poincare, order, amplitude, period
     )
 
 
-def poincare_start(poincare: pd.DataFrame, omega: float, direction: str, source: str = "Poincaré table") -> tuple[float, float]:
+def poincare_start(
+    poincare: pd.DataFrame, omega: float, direction: str, source: str = "Poincaré table"
+) -> tuple[float, float]:
     """The first Poincaré point the ``direction`` sweep recorded at ``omega`` (from a case's
     Poincaré table, named ``source`` in the error when there is none)."""
-    row = poincare[(abs(poincare["omega"] - omega) < 1e-9) & (poincare["direction"] == direction) & (poincare["point"] == 0)]
+    row = poincare[
+        (abs(poincare["omega"] - omega) < 1e-9) & (poincare["direction"] == direction) & (poincare["point"] == 0)
+    ]
     if row.empty or row[["p", "dp"]].isna().any(axis=None):
         raise GearpipeError(f"{source}: no {direction} Poincaré point at omega = {omega:g}")
     return float(row["p"].iloc[0]), float(row["dp"].iloc[0])
@@ -145,7 +157,9 @@ class SteadyStateDetails:
         """Time-history table of all frequencies."""
         if self.groups is None:
             return pd.concat([d.to_pandas() for d in self.details], ignore_index=True)
-        return pd.concat([physical_response(d, self.mesh, self.pair, self.groups) for d in self.details], ignore_index=True)
+        return pd.concat(
+            [physical_response(d, self.mesh, self.pair, self.groups) for d in self.details], ignore_index=True
+        )
 
     def spectrum_to_pandas(self) -> pd.DataFrame:
         """Spectrum table of all frequencies."""

@@ -67,8 +67,10 @@ def check_job_size(grid: FrequencyGrid, options: SolverOptions, detail_omegas: i
     its time table (R n rows per frequency). Each estimate is rounded up (table rows at 400 bytes).
     """
     w, n, r = grid.size, options.steps_per_period, options.record_periods
-    keys = (f"grid.step = {grid.step:g} ({w:.3g} frequencies from {grid.start:g} to {grid.stop:g}), "
-            f"solver.steps_per_period = {n}, solver.record_periods = {r}")  # fmt: skip
+    keys = (
+        f"grid.step = {grid.step:g} ({w:.3g} frequencies from {grid.start:g} to {grid.stop:g}), "
+        f"solver.steps_per_period = {n}, solver.record_periods = {r}"
+    )
     if detail_omegas:
         memory, what = 400.0 * detail_omegas * r * n, f"the detail job at {detail_omegas} frequencies"
         work = float(detail_omegas) * n * (options.transient_periods + r)
@@ -77,11 +79,15 @@ def check_job_size(grid: FrequencyGrid, options: SolverOptions, detail_omegas: i
         memory, what = 80.0 * n + 16.0 * n * w + max(RECORD_BUFFER, 16.0 * r * n) + 400.0 * rows, "each sweep job"
         work = 3.0 * w * n * (options.transient_periods + r)
     if memory > MEMORY_LIMIT:
-        raise GearpipeError(f"{what} would need about {memory / 1e9:.3g} GB of memory, over the {MEMORY_LIMIT / 1e9:g} GB "
-                            f"limit, with {keys}")  # fmt: skip
+        raise GearpipeError(
+            f"{what} would need about {memory / 1e9:.3g} GB of memory, over the {MEMORY_LIMIT / 1e9:g} GB "
+            f"limit, with {keys}"
+        )
     if work > WORK_LIMIT:
-        raise GearpipeError(f"{what} would take about {work:.3g} RK4 steps, over the {WORK_LIMIT:g} limit, with {keys}, "
-                            f"solver.transient_periods = {options.transient_periods}")  # fmt: skip
+        raise GearpipeError(
+            f"{what} would take about {work:.3g} RK4 steps, over the {WORK_LIMIT:g} limit, with {keys}, "
+            f"solver.transient_periods = {options.transient_periods}"
+        )
 
 
 @dataclass(frozen=True)
@@ -282,8 +288,9 @@ def sweep(
         orders = np.full(out.rms.size, None, dtype=object)
         for j in np.flatnonzero(np.isfinite(out.rms)):
             period = poincare_period(out.section[j], options.max_period, options.period_tol)
-            orders[j] = record_orders(states[j, 0], states[j, 1], n_steps, period, options.max_order, stiffness[n_steps],
-                                      pair, nonlinear)  # fmt: skip
+            orders[j] = record_orders(
+                states[j, 0], states[j, 1], n_steps, period, options.max_order, stiffness[n_steps], pair, nonlinear
+            )
         return orders
 
     def run(first: int, last: int, p: float, v: float):
@@ -300,11 +307,19 @@ def sweep(
             b = a + int(np.argmax(np.append(steps[a:last] != steps[a], True)))
             b = min(b, a + max(1, RECORD_BUFFER // (16 * options.record_periods * n_steps)))
             states = np.empty((b - a, 2, options.record_periods * n_steps))
-            out = sweep_kernel(omegas[a:b], sweep_table(disc.table(n_steps), omegas[a:b]),
-                               step_options(nonlinear, n_steps, options), record_options,
-                               float(final[0]), float(final[1]), states)  # fmt: skip
+            out = sweep_kernel(
+                omegas[a:b],
+                sweep_table(disc.table(n_steps), omegas[a:b]),
+                step_options(nonlinear, n_steps, options),
+                record_options,
+                float(final[0]),
+                float(final[1]),
+                states,
+            )
             if not record:  # the frequencies the kernel does not reach: unset (NaN, False)
-                record = {f: _unset((last - first, *getattr(out, f).shape[1:]), getattr(out, f).dtype) for f in PER_FREQUENCY}
+                record = {
+                    f: _unset((last - first, *getattr(out, f).shape[1:]), getattr(out, f).dtype) for f in PER_FREQUENCY
+                }
             k = slice(a - first, b - first)
             for f in PER_FREQUENCY:
                 record[f][k] = getattr(out, f)
@@ -333,23 +348,56 @@ def sweep(
         record[f][unbounded] = np.nan
     section = record["section"]
     impact = np.array([_impact(u, m, nonlinear) for u, m in zip(unbounded, record["min"])], dtype=object)
-    period = np.array([0 if u else poincare_period(x, options.max_period, options.period_tol)
-                       for u, x in zip(unbounded, section)], dtype=np.int64)  # fmt: skip
+    period = np.array(
+        [0 if u else poincare_period(x, options.max_period, options.period_tol) for u, x in zip(unbounded, section)],
+        dtype=np.int64,
+    )
     if options.stability:
         for i in np.flatnonzero(~unbounded):
             m, table = disc.at(omegas[i])
             lyapunov[i], lyapunov_error[i] = lyapunov_kernel(
-                section[i, 0, 0], section[i, 0, 1], omegas[i], kernel_table(table, omegas[i]),
-                step_options(nonlinear, m, options), LYAPUNOV_BURN_IN, options.record_periods, LYAPUNOV_BLOCKS,
-            )  # fmt: skip
-    attractor = np.array([attractor_class(k, lam, u, options.lyapunov_tol, err)
-                          for k, lam, u, err in zip(period, lyapunov, unbounded, lyapunov_error)], dtype=object)  # fmt: skip
+                section[i, 0, 0],
+                section[i, 0, 1],
+                omegas[i],
+                kernel_table(table, omegas[i]),
+                step_options(nonlinear, m, options),
+                LYAPUNOV_BURN_IN,
+                options.record_periods,
+                LYAPUNOV_BLOCKS,
+            )
+    attractor = np.array(
+        [
+            attractor_class(k, lam, u, options.lyapunov_tol, err)
+            for k, lam, u, err in zip(period, lyapunov, unbounded, lyapunov_error)
+        ],
+        dtype=object,
+    )
     attractor[transient & ~unbounded] = "transient"
-    orders = tuple(o if (o is not None and not u) else StateOrders.unbounded(options.max_order)
-                   for o, u in zip(record["orders"], unbounded | ~np.isfinite(record["rms"])))  # fmt: skip
-    return SweepResult(direction, omegas, record["rms"], record["mean"], record["min"], record["max"], impact, period,
-                       section, record["start"], final, unbounded, floquet_max, floquet_kind, lyapunov, lyapunov_error,
-                       attractor, orders, static_mesh_force(pair))  # fmt: skip
+    orders = tuple(
+        o if (o is not None and not u) else StateOrders.unbounded(options.max_order)
+        for o, u in zip(record["orders"], unbounded | ~np.isfinite(record["rms"]))
+    )
+    return SweepResult(
+        direction,
+        omegas,
+        record["rms"],
+        record["mean"],
+        record["min"],
+        record["max"],
+        impact,
+        period,
+        section,
+        record["start"],
+        final,
+        unbounded,
+        floquet_max,
+        floquet_kind,
+        lyapunov,
+        lyapunov_error,
+        attractor,
+        orders,
+        static_mesh_force(pair),
+    )
 
 
 def _unset(shape, dtype) -> np.ndarray:
@@ -400,7 +448,14 @@ class _Settler:
     """
 
     def __init__(self, mesh, pair, options, nonlinear, disc, run, record, final):
-        self.mesh, self.pair, self.options, self.nonlinear, self.disc, self.run = mesh, pair, options, nonlinear, disc, run
+        self.mesh, self.pair, self.options, self.nonlinear, self.disc, self.run = (
+            mesh,
+            pair,
+            options,
+            nonlinear,
+            disc,
+            run,
+        )
         self.record, self.final = record, final  # the kernel's arrays by name, updated in place
         self.section, self.start, self.unbounded = record["section"], record["start"], record["diverged"]
 
@@ -439,8 +494,9 @@ class _Settler:
 
     def _shoot(self, omega, guess, n):
         # the map the sweep integrated at omega: its discretisation
-        return shoot(self.mesh, self.pair, omega, guess, n, self.options, nonlinear=self.nonlinear,
-                     discretisation=self.disc)  # fmt: skip
+        return shoot(
+            self.mesh, self.pair, omega, guess, n, self.options, nonlinear=self.nonlinear, discretisation=self.disc
+        )
 
     def _redo(self, first: int, last: int, state) -> None:
         """Sweep omegas[first:last] again from ``state`` and store it in place."""
@@ -448,7 +504,7 @@ class _Settler:
         for f in (*PER_FREQUENCY, "orders"):
             if f != "start":
                 self.record[f][first:last] = record[f]
-        self.start[first + 1:last] = record["start"][1:]
+        self.start[first + 1 : last] = record["start"][1:]
         if last == len(self.start):
             self.final = final
         elif last < len(self.start):
@@ -471,7 +527,7 @@ class _Settler:
             if redone and i + 1 < n:
                 if self.unbounded[i] and self.options.on_divergence != "mark":
                     for f in PER_FREQUENCY:  # the kernel stops at a divergence
-                        self.record[f][i + 1:] = _unset((), self.record[f].dtype)
+                        self.record[f][i + 1 :] = _unset((), self.record[f].dtype)
                 else:
                     self._redo(i + 1, n, self._end(i) if not self.unbounded[i] else self.start[0])
         return largest, kind, transient
@@ -508,10 +564,14 @@ class FrequencyResponse:
         check_policy(policy)
         for s in self.sweeps:
             if s.status is not Status.OK:
-                enforce(s.status, policy, f"case {case}",
-                        f"the {s.direction} sweep diverged at omega = {s.failed_omega:g} (|p~| passed "
-                        f"{options.divergence_limit:g} or kept growing); if the case is parametrically unstable there, "
-                        "set solver.on_divergence: mark to record such frequencies as unbounded")  # fmt: skip
+                enforce(
+                    s.status,
+                    policy,
+                    f"case {case}",
+                    f"the {s.direction} sweep diverged at omega = {s.failed_omega:g} (|p~| passed "
+                    f"{options.divergence_limit:g} or kept growing); if the case is parametrically unstable there, "
+                    "set solver.on_divergence: mark to record such frequencies as unbounded",
+                )
         return self.status
 
     def to_pandas(self) -> pd.DataFrame:

@@ -21,8 +21,8 @@ import os
 import socket
 import subprocess
 import uuid
+from collections.abc import Callable, Iterable, Mapping
 from pathlib import Path
-from typing import Callable, Iterable, Mapping
 
 import numpy as np
 import pandas as pd
@@ -63,8 +63,10 @@ def check_finite(df: pd.DataFrame, parameters: Mapping, path, kind: str) -> None
         bad = np.isinf(values) if c in NAN_ALLOWED.get(kind, ()) else ~np.isfinite(values)
         if bad.any():
             i = int(np.argmax(bad))
-            raise GearpipeError(f"{path}: not written: column {c}, row {i}: {values[i]} is not a finite number "
-                                f"(a {kind} table computed from finite input)")  # fmt: skip
+            raise GearpipeError(
+                f"{path}: not written: column {c}, row {i}: {values[i]} is not a finite number "
+                f"(a {kind} table computed from finite input)"
+            )
     hit = non_finite(dict(parameters))
     if hit:
         raise GearpipeError(f"{path}: not written: parameter {hit[0]} is {hit[1]}, not a finite number")
@@ -92,8 +94,12 @@ def git_commit() -> str | None:
         head = subprocess.run(["git", "-C", str(here), "rev-parse", "HEAD"], capture_output=True, text=True, timeout=10)
         if head.returncode != 0:
             return None
-        dirty = subprocess.run(["git", "-C", str(here), "status", "--porcelain", "--untracked-files=no", "--", "."],
-                               capture_output=True, text=True, timeout=10).stdout.strip()  # fmt: skip
+        dirty = subprocess.run(
+            ["git", "-C", str(here), "status", "--porcelain", "--untracked-files=no", "--", "."],
+            capture_output=True,
+            text=True,
+            timeout=10,
+        ).stdout.strip()
     except (OSError, subprocess.SubprocessError):
         return None
     return head.stdout.strip() + ("+modified" if dirty else "")
@@ -196,7 +202,7 @@ def remove_stale_temporaries(path: str | os.PathLike) -> list[Path]:
     path = Path(path)
     removed = []
     for tmp in path.parent.glob(f".{glob.escape(path.name)}.tmp-*"):
-        host, pid, _ = (tmp.name[len(path.name) + 6:].rsplit("-", 2) + ["", "", ""])[:3]
+        host, pid, _ = (tmp.name[len(path.name) + 6 :].rsplit("-", 2) + ["", "", ""])[:3]
         if host == _host() and pid.isdigit() and not _alive(int(pid)):
             tmp.unlink(missing_ok=True)
             removed.append(tmp)
@@ -239,7 +245,9 @@ def read_table(path: str | os.PathLike, kind: str | None = None) -> pd.DataFrame
     df.attrs["gearpipe"] = read_metadata(path)
     found = df.attrs["gearpipe"].get("table")
     if kind is not None and found != kind:
-        raise GearpipeError(f"{path}: {f'a {found} table' if found else 'not a gearpipe table'}; expected a {kind} table")
+        raise GearpipeError(
+            f"{path}: {f'a {found} table' if found else 'not a gearpipe table'}; expected a {kind} table"
+        )
     return df
 
 

@@ -8,8 +8,17 @@ from gearpipe.mesh import HarmonicMeshModel
 
 #: Baseline of the harmonic studies, docs/model.md §6.
 BASELINE = dict(
-    Tp=2.0, xi=0.03, eta=0.75, ea_1=0.5, ka_1=0.05, lpa_1=0.01, lga_1=0.01,
-    phip_1=0.0, phig_1=0.0, phik_1=-4 * math.pi / 5, phie_1=math.pi / 2,
+    Tp=2.0,
+    xi=0.03,
+    eta=0.75,
+    ea_1=0.5,
+    ka_1=0.05,
+    lpa_1=0.01,
+    lga_1=0.01,
+    phip_1=0.0,
+    phig_1=0.0,
+    phik_1=-4 * math.pi / 5,
+    phie_1=math.pi / 2,
 )
 
 
@@ -70,8 +79,11 @@ def powerlaw_config():
     names = [p.stem for p in sorted((root / POWERLAW_TABLES).glob("T*.csv"))]
     cfg["exact"]["load_cases"] = {name: f"{POWERLAW_TABLES}/{name}.csv" for name in names}
     del cfg["exact"]["tca_load_cases"]
-    cfg["studies"] = {k: s for k, s in cfg["studies"].items()
-                      if s.get("model") != "exact" or set(s["vary"].get("load_case", [])) <= set(names)}  # fmt: skip
+    cfg["studies"] = {
+        k: s
+        for k, s in cfg["studies"].items()
+        if s.get("model") != "exact" or set(s["vary"].get("load_case", [])) <= set(names)
+    }
     cfg["details"] = {k: d for k, d in cfg["details"].items() if d["study"] in cfg["studies"]}
     return parse_config(cfg)
 
@@ -94,7 +106,9 @@ def exact_case(load_case: str, xi: float | None = None):
     cells = read_contact_table(root / POWERLAW_TABLES / f"{load_case}.csv", pair)
     condensed = condense(cells, pair)
     groups = mesh_groups(condensed, pair, float(cells["pinion_torque"].iloc[0]))
-    mesh = InterpolatedMeshModel(*(condensed[c].to_numpy() for c in ("theta", "lambda_p_t", "lambda_g_t", "k_t", "e_t")))
+    mesh = InterpolatedMeshModel(
+        *(condensed[c].to_numpy() for c in ("theta", "lambda_p_t", "lambda_g_t", "k_t", "e_t"))
+    )
     return mesh, GearPairParameters(groups.Tp, groups.xi if xi is None else xi, groups.eta)
 
 

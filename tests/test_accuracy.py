@@ -40,8 +40,9 @@ def flow(mesh, pair, omega, x, periods, n, locate_kinks=True, store=False):
     """gearpipe's map over ``periods`` at n steps per period (and the stored steps)."""
     t = coefficient_table(mesh, pair, n)
     out = (np.empty(periods * n), np.empty(periods * n)) if store else (NONE, NONE)
-    p, v, _ = run_periods(float(x[0]), float(x[1]), omega, kernel_table(t, omega), StepOptions(1.0, n, 1e3, locate_kinks),
-                          periods, *out)  # fmt: skip
+    p, v, _ = run_periods(
+        float(x[0]), float(x[1]), omega, kernel_table(t, omega), StepOptions(1.0, n, 1e3, locate_kinks), periods, *out
+    )
     return (np.array([p, v]), out[0]) if store else np.array([p, v])
 
 
@@ -108,7 +109,9 @@ DOUBLE = dict(Tp=0.5, ea_1=8.0)
 def test_a_step_across_both_kinks_is_split_twice():
     mesh, pair = case(**DOUBLE)
     w, n = 2.5, 16
-    r = sweep(mesh, pair, np.array([w]), SolverOptions(steps_per_period=n, record_periods=16, max_period=8, stability=False))
+    r = sweep(
+        mesh, pair, np.array([w]), SolverOptions(steps_per_period=n, record_periods=16, max_period=8, stability=False)
+    )
     x0 = r.section[0, 0]
     end, p = flow(mesh, pair, w, x0, 4, n, store=True)
     side = np.where(p >= 1, 1, np.where(p <= -1, -1, 0))
@@ -124,8 +127,12 @@ def test_a_step_across_both_kinks_is_split_twice():
     x, M, status = monodromy_kernel(x0[0], x0[1], w, kernel_table(t, w), StepOptions(1.0, n, 1e3, True), 4)
     np.testing.assert_array_equal(x, end)  # the same steps
     eps = 1e-7
-    fd = np.column_stack([(flow(mesh, pair, w, x0 + eps * e, 4, n) - flow(mesh, pair, w, x0 - eps * e, 4, n)) / (2 * eps)
-                          for e in np.eye(2)])  # fmt: skip
+    fd = np.column_stack(
+        [
+            (flow(mesh, pair, w, x0 + eps * e, 4, n) - flow(mesh, pair, w, x0 - eps * e, 4, n)) / (2 * eps)
+            for e in np.eye(2)
+        ]
+    )
     assert np.abs(M - fd).max() < 1e-4 * np.abs(fd).max()
 
 
@@ -144,8 +151,16 @@ def test_locate_kinks_governs_every_kernel():
     assert np.abs(flow(mesh, pair, w, orbit.state, 1, n, locate_kinks=False) - orbit.state).max() < 1e-9
     assert np.abs(flow(mesh, pair, w, orbit.state, 1, n, locate_kinks=True) - orbit.state).max() > 1e-7
     eps = 1e-6
-    fd = np.column_stack([(flow(mesh, pair, w, orbit.state + eps * e, 1, n, False)
-                           - flow(mesh, pair, w, orbit.state - eps * e, 1, n, False)) / (2 * eps) for e in np.eye(2)])  # fmt: skip
+    fd = np.column_stack(
+        [
+            (
+                flow(mesh, pair, w, orbit.state + eps * e, 1, n, False)
+                - flow(mesh, pair, w, orbit.state - eps * e, 1, n, False)
+            )
+            / (2 * eps)
+            for e in np.eye(2)
+        ]
+    )
     np.testing.assert_allclose(orbit.monodromy, fd, atol=1e-5 * np.abs(fd).max())
     assert r.floquet_max[0] == pytest.approx(orbit.largest_multiplier, rel=1e-9)
     # The Lyapunov exponent is that of the unsplit tangent map.
@@ -153,8 +168,16 @@ def test_locate_kinks_governs_every_kernel():
     x = r.section[0, 0]
 
     def exponent(locate_kinks):
-        return lyapunov_kernel(x[0], x[1], w, kernel_table(t, w), StepOptions(1.0, n, 1e3, locate_kinks), LYAPUNOV_BURN_IN, 16,
-                               LYAPUNOV_BLOCKS)[0]  # fmt: skip
+        return lyapunov_kernel(
+            x[0],
+            x[1],
+            w,
+            kernel_table(t, w),
+            StepOptions(1.0, n, 1e3, locate_kinks),
+            LYAPUNOV_BURN_IN,
+            16,
+            LYAPUNOV_BLOCKS,
+        )[0]
 
     assert r.lyapunov[0] == exponent(False) != exponent(True)
     cont = continue_case(mesh, pair, w, orbit.state, (w - 0.01, w + 0.01), solver=opts)

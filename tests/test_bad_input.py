@@ -110,27 +110,39 @@ def test_aliased_harmonic_is_refused_with_the_limit(tmp_path):
     # Why: on the 64 table phases of 32 steps per period, ka_1000 is indistinguishable from ka_24.
     theta = np.pi * np.arange(64) / 32
     pair = GearPairParameters(2.0, 0.03, 0.75)
-    high, low = (eq6a_coefficients(HarmonicMeshModel.from_parameters({k: 0.1}), pair, theta) for k in ("ka_1000", "ka_24"))
+    high, low = (
+        eq6a_coefficients(HarmonicMeshModel.from_parameters({k: 0.1}), pair, theta) for k in ("ka_1000", "ka_24")
+    )
     np.testing.assert_allclose(high.stiffness, low.stiffness, atol=1e-12)
     c = small_config()
     c["baseline"]["ka_1000"] = 0.01
     cfg = _write(tmp_path / "c.yaml", yaml.safe_dump(c))
-    one_line_error(in_process("cases", "--config", cfg), f"{cfg}: studies.mean_load case Tp-0.2: ka_1000: ",
-                   "needs steps_per_period ≥ 4000 (4 RK4 steps per period of the harmonic), got 32, "
-                   "and the coefficient table of 64 mesh phases would alias it onto harmonic 24")
+    one_line_error(
+        in_process("cases", "--config", cfg),
+        f"{cfg}: studies.mean_load case Tp-0.2: ka_1000: ",
+        "needs steps_per_period ≥ 4000 (4 RK4 steps per period of the harmonic), got 32, "
+        "and the coefficient table of 64 mesh phases would alias it onto harmonic 24",
+    )
     # The solver itself refuses too (a hand-written --spec never passes through the config).
     options = SolverOptions(steps_per_period=32, transient_periods=2, record_periods=8, max_period=4)
     with pytest.raises(GearpipeError, match="ka_9: harmonic 9 needs steps_per_period ≥ 36"):
-        frequency_response(HarmonicMeshModel.from_parameters({"ka_1": 0.1, "ka_9": 1e-3}), pair, FrequencyGrid(1, 1, 1), options)
-    frequency_response(HarmonicMeshModel.from_parameters({"ka_8": 0.1}), pair, FrequencyGrid(1, 1, 1), options)  # at the limit
+        frequency_response(
+            HarmonicMeshModel.from_parameters({"ka_1": 0.1, "ka_9": 1e-3}), pair, FrequencyGrid(1, 1, 1), options
+        )
+    frequency_response(
+        HarmonicMeshModel.from_parameters({"ka_8": 0.1}), pair, FrequencyGrid(1, 1, 1), options
+    )  # at the limit
 
 
 def test_exact_study_harmonic_truncation_beyond_the_table_is_refused(tmp_path):
     c = small_config()
     c["studies"]["ex"] = {"model": "exact", "vary": {"load_case": ["T125"], "mesh": ["harmonic_8", "harmonic_12"]}}
     cfg = _write(tmp_path / "c.yaml", yaml.safe_dump(c))
-    one_line_error(in_process("cases", "--config", cfg), f"{cfg}: studies.ex.vary.mesh: harmonic_12: ",
-                   "harmonic 12 needs steps_per_period ≥ 48")
+    one_line_error(
+        in_process("cases", "--config", cfg),
+        f"{cfg}: studies.ex.vary.mesh: harmonic_12: ",
+        "harmonic 12 needs steps_per_period ≥ 48",
+    )
 
 
 # ---- class 4: an input that disappears ------------------------------------------------------
@@ -170,28 +182,48 @@ def in_process(*args):
 
 
 def condense_cli(tmp_path, table, run=in_process):
-    return run("condense", table, "--pair", sd.involute_pair_json(), "--out", tmp_path / "c.parquet",
-               "--groups", tmp_path / "g.parquet")  # fmt: skip
+    return run(
+        "condense",
+        table,
+        "--pair",
+        sd.involute_pair_json(),
+        "--out",
+        tmp_path / "c.parquet",
+        "--groups",
+        tmp_path / "g.parquet",
+    )
 
 
 def test_numerically_zero_loads_are_refused(tmp_path):
     df = sd.involute_table(roll_angles=16, cells_per_line=3)
     df["f"] *= 1e-300 / df["f"].max()  # finite, but F_total underflows: the old code wrote Tp~ = nan
     df.to_csv(tmp_path / "tiny.csv", index=False)
-    one_line_error(condense_cli(tmp_path, tmp_path / "tiny.csv", gearpipe), f"{tmp_path / 'tiny.csv'}: roll angle 0: column f: ",
-                   "zero total load (3e-300 N; a loaded mesh carries at least 1e-06 N)")
+    one_line_error(
+        condense_cli(tmp_path, tmp_path / "tiny.csv", gearpipe),
+        f"{tmp_path / 'tiny.csv'}: roll angle 0: column f: ",
+        "zero total load (3e-300 N; a loaded mesh carries at least 1e-06 N)",
+    )
     assert sorted(p.name for p in tmp_path.iterdir()) == ["tiny.csv"]
 
 
-@pytest.mark.parametrize("kind, column, value", [("condensed", "k_t", float("nan")), ("groups", "Tp", float("nan")),
-                                                 ("sweep", "rms", float("inf")), ("sweep", "omega", float("nan"))])
+@pytest.mark.parametrize(
+    "kind, column, value",
+    [
+        ("condensed", "k_t", float("nan")),
+        ("groups", "Tp", float("nan")),
+        ("sweep", "rms", float("inf")),
+        ("sweep", "omega", float("nan")),
+    ],
+)
 def test_table_writer_refuses_non_finite_numbers(tmp_path, kind, column, value):
     import pandas as pd
 
     from gearpipe.tables import write_table
 
     df = pd.DataFrame({"omega": [0.5, 0.6, 0.7], column: [1.0, value, 2.0]})
-    with pytest.raises(GearpipeError, match=rf"t.parquet: not written: column {column}, row 1: {value} is not a finite"):
+    with pytest.raises(
+        GearpipeError, match=rf"t.parquet: not written: column {column}, row 1: {value} is not a finite"
+    ):
         write_table(df, tmp_path / "t.parquet", kind)
     with pytest.raises(GearpipeError, match=r"t.parquet: not written: parameter groups.Tp is nan"):
         write_table(df.iloc[[0]], tmp_path / "t.parquet", kind, {"groups": {"Tp": float("nan")}})
@@ -239,40 +271,95 @@ HARMLESS = {
 
 #: (file text or bytes, message the one-line error must contain)
 BAD_FILES = {
-    "semicolons and decimal commas": (CLEAN.replace(",", ";").replace(".", ","), "line 1: the separator looks like ';', not ','"),
+    "semicolons and decimal commas": (
+        CLEAN.replace(",", ";").replace(".", ","),
+        "line 1: the separator looks like ';', not ','",
+    ),
     "tab separated": (CLEAN.replace(",", "\t"), "line 1: the separator looks like '\\t', not ','"),
     "unquoted decimal comma": (at(3, "f", "1182,42"), "line 5: 13 fields, the header has 12 (a decimal comma"),
-    "quoted decimal comma": (at(3, "f", '"1182,42"'), "line 5: roll angle 0: cell 3: column f: not a finite number ('1182,42'; a decimal comma?"),
+    "quoted decimal comma": (
+        at(3, "f", '"1182,42"'),
+        "line 5: roll angle 0: cell 3: column f: not a finite number ('1182,42'; a decimal comma?",
+    ),
     "missing field": (lines(ROWS[:4] + [ROWS[4].rsplit(",", 1)[0]] + ROWS[5:]), "line 6: 11 fields, the header has 12"),
-    "units in the header": (lines(header=HEADER.replace("rx", "rx [m]").replace(",f,", ",f (N),")),
-                            "missing column(s) rx, f: header 'rx [m]' should read rx (values in m); header 'f (N)' should read f"),
+    "units in the header": (
+        lines(header=HEADER.replace("rx", "rx [m]").replace(",f,", ",f (N),")),
+        "missing column(s) rx, f: header 'rx [m]' should read rx (values in m); header 'f (N)' should read f",
+    ),
     "upper-case header": (lines(header=HEADER.replace("nz", "NZ")), "missing column(s) nz: header 'NZ' should read nz"),
-    "duplicate header column": (lines(header=HEADER.replace("e_unloaded", "f")), "line 1: column f appears twice in the header"),
+    "duplicate header column": (
+        lines(header=HEADER.replace("e_unloaded", "f")),
+        "line 1: column f appears twice in the header",
+    ),
     "text in roll_angle": (at(6, "roll_angle", "n/a"), "line 8: column roll_angle: not a finite number ('n/a')"),
     "text in cell": (at(6, "cell", "c1"), "line 8: roll angle 0.0196349541: column cell: not a finite number ('c1')"),
-    "empty cell": (at(6, "ry", ""), "line 8: roll angle 0.0196349541: cell 0: column ry: not a finite number (empty cell)"),
-    "empty last cell": (at(6, "pinion_torque", ""), "line 8: roll angle 0.0196349541: cell 0: column pinion_torque: not a finite number (empty cell)"),
-    "unit in a value": (at(6, "f", "1182.4 N"), "column f: not a finite number ('1182.4 N'; numbers only, the unit is fixed)"),
-    "unicode minus": (at(6, "ry", "\u22120.007"), "column ry: not a finite number ('\u22120.007'; a Unicode minus sign?"),
-    "inf in a value": (at(6, "f", "inf"), "line 8: roll angle 0.0196349541: cell 0: column f: not a finite number ('inf')"),
+    "empty cell": (
+        at(6, "ry", ""),
+        "line 8: roll angle 0.0196349541: cell 0: column ry: not a finite number (empty cell)",
+    ),
+    "empty last cell": (
+        at(6, "pinion_torque", ""),
+        "line 8: roll angle 0.0196349541: cell 0: column pinion_torque: not a finite number (empty cell)",
+    ),
+    "unit in a value": (
+        at(6, "f", "1182.4 N"),
+        "column f: not a finite number ('1182.4 N'; numbers only, the unit is fixed)",
+    ),
+    "unicode minus": (
+        at(6, "ry", "\u22120.007"),
+        "column ry: not a finite number ('\u22120.007'; a Unicode minus sign?",
+    ),
+    "inf in a value": (
+        at(6, "f", "inf"),
+        "line 8: roll angle 0.0196349541: cell 0: column f: not a finite number ('inf')",
+    ),
     "trailing comment line": (CLEAN + "# exported by TCA 4.2\n", "line 83: a comment line ('# exported by TCA 4.2')"),
-    "second header row": (CLEAN + "\n".join([HEADER, *ROWS]) + "\n", "line 83: a second header row (two exports concatenated?)"),
-    "merge conflict markers": (lines(ROWS[:5] + ["<<<<<<< HEAD"] + ROWS[5:9] + ["=======", *ROWS[5:9], ">>>>>>> tca-run-2"] + ROWS[9:]),
-                               "line 7: a merge conflict marker ('<<<<<<< HEAD')"),
-    "duplicated block": (lines(ROWS[:20] + ROWS[10:20] + ROWS[20:]), "line 22: roll angle 0.0196349541: cell 4: appears twice"),
+    "second header row": (
+        CLEAN + "\n".join([HEADER, *ROWS]) + "\n",
+        "line 83: a second header row (two exports concatenated?)",
+    ),
+    "merge conflict markers": (
+        lines(ROWS[:5] + ["<<<<<<< HEAD"] + ROWS[5:9] + ["=======", *ROWS[5:9], ">>>>>>> tca-run-2"] + ROWS[9:]),
+        "line 7: a merge conflict marker ('<<<<<<< HEAD')",
+    ),
+    "duplicated block": (
+        lines(ROWS[:20] + ROWS[10:20] + ROWS[20:]),
+        "line 22: roll angle 0.0196349541: cell 4: appears twice",
+    ),
     "empty file": ("", "empty file (no header)"),
     "header only": (HEADER + "\n", "no rows"),
     "utf-16 export": (CLEAN.encode("utf-16"), "UTF-16 text; save the table as UTF-8"),
     "latin-1 header": (CLEAN.replace("f,", "f\u00b0,", 1).encode("latin-1"), "not UTF-8 text (byte 35)"),
-    "cell not whole": (at(1, "cell", "1.5"), "line 3: roll angle 0: cell 1.5: column cell: not a whole cell number (1.5)"),
+    "cell not whole": (
+        at(1, "cell", "1.5"),
+        "line 3: roll angle 0: cell 1.5: column cell: not a whole cell number (1.5)",
+    ),
     # class 8: absurd magnitudes named as such, not as a geometry problem further on
-    "f = 1e300": (at(6, "f", "1e300"), "line 8: roll angle 0.0196349541: cell 0: column f: 1e+300 N is out of any physical range (|f| ≤ 1e+09 N)"),
-    "rx = 1e300": (at(6, "rx", "1e300"), "line 8: roll angle 0.0196349541: cell 0: column rx: 1e+300 m is out of any physical range"),
-    "cell = 1e300": (at(6, "cell", "1e300"), "line 8: roll angle 0.0196349541: column cell: 1e+300 is out of any physical range"),
-    "TE in micrometres": (scaled({"e_loaded": 1e6, "e_unloaded": 1e6}), "column e_loaded: 12.6688 m is out of any physical range (|e_loaded| ≤ 0.01 m)"),
-    "positions in millimetres": (scaled({"rx": 1e3, "ry": 1e3, "rz": 1e3}), "column pinion_torque: the cell forces exert 200000 N m about the pinion axis, the table says 200 N m"),
+    "f = 1e300": (
+        at(6, "f", "1e300"),
+        "line 8: roll angle 0.0196349541: cell 0: column f: 1e+300 N is out of any physical range (|f| ≤ 1e+09 N)",
+    ),
+    "rx = 1e300": (
+        at(6, "rx", "1e300"),
+        "line 8: roll angle 0.0196349541: cell 0: column rx: 1e+300 m is out of any physical range",
+    ),
+    "cell = 1e300": (
+        at(6, "cell", "1e300"),
+        "line 8: roll angle 0.0196349541: column cell: 1e+300 is out of any physical range",
+    ),
+    "TE in micrometres": (
+        scaled({"e_loaded": 1e6, "e_unloaded": 1e6}),
+        "column e_loaded: 12.6688 m is out of any physical range (|e_loaded| ≤ 0.01 m)",
+    ),
+    "positions in millimetres": (
+        scaled({"rx": 1e3, "ry": 1e3, "rz": 1e3}),
+        "column pinion_torque: the cell forces exert 200000 N m about the pinion axis, the table says 200 N m",
+    ),
     "loads in kN": (scaled({"f": 1e-3}), "the cell forces exert 0.2 N m about the pinion axis, the table says 200 N m"),
-    "torque of the wrong sign": (scaled({"pinion_torque": -1}), "the cell forces exert 200 N m about the pinion axis, the table says -200 N m"),
+    "torque of the wrong sign": (
+        scaled({"pinion_torque": -1}),
+        "the cell forces exert 200 N m about the pinion axis, the table says -200 N m",
+    ),
 }
 
 
@@ -314,13 +401,31 @@ def test_bad_parquet_cells_are_named_by_row(tmp_path):
 # ---- class 6: work that cannot fit ----------------------------------------------------------
 
 TOO_BIG = [
-    (("grid", "step"), 1e-9, "studies.mean_load: each sweep job would need about 6.77e+03 GB of memory, over the 4 GB "
-     "limit, with grid.step = 1e-09 (1e+08 frequencies from 0.5 to 0.6), solver.steps_per_period = 32"),
-    (("solver", "steps_per_period"), 10**9, "studies.mean_load: each sweep job would need about 256 GB of memory, "
-     "over the 4 GB limit, with grid.step = 0.05 (3 frequencies from 0.5 to 0.6), solver.steps_per_period = 1000000000"),
-    (("solver", "transient_periods"), 10**12, "each sweep job would take about 2.88e+14 RK4 steps, over the 1e+12 limit"),
-    (("solver", "record_periods"), 10**7, "each sweep job would need about 257 GB of memory, over the 4 GB limit, with "
-     "grid.step = 0.05 (3 frequencies from 0.5 to 0.6), solver.steps_per_period = 32, solver.record_periods = 10000000"),
+    (
+        ("grid", "step"),
+        1e-9,
+        "studies.mean_load: each sweep job would need about 6.77e+03 GB of memory, over the 4 GB "
+        "limit, with grid.step = 1e-09 (1e+08 frequencies from 0.5 to 0.6), solver.steps_per_period = 32",
+    ),
+    (
+        ("solver", "steps_per_period"),
+        10**9,
+        "studies.mean_load: each sweep job would need about 256 GB of memory, "
+        "over the 4 GB limit, with grid.step = 0.05 (3 frequencies "
+        "from 0.5 to 0.6), solver.steps_per_period = 1000000000",
+    ),
+    (
+        ("solver", "transient_periods"),
+        10**12,
+        "each sweep job would take about 2.88e+14 RK4 steps, over the 1e+12 limit",
+    ),
+    (
+        ("solver", "record_periods"),
+        10**7,
+        "each sweep job would need about 257 GB of memory, over the 4 GB limit, with "
+        "grid.step = 0.05 (3 frequencies from 0.5 to 0.6), solver.steps_per_period "
+        "= 32, solver.record_periods = 10000000",
+    ),
 ]
 
 
@@ -351,8 +456,11 @@ def test_detail_that_cannot_fit_is_refused(tmp_path):
     c["solver"].update(steps_per_period=4096, record_periods=1000)
     c["details"]["d"]["omega"] = [0.5, 0.55, 0.6]
     cfg = _write(tmp_path / "c.yaml", yaml.safe_dump(c))
-    one_line_error(in_process("cases", "--config", cfg), f"{cfg}: details.d: the detail job at 3 frequencies would need "
-                   "about 4.92 GB of memory, over the 4 GB limit", "solver.steps_per_period = 4096, solver.record_periods = 1000")
+    one_line_error(
+        in_process("cases", "--config", cfg),
+        f"{cfg}: details.d: the detail job at 3 frequencies would need about 4.92 GB of memory, over the 4 GB limit",
+        "solver.steps_per_period = 4096, solver.record_periods = 1000",
+    )
 
 
 # ---- class 9: two writers of one file -------------------------------------------------------
@@ -473,14 +581,25 @@ def test_stale_temporary_cleanup_spares_live_writers(tmp_path):
 # ---- configs as editors, exports and merges leave them --------------------------------------
 
 CONFIG_TEXTS = {
-    "merge conflict markers": (SMALL.replace("solver:\n", "<<<<<<< HEAD\nsolver:\n", 1), "line 17: a merge conflict marker"),
-    "tab indentation": (SMALL.replace("  xi: 0.03\n", "\txi: 0.03\n"), "not valid YAML (found character '\\t' that cannot start any token)"),
-    "duplicated study block": (SMALL.replace("studies:\n", "studies:\n  mean_load:\n    vary: {Tp: [1.0]}\n"),
-                               "line 25: duplicate key 'mean_load' (first given at line 23)"),
+    "merge conflict markers": (
+        SMALL.replace("solver:\n", "<<<<<<< HEAD\nsolver:\n", 1),
+        "line 17: a merge conflict marker",
+    ),
+    "tab indentation": (
+        SMALL.replace("  xi: 0.03\n", "\txi: 0.03\n"),
+        "not valid YAML (found character '\\t' that cannot start any token)",
+    ),
+    "duplicated study block": (
+        SMALL.replace("studies:\n", "studies:\n  mean_load:\n    vary: {Tp: [1.0]}\n"),
+        "line 25: duplicate key 'mean_load' (first given at line 23)",
+    ),
     "empty file": ("", "expected a mapping of settings"),
     "a list at the top": ("- baseline\n- studies\n", "expected a mapping of settings"),
     "decimal comma": (SMALL.replace("xi: 0.03", "xi: 0,03"), "baseline.xi: '0,03' is not of type 'number'"),
-    "exponent without a point": (SMALL.replace("steps_per_period: 32", "steps_per_period: 1e9"), "'1e9' is not of type 'integer'"),
+    "exponent without a point": (
+        SMALL.replace("steps_per_period: 32", "steps_per_period: 1e9"),
+        "'1e9' is not of type 'integer'",
+    ),
     "latin-1 comment": ((SMALL + "# d\u00e9j\u00e0 vu\n").encode("latin-1"), "not UTF-8 text"),
 }
 CONFIG_HARMLESS = {

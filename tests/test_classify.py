@@ -9,7 +9,13 @@ from gearpipe.spectra import amplitude_spectrum
 
 def test_impact_classes_follow_model_thresholds():
     assert [impact_class(x) for x in (1.0, 1.5, 0.999, -0.999, -1.0, -3)] == [
-        "none", "none", "single", "single", "double", "double"]  # fmt: skip
+        "none",
+        "none",
+        "single",
+        "single",
+        "double",
+        "double",
+    ]
 
 
 @pytest.mark.parametrize("n", [1, 2, 3, 7, 32])

@@ -87,8 +87,13 @@ def test_impacting_orbit_floquet_multipliers_agree_with_dop853_finite_difference
     # because damping and excitation jump there when the flanks differ.
     _, mesh, pair, orbit = impacting_orbit
     w, eps = 0.75, 1e-6
-    fd = np.column_stack([(dop853_flow(mesh, pair, w, orbit.state + d, 1) - dop853_flow(mesh, pair, w, orbit.state - d, 1))
-                          / (2 * eps) for d in (np.array([eps, 0.0]), np.array([0.0, eps]))])  # fmt: skip
+    fd = np.column_stack(
+        [
+            (dop853_flow(mesh, pair, w, orbit.state + d, 1) - dop853_flow(mesh, pair, w, orbit.state - d, 1))
+            / (2 * eps)
+            for d in (np.array([eps, 0.0]), np.array([0.0, eps]))
+        ]
+    )
     np.testing.assert_allclose(orbit.monodromy, fd, atol=2e-4 * np.abs(fd).max())
     mu_fd = np.sort(np.abs(np.linalg.eigvals(fd)))
     np.testing.assert_allclose(np.sort(np.abs(orbit.multipliers)), mu_fd, rtol=1e-3)
@@ -119,8 +124,13 @@ def reversed_load(cells, deflection=1.0):
     """The drive flank's contact table written as a coast table, load reversed: normals along
     the reversed force, transmission errors along them; the deflection scaled."""
     e = cells["e_unloaded"]
-    return cells.assign(nx=-cells["nx"], ny=-cells["ny"], nz=-cells["nz"], e_unloaded=-e,
-                        e_loaded=-e + deflection * (cells["e_loaded"] - e))  # fmt: skip
+    return cells.assign(
+        nx=-cells["nx"],
+        ny=-cells["ny"],
+        nz=-cells["nz"],
+        e_unloaded=-e,
+        e_loaded=-e + deflection * (cells["e_loaded"] - e),
+    )
 
 
 @pytest.fixture(scope="module")
@@ -137,8 +147,9 @@ def test_coast_table_is_condensed_like_the_drive_one_and_scaled_by_its_means(t12
     config, cells, drive = t125
     same = with_coast(drive, reversed_load(cells), config.gear_pair)
     # The same with the normals along the load on the pinion (the convention of gearpipe.tca).
-    tca_style = with_coast(drive, reversed_load(cells).assign(nx=cells["nx"], ny=cells["ny"], nz=cells["nz"]),
-                           config.gear_pair)  # fmt: skip
+    tca_style = with_coast(
+        drive, reversed_load(cells).assign(nx=cells["nx"], ny=cells["ny"], nz=cells["nz"]), config.gear_pair
+    )
     for col, coast_col in COAST_COLUMNS.items():
         np.testing.assert_allclose(same[coast_col], drive[col], rtol=1e-9, atol=1e-12)
         np.testing.assert_allclose(tca_style[coast_col], drive[col], rtol=1e-9, atol=1e-12)
@@ -171,8 +182,10 @@ def test_config_names_a_coast_table_per_load_case_and_the_cli_condenses_it(tmp_p
     config, cells, drive = t125
     reversed_load(cells, 0.8).to_csv(tmp_path / "T125_coast.csv", index=False)
     cfg = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
-    cfg["exact"]["load_cases"] = {"T125": {"drive": str(ROOT / POWERLAW_TABLES / "T125.csv"),
-                                           "coast": str(tmp_path / "T125_coast.csv")}, "T200": "data/hypoid/T200_drive.csv"}  # fmt: skip
+    cfg["exact"]["load_cases"] = {
+        "T125": {"drive": str(ROOT / POWERLAW_TABLES / "T125.csv"), "coast": str(tmp_path / "T125_coast.csv")},
+        "T200": "data/hypoid/T200_drive.csv",
+    }
     del cfg["exact"]["tca_load_cases"]  # the same names, computed by gearpipe's TCA
     cfg["studies"] = {"s": {"model": "exact", "vary": {"load_case": ["T125", "T200"]}}}
     cfg["details"] = {}
@@ -182,9 +195,26 @@ def test_config_names_a_coast_table_per_load_case_and_the_cli_condenses_it(tmp_p
     assert wf.coast_tables["T125"] == str(tmp_path / "T125_coast.csv")
     pair = json.dumps(cfg["exact"]["gear_pair"])
     out = tmp_path / "T125.parquet"
-    r = subprocess.run([sys.executable, "-m", "gearpipe", "condense", wf.load_cases["T125"], "--coast", wf.coast_tables["T125"],
-                        "--pair", pair, "--out", str(out), "--groups", str(tmp_path / "g.parquet")],
-                       capture_output=True, text=True, cwd=ROOT)  # fmt: skip
+    r = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "gearpipe",
+            "condense",
+            wf.load_cases["T125"],
+            "--coast",
+            wf.coast_tables["T125"],
+            "--pair",
+            pair,
+            "--out",
+            str(out),
+            "--groups",
+            str(tmp_path / "g.parquet"),
+        ],
+        capture_output=True,
+        text=True,
+        cwd=ROOT,
+    )
     assert r.returncode == 0, r.stderr
     table = pd.read_parquet(out)
     np.testing.assert_allclose(table["coast_k_t"], drive["k_t"] / 0.8, rtol=1e-9)
@@ -221,7 +251,9 @@ def test_continuation_follows_the_two_flank_orbits(impacting_orbit):
     from gearpipe.options import ContinuationOptions
 
     _, mesh, pair, orbit = impacting_orbit
-    result = continue_case(mesh, pair, 0.75, orbit.state, (0.72, 0.78), ContinuationOptions(max_doublings=0, max_points=60))
+    result = continue_case(
+        mesh, pair, 0.75, orbit.state, (0.72, 0.78), ContinuationOptions(max_doublings=0, max_points=60)
+    )
     b = result.branches[0]
     assert min(b.omega) <= 0.72 + 1e-9 and max(b.omega) >= 0.78 - 1e-9
     back = [i for i, s in enumerate(b.stats) if s[2] < -1.0]

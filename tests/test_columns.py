@@ -60,7 +60,16 @@ def written(tmp_path_factory):
     cfg = d / "c.yaml"
     cfg.write_text(yaml.safe_dump(tiny_config(), allow_unicode=True))
     h = ["--config", cfg, "--study", "h", "--case", "Tp-0.2_coast.km-1.2"]
-    run("sweep", *h, "--out", d / "sweep.parquet", "--poincare", d / "poincare.parquet", "--orders", d / "orders.parquet")
+    run(
+        "sweep",
+        *h,
+        "--out",
+        d / "sweep.parquet",
+        "--poincare",
+        d / "poincare.parquet",
+        "--orders",
+        d / "orders.parquet",
+    )
     run("map", d / "sweep.parquet", "--out", d / "map.parquet")
     run(
         "detail",
@@ -101,8 +110,16 @@ def written(tmp_path_factory):
         d / "groups.parquet",
     )
     x = ["--config", cfg, "--study", "x", "--case", "load_case-S150", "--condensed", d / "condensed.parquet"]
-    run("sweep", *x, "--out", d / "exact_sweep.parquet", "--poincare", d / "exact_poincare.parquet",
-        "--orders", d / "exact_orders.parquet")
+    run(
+        "sweep",
+        *x,
+        "--out",
+        d / "exact_sweep.parquet",
+        "--poincare",
+        d / "exact_poincare.parquet",
+        "--orders",
+        d / "exact_orders.parquet",
+    )
     run(
         "detail",
         *x,
@@ -138,7 +155,9 @@ def test_the_tiny_case_reaches_the_optional_columns(written):
     # columns must be among them.
     names = {p.name: set(pq.read_schema(p).names) for p in written.glob("*.parquet")}
     assert {"coast_k_t", "coast_e_t"} <= names["condensed.parquet"]
-    assert {"mesh_frequency_hz", "pinion_speed_rpm", "load_case", "omega_n", "mesh_force_max_n"} <= names["exact_sweep.parquet"]
+    assert {"mesh_frequency_hz", "pinion_speed_rpm", "load_case", "omega_n", "mesh_force_max_n"} <= names[
+        "exact_sweep.parquet"
+    ]
     assert {"amplitude_um", "force_amplitude_n", "frequency_hz", "pinion_speed_rpm"} <= names["exact_orders.parquet"]
     assert {"dte_um", "mesh_force_n"} <= names["exact_time.parquet"]
     assert {"coast.km", "ka_1", "phik_1"} <= names["sweep.parquet"]
@@ -161,9 +180,22 @@ def test_nan_columns_say_where_they_hold_nan():
         for name, c in table.columns.items():
             assert not c.nan or "NaN" in c.meaning, (kind, name)
             assert (name in NAN_ALLOWED[kind]) == c.nan, (kind, name)
-    assert NAN_ALLOWED["sweep"] == ("rms", "mean", "min", "max", "floquet_max", "lyapunov", "lyapunov_error",
-                                    "mesh_force_max", "mesh_force_rms", "dynamic_factor", "separation_fraction",
-                                    "back_contact_fraction", "mesh_force_max_n", "mesh_force_rms_n")
+    assert NAN_ALLOWED["sweep"] == (
+        "rms",
+        "mean",
+        "min",
+        "max",
+        "floquet_max",
+        "lyapunov",
+        "lyapunov_error",
+        "mesh_force_max",
+        "mesh_force_rms",
+        "dynamic_factor",
+        "separation_fraction",
+        "back_contact_fraction",
+        "mesh_force_max_n",
+        "mesh_force_rms_n",
+    )
     assert NAN_ALLOWED["condensed"] == ("mesh_x", "mesh_y", "mesh_z") and NAN_ALLOWED["continuation"] == ()
 
 

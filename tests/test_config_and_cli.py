@@ -88,10 +88,19 @@ def test_bad_config_is_one_line_error(tmp_path, path, value, message):
 def test_default_config_has_the_six_harmonic_the_flank_and_four_exact_studies():
     wf = load_config(ROOT / "config" / "config.yaml")
     sizes = {name: len(s.cases) for name, s in wf.studies.items()}
-    assert sizes == {"mean_load": 6, "mesh_damping": 10, "stiffness_variation": 8, "rotation_radius_variation": 8,
-                     "kinematic_te_variation": 8, "system_parameter": 10, "flank_asymmetry": 4,
-                     "exact_mesh_vs_harmonic": 4, "exact_mean_load": 4, "exact_mesh_damping": 4,
-                     "exact_flank_asymmetry": 4}  # fmt: skip
+    assert sizes == {
+        "mean_load": 6,
+        "mesh_damping": 10,
+        "stiffness_variation": 8,
+        "rotation_radius_variation": 8,
+        "kinematic_te_variation": 8,
+        "system_parameter": 10,
+        "flank_asymmetry": 4,
+        "exact_mesh_vs_harmonic": 4,
+        "exact_mean_load": 4,
+        "exact_mesh_damping": 4,
+        "exact_flank_asymmetry": 4,
+    }
     rr = wf.studies["rotation_radius_variation"].cases
     assert all(c.parameters["lga_1"] == c.parameters["lpa_1"] for c in rr)
 
@@ -100,7 +109,9 @@ def test_cli_sweep_writes_contract_tables_with_metadata(tmp_path):
     cfg = tmp_path / "c.yaml"
     cfg.write_text(yaml.safe_dump(small_config()))
     out, poincare = tmp_path / "s.parquet", tmp_path / "p.parquet"
-    r = gearpipe("sweep", "--config", cfg, "--study", "mean_load", "--case", "Tp-0.2", "--out", out, "--poincare", poincare)
+    r = gearpipe(
+        "sweep", "--config", cfg, "--study", "mean_load", "--case", "Tp-0.2", "--out", out, "--poincare", poincare
+    )
     assert r.returncode == 0, r.stderr
     df = pd.read_parquet(out)
     assert {"omega", "direction", "rms", "mean", "min", "max", "impact", "period", "Tp", "xi", "eta", "ka_1"} <= set(df)
@@ -119,10 +130,25 @@ def test_cli_divergence_is_one_line_and_writes_nothing(tmp_path):
     del c["details"]
     cfg = tmp_path / "c.yaml"
     cfg.write_text(yaml.safe_dump(c))
-    r = gearpipe("sweep", "--config", cfg, "--study", "mean_load", "--case", "Tp-2", "--out", tmp_path / "s.parquet",
-                 "--poincare", tmp_path / "p.parquet")  # fmt: skip
+    r = gearpipe(
+        "sweep",
+        "--config",
+        cfg,
+        "--study",
+        "mean_load",
+        "--case",
+        "Tp-2",
+        "--out",
+        tmp_path / "s.parquet",
+        "--poincare",
+        tmp_path / "p.parquet",
+    )
     assert r.returncode == 2
-    assert r.stderr.strip().splitlines()[-1].startswith("gearpipe: case mean_load/Tp-2: the up sweep diverged at omega = 1.9 (")
+    assert (
+        r.stderr.strip()
+        .splitlines()[-1]
+        .startswith("gearpipe: case mean_load/Tp-2: the up sweep diverged at omega = 1.9 (")
+    )
     assert sorted(p.name for p in tmp_path.iterdir()) == ["c.yaml"]
 
 
@@ -145,12 +171,21 @@ def test_every_subcommand_has_help():
 EXACT_BAD = [
     ({"vary": {"load_case": ["T999"]}}, "vary.load_case: no load case 'T999' under exact.load_cases"),
     ({"vary": {"load_case": ["T125"], "mesh": ["spline"]}}, "vary.mesh: mesh must be exact or harmonic_N"),
-    ({"vary": {"load_case": ["T125"], "ka_1": [0.1]}}, "vary.ka_1: exact-model studies vary only load_case, mesh, damping_ratio"),
+    (
+        {"vary": {"load_case": ["T125"], "ka_1": [0.1]}},
+        "vary.ka_1: exact-model studies vary only load_case, mesh, damping_ratio",
+    ),
     ({"vary": {"mesh": ["exact"]}}, "vary: an exact-model study must vary load_case"),
-    ({"vary": {"load_case": ["T125"], "xi": [0.03]}}, "vary.xi: exact-model studies vary only load_case, mesh, damping_ratio "
-                                                      "(damping: vary damping_ratio ζ; ξ = ζ/(1+η) follows)"),
+    (
+        {"vary": {"load_case": ["T125"], "xi": [0.03]}},
+        "vary.xi: exact-model studies vary only load_case, mesh, damping_ratio "
+        "(damping: vary damping_ratio ζ; ξ = ζ/(1+η) follows)",
+    ),
     ({"vary": {"load_case": ["T125"], "damping_ratio": [-0.1]}}, "vary.damping_ratio: damping_ratio must be ≥ 0"),
-    ({"vary": {"load_case": ["T125"]}, "tie": {"lga_1": "lpa_1"}}, "tie: exact-model studies take their mesh parameters"),
+    (
+        {"vary": {"load_case": ["T125"]}, "tie": {"lga_1": "lpa_1"}},
+        "tie: exact-model studies take their mesh parameters",
+    ),
     ({"model": "harmonic", "vary": {"damping_ratio": [0.03]}}, "vary.damping_ratio: only exact-model studies"),
 ]
 
@@ -188,10 +223,18 @@ def small_tables(tmp_path_factory):
     d = tmp_path_factory.mktemp("tables")
     cfg = d / "c.yaml"
     cfg.write_text(yaml.safe_dump(small_config()))
-    (spec,) = [line.split("\t")[2] for line in gearpipe("cases", "--config", cfg, "--json").stdout.splitlines()
-               if line.split("\t")[1] == "Tp-0.2"]  # fmt: skip
-    for route, args in (("config", ["--config", cfg, "--study", "mean_load", "--case", "Tp-0.2"]), ("spec", ["--spec", spec])):
-        r = gearpipe("sweep", *args, "--out", d / f"{route}_sweep.parquet", "--poincare", d / f"{route}_poincare.parquet")
+    (spec,) = [
+        line.split("\t")[2]
+        for line in gearpipe("cases", "--config", cfg, "--json").stdout.splitlines()
+        if line.split("\t")[1] == "Tp-0.2"
+    ]
+    for route, args in (
+        ("config", ["--config", cfg, "--study", "mean_load", "--case", "Tp-0.2"]),
+        ("spec", ["--spec", spec]),
+    ):
+        r = gearpipe(
+            "sweep", *args, "--out", d / f"{route}_sweep.parquet", "--poincare", d / f"{route}_poincare.parquet"
+        )
         assert r.returncode == 0, r.stderr
     assert gearpipe("map", d / "config_sweep.parquet", "--out", d / "map.parquet").returncode == 0
     pd.DataFrame({"omega": [0.5]}).to_parquet(d / "foreign.parquet")
@@ -201,19 +244,35 @@ def small_tables(tmp_path_factory):
 def test_same_case_via_config_and_via_spec_gives_identical_bytes(small_tables):
     # Reference: the two routes name the same case; its tables must not depend on the route.
     for table in ("sweep", "poincare"):
-        assert (small_tables / f"config_{table}.parquet").read_bytes() == (small_tables / f"spec_{table}.parquet").read_bytes()
+        assert (small_tables / f"config_{table}.parquet").read_bytes() == (
+            small_tables / f"spec_{table}.parquet"
+        ).read_bytes()
     columns = list(pd.read_parquet(small_tables / "spec_sweep.parquet").columns)
-    assert columns[columns.index("Tp"):][:4] == ["Tp", "xi", "eta", "lpa_1"]
+    assert columns[columns.index("Tp") :][:4] == ["Tp", "xi", "eta", "lpa_1"]
 
 
 WRONG_TABLES = [
     ("frequency-response", ["config_sweep.parquet"], [], "config_sweep.parquet: a sweep table; expected a map table"),
     ("impact-map", ["foreign.parquet"], [], "foreign.parquet: not a gearpipe table; expected a map table"),
-    ("detail", ["map.parquet", "map.parquet"], ["--omega", "0.5"], "map.parquet: a map table; expected a detail-time table"),
-    ("stability", ["config_poincare.parquet", "config_sweep.parquet", "map.parquet"], [],
-     "config_poincare.parquet: a poincare table; expected a sweep table"),
+    (
+        "detail",
+        ["map.parquet", "map.parquet"],
+        ["--omega", "0.5"],
+        "map.parquet: a map table; expected a detail-time table",
+    ),
+    (
+        "stability",
+        ["config_poincare.parquet", "config_sweep.parquet", "map.parquet"],
+        [],
+        "config_poincare.parquet: a poincare table; expected a sweep table",
+    ),
     ("mesh-parameters", ["map.parquet"], [], "map.parquet: a map table; expected a condensed table"),
-    ("time-histories", ["config_sweep.parquet", "config_sweep.parquet"], [], "a sweep table; expected a detail-time table"),
+    (
+        "time-histories",
+        ["config_sweep.parquet", "config_sweep.parquet"],
+        [],
+        "a sweep table; expected a detail-time table",
+    ),
 ]
 
 
@@ -234,8 +293,11 @@ def test_output_into_a_reader_that_stops_early_ends_quietly(tmp_path):
     del c["details"]
     cfg = tmp_path / "c.yaml"
     cfg.write_text(yaml.safe_dump(c))
-    proc = subprocess.Popen([sys.executable, "-m", "gearpipe", "cases", "--json", "--config", cfg],
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE)  # fmt: skip
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "gearpipe", "cases", "--json", "--config", cfg],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+    )
     first = proc.stdout.readline()
     proc.stdout.close()
     err = proc.stderr.read().decode()

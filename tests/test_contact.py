@@ -93,11 +93,26 @@ def rigid_motion(cells, pair, rotation, shift):
     return moved, dataclasses.replace(pair, pinion_axis=axis(pair.pinion_axis), gear_axis=axis(pair.gear_axis))
 
 
-INVARIANT = ["roll_angle", "theta", "total_force", "lambda_p", "lambda_g", "k_m", "e", "e_loaded", "lambda_p_t",
-             "lambda_g_t", "k_t", "e_t", "n_loaded", "wrench_pitch"]  # fmt: skip
+INVARIANT = [
+    "roll_angle",
+    "theta",
+    "total_force",
+    "lambda_p",
+    "lambda_g",
+    "k_m",
+    "e",
+    "e_loaded",
+    "lambda_p_t",
+    "lambda_g_t",
+    "k_t",
+    "e_t",
+    "n_loaded",
+    "wrench_pitch",
+]
 #: 90° about x (F_y = 0: Eq. 23 is singular there) and random rigid motions.
 MOTIONS = [(np.array([[1.0, 0, 0], [0, 0, -1], [0, 1, 0]]), np.zeros(3))] + [
-    (Rotation.random(random_state=seed).as_matrix(), np.random.default_rng(seed).normal(0, 0.5, 3)) for seed in range(4)]
+    (Rotation.random(random_state=seed).as_matrix(), np.random.default_rng(seed).normal(0, 0.5, 3)) for seed in range(4)
+]
 
 
 @pytest.mark.parametrize("table", ["hypoid/T1000_drive.csv", "hypoid/T1000_coast.csv", "involute/helical.csv"])
@@ -113,8 +128,12 @@ def test_condensation_is_invariant_under_rigid_motions_of_the_input(table):
         moved_cells, moved_pair = rigid_motion(cells, pair, rotation, shift)
         c = condense(moved_cells, moved_pair)
         for col in INVARIANT:
-            np.testing.assert_allclose(c[col], ref[col], rtol=1e-12, atol=1e-12 * np.abs(ref["lambda_p"]).max(), err_msg=col)
-        np.testing.assert_allclose(c[["loa_x", "loa_y", "loa_z"]], ref[["loa_x", "loa_y", "loa_z"]] @ rotation.T, atol=1e-13)
+            np.testing.assert_allclose(
+                c[col], ref[col], rtol=1e-12, atol=1e-12 * np.abs(ref["lambda_p"]).max(), err_msg=col
+            )
+        np.testing.assert_allclose(
+            c[["loa_x", "loa_y", "loa_z"]], ref[["loa_x", "loa_y", "loa_z"]] @ rotation.T, atol=1e-13
+        )
         g = mesh_groups(c, moved_pair, 1000.0)
         for name in ("Tp", "eta", "xi", "k_mm", "lambda_pm", "lambda_gm", "omega_n"):
             assert getattr(g, name) == pytest.approx(getattr(g_ref, name), rel=1e-12), name
@@ -141,15 +160,19 @@ def test_config_gear_pair_is_the_sample_models_pair():
 def test_shipped_tables_come_from_the_tca_and_record_their_flank():
     # Reference: a fresh TCA of the config's entry at 200 N m (coast) and of the involute spur
     # sample, on this machine, against the shipped numbers (tolerance: other CPUs, see below).
-    for entry, torque, flank, rel in ((sd.BASELINE_HYPOID, 200.0, "coast", "hypoid/T200_coast.csv"),
-                                      (sd.INVOLUTE_SAMPLES["spur"], sd.INVOLUTE_TORQUE, "drive", "involute/spur.csv")):  # fmt: skip
+    for entry, torque, flank, rel in (
+        (sd.BASELINE_HYPOID, 200.0, "coast", "hypoid/T200_coast.csv"),
+        (sd.INVOLUTE_SAMPLES["spur"], sd.INVOLUTE_TORQUE, "drive", "involute/spur.csv"),
+    ):
         from gearpipe.tca.pairs import TcaGearPair
 
         fresh = TcaGearPair.from_mapping(entry).run(torque, flank).to_pandas()
         shipped = pd.read_csv(ROOT / "data" / rel)
         assert set(shipped["flank"]) == {flank}
         for col in ("f", "e_loaded", "rx", "nx"):
-            np.testing.assert_allclose(shipped[col], fresh[col], rtol=SAMPLE_RTOL, atol=SAMPLE_RTOL * np.abs(fresh[col]).max())
+            np.testing.assert_allclose(
+                shipped[col], fresh[col], rtol=SAMPLE_RTOL, atol=SAMPLE_RTOL * np.abs(fresh[col]).max()
+            )
 
 
 #: Shipped sample tables against a regeneration on another CPU: vectorised transcendental
@@ -162,7 +185,9 @@ SAMPLE_RTOL = 1e-8
 def test_sample_data_regenerates_identically_here_and_within_tolerance_of_the_shipped_files(tmp_path):
     # Reference 1: the same machine, two routes (the CLI in a fresh process and the library in
     # this one) must give the same bytes. Reference 2: the shipped files, numbers parsed.
-    r = subprocess.run([sys.executable, "-m", "gearpipe", "sample-data", "--out", tmp_path / "cli"], capture_output=True, text=True)
+    r = subprocess.run(
+        [sys.executable, "-m", "gearpipe", "sample-data", "--out", tmp_path / "cli"], capture_output=True, text=True
+    )
     assert r.returncode == 0, r.stderr
     sd.write_sample_data(tmp_path / "lib")
     shipped = sorted(p.relative_to(ROOT / "data") for p in (ROOT / "data").rglob("*.csv"))
@@ -176,7 +201,9 @@ def test_sample_data_regenerates_identically_here_and_within_tolerance_of_the_sh
         assert (new["flank"] == old["flank"]).all(), rel
         for col in new.columns.drop(["cell", "flank"]):
             scale = np.abs(old[col]).max()
-            np.testing.assert_allclose(new[col], old[col], rtol=SAMPLE_RTOL, atol=SAMPLE_RTOL * scale, err_msg=f"{rel} {col}")
+            np.testing.assert_allclose(
+                new[col], old[col], rtol=SAMPLE_RTOL, atol=SAMPLE_RTOL * scale, err_msg=f"{rel} {col}"
+            )
 
 
 def _table(tmp_path, df, name="bad.csv"):
@@ -207,25 +234,58 @@ def _at(df, angle, cell, column, value):
 
 BAD_TABLES = [
     (lambda df: df.drop(columns=["nz"]), "missing column(s) nz"),
-    (lambda df: pd.concat([df, df.iloc[[5]]]), f"roll angle {SPUR['roll_angle'].iloc[5]:.9g}: cell {SPUR['cell'].iloc[5]}: appears twice"),
+    (
+        lambda df: pd.concat([df, df.iloc[[5]]]),
+        f"roll angle {SPUR['roll_angle'].iloc[5]:.9g}: cell {SPUR['cell'].iloc[5]}: appears twice",
+    ),
     (lambda df: _at(df, ANGLE1, 1, "f", np.nan), f"roll angle {ANGLE1:.9g}: cell 1: column f: not a finite number"),
     (lambda df: _at(df, ANGLE1, 2, "rx", np.inf), f"roll angle {ANGLE1:.9g}: cell 2: column rx: not a finite number"),
-    (lambda df: _at(_as_float(df, "cell"), ANGLE1, 2, "cell", 1.5), f"roll angle {ANGLE1:.9g}: cell 1.5: column cell: not a whole cell number (1.5)"),
+    (
+        lambda df: _at(_as_float(df, "cell"), ANGLE1, 2, "cell", 1.5),
+        f"roll angle {ANGLE1:.9g}: cell 1.5: column cell: not a whole cell number (1.5)",
+    ),
     (lambda df: _at(df, ANGLE1, 0, "f", -5.0), f"roll angle {ANGLE1:.9g}: cell 0: column f: negative load -5 N"),
-    (lambda df: _at(df, ANGLE1, 0, "nx", 0.5), f"roll angle {ANGLE1:.9g}: cell 0: column nx, ny, nz: normal has length"),
+    (
+        lambda df: _at(df, ANGLE1, 0, "nx", 0.5),
+        f"roll angle {ANGLE1:.9g}: cell 0: column nx, ny, nz: normal has length",
+    ),
     (lambda df: df.__setitem__("e_loaded", df["e_unloaded"]), "column e_loaded: e_loaded ≤ e_unloaded"),
-    (lambda df: _at(df, ANGLE1, 1, "e_loaded", 1e-3), f"roll angle {ANGLE1:.9g}: column e_loaded: differs between the cells"),
-    (lambda df: df.__setitem__("f", np.where(df["roll_angle"] == ANGLE1, 0.0, df["f"])), f"roll angle {ANGLE1:.9g}: column f: zero total load"),
+    (
+        lambda df: _at(df, ANGLE1, 1, "e_loaded", 1e-3),
+        f"roll angle {ANGLE1:.9g}: column e_loaded: differs between the cells",
+    ),
+    (
+        lambda df: df.__setitem__("f", np.where(df["roll_angle"] == ANGLE1, 0.0, df["f"])),
+        f"roll angle {ANGLE1:.9g}: column f: zero total load",
+    ),
     (lambda df: df.__setitem__("roll_angle", df["roll_angle"] * 0.9), "span"),
-    (lambda df: df.__setitem__("roll_angle", np.where(df["roll_angle"] == ANGLE1, ANGLE1 * 1.2, df["roll_angle"])), "uneven spacing"),
+    (
+        lambda df: df.__setitem__("roll_angle", np.where(df["roll_angle"] == ANGLE1, ANGLE1 * 1.2, df["roll_angle"])),
+        "uneven spacing",
+    ),
 ]
 
 
 @pytest.mark.parametrize("change, message", BAD_TABLES, ids=[m.split(":")[-1].strip()[:30] for _, m in BAD_TABLES])
 def test_bad_contact_table_is_one_line_error_and_writes_nothing(tmp_path, change, message):
     path = _table(tmp_path, corrupt(change))
-    r = subprocess.run([sys.executable, "-m", "gearpipe", "condense", path, "--pair", sd.involute_pair_json(),
-                        "--out", tmp_path / "c.parquet", "--groups", tmp_path / "g.parquet"], capture_output=True, text=True)  # fmt: skip
+    r = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "gearpipe",
+            "condense",
+            path,
+            "--pair",
+            sd.involute_pair_json(),
+            "--out",
+            tmp_path / "c.parquet",
+            "--groups",
+            tmp_path / "g.parquet",
+        ],
+        capture_output=True,
+        text=True,
+    )
     assert r.returncode == 2
     line = r.stderr.strip().splitlines()[-1]
     assert line.startswith(f"gearpipe: {path}") and message in line, line

@@ -30,13 +30,22 @@ def test_periodic_spline_converges_at_fourth_and_second_order():
     theta = np.linspace(0, 4 * np.pi, 1001)
     exact = TRUE.evaluate(theta)
     nodes = (32, 64, 128)
-    err = np.array([(np.abs(sampled(n).evaluate(theta).k - exact.k).max(), np.abs(sampled(n).evaluate(theta).d2e - exact.d2e).max())
-                    for n in nodes])  # fmt: skip
+    err = np.array(
+        [
+            (
+                np.abs(sampled(n).evaluate(theta).k - exact.k).max(),
+                np.abs(sampled(n).evaluate(theta).d2e - exact.d2e).max(),
+            )
+            for n in nodes
+        ]
+    )
     assert convergence_order(nodes, err[:, 0]) > 3.6
     assert convergence_order(nodes, err[:, 1]) > 1.8
     # Continuity of d2e across the end of the cycle (periodic C2).
     m = sampled(64)
-    assert m.evaluate(np.array([2 * np.pi - 1e-9])).d2e[0] == pytest.approx(m.evaluate(np.array([0.0])).d2e[0], abs=1e-6)
+    assert m.evaluate(np.array([2 * np.pi - 1e-9])).d2e[0] == pytest.approx(
+        m.evaluate(np.array([0.0])).d2e[0], abs=1e-6
+    )
 
 
 def test_harmonic_truncation_recovers_the_harmonics():
@@ -79,14 +88,22 @@ def test_exact_workflow_tables_carry_physical_units(tmp_path):
     cfg = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
     cfg["grid"] = {"start": 1.9, "stop": 2.0, "step": 0.05}
     cfg["solver"] = {"steps_per_period": 64, "transient_periods": 40, "record_periods": 16, "max_period": 8}
-    cfg["studies"] = {"exact_mean_load": {"model": "exact", "vary": {"load_case": ["T125", "T1000"]},
-                                          "solver": {"on_divergence": "mark"}, "continuation": True}}  # fmt: skip
+    cfg["studies"] = {
+        "exact_mean_load": {
+            "model": "exact",
+            "vary": {"load_case": ["T125", "T1000"]},
+            "solver": {"on_divergence": "mark"},
+            "continuation": True,
+        }
+    }
     cfg["details"] = {"loads": {"study": "exact_mean_load", "omega": [1.95]}}
     # Tables of one's own TCA program (here the old power-law ones) in place of gearpipe's TCA.
     cfg["exact"]["load_cases"] = {k: str(ROOT / POWERLAW_TABLES / f"{k}.csv") for k in ("T125", "T1000")}
     del cfg["exact"]["tca_load_cases"]
     workflow_copy(tmp_path, cfg)
-    r = subprocess.run([sys.executable, "-m", "snakemake", "--cores", "2", "--quiet"], cwd=tmp_path, capture_output=True, text=True)
+    r = subprocess.run(
+        [sys.executable, "-m", "snakemake", "--cores", "2", "--quiet"], cwd=tmp_path, capture_output=True, text=True
+    )
     assert r.returncode == 0, r.stderr[-3000:]
     res = tmp_path / "results"
     groups = pd.read_parquet(res / "exact" / "condensed" / "T1000_groups.parquet").iloc[0]
@@ -135,13 +152,18 @@ def test_mesh_phase_is_pinion_teeth_times_roll_angle_wherever_the_table_starts()
     wf = load_config(ROOT / "config" / "config.yaml")
     cells = read_contact_table(ROOT / "data" / "hypoid" / "T500_drive.csv", wf.gear_pair)
     angles = np.sort(cells["roll_angle"].unique())
-    later = cells.assign(roll_angle=np.where(cells["roll_angle"] < angles[5], cells["roll_angle"] + wf.gear_pair.mesh_cycle,
-                                             cells["roll_angle"]))  # fmt: skip
+    later = cells.assign(
+        roll_angle=np.where(
+            cells["roll_angle"] < angles[5], cells["roll_angle"] + wf.gear_pair.mesh_cycle, cells["roll_angle"]
+        )
+    )
     models = []
     for table in (cells, later):
         c = condense(table, wf.gear_pair)
         np.testing.assert_allclose(c["theta"], wf.gear_pair.pinion_teeth * c["roll_angle"], rtol=1e-15)
-        models.append(InterpolatedMeshModel(*(c[k].to_numpy() for k in ("theta", "lambda_p_t", "lambda_g_t", "k_t", "e_t"))))
+        models.append(
+            InterpolatedMeshModel(*(c[k].to_numpy() for k in ("theta", "lambda_p_t", "lambda_g_t", "k_t", "e_t")))
+        )
     x = np.linspace(0, 4 * np.pi, 101)
     for name in ("lambda_p", "lambda_g", "k", "e", "d2e"):
         a, b = getattr(models[0].evaluate(x), name), getattr(models[1].evaluate(x), name)

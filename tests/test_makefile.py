@@ -20,17 +20,25 @@ def make(*args, path=None):
     env = {k: v for k, v in os.environ.items() if k not in ("MAKEFLAGS", "MAKELEVEL", "MFLAGS")}
     if path is not None:
         env["PATH"] = path
-    return subprocess.run([MAKE, "--no-print-directory", "-C", str(ROOT), *args], capture_output=True, text=True, env=env)
+    return subprocess.run(
+        [MAKE, "--no-print-directory", "-C", str(ROOT), *args], capture_output=True, text=True, env=env
+    )
 
 
 def test_every_target_says_what_it_runs(tmp_path):
     venv = tmp_path / "venv"
     r = make("-n", f"VENV={venv}", "ARGS=--dry-run", "run", "test", "report", "lock", "clean")
     assert r.returncode == 0, r.stderr
-    for command in ("-m venv", "install --quiet -r requirements/lock.txt", "install --quiet --no-deps -e .",
-                    f"{venv}/bin/snakemake --cores 2 --dry-run", f"{venv}/bin/python -m pytest --dry-run",
-                    f"{venv}/bin/snakemake --report results/report.html", "uv pip compile pyproject.toml --extra test",
-                    f"rm -rf results .snakemake {venv}"):  # fmt: skip
+    for command in (
+        "-m venv",
+        "install --quiet -r requirements/lock.txt",
+        "install --quiet --no-deps -e .",
+        f"{venv}/bin/snakemake --cores 2 --dry-run",
+        f"{venv}/bin/python -m pytest --dry-run",
+        f"{venv}/bin/snakemake --report results/report.html",
+        "uv pip compile pyproject.toml --extra test",
+        f"rm -rf results .snakemake {venv}",
+    ):
         assert command in r.stdout, command
     assert not venv.exists()
 
@@ -40,8 +48,10 @@ def test_too_old_or_missing_python_stops_with_one_clear_line(tmp_path):
     old = tmp_path / "python3.9"  # answers as Python 3.9 does: its version, and False to the check
     old.write_text('#!/bin/sh\nif [ "$1" = --version ]; then echo "Python 3.9.18"; exit 0; fi\nexit 1\n')
     old.chmod(0o755)
-    for python, message in (("false", "PYTHON=false is not Python >= 3.11"),
-                            (str(old), f"PYTHON={old} is not Python >= 3.11 (Python 3.9.18)")):  # fmt: skip
+    for python, message in (
+        ("false", "PYTHON=false is not Python >= 3.11"),
+        (str(old), f"PYTHON={old} is not Python >= 3.11 (Python 3.9.18)"),
+    ):
         r = make(f"VENV={venv}", f"PYTHON={python}", "setup")
         assert r.returncode != 0 and message in r.stderr, r.stderr
     empty = tmp_path / "bin"

@@ -17,8 +17,15 @@ def test_harmonic_second_derivative_matches_finite_differences():
     theta = np.linspace(0, 2 * np.pi, 37)
     h = 1e-2
     e = lambda x: mesh.evaluate(x).e  # noqa: E731
-    fd = (2 * e(theta - 3 * h) - 27 * e(theta - 2 * h) + 270 * e(theta - h) - 490 * e(theta)
-          + 270 * e(theta + h) - 27 * e(theta + 2 * h) + 2 * e(theta + 3 * h)) / (180 * h**2)  # fmt: skip
+    fd = (
+        2 * e(theta - 3 * h)
+        - 27 * e(theta - 2 * h)
+        + 270 * e(theta - h)
+        - 490 * e(theta)
+        + 270 * e(theta + h)
+        - 27 * e(theta + 2 * h)
+        + 2 * e(theta + 3 * h)
+    ) / (180 * h**2)
     np.testing.assert_allclose(mesh.evaluate(theta).d2e, fd, atol=1e-9)
 
 

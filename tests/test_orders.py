@@ -45,7 +45,7 @@ def test_order_coefficients_match_an_fft_of_a_dop853_record(light_load, omega, p
     assert result.period[i] == period and result.impact[i] == "single"
     o = result.orders[i]
     y = dop853_samples(mesh, pair, omega, result.section[i, 0], period, 512)
-    ref = np.fft.rfft(y[0])[1:6 * period + 1] * (2 / y.shape[1])
+    ref = np.fft.rfft(y[0])[1 : 6 * period + 1] * (2 / y.shape[1])
     np.testing.assert_allclose(o.order, np.arange(1, 6 * period + 1) / period)
     np.testing.assert_allclose(o.p, ref, rtol=0, atol=1e-6 * np.abs(ref).max())
     if period == 2:  # a period-two state has its sub-order line at 1/2 (docs/model.md §5)
@@ -110,14 +110,42 @@ def test_order_table_contract_and_metadata(tmp_path):
     spec = load_config(ROOT / "config" / "config.yaml").case("mean_load", "Tp-0.2")
     spec = replace(spec, grid=FrequencyGrid(0.95, 1.0, 0.05), solver=replace(FAST, max_order=3, max_period=4))
     out = {k: tmp_path / f"{k}.parquet" for k in ("sweep", "poincare", "orders")}
-    assert main(["sweep", "--spec", spec.to_json(), "--out", str(out["sweep"]), "--poincare", str(out["poincare"]),
-                 "--orders", str(out["orders"])]) == 0  # fmt: skip
+    assert (
+        main(
+            [
+                "sweep",
+                "--spec",
+                spec.to_json(),
+                "--out",
+                str(out["sweep"]),
+                "--poincare",
+                str(out["poincare"]),
+                "--orders",
+                str(out["orders"]),
+            ]
+        )
+        == 0
+    )
     orders, sweep_t = read_table(out["orders"]), read_table(out["sweep"])
-    assert list(orders.columns) == ["omega", "direction", "period", "order", "amplitude", "phase", "force_amplitude",
-                                    "force_phase"]  # fmt: skip
+    assert list(orders.columns) == [
+        "omega",
+        "direction",
+        "period",
+        "order",
+        "amplitude",
+        "phase",
+        "force_amplitude",
+        "force_phase",
+    ]
     assert {c: str(t) for c, t in orders.dtypes.items() if c != "direction"} == {
-        "omega": "float64", "period": "int64", "order": "float64", "amplitude": "float64", "phase": "float64",
-        "force_amplitude": "float64", "force_phase": "float64"}  # fmt: skip
+        "omega": "float64",
+        "period": "int64",
+        "order": "float64",
+        "amplitude": "float64",
+        "phase": "float64",
+        "force_amplitude": "float64",
+        "force_phase": "float64",
+    }
     meta = orders.attrs["gearpipe"]
     assert meta["table"] == "orders" and meta["units"] == {c: column("orders", c).unit for c in orders.columns}
     assert meta["parameters"] == sweep_t.attrs["gearpipe"]["parameters"]  # the same case, grid and solver
@@ -148,15 +176,48 @@ def test_exact_model_tables_carry_the_forces_in_newtons(tmp_path):
     pair = json.dumps(cfg["exact"]["gear_pair"])
     condensed, groups_t = tmp_path / "T1000.parquet", tmp_path / "T1000_groups.parquet"
     hypoid = ROOT / "data" / "hypoid"  # the shipped tables: the TCA load case T1000 of the default config
-    assert main(["condense", str(hypoid / "T1000_drive.csv"), "--coast", str(hypoid / "T1000_coast.csv"), "--pair", pair, "--name", "T1000",
-                 "--out", str(condensed), "--groups", str(groups_t)]) == 0  # fmt: skip
+    assert (
+        main(
+            [
+                "condense",
+                str(hypoid / "T1000_drive.csv"),
+                "--coast",
+                str(hypoid / "T1000_coast.csv"),
+                "--pair",
+                pair,
+                "--name",
+                "T1000",
+                "--out",
+                str(condensed),
+                "--groups",
+                str(groups_t),
+            ]
+        )
+        == 0
+    )
     from dataclasses import replace
 
     spec = load_config(ROOT / "config" / "config.yaml").case("exact_mean_load", "load_case-T1000")
     spec = replace(spec, grid=FrequencyGrid(0.5, 0.6, 0.1), solver=replace(FAST, max_order=4, on_divergence="mark"))
     out = {k: tmp_path / f"{k}.parquet" for k in ("sweep", "poincare", "orders")}
-    assert main(["sweep", "--spec", spec.to_json(), "--condensed", str(condensed), "--out", str(out["sweep"]),
-                 "--poincare", str(out["poincare"]), "--orders", str(out["orders"])]) == 0  # fmt: skip
+    assert (
+        main(
+            [
+                "sweep",
+                "--spec",
+                spec.to_json(),
+                "--condensed",
+                str(condensed),
+                "--out",
+                str(out["sweep"]),
+                "--poincare",
+                str(out["poincare"]),
+                "--orders",
+                str(out["orders"]),
+            ]
+        )
+        == 0
+    )
     g = read_table(groups_t).iloc[0]
     s, o = read_table(out["sweep"]), read_table(out["orders"])
     np.testing.assert_allclose(s["mesh_force_max_n"], s["mesh_force_max"] * g["k_mm"] * g["b"], rtol=1e-12)
@@ -168,7 +229,10 @@ def test_exact_model_tables_carry_the_forces_in_newtons(tmp_path):
     up = s[(s["direction"] == "up") & (s["impact"] == "none")]
     assert len(up) and (up["mesh_force_max_n"] > static_n).all()
     np.testing.assert_allclose(up["mesh_force_max_n"] / up["dynamic_factor"], static_n, rtol=1e-9)
-    assert o.attrs["gearpipe"]["units"]["force_amplitude_n"] == "N" and o.attrs["gearpipe"]["units"]["amplitude_um"] == "µm"
+    assert (
+        o.attrs["gearpipe"]["units"]["force_amplitude_n"] == "N"
+        and o.attrs["gearpipe"]["units"]["amplitude_um"] == "µm"
+    )
 
 
 def test_nvh_figures_plot_the_table_values(light_load, tmp_path):
@@ -207,9 +271,23 @@ def test_nvh_figures_plot_the_table_values(light_load, tmp_path):
     write_table(orders, tmp_path / "orders.parquet", "orders", meta)
     assert main(["map", str(tmp_path / "sweep.parquet"), "--out", str(tmp_path / "map.parquet")]) == 0
     pngs = [tmp_path / f"{k}.png" for k in ("ot", "om", "df")]
-    assert main(["figure", "nvh", str(tmp_path / "map.parquet"), str(tmp_path / "orders.parquet"),
-                 "--out-order-tracking", str(pngs[0]), "--out-order-map", str(pngs[1]),
-                 "--out-dynamic-factor", str(pngs[2])]) == 0  # fmt: skip
+    assert (
+        main(
+            [
+                "figure",
+                "nvh",
+                str(tmp_path / "map.parquet"),
+                str(tmp_path / "orders.parquet"),
+                "--out-order-tracking",
+                str(pngs[0]),
+                "--out-order-map",
+                str(pngs[1]),
+                "--out-dynamic-factor",
+                str(pngs[2]),
+            ]
+        )
+        == 0
+    )
     assert all(p.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" for p in pngs)
 
 
@@ -226,11 +304,14 @@ def test_order_figures_without_order_tables_are_a_one_line_error(light_load, tmp
     assert not (tmp_path / "f.png").exists()
 
 
-@pytest.mark.parametrize("value, message", [
-    (0, "max_order must be ≥ 1 and below steps_per_period/2 (64, the highest order the record resolves), got 0"),
-    (64, "max_order must be ≥ 1 and below steps_per_period/2 (64, the highest order the record resolves), got 64"),
-    (2.5, "max_order must be an integer, got 2.5"),
-])  # fmt: skip
+@pytest.mark.parametrize(
+    "value, message",
+    [
+        (0, "max_order must be ≥ 1 and below steps_per_period/2 (64, the highest order the record resolves), got 0"),
+        (64, "max_order must be ≥ 1 and below steps_per_period/2 (64, the highest order the record resolves), got 64"),
+        (2.5, "max_order must be an integer, got 2.5"),
+    ],
+)
 def test_max_order_outside_what_the_record_resolves_is_refused(value, message):
     # Reference: the sampling theorem. A record of 128 samples per mesh period resolves orders
     # below 64 (the Nyquist order has no phase).

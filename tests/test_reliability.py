@@ -28,8 +28,9 @@ def workdir(path: Path) -> Path:
 
 
 def snakemake(path, *args, **kwargs):
-    return subprocess.run([sys.executable, "-m", "snakemake", "--quiet", *args], cwd=path, capture_output=True, text=True,
-                          **kwargs)  # fmt: skip
+    return subprocess.run(
+        [sys.executable, "-m", "snakemake", "--quiet", *args], cwd=path, capture_output=True, text=True, **kwargs
+    )
 
 
 def tables(path: Path) -> dict[str, bytes]:
@@ -75,8 +76,14 @@ def test_hard_kill_then_rerun_finishes_identically(clean_run, tmp_path):
     hook.mkdir()
     (hook / "sitecustomize.py").write_text(HANG)
     env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(hook), os.environ.get("PYTHONPATH", "")])}
-    proc = subprocess.Popen([sys.executable, "-m", "snakemake", "--cores", "2", "--quiet"], cwd=path, env=env,
-                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)  # fmt: skip
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "snakemake", "--cores", "2", "--quiet"],
+        cwd=path,
+        env=env,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+        start_new_session=True,
+    )
     try:
         while not ((hook / "hanging").exists() and tables(path)):
             assert proc.poll() is None, "the run ended before the kill"
@@ -102,8 +109,17 @@ def test_cluster_generic_executor_runs_self_contained_jobs(clean_run, tmp_path):
     # Each job script is submitted to a plain local shell: it must carry all it needs.
     _, reference = clean_run
     path = workdir(tmp_path / "cluster")
-    r = snakemake(path, "--executor", "cluster-generic", "--cluster-generic-submit-cmd", "bash", "--jobs", "2",
-                  "--seconds-between-status-checks", "1")  # fmt: skip
+    r = snakemake(
+        path,
+        "--executor",
+        "cluster-generic",
+        "--cluster-generic-submit-cmd",
+        "bash",
+        "--jobs",
+        "2",
+        "--seconds-between-status-checks",
+        "1",
+    )
     assert r.returncode == 0, r.stderr[-2000:]
     assert tables(path) == reference
 
@@ -112,8 +128,12 @@ def test_cluster_generic_executor_runs_self_contained_jobs(clean_run, tmp_path):
 def test_inspect_reports_provenance_and_changed_inputs(clean_run, tmp_path):
     path, _ = clean_run
     target = shutil.copytree(path / "results", tmp_path / "results")
-    run = lambda *a: subprocess.run([sys.executable, "-m", "gearpipe", "inspect", *a], cwd=tmp_path, capture_output=True,  # noqa: E731
-                                    text=True)  # fmt: skip
+    run = lambda *a: subprocess.run(
+        [sys.executable, "-m", "gearpipe", "inspect", *a],
+        cwd=tmp_path,
+        capture_output=True,  # noqa: E731
+        text=True,
+    )
     r = run("results/mean_load/map.parquet")
     assert r.returncode == 0, r.stderr
     assert "results/mean_load/sweeps/Tp-0.2.parquet  sha256 " in r.stdout and "all present and unchanged" in r.stdout

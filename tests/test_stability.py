@@ -27,11 +27,14 @@ def test_monodromy_matches_finite_differences_across_impacting_orbits(Tp, omega,
     table = coefficient_table(mesh, pair, 256)
 
     def period_map(x):
-        return monodromy_kernel(x[0], x[1], GRID[i], kernel_table(table, GRID[i]), StepOptions(1.0, 256, 1e3, True), n)[0]
+        return monodromy_kernel(x[0], x[1], GRID[i], kernel_table(table, GRID[i]), StepOptions(1.0, 256, 1e3, True), n)[
+            0
+        ]
 
     eps = 1e-6
-    fd = np.column_stack([(period_map(orbit.state + eps * e) - period_map(orbit.state - eps * e)) / (2 * eps)
-                          for e in np.eye(2)])  # fmt: skip
+    fd = np.column_stack(
+        [(period_map(orbit.state + eps * e) - period_map(orbit.state - eps * e)) / (2 * eps) for e in np.eye(2)]
+    )
     np.testing.assert_allclose(orbit.monodromy, fd, atol=1e-5 * np.abs(fd).max())
     T = 2 * np.pi / GRID[i]
     assert np.linalg.det(orbit.monodromy) == pytest.approx(np.exp(-table.damping.mean() * n * T), rel=1e-6)
@@ -44,7 +47,9 @@ def test_multipliers_of_the_linear_oscillator_are_closed_form():
     omegas = np.array([0.5, 1.3])
     result = sweep(mesh, pair, omegas, SolverOptions())
     zeta = pair.xi * (1 + pair.eta)
-    np.testing.assert_allclose(result.floquet_max, np.exp(-zeta * 2 * np.pi / omegas), rtol=1e-6)  # RK4, 256 steps/period
+    np.testing.assert_allclose(
+        result.floquet_max, np.exp(-zeta * 2 * np.pi / omegas), rtol=1e-6
+    )  # RK4, 256 steps/period
     assert list(result.floquet_kind) == ["complex", "complex"]
 
 
@@ -98,8 +103,9 @@ def test_monodromy_of_a_grazing_exact_model_orbit_matches_finite_differences(exa
         return np.array(run_periods(x[0], x[1], w, kt, StepOptions(1.0, n, 1e3, True), 2, none, none)[:2])
 
     eps = 1e-6
-    fd = np.column_stack([(period_map(orbit.state + eps * e) - period_map(orbit.state - eps * e)) / (2 * eps)
-                          for e in np.eye(2)])  # fmt: skip
+    fd = np.column_stack(
+        [(period_map(orbit.state + eps * e) - period_map(orbit.state - eps * e)) / (2 * eps) for e in np.eye(2)]
+    )
     np.testing.assert_allclose(orbit.monodromy, fd, atol=1e-7 * np.abs(fd).max())
     assert np.linalg.det(orbit.monodromy) == pytest.approx(np.exp(-table.damping.mean() * 2 * 2 * np.pi / w), rel=1e-6)
 
@@ -126,8 +132,9 @@ def test_a_record_leaving_an_unstable_orbit_is_marked_transient():
         return [y[1], -c.damping[0] * y[1] - c.stiffness[0] * y[0]]
 
     T = 2 * np.pi / w
-    M = np.column_stack([solve_ivp(homogeneous, (0, T), e, method="DOP853", rtol=1e-11, atol=1e-13).y[:, -1]
-                         for e in np.eye(2)])  # fmt: skip
+    M = np.column_stack(
+        [solve_ivp(homogeneous, (0, T), e, method="DOP853", rtol=1e-11, atol=1e-13).y[:, -1] for e in np.eye(2)]
+    )
     mu = np.linalg.eigvals(M)
     assert max(abs(mu)) > 1.0 + 2 * UNIT_CIRCLE_TOL
     assert result.attractor[i] == "transient"
@@ -168,8 +175,13 @@ def test_lyapunov_exponent_of_periodic_states_is_the_floquet_rate():
     # Reference: on a period-n orbit the largest exponent is log|μ_max| / (nT).
     mesh, pair = case(Tp=0.2)
     omegas = np.array([0.5, 1.0, 2.0])
-    result = sweep(mesh, pair, omegas, SolverOptions(transient_periods=400, record_periods=256),
-                   initial=(pair.static_equilibrium(), 0.0))  # fmt: skip
+    result = sweep(
+        mesh,
+        pair,
+        omegas,
+        SolverOptions(transient_periods=400, record_periods=256),
+        initial=(pair.static_equilibrium(), 0.0),
+    )
     assert list(result.period) == [1, 2, 1]
     floquet = np.log(result.floquet_max) / (result.period * 2 * np.pi / omegas)
     np.testing.assert_allclose(result.lyapunov, floquet, atol=3e-3)
@@ -216,8 +228,14 @@ def dop853_monodromy(mesh, pair, omega, state, periods=1, eps=1e-6):
     from gearpipe.eom import eq6a_rhs
 
     T = periods * 2 * np.pi / omega
-    flow = lambda x: solve_ivp(eq6a_rhs(mesh, pair, omega), (0, T), x, method="DOP853", rtol=1e-11,  # noqa: E731
-                               atol=1e-13).y[:, -1]  # fmt: skip
+    flow = lambda x: solve_ivp(
+        eq6a_rhs(mesh, pair, omega),
+        (0, T),
+        x,
+        method="DOP853",
+        rtol=1e-11,  # noqa: E731
+        atol=1e-13,
+    ).y[:, -1]
     return np.column_stack([(flow(state + eps * e) - flow(state - eps * e)) / (2 * eps) for e in np.eye(2)])
 
 
@@ -261,7 +279,9 @@ def test_branches_end_on_the_grid_with_a_status(light_load_branches):
 
     assert table["omega"].between(GRID[0], GRID[-1]).all()
     main = table[table["branch"] == 0]
-    assert main["omega"].min() == pytest.approx(GRID[0], abs=1e-12) and main["omega"].max() == pytest.approx(GRID[-1], abs=1e-12)
+    assert main["omega"].min() == pytest.approx(GRID[0], abs=1e-12) and main["omega"].max() == pytest.approx(
+        GRID[-1], abs=1e-12
+    )
     assert (main["start_status"] == "grid-end").all() and (main["end_status"] == "grid-end").all()
     doubled = table[table["branch"] > 0]
     assert len(doubled) and (doubled["start_status"] == "period-doubling").all()
@@ -287,12 +307,17 @@ def test_period_two_branch_of_a_linear_stretch_has_no_rounding_folds():
     doublings = main.loc[main["bifurcation"] == "period-doubling", "omega"].to_numpy()
     assert len(doublings) == 2 and (main.loc[main["bifurcation"] == "period-doubling", "min"] > 1).all()
     for w in doublings:
+
         def homogeneous(t, y):
             c = eq6a_coefficients(mesh, pair, np.array([w * t]))
             return [y[1], -c.damping[0] * y[1] - c.stiffness[0] * y[0]]
 
-        M = np.column_stack([solve_ivp(homogeneous, (0, 2 * np.pi / w), e, method="DOP853", rtol=1e-11, atol=1e-13).y[:, -1]
-                             for e in np.eye(2)])  # fmt: skip
+        M = np.column_stack(
+            [
+                solve_ivp(homogeneous, (0, 2 * np.pi / w), e, method="DOP853", rtol=1e-11, atol=1e-13).y[:, -1]
+                for e in np.eye(2)
+            ]
+        )
         assert np.min(np.abs(np.linalg.eigvals(M) + 1)) < 1e-5
         segment = table[(table["period"] == 2) & (abs(table["omega"] - w) < 1e-7)]
         assert len(segment) >= 5  # the vertical segment is followed

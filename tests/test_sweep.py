@@ -107,6 +107,7 @@ def test_unbounded_frequencies_are_where_floquet_theory_says():
     from gearpipe.eom import eq6a_coefficients
 
     for w, unbounded in zip(omegas, result.unbounded):
+
         def homogeneous(t, y):
             c = eq6a_coefficients(mesh, pair, np.array([w * t]))
             return [y[1], -c.damping[0] * y[1] - c.stiffness[0] * y[0]]

@@ -13,7 +13,7 @@ from gearpipe.tca.compliance import (
     face_coupling,
     flattening,
     foundation_compliance,
-    hertz_compliance,  # fmt: skip
+    hertz_compliance,
     hertz_half_width,
     tooth_compliance,
     tooth_section,
@@ -62,8 +62,10 @@ def _beam_compliance_by_quad(geom, member, roll, mat):
     def on_fillet(rho):  # radial line at the form circle's half-angle
         return energy(rho * math.sin(psi_f), rho * math.cos(psi_f), math.cos(psi_f))
 
-    return (quad(on_fillet, rf, r_form, epsabs=0, epsrel=1e-11)[0]
-            + quad(on_involute, t_form, t_c, epsabs=0, epsrel=1e-11)[0])  # fmt: skip
+    return (
+        quad(on_fillet, rf, r_form, epsabs=0, epsrel=1e-11)[0]
+        + quad(on_involute, t_form, t_c, epsabs=0, epsrel=1e-11)[0]
+    )
 
 
 @pytest.mark.parametrize("member", [0, 1])
@@ -96,8 +98,7 @@ def test_foundation_sensitivity_to_the_body():
     s = np.array([0.01])
     with pytest.raises(GearpipeError, match=r"^pinion_bore_radius: "):
         tooth_compliance(SPUR, 0, s, ComplianceOptions(pinion_bore_radius=0.03))
-    assert (tooth_compliance(SPUR, 0, s, ComplianceOptions(pinion_bore_radius=0.02))
-            != tooth_compliance(SPUR, 0, s))  # fmt: skip
+    assert tooth_compliance(SPUR, 0, s, ComplianceOptions(pinion_bore_radius=0.02)) != tooth_compliance(SPUR, 0, s)
 
 
 def _flattening_by_flamant(q, a, depth, mat):
@@ -153,7 +154,9 @@ def test_hertz_compliance_is_positive_and_stiffening_at_every_load():
     # b_H from Johnson's closed form for two cylinders of radii ρ1, ρ2 (normal section).
     rho1, rho2 = 0.01, SPUR.line_of_action_length - 0.01
     e_star = 206e9 / (2 * (1 - 0.3**2))
-    assert hertz_half_width(SPUR, 0.01, 2e5) == pytest.approx(math.sqrt(4 * 2e5 * rho1 * rho2 / (rho1 + rho2) / (math.pi * e_star)), rel=1e-12)
+    assert hertz_half_width(SPUR, 0.01, 2e5) == pytest.approx(
+        math.sqrt(4 * 2e5 * rho1 * rho2 / (rho1 + rho2) / (math.pi * e_star)), rel=1e-12
+    )
 
 
 def test_face_coupling_is_the_neumann_green_function():

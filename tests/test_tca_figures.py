@@ -30,7 +30,9 @@ def test_crowned_pattern_is_centred_and_spreads_with_load(tmp_path):
     # Reference: symmetric lead crowning puts the largest line load at mid-face, and more load
     # loads more of the face (the contact ellipse grows).
     mods = FlankModifications(lead_crowning=20e-6)
-    results = {f"{t:g} N m": loaded_contact(SPUR, LoadCase(t, modifications=mods), solver=SOLVER) for t in (50.0, 400.0)}
+    results = {
+        f"{t:g} N m": loaded_contact(SPUR, LoadCase(t, modifications=mods), solver=SOLVER) for t in (50.0, 400.0)
+    }
     light, heavy = (contact_pattern(r) for r in results.values())
     b = SPUR.face_width
     assert abs(light.loc[light["line_load"].idxmax(), "y"] - b / 2) <= b / 8

@@ -12,7 +12,7 @@ from gearpipe.tca.geometry import (
     Misalignment,
     contact_grid,
     involute,
-    separation,  # fmt: skip
+    separation,
 )
 
 SPUR = GearPairGeometry(20, 40, 3e-3)
@@ -73,13 +73,16 @@ def test_pointed_tip_limit():
         GearPairGeometry(z, 60, m, pinion_shift=lo + 0.02, gear_shift=-0.3)
 
 
-@pytest.mark.parametrize("changes, parameter", [
-    (dict(face_width=0.0), "face_width"),
-    (dict(face_width=-1e-3), "face_width"),
-    (dict(pinion_tip_radius=0.030 + 0.2e-3, gear_tip_radius=0.060 + 0.2e-3), "pinion_tip_radius"),  # εα < 1
-    (dict(gear_tip_radius=0.060 + 5.0e-3), "centre_distance"),  # the tip reaches the mating root
-    (dict(pinion_teeth=4), "pinion_teeth"),
-])
+@pytest.mark.parametrize(
+    "changes, parameter",
+    [
+        (dict(face_width=0.0), "face_width"),
+        (dict(face_width=-1e-3), "face_width"),
+        (dict(pinion_tip_radius=0.030 + 0.2e-3, gear_tip_radius=0.060 + 0.2e-3), "pinion_tip_radius"),  # εα < 1
+        (dict(gear_tip_radius=0.060 + 5.0e-3), "centre_distance"),  # the tip reaches the mating root
+        (dict(pinion_teeth=4), "pinion_teeth"),
+    ],
+)
 def test_impossible_geometry_names_the_parameter(changes, parameter):
     data = dict(pinion_teeth=20, gear_teeth=40, normal_module=3e-3)
     with pytest.raises(GearpipeError, match=rf"^{parameter}: ") as err:
@@ -101,7 +104,9 @@ def test_relief_longer_than_the_active_profile():
     s_a, s_e = SPUR.path_of_contact
     SPUR.check_modifications(FlankModifications(pinion_tip_relief=10e-6, pinion_tip_relief_length=s_e - s_a))
     with pytest.raises(GearpipeError, match=r"^pinion_tip_relief_length: .* longer than the active profile"):
-        SPUR.check_modifications(FlankModifications(pinion_tip_relief=10e-6, pinion_tip_relief_length=1.01 * (s_e - s_a)))
+        SPUR.check_modifications(
+            FlankModifications(pinion_tip_relief=10e-6, pinion_tip_relief_length=1.01 * (s_e - s_a))
+        )
     with pytest.raises(GearpipeError, match=r"^relief_shape: "):
         FlankModifications(relief_shape="cubic")
 

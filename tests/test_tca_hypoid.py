@@ -27,8 +27,17 @@ def spiral_bevel(z1=15, z2=45, r_m1=0.03, spiral=35.0):
     pitch line where both pitch cones touch (in the plane of the axes, r_m2 / r_m1 = z2 / z1)."""
     r_m2 = r_m1 * z2 / z1
     point = (0.0, -r_m1, r_m2)
-    return HypoidGeometry(z1, z2, Axis((0.0, 0.0, 0.0), (0.0, 0.0, 1.0)), Axis((0.0, 0.0, 0.0), (0.0, -1.0, 0.0)),
-                          point, pinion_spiral_angle=spiral, face_width=0.015, pinion_shift=0.0, gear_shift=0.0)  # fmt: skip
+    return HypoidGeometry(
+        z1,
+        z2,
+        Axis((0.0, 0.0, 0.0), (0.0, 0.0, 1.0)),
+        Axis((0.0, 0.0, 0.0), (0.0, -1.0, 0.0)),
+        point,
+        pinion_spiral_angle=spiral,
+        face_width=0.015,
+        pinion_shift=0.0,
+        gear_shift=0.0,
+    )
 
 
 def test_spiral_bevel_reduces_to_the_iso_10300_virtual_gears():
@@ -84,7 +93,7 @@ def loads(tmp_path_factory):
 def test_cells_are_conjugate_and_balance_the_torque_about_the_crossed_axes(loads):
     # Reference: conjugate action, n · (v_p − v_g) = 0, gives λg/λp = N_g/N_p at every cell
     # (Eq. 4), so λgm/λpm = 4.3 (Wang, Lim & Li 2007, §4); the torque balance is about the real pinion axis.
-    for torque, (result, cells, c, groups) in loads.items():
+    for torque, (_result, cells, c, _groups) in loads.items():
         n = cells[["nx", "ny", "nz"]].to_numpy()
         r = cells[["rx", "ry", "rz"]].to_numpy()
         jp, jg = np.array([0.0, 0.0, 1.0]), np.array(HYPOID_PAIR.gear_axis.direction)
@@ -125,8 +134,9 @@ def test_coast_flank_of_the_baseline_hypoid_solves_at_every_load():
     # the moments about the real pinion axis equal to the torque (Eq. 4), and stiffens with load.
     k_mm = []
     for torque in (125.0, 200.0, 500.0, 1000.0):
-        result = hypoid_contact(HYPOID, LoadCase(torque, "coast", BASELINE_EASE_OFF),
-                                solver=SolverOptions(roll_angles=64, face_cells=24))  # fmt: skip
+        result = hypoid_contact(
+            HYPOID, LoadCase(torque, "coast", BASELINE_EASE_OFF), solver=SolverOptions(roll_angles=64, face_cells=24)
+        )
         cells = result.cells
         assert (cells["f"] >= 0).all()
         n, r = cells[["nx", "ny", "nz"]].to_numpy(), cells[["rx", "ry", "rz"]].to_numpy()
@@ -149,7 +159,11 @@ def test_spiral_bevel_rotation_radius_at_the_mean_point():
     result = hypoid_contact(b, LoadCase(100.0, modifications=BASELINE_EASE_OFF), solver=SOLVER)
     pair = b.gear_pair(1e-3, 1e-2, 20e-6, 0.03)
     cells = result.to_pandas()
-    lp = np.einsum("ij,ij->i", cells[["nx", "ny", "nz"]].to_numpy(), np.cross([0.0, 0.0, 1.0], cells[["rx", "ry", "rz"]].to_numpy()))
+    lp = np.einsum(
+        "ij,ij->i",
+        cells[["nx", "ny", "nz"]].to_numpy(),
+        np.cross([0.0, 0.0, 1.0], cells[["rx", "ry", "rz"]].to_numpy()),
+    )
     mean_arm = (cells["f"] * lp).sum() / cells["f"].sum()
     assert mean_arm == pytest.approx(expected, rel=0.05)
     assert pair.gear_teeth / pair.pinion_teeth == 3

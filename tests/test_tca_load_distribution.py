@@ -92,16 +92,32 @@ def iso_stiffness(g):
     zn1, zn2 = (z / math.cos(g.beta) ** 3 for z in g.teeth)
     x1, x2 = g.shifts
     c = ISO_C
-    q = c[0] + c[1] / zn1 + c[2] / zn2 + c[3] * x1 + c[4] * x1 / zn1 + c[5] * x2 + c[6] * x2 / zn2 + c[7] * x1**2 + c[8] * x2**2
+    q = (
+        c[0]
+        + c[1] / zn1
+        + c[2] / zn2
+        + c[3] * x1
+        + c[4] * x1 / zn1
+        + c[5] * x2
+        + c[6] * x2 / zn2
+        + c[7] * x1**2
+        + c[8] * x2**2
+    )
     c_b = (1 + 0.5 * (1.2 - g.dedendum_factor)) * (1 - 0.02 * (20 - g.normal_pressure_angle))
     c_single = 0.8 * c_b * math.cos(g.beta) / q  # C_M = 0.8, C_R = 1
     return c_single, c_single * (0.75 * g.transverse_contact_ratio + 0.25)
 
 
-@pytest.mark.parametrize("z1, z2, x1, x2, module", [
-    (20, 40, 0.0, 0.0, 3e-3), (18, 72, 0.0, 0.0, 4e-3), (30, 30, 0.0, 0.0, 3e-3), (25, 50, 0.3, 0.1, 2e-3),
-    (40, 80, 0.0, 0.0, 2e-3),
-])  # fmt: skip
+@pytest.mark.parametrize(
+    "z1, z2, x1, x2, module",
+    [
+        (20, 40, 0.0, 0.0, 3e-3),
+        (18, 72, 0.0, 0.0, 4e-3),
+        (30, 30, 0.0, 0.0, 3e-3),
+        (25, 50, 0.3, 0.1, 2e-3),
+        (40, 80, 0.0, 0.0, 2e-3),
+    ],
+)
 def test_single_and_mean_mesh_stiffness_against_iso_6336(z1, z2, x1, x2, module):
     # Reference: ISO 6336-1 method B, c' (single pair) and cγα = c'(0.75 εα + 0.25) per unit
     # face width, above 100 N/mm (here 300 N/mm). Measured: model/ISO = 0.75–0.80 for c' and
@@ -124,8 +140,11 @@ def test_refining_cells_and_roll_angles_changes_stiffness_and_te_below_one_perce
     # Reference: convergence of the discretisation: a crowned, misaligned helical pair on 32
     # roll angles × 16 slices against 64 × 32 (the coarse roll angles are every other fine one).
     g = GearPairGeometry(20, 40, 3e-3, helix_angle=15.0, face_width=25e-3)
-    case = LoadCase(torque_for(g, 300e3), modifications=FlankModifications(lead_crowning=8e-6, pinion_tip_relief=10e-6,
-                    pinion_tip_relief_length=2e-3), misalignment=Misalignment(in_plane=1e-4))  # fmt: skip
+    case = LoadCase(
+        torque_for(g, 300e3),
+        modifications=FlankModifications(lead_crowning=8e-6, pinion_tip_relief=10e-6, pinion_tip_relief_length=2e-3),
+        misalignment=Misalignment(in_plane=1e-4),
+    )
     coarse = loaded_contact(g, case, solver=SolverOptions(32, 16)).per_roll_angle
     fine = loaded_contact(g, case, solver=SolverOptions(64, 32)).per_roll_angle.iloc[::2].reset_index(drop=True)
     assert coarse["k_m"].mean() == pytest.approx(fine["k_m"].mean(), rel=0.01)
@@ -139,10 +158,18 @@ def test_tip_relief_te_is_not_monotonic_in_load_and_stiffness_grows():
     # stiffness grows with load as the relieved flanks come into contact and Hertz stiffens.
     # The unloaded TE does not depend on load.
     pb, eps = SPUR.base_pitch, SPUR.transverse_contact_ratio
-    mods = FlankModifications(pinion_tip_relief=15e-6, pinion_tip_relief_length=(eps - 1) * pb,
-                              gear_tip_relief=15e-6, gear_tip_relief_length=(eps - 1) * pb)  # fmt: skip
-    runs = [loaded_contact(SPUR, LoadCase(torque_for(SPUR, w), modifications=mods), solver=SolverOptions(32, 1)).per_roll_angle
-            for w in (50e3, 200e3, 800e3)]  # fmt: skip
+    mods = FlankModifications(
+        pinion_tip_relief=15e-6,
+        pinion_tip_relief_length=(eps - 1) * pb,
+        gear_tip_relief=15e-6,
+        gear_tip_relief_length=(eps - 1) * pb,
+    )
+    runs = [
+        loaded_contact(
+            SPUR, LoadCase(torque_for(SPUR, w), modifications=mods), solver=SolverOptions(32, 1)
+        ).per_roll_angle
+        for w in (50e3, 200e3, 800e3)
+    ]
     te = [pp(r["e_loaded"]) for r in runs]
     assert te[1] < 0.5 * te[0] and te[1] < 0.5 * te[2]
     k = [r["k_m"].mean() for r in runs]
@@ -159,7 +186,13 @@ def test_helical_te_falls_as_the_overlap_ratio_approaches_an_integer():
     te = []
     for overlap in (0.5, 0.8, 1.0):
         g = GearPairGeometry(20, 40, m, helix_angle=math.degrees(math.asin(overlap * math.pi * m / b)), face_width=b)
-        te.append(pp(loaded_contact(g, LoadCase(torque_for(g, 300e3)), solver=SolverOptions(32, 24)).per_roll_angle["e_loaded"]))
+        te.append(
+            pp(
+                loaded_contact(g, LoadCase(torque_for(g, 300e3)), solver=SolverOptions(32, 24)).per_roll_angle[
+                    "e_loaded"
+                ]
+            )
+        )
     assert te[0] > te[1] > te[2]
     assert te[2] < 0.2 * te[0]
 

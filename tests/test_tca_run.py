@@ -17,8 +17,15 @@ SOLVER = {"roll_angles": 16, "face_cells": 8}
 def test_tca_writes_a_table_condense_reads(tmp_path, suffix):
     # Reference: the format check of read_contact_table and involute kinematics (λp = r_b1 cos β_b).
     path = tmp_path / f"coast{suffix}"
-    tca(GEOMETRY, 150.0, "coast", modifications={"lead_crowning": 5e-6}, compliance={"material": {"youngs_modulus": 2.1e11}},
-        solver=SOLVER, out=path)
+    tca(
+        GEOMETRY,
+        150.0,
+        "coast",
+        modifications={"lead_crowning": 5e-6},
+        compliance={"material": {"youngs_modulus": 2.1e11}},
+        solver=SOLVER,
+        out=path,
+    )
     geom = GearPairGeometry(**GEOMETRY)
     pair = contact_pair(geom, 2e-3, 1.6e-2, 20e-6, 0.03)
     cells = read_contact_table(path, pair)
@@ -37,13 +44,16 @@ def test_material_scales_the_compliance():
     assert ratio.between(1.9, 2.1).all()
 
 
-@pytest.mark.parametrize("kwargs, message", [
-    (dict(geometry={**GEOMETRY, "teeth": 3}), r"^geometry\.teeth: unknown parameter"),
-    (dict(modifications={"tip_relief": 1e-6}), r"^modifications\.tip_relief: unknown parameter"),
-    (dict(compliance={"material": {"E": 1.0}}), r"^compliance\.pinion_material\.E: unknown parameter"),
-    (dict(flank="back"), r"^flank: "),
-    (dict(pinion_torque=-1.0), r"^pinion_torque: "),
-])  # fmt: skip
+@pytest.mark.parametrize(
+    "kwargs, message",
+    [
+        (dict(geometry={**GEOMETRY, "teeth": 3}), r"^geometry\.teeth: unknown parameter"),
+        (dict(modifications={"tip_relief": 1e-6}), r"^modifications\.tip_relief: unknown parameter"),
+        (dict(compliance={"material": {"E": 1.0}}), r"^compliance\.pinion_material\.E: unknown parameter"),
+        (dict(flank="back"), r"^flank: "),
+        (dict(pinion_torque=-1.0), r"^pinion_torque: "),
+    ],
+)
 def test_bad_input_is_one_line_naming_the_parameter(kwargs, message):
     args = {**dict(geometry=GEOMETRY, pinion_torque=150.0, solver=SOLVER), **kwargs}
     with pytest.raises(GearpipeError, match=message):
@@ -59,8 +69,10 @@ def test_tca_of_the_baseline_hypoid_from_the_config(tmp_path):
     from gearpipe.tca.sample_data import HYPOID_MEAN_POINT, HYPOID_PAIR
 
     pair = load_config(Path(__file__).resolve().parents[1] / "config" / "config.yaml").gear_pair
-    axes = {name: {"point": list(getattr(pair, name).point), "direction": list(getattr(pair, name).direction)}
-            for name in ("pinion_axis", "gear_axis")}  # fmt: skip
+    axes = {
+        name: {"point": list(getattr(pair, name).point), "direction": list(getattr(pair, name).direction)}
+        for name in ("pinion_axis", "gear_axis")
+    }
     geometry = {"pinion_teeth": 10, "gear_teeth": 43, **axes, "mean_point": list(HYPOID_MEAN_POINT)}
     path = tmp_path / "T125.csv"
     tca(geometry, 125.0, modifications={"lead_crowning": 40e-6, "profile_crowning": 15e-6}, solver=SOLVER, out=path)

@@ -58,26 +58,55 @@ def test_tables_of_every_stage(workflow_run):
     assert len(time) == 2 * 16 * 64
     figures = sorted(p.relative_to(results).as_posix() for p in results.rglob("*.png"))
     assert figures == [
-        "details/light/steady_state_omega-0.95.png", "details/light/steady_state_omega-1.png",
-        "details/light/time_histories.png", "figures/dead_zone.png",
-        "mean_load/dynamic_factor.png", "mean_load/frequency_response.png", "mean_load/impact_map.png",
-        "mean_load/order_map.png", "mean_load/order_tracking.png", "mean_load/stability/Tp-0.2.png",
-        "mean_load/stability/Tp-2.png", "mean_load/steady_state_map.png",
-        "mesh_damping/dynamic_factor.png", "mesh_damping/frequency_response.png", "mesh_damping/impact_map.png",
-        "mesh_damping/order_map.png", "mesh_damping/order_tracking.png", "mesh_damping/steady_state_map.png",
-    ]  # fmt: skip
+        "details/light/steady_state_omega-0.95.png",
+        "details/light/steady_state_omega-1.png",
+        "details/light/time_histories.png",
+        "figures/dead_zone.png",
+        "mean_load/dynamic_factor.png",
+        "mean_load/frequency_response.png",
+        "mean_load/impact_map.png",
+        "mean_load/order_map.png",
+        "mean_load/order_tracking.png",
+        "mean_load/stability/Tp-0.2.png",
+        "mean_load/stability/Tp-2.png",
+        "mean_load/steady_state_map.png",
+        "mesh_damping/dynamic_factor.png",
+        "mesh_damping/frequency_response.png",
+        "mesh_damping/impact_map.png",
+        "mesh_damping/order_map.png",
+        "mesh_damping/order_tracking.png",
+        "mesh_damping/steady_state_map.png",
+    ]
     # One log per job, in a folder per rule, named by the wildcards; the sweep jobs log their
     # progress there, and every job its timing (what benchmarks/bench_workflow.py sums).
     logs = sorted(p.relative_to(results / "logs").as_posix() for p in (results / "logs").rglob("*.log"))
     assert logs == sorted(
-        [f"sweep/{s}/{c}.log" for s, c in (("mean_load", "Tp-0.2"), ("mean_load", "Tp-2"),
-                                           ("mesh_damping", "Tp-0.2_xi-0.03"), ("mesh_damping", "Tp-0.2_xi-0.12"))]
-        + ["study_map/mean_load.log", "study_map/mesh_damping.log", "detail/light.log",
-           "continuation/mean_load/Tp-0.2.log", "continuation/mean_load/Tp-2.log", "dead_zone_figure/dead_zone.log",
-           "detail_figure/light_omega-0.95.log", "detail_figure/light_omega-1.log", "time_histories_figure/light.log",
-           "stability_figure/mean_load/Tp-0.2.log", "stability_figure/mean_load/Tp-2.log",
-           "study_figures/mean_load.log", "study_figures/mesh_damping.log", "compile_kernels/compile_kernels.log"]
-    )  # fmt: skip
+        [
+            f"sweep/{s}/{c}.log"
+            for s, c in (
+                ("mean_load", "Tp-0.2"),
+                ("mean_load", "Tp-2"),
+                ("mesh_damping", "Tp-0.2_xi-0.03"),
+                ("mesh_damping", "Tp-0.2_xi-0.12"),
+            )
+        ]
+        + [
+            "study_map/mean_load.log",
+            "study_map/mesh_damping.log",
+            "detail/light.log",
+            "continuation/mean_load/Tp-0.2.log",
+            "continuation/mean_load/Tp-2.log",
+            "dead_zone_figure/dead_zone.log",
+            "detail_figure/light_omega-0.95.log",
+            "detail_figure/light_omega-1.log",
+            "time_histories_figure/light.log",
+            "stability_figure/mean_load/Tp-0.2.log",
+            "stability_figure/mean_load/Tp-2.log",
+            "study_figures/mean_load.log",
+            "study_figures/mesh_damping.log",
+            "compile_kernels/compile_kernels.log",
+        ]
+    )
     for log in (results / "logs").rglob("*.log"):
         assert re.search(r"\[gearpipe\] timing: \S+ wall [0-9.]+ s, cpu [0-9.]+ s", log.read_text()), log
     assert "done in" in (results / "logs" / "sweep" / "mean_load" / "Tp-2.log").read_text()
@@ -93,14 +122,30 @@ def test_rerun_has_nothing_to_do_and_report_has_every_figure(workflow_run):
     r = snakemake(workflow_run, "--report", "report.html")
     assert r.returncode == 0, r.stderr
     html = (workflow_run / "report.html").read_text(errors="replace")
-    for name in ("frequency_response.png", "steady_state_map.png", "impact_map.png", "time_histories.png",
-                 "dead_zone.png", "steady_state_omega-0.95.png", "order_tracking.png", "order_map.png",
-                 "dynamic_factor.png"):  # fmt: skip
+    for name in (
+        "frequency_response.png",
+        "steady_state_map.png",
+        "impact_map.png",
+        "time_histories.png",
+        "dead_zone.png",
+        "steady_state_omega-0.95.png",
+        "order_tracking.png",
+        "order_map.png",
+        "dynamic_factor.png",
+    ):
         assert name in html
-    for caption in ("Frequency response of study", "Steady-state map of study", "Impact map of study",
-                    "Dead-zone restoring function", "Steady state of detail", "frequency response of the case",
-                    "Order tracking of study", "Order colour map", "Dynamic factor of study"):
-        assert caption in html, caption  # fmt: skip
+    for caption in (
+        "Frequency response of study",
+        "Steady-state map of study",
+        "Impact map of study",
+        "Dead-zone restoring function",
+        "Steady state of detail",
+        "frequency response of the case",
+        "Order tracking of study",
+        "Order colour map",
+        "Dynamic factor of study",
+    ):
+        assert caption in html, caption
 
 
 @pytest.mark.slow
@@ -111,10 +156,13 @@ def test_detail_frequency_needing_seven_digits_reaches_the_cli_intact(tmp_path):
     shutil.copy(ROOT / "Snakefile", work)
     shutil.copytree(ROOT / "workflow", work / "workflow")
     (work / "config").mkdir()
-    config = {**CONFIG, "grid": {"start": 1.0, "stop": 1.000025, "step": 0.0000125},
-              "solver": {"steps_per_period": 32, "transient_periods": 10, "record_periods": 8, "max_period": 4},
-              "studies": {"mean_load": {"vary": {"Tp": [2.0]}}},
-              "details": {"d": {"study": "mean_load", "case": {"Tp": 2.0}, "omega": [1.0000125]}}}  # fmt: skip
+    config = {
+        **CONFIG,
+        "grid": {"start": 1.0, "stop": 1.000025, "step": 0.0000125},
+        "solver": {"steps_per_period": 32, "transient_periods": 10, "record_periods": 8, "max_period": 4},
+        "studies": {"mean_load": {"vary": {"Tp": [2.0]}}},
+        "details": {"d": {"study": "mean_load", "case": {"Tp": 2.0}, "omega": [1.0000125]}},
+    }
     (work / "config" / "config.yaml").write_text(yaml.safe_dump(config))
     figure = "results/details/d/steady_state_omega-1.0000125.png"
     r = snakemake(work, "-n")
@@ -127,7 +175,7 @@ def test_detail_frequency_needing_seven_digits_reaches_the_cli_intact(tmp_path):
 
 def planned_jobs(output: str) -> dict[str, int]:
     """Job counts per rule from the 'Job stats' table of a dry run."""
-    stats = output[output.index("Job stats:"):].splitlines()
+    stats = output[output.index("Job stats:") :].splitlines()
     return {m.group(1): int(m.group(2)) for m in map(re.compile(r"^(\w+)\s+(\d+)$").match, stats[1:]) if m}
 
 
@@ -142,20 +190,32 @@ def test_configfile_merges_into_the_default_and_run_studies_keeps_only_ones_own(
     shutil.copytree(ROOT / "workflow", work / "workflow")
     shutil.copytree(ROOT / "config", work / "config")
     (work / "data").symlink_to(ROOT / "data")
-    mine = {"studies": {"second_harmonic_te": {"vary": {"ea_2": [0.0, 0.1, 0.2]}}},
-            "details": {"mine": {"study": "second_harmonic_te", "case": {"ea_2": 0.1}, "omega": [1.0]}}}  # fmt: skip
+    mine = {
+        "studies": {"second_harmonic_te": {"vary": {"ea_2": [0.0, 0.1, 0.2]}}},
+        "details": {"mine": {"study": "second_harmonic_te", "case": {"ea_2": 0.1}, "omega": [1.0]}},
+    }
     (work / "mine.yaml").write_text(yaml.safe_dump(mine))
     merged = planned_jobs(snakemake(work, "-n", "--configfile", "mine.yaml").stdout)
     assert merged["sweep"] == 70 + 3 and merged["condense"] == 5 and merged["detail"] == 9 + 1
-    assert merged["tca"] == 4 * 2 and merged["contact_pattern_figure"] == 1 and merged["tca_mesh_parameters_figure"] == 1
+    assert (
+        merged["tca"] == 4 * 2 and merged["contact_pattern_figure"] == 1 and merged["tca_mesh_parameters_figure"] == 1
+    )
     (work / "mine.yaml").write_text(yaml.safe_dump({**mine, "run_studies": ["second_harmonic_te"]}))
     r = snakemake(work, "-n", "--configfile", "mine.yaml")
     assert r.returncode == 0, r.stderr
     # the study's map and NVH figures are one job; one job compiles the kernels for the sweeps
     assert planned_jobs(r.stdout) == {
-        "compile_kernels": 1, "sweep": 3, "study_map": 1, "detail": 1, "study_figures": 1, "detail_figure": 1,
-        "time_histories_figure": 1, "dead_zone_figure": 1, "all": 1, "total": 11,
-    }  # fmt: skip
+        "compile_kernels": 1,
+        "sweep": 3,
+        "study_map": 1,
+        "detail": 1,
+        "study_figures": 1,
+        "detail_figure": 1,
+        "time_histories_figure": 1,
+        "dead_zone_figure": 1,
+        "all": 1,
+        "total": 11,
+    }
 
 
 #: The one lint the workflow keeps, by design: its jobs run the interpreter that runs Snakemake

@@ -16,12 +16,18 @@ contact solver.
 from importlib import import_module
 
 _NAMES = {
-    "ComplianceOptions": "compliance", "Material": "compliance",
-    "FlankModifications": "geometry", "GearPairGeometry": "geometry", "Misalignment": "geometry",
-    "LoadCase": "load_distribution", "LoadedContact": "load_distribution", "SolverOptions": "load_distribution",
-    "contact_pair": "load_distribution", "loaded_contact": "load_distribution",
+    "ComplianceOptions": "compliance",
+    "Material": "compliance",
+    "FlankModifications": "geometry",
+    "GearPairGeometry": "geometry",
+    "Misalignment": "geometry",
+    "LoadCase": "load_distribution",
+    "LoadedContact": "load_distribution",
+    "SolverOptions": "load_distribution",
+    "contact_pair": "load_distribution",
+    "loaded_contact": "load_distribution",
     "tca": "run",
-}  # fmt: skip
+}
 
 __all__ = sorted(_NAMES)
 

@@ -81,7 +81,9 @@ class ComplianceOptions:
         rf = geom.root_radii[member]
         r_int = given if given is not None else 0.4 * geom.reference_radii[member]
         if not 0 < r_int < rf:
-            raise GearpipeError(f"{('pinion', 'gear')[member]}_bore_radius: {r_int:g} m is not between 0 and the root radius {rf:g} m")
+            raise GearpipeError(
+                f"{('pinion', 'gear')[member]}_bore_radius: {r_int:g} m is not between 0 and the root radius {rf:g} m"
+            )
         return r_int
 
 
@@ -109,7 +111,7 @@ def _profile(geom: GearPairGeometry, member: int, rho):
     rr = np.where(on_involute, rho, r_start)
     psi = geom.half_thickness_angle(rr, member)
     alpha = np.arccos(rb / rr)
-    dpsi = np.where(on_involute, -np.tan(alpha) ** 2 * rb / (rr**2 * np.sin(np.maximum(alpha, 1e-300))), 0.0)
+    dpsi = np.where(on_involute, -(np.tan(alpha) ** 2) * rb / (rr**2 * np.sin(np.maximum(alpha, 1e-300))), 0.0)
     return psi, dpsi, r_start
 
 
@@ -144,8 +146,10 @@ def tooth_compliance(geom: GearPairGeometry, member: int, roll, options: Complia
     r_start = _profile(geom, member, rf)[2]
     total = np.zeros_like(load.radius)
     # Integrate over the section radius in two smooth pieces: fillet line, then involute.
-    for lo, hi in ((np.full_like(load.radius, rf), np.minimum(load.radius, r_start)),
-                   (np.minimum(load.radius, r_start), load.radius)):  # fmt: skip
+    for lo, hi in (
+        (np.full_like(load.radius, rf), np.minimum(load.radius, r_start)),
+        (np.minimum(load.radius, r_start), load.radius),
+    ):
         half = (hi - lo) / 2
         rho = (lo + hi)[:, None] / 2 + half[:, None] * _GAUSS_X[None, :]
         psi, dpsi, _ = _profile(geom, member, rho)
@@ -154,9 +158,11 @@ def tooth_compliance(geom: GearPairGeometry, member: int, roll, options: Complia
         dy = np.cos(psi) - rho * np.sin(psi) * dpsi  # dy/dρ along the centreline
         moment = (load.height[:, None] - y) * cos_a[:, None] - load.half_thickness[:, None] * sin_a[:, None]
         area, inertia = 2 * h, (2 * h) ** 3 / 12
-        integrand = (moment**2 / (e_beam * inertia)
-                     + SHEAR_FACTOR * cos_a[:, None] ** 2 / (mat.shear_modulus * area)
-                     + sin_a[:, None] ** 2 / (e_beam * area)) * dy  # fmt: skip
+        integrand = (
+            moment**2 / (e_beam * inertia)
+            + SHEAR_FACTOR * cos_a[:, None] ** 2 / (mat.shear_modulus * area)
+            + sin_a[:, None] ** 2 / (e_beam * area)
+        ) * dy
         total += half * (integrand @ _GAUSS_W)
     total += foundation_compliance(geom, member, load, options)
     return total.reshape(roll.shape)
@@ -175,13 +181,18 @@ def foundation_compliance(geom: GearPairGeometry, member: int, load: ToothSectio
     theta_f = float(psi_f)
     s_f = 2 * rf * theta_f
     h_f = rf / options.bore_radius(geom, member)
-    coeff = {k: a / theta_f**2 + b * h_f**2 + c * h_f / theta_f + d / theta_f + e * h_f + f
-             for k, (a, b, c, d, e, f) in SAINSOT_COEFFICIENTS.items()}  # fmt: skip
+    coeff = {
+        k: a / theta_f**2 + b * h_f**2 + c * h_f / theta_f + d / theta_f + e * h_f + f
+        for k, (a, b, c, d, e, f) in SAINSOT_COEFFICIENTS.items()
+    }
     u_f = load.height - load.half_thickness * np.tan(load.load_angle) - rf
     ratio = u_f / s_f
     tan_a = np.tan(load.load_angle)
-    return np.cos(load.load_angle) ** 2 / options.material(member).youngs_modulus * (
-        coeff["L"] * ratio**2 + coeff["M"] * ratio + coeff["P"] * (1 + coeff["Q"] * tan_a**2))
+    return (
+        np.cos(load.load_angle) ** 2
+        / options.material(member).youngs_modulus
+        * (coeff["L"] * ratio**2 + coeff["M"] * ratio + coeff["P"] * (1 + coeff["Q"] * tan_a**2))
+    )
 
 
 def flattening(line_load, half_width, depth, material: Material):

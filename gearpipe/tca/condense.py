@@ -46,7 +46,8 @@ def condense(cells: pd.DataFrame, pair: GearPair, source: str = "contact table")
     Returns one row per roll angle with ``roll_angle``, ``theta`` (mesh phase N_p × roll angle:
     phase 0 at roll angle 0, wherever the table starts), ``total_force``, the LOA ``loa_x..z``,
     ``lambda_p``, ``lambda_g``, ``k_m``, ``e`` and ``e_loaded`` (physical), the dimensionless
-    ``lambda_p_t``, ``lambda_g_t``, ``k_t``, ``e_t`` (Eqs. 25–28), and the audit columns ``n_loaded``, ``mesh_x..z`` (Eq. 23 in the table's frame;
+    ``lambda_p_t``, ``lambda_g_t``, ``k_t``, ``e_t`` (Eqs. 25–28), and the audit columns
+    ``n_loaded``, ``mesh_x..z`` (Eq. 23 in the table's frame;
     NaN where F_x or F_y is below ``MIN_FORCE_FRACTION`` of F_total), ``fx_fraction``,
     ``fy_fraction`` (|F_x|/F_total and |F_y|/F_total, the divisors of Eq. 23) and
     ``wrench_pitch`` (F·M/F_total², the couple of the cell forces along the LOA per unit force).
@@ -73,8 +74,10 @@ def condense(cells: pd.DataFrame, pair: GearPair, source: str = "contact table")
     lg = per_angle(lambda_g(fn, r, pair)) / F_total
     if (lp <= 0).any() or (lg <= 0).any():
         i = int(np.argmin(np.minimum(lp, lg)))
-        raise GearpipeError(f"{source}: roll angle {angles[i]:.9g}: λp = {lp[i]:.4g} m, λg = {lg[i]:.4g} m: a rotation "
-                            "radius is not positive; check the axis directions and that normals point from pinion to gear")  # fmt: skip
+        raise GearpipeError(
+            f"{source}: roll angle {angles[i]:.9g}: λp = {lp[i]:.4g} m, λg = {lg[i]:.4g} m: a rotation "
+            "radius is not positive; check the axis directions and that normals point from pinion to gear"
+        )
     # Audit, Eq. (23): mesh point of the resultant in this frame, where its divisors allow.
     fx, fy = np.abs(F[:, 0]) / F_total, np.abs(F[:, 1]) / F_total
     usable = (fx >= MIN_FORCE_FRACTION) & (fy >= MIN_FORCE_FRACTION)
@@ -86,23 +89,42 @@ def condense(cells: pd.DataFrame, pair: GearPair, source: str = "contact table")
     e = first["e_unloaded"].to_numpy()
     e_loaded = first["e_loaded"].to_numpy()
     k_m = F_total / (e_loaded - e)  # Eq. (24)
-    out = pd.DataFrame({
-        "roll_angle": angles,
-        "theta": pair.pinion_teeth * angles,
-        "total_force": F_total,
-        "loa_x": loa[:, 0], "loa_y": loa[:, 1], "loa_z": loa[:, 2],
-        "lambda_p": lp, "lambda_g": lg, "k_m": k_m, "e": e, "e_loaded": e_loaded,
-        "lambda_p_t": lp / lp.mean(), "lambda_g_t": lg / lg.mean(), "k_t": k_m / k_m.mean(), "e_t": e / pair.b,
-        "n_loaded": per_angle((f > 0).astype(float)).astype(np.int64),
-        "mesh_x": x, "mesh_y": y, "mesh_z": z,
-        "fx_fraction": fx, "fy_fraction": fy,
-        "wrench_pitch": np.einsum("ij,ij->i", F, M) / F_total**2,
-    })  # fmt: skip
+    out = pd.DataFrame(
+        {
+            "roll_angle": angles,
+            "theta": pair.pinion_teeth * angles,
+            "total_force": F_total,
+            "loa_x": loa[:, 0],
+            "loa_y": loa[:, 1],
+            "loa_z": loa[:, 2],
+            "lambda_p": lp,
+            "lambda_g": lg,
+            "k_m": k_m,
+            "e": e,
+            "e_loaded": e_loaded,
+            "lambda_p_t": lp / lp.mean(),
+            "lambda_g_t": lg / lg.mean(),
+            "k_t": k_m / k_m.mean(),
+            "e_t": e / pair.b,
+            "n_loaded": per_angle((f > 0).astype(float)).astype(np.int64),
+            "mesh_x": x,
+            "mesh_y": y,
+            "mesh_z": z,
+            "fx_fraction": fx,
+            "fy_fraction": fy,
+            "wrench_pitch": np.einsum("ij,ij->i", F, M) / F_total**2,
+        }
+    )
     return out
 
 
 #: Columns of a condensed table that hold the coast flank (docs/model.md §4a).
-COAST_COLUMNS = {"lambda_p_t": "coast_lambda_p_t", "lambda_g_t": "coast_lambda_g_t", "k_t": "coast_k_t", "e_t": "coast_e_t"}
+COAST_COLUMNS = {
+    "lambda_p_t": "coast_lambda_p_t",
+    "lambda_g_t": "coast_lambda_g_t",
+    "k_t": "coast_k_t",
+    "e_t": "coast_e_t",
+}
 
 
 def with_coast(drive: pd.DataFrame, cells: pd.DataFrame, pair: GearPair, source: str = "coast table") -> pd.DataFrame:
@@ -123,8 +145,9 @@ def with_coast(drive: pd.DataFrame, cells: pd.DataFrame, pair: GearPair, source:
     c = cells.assign(nx=sense * cells["nx"], ny=sense * cells["ny"], nz=sense * cells["nz"])
     coast = condense(c, pair, source)
     if len(coast) != len(drive) or not np.allclose(coast["roll_angle"], drive["roll_angle"], rtol=0, atol=1e-12):
-        raise GearpipeError(f"{source}: the coast table must have the drive table's roll angles "
-                            f"({len(coast)} against {len(drive)})")  # fmt: skip
+        raise GearpipeError(
+            f"{source}: the coast table must have the drive table's roll angles ({len(coast)} against {len(drive)})"
+        )
     out = drive.copy()
     out["coast_lambda_p_t"] = coast["lambda_p"].to_numpy() / drive["lambda_p"].mean()
     out["coast_lambda_g_t"] = coast["lambda_g"].to_numpy() / drive["lambda_g"].mean()
@@ -184,10 +207,16 @@ def mesh_groups(condensed: pd.DataFrame, pair: GearPair, pinion_torque: float) -
     omega_n = math.sqrt(k_mm / m_em)
     c_m = 2 * pair.damping_ratio * math.sqrt(k_mm * m_em)
     return MeshGroups(
-        pinion_torque=float(pinion_torque), lambda_pm=lpm, lambda_gm=lgm, k_mm=k_mm, m_em=m_em, omega_n=omega_n,
-        damping_ratio=pair.damping_ratio, c_m=c_m,
+        pinion_torque=float(pinion_torque),
+        lambda_pm=lpm,
+        lambda_gm=lgm,
+        k_mm=k_mm,
+        m_em=m_em,
+        omega_n=omega_n,
+        damping_ratio=pair.damping_ratio,
+        c_m=c_m,
         xi=lpm**2 * c_m / (2 * pair.pinion_inertia * omega_n),
         eta=lgm**2 * pair.pinion_inertia / (lpm**2 * pair.gear_inertia),
         Tp=lpm * pinion_torque / (pair.b * omega_n**2 * pair.pinion_inertia),
         b=pair.b,
-    )  # fmt: skip
+    )

@@ -15,9 +15,9 @@ import csv
 import io
 import math
 import re
+from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Mapping
 
 import numpy as np
 import pandas as pd
@@ -90,20 +90,33 @@ class GearPair:
         return self.backlash / 2
 
     @classmethod
-    def from_config(cls, c: Mapping) -> "GearPair":
+    def from_config(cls, c: Mapping) -> GearPair:
         return cls(
-            int(c["pinion_teeth"]), int(c["gear_teeth"]), float(c["pinion_inertia"]), float(c["gear_inertia"]),
-            float(c["backlash"]), float(c["damping_ratio"]),
+            int(c["pinion_teeth"]),
+            int(c["gear_teeth"]),
+            float(c["pinion_inertia"]),
+            float(c["gear_inertia"]),
+            float(c["backlash"]),
+            float(c["damping_ratio"]),
             Axis(tuple(c["pinion_axis"]["point"]), tuple(c["pinion_axis"]["direction"])),
             Axis(tuple(c["gear_axis"]["point"]), tuple(c["gear_axis"]["direction"])),
-        )  # fmt: skip
+        )
 
 
 #: Magnitudes beyond any gear mesh, per column: |value| ≤ limit (f: 0 ≤ f ≤ limit). A cell
 #: beyond them is a unit or export error, reported as such before it can look like a geometry
 #: problem further on.
-PHYSICAL_LIMITS = {"roll_angle": 1e4, "rx": 100.0, "ry": 100.0, "rz": 100.0, "f": 1e9, "e_loaded": 0.01,
-                   "e_unloaded": 0.01, "pinion_torque": 1e9, "cell": 1e9}  # fmt: skip
+PHYSICAL_LIMITS = {
+    "roll_angle": 1e4,
+    "rx": 100.0,
+    "ry": 100.0,
+    "rz": 100.0,
+    "f": 1e9,
+    "e_loaded": 0.01,
+    "e_unloaded": 0.01,
+    "pinion_torque": 1e9,
+    "cell": 1e9,
+}
 #: Lines a merge leaves where it could not merge (git, diff3).
 CONFLICT_MARKERS = ("<<<<<<<", "=======", ">>>>>>>", "|||||||")
 
@@ -147,15 +160,19 @@ def _read_csv(path: Path) -> pd.DataFrame:
             line = f"line {reader.line_num}"
             first = fields[0]
             if first.startswith("#"):
-                raise GearpipeError(f"{path}: {line}: a comment line ({first[:30]!r}); the table has no comments, remove it")
+                raise GearpipeError(
+                    f"{path}: {line}: a comment line ({first[:30]!r}); the table has no comments, remove it"
+                )
             if first.startswith(CONFLICT_MARKERS):
                 raise GearpipeError(f"{path}: {line}: a merge conflict marker ({first[:30]!r}); resolve the merge")
             if header is None:
                 header = fields
                 if len(header) == 1 and any(sep in header[0] for sep in ";\t|"):
                     sep = next(sep for sep in ";\t|" if sep in header[0])
-                    raise GearpipeError(f"{path}: {line}: the separator looks like {sep!r}, not ','; export the table as "
-                                        "comma-separated values with decimal points")  # fmt: skip
+                    raise GearpipeError(
+                        f"{path}: {line}: the separator looks like {sep!r}, not ','; export the table as "
+                        "comma-separated values with decimal points"
+                    )
                 twice = sorted({h for h in header if header.count(h) > 1})
                 if twice:
                     raise GearpipeError(f"{path}: {line}: column {twice[0]} appears twice in the header")
@@ -163,8 +180,10 @@ def _read_csv(path: Path) -> pd.DataFrame:
             if fields == header:
                 raise GearpipeError(f"{path}: {line}: a second header row (two exports concatenated?); remove it")
             if len(fields) != len(header):
-                raise GearpipeError(f"{path}: {line}: {len(fields)} fields, the header has {len(header)} "
-                                    "(a decimal comma, or a comma inside a value?)")  # fmt: skip
+                raise GearpipeError(
+                    f"{path}: {line}: {len(fields)} fields, the header has {len(header)} "
+                    "(a decimal comma, or a comma inside a value?)"
+                )
             rows.append(fields)
             lines.append(line)
     except csv.Error as exc:
@@ -180,10 +199,18 @@ def _missing_columns(path: Path, columns) -> GearpipeError:
     missing = [c for c in CONTACT_COLUMNS if c not in columns]
     hints = []
     for c in missing:  # a unit in the header, or another case
-        close = [h for h in columns if isinstance(h, str) and h != c and
-                 (h.lower() == c or re.match(rf"{c}\s*[\[(/{{]|{c}\s+\w|{c}_(m|n|nm|rad|mm|um)$", h.lower()))]  # fmt: skip
+        close = [
+            h
+            for h in columns
+            if isinstance(h, str)
+            and h != c
+            and (h.lower() == c or re.match(rf"{c}\s*[\[(/{{]|{c}\s+\w|{c}_(m|n|nm|rad|mm|um)$", h.lower()))
+        ]
         if close:
-            hints.append(f"header {close[0]!r} should read {c}" + (f" (values in {CONTACT_COLUMNS[c]})" if CONTACT_COLUMNS[c] else ""))
+            hints.append(
+                f"header {close[0]!r} should read {c}"
+                + (f" (values in {CONTACT_COLUMNS[c]})" if CONTACT_COLUMNS[c] else "")
+            )
     return GearpipeError(f"{path}: missing column(s) {', '.join(missing)}" + (f": {'; '.join(hints)}" if hints else ""))
 
 
@@ -221,15 +248,19 @@ def _numeric(df: pd.DataFrame, path: Path) -> pd.DataFrame:
         bad = ~np.isfinite(values)
         if bad.any():
             i = int(np.argmax(bad))
-            raise GearpipeError(f"{path}: {_raw_where(df, i)}: column {c}: not a finite number ({_not_a_number(raw.iloc[i])})")
+            raise GearpipeError(
+                f"{path}: {_raw_where(df, i)}: column {c}: not a finite number ({_not_a_number(raw.iloc[i])})"
+            )
         limit = PHYSICAL_LIMITS.get(c)
         if limit is not None:
             out = np.abs(values) > limit
             if out.any():
                 i = int(np.argmax(out))
                 unit = f" {CONTACT_COLUMNS[c]}" if CONTACT_COLUMNS[c] not in ("", "-") else ""
-                raise GearpipeError(f"{path}: {_raw_where(df, i)}: column {c}: {values[i]:g}{unit} is out of any "
-                                    f"physical range (|{c}| ≤ {limit:g}{unit}); check the unit of the export")  # fmt: skip
+                raise GearpipeError(
+                    f"{path}: {_raw_where(df, i)}: column {c}: {values[i]:g}{unit} is out of any "
+                    f"physical range (|{c}| ≤ {limit:g}{unit}); check the unit of the export"
+                )
         if c == "cell" and (values != np.round(values)).any():
             i = int(np.argmax(values != np.round(values)))
             raise GearpipeError(f"{path}: {_raw_where(df, i)}: column cell: not a whole cell number ({values[i]:g})")
@@ -254,12 +285,16 @@ def _check_torque_balance(df: pd.DataFrame, pair: GearPair, path: Path, either_s
     if off.any():
         angle = off.index[off.to_numpy()][0]
         sign = " (or its negative: a coast table)" if either_sign else ""
-        raise GearpipeError(f"{path}: roll angle {angle:.9g}: column pinion_torque: the cell forces exert "
-                            f"{moment[angle]:.6g} N m about the pinion axis, the table says {torque:g} N m{sign}: check the "
-                            "units (m, N, N m) and signs of rx..rz, f and pinion_torque, and the pinion axis")  # fmt: skip
+        raise GearpipeError(
+            f"{path}: roll angle {angle:.9g}: column pinion_torque: the cell forces exert "
+            f"{moment[angle]:.6g} N m about the pinion axis, the table says {torque:g} N m{sign}: check the "
+            "units (m, N, N m) and signs of rx..rz, f and pinion_torque, and the pinion axis"
+        )
 
 
-def read_contact_table(path: str | Path, pair: GearPair, normal_tol: float = 1e-6, flank: str = "drive") -> pd.DataFrame:
+def read_contact_table(
+    path: str | Path, pair: GearPair, normal_tol: float = 1e-6, flank: str = "drive"
+) -> pd.DataFrame:
     """Read and check a contact-cell table; rows sorted by roll angle and cell. A ``flank="coast"``
     table may have its normals either way round (see :func:`gearpipe.tca.condense.with_coast`), so
     its cell forces may carry the pinion torque with either sign.
@@ -300,27 +335,35 @@ def read_contact_table(path: str | Path, pair: GearPair, normal_tol: float = 1e-
     off = (length - 1).abs() > normal_tol
     if off.any():
         i = int(np.argmax(off.to_numpy()))
-        raise GearpipeError(f"{_where(path, df.iloc[i], ['nx', 'ny', 'nz'])}: normal has length {length[i]:.9g}, "
-                            f"not 1 (tolerance {normal_tol:g})")  # fmt: skip
+        raise GearpipeError(
+            f"{_where(path, df.iloc[i], ['nx', 'ny', 'nz'])}: normal has length {length[i]:.9g}, "
+            f"not 1 (tolerance {normal_tol:g})"
+        )
     per_angle = df.groupby("roll_angle", sort=True)
     for c in PER_ROLL_ANGLE:
         varies = per_angle[c].nunique() > 1
         if varies.any():
             angle = varies.index[varies.to_numpy()][0]
-            raise GearpipeError(f"{path}: roll angle {angle:.9g}: column {c}: differs between the cells of one roll angle")
+            raise GearpipeError(
+                f"{path}: roll angle {angle:.9g}: column {c}: differs between the cells of one roll angle"
+            )
     if df["pinion_torque"].nunique() > 1:
         raise GearpipeError(f"{path}: column pinion_torque: differs between roll angles (one load case per file)")
     first = per_angle.first()
     bad = first["e_loaded"] <= first["e_unloaded"]
     if bad.any():
         angle = bad.index[bad.to_numpy()][0]
-        raise GearpipeError(f"{path}: roll angle {angle:.9g}: column e_loaded: e_loaded ≤ e_unloaded "
-                            "(the loaded TE must exceed the unloaded one along the LOA)")  # fmt: skip
+        raise GearpipeError(
+            f"{path}: roll angle {angle:.9g}: column e_loaded: e_loaded ≤ e_unloaded "
+            "(the loaded TE must exceed the unloaded one along the LOA)"
+        )
     load = per_angle["f"].sum()
     if (load < MIN_TOTAL_LOAD).any():  # 1e-300 N condenses to NaN (F_total underflows)
         angle = load.index[(load < MIN_TOTAL_LOAD).to_numpy()][0]
-        raise GearpipeError(f"{path}: roll angle {angle:.9g}: column f: zero total load ({load[angle]:g} N; "
-                            f"a loaded mesh carries at least {MIN_TOTAL_LOAD:g} N)")  # fmt: skip
+        raise GearpipeError(
+            f"{path}: roll angle {angle:.9g}: column f: zero total load ({load[angle]:g} N; "
+            f"a loaded mesh carries at least {MIN_TOTAL_LOAD:g} N)"
+        )
 
     if flank not in ("drive", "coast"):
         raise ValueError(f"flank must be 'drive' or 'coast', got {flank!r}")
@@ -328,16 +371,22 @@ def read_contact_table(path: str | Path, pair: GearPair, normal_tol: float = 1e-
 
     angles = first.index.to_numpy()
     if len(angles) < 8:
-        raise GearpipeError(f"{path}: column roll_angle: {len(angles)} roll angles; at least 8 per mesh cycle are needed")
+        raise GearpipeError(
+            f"{path}: column roll_angle: {len(angles)} roll angles; at least 8 per mesh cycle are needed"
+        )
     steps = np.diff(angles)
     step = pair.mesh_cycle / len(angles)
     uneven = np.abs(steps - step) > 1e-6 * step
     if np.abs(steps - steps.mean()).max() > 1e-6 * steps.mean():
         i = int(np.argmax(np.abs(steps - steps.mean())))
-        raise GearpipeError(f"{path}: roll angle {angles[i + 1]:.9g}: column roll_angle: uneven spacing "
-                            f"({steps[i]:.9g} rad after {steps.mean():.9g} rad elsewhere)")  # fmt: skip
+        raise GearpipeError(
+            f"{path}: roll angle {angles[i + 1]:.9g}: column roll_angle: uneven spacing "
+            f"({steps[i]:.9g} rad after {steps.mean():.9g} rad elsewhere)"
+        )
     if uneven.any():
         span = angles[-1] - angles[0] + steps.mean()
-        raise GearpipeError(f"{path}: column roll_angle: {len(angles)} roll angles span {span:.9g} rad, not one mesh "
-                            f"cycle 2π/{pair.pinion_teeth} = {pair.mesh_cycle:.9g} rad (end excluded)")  # fmt: skip
+        raise GearpipeError(
+            f"{path}: column roll_angle: {len(angles)} roll angles span {span:.9g} rad, not one mesh "
+            f"cycle 2π/{pair.pinion_teeth} = {pair.mesh_cycle:.9g} rad (end excluded)"
+        )
     return df.drop(columns="_line")

@@ -29,11 +29,15 @@ def contact_pattern(result: LoadedContact) -> pd.DataFrame:
     """
     c = result.cells
     loaded = c[c["f"] > 0]
-    return pd.DataFrame({
-        "roll_angle": loaded["roll_angle"].to_numpy(), "pair": loaded["pair"].to_numpy(),
-        "s": loaded["s"].to_numpy(), "y": loaded["y"].to_numpy(),
-        "line_load": (loaded["f"] / loaded["length"]).to_numpy(),
-    })  # fmt: skip
+    return pd.DataFrame(
+        {
+            "roll_angle": loaded["roll_angle"].to_numpy(),
+            "pair": loaded["pair"].to_numpy(),
+            "s": loaded["s"].to_numpy(),
+            "y": loaded["y"].to_numpy(),
+            "line_load": (loaded["f"] / loaded["length"]).to_numpy(),
+        }
+    )
 
 
 def contact_pattern_figure(results: Mapping[str, LoadedContact], title: str = "", fig=None) -> plt.Figure:
@@ -101,7 +105,9 @@ def contact_pattern_of_tables(pair, tables: Sequence[pd.DataFrame], names: Seque
         again = result.to_pandas().sort_values(["roll_angle", "cell"], kind="stable")
         f, f_table = again["f"].to_numpy(), table["f"].to_numpy(dtype=float)
         if len(f) != len(f_table) or not np.allclose(f, f_table, rtol=1e-9, atol=1e-9 * f.max()):
-            raise GearpipeError(f"{name}: its loads are not those of gear pair {pair.name} at {torque:g} N m "
-                                "(another gear pair or resolution?)")  # fmt: skip
+            raise GearpipeError(
+                f"{name}: its loads are not those of gear pair {pair.name} at {torque:g} N m "
+                "(another gear pair or resolution?)"
+            )
         results[f"{torque:g} N m ({flank})"] = result
     return contact_pattern_figure(results, pair.name.rpartition(".")[2], fig)

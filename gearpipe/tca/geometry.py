@@ -60,16 +60,30 @@ class FlankModifications:
     def __post_init__(self):
         if self.relief_shape not in ("linear", "parabolic"):
             raise GearpipeError(f"relief_shape: {self.relief_shape!r}, expected 'linear' or 'parabolic'")
-        for name in ("pinion_tip_relief", "gear_tip_relief", "pinion_root_relief", "gear_root_relief",
-                     "pinion_tip_relief_length", "gear_tip_relief_length", "pinion_root_relief_length",
-                     "gear_root_relief_length", "profile_crowning", "lead_crowning"):  # fmt: skip
+        for name in (
+            "pinion_tip_relief",
+            "gear_tip_relief",
+            "pinion_root_relief",
+            "gear_root_relief",
+            "pinion_tip_relief_length",
+            "gear_tip_relief_length",
+            "pinion_root_relief_length",
+            "gear_root_relief_length",
+            "profile_crowning",
+            "lead_crowning",
+        ):
             if getattr(self, name) < 0:
                 raise GearpipeError(f"{name}: {getattr(self, name):g} m is negative")
         for member in ("pinion", "gear"):
             for kind in ("tip", "root"):
-                amount, length = getattr(self, f"{member}_{kind}_relief"), getattr(self, f"{member}_{kind}_relief_length")
+                amount, length = (
+                    getattr(self, f"{member}_{kind}_relief"),
+                    getattr(self, f"{member}_{kind}_relief_length"),
+                )
                 if amount > 0 and length <= 0:
-                    raise GearpipeError(f"{member}_{kind}_relief_length: must be positive when {member}_{kind}_relief > 0")
+                    raise GearpipeError(
+                        f"{member}_{kind}_relief_length: must be positive when {member}_{kind}_relief > 0"
+                    )
 
 
 @dataclass(frozen=True)
@@ -145,8 +159,10 @@ class GearPairGeometry:
         if not abs(self.helix_angle) < 60.0:
             raise GearpipeError(f"helix_angle: {self.helix_angle:g}° is not below 60° in magnitude")
         if self.dedendum_factor <= self.addendum_factor:
-            raise GearpipeError(f"dedendum_factor: {self.dedendum_factor:g} must exceed addendum_factor "
-                                f"{self.addendum_factor:g} (no tip clearance)")  # fmt: skip
+            raise GearpipeError(
+                f"dedendum_factor: {self.dedendum_factor:g} must exceed addendum_factor "
+                f"{self.addendum_factor:g} (no tip clearance)"
+            )
         self._check_generation()
         self._check_mesh()
 
@@ -193,12 +209,16 @@ class GearPairGeometry:
     @property
     def tip_radii(self) -> tuple[float, float]:
         given = (self.pinion_tip_radius, self.gear_tip_radius)
-        return tuple(g if g is not None else r + self.normal_module * (self.addendum_factor + x)
-                     for g, r, x in zip(given, self.reference_radii, self.shifts))  # fmt: skip
+        return tuple(
+            g if g is not None else r + self.normal_module * (self.addendum_factor + x)
+            for g, r, x in zip(given, self.reference_radii, self.shifts)
+        )
 
     @property
     def root_radii(self) -> tuple[float, float]:
-        return tuple(r - self.normal_module * (self.dedendum_factor - x) for r, x in zip(self.reference_radii, self.shifts))
+        return tuple(
+            r - self.normal_module * (self.dedendum_factor - x) for r, x in zip(self.reference_radii, self.shifts)
+        )
 
     @property
     def working_pressure_angle(self) -> float:
@@ -231,8 +251,10 @@ class GearPairGeometry:
     @property
     def path_of_contact(self) -> tuple[float, float]:
         """(s_A, s_E): start and end of contact, measured from T1 along the line of action [m]."""
-        return (self.line_of_action_length - float(self.roll_length(self.tip_radii[1], 1)),
-                float(self.roll_length(self.tip_radii[0], 0)))  # fmt: skip
+        return (
+            self.line_of_action_length - float(self.roll_length(self.tip_radii[1], 1)),
+            float(self.roll_length(self.tip_radii[0], 0)),
+        )
 
     @property
     def transverse_contact_ratio(self) -> float:
@@ -269,29 +291,41 @@ class GearPairGeometry:
             # Undercut: the rack's straight flank ends below the base tangency point (ISO 21771).
             if self.form_roll_length(i) < -1e-12 * self.normal_module:
                 z_min = 2 * (self.addendum_factor - self.shifts[i]) * math.cos(self.beta) / math.sin(self.alpha_t) ** 2
-                raise GearpipeError(f"{name}_shift: {name} with {self.teeth[i]:.4g} teeth and x = {self.shifts[i]:g} is "
-                                    f"undercut (needs ≥ {z_min:.1f} teeth or more profile shift)")  # fmt: skip
+                raise GearpipeError(
+                    f"{name}_shift: {name} with {self.teeth[i]:.4g} teeth and x = {self.shifts[i]:g} is "
+                    f"undercut (needs ≥ {z_min:.1f} teeth or more profile shift)"
+                )
             ra = self.tip_radii[i]
             if ra <= self.base_radii[i]:
                 raise GearpipeError(f"{name}_tip_radius: {ra:g} m is inside the base circle {self.base_radii[i]:g} m")
             if float(self.half_thickness_angle(ra, i)) <= 0:
-                raise GearpipeError(f"{name}_tip_radius: the {name} teeth are pointed below the tip radius {ra:g} m "
-                                    f"(reduce {name}_shift or the tip radius)")  # fmt: skip
+                raise GearpipeError(
+                    f"{name}_tip_radius: the {name} teeth are pointed below the tip radius {ra:g} m "
+                    f"(reduce {name}_shift or the tip radius)"
+                )
 
     def _check_mesh(self):
         a = self.operating_centre_distance
         if a <= sum(self.base_radii):
-            raise GearpipeError(f"centre_distance: {a:g} m does not exceed the sum of the base radii {sum(self.base_radii):g} m")
+            raise GearpipeError(
+                f"centre_distance: {a:g} m does not exceed the sum of the base radii {sum(self.base_radii):g} m"
+            )
         if a <= self.tip_radii[0] + self.root_radii[1] or a <= self.tip_radii[1] + self.root_radii[0]:
-            raise GearpipeError(f"centre_distance: {a:g} m leaves no tip clearance (a tip reaches the mating root circle)")
+            raise GearpipeError(
+                f"centre_distance: {a:g} m leaves no tip clearance (a tip reaches the mating root circle)"
+            )
         s_a, s_e = self.path_of_contact
         big = self.line_of_action_length
         if s_a < max(self.form_roll_length(0), 0.0):
-            raise GearpipeError("gear_tip_radius: interference, the gear tip meets the pinion below its form circle "
-                                "(reduce the gear tip radius or add pinion profile shift)")  # fmt: skip
+            raise GearpipeError(
+                "gear_tip_radius: interference, the gear tip meets the pinion below its form circle "
+                "(reduce the gear tip radius or add pinion profile shift)"
+            )
         if big - s_e < max(self.form_roll_length(1), 0.0):
-            raise GearpipeError("pinion_tip_radius: interference, the pinion tip meets the gear below its form circle "
-                                "(reduce the pinion tip radius or add gear profile shift)")  # fmt: skip
+            raise GearpipeError(
+                "pinion_tip_radius: interference, the pinion tip meets the gear below its form circle "
+                "(reduce the pinion tip radius or add gear profile shift)"
+            )
         # Contact ratio below 1: the mesh loses contact. A spur pair can only lengthen its path
         # of contact (tip radii); a helical pair can also overlap more (face width).
         total = self.transverse_contact_ratio + self.overlap_ratio
@@ -306,10 +340,12 @@ class GearPairGeometry:
         for name in ("pinion_tip", "gear_tip", "pinion_root", "gear_root"):
             length = getattr(mods, f"{name}_relief_length")
             if length > active:
-                raise GearpipeError(f"{name}_relief_length: {length:g} m is longer than the active profile {active:g} m")
+                raise GearpipeError(
+                    f"{name}_relief_length: {length:g} m is longer than the active profile {active:g} m"
+                )
 
     @classmethod
-    def from_dict(cls, data: dict) -> "GearPairGeometry":
+    def from_dict(cls, data: dict) -> GearPairGeometry:
         """From a mapping with the field names (unknown keys are an error naming them)."""
         known = {f for f in cls.__dataclass_fields__}
         unknown = sorted(set(data) - known)
@@ -318,8 +354,14 @@ class GearPairGeometry:
         return cls(**data)
 
 
-def separation(geom: GearPairGeometry, s, y, mods: FlankModifications, misalignment: Misalignment = Misalignment(),
-               coast: bool = False):
+def separation(
+    geom: GearPairGeometry,
+    s,
+    y,
+    mods: FlankModifications,
+    misalignment: Misalignment = Misalignment(),
+    coast: bool = False,
+):
     """Initial separation [m] of the flanks at roll length ``s`` from T1 and face position ``y``.
 
     Parameters
@@ -395,7 +437,9 @@ class ContactGrid:
     roll_angles: np.ndarray = field(repr=False)
 
 
-def contact_grid(geom: GearPairGeometry, roll_angles: int = 64, face_cells: int = 50, coast: bool = False) -> ContactGrid:
+def contact_grid(
+    geom: GearPairGeometry, roll_angles: int = 64, face_cells: int = 50, coast: bool = False
+) -> ContactGrid:
     """Cells on the contact lines at ``roll_angles`` evenly spaced roll angles of one mesh cycle.
 
     Tooth pair k's contact line at pinion roll φ is s = s_A + r_b1 φ + k p_bt − y tan β_b
@@ -415,7 +459,9 @@ def contact_grid(geom: GearPairGeometry, roll_angles: int = 64, face_cells: int 
     phi = np.arange(roll_angles) * cycle / roll_angles
     # Tooth pairs whose line can touch the path: enough to cover the path plus the helix shift.
     shift = geom.face_width * abs(tan_bb)
-    k = np.arange(-int(math.ceil((s_e - s_a + shift) / geom.base_pitch)) - 1, int(math.ceil(shift / geom.base_pitch)) + 2)
+    k = np.arange(
+        -int(math.ceil((s_e - s_a + shift) / geom.base_pitch)) - 1, int(math.ceil(shift / geom.base_pitch)) + 2
+    )
     S = s_a + rb1 * phi[:, None, None] + k[None, :, None] * geom.base_pitch - y[None, None, :] * tan_bb
     ds = dy * abs(tan_bb)  # extent of one cell's segment along s
     if ds > 0:
@@ -429,8 +475,17 @@ def contact_grid(geom: GearPairGeometry, roll_angles: int = 64, face_cells: int 
     i, p, j = np.nonzero(fraction > 1e-9)
     s_cell = centre[i, p, j]
     y_cell = y[j] - (s_cell - S[i, p, j]) / tan_bb if ds > 0 else y[j]
-    return ContactGrid(roll_angle=phi[i], roll_index=i, pair=k[p], slice=j, s=s_cell, y=y_cell,
-                       length=fraction[i, p, j] * dy / math.cos(beta_b), slice_width=dy, roll_angles=phi)  # fmt: skip
+    return ContactGrid(
+        roll_angle=phi[i],
+        roll_index=i,
+        pair=k[p],
+        slice=j,
+        s=s_cell,
+        y=y_cell,
+        length=fraction[i, p, j] * dy / math.cos(beta_b),
+        slice_width=dy,
+        roll_angles=phi,
+    )
 
 
 def plane_of_action_frame(geom: GearPairGeometry):
@@ -445,4 +500,3 @@ def plane_of_action_frame(geom: GearPairGeometry):
     u = np.array([math.sin(alpha), math.cos(alpha), 0.0])
     t1 = rb1 * np.array([math.cos(alpha), -math.sin(alpha), 0.0])
     return t1, u, np.array([0.0, 0.0, 1.0])
-

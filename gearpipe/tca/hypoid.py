@@ -90,16 +90,20 @@ class HypoidGeometry:
         if not 0 < self.pinion_spiral_angle < 75:
             raise GearpipeError(f"pinion_spiral_angle: {self.pinion_spiral_angle:g}° outside (0, 75)°")
         if self.cos_gear_spiral >= 1.0:
-            raise GearpipeError(f"pinion_spiral_angle: {self.pinion_spiral_angle:g}° leaves no gear spiral angle "
-                                f"(cos β_m2 = {self.cos_gear_spiral:.4f} ≥ 1); increase it")  # fmt: skip
+            raise GearpipeError(
+                f"pinion_spiral_angle: {self.pinion_spiral_angle:g}° leaves no gear spiral angle "
+                f"(cos β_m2 = {self.cos_gear_spiral:.4f} ≥ 1); increase it"
+            )
         # Eq. (4) takes the gear to turn positively about its axis direction when the pinion
         # does: then both surfaces move the same way at the mean point.
         ap, jp = self._axis(0)
         ag, jg = self._axis(1)
         p = np.asarray(self.mean_point, float)
         if np.cross(jp, p - ap) @ -np.cross(jg, p - ag) <= 0:
-            raise GearpipeError("gear_axis: with this direction the gear turns against the pinion at the mean point; "
-                                "reverse the direction")  # fmt: skip
+            raise GearpipeError(
+                "gear_axis: with this direction the gear turns against the pinion at the mean point; "
+                "reverse the direction"
+            )
         for flank in ("drive", "coast"):
             self.virtual(flank)  # the virtual pairs check their own geometry
 
@@ -148,8 +152,19 @@ class HypoidGeometry:
         m = self.mean_normal_module
         z_v = [2 * self.mean_radius(i) / math.cos(self.pitch_angle(i)) * math.cos(beta_v) / m for i in (0, 1)]
         alpha = self.drive_pressure_angle if flank == "drive" else self.coast_pressure_angle
-        return GearPairGeometry(z_v[0], z_v[1], m, alpha, math.degrees(beta_v), self.face_width, self.pinion_shift,
-                                self.gear_shift, self.addendum_factor, self.dedendum_factor, virtual=True)  # fmt: skip
+        return GearPairGeometry(
+            z_v[0],
+            z_v[1],
+            m,
+            alpha,
+            math.degrees(beta_v),
+            self.face_width,
+            self.pinion_shift,
+            self.gear_shift,
+            self.addendum_factor,
+            self.dedendum_factor,
+            virtual=True,
+        )
 
     def mean_frame(self):
         """Pinion pitch-cone frame at the mean point: generatrix e_g (from the apex), pinion
@@ -192,8 +207,16 @@ class HypoidGeometry:
         return best
 
     def gear_pair(self, pinion_inertia: float, gear_inertia: float, backlash: float, damping_ratio: float) -> GearPair:
-        return GearPair(self.pinion_teeth, self.gear_teeth, pinion_inertia, gear_inertia, backlash, damping_ratio,
-                        self.pinion_axis, self.gear_axis)  # fmt: skip
+        return GearPair(
+            self.pinion_teeth,
+            self.gear_teeth,
+            pinion_inertia,
+            gear_inertia,
+            backlash,
+            damping_ratio,
+            self.pinion_axis,
+            self.gear_axis,
+        )
 
 
 def conjugate(hyp: HypoidGeometry, n0: np.ndarray, r: np.ndarray) -> np.ndarray:
@@ -232,8 +255,12 @@ def hypoid_placement(hyp: HypoidGeometry):
     return place
 
 
-def hypoid_contact(hyp: HypoidGeometry, load_case: LoadCase, compliance: ComplianceOptions = ComplianceOptions(),
-                   solver: SolverOptions = SolverOptions()) -> LoadedContact:
+def hypoid_contact(
+    hyp: HypoidGeometry,
+    load_case: LoadCase,
+    compliance: ComplianceOptions = ComplianceOptions(),
+    solver: SolverOptions = SolverOptions(),
+) -> LoadedContact:
     """Loaded tooth contact analysis of a bevel or hypoid pair for one load case and flank."""
     return loaded_contact(hyp.virtual(load_case.flank), load_case, compliance, solver, placement=hypoid_placement(hyp))
 

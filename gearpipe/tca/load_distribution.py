@@ -41,7 +41,20 @@ from .geometry import (
     separation,
 )
 
-TABLE_COLUMNS = ["roll_angle", "cell", "rx", "ry", "rz", "nx", "ny", "nz", "f", "e_loaded", "e_unloaded", "pinion_torque"]
+TABLE_COLUMNS = [
+    "roll_angle",
+    "cell",
+    "rx",
+    "ry",
+    "rz",
+    "nx",
+    "ny",
+    "nz",
+    "f",
+    "e_loaded",
+    "e_unloaded",
+    "pinion_torque",
+]
 FLANKS = ("drive", "coast")
 
 
@@ -75,8 +88,15 @@ def _lcp(C: np.ndarray, d: np.ndarray) -> np.ndarray:
     return f
 
 
-def solve_roll_angle(C_tooth: np.ndarray, hertz, gap: np.ndarray, arm: np.ndarray, blocks: list[np.ndarray],
-                     torque: float, options: SolverOptions):
+def solve_roll_angle(
+    C_tooth: np.ndarray,
+    hertz,
+    gap: np.ndarray,
+    arm: np.ndarray,
+    blocks: list[np.ndarray],
+    torque: float,
+    options: SolverOptions,
+):
     """Cell loads and pinion rotation φ at one roll angle.
 
     Parameters
@@ -103,8 +123,10 @@ def solve_roll_angle(C_tooth: np.ndarray, hertz, gap: np.ndarray, arm: np.ndarra
         f, phi = f_new, phi_new
         if change < options.rtol:
             return f, phi, iteration
-    raise GearpipeError(f"load distribution: the Hertz fixed-point iteration did not converge in {options.max_iterations} "
-                        f"iterations (last relative change {change:.2e})")  # fmt: skip
+    raise GearpipeError(
+        f"load distribution: the Hertz fixed-point iteration did not converge in {options.max_iterations} "
+        f"iterations (last relative change {change:.2e})"
+    )
 
 
 def _contact_set_solve(C, gap, arm, blocks, torque, options, active=None):
@@ -230,8 +252,13 @@ def involute_placement(geom: GearPairGeometry, grid, coast: bool) -> Placement:
     return Placement(grid.roll_angle, position, normal, np.full(len(grid.s), arm), arm)
 
 
-def loaded_contact(geom: GearPairGeometry, load_case: LoadCase, compliance: ComplianceOptions = ComplianceOptions(),
-                   solver: SolverOptions = SolverOptions(), placement=involute_placement) -> LoadedContact:
+def loaded_contact(
+    geom: GearPairGeometry,
+    load_case: LoadCase,
+    compliance: ComplianceOptions = ComplianceOptions(),
+    solver: SolverOptions = SolverOptions(),
+    placement=involute_placement,
+) -> LoadedContact:
     """Loaded tooth contact analysis of one load case.
 
     Parameters
@@ -252,8 +279,12 @@ def loaded_contact(geom: GearPairGeometry, load_case: LoadCase, compliance: Comp
     # Tooth compliance per unit width, in the transverse plane; the slice's normal deflection
     # is cos β_b of its transverse one under cos β_b of the normal load.
     c_tooth = [tooth_compliance(geom, 0, grid.s, compliance), tooth_compliance(geom, 1, L - grid.s, compliance)]
-    coupling = [face_coupling(geom.face_width, solver.face_cells, coupling_length(geom, m)) if compliance.coupling
-                else np.eye(solver.face_cells) for m in (0, 1)]  # fmt: skip
+    coupling = [
+        face_coupling(geom.face_width, solver.face_cells, coupling_length(geom, m))
+        if compliance.coupling
+        else np.eye(solver.face_cells)
+        for m in (0, 1)
+    ]
     where = placement(geom, grid, coast)
     torque = load_case.pinion_torque
     rows = []
@@ -281,29 +312,62 @@ def loaded_contact(geom: GearPairGeometry, load_case: LoadCase, compliance: Comp
         loads[idx] = f
         e_unloaded = float(np.min(gap[idx] / arm)) * where.arm_nominal
         e_loaded = phi * where.arm_nominal
-        rows.append((where.roll_angle[idx[0]], phi, e_loaded, e_unloaded, f.sum() / (e_loaded - e_unloaded), f.sum(),
-                     len(np.unique(pair[f > 0])), iterations))  # fmt: skip
-    per = pd.DataFrame(rows, columns=["roll_angle", "phi", "e_loaded", "e_unloaded", "k_m", "total_force",
-                                      "pairs_in_contact", "iterations"])  # fmt: skip
+        rows.append(
+            (
+                where.roll_angle[idx[0]],
+                phi,
+                e_loaded,
+                e_unloaded,
+                f.sum() / (e_loaded - e_unloaded),
+                f.sum(),
+                len(np.unique(pair[f > 0])),
+                iterations,
+            )
+        )
+    per = pd.DataFrame(
+        rows,
+        columns=["roll_angle", "phi", "e_loaded", "e_unloaded", "k_m", "total_force", "pairs_in_contact", "iterations"],
+    )
     cell_number = np.concatenate([np.arange(n) for n in np.bincount(grid.roll_index, minlength=solver.roll_angles)])
-    cells = pd.DataFrame({
-        "roll_angle": where.roll_angle, "cell": cell_number,
-        "rx": where.position[:, 0], "ry": where.position[:, 1], "rz": where.position[:, 2],
-        "nx": where.normal[:, 0], "ny": where.normal[:, 1], "nz": where.normal[:, 2],
-        "f": loads,
-        "e_loaded": per["e_loaded"].to_numpy()[grid.roll_index],
-        "e_unloaded": per["e_unloaded"].to_numpy()[grid.roll_index],
-        "pinion_torque": float(torque),
-        "flank": load_case.flank,
-        "pair": grid.pair, "slice": grid.slice, "s": grid.s, "y": grid.y, "gap": gap, "length": grid.length,
-    })  # fmt: skip
+    cells = pd.DataFrame(
+        {
+            "roll_angle": where.roll_angle,
+            "cell": cell_number,
+            "rx": where.position[:, 0],
+            "ry": where.position[:, 1],
+            "rz": where.position[:, 2],
+            "nx": where.normal[:, 0],
+            "ny": where.normal[:, 1],
+            "nz": where.normal[:, 2],
+            "f": loads,
+            "e_loaded": per["e_loaded"].to_numpy()[grid.roll_index],
+            "e_unloaded": per["e_unloaded"].to_numpy()[grid.roll_index],
+            "pinion_torque": float(torque),
+            "flank": load_case.flank,
+            "pair": grid.pair,
+            "slice": grid.slice,
+            "s": grid.s,
+            "y": grid.y,
+            "gap": gap,
+            "length": grid.length,
+        }
+    )
     return LoadedContact(geom, load_case, cells, per)
 
 
-def contact_pair(geom: GearPairGeometry, pinion_inertia: float, gear_inertia: float, backlash: float,
-                 damping_ratio: float) -> GearPair:
+def contact_pair(
+    geom: GearPairGeometry, pinion_inertia: float, gear_inertia: float, backlash: float, damping_ratio: float
+) -> GearPair:
     """The :class:`~gearpipe.tca.contact.GearPair` in the frame of the tables this module writes:
     pinion axis z through the origin, gear axis z through (a, 0, 0)."""
     a = geom.operating_centre_distance
-    return GearPair(geom.pinion_teeth, geom.gear_teeth, pinion_inertia, gear_inertia, backlash, damping_ratio,
-                    Axis((0.0, 0.0, 0.0), (0.0, 0.0, 1.0)), Axis((a, 0.0, 0.0), (0.0, 0.0, 1.0)))  # fmt: skip
+    return GearPair(
+        geom.pinion_teeth,
+        geom.gear_teeth,
+        pinion_inertia,
+        gear_inertia,
+        backlash,
+        damping_ratio,
+        Axis((0.0, 0.0, 0.0), (0.0, 0.0, 1.0)),
+        Axis((a, 0.0, 0.0), (0.0, 0.0, 1.0)),
+    )

@@ -8,15 +8,16 @@ An entry is one flat mapping: ``type`` (``involute`` or ``hypoid``), the geometr
 (``pinion_inertia``, ``gear_inertia``, ``backlash``, ``damping_ratio``, as ``exact.gear_pair``),
 the materials (``material`` for both members, or ``pinion_material`` / ``gear_material``, each
 ``{youngs_modulus, poisson_ratio}``), optional body bores, ``modifications`` (of the drive flank,
-and of the coast flank unless ``coast_modifications`` gives its own) and ``misalignment``, and the ``resolution`` of the analysis (``roll_angles``, ``face_cells``).
+and of the coast flank unless ``coast_modifications`` gives its own) and ``misalignment``, and
+the ``resolution`` of the analysis (``roll_angles``, ``face_cells``).
 """
 
 from __future__ import annotations
 
 import json
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Mapping
 
 import numpy as np
 import yaml
@@ -66,7 +67,7 @@ class TcaGearPair:
     coast_modifications: dict | None = None
 
     @classmethod
-    def from_mapping(cls, data: Mapping, name: str = "gear_pair") -> "TcaGearPair":
+    def from_mapping(cls, data: Mapping, name: str = "gear_pair") -> TcaGearPair:
         """Split and check an entry; every problem is a one-line error starting with ``name.key``."""
         if not isinstance(data, Mapping):
             raise GearpipeError(f"{name}: expected a mapping of gear data")
@@ -90,12 +91,21 @@ class TcaGearPair:
             if key not in RESOLUTION_KEYS:
                 raise GearpipeError(f"{name}.resolution.{key}: unknown key (known: {', '.join(RESOLUTION_KEYS)})")
         coast = data.get("coast_modifications")
-        pair = cls(name, kind, geometry={k: v for k, v in data.items() if k not in DYNAMICS_KEYS + COMPLIANCE_KEYS
-                                         + ("modifications", "coast_modifications", "misalignment")},
-                   dynamics={k: data[k] for k in DYNAMICS_KEYS},
-                   modifications=dict(data.get("modifications") or {}), misalignment=dict(data.get("misalignment") or {}),
-                   compliance={k: data[k] for k in COMPLIANCE_KEYS if k in data}, resolution=resolution,
-                   coast_modifications=dict(coast) if coast is not None else None)  # fmt: skip
+        pair = cls(
+            name,
+            kind,
+            geometry={
+                k: v
+                for k, v in data.items()
+                if k not in DYNAMICS_KEYS + COMPLIANCE_KEYS + ("modifications", "coast_modifications", "misalignment")
+            },
+            dynamics={k: data[k] for k in DYNAMICS_KEYS},
+            modifications=dict(data.get("modifications") or {}),
+            misalignment=dict(data.get("misalignment") or {}),
+            compliance={k: data[k] for k in COMPLIANCE_KEYS if k in data},
+            resolution=resolution,
+            coast_modifications=dict(coast) if coast is not None else None,
+        )
         pair.contact_pair()  # the geometry checks itself now, not in the middle of a workflow
         return pair
 
@@ -105,8 +115,10 @@ class TcaGearPair:
         except GearpipeError as exc:
             raise GearpipeError(f"{self.name}: {exc}") from None
         except np.linalg.LinAlgError as exc:
-            raise GearpipeError(f"{self.name}: the contact problem has no solution: its compliance matrix is not "
-                                f"positive definite ({exc}; docs/tca.md §2)") from None
+            raise GearpipeError(
+                f"{self.name}: the contact problem has no solution: its compliance matrix is not "
+                f"positive definite ({exc}; docs/tca.md §2)"
+            ) from None
         except (TypeError, ValueError) as exc:
             raise GearpipeError(f"{self.name}: bad gear data ({exc})") from None
 
@@ -128,12 +140,23 @@ class TcaGearPair:
         """Keyword arguments of :func:`~gearpipe.tca.run.tca` for one load case and flank;
         ``resolution`` overrides the entry's."""
         own = flank == "coast" and self.coast_modifications is not None
-        return {"geometry": self.geometry, "pinion_torque": float(pinion_torque), "flank": flank,
-                "modifications": self.coast_modifications if own else self.modifications, "misalignment": self.misalignment, "compliance": self.compliance,
-                "solver": {**self.resolution, **(resolution or {})}}  # fmt: skip
+        return {
+            "geometry": self.geometry,
+            "pinion_torque": float(pinion_torque),
+            "flank": flank,
+            "modifications": self.coast_modifications if own else self.modifications,
+            "misalignment": self.misalignment,
+            "compliance": self.compliance,
+            "solver": {**self.resolution, **(resolution or {})},
+        }
 
-    def run(self, pinion_torque: float, flank: str = "drive", resolution: Mapping | None = None,
-            out: str | Path | None = None) -> LoadedContact:
+    def run(
+        self,
+        pinion_torque: float,
+        flank: str = "drive",
+        resolution: Mapping | None = None,
+        out: str | Path | None = None,
+    ) -> LoadedContact:
         """Loaded TCA of one load case and flank; writes its contact table to ``out`` (CSV or
         Parquet) when given. Errors name the entry."""
         if flank not in FLANKS:
@@ -142,9 +165,16 @@ class TcaGearPair:
 
     def to_json(self) -> str:
         """Compact JSON of the entry as the config gives it (what :meth:`from_mapping` reads)."""
-        entry = {"type": self.type, **self.geometry, **self.dynamics, **self.compliance,
-                 "modifications": self.modifications, "misalignment": self.misalignment, "resolution": self.resolution,
-                 **({"coast_modifications": self.coast_modifications} if self.coast_modifications is not None else {})}  # fmt: skip
+        entry = {
+            "type": self.type,
+            **self.geometry,
+            **self.dynamics,
+            **self.compliance,
+            "modifications": self.modifications,
+            "misalignment": self.misalignment,
+            "resolution": self.resolution,
+            **({"coast_modifications": self.coast_modifications} if self.coast_modifications is not None else {}),
+        }
         return json.dumps(entry, sort_keys=True, separators=(",", ":"))
 
 

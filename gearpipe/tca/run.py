@@ -3,9 +3,9 @@ contact-cell table on disk: the entry point the ``tca`` rule and subcommand call
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import fields
 from pathlib import Path
-from typing import Mapping
 
 from ..errors import GearpipeError
 from ..tables import write_table
@@ -54,9 +54,17 @@ def compliance_options(data: Mapping | None) -> ComplianceOptions:
     return _build(ComplianceOptions, data, "compliance")
 
 
-def tca(geometry: Mapping, pinion_torque: float, flank: str = "drive", *, modifications: Mapping | None = None,
-        misalignment: Mapping | None = None, compliance: Mapping | None = None, solver: Mapping | None = None,
-        out: str | Path | None = None) -> LoadedContact:
+def tca(
+    geometry: Mapping,
+    pinion_torque: float,
+    flank: str = "drive",
+    *,
+    modifications: Mapping | None = None,
+    misalignment: Mapping | None = None,
+    compliance: Mapping | None = None,
+    solver: Mapping | None = None,
+    out: str | Path | None = None,
+) -> LoadedContact:
     """Loaded tooth contact analysis of one load case and flank; writes the table to ``out``.
 
     Parameters
@@ -80,14 +88,24 @@ def tca(geometry: Mapping, pinion_torque: float, flank: str = "drive", *, modifi
     if out is not None and Path(out).suffix not in (".csv", ".parquet"):
         raise GearpipeError(f"out: {out}: expected a .csv or .parquet file name")
     geom = gear_geometry(geometry)
-    case = LoadCase(float(pinion_torque), flank, _build(FlankModifications, modifications, "modifications"),
-                    _build(Misalignment, misalignment, "misalignment"))  # fmt: skip
+    case = LoadCase(
+        float(pinion_torque),
+        flank,
+        _build(FlankModifications, modifications, "modifications"),
+        _build(Misalignment, misalignment, "misalignment"),
+    )
     run = hypoid_contact if isinstance(geom, HypoidGeometry) else loaded_contact
     result = run(geom, case, compliance_options(compliance), _build(SolverOptions, solver, "solver"))
     if out is not None:
-        parameters = {"geometry": dict(geometry), "pinion_torque": float(pinion_torque), "flank": flank,
-                      "modifications": dict(modifications or {}), "misalignment": dict(misalignment or {}),
-                      "compliance": dict(compliance or {}), "solver": dict(solver or {})}  # fmt: skip
+        parameters = {
+            "geometry": dict(geometry),
+            "pinion_torque": float(pinion_torque),
+            "flank": flank,
+            "modifications": dict(modifications or {}),
+            "misalignment": dict(misalignment or {}),
+            "compliance": dict(compliance or {}),
+            "solver": dict(solver or {}),
+        }
         write_contact_table(result, out, parameters)
     return result
 

@@ -37,8 +37,16 @@ from .contact import Axis, GearPair
 def involute_pair(teeth_p: int = 20, teeth_g: int = 40, module: float = 3e-3) -> GearPair:
     """Parallel-axis pair: pinion axis z through the origin, gear axis z through (a, 0, 0)."""
     a = module * (teeth_p + teeth_g) / 2
-    return GearPair(teeth_p, teeth_g, 2e-3, 1.6e-2, 20e-6, 0.03,
-                    Axis((0.0, 0.0, 0.0), (0.0, 0.0, 1.0)), Axis((a, 0.0, 0.0), (0.0, 0.0, 1.0)))  # fmt: skip
+    return GearPair(
+        teeth_p,
+        teeth_g,
+        2e-3,
+        1.6e-2,
+        20e-6,
+        0.03,
+        Axis((0.0, 0.0, 0.0), (0.0, 0.0, 1.0)),
+        Axis((a, 0.0, 0.0), (0.0, 0.0, 1.0)),
+    )
 
 
 def involute_pair_json(**kwargs) -> str:
@@ -94,8 +102,23 @@ def involute_table(
         f = slice_stiffness * dl * theta * arm
         for c, ri in enumerate(r):
             rows.append((roll, c, *ri, *normal, f, theta * arm, 0.0, torque))
-    return pd.DataFrame(rows, columns=["roll_angle", "cell", "rx", "ry", "rz", "nx", "ny", "nz", "f", "e_loaded",
-                                       "e_unloaded", "pinion_torque"])  # fmt: skip
+    return pd.DataFrame(
+        rows,
+        columns=[
+            "roll_angle",
+            "cell",
+            "rx",
+            "ry",
+            "rz",
+            "nx",
+            "ny",
+            "nz",
+            "f",
+            "e_loaded",
+            "e_unloaded",
+            "pinion_torque",
+        ],
+    )
 
 
 # ---- the baseline hypoid pair (docs/model.md §6) ------------------------------------------------
@@ -104,9 +127,16 @@ HYPOID_OFFSET = 0.0318
 # 0.048 m from the pinion axis, at 45° so that F_x and F_y are both well away from zero (Eq. 23).
 HYPOID_MEAN_POINT = 0.048 * np.array([math.sqrt(0.5), -math.sqrt(0.5), 0.0])
 HYPOID_GEAR_AXIS_Z = math.sqrt(0.168**2 - (HYPOID_MEAN_POINT[0] - HYPOID_OFFSET) ** 2)  # 0.168 m from the gear axis
-HYPOID_PAIR = GearPair(10, 43, 0.002, 0.05, 20e-6, 0.03,
-                       Axis((0.0, 0.0, 0.0), (0.0, 0.0, 1.0)),
-                       Axis((HYPOID_OFFSET, 0.0, HYPOID_GEAR_AXIS_Z), (0.0, 1.0, 0.0)))  # fmt: skip
+HYPOID_PAIR = GearPair(
+    10,
+    43,
+    0.002,
+    0.05,
+    20e-6,
+    0.03,
+    Axis((0.0, 0.0, 0.0), (0.0, 0.0, 1.0)),
+    Axis((HYPOID_OFFSET, 0.0, HYPOID_GEAR_AXIS_Z), (0.0, 1.0, 0.0)),
+)
 HYPOID_TORQUES = (125.0, 200.0, 500.0, 1000.0)
 
 
@@ -122,30 +152,49 @@ def write_csv(df: pd.DataFrame, path: Path) -> Path:
 #: The baseline hypoid pair by geometry (docs/tca.md §6), as an ``exact.gear_pairs`` entry of
 #: the config (the default config declares the same entry; a test checks that they agree).
 BASELINE_HYPOID = {
-    "type": "hypoid", "pinion_teeth": 10, "gear_teeth": 43,
+    "type": "hypoid",
+    "pinion_teeth": 10,
+    "gear_teeth": 43,
     "pinion_axis": {"point": [0.0, 0.0, 0.0], "direction": [0.0, 0.0, 1.0]},
     "gear_axis": {"point": [HYPOID_OFFSET, 0.0, HYPOID_GEAR_AXIS_Z], "direction": [0.0, 1.0, 0.0]},
     "mean_point": [float(v) for v in HYPOID_MEAN_POINT],
-    "pinion_spiral_angle": 50.0, "face_width": 0.040, "drive_pressure_angle": 20.0, "coast_pressure_angle": 20.0,
-    "pinion_shift": 0.3, "gear_shift": -0.3,
+    "pinion_spiral_angle": 50.0,
+    "face_width": 0.040,
+    "drive_pressure_angle": 20.0,
+    "coast_pressure_angle": 20.0,
+    "pinion_shift": 0.3,
+    "gear_shift": -0.3,
     "modifications": {"lead_crowning": 40.0e-6, "profile_crowning": 15.0e-6},
     "material": {"youngs_modulus": 2.06e11, "poisson_ratio": 0.3},
-    "pinion_inertia": HYPOID_PAIR.pinion_inertia, "gear_inertia": HYPOID_PAIR.gear_inertia,
-    "backlash": HYPOID_PAIR.backlash, "damping_ratio": HYPOID_PAIR.damping_ratio,
+    "pinion_inertia": HYPOID_PAIR.pinion_inertia,
+    "gear_inertia": HYPOID_PAIR.gear_inertia,
+    "backlash": HYPOID_PAIR.backlash,
+    "damping_ratio": HYPOID_PAIR.damping_ratio,
     "resolution": {"roll_angles": 64, "face_cells": 24},
-}  # fmt: skip
+}
 
 #: The shipped involute pairs: 20/40 teeth, m_n = 3 mm, α_n = 20°, b = 20 mm, steel, a short
 #: linear tip relief on both members (roll length 1.5 mm, 8 µm); spur and 15° helical.
 _INVOLUTE = {
-    "type": "involute", "pinion_teeth": 20, "gear_teeth": 40, "normal_module": 3e-3, "normal_pressure_angle": 20.0,
+    "type": "involute",
+    "pinion_teeth": 20,
+    "gear_teeth": 40,
+    "normal_module": 3e-3,
+    "normal_pressure_angle": 20.0,
     "face_width": 20e-3,
-    "modifications": {"pinion_tip_relief": 8e-6, "pinion_tip_relief_length": 1.5e-3,
-                      "gear_tip_relief": 8e-6, "gear_tip_relief_length": 1.5e-3},
+    "modifications": {
+        "pinion_tip_relief": 8e-6,
+        "pinion_tip_relief_length": 1.5e-3,
+        "gear_tip_relief": 8e-6,
+        "gear_tip_relief_length": 1.5e-3,
+    },
     "material": {"youngs_modulus": 2.06e11, "poisson_ratio": 0.3},
-    "pinion_inertia": 2e-3, "gear_inertia": 1.6e-2, "backlash": 20e-6, "damping_ratio": 0.03,
+    "pinion_inertia": 2e-3,
+    "gear_inertia": 1.6e-2,
+    "backlash": 20e-6,
+    "damping_ratio": 0.03,
     "resolution": {"roll_angles": 64, "face_cells": 20},
-}  # fmt: skip
+}
 INVOLUTE_SAMPLES = {"spur": {**_INVOLUTE, "helix_angle": 0.0}, "helical": {**_INVOLUTE, "helix_angle": 15.0}}
 INVOLUTE_TORQUE = 200.0
 
@@ -184,17 +233,28 @@ def hypoid_summary(folder: str | Path = "data", pair: GearPair = HYPOID_PAIR) ->
     folder = Path(folder)
     rows = []
     for torque in HYPOID_TORQUES:
-        tables = {flank: read_contact_table(folder / "hypoid" / f"T{torque:g}_{flank}.csv", pair, flank=flank)
-                  for flank in ("drive", "coast")}  # fmt: skip
+        tables = {
+            flank: read_contact_table(folder / "hypoid" / f"T{torque:g}_{flank}.csv", pair, flank=flank)
+            for flank in ("drive", "coast")
+        }
         drive = condense(tables["drive"], pair)
         both = with_coast(drive, tables["coast"], pair)
         for flank, cells in tables.items():
             c = condense(cells, pair)
             g = mesh_groups(c, pair, torque)
-            rows.append({"pinion_torque": torque, "flank": flank, "Tp": g.Tp, "k_mm": g.k_mm,
-                         "pp_lambda_p": np.ptp(c["lambda_p_t"]), "pp_lambda_g": np.ptp(c["lambda_g_t"]),
-                         "pp_k": np.ptp(c["k_t"]), "pp_e_unloaded_um": np.ptp(c["e"]) * 1e6,
-                         "loaded_cells": f"{c['n_loaded'].min()}-{c['n_loaded'].max()}",
-                         "coast_lambda_pm": both["coast_lambda_p_t"].mean() if flank == "coast" else 1.0,
-                         "coast_km": both["coast_k_t"].mean() if flank == "coast" else 1.0})  # fmt: skip
+            rows.append(
+                {
+                    "pinion_torque": torque,
+                    "flank": flank,
+                    "Tp": g.Tp,
+                    "k_mm": g.k_mm,
+                    "pp_lambda_p": np.ptp(c["lambda_p_t"]),
+                    "pp_lambda_g": np.ptp(c["lambda_g_t"]),
+                    "pp_k": np.ptp(c["k_t"]),
+                    "pp_e_unloaded_um": np.ptp(c["e"]) * 1e6,
+                    "loaded_cells": f"{c['n_loaded'].min()}-{c['n_loaded'].max()}",
+                    "coast_lambda_pm": both["coast_lambda_p_t"].mean() if flank == "coast" else 1.0,
+                    "coast_km": both["coast_k_t"].mean() if flank == "coast" else 1.0,
+                }
+            )
     return pd.DataFrame(rows)

@@ -1132,8 +1132,17 @@ def plot_order_map(
     ax = new_axes(ax)
     x_edges, y_edges, level = order_map_grid(orders, direction, quantity, resolution)
     top = np.nanmax(level) if np.isfinite(level).any() else 0.0
+    # A line far below the strongest (the vanishing sub-orders of a period-2 state that is all
+    # but period one) is left blank, as an absent one, rather than drawn in the lowest colour.
+    faint = np.isnan(level) | (level < top - range_db)
     mesh = ax.pcolormesh(
-        x_edges, y_edges, np.ma.masked_invalid(level), cmap="viridis", vmin=top - range_db, vmax=top, shading="flat"
+        x_edges,
+        y_edges,
+        np.ma.masked_where(faint, level),
+        cmap="viridis",
+        vmin=top - range_db,
+        vmax=top,
+        shading="flat",
     )
     unit = "µm" if "amplitude_um" in orders else "b"
     if quantity == "force":

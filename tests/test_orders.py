@@ -262,6 +262,9 @@ def test_nvh_figures_plot_the_table_values(light_load, tmp_path):
     assert level[1, 0] == pytest.approx(20 * np.log10(one))
     ax = figures.plot_order_map(orders, sweep_t)
     assert ax.collections[0].get_array().max() == pytest.approx(np.nanmax(level))
+    # A line more than range_db below the strongest is blank (masked), as an absent one.
+    drawn = figures.plot_order_map(orders, sweep_t, range_db=20 * np.log10(np.nanmax(10 ** (level / 20)) / half) - 1)
+    assert np.ma.getmaskarray(drawn.collections[0].get_array()).reshape(level.shape)[0, 2]
     assert {p.get_facecolor()[:3] for p in ax.patches} == {to_rgb("tab:orange")}  # single-sided impacts
     # The CLI draws all three study figures of a study in one run, from the map and order tables.
     from gearpipe.tables import write_table

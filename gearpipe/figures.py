@@ -145,17 +145,28 @@ def frequency_label(omega: float, direction: str | None = None) -> str:
     return rf"$\tilde{{\omega}}$ = {omega:g}" + (f" ({LABELS.get(direction, direction)} sweep)" if direction else "")
 
 
+def _shares_torque(study: pd.DataFrame | None, key: str, value: str) -> bool:
+    """Whether ``study`` has load cases other than ``value`` at the pinion torque of ``value``."""
+    if study is None or key not in study or "pinion_torque" not in study:
+        return False
+    torque = study.loc[study[key] == value, "pinion_torque"]
+    return bool(len(torque)) and study.loc[study["pinion_torque"] == torque.iloc[0], key].nunique() > 1
+
+
 def case_label(varied: dict, table: pd.DataFrame | None = None, study: pd.DataFrame | None = None) -> str:
     """Label of a case from its varied parameters, e.g. ``T~p = 0.2, ξ = 0.03``.
 
     A named load case (a string parameter) is shown as its pinion torque in N m when ``table`` (the
-    case's rows) has it; parameters that ``study`` (the whole map) varies together are written
-    ``λpa1 = λga1 = 0.1``.
+    case's rows) has it, with its name where ``study`` has other load cases at the same torque
+    (e.g. symmetric and asymmetric flanks); parameters that ``study`` (the whole map) varies
+    together are written ``λpa1 = λga1 = 0.1``.
     """
     parts = []
     for key, value in varied.items():
         if isinstance(value, str):
             torque = _torque(table) if key == "load_case" or key.endswith("load") else None
+            if torque and _shares_torque(study, key, value):
+                torque = f"{value} ({torque})"
             parts.append(torque or f"{key.replace('_', ' ')}: {value}")
             continue
         names = " = ".join(symbol(k) for k in [key, *_tied(study, key)])

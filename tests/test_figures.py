@@ -310,3 +310,15 @@ def test_labels_come_from_the_tables():
     sec = figures.physical_axis(ax, exact)
     assert sec is not None and sec.get_xlabel() == "mesh frequency [Hz]"
     assert figures.physical_axis(new_ax(), d) is None  # no physical scale in a dimensionless table
+
+
+def test_load_cases_at_one_torque_are_told_apart_by_name():
+    # Two load cases at one torque (symmetric and asymmetric flanks) would get the same title;
+    # at different torques the torque alone tells them apart.
+    same = pd.DataFrame({"load_case": ["T125", "T125sym"], "pinion_torque": [125.0, 125.0]})
+    other = pd.DataFrame({"load_case": ["T125", "T200"], "pinion_torque": [125.0, 200.0]})
+    rows = same.iloc[[1]]
+    assert "T125sym" in figures.case_label({"load_case": "T125sym"}, rows, same)
+    assert "125 N" in figures.case_label({"load_case": "T125sym"}, rows, same)
+    label = figures.case_label({"load_case": "T200"}, other.iloc[[1]], other)
+    assert "T200" not in label and "200 N" in label

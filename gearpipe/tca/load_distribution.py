@@ -31,7 +31,7 @@ from .compliance import (
     hertz_compliance,
     tooth_compliance,
 )
-from .contact import Axis, GearPair
+from .contact import CONTACT_COLUMNS, Axis, GearPair
 from .geometry import (
     FlankModifications,
     GearPairGeometry,
@@ -41,20 +41,8 @@ from .geometry import (
     separation,
 )
 
-TABLE_COLUMNS = [
-    "roll_angle",
-    "cell",
-    "rx",
-    "ry",
-    "rz",
-    "nx",
-    "ny",
-    "nz",
-    "f",
-    "e_loaded",
-    "e_unloaded",
-    "pinion_torque",
-]
+#: The columns of a contact-cell table, in their order (gearpipe.columns, kind ``contact``).
+TABLE_COLUMNS = list(CONTACT_COLUMNS)
 FLANKS = ("drive", "coast")
 
 

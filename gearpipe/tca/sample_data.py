@@ -29,7 +29,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from .contact import Axis, GearPair
+from .contact import CONTACT_COLUMNS, Axis, GearPair
 
 # ---- involute spur and helical pairs ---------------------------------------------------------
 
@@ -104,20 +104,7 @@ def involute_table(
             rows.append((roll, c, *ri, *normal, f, theta * arm, 0.0, torque))
     return pd.DataFrame(
         rows,
-        columns=[
-            "roll_angle",
-            "cell",
-            "rx",
-            "ry",
-            "rz",
-            "nx",
-            "ny",
-            "nz",
-            "f",
-            "e_loaded",
-            "e_unloaded",
-            "pinion_torque",
-        ],
+        columns=list(CONTACT_COLUMNS),
     )
 
 

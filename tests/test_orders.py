@@ -35,6 +35,15 @@ def light_load():
     return mesh, pair, sweep(mesh, pair, np.array([0.9, 0.95, 1.0]), SolverOptions())
 
 
+def run_sweep(spec, folder, condensed=None) -> dict:
+    """``gearpipe sweep`` of ``spec`` as the workflow runs it; the paths of its three tables."""
+    out = {k: folder / f"{k}.parquet" for k in ("sweep", "poincare", "orders")}
+    args = ["sweep", "--spec", spec.to_json(), "--out", str(out["sweep"]), "--poincare", str(out["poincare"])]
+    condensed_arg = ["--condensed", str(condensed)] if condensed else []
+    assert main([*args, *condensed_arg, "--orders", str(out["orders"])]) == 0
+    return out
+
+
 @pytest.mark.parametrize("omega, period", [(0.9, 1), (1.0, 2)])
 def test_order_coefficients_match_an_fft_of_a_dop853_record(light_load, omega, period):
     # Reference: scipy DOP853 (rtol 1e-12, split at the contact switches) from the swept
@@ -109,23 +118,7 @@ def test_order_table_contract_and_metadata(tmp_path):
 
     spec = load_config(ROOT / "config" / "config.yaml").case("mean_load", "Tp-0.2")
     spec = replace(spec, grid=FrequencyGrid(0.95, 1.0, 0.05), solver=replace(FAST, max_order=3, max_period=4))
-    out = {k: tmp_path / f"{k}.parquet" for k in ("sweep", "poincare", "orders")}
-    assert (
-        main(
-            [
-                "sweep",
-                "--spec",
-                spec.to_json(),
-                "--out",
-                str(out["sweep"]),
-                "--poincare",
-                str(out["poincare"]),
-                "--orders",
-                str(out["orders"]),
-            ]
-        )
-        == 0
-    )
+    out = run_sweep(spec, tmp_path)
     orders, sweep_t = read_table(out["orders"]), read_table(out["sweep"])
     assert list(orders.columns) == [
         "omega",
@@ -199,25 +192,7 @@ def test_exact_model_tables_carry_the_forces_in_newtons(tmp_path):
 
     spec = load_config(ROOT / "config" / "config.yaml").case("exact_mean_load", "load_case-T1000")
     spec = replace(spec, grid=FrequencyGrid(0.5, 0.6, 0.1), solver=replace(FAST, max_order=4, on_divergence="mark"))
-    out = {k: tmp_path / f"{k}.parquet" for k in ("sweep", "poincare", "orders")}
-    assert (
-        main(
-            [
-                "sweep",
-                "--spec",
-                spec.to_json(),
-                "--condensed",
-                str(condensed),
-                "--out",
-                str(out["sweep"]),
-                "--poincare",
-                str(out["poincare"]),
-                "--orders",
-                str(out["orders"]),
-            ]
-        )
-        == 0
-    )
+    out = run_sweep(spec, tmp_path, condensed)
     g = read_table(groups_t).iloc[0]
     s, o = read_table(out["sweep"]), read_table(out["orders"])
     np.testing.assert_allclose(s["mesh_force_max_n"], s["mesh_force_max"] * g["k_mm"] * g["b"], rtol=1e-12)

@@ -1,5 +1,5 @@
 """Reliability: byte-identical reruns, resume after a hard kill, self-contained cluster jobs,
-provenance checks, and a lint-clean workflow."""
+and provenance checks (the lint test is in test_workflow.py)."""
 
 import os
 import shutil
@@ -145,13 +145,6 @@ def test_inspect_reports_provenance_and_changed_inputs(clean_run, tmp_path):
     (target / "mean_load" / "sweeps" / "Tp-2.parquet").unlink()
     r = run("results/mean_load/map.parquet")
     assert r.returncode == 2 and "input results/mean_load/sweeps/Tp-2.parquet is missing" in r.stderr
-
-
-def test_lint_reports_only_the_environment_advice():
-    r = subprocess.run([sys.executable, "-m", "snakemake", "--lint"], cwd=ROOT, capture_output=True, text=True)
-    items = [line.strip() for line in (r.stdout + r.stderr).splitlines() if line.strip().startswith("* ")]
-    assert items, "lint printed nothing to check"
-    assert all(i.startswith("* Specify a conda environment or container") for i in items), items
 
 
 def test_packaging_declares_an_spdx_license_with_its_file_and_a_bounded_backend():

@@ -224,15 +224,17 @@ def test_configfile_merges_into_the_default_and_run_studies_keeps_only_ones_own(
 ACCEPTED_LINT = "Specify a conda environment or container for each rule."
 
 
-def test_lint_of_the_test_configuration_is_clean(tmp_path):
+@pytest.mark.parametrize("which", ["default config", ".test config"])
+def test_lint_reports_only_the_accepted_lint(which, tmp_path):
     # Reference: Snakemake's own linter (as the snakemake-workflows catalogue runs it on
-    # .test), which prints "Lints for rule NAME" followed by one "* message:" line per lint.
-    work = workflow_copy(tmp_path, TEST_CONFIG.read_text())
+    # .test), which prints one "* message:" line per lint. The accepted lint is reported for
+    # every rule, so an empty list means the linter did not run over the rules.
+    work = ROOT if which == "default config" else workflow_copy(tmp_path, TEST_CONFIG.read_text())
     r = snakemake(work, "--lint")
     out = r.stdout + r.stderr
     lints = re.findall(r"^\s*\* (.+?):?$", out, re.MULTILINE)
-    assert "Lints for rule sweep" in out or r.returncode == 0, out  # the linter ran over the rules
-    assert set(lints) <= {ACCEPTED_LINT}, out
+    assert lints, out
+    assert set(lints) == {ACCEPTED_LINT}, out
 
 
 def test_figures_in_one_process_are_those_drawn_one_by_one_and_a_failure_leaves_none(tmp_path):

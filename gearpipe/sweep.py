@@ -434,6 +434,11 @@ def _monotone(d: np.ndarray) -> bool:
     return len(d) >= 4 and (bool(np.all(steps > 0)) or bool(np.all(steps < 0)))
 
 
+#: After a redo, the settler sweeps the frequencies that follow again this many at a time, only
+#: as far as it gets before the next redo (each redo would otherwise sweep the rest again).
+RESWEEP_CHUNK = 16
+
+
 class _Settler:
     """Floquet multipliers of a sweep's states, in sweep order, with unsteady records redone.
 
@@ -443,8 +448,9 @@ class _Settler:
     outside the unit circle (beyond ``UNIT_CIRCLE_TOL``: the record is leaving it), or when the
     record's distance from the orbit exceeds the period tolerance and keeps growing or
     shrinking over the record. Such a frequency gets another transient and record, up to
-    ``MAX_EXTENSIONS`` times, and the rest of the sweep is redone from where it then ends; a
-    state whose orbit is still unstable after that is marked transient.
+    ``MAX_EXTENSIONS`` times, and the rest of the sweep is redone from where it then ends (a few
+    frequencies at a time, up to the next redo); a state whose orbit is still unstable after
+    that is marked transient.
     """
 
     def __init__(self, mesh, pair, options, nonlinear, disc, run, record, final):
@@ -510,10 +516,21 @@ class _Settler:
         elif last < len(self.start):
             self.start[last] = final
 
+    def _unset_from(self, first: int) -> None:
+        for f in PER_FREQUENCY:
+            self.record[f][first:] = _unset((), self.record[f].dtype)
+
     def all(self, omegas):
         n = len(omegas)
         largest, kind, transient = np.full(n, np.nan), np.full(n, "", dtype=object), np.zeros(n, dtype=bool)
+        stale = n  # the records from here on start from a state that a redo has since changed
         for i, w in enumerate(omegas):
+            if i >= stale:  # sweep on from start[i] a few frequencies at a time, as far as needed
+                stale = min(n, i + RESWEEP_CHUNK)
+                self._redo(i, stale, self.start[i])
+                if self.options.on_divergence != "mark" and self.unbounded[i:stale].any():
+                    self._unset_from(stale)  # the kernel stopped at the divergence
+                    stale = n
             redone = False
             for attempt in range(MAX_EXTENSIONS + 1):
                 largest[i], kind[i], unsteady, unstable = self._assess(float(w), i)
@@ -526,10 +543,11 @@ class _Settler:
                 redone = True
             if redone and i + 1 < n:
                 if self.unbounded[i] and self.options.on_divergence != "mark":
-                    for f in PER_FREQUENCY:  # the kernel stops at a divergence
-                        self.record[f][i + 1 :] = _unset((), self.record[f].dtype)
+                    self._unset_from(i + 1)  # the kernel stops at a divergence
+                    stale = n
                 else:
-                    self._redo(i + 1, n, self._end(i) if not self.unbounded[i] else self.start[0])
+                    self.start[i + 1] = self._end(i) if not self.unbounded[i] else self.start[0]
+                    stale = i + 1
         return largest, kind, transient
 
 

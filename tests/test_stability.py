@@ -376,3 +376,44 @@ def solve_ivp_flow(mesh, pair, omega, x, duration):
     from gearpipe.eom import eq6a_rhs
 
     return solve_ivp(eq6a_rhs(mesh, pair, omega), (0, duration), x, method="DOP853", rtol=1e-12, atol=1e-12).y[:, -1]
+
+
+@pytest.mark.parametrize("on_divergence", ["mark", "error"])
+def test_lazy_resweep_after_a_redo_equals_sweeping_the_rest_at_once(monkeypatch, on_divergence):
+    # References: (1) the settler's first form, which after each redo swept all the remaining
+    # frequencies again at once (RESWEEP_CHUNK larger than the grid): sweeping them a few at a
+    # time, only up to the next redo, must give the same states to the last bit (one machine,
+    # one process); (2) the chain of the sweep: every record that was not extended is what the
+    # kernel alone integrates from the state at its start. Light damping and a short transient
+    # make the settler redo many records.
+    import gearpipe.sweep as sweep_module
+
+    mesh, pair = case(Tp=2.0, xi=0.01)
+    omegas = np.linspace(0.6, 2.4, 37)
+    options = SolverOptions(
+        steps_per_period=64, transient_periods=4, record_periods=16, max_period=4, on_divergence=on_divergence
+    )
+    extended = set()
+    original = sweep_module._Settler._redo
+
+    def counted(self, first, last, state):
+        if not np.array_equal(state, self.start[first]):  # integrating on from where a record ended
+            extended.add(first)
+        return original(self, first, last, state)
+
+    monkeypatch.setattr(sweep_module._Settler, "_redo", counted)
+    results = {}
+    for chunk in (10**6, 1, 5):
+        monkeypatch.setattr(sweep_module, "RESWEEP_CHUNK", chunk)
+        extended.clear()
+        results[chunk] = r = sweep(mesh, pair, omegas, options)
+        assert len(extended) >= 4  # the settler did redo records
+        plain = SolverOptions(**{**vars(options), "stability": False})
+        for i in sorted(set(np.flatnonzero(np.isfinite(r.rms))) - extended):
+            alone = sweep(mesh, pair, omegas[i : i + 1], plain, initial=tuple(r.start[i]))
+            assert alone.rms[0] == r.rms[i] and np.array_equal(alone.section[0], r.section[i]), (chunk, i)
+    for chunk in (1, 5):
+        a, b = results[10**6], results[chunk]
+        for name in ("rms", "mean", "min", "max", "section", "start", "final", "floquet_max", "lyapunov"):
+            np.testing.assert_array_equal(getattr(a, name), getattr(b, name), err_msg=name)
+        assert list(a.attractor) == list(b.attractor) and list(a.period) == list(b.period)

@@ -122,11 +122,16 @@ SWEEP = {
     "floquet_kind": FLOQUET_KIND,
     "lyapunov": C(
         "ωn",
-        "largest Lyapunov exponent per unit t~, after a burn-in of the tangent vector, over "
-        "record_periods periods" + NAN_UNBOUNDED,
+        "largest Lyapunov exponent per unit t~: for a periodic state log|μ_max|/(nT) of its Floquet "
+        "multiplier; otherwise from a tangent vector, after a burn-in, over record_periods periods" + NAN_UNBOUNDED,
         nan=True,
     ),
-    "lyapunov_error": C("ωn", "its standard error, from 8 block averages" + NAN_UNBOUNDED, nan=True),
+    "lyapunov_error": C(
+        "ωn",
+        "its standard error, from 8 block averages of the tangent-vector estimate (0 for a periodic state)"
+        + NAN_UNBOUNDED,
+        nan=True,
+    ),
     "attractor": C(
         "",
         "period-one, period-n, quasi-periodic, chaotic (exponent above lyapunov_tol by more than two "

@@ -353,7 +353,13 @@ def sweep(
         dtype=np.int64,
     )
     if options.stability:
-        for i in np.flatnonzero(~unbounded):
+        # A periodic state's largest exponent is the growth rate of its largest Floquet
+        # multiplier over the n periods of its orbit (exact to the shooting tolerance); the
+        # tangent-vector estimate is needed only for the others.
+        rate = ~unbounded & (period >= 1) & np.isfinite(floquet_max) & ~transient
+        lyapunov[rate] = np.log(floquet_max[rate]) * omegas[rate] / (2.0 * np.pi * period[rate])
+        lyapunov_error[rate] = 0.0
+        for i in np.flatnonzero(~unbounded & ~rate):
             m, table = disc.at(omegas[i])
             lyapunov[i], lyapunov_error[i] = lyapunov_kernel(
                 section[i, 0, 0],

@@ -179,7 +179,13 @@ def test_locate_kinks_governs_every_kernel():
             LYAPUNOV_BLOCKS,
         )[0]
 
-    assert r.lyapunov[0] == exponent(False) != exponent(True)
+    # The sweep's exponent of this periodic state is the rate of the unsplit map's multiplier
+    # (not the split map's), and the tangent-vector estimate, which states without a period get,
+    # differs between the two maps as well.
+    rate = np.log(orbit.largest_multiplier) * w / (2 * np.pi)
+    split = shoot(mesh, pair, w, r.section[0, 0], 1, dataclasses.replace(opts, locate_kinks=True))
+    assert r.lyapunov[0] == pytest.approx(rate, rel=1e-12) != np.log(split.largest_multiplier) * w / (2 * np.pi)
+    assert exponent(False) != exponent(True)
     cont = continue_case(mesh, pair, w, orbit.state, (w - 0.01, w + 0.01), solver=opts)
     b = cont.branches[0]
     k = int(np.argmin(np.abs(np.array(b.omega) - w)))
@@ -239,11 +245,15 @@ def test_lyapunov_exponent_is_burnt_in():
     w, x0 = r.omega[-1], r.section[-1, 0]
     assert r.period[-1] == 1 and r.floquet_kind[-1] == "real-negative" and r.floquet_max[-1] > 0.9
     floquet = np.log(r.floquet_max[-1]) * w / (2 * np.pi)
-    assert r.lyapunov[-1] == pytest.approx(floquet, abs=1e-6)
-    assert r.lyapunov_error[-1] < 1e-6
+    assert r.lyapunov[-1] == pytest.approx(floquet, rel=1e-12)  # a periodic state's exponent is that rate
     t = coefficient_table(mesh, pair, 256)
-    unburnt = lyapunov_kernel(x0[0], x0[1], w, kernel_table(t, w), StepOptions(1.0, 256, 1e3, True), 0, 64, 8)[0]
-    assert abs(unburnt - floquet) > 5e-4  # the bias the burn-in removes
+
+    def estimate(burn_in):  # the tangent-vector estimate that the states without a period get
+        return lyapunov_kernel(x0[0], x0[1], w, kernel_table(t, w), StepOptions(1.0, 256, 1e3, True), burn_in, 64, 8)
+
+    burnt = estimate(LYAPUNOV_BURN_IN)
+    assert burnt[0] == pytest.approx(floquet, abs=1e-6) and burnt[1] < 1e-6
+    assert abs(estimate(0)[0] - floquet) > 5e-4  # the bias the burn-in removes
     # Measured agreement 8e-7 (16 periods after 16 of burn-in: any window of a periodic orbit).
     ref = dop853_lyapunov(mesh, pair, w, x0, 16, burn_in=16, rtol=1e-12)
     assert r.lyapunov[-1] == pytest.approx(ref.exponent, abs=1e-5)

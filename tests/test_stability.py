@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 from conftest import case, exact_case
 
-from gearpipe._kernels import StepOptions, monodromy_kernel, run_periods
+from gearpipe._kernels import LYAPUNOV_BURN_IN, StepOptions, lyapunov_kernel, monodromy_kernel, run_periods
 from gearpipe.integrate import Discretisation, coefficient_table, kernel_table
 from gearpipe.options import FrequencyGrid, SolverOptions
 from gearpipe.stability import UNIT_CIRCLE_TOL, shoot
@@ -184,8 +184,17 @@ def test_lyapunov_exponent_of_periodic_states_is_the_floquet_rate():
     )
     assert list(result.period) == [1, 2, 1]
     floquet = np.log(result.floquet_max) / (result.period * 2 * np.pi / omegas)
-    np.testing.assert_allclose(result.lyapunov, floquet, atol=3e-3)
-    assert np.all(result.lyapunov < -0.01)
+    # The sweep takes a periodic state's exponent from its multiplier ...
+    np.testing.assert_allclose(result.lyapunov, floquet, rtol=1e-12)
+    assert np.all(result.lyapunov_error == 0.0) and np.all(result.lyapunov < -0.01)
+    # ... and the tangent-vector estimate, which the states without a period get, agrees with it.
+    table = coefficient_table(mesh, pair, 256)
+    for i, w in enumerate(omegas):
+        x = result.section[i, 0]
+        estimate, error = lyapunov_kernel(
+            x[0], x[1], w, kernel_table(table, w), StepOptions(1.0, 256, 1e3, True), LYAPUNOV_BURN_IN, 256, 8
+        )
+        assert estimate == pytest.approx(floquet[i], abs=3e-3) and error < 3e-3
 
 
 @pytest.mark.parametrize("Tp", [2.0, 0.2])

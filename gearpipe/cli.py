@@ -655,5 +655,19 @@ def main(argv: list[str] | None = None) -> int:
     return 0
 
 
+def run() -> None:
+    """The command's entry point (``python -m gearpipe``, the ``gearpipe`` script): :func:`main`,
+    then exit at once. The job's work is done and its files are closed by then; the interpreter's
+    own teardown with numba, pyarrow and pandas loaded takes about 0.25 s, which each of the
+    workflow's many short jobs would spend for nothing (benchmarks/bench_workflow.py)."""
+    code = main()
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            stream.flush()
+        except (OSError, ValueError):  # a reader that has gone: nothing left to say to it
+            pass
+    os._exit(code)
+
+
 if __name__ == "__main__":
-    sys.exit(main())
+    run()

@@ -47,7 +47,12 @@ StepOptions = namedtuple("StepOptions", ["gap", "n_steps", "limit", "locate_kink
 #: A sweep's record at each frequency: ``transient`` periods discarded, ``periods`` recorded;
 #: a record whose rms grows by more than ``max_growth`` is extended; after a divergence the
 #: sweep stops, or with ``restart`` goes on from its initial state.
-RecordOptions = namedtuple("RecordOptions", ["transient", "periods", "max_growth", "restart"])
+#: The transient ends early once the state has ``settled``: its points once per period repeat
+#: with some period m ≤ ``settle_period`` to ``settle_tol`` (relative to 1 + |x|) twice over;
+#: ``settle_tol`` 0 keeps every transient at its full length.
+RecordOptions = namedtuple(
+    "RecordOptions", ["transient", "periods", "max_growth", "restart", "settle_tol", "settle_period"]
+)
 #: What :func:`sweep_kernel` returns; every field but ``final`` has the frequency as first axis.
 SweepOutput = namedtuple(
     "SweepOutput", ["rms", "mean", "min", "max", "growth", "section", "start", "diverged", "final"]
@@ -383,6 +388,38 @@ def _record_stats(p, start, stop):
 
 
 @numba.njit(cache=True)
+def run_transient(p, v, omega, t, step, record):
+    """The transient at one frequency: ``record.transient`` periods from (p, v), or fewer once
+    the state has settled (see :data:`RecordOptions`). A period-m state has settled when each of
+    its last 2m points once per period is within ``record.settle_tol`` of the point m periods
+    before it; the check costs a few operations a period against the period's RK4 steps.
+    Returns (p, v, status, periods integrated)."""
+    none = np.empty(0)
+    tol, n_max = record.settle_tol, record.settle_period
+    if not tol > 0.0:
+        p, v, status = run_periods(p, v, omega, t, step, record.transient, none, none)
+        return p, v, status, record.transient
+    ring = np.empty((n_max + 1, 2))  # the last n_max + 1 points, by period modulo n_max + 1
+    matches = np.zeros(n_max + 1, dtype=np.int64)  # consecutive repeats with each period m
+    for k in range(record.transient):
+        p, v, status = run_periods(p, v, omega, t, step, 1, none, none)
+        if status != OK:
+            return p, v, status, k + 1
+        ring[k % (n_max + 1), 0] = p
+        ring[k % (n_max + 1), 1] = v
+        scale = tol * (1.0 + max(abs(p), abs(v)))
+        for m in range(1, min(n_max, k) + 1):
+            q = ring[(k - m) % (n_max + 1)]
+            if abs(p - q[0]) <= scale and abs(v - q[1]) <= scale:
+                matches[m] += 1
+                if matches[m] >= 2 * m:
+                    return p, v, OK, k + 1
+            else:
+                matches[m] = 0
+    return p, v, OK, record.transient
+
+
+@numba.njit(cache=True)
 def _growth(p, n_record, n_steps):
     """rms of the last part of the record over that of the first, when the rms grows from part
     to part (as a response growing without bound does); 1 otherwise, so that the irregular rms
@@ -443,7 +480,7 @@ def sweep_kernel(omegas, st, step, record, p0, v0, states):
         t = KernelTable(st.damping, st.stiffness, st.excitation[iw], st.nodes)
         start[iw, 0] = p
         start[iw, 1] = v
-        p, v, status = run_periods(p, v, w, t, step, n_transient, none, none)
+        p, v, status, _ = run_transient(p, v, w, t, step, record)
         growth = 1.0
         for attempt in range(MAX_EXTENSIONS + 1):
             if status != OK:

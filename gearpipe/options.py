@@ -70,6 +70,12 @@ class SolverOptions:
         Largest subharmonic period n looked for on the Poincaré section.
     period_tol : float
         Relative tolerance for two Poincaré points to count as the same.
+    settle_tol : float
+        A sweep's transient at a frequency ends before ``transient_periods`` once the state
+        has settled: its points once per period repeat with a period m ≤ ``max_period`` to this
+        (relative to 1 + |x|) twice over; 0 runs every transient in full. Far below
+        ``period_tol``, so the record is the one the full transient would give to about this
+        over one minus the orbit's multiplier.
     divergence_limit : float
         |p~| or |p~'| above this (in units of b: 1000 b is far beyond any real DTE) is taken
         as a diverging response.
@@ -109,6 +115,7 @@ class SolverOptions:
     record_periods: int = 64
     max_period: int = 32
     period_tol: float = 1e-5
+    settle_tol: float = 1e-9
     divergence_limit: float = 1e3
     max_growth: float = 1.5
     stability: bool = True

@@ -278,7 +278,14 @@ def sweep(
     n = len(omegas)
     steps = np.array([disc.steps(w) for w in omegas], dtype=np.int64)
     mark = options.on_divergence == "mark"
-    record_options = RecordOptions(options.transient_periods, options.record_periods, options.max_growth, False)
+    record_options = RecordOptions(
+        options.transient_periods,
+        options.record_periods,
+        options.max_growth,
+        False,
+        options.settle_tol,
+        options.max_period,
+    )
     stiffness = {}  # k~ of both flanks at the record samples, by steps per period
 
     def state_orders(out, states, n_steps):

@@ -82,11 +82,14 @@ def test_impacting_orbit_rms_agrees_with_dop853_split_at_the_switches(impacting_
 
 def test_impacting_orbit_floquet_multipliers_agree_with_dop853_finite_differences(impacting_orbit):
     # Reference: the monodromy matrix by central differences of the DOP853 period map (split
-    # at the switches, rtol 1e-12, offsets 1e-6), against gearpipe's variational equations
+    # at the switches, rtol 1e-12, offsets 1e-5), against gearpipe's variational equations
     # with the saltation matrix at p~ = −1. Without the saltation term the two disagree,
-    # because damping and excitation jump there when the flanks differ.
+    # because damping and excitation jump there when the flanks differ. The offsets are not
+    # smaller because the DOP853 map, restarted at each switch, carries errors of about 1e-9
+    # that change with the last digits of the state: over offsets of 1e-6 they made the
+    # differences wander by 1e-3 between two states of the same orbit 1e-9 apart.
     _, mesh, pair, orbit = impacting_orbit
-    w, eps = 0.75, 1e-6
+    w, eps = 0.75, 1e-5
     fd = np.column_stack(
         [
             (dop853_flow(mesh, pair, w, orbit.state + d, 1) - dop853_flow(mesh, pair, w, orbit.state - d, 1))

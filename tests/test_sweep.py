@@ -120,3 +120,57 @@ def test_unbounded_frequencies_are_where_floquet_theory_says():
         elif mu < 1.0:
             assert not unbounded, (w, mu)
     assert result.unbounded.any() and not result.unbounded.all()
+
+
+def test_transient_ends_once_settled_with_the_record_of_the_full_transient():
+    # References: the full transient (settle_tol 0), and the periodic orbit that Newton's
+    # method finds from the settled state (gearpipe.stability.shoot), which the state must be
+    # within settle_tol / (1 − |μ|) of.
+    from gearpipe._kernels import RecordOptions, run_periods, run_transient
+    from gearpipe.integrate import Discretisation, kernel_table, step_options
+    from gearpipe.stability import shoot
+
+    mesh, pair = case(Tp=2.0)
+    omegas = np.linspace(0.3, 2.4, 15)
+    full, early = (sweep(mesh, pair, omegas, SolverOptions(settle_tol=tol)) for tol in (0.0, 1e-9))
+    assert list(full.period) == list(early.period) and list(full.attractor) == list(early.attractor)
+    for name in ("rms", "mean", "min", "max"):
+        np.testing.assert_allclose(getattr(early, name), getattr(full, name), rtol=1e-7, atol=1e-9, err_msg=name)
+
+    options = SolverOptions()
+    disc = Discretisation(mesh, pair, options.steps_per_period)
+
+    def transient(w, start, tol):
+        n, table = disc.at(w)
+        record = RecordOptions(200, 64, 1.5, False, tol, options.max_period)
+        return run_transient(*start, w, kernel_table(table, w), step_options(True, n, options), record)
+
+    i = 5  # from the state the sweep started this frequency with
+    p, v, status, periods = transient(omegas[i], full.start[i], 1e-9)
+    assert status == 0 and 10 < periods < 200
+    orbit = shoot(mesh, pair, omegas[i], np.array([p, v]), 1, options)
+    assert np.abs(orbit.state - [p, v]).max() < 1e-9 * (1 + abs(p)) / (1 - orbit.largest_multiplier)
+    # settle_tol 0 is the full transient, step for step.
+    n, table = disc.at(omegas[i])
+    kt, so = kernel_table(table, omegas[i]), step_options(True, n, options)
+    none = np.empty(0)
+    assert (
+        transient(omegas[i], full.start[i], 0.0)[:2]
+        == run_periods(*full.start[i], omegas[i], kt, so, 200, none, none)[:2]
+    )
+
+
+def test_a_chaotic_state_gets_the_whole_transient():
+    # Reference: a chaotic state never repeats (its largest Lyapunov exponent is positive,
+    # test_stability), so no period m ≤ max_period can match 2m times running.
+    from gearpipe._kernels import RecordOptions, run_transient
+    from gearpipe.integrate import Discretisation, kernel_table, step_options
+
+    mesh, pair = case(Tp=0.2)
+    r = sweep(mesh, pair, np.array([1.6]), SolverOptions(transient_periods=100))
+    assert r.attractor[0] == "chaotic"
+    options = SolverOptions()
+    n, table = Discretisation(mesh, pair, options.steps_per_period).at(1.6)
+    record = RecordOptions(200, 64, 1.5, False, 1e-9, options.max_period)
+    periods = run_transient(*r.section[0, -1], 1.6, kernel_table(table, 1.6), step_options(True, n, options), record)[3]
+    assert periods == 200

@@ -157,6 +157,7 @@ $defs:
       record_periods: {type: integer}
       max_period: {type: integer}
       period_tol: {$ref: "#/$defs/number"}
+      settle_tol: {$ref: "#/$defs/number"}
       divergence_limit: {$ref: "#/$defs/number"}
       max_growth: {$ref: "#/$defs/number"}
       lyapunov_tol: {$ref: "#/$defs/number"}

@@ -97,11 +97,8 @@ def test_tables_of_every_stage(workflow_run):
             "continuation/mean_load/Tp-0.2.log",
             "continuation/mean_load/Tp-2.log",
             "dead_zone_figure/dead_zone.log",
-            "detail_figure/light_omega-0.95.log",
-            "detail_figure/light_omega-1.log",
-            "time_histories_figure/light.log",
-            "stability_figure/mean_load/Tp-0.2.log",
-            "stability_figure/mean_load/Tp-2.log",
+            "detail_figures/light.log",
+            "stability_figures/mean_load.log",
             "study_figures/mean_load.log",
             "study_figures/mesh_damping.log",
             "compile_kernels/compile_kernels.log",
@@ -203,18 +200,18 @@ def test_configfile_merges_into_the_default_and_run_studies_keeps_only_ones_own(
     (work / "mine.yaml").write_text(yaml.safe_dump({**mine, "run_studies": ["second_harmonic_te"]}))
     r = snakemake(work, "-n", "--configfile", "mine.yaml")
     assert r.returncode == 0, r.stderr
-    # the study's map and NVH figures are one job; one job compiles the kernels for the sweeps
+    # the study's map and NVH figures are one job, the detail's figures another; one job compiles the
+    # kernels for the sweeps
     assert planned_jobs(r.stdout) == {
         "compile_kernels": 1,
         "sweep": 3,
         "study_map": 1,
         "detail": 1,
         "study_figures": 1,
-        "detail_figure": 1,
-        "time_histories_figure": 1,
+        "detail_figures_mine": 1,
         "dead_zone_figure": 1,
         "all": 1,
-        "total": 11,
+        "total": 10,
     }
 
 

@@ -76,14 +76,42 @@ def detail_case(wildcards):
     return WF.details[wildcards.detail].case
 
 
+def detail_table_of(detail, kind):
+    """The ``kind`` table (sweeps, poincare) of the case of ``detail``."""
+    return f"{RESULTS}/{detail.case.study}/{kind}/{detail.case.name}.parquet"
+
+
 def detail_table(kind):
     """Input function: the ``kind`` table (sweeps, poincare) of the case of ``{detail}``."""
+    return lambda wildcards: detail_table_of(WF.details[wildcards.detail], kind)
 
-    def table(wildcards):
-        case = detail_case(wildcards)
-        return f"{RESULTS}/{case.study}/{kind}/{case.name}.parquet"
 
-    return table
+def detail_figure_paths(name):
+    """The steady-state figure of detail ``name`` at each of its frequencies, by ω~ as text."""
+    omegas = (gearpipe.config.omega_text(w) for w in WF.details[name].omegas)
+    return {w: f"{RESULTS}/details/{name}/steady_state_omega-{w}.png" for w in omegas}
+
+
+def detail_figure_commands(name):
+    """The figures of detail ``name``, drawn in one job: its time histories, and its steady
+    state at each frequency."""
+    d, folder = WF.details[name], f"{RESULTS}/details/{name}"
+    tables = [f"{folder}/time.parquet", f"{folder}/spectrum.parquet"]
+    lines = [figure_command("time-histories", [detail_table_of(d, "sweeps"), tables[0]], f"{folder}/time_histories.png")]
+    return lines + [figure_command("detail", tables, path, "--omega", w) for w, path in detail_figure_paths(name).items()]
+
+
+def stability_figure_path(study, case):
+    return f"{RESULTS}/{study}/stability/{case}.png"
+
+
+def stability_figure_commands(study):
+    """The stability figure of each case of ``study``, drawn in one job."""
+    lines = []
+    for c in study.cases:
+        tables = [f"{RESULTS}/{study.name}/{kind}/{c.name}.parquet" for kind in ("sweeps", "poincare", "continuation")]
+        lines.append(figure_command("stability", tables, stability_figure_path(study.name, c.name)))
+    return lines
 
 
 def detail_condensed(wildcards):
@@ -205,7 +233,7 @@ def all_outputs():
         out += [f"{RESULTS}/{study}/{fig}.png" for fig in STUDY_FIGURES]
         out += [f"{RESULTS}/{study}/{fig}.png" for fig in NVH_FIGURE_OUTPUTS]
         if WF.studies[study].continuation:
-            out += [f"{RESULTS}/{study}/stability/{c.name}.png" for c in WF.studies[study].cases]
+            out += [stability_figure_path(study, c.name) for c in WF.studies[study].cases]
     if any(c.model == "exact" for s in WF.studies.values() for c in s.cases) and WF.load_cases:
         out.append(f"{RESULTS}/exact/mesh_parameters.png")
     # Gearpipe's TCA: the drive-flank table of every TCA load case that a study to run uses (the
@@ -216,7 +244,7 @@ def all_outputs():
     out += list(dict.fromkeys(tca_table(tca_owner(name)) for name in tca_cases))
     for pair in dict.fromkeys(WF.tca_load_cases[name].gear_pair for name in tca_cases):
         out += [f"{RESULTS}/exact/tca/{pair}_{fig}.png" for fig in ("contact_pattern", "mesh_parameters")]
-    for name, d in WF.details.items():
+    for name in WF.details:
         out.append(f"{RESULTS}/details/{name}/time_histories.png")
-        out += [f"{RESULTS}/details/{name}/steady_state_omega-{gearpipe.config.omega_text(w)}.png" for w in d.omegas]
+        out += list(detail_figure_paths(name).values())
     return out

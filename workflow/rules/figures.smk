@@ -66,38 +66,41 @@ rule mesh_parameters_figure:
         "python -m gearpipe figure mesh-parameters {input:q} --out {output:q} 2> {log:q}"
 
 
-rule detail_figure:
-    input:
-        time=f"{RESULTS}/details/{{detail}}/time.parquet",
-        spectrum=f"{RESULTS}/details/{{detail}}/spectrum.parquet",
-    output:
-        report(
-            f"{RESULTS}/details/{{detail}}/steady_state_omega-{{omega}}.png",
-            caption="../report/steady_state_detail.rst",
-            category="Steady-state details",
-            labels={"detail": "{detail}", "omega": "{omega}"},
-        ),
-    log:
-        f"{RESULTS}/logs/detail_figure/{{detail}}_omega-{{omega}}.log",
-    shell:
-        "python -m gearpipe figure detail {input.time:q} {input.spectrum:q} --omega {wildcards.omega:q} --out {output:q} 2> {log:q}"
+# The figures of one detail, its steady state at each of its frequencies and its time
+# histories, in one job: they share its tables, and one start-up of matplotlib draws them all.
+# One rule per detail (a detail has as many frequencies, so figures, as its config entry gives).
+for _name, _detail in WF.details.items():
 
-
-rule time_histories_figure:
-    input:
-        sweep=detail_table("sweeps"),
-        time=f"{RESULTS}/details/{{detail}}/time.parquet",
-    output:
-        report(
-            f"{RESULTS}/details/{{detail}}/time_histories.png",
-            caption="../report/time_histories.rst",
-            category="Steady-state details",
-            labels={"detail": "{detail}", "omega": "all"},
-        ),
-    log:
-        f"{RESULTS}/logs/time_histories_figure/{{detail}}.log",
-    shell:
-        "python -m gearpipe figure time-histories {input.sweep:q} {input.time:q} --out {output:q} 2> {log:q}"
+    rule:
+        name:
+            f"detail_figures_{_name}"
+        input:
+            sweep=detail_table_of(_detail, "sweeps"),
+            time=f"{RESULTS}/details/{_name}/time.parquet",
+            spectrum=f"{RESULTS}/details/{_name}/spectrum.parquet",
+        output:
+            time_histories=report(
+                f"{RESULTS}/details/{_name}/time_histories.png",
+                caption="../report/time_histories.rst",
+                category="Steady-state details",
+                labels={"detail": _name, "omega": "all"},
+            ),
+            steady_states=[
+                report(
+                    path,
+                    caption="../report/steady_state_detail.rst",
+                    category="Steady-state details",
+                    labels={"detail": _name, "omega": omega},
+                )
+                for omega, path in detail_figure_paths(_name).items()
+            ],
+        params:
+            detail=_name,
+            figures=detail_figure_commands(_name),
+        log:
+            f"{RESULTS}/logs/detail_figures/{_name}.log",
+        shell:
+            "python -m gearpipe figures {params.figures:q} 2> {log:q}"
 
 
 rule dead_zone_figure:

@@ -168,14 +168,24 @@ STARTUP_OF = {
     "detail": "detail (1 frequency)",
     "condense": "condense (T125)",
     "continuation": "detail (1 frequency)",
+    "sweep_and_continuation": "sweep (1 frequency)",
     "tca": "condense (T125)",
 }
+
+
+#: Rules defined one per detail or study (workflow/rules/figures.smk, stability.smk): summed
+#: under this prefix.
+PER_ITEM_RULES = ("detail_figures", "stability_figures")
+
+
+def rule_group(rule: str) -> str:
+    return next((p for p in PER_ITEM_RULES if rule.startswith(p + "_")), rule)
 
 
 def print_breakdown(jobs, startup_times=None) -> None:
     by_rule = collections.defaultdict(list)
     for j in jobs:
-        by_rule[j["rule"]].append(j)
+        by_rule[rule_group(j["rule"])].append(j)
     print(
         f"{'rule':30s} {'jobs':>4s} {'wall total':>10s} {'median':>7s} "
         f"{'cpu total':>9s} {'median':>7s} {'start-up cpu':>12s}"

@@ -96,13 +96,18 @@ def cmd_sweep(args) -> None:
                 f"{case.label}: {s.direction} sweep unbounded at {s.unbounded.sum()} "
                 f"frequencies from omega = {s.failed_omega:g}"
             )
-    tables = [
-        (result.to_pandas(), args.out, "sweep", case.metadata),
-        (result.poincare_to_pandas(), args.poincare, "poincare", case.metadata),
-    ]
+    sweep_t, poincare_t = result.to_pandas(), result.poincare_to_pandas()
+    tables = [(sweep_t, args.out, "sweep", case.metadata), (poincare_t, args.poincare, "poincare", case.metadata)]
     if args.orders:
         tables.append((result.orders_to_pandas(), args.orders, "orders", case.metadata))
     _write_all(tables, inputs=inputs)
+    if args.continuation:  # from the tables just written, in the same process as the sweep
+        try:
+            _continue(case, sweep_t, poincare_t, args.continuation, [args.out, args.poincare] + inputs)
+        except BaseException:
+            for _, path, _, _ in tables:
+                Path(path).unlink(missing_ok=True)
+            raise
 
 
 def cmd_map(args) -> None:
@@ -273,8 +278,15 @@ def cmd_figures(args) -> None:
 
 def cmd_continuation(args) -> None:
     case, inputs = _case(args)
+    sweep_t, poincare_t = _read(args.sweep, "sweep"), _read(args.poincare, "poincare")
+    _continue(case, sweep_t, poincare_t, args.out, [args.sweep, args.poincare] + inputs)
+
+
+def _continue(case, sweep_t, poincare_t, out, inputs) -> None:
+    """Continue the periodic branches of ``case`` from its sweep and Poincaré tables and write
+    the continuation table to ``out`` (with the ``inputs`` it came from)."""
     t0 = time.perf_counter()
-    result = case.continuation(_read(args.sweep, "sweep"), _read(args.poincare, "poincare"))
+    result = case.continuation(sweep_t, poincare_t)
     table = result.to_pandas()
     meta = {**case.metadata, "continuation": vars(case.spec.continuation)}
     if result.start_omega is None:  # nothing to start from: an empty table, so the workflow goes on
@@ -286,7 +298,7 @@ def cmd_continuation(args) -> None:
             + ", ".join(f"{k} at {o:.4g}" for k, o in zip(marks["bifurcation"], marks["omega"]))
         )
         meta["start_omega"] = result.start_omega
-    _write_all([(table, args.out, "continuation", meta)], inputs=[args.sweep, args.poincare] + inputs)
+    _write_all([(table, out, "continuation", meta)], inputs=inputs)
 
 
 #: A case small enough that its sweep is almost all start-up (one frequency, few periods): what
@@ -519,6 +531,11 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", required=True, help="sweep table (Parquet)")
     p.add_argument("--poincare", required=True, help="Poincaré table (Parquet)")
     p.add_argument("--orders", help="order table (Parquet, docs/nvh.md): p~ and mesh force per mesh order")
+    p.add_argument(
+        "--continuation",
+        help="also continue the periodic branches from the sweep (as the continuation command does) into this "
+        "table (Parquet), in the same process",
+    )
     p.set_defaults(func=cmd_sweep)
 
     p = sub.add_parser("condense", help="contact-cell table to mesh parameters per roll angle (Eqs. 20-28)")

@@ -303,7 +303,7 @@ TABLES: dict[str, TableKind] = {
     "continuation": TableKind(
         title="Continuation table",
         files="results/{study}/continuation/{case}.parquet",
-        writer="gearpipe continuation",
+        writer="gearpipe continuation (or gearpipe sweep --continuation)",
         rows="one row per branch point, branches one after the other",
         columns={
             "branch": C(

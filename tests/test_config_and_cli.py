@@ -123,6 +123,40 @@ def test_cli_sweep_writes_contract_tables_with_metadata(tmp_path):
     assert sorted(p.name for p in tmp_path.iterdir()) == ["c.yaml", "p.parquet", "s.parquet"]  # no temporaries
 
 
+def test_cli_sweep_with_continuation_equals_the_continuation_command(tmp_path, monkeypatch):
+    # Reference: `gearpipe continuation` on the tables the sweep wrote, as a separate process.
+    from gearpipe.case import Case
+    from gearpipe.cli import main
+    from gearpipe.errors import GearpipeError
+
+    c = small_config()
+    c["grid"] = {"start": 0.8, "stop": 1.2, "step": 0.05}
+    del c["details"]
+    cfg = tmp_path / "c.yaml"
+    cfg.write_text(yaml.safe_dump(c))
+    case = ["--config", cfg, "--study", "mean_load", "--case", "Tp-2"]
+    t = {k: tmp_path / f"{k}.parquet" for k in ("s", "p", "o", "both", "alone")}
+    r = gearpipe("sweep", *case, "--out", t["s"], "--poincare", t["p"], "--orders", t["o"], "--continuation", t["both"])
+    assert r.returncode == 0, r.stderr
+    r = gearpipe("continuation", *case, "--sweep", t["s"], "--poincare", t["p"], "--out", t["alone"])
+    assert r.returncode == 0, r.stderr
+    both, alone = pd.read_parquet(t["both"]), pd.read_parquet(t["alone"])
+    assert len(both) > 10 and both["stable"].any()
+    pd.testing.assert_frame_equal(both, alone)
+    assert read_metadata(t["both"])["inputs"] == read_metadata(t["alone"])["inputs"]  # the sweep's tables
+    # A continuation that fails leaves none of the job's tables behind.
+    for f in t.values():
+        f.unlink(missing_ok=True)
+
+    def fails(self, sweep, poincare):
+        raise GearpipeError("no branch")
+
+    monkeypatch.setattr(Case, "continuation", fails)
+    argv = ["sweep", *map(str, case), "--out", str(t["s"]), "--poincare", str(t["p"]), "--continuation", str(t["both"])]
+    assert main(argv) == 2
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["c.yaml"]
+
+
 def test_cli_divergence_is_one_line_and_writes_nothing(tmp_path):
     c = small_config()
     c["baseline"]["ka_1"] = 0.5

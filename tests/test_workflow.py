@@ -82,20 +82,18 @@ def test_tables_of_every_stage(workflow_run):
     logs = sorted(p.relative_to(results / "logs").as_posix() for p in (results / "logs").rglob("*.log"))
     assert logs == sorted(
         [
-            f"sweep/{s}/{c}.log"
-            for s, c in (
-                ("mean_load", "Tp-0.2"),
-                ("mean_load", "Tp-2"),
-                ("mesh_damping", "Tp-0.2_xi-0.03"),
-                ("mesh_damping", "Tp-0.2_xi-0.12"),
+            f"{rule}/{s}/{c}.log"
+            for rule, s, c in (
+                ("sweep_and_continuation", "mean_load", "Tp-0.2"),  # a study with continuation
+                ("sweep_and_continuation", "mean_load", "Tp-2"),
+                ("sweep", "mesh_damping", "Tp-0.2_xi-0.03"),
+                ("sweep", "mesh_damping", "Tp-0.2_xi-0.12"),
             )
         ]
         + [
             "study_map/mean_load.log",
             "study_map/mesh_damping.log",
             "detail/light.log",
-            "continuation/mean_load/Tp-0.2.log",
-            "continuation/mean_load/Tp-2.log",
             "dead_zone_figure/dead_zone.log",
             "detail_figures/light.log",
             "stability_figures/mean_load.log",
@@ -106,7 +104,7 @@ def test_tables_of_every_stage(workflow_run):
     )
     for log in (results / "logs").rglob("*.log"):
         assert re.search(r"\[gearpipe\] timing: \S+ wall [0-9.]+ s, cpu [0-9.]+ s", log.read_text()), log
-    assert "done in" in (results / "logs" / "sweep" / "mean_load" / "Tp-2.log").read_text()
+    assert "done in" in (results / "logs" / "sweep_and_continuation" / "mean_load" / "Tp-2.log").read_text()
     branches = pd.read_parquet(results / "mean_load" / "continuation" / "Tp-2.parquet")
     assert {"branch", "period", "omega", "rms", "floquet_max", "stable", "bifurcation"} <= set(branches)
     assert branches["omega"].between(0.8, 1.2).all() and branches["stable"].any()  # one step past the ends at most
@@ -193,7 +191,8 @@ def test_configfile_merges_into_the_default_and_run_studies_keeps_only_ones_own(
     }
     (work / "mine.yaml").write_text(yaml.safe_dump(mine))
     merged = planned_jobs(snakemake(work, "-n", "--configfile", "mine.yaml").stdout)
-    assert merged["sweep"] == 70 + 3 and merged["condense"] == 5 and merged["detail"] == 9 + 1
+    assert merged["sweep"] + merged["sweep_and_continuation"] == 70 + 3 and merged["sweep_and_continuation"] == 10
+    assert merged["condense"] == 5 and merged["detail"] == 9 + 1
     assert (
         merged["tca"] == 4 * 2 and merged["contact_pattern_figure"] == 1 and merged["tca_mesh_parameters_figure"] == 1
     )

@@ -1,5 +1,6 @@
 # Config check and the helpers that map wildcards to cases.
 import os
+import re
 import shlex
 import sys
 
@@ -41,6 +42,13 @@ wildcard_constraints:
     omega="[0-9]+(\\.[0-9]+)?",
     flank="drive|coast",
     gear_pair="[A-Za-z][A-Za-z0-9_]*",
+
+
+def studies_regex(continuation: bool) -> str:
+    """Wildcard regex of the studies with (or without) ``continuation: true``: the cases of the
+    first are swept by rule sweep_and_continuation, the others by rule sweep."""
+    names = [re.escape(s.name) for s in WF.studies.values() if s.continuation == continuation]
+    return "|".join(names) if names else "(?!)"  # (?!) matches nothing
 
 
 def case_of(wildcards):

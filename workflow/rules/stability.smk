@@ -1,24 +1,3 @@
-rule continuation:
-    """Periodic branches of one case continued in ω~, with Floquet multipliers and bifurcations."""
-    input:
-        sweep=f"{RESULTS}/{{study}}/sweeps/{{case}}.parquet",
-        poincare=f"{RESULTS}/{{study}}/poincare/{{case}}.parquet",
-        condensed=case_condensed,
-    output:
-        f"{RESULTS}/{{study}}/continuation/{{case}}.parquet",
-    params:
-        spec=case_spec,
-        condensed=condensed_param,
-    log:
-        f"{RESULTS}/logs/continuation/{{study}}/{{case}}.log",
-    resources:
-        mem_mb=500,
-        runtime=10,
-    shell:
-        "python -m gearpipe continuation --spec {params.spec:q} {params.condensed:q} --sweep {input.sweep:q}"
-        " --poincare {input.poincare:q} --out {output:q} 2> {log:q}"
-
-
 # The stability figures of a study's cases in one job (one start-up of matplotlib); one rule
 # per study with continuation: true.
 for _study in [s for s in WF.studies.values() if s.continuation]:

@@ -34,7 +34,10 @@ rule compile_kernels:
 
 
 rule sweep:
-    """Increasing, decreasing and LTV sweeps of one case: its sweep, Poincaré and order tables."""
+    """Increasing, decreasing and LTV sweeps of one case: its sweep, Poincaré and order tables
+    (the cases of the studies without continuation; see sweep_and_continuation)."""
+    wildcard_constraints:
+        study=studies_regex(continuation=False),
     input:
         condensed=case_condensed,
         kernels=ancient(COMPILED_KERNELS),
@@ -45,6 +48,7 @@ rule sweep:
     params:
         spec=case_spec,
         condensed=condensed_param,
+        continuation="",
     log:
         f"{RESULTS}/logs/sweep/{{study}}/{{case}}.log",
     resources:
@@ -52,7 +56,25 @@ rule sweep:
         runtime=20,
     shell:
         "python -m gearpipe sweep --spec {params.spec:q} {params.condensed:q} --out {output.sweep:q} --poincare {output.poincare:q}"
-        " --orders {output.orders:q} 2> {log:q}"
+        " --orders {output.orders:q} {params.continuation} 2> {log:q}"
+
+
+use rule sweep as sweep_and_continuation with:
+    """The sweeps of a case of a study with ``continuation: true`` and, in the same job (one
+    start-up of the compiled kernels for both), the periodic branches continued from them."""
+    wildcard_constraints:
+        study=studies_regex(continuation=True),
+    output:
+        sweep=f"{RESULTS}/{{study}}/sweeps/{{case}}.parquet",
+        poincare=f"{RESULTS}/{{study}}/poincare/{{case}}.parquet",
+        orders=f"{RESULTS}/{{study}}/orders/{{case}}.parquet",
+        continuation=f"{RESULTS}/{{study}}/continuation/{{case}}.parquet",
+    params:
+        spec=case_spec,
+        condensed=condensed_param,
+        continuation=lambda wildcards, output: f"--continuation {shlex.quote(output.continuation)}",
+    log:
+        f"{RESULTS}/logs/sweep_and_continuation/{{study}}/{{case}}.log",
 
 
 rule study_map:

@@ -447,9 +447,11 @@ def _monotone(d: np.ndarray) -> bool:
     return len(d) >= 4 and (bool(np.all(steps > 0)) or bool(np.all(steps < 0)))
 
 
-#: After a redo, the settler sweeps the frequencies that follow again this many at a time, only
-#: as far as it gets before the next redo (each redo would otherwise sweep the rest again).
-RESWEEP_CHUNK = 16
+#: After a redo, the settler sweeps the frequencies that follow again a few at a time, only as
+#: far as it gets before the next redo (each redo would otherwise sweep the rest again):
+#: RESWEEP_FIRST, then twice as many each time, up to RESWEEP_CHUNK (redos come in runs of
+#: frequencies).
+RESWEEP_FIRST, RESWEEP_CHUNK = 1, 32
 
 
 class _Settler:
@@ -537,9 +539,11 @@ class _Settler:
         n = len(omegas)
         largest, kind, transient = np.full(n, np.nan), np.full(n, "", dtype=object), np.zeros(n, dtype=bool)
         stale = n  # the records from here on start from a state that a redo has since changed
+        chunk = RESWEEP_FIRST
         for i, w in enumerate(omegas):
             if i >= stale:  # sweep on from start[i] a few frequencies at a time, as far as needed
-                stale = min(n, i + RESWEEP_CHUNK)
+                stale = min(n, i + chunk)
+                chunk = min(2 * chunk, RESWEEP_CHUNK)
                 self._redo(i, stale, self.start[i])
                 if self.options.on_divergence != "mark" and self.unbounded[i:stale].any():
                     self._unset_from(stale)  # the kernel stopped at the divergence
@@ -560,7 +564,7 @@ class _Settler:
                     stale = n
                 else:
                     self.start[i + 1] = self._end(i) if not self.unbounded[i] else self.start[0]
-                    stale = i + 1
+                    stale, chunk = i + 1, RESWEEP_FIRST
         return largest, kind, transient
 
 

@@ -412,7 +412,8 @@ def test_lazy_resweep_after_a_redo_equals_sweeping_the_rest_at_once(monkeypatch,
 
     monkeypatch.setattr(sweep_module._Settler, "_redo", counted)
     results = {}
-    for chunk in (10**6, 1, 5):
+    for chunk in (10**6, 1, 5):  # all at once (the reference); one at a time; 1, 2, 4, 5, 5, ...
+        monkeypatch.setattr(sweep_module, "RESWEEP_FIRST", chunk if chunk > 5 else 1)
         monkeypatch.setattr(sweep_module, "RESWEEP_CHUNK", chunk)
         extended.clear()
         results[chunk] = r = sweep(mesh, pair, omegas, options)

@@ -16,9 +16,9 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from timing import median_time  # noqa: E402
 
-from gearpipe._kernels import RecordOptions, sweep_kernel  # noqa: E402
+from gearpipe._kernels import sweep_kernel  # noqa: E402
 from gearpipe.eom import GearPairParameters  # noqa: E402
-from gearpipe.integrate import Discretisation, step_options, sweep_table  # noqa: E402
+from gearpipe.integrate import Discretisation, record_options, step_options, sweep_table  # noqa: E402
 from gearpipe.mesh import HarmonicMeshModel  # noqa: E402
 from gearpipe.options import FrequencyGrid, SolverOptions  # noqa: E402
 from gearpipe.orders import node_stiffness, record_orders  # noqa: E402
@@ -40,12 +40,11 @@ def main() -> None:
     n = options.steps_per_period
     sel = omegas[[disc.steps(w) == n for w in omegas]]
     record = np.empty((sel.size, 2, options.record_periods * n))
-    record_options = RecordOptions(options.transient_periods, options.record_periods, options.max_growth, False)
     sweep_kernel(
         sel,
         sweep_table(disc.table(n), sel),
         step_options(True, n, options),
-        record_options,
+        record_options(options),
         pair.static_equilibrium(),
         0.0,
         record,

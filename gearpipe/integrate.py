@@ -32,7 +32,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._kernels import KernelTable, StepOptions, SweepTable
+from ._kernels import KernelTable, RecordOptions, StepOptions, SweepTable
 from .eom import Eq6aCoefficients, GearPairParameters, eq6a_coefficients
 from .errors import GearpipeError
 from .mesh import HarmonicMeshModel, MeshModel, flanks
@@ -62,6 +62,18 @@ def step_options(nonlinear: bool, n_steps: int, options) -> StepOptions:
     per period, and the divergence limit and kink location of ``options`` (:class:`SolverOptions`)."""
     return StepOptions(
         1.0 if nonlinear else 0.0, int(n_steps), float(options.divergence_limit), bool(options.locate_kinks)
+    )
+
+
+def record_options(options) -> RecordOptions:
+    """The sweep kernel's record settings from ``options`` (:class:`SolverOptions`)."""
+    return RecordOptions(
+        int(options.transient_periods),
+        int(options.record_periods),
+        float(options.max_growth),
+        False,
+        float(options.settle_tol),
+        int(options.max_period),
     )
 
 

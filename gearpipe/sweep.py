@@ -18,7 +18,6 @@ from ._kernels import (
     LYAPUNOV_BLOCKS,
     LYAPUNOV_BURN_IN,
     MAX_EXTENSIONS,
-    RecordOptions,
     SweepOutput,
     lyapunov_kernel,
     sweep_kernel,
@@ -26,7 +25,7 @@ from ._kernels import (
 from .classify import attractor_class, impact_class, poincare_period
 from .eom import GearPairParameters
 from .errors import GearpipeError
-from .integrate import Discretisation, kernel_table, step_options, sweep_table
+from .integrate import Discretisation, kernel_table, record_options, step_options, sweep_table
 from .mesh import MeshModel
 from .options import FrequencyGrid, SolverOptions
 from .orders import (
@@ -278,14 +277,7 @@ def sweep(
     n = len(omegas)
     steps = np.array([disc.steps(w) for w in omegas], dtype=np.int64)
     mark = options.on_divergence == "mark"
-    record_options = RecordOptions(
-        options.transient_periods,
-        options.record_periods,
-        options.max_growth,
-        False,
-        options.settle_tol,
-        options.max_period,
-    )
+    recording = record_options(options)
     stiffness = {}  # k~ of both flanks at the record samples, by steps per period
 
     def state_orders(out, states, n_steps):
@@ -318,7 +310,7 @@ def sweep(
                 omegas[a:b],
                 sweep_table(disc.table(n_steps), omegas[a:b]),
                 step_options(nonlinear, n_steps, options),
-                record_options,
+                recording,
                 float(final[0]),
                 float(final[1]),
                 states,

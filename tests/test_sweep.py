@@ -1,5 +1,7 @@
 """Sweeps: subharmonic states against an independent integration, details, divergence."""
 
+import dataclasses
+
 import numpy as np
 import pytest
 from conftest import case
@@ -126,8 +128,8 @@ def test_transient_ends_once_settled_with_the_record_of_the_full_transient():
     # References: the full transient (settle_tol 0), and the periodic orbit that Newton's
     # method finds from the settled state (gearpipe.stability.shoot), which the state must be
     # within settle_tol / (1 − |μ|) of.
-    from gearpipe._kernels import RecordOptions, run_periods, run_transient
-    from gearpipe.integrate import Discretisation, kernel_table, step_options
+    from gearpipe._kernels import run_periods, run_transient
+    from gearpipe.integrate import Discretisation, kernel_table, record_options, step_options
     from gearpipe.stability import shoot
 
     mesh, pair = case(Tp=2.0)
@@ -142,7 +144,7 @@ def test_transient_ends_once_settled_with_the_record_of_the_full_transient():
 
     def transient(w, start, tol):
         n, table = disc.at(w)
-        record = RecordOptions(200, 64, 1.5, False, tol, options.max_period)
+        record = record_options(dataclasses.replace(options, settle_tol=tol))
         return run_transient(*start, w, kernel_table(table, w), step_options(True, n, options), record)
 
     i = 5  # from the state the sweep started this frequency with
@@ -163,14 +165,14 @@ def test_transient_ends_once_settled_with_the_record_of_the_full_transient():
 def test_a_chaotic_state_gets_the_whole_transient():
     # Reference: a chaotic state never repeats (its largest Lyapunov exponent is positive,
     # test_stability), so no period m ≤ max_period can match 2m times running.
-    from gearpipe._kernels import RecordOptions, run_transient
-    from gearpipe.integrate import Discretisation, kernel_table, step_options
+    from gearpipe._kernels import run_transient
+    from gearpipe.integrate import Discretisation, kernel_table, record_options, step_options
 
     mesh, pair = case(Tp=0.2)
     r = sweep(mesh, pair, np.array([1.6]), SolverOptions(transient_periods=100))
     assert r.attractor[0] == "chaotic"
     options = SolverOptions()
     n, table = Discretisation(mesh, pair, options.steps_per_period).at(1.6)
-    record = RecordOptions(200, 64, 1.5, False, 1e-9, options.max_period)
+    record = record_options(options)
     periods = run_transient(*r.section[0, -1], 1.6, kernel_table(table, 1.6), step_options(True, n, options), record)[3]
     assert periods == 200

@@ -13,6 +13,7 @@ rule detail:
         condensed=condensed_param,
     log:
         f"{RESULTS}/logs/detail/{{detail}}.log",
+    priority: 1
     resources:
         mem_mb=500,
         runtime=5,

@@ -11,6 +11,7 @@ rule condense:
         coast=coast_param,
     log:
         f"{RESULTS}/logs/condense/{{load_case}}.log",
+    priority: 3
     resources:
         mem_mb=500,
         runtime=5,
@@ -26,6 +27,7 @@ rule compile_kernels:
         COMPILED_KERNELS,
     log:
         f"{RESULTS}/logs/compile_kernels/compile_kernels.log",
+    priority: 3
     resources:
         mem_mb=500,
         runtime=5,
@@ -51,6 +53,7 @@ rule sweep:
         continuation="",
     log:
         f"{RESULTS}/logs/sweep/{{study}}/{{case}}.log",
+    priority: 2
     resources:
         mem_mb=500,
         runtime=20,
@@ -87,6 +90,7 @@ rule study_map:
         title=lambda w: WF.studies[w.study].title,
     log:
         f"{RESULTS}/logs/study_map/{{study}}.log",
+    priority: 1
     resources:
         mem_mb=500,
         runtime=5,

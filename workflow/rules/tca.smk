@@ -8,6 +8,8 @@ rule tca:
         name=lambda w: WF.tca_load_cases[w.load_case].gear_pair,
     log:
         f"{RESULTS}/logs/tca/{{load_case}}_{{flank}}.log",
+    # Jobs that others wait on go first, figures last (docs/workflow.md, "Scheduling").
+    priority: 3
     resources:
         mem_mb=500,
         runtime=5,

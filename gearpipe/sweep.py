@@ -281,25 +281,29 @@ def sweep(
     stiffness = {}  # k~ of both flanks at the record samples, by steps per period
 
     def state_orders(out, states, n_steps):
-        """Order content of each frequency the kernel reached (None for the others)."""
+        """Poincaré period and order content of each frequency the kernel reached (0 and None
+        for the others)."""
         if n_steps not in stiffness:
             stiffness[n_steps] = node_stiffness(mesh, n_steps)
         orders = np.full(out.rms.size, None, dtype=object)
+        periods = np.zeros(out.rms.size, dtype=np.int64)
         for j in np.flatnonzero(np.isfinite(out.rms)):
-            period = poincare_period(out.section[j], options.max_period, options.period_tol)
+            periods[j] = poincare_period(out.section[j], options.max_period, options.period_tol)
             orders[j] = record_orders(
-                states[j, 0], states[j, 1], n_steps, period, options.max_order, stiffness[n_steps], pair, nonlinear
+                states[j, 0], states[j, 1], n_steps, periods[j], options.max_order, stiffness[n_steps], pair, nonlinear
             )
-        return orders
+        return orders, periods
 
     def run(first: int, last: int, p: float, v: float):
-        """The kernel's arrays (by name; with ``orders``, the order content) and final state of
+        """The kernel's arrays (by name; with ``period`` and ``orders``, the Poincaré period and
+        order content of each record) and final state of
         the sweep over omegas[first:last] from (p, v): kernel calls over runs of frequencies
         with the same steps per period (as many as :data:`RECORD_BUFFER` needs), each from the
         state the previous one reached. After a divergence the sweep stops there, or (``mark``)
         goes on from the sweep's initial state."""
         record, final = {}, np.array([p, v], dtype=float)
         orders = np.full(last - first, None, dtype=object)
+        periods = np.zeros(last - first, dtype=np.int64)
         a = first
         while a < last:
             n_steps = int(steps[a])
@@ -322,7 +326,7 @@ def sweep(
             k = slice(a - first, b - first)
             for f in PER_FREQUENCY:
                 record[f][k] = getattr(out, f)
-            orders[k] = state_orders(out, states, n_steps)
+            orders[k], periods[k] = state_orders(out, states, n_steps)
             final = out.final
             if out.diverged.any():
                 if not mark:
@@ -331,7 +335,7 @@ def sweep(
                 final = np.array([p0, v0], dtype=float)
             else:
                 a = b
-        record["orders"] = orders
+        record["orders"], record["period"] = orders, periods
         return record, final
 
     record, final = run(0, n, p0, v0)
@@ -347,10 +351,7 @@ def sweep(
         record[f][unbounded] = np.nan
     section = record["section"]
     impact = np.array([_impact(u, m, nonlinear) for u, m in zip(unbounded, record["min"])], dtype=object)
-    period = np.array(
-        [0 if u else poincare_period(x, options.max_period, options.period_tol) for u, x in zip(unbounded, section)],
-        dtype=np.int64,
-    )
+    period = np.where(unbounded, 0, record["period"])
     if options.stability:
         # A periodic state's largest exponent is the growth rate of its largest Floquet
         # multiplier over the n periods of its orbit (exact to the shooting tolerance); the
@@ -484,7 +485,7 @@ class _Settler:
         if self.unbounded[i] or not self.record["growth"][i] <= o.max_growth:
             return none
         x = self.section[i]
-        n = poincare_period(x, o.max_period, o.period_tol)
+        n = int(self.record["period"][i])  # found with the record (run)
         if n >= 1:
             candidates = [n]
         else:  # only a record that hugs an orbit can be its transient; a chaotic one does not
@@ -514,7 +515,7 @@ class _Settler:
     def _redo(self, first: int, last: int, state) -> None:
         """Sweep omegas[first:last] again from ``state`` and store it in place."""
         record, final = self.run(first, last, *state)
-        for f in (*PER_FREQUENCY, "orders"):
+        for f in (*PER_FREQUENCY, "orders", "period"):
             if f != "start":
                 self.record[f][first:last] = record[f]
         self.start[first + 1 : last] = record["start"][1:]
@@ -526,6 +527,7 @@ class _Settler:
     def _unset_from(self, first: int) -> None:
         for f in PER_FREQUENCY:
             self.record[f][first:] = _unset((), self.record[f].dtype)
+        self.record["period"][first:] = 0
 
     def all(self, omegas):
         n = len(omegas)

@@ -76,43 +76,42 @@ class PeriodicOrbit:
         return self.status is Status.CONVERGED and self.largest_multiplier <= 1.0 + UNIT_CIRCLE_TOL
 
 
-def _flow(disc: Discretisation, omega: float, state, periods: int, nonlinear: bool, options: SolverOptions):
-    """End state, monodromy matrix and status of ``periods`` periods of the sweep's map at ``omega``."""
+def _period_map(disc: Discretisation, omega: float, periods: int, nonlinear: bool, options: SolverOptions):
+    """The sweep's map over ``periods`` periods at ``omega``: a function of the state that
+    returns the end state, the monodromy matrix and the status (the map's tables built once)."""
     n, table = disc.at(omega)
-    x, M, code = monodromy_kernel(
-        float(state[0]),
-        float(state[1]),
-        omega,
-        kernel_table(table, omega),
-        step_options(nonlinear, n, options),
-        periods,
-    )
-    return x, M, Status.from_kernel(code)
+    kt, step = kernel_table(table, omega), step_options(nonlinear, n, options)
+
+    def flow(state):
+        x, M, code = monodromy_kernel(float(state[0]), float(state[1]), omega, kt, step, periods)
+        return x, M, Status.from_kernel(code)
+
+    return flow
 
 
-def _fd_jacobian(disc, omega, x, end, periods, nonlinear, options):
-    """Forward differences of the period-n map at x (``end`` its image): a Newton Jacobian that
-    does not rely on the variational equations."""
+def _fd_jacobian(flow, x, end):
+    """Forward differences of the period-n map ``flow`` at x (``end`` its image): a Newton
+    Jacobian that does not rely on the variational equations."""
     J = np.empty((2, 2))
     for k in range(2):
         dx = 1e-7 * (1.0 + abs(x[k]))
         y = x.copy()
         y[k] += dx
-        moved, _, status = _flow(disc, omega, y, periods, nonlinear, options)
+        moved, _, status = flow(y)
         if status is not Status.OK:
             return None
         J[:, k] = (moved - end) / dx
     return J
 
 
-def _newton(disc, omega, x, period, nonlinear, options: SolverOptions, finite_differences: bool):
-    """Newton on P^n(x) − x; returns (x, status, iterations)."""
+def _newton(flow, x, options: SolverOptions, finite_differences: bool):
+    """Newton on P^n(x) − x for the period-n map ``flow``; returns (x, status, iterations)."""
     for it in range(1, options.newton_max_iterations + 1):
-        end, M, status = _flow(disc, omega, x, period, nonlinear, options)
+        end, M, status = flow(x)
         if status is not Status.OK:
             return x, Status.DIVERGED, it
         if finite_differences:
-            M = _fd_jacobian(disc, omega, x, end, period, nonlinear, options)
+            M = _fd_jacobian(flow, x, end)
             if M is None:
                 return x, Status.DIVERGED, it
         try:
@@ -150,13 +149,13 @@ def shoot(
     """
     disc = discretisation or Discretisation(mesh, pair, options.steps_per_period)
     start = np.asarray(guess, dtype=float).copy()
-    args = (disc, omega, start, period, nonlinear, options)
-    x, status, it = _newton(*args, False)
+    flow = _period_map(disc, omega, period, nonlinear, options)
+    x, status, it = _newton(flow, start, options, False)
     if status is Status.NOT_CONVERGED:
-        x2, status2, it2 = _newton(*args, True)
+        x2, status2, it2 = _newton(flow, start, options, True)
         if status2 is Status.CONVERGED:
             x, status, it = x2, status2, it + it2
-    end, M, ok = _flow(disc, omega, x, period, nonlinear, options)
+    end, M, ok = flow(x)
     if ok is not Status.OK or not np.all(np.isfinite(M)):
         return PeriodicOrbit(x, period, M, np.full(2, np.nan, dtype=complex), Status.DIVERGED, it)
     mu = np.linalg.eigvals(M)

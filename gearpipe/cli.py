@@ -311,6 +311,21 @@ TINY_CONFIG = {
 }
 
 
+def _compile_lyapunov_kernel(spec: str) -> None:
+    """Call the Lyapunov kernel once on the case of ``spec``: the sweep calls it only for states
+    without a period, which the tiny case has none of (periodic states take their exponent
+    from their Floquet multiplier)."""
+    from ._kernels import lyapunov_kernel
+    from .case import Case
+    from .config import CaseSpec
+    from .integrate import kernel_table, step_options
+
+    case = Case.from_spec(CaseSpec.from_json(spec), None)
+    n, table = case.discretisation.at(1.0)
+    p = case.pair.static_equilibrium(True)
+    lyapunov_kernel(p, 0.0, 1.0, kernel_table(table, 1.0), step_options(True, n, case.spec.solver), 1, 2, 2)
+
+
 def cmd_compile(args) -> None:
     """Compile every kernel the workflow's jobs call into numba's on-disk cache, by running the
     sweep, detail and continuation stages on :data:`TINY_CONFIG`'s case in a temporary folder:
@@ -355,6 +370,7 @@ def cmd_compile(args) -> None:
         ):
             stage = parser.parse_args(argv)
             stage.func(stage)
+    _compile_lyapunov_kernel(spec)
     _log(f"kernels compiled and cached in {time.perf_counter() - start:.2f} s")
     if args.out:  # the workflow's marker that this has run
         from .tables import atomic_write

@@ -2,6 +2,7 @@
 
 import copy
 import math
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -354,3 +355,26 @@ def test_map_calls_a_transient_record_transient_not_periodic(small_tables, tmp_p
     m = pd.read_parquet(tmp_path / "map.parquet")
     assert m.loc[0, "steady_state"] == "transient" and m.loc[0, "period"] >= 1
     assert (m.loc[1:, "steady_state"] != "transient").all()
+
+
+def test_compile_caches_every_kernel_the_jobs_call(tmp_path):
+    # Reference: numba's cache index files, one per compiled function. `gearpipe compile` runs
+    # upstream of the sweeps so that no job compiles a kernel itself: every kernel that
+    # Python calls (the public ones of gearpipe._kernels and the order pass) must be in the
+    # cache afterwards. The Lyapunov kernel, which only states without a period need, was once
+    # left out.
+    import numba
+
+    from gearpipe import _kernels
+
+    env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path / "cache")}
+    r = subprocess.run([sys.executable, "-m", "gearpipe", "compile"], capture_output=True, text=True, env=env)
+    assert r.returncode == 0, r.stderr
+    cached = {p.name.split("-")[0] for p in (tmp_path / "cache").rglob("*.nbi")}
+    kernels = {
+        f"_kernels.{name}"
+        for name, f in vars(_kernels).items()
+        if isinstance(f, numba.core.registry.CPUDispatcher) and not name.startswith("_") and name != "restoring_force"
+    }
+    assert {"_kernels.sweep_kernel", "_kernels.lyapunov_kernel", "_kernels.monodromy_kernel"} <= kernels
+    assert kernels | {"orders._force_pass"} <= cached, sorted(kernels - cached)

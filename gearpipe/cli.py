@@ -115,6 +115,28 @@ def cmd_map(args) -> None:
 
     table, meta = study_map([_read(p, "sweep") for p in args.sweeps], args.sweeps, args.title)
     _write_all([(table, args.out, "map", meta)], inputs=args.sweeps)
+    _then_figures(args.figures, [args.out])
+
+
+#: Help of the --figures option of the commands that can draw figures of their tables.
+THEN_FIGURES_HELP = (
+    "then draw these figures in the same process, each the arguments of one 'gearpipe figure' "
+    "(as 'gearpipe figures' takes them)"
+)
+
+
+def _then_figures(lines, written) -> None:
+    """Draw the figures of ``lines`` (``gearpipe figures`` arguments, from tables just written)
+    in this process, so that a job computes its tables and draws their figures with one
+    start-up; if one fails, the ``written`` tables are removed with the figures."""
+    if not lines:
+        return
+    try:
+        cmd_figures(argparse.Namespace(figures=lines))
+    except BaseException:
+        for path in written:
+            Path(path).unlink(missing_ok=True)
+        raise
 
 
 def cmd_detail(args) -> None:
@@ -133,6 +155,7 @@ def cmd_detail(args) -> None:
         ],
         inputs=[args.poincare] + inputs,
     )
+    _then_figures(args.figures, [args.out_time, args.out_spectrum])
 
 
 #: NVH figures of a study (docs/nvh.md): figure kind -> (figures function, takes the order tables).
@@ -601,6 +624,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("sweeps", nargs="+", help="sweep tables of one study")
     p.add_argument("--title", help="study title for the figures")
     p.add_argument("--out", required=True)
+    p.add_argument(
+        "--figures",
+        nargs="+",
+        metavar="FIGURE",
+        help=THEN_FIGURES_HELP,
+    )
     p.set_defaults(func=cmd_map)
 
     p = sub.add_parser("detail", help="steady-state detail of one case at chosen frequencies")
@@ -610,6 +639,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--omega", type=float, nargs="+", required=True, help="frequencies (points of the grid)")
     p.add_argument("--out-time", required=True, help="time-history table (Parquet)")
     p.add_argument("--out-spectrum", required=True, help="spectrum table (Parquet)")
+    p.add_argument(
+        "--figures",
+        nargs="+",
+        metavar="FIGURE",
+        help=THEN_FIGURES_HELP,
+    )
     p.set_defaults(func=cmd_detail)
 
     p = sub.add_parser("continuation", help="continue the periodic branches of one case, with their stability")

@@ -74,7 +74,7 @@ def files(path: Path) -> list[str]:
 @pytest.fixture(scope="module")
 def runs(tmp_path_factory):
     base = tmp_path_factory.mktemp("paths")
-    plain = project(base / "plain", "data/T125.csv", "Plain", *TABLES)  # the tables only, for speed
+    plain = project(base / "plain", "data/T125.csv", "Plain", *TABLES)  # the tables (and their jobs' figures)
     odd = project(base / ODD, ODD_TABLE, ODD_TITLE)
     return base, plain, odd
 
@@ -86,7 +86,9 @@ def test_odd_paths_give_the_tables_of_plain_paths_and_no_stray_file(runs):
     # Every file of the odd project is one of the plain run, or a figure and its log.
     # (the logs of a figure rule are in a folder named by the rule: results/logs/*_figure(s)/)
     figure = lambda name: name.endswith(".png") or re.match(r"results/logs/\w+_figures?/", name)  # noqa: E731
-    assert [f.replace(ODD_TABLE, "data/T125.csv") for f in files(odd) if not figure(f)] == files(plain)
+    assert [f.replace(ODD_TABLE, "data/T125.csv") for f in files(odd) if not figure(f)] == [
+        f for f in files(plain) if not figure(f)
+    ]
     assert len([f for f in files(odd) if f.endswith(".png")]) == 12 + 2 * 3  # and 3 NVH figures per study
     tables = [f for f in files(plain) if f.endswith(".parquet")]
     assert (

@@ -91,11 +91,8 @@ def test_tables_of_every_stage(workflow_run):
             )
         ]
         + [
-            "study_map/mean_load.log",
-            "study_map/mesh_damping.log",
             "detail/light.log",
             "dead_zone_figure/dead_zone.log",
-            "detail_figures/light.log",
             "stability_figures/mean_load.log",
             "study_figures/mean_load.log",
             "study_figures/mesh_damping.log",
@@ -171,7 +168,7 @@ def test_detail_frequency_needing_seven_digits_reaches_the_cli_intact(tmp_path):
 def planned_jobs(output: str) -> dict[str, int]:
     """Job counts per rule from the 'Job stats' table of a dry run."""
     stats = output[output.index("Job stats:") :].splitlines()
-    return {m.group(1): int(m.group(2)) for m in map(re.compile(r"^(\w+)\s+(\d+)$").match, stats[1:]) if m}
+    return {m.group(1): int(m.group(2)) for m in map(re.compile(r"^(\S+)\s+(\d+)$").match, stats[1:]) if m}
 
 
 def test_configfile_merges_into_the_default_and_run_studies_keeps_only_ones_own(tmp_path):
@@ -192,25 +189,24 @@ def test_configfile_merges_into_the_default_and_run_studies_keeps_only_ones_own(
     (work / "mine.yaml").write_text(yaml.safe_dump(mine))
     merged = planned_jobs(snakemake(work, "-n", "--configfile", "mine.yaml").stdout)
     assert merged["sweep"] + merged["sweep_and_continuation"] == 70 + 3 and merged["sweep_and_continuation"] == 10
-    assert merged["condense"] == 5 and merged["detail"] == 9 + 1
+    details = [rule for rule in merged if rule.startswith("detail_")]  # one rule per detail
+    assert merged["condense"] == 5 and len(details) == 9 + 1 and all(merged[r] == 1 for r in details)
     assert (
         merged["tca"] == 4 * 2 and merged["contact_pattern_figure"] == 1 and merged["tca_mesh_parameters_figure"] == 1
     )
     (work / "mine.yaml").write_text(yaml.safe_dump({**mine, "run_studies": ["second_harmonic_te"]}))
     r = snakemake(work, "-n", "--configfile", "mine.yaml")
     assert r.returncode == 0, r.stderr
-    # the study's map and NVH figures are one job, the detail's figures another; one job compiles the
-    # kernels for the sweeps
+    # the study's map table and all its figures are one job, the detail's tables and figures
+    # another; one job compiles the kernels for the sweeps
     assert planned_jobs(r.stdout) == {
         "compile_kernels": 1,
         "sweep": 3,
-        "study_map": 1,
-        "detail": 1,
+        "detail_mine": 1,
         "study_figures": 1,
-        "detail_figures_mine": 1,
         "dead_zone_figure": 1,
         "all": 1,
-        "total": 10,
+        "total": 8,
     }
 
 
@@ -250,3 +246,28 @@ def test_figures_in_one_process_are_those_drawn_one_by_one_and_a_failure_leaves_
     first, missing = tmp_path / "first.png", tmp_path / "none.parquet"
     assert main(["figures", f"dead-zone --out {first}", f"impact-map {missing} --out x.png"]) == 2
     assert not first.exists() and not (tmp_path / "x.png").exists()
+
+
+def test_a_map_with_its_figures_is_the_map_alone_and_a_failed_figure_leaves_nothing(tmp_path):
+    # Reference: `gearpipe map` without figures (the map table) and `gearpipe figures` run
+    # after it (the figures); the one-process job (map --figures) must write the same files.
+    from gearpipe.cli import main
+
+    c = yaml.safe_load((ROOT / ".test" / "config" / "config.yaml").read_text())
+    (tmp_path / "c.yaml").write_text(yaml.safe_dump(c))
+    case = ["--config", str(tmp_path / "c.yaml"), "--study", "mean_load", "--case", "Tp-2"]
+    sweep, poincare = str(tmp_path / "s.parquet"), str(tmp_path / "p.parquet")
+    assert main(["sweep", *case, "--out", sweep, "--poincare", poincare]) == 0
+    alone, both = tmp_path / "alone", tmp_path / "both"
+    alone.mkdir(), both.mkdir()
+    assert main(["map", sweep, "--out", str(alone / "map.parquet")]) == 0
+    assert main(["figures", f"impact-map {alone / 'map.parquet'} --out {alone / 'impact.png'}"]) == 0
+    line = f"impact-map {both / 'map.parquet'} --out {both / 'impact.png'}"
+    assert main(["map", sweep, "--out", str(both / "map.parquet"), "--figures", line]) == 0
+    pd.testing.assert_frame_equal(pd.read_parquet(both / "map.parquet"), pd.read_parquet(alone / "map.parquet"))
+    assert (both / "impact.png").read_bytes() == (alone / "impact.png").read_bytes()
+    # A figure that cannot be drawn (no such table) leaves neither the map nor any figure.
+    (both / "map.parquet").unlink(), (both / "impact.png").unlink()
+    bad = f"impact-map {tmp_path / 'none.parquet'} --out {both / 'x.png'}"
+    assert main(["map", sweep, "--out", str(both / "map.parquet"), "--figures", line, bad]) == 2
+    assert list(both.iterdir()) == []

@@ -37,7 +37,6 @@ COMPILED_KERNELS = f"{RESULTS}/logs/compile_kernels/compiled"
 wildcard_constraints:
     study="[A-Za-z][A-Za-z0-9_]*",
     case="[A-Za-z0-9_.+-]+",
-    detail="[A-Za-z][A-Za-z0-9_.+-]*",
     load_case="[A-Za-z][A-Za-z0-9_]*",
     omega="[0-9]+(\\.[0-9]+)?",
     flank="drive|coast",
@@ -80,18 +79,9 @@ def study_orders(wildcards):
     return [f"{RESULTS}/{study.name}/orders/{c.name}.parquet" for c in study.cases]
 
 
-def detail_case(wildcards):
-    return WF.details[wildcards.detail].case
-
-
 def detail_table_of(detail, kind):
     """The ``kind`` table (sweeps, poincare) of the case of ``detail``."""
     return f"{RESULTS}/{detail.case.study}/{kind}/{detail.case.name}.parquet"
-
-
-def detail_table(kind):
-    """Input function: the ``kind`` table (sweeps, poincare) of the case of ``{detail}``."""
-    return lambda wildcards: detail_table_of(WF.details[wildcards.detail], kind)
 
 
 def detail_figure_paths(name):
@@ -122,10 +112,6 @@ def stability_figure_commands(study):
     return lines
 
 
-def detail_condensed(wildcards):
-    return condensed_table(detail_case(wildcards))
-
-
 def figure_command(kind, tables=(), out=None, *options):
     """One ``gearpipe figure`` command line (for ``gearpipe figures``): ``kind``, its input
     ``tables``, ``options`` and ``--out``."""
@@ -134,10 +120,10 @@ def figure_command(kind, tables=(), out=None, *options):
 
 def study_figure_commands(wildcards, input, output):
     """The figures of a study's map table, and its NVH figures (map and order tables), drawn in
-    one job."""
-    lines = [figure_command(kind, [input.map], getattr(output, name)) for name, kind in STUDY_FIGURES.items()]
+    the job that writes the map."""
+    lines = [figure_command(kind, [output.map], getattr(output, name)) for name, kind in STUDY_FIGURES.items()]
     nvh = [a for name in NVH_FIGURE_OUTPUTS for a in (f"--out-{name.replace('_', '-')}", getattr(output, name))]
-    return lines + [shlex.join(map(str, ["nvh", input.map, *input.orders, *nvh]))]
+    return lines + [shlex.join(map(str, ["nvh", output.map, *input.orders, *nvh]))]
 
 
 #: The NVH figures of a study (docs/nvh.md), by output name.

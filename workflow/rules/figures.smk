@@ -1,11 +1,13 @@
 rule study_figures:
-    """Frequency response, steady-state map and impact map of a study, from its map table, and
-    its NVH figures (order tracking, order colour map, dynamic factor; docs/nvh.md), also from the
-    order tables of its cases, in one job (one start-up of matplotlib for the six)."""
+    """All cases of a study in one map table, with the steady-state class; and, in the same job
+    (one start-up for all), the frequency response, steady-state map and impact map drawn from
+    it and the NVH figures (order tracking, order colour map, dynamic factor; docs/nvh.md), also
+    from the order tables of its cases."""
     input:
-        map=f"{RESULTS}/{{study}}/map.parquet",
+        sweeps=study_sweeps,
         orders=study_orders,
     output:
+        map=f"{RESULTS}/{{study}}/map.parquet",
         frequency_response=report(
             f"{RESULTS}/{{study}}/frequency_response.png",
             caption="../report/frequency_response.rst",
@@ -43,11 +45,13 @@ rule study_figures:
             labels={"study": "{study}", "figure": "dynamic factor"},
         ),
     params:
+        title=lambda w: WF.studies[w.study].title,
         figures=study_figure_commands,
     log:
         f"{RESULTS}/logs/study_figures/{{study}}.log",
     shell:
-        "python -m gearpipe figures {params.figures:q} 2> {log:q}"
+        "python -m gearpipe map {input.sweeps:q} --title {params.title:q} --out {output.map:q}"
+        " --figures {params.figures:q} 2> {log:q}"
 
 
 rule mesh_parameters_figure:
@@ -64,43 +68,6 @@ rule mesh_parameters_figure:
         f"{RESULTS}/logs/mesh_parameters_figure/mesh_parameters.log",
     shell:
         "python -m gearpipe figure mesh-parameters {input:q} --out {output:q} 2> {log:q}"
-
-
-# The figures of one detail, its steady state at each of its frequencies and its time
-# histories, in one job: they share its tables, and one start-up of matplotlib draws them all.
-# One rule per detail (a detail has as many frequencies, so figures, as its config entry gives).
-for _name, _detail in WF.details.items():
-
-    rule:
-        name:
-            f"detail_figures_{_name}"
-        input:
-            sweep=detail_table_of(_detail, "sweeps"),
-            time=f"{RESULTS}/details/{_name}/time.parquet",
-            spectrum=f"{RESULTS}/details/{_name}/spectrum.parquet",
-        output:
-            time_histories=report(
-                f"{RESULTS}/details/{_name}/time_histories.png",
-                caption="../report/time_histories.rst",
-                category="Steady-state details",
-                labels={"detail": _name, "omega": "all"},
-            ),
-            steady_states=[
-                report(
-                    path,
-                    caption="../report/steady_state_detail.rst",
-                    category="Steady-state details",
-                    labels={"detail": _name, "omega": omega},
-                )
-                for omega, path in detail_figure_paths(_name).items()
-            ],
-        params:
-            detail=_name,
-            figures=detail_figure_commands(_name),
-        log:
-            f"{RESULTS}/logs/detail_figures/{_name}.log",
-        shell:
-            "python -m gearpipe figures {params.figures:q} 2> {log:q}"
 
 
 rule dead_zone_figure:

@@ -78,21 +78,3 @@ use rule sweep as sweep_and_continuation with:
         continuation=lambda wildcards, output: f"--continuation {shlex.quote(output.continuation)}",
     log:
         f"{RESULTS}/logs/sweep_and_continuation/{{study}}/{{case}}.log",
-
-
-rule study_map:
-    """All cases of a study in one map table, with the steady-state class."""
-    input:
-        study_sweeps,
-    output:
-        f"{RESULTS}/{{study}}/map.parquet",
-    params:
-        title=lambda w: WF.studies[w.study].title,
-    log:
-        f"{RESULTS}/logs/study_map/{{study}}.log",
-    priority: 1
-    resources:
-        mem_mb=500,
-        runtime=5,
-    shell:
-        "python -m gearpipe map {input:q} --title {params.title:q} --out {output:q} 2> {log:q}"

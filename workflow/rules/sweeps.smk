@@ -27,7 +27,7 @@ rule compile_kernels:
         COMPILED_KERNELS,
     log:
         f"{RESULTS}/logs/compile_kernels/compile_kernels.log",
-    priority: 3
+    priority: 4
     resources:
         mem_mb=500,
         runtime=5,

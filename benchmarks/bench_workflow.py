@@ -164,16 +164,16 @@ def jobs_of(work: Path) -> list[dict]:
 STARTUP_OF = {
     "compile_kernels": "compile (warm cache)",
     "sweep": "sweep (1 frequency)",
-    "detail": "detail (1 frequency)",
+    "details": "detail (1 frequency)",
     "condense": "condense (T125)",
     "sweep_and_continuation": "sweep (1 frequency)",
     "tca": "condense (T125)",
 }
 
 
-#: Rules defined one per detail or study (workflow/rules/details.smk, stability.smk): summed
+#: Rules defined one per details entry or study (workflow/rules/details.smk, stability.smk): summed
 #: under this prefix.
-PER_ITEM_RULES = ("detail", "stability_figures")
+PER_ITEM_RULES = ("details", "stability_figures")
 
 
 def rule_group(rule: str) -> str:

@@ -115,28 +115,6 @@ def cmd_map(args) -> None:
 
     table, meta = study_map([_read(p, "sweep") for p in args.sweeps], args.sweeps, args.title)
     _write_all([(table, args.out, "map", meta)], inputs=args.sweeps)
-    _then_figures(args.figures, [args.out])
-
-
-#: Help of the --figures option of the commands that can draw figures of their tables.
-THEN_FIGURES_HELP = (
-    "then draw these figures in the same process, each the arguments of one 'gearpipe figure' "
-    "(as 'gearpipe figures' takes them)"
-)
-
-
-def _then_figures(lines, written) -> None:
-    """Draw the figures of ``lines`` (``gearpipe figures`` arguments, from tables just written)
-    in this process, so that a job computes its tables and draws their figures with one
-    start-up; if one fails, the ``written`` tables are removed with the figures."""
-    if not lines:
-        return
-    try:
-        cmd_figures(argparse.Namespace(figures=lines))
-    except BaseException:
-        for path in written:
-            Path(path).unlink(missing_ok=True)
-        raise
 
 
 def cmd_detail(args) -> None:
@@ -155,7 +133,6 @@ def cmd_detail(args) -> None:
         ],
         inputs=[args.poincare] + inputs,
     )
-    _then_figures(args.figures, [args.out_time, args.out_spectrum])
 
 
 #: NVH figures of a study (docs/nvh.md): figure kind -> (figures function, takes the order tables).
@@ -295,6 +272,28 @@ def cmd_figures(args) -> None:
             drawn += [figure_args.out] + [getattr(figure_args, f"out_{k.replace('-', '_')}") for k in NVH_FIGURES]
     except BaseException:
         for path in filter(None, drawn):
+            Path(path).unlink(missing_ok=True)
+        raise
+
+
+def cmd_batch(args) -> None:
+    """Several gearpipe commands in one process, as one workflow job runs the commands that
+    share a start-up (Python, pandas, numba, matplotlib: about 1 s a process); each argument is
+    one command line. All are parsed before any runs; they run in order, and if one fails, every
+    file that the batch wrote is removed."""
+    from .tables import WRITTEN
+
+    parser = build_parser()
+    batch = [parser.parse_args(shlex.split(line)) for line in args.commands]
+    for b in batch:
+        if b.command == "batch":
+            raise GearpipeError("a batch cannot hold another batch")
+    first = len(WRITTEN)
+    try:
+        for b in batch:
+            b.func(b)
+    except BaseException:
+        for path in WRITTEN[first:]:
             Path(path).unlink(missing_ok=True)
         raise
 
@@ -624,12 +623,6 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("sweeps", nargs="+", help="sweep tables of one study")
     p.add_argument("--title", help="study title for the figures")
     p.add_argument("--out", required=True)
-    p.add_argument(
-        "--figures",
-        nargs="+",
-        metavar="FIGURE",
-        help=THEN_FIGURES_HELP,
-    )
     p.set_defaults(func=cmd_map)
 
     p = sub.add_parser("detail", help="steady-state detail of one case at chosen frequencies")
@@ -639,12 +632,6 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--omega", type=float, nargs="+", required=True, help="frequencies (points of the grid)")
     p.add_argument("--out-time", required=True, help="time-history table (Parquet)")
     p.add_argument("--out-spectrum", required=True, help="spectrum table (Parquet)")
-    p.add_argument(
-        "--figures",
-        nargs="+",
-        metavar="FIGURE",
-        help=THEN_FIGURES_HELP,
-    )
     p.set_defaults(func=cmd_detail)
 
     p = sub.add_parser("continuation", help="continue the periodic branches of one case, with their stability")
@@ -690,6 +677,14 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("figures", nargs="+", metavar="FIGURE", help="the arguments of one 'gearpipe figure', as one word")
     p.set_defaults(func=cmd_figures)
 
+    p = sub.add_parser(
+        "batch", help="several gearpipe commands in one process (one start-up); a failure removes what they wrote"
+    )
+    p.add_argument(
+        "commands", nargs="+", metavar="COMMAND", help="one gearpipe command line (subcommand and arguments)"
+    )
+    p.set_defaults(func=cmd_batch)
+
     p = sub.add_parser("inspect", help="print a table's columns, units and provenance; check its inputs")
     p.add_argument("table")
     p.set_defaults(func=cmd_inspect)
@@ -705,7 +700,9 @@ def _quiet_stdout() -> None:
 
 
 #: Subcommands that are workflow stages: they end with a timing line.
-STAGES = frozenset({"compile", "sweep", "condense", "tca", "map", "detail", "continuation", "figure", "figures"})
+STAGES = frozenset(
+    {"compile", "sweep", "condense", "tca", "map", "detail", "continuation", "figure", "figures", "batch"}
+)
 
 
 def main(argv: list[str] | None = None) -> int:

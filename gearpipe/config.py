@@ -277,6 +277,9 @@ class DetailSpec:
     case: CaseSpec
     direction: str
     omegas: tuple[float, ...]
+    #: The ``details`` entry of the config it comes from (an entry without ``case`` gives one
+    #: detail per case of its study).
+    entry: str = ""
 
 
 @dataclass(frozen=True)
@@ -505,7 +508,7 @@ def parse_config(config: Mapping, source: str = "config") -> WorkflowConfig:
             omegas.append(nearest)
         for c in match:
             name = dname if "case" in d else f"{dname}-{c.name}"
-            details[name] = DetailSpec(name, c, direction, tuple(omegas))
+            details[name] = DetailSpec(name, c, direction, tuple(omegas), dname)
     if "run_studies" in config:  # only these, with their details (the rest stays checked)
         run = config["run_studies"]
         for name in run:

@@ -209,6 +209,11 @@ def remove_stale_temporaries(path: str | os.PathLike) -> list[Path]:
     return removed
 
 
+#: Every file this process has written through :func:`atomic_write`, in order (so that a batch
+#: of commands can remove what it wrote when one of them fails, ``gearpipe batch``).
+WRITTEN: list[Path] = []
+
+
 def atomic_write(path: str | os.PathLike, write: Callable[[Path], object]) -> Path:
     """Create ``path`` by ``write(temporary)`` and an atomic rename, so that no reader ever sees a
     partial file and concurrent writers of one path never share or remove each other's temporary
@@ -223,6 +228,7 @@ def atomic_write(path: str | os.PathLike, write: Callable[[Path], object]) -> Pa
         os.replace(tmp, path)
     finally:
         tmp.unlink(missing_ok=True)
+    WRITTEN.append(path)
     return path
 
 

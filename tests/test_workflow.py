@@ -91,7 +91,7 @@ def test_tables_of_every_stage(workflow_run):
             )
         ]
         + [
-            "detail/light.log",
+            "details/light.log",
             "dead_zone_figure/dead_zone.log",
             "stability_figures/mean_load.log",
             "study_figures/mean_load.log",
@@ -131,7 +131,7 @@ def test_rerun_has_nothing_to_do_and_report_has_every_figure(workflow_run):
         "Steady-state map of study",
         "Impact map of study",
         "Dead-zone restoring function",
-        "Steady state of detail",
+        "Steady state of a detail of the config",
         "frequency response of the case",
         "Order tracking of study",
         "Order colour map",
@@ -189,8 +189,15 @@ def test_configfile_merges_into_the_default_and_run_studies_keeps_only_ones_own(
     (work / "mine.yaml").write_text(yaml.safe_dump(mine))
     merged = planned_jobs(snakemake(work, "-n", "--configfile", "mine.yaml").stdout)
     assert merged["sweep"] + merged["sweep_and_continuation"] == 70 + 3 and merged["sweep_and_continuation"] == 10
-    details = [rule for rule in merged if rule.startswith("detail_")]  # one rule per detail
-    assert merged["condense"] == 5 and len(details) == 9 + 1 and all(merged[r] == 1 for r in details)
+    # one job per details entry: the default's three (one of a case, two of four cases each) and mine
+    details = sorted(rule for rule in merged if rule.startswith("details_"))
+    assert details == [
+        "details_exact_damping",
+        "details_exact_loads",
+        "details_light_load_time_histories",
+        "details_mine",
+    ]
+    assert merged["condense"] == 5 and all(merged[r] == 1 for r in details)
     assert (
         merged["tca"] == 4 * 2 and merged["contact_pattern_figure"] == 1 and merged["tca_mesh_parameters_figure"] == 1
     )
@@ -202,7 +209,7 @@ def test_configfile_merges_into_the_default_and_run_studies_keeps_only_ones_own(
     assert planned_jobs(r.stdout) == {
         "compile_kernels": 1,
         "sweep": 3,
-        "detail_mine": 1,
+        "details_mine": 1,
         "study_figures": 1,
         "dead_zone_figure": 1,
         "all": 1,
@@ -248,9 +255,10 @@ def test_figures_in_one_process_are_those_drawn_one_by_one_and_a_failure_leaves_
     assert not first.exists() and not (tmp_path / "x.png").exists()
 
 
-def test_a_map_with_its_figures_is_the_map_alone_and_a_failed_figure_leaves_nothing(tmp_path):
-    # Reference: `gearpipe map` without figures (the map table) and `gearpipe figures` run
-    # after it (the figures); the one-process job (map --figures) must write the same files.
+def test_a_batch_writes_what_its_commands_write_alone_and_a_failure_leaves_nothing(tmp_path):
+    # Reference: the same commands run one by one (`gearpipe map`, then `gearpipe figure`); the
+    # one-process job (`gearpipe batch`) must write the same files, and remove them all when one
+    # of its commands fails.
     from gearpipe.cli import main
 
     c = yaml.safe_load((ROOT / ".test" / "config" / "config.yaml").read_text())
@@ -261,13 +269,20 @@ def test_a_map_with_its_figures_is_the_map_alone_and_a_failed_figure_leaves_noth
     alone, both = tmp_path / "alone", tmp_path / "both"
     alone.mkdir(), both.mkdir()
     assert main(["map", sweep, "--out", str(alone / "map.parquet")]) == 0
-    assert main(["figures", f"impact-map {alone / 'map.parquet'} --out {alone / 'impact.png'}"]) == 0
-    line = f"impact-map {both / 'map.parquet'} --out {both / 'impact.png'}"
-    assert main(["map", sweep, "--out", str(both / "map.parquet"), "--figures", line]) == 0
+    assert main(["figure", "impact-map", str(alone / "map.parquet"), "--out", str(alone / "impact.png")]) == 0
+    lines = [
+        f"map {sweep} --out {both / 'map.parquet'}",
+        f"figure impact-map {both / 'map.parquet'} --out {both / 'impact.png'}",
+    ]
+    assert main(["batch", *lines]) == 0
     pd.testing.assert_frame_equal(pd.read_parquet(both / "map.parquet"), pd.read_parquet(alone / "map.parquet"))
     assert (both / "impact.png").read_bytes() == (alone / "impact.png").read_bytes()
     # A figure that cannot be drawn (no such table) leaves neither the map nor any figure.
     (both / "map.parquet").unlink(), (both / "impact.png").unlink()
-    bad = f"impact-map {tmp_path / 'none.parquet'} --out {both / 'x.png'}"
-    assert main(["map", sweep, "--out", str(both / "map.parquet"), "--figures", line, bad]) == 2
+    bad = f"figure impact-map {tmp_path / 'none.parquet'} --out {both / 'x.png'}"
+    assert main(["batch", *lines, bad]) == 2
     assert list(both.iterdir()) == []
+    # Every line is parsed before any runs: a bad option writes nothing either.
+    with pytest.raises(SystemExit) as exit_:  # argparse's usage error, status 2
+        main(["batch", *lines, "map --no-such-option"])
+    assert exit_.value.code == 2 and list(both.iterdir()) == []

@@ -90,13 +90,30 @@ def detail_figure_paths(name):
     return {w: f"{RESULTS}/details/{name}/steady_state_omega-{w}.png" for w in omegas}
 
 
-def detail_figure_commands(name):
-    """The figures of detail ``name``, drawn in one job: its time histories, and its steady
-    state at each frequency."""
+def detail_commands(name):
+    """The gearpipe commands of detail ``name``: its tables (time histories and spectra at its
+    frequencies), then its figures (its time histories beside the frequency response, and its
+    steady state at each frequency)."""
     d, folder = WF.details[name], f"{RESULTS}/details/{name}"
     tables = [f"{folder}/time.parquet", f"{folder}/spectrum.parquet"]
-    lines = [figure_command("time-histories", [detail_table_of(d, "sweeps"), tables[0]], f"{folder}/time_histories.png")]
-    return lines + [figure_command("detail", tables, path, "--omega", w) for w, path in detail_figure_paths(name).items()]
+    compute = ["detail", "--spec", d.case.to_json(), *condensed_arg(condensed_table(d.case))]
+    compute += ["--poincare", detail_table_of(d, "poincare"), "--direction", d.direction]
+    compute += ["--omega", *(gearpipe.config.omega_text(w) for w in d.omegas)]
+    compute += ["--out-time", tables[0], "--out-spectrum", tables[1]]
+    lines = [shlex.join(compute)]
+    histories = [detail_table_of(d, "sweeps"), tables[0]]
+    lines.append(figure_line("time-histories", histories, f"{folder}/time_histories.png"))
+    lines += [figure_line("detail", tables, path, "--omega", w) for w, path in detail_figure_paths(name).items()]
+    return lines
+
+
+def detail_entries():
+    """The details of the config by its ``details`` entry: an entry without ``case`` has one
+    detail per case of its study, and all of an entry's details are one job."""
+    entries = {}
+    for name, d in WF.details.items():
+        entries.setdefault(d.entry or name, []).append(name)
+    return entries
 
 
 def stability_figure_path(study, case):
@@ -112,18 +129,30 @@ def stability_figure_commands(study):
     return lines
 
 
+def figure_args(kind, tables=(), out=None, *options):
+    """The arguments of one ``gearpipe figure``: ``kind``, its input ``tables``, ``options`` and
+    ``--out``."""
+    return [kind, *map(str, tables), *map(str, options), "--out", str(out)]
+
+
 def figure_command(kind, tables=(), out=None, *options):
-    """One ``gearpipe figure`` command line (for ``gearpipe figures``): ``kind``, its input
-    ``tables``, ``options`` and ``--out``."""
-    return shlex.join([kind, *map(str, tables), *map(str, options), "--out", str(out)])
+    """One figure as ``gearpipe figures`` takes it (the arguments of ``gearpipe figure``)."""
+    return shlex.join(figure_args(kind, tables, out, *options))
+
+
+def figure_line(kind, tables=(), out=None, *options):
+    """One figure as ``gearpipe batch`` takes it (a whole ``gearpipe figure`` command line)."""
+    return shlex.join(["figure", *figure_args(kind, tables, out, *options)])
 
 
 def study_figure_commands(wildcards, input, output):
-    """The figures of a study's map table, and its NVH figures (map and order tables), drawn in
-    the job that writes the map."""
-    lines = [figure_command(kind, [output.map], getattr(output, name)) for name, kind in STUDY_FIGURES.items()]
+    """The gearpipe commands of a study's figures job: its map table, then the figures drawn
+    from it, and its NVH figures (map and order tables)."""
+    title = WF.studies[wildcards.study].title
+    lines = [shlex.join(["map", *map(str, input.sweeps), "--title", title, "--out", str(output.map)])]
+    lines += [figure_line(kind, [output.map], getattr(output, name)) for name, kind in STUDY_FIGURES.items()]
     nvh = [a for name in NVH_FIGURE_OUTPUTS for a in (f"--out-{name.replace('_', '-')}", getattr(output, name))]
-    return lines + [shlex.join(map(str, ["nvh", output.map, *input.orders, *nvh]))]
+    return lines + [shlex.join(map(str, ["figure", "nvh", output.map, *input.orders, *nvh]))]
 
 
 #: The NVH figures of a study (docs/nvh.md), by output name.

@@ -45,13 +45,11 @@ rule study_figures:
             labels={"study": "{study}", "figure": "dynamic factor"},
         ),
     params:
-        title=lambda w: WF.studies[w.study].title,
-        figures=study_figure_commands,
+        commands=study_figure_commands,
     log:
         f"{RESULTS}/logs/study_figures/{{study}}.log",
     shell:
-        "python -m gearpipe map {input.sweeps:q} --title {params.title:q} --out {output.map:q}"
-        " --figures {params.figures:q} 2> {log:q}"
+        "python -m gearpipe batch {params.commands:q} 2> {log:q}"
 
 
 rule mesh_parameters_figure:

@@ -499,7 +499,9 @@ class _Settler:
             if n < 1 and d.max() >= near:
                 continue
             unstable = not orbit.stable
-            settled = d.max() <= o.period_tol * (1.0 + float(np.max(np.ptp(x, axis=0))))
+            # Within half the period tolerance: a record that approaches its orbit from alternate
+            # sides (a multiplier near -1) has points 2d apart, which must still count as one.
+            settled = d.max() <= 0.5 * o.period_tol * (1.0 + float(np.max(np.ptp(x, axis=0))))
             unsteady = unstable or (not settled and _monotone(d))
             if n >= 1 or unstable:
                 return orbit.largest_multiplier, orbit.kind, unsteady, unstable

@@ -427,3 +427,26 @@ def test_lazy_resweep_after_a_redo_equals_sweeping_the_rest_at_once(monkeypatch,
         for name in ("rms", "mean", "min", "max", "section", "start", "final", "floquet_max", "lyapunov"):
             np.testing.assert_array_equal(getattr(a, name), getattr(b, name), err_msg=name)
         assert list(a.attractor) == list(b.attractor) and list(a.period) == list(b.period)
+
+
+def test_a_record_approaching_its_orbit_from_alternate_sides_is_period_one():
+    # Reference: the period-one orbit by shooting (Newton), whose multiplier is −0.948: a record
+    # that approaches it from alternate sides has points 2d apart at a distance d from it. Started
+    # on its eigenvector so that d ends between half the period tolerance and the whole, the
+    # record once passed the settler (d within the tolerance) while its points, 2d apart, did
+    # not match after one period: it was called period two, with the square of the multiplier.
+    mesh, pair = case(Tp=0.2)
+    w = 0.9375
+    grid = FrequencyGrid().values()
+    swept = sweep(mesh, pair, grid[grid <= w + 1e-9])
+    orbit = shoot(mesh, pair, w, swept.section[-1, 0], 1)
+    mu, vectors = np.linalg.eig(orbit.monodromy)
+    k = int(np.argmin(mu.real))
+    assert mu[k].real == pytest.approx(-0.948, abs=2e-3) and abs(mu[k].imag) < 1e-12
+    transient = 40
+    d = 0.75e-5 / abs(mu[k].real) ** transient  # at the record's start: 0.75 of the tolerance 1e-5
+    start = orbit.state + d * vectors[:, k].real / np.linalg.norm(vectors[:, k].real)
+    options = SolverOptions(transient_periods=transient, settle_tol=0.0)
+    r = sweep(mesh, pair, np.array([w]), options, initial=tuple(start))
+    assert r.period[0] == 1 and r.attractor[0] == "period-one"
+    assert r.floquet_max[0] == pytest.approx(abs(mu[k]), rel=1e-6)

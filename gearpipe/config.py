@@ -433,7 +433,7 @@ def _unevaluated_key(message: str) -> str:
 
 def parse_config(config: Mapping, source: str = "config") -> WorkflowConfig:
     """Build the studies and details of a schema-valid ``config``, checking values."""
-    from .sweep import check_job_size
+    from .options import check_job_size  # not from sweep: reading a config need not load numba
 
     _check_finite(config, source)
     baseline = flatten_coast(config["baseline"])

@@ -24,10 +24,9 @@ from ._kernels import (
 )
 from .classify import attractor_class, impact_class, poincare_period
 from .eom import GearPairParameters
-from .errors import GearpipeError
 from .integrate import Discretisation, kernel_table, record_options, step_options, sweep_table
 from .mesh import MeshModel
-from .options import FrequencyGrid, SolverOptions
+from .options import RECORD_BUFFER, FrequencyGrid, SolverOptions
 from .orders import (
     StateOrders,
     add_physical_columns,
@@ -43,50 +42,6 @@ from .status import Status, check_policy, enforce
 PER_FREQUENCY = tuple(f for f in SweepOutput._fields if f != "final")
 #: The statistics of p~ that are NaN wherever the response diverged.
 STATISTICS = ("rms", "mean", "min", "max", "growth")
-
-#: Largest memory [bytes] and work [RK4 steps] one job may need; a config asking more is
-#: refused when it is checked, before any job runs or any old result is removed.
-MEMORY_LIMIT = 4e9
-WORK_LIMIT = 1e12
-#: Bytes of recorded states (p~, p~') one sweep kernel call hands over for the order content; a
-#: run of frequencies is swept in as many calls as this needs.
-RECORD_BUFFER = 2**25
-
-
-def check_job_size(grid: FrequencyGrid, options: SolverOptions, detail_omegas: int = 0) -> None:
-    """Raise :class:`GearpipeError` naming the keys if one case's sweep job (or, with
-    ``detail_omegas`` > 0, its steady-state detail job at that many frequencies) would need more
-    than :data:`MEMORY_LIMIT` or :data:`WORK_LIMIT`.
-
-    The sweep holds the Eq. (6a) coefficients (5 × 2n values), the excitation at every
-    frequency (W × 2n), the records handed over for the order content (:data:`RECORD_BUFFER`,
-    or one record if larger), the Poincaré table (3 W R rows) and the order table (at most
-    3 W K R rows, K = ``max_order``: every state without a period); it takes 3 W n (T + R) RK4
-    steps, for W frequencies, n steps per period, T transient and R recorded periods. A detail holds
-    its time table (R n rows per frequency). Each estimate is rounded up (table rows at 400 bytes).
-    """
-    w, n, r = grid.size, options.steps_per_period, options.record_periods
-    keys = (
-        f"grid.step = {grid.step:g} ({w:.3g} frequencies from {grid.start:g} to {grid.stop:g}), "
-        f"solver.steps_per_period = {n}, solver.record_periods = {r}"
-    )
-    if detail_omegas:
-        memory, what = 400.0 * detail_omegas * r * n, f"the detail job at {detail_omegas} frequencies"
-        work = float(detail_omegas) * n * (options.transient_periods + r)
-    else:
-        rows = 3 * w * r * (1 + options.max_order)
-        memory, what = 80.0 * n + 16.0 * n * w + max(RECORD_BUFFER, 16.0 * r * n) + 400.0 * rows, "each sweep job"
-        work = 3.0 * w * n * (options.transient_periods + r)
-    if memory > MEMORY_LIMIT:
-        raise GearpipeError(
-            f"{what} would need about {memory / 1e9:.3g} GB of memory, over the {MEMORY_LIMIT / 1e9:g} GB "
-            f"limit, with {keys}"
-        )
-    if work > WORK_LIMIT:
-        raise GearpipeError(
-            f"{what} would take about {work:.3g} RK4 steps, over the {WORK_LIMIT:g} limit, with {keys}, "
-            f"solver.transient_periods = {options.transient_periods}"
-        )
 
 
 @dataclass(frozen=True)

@@ -20,8 +20,6 @@ from dataclasses import dataclass, field
 
 import numpy as np
 import pandas as pd
-from scipy.linalg import cho_factor, cho_solve, solve_triangular
-from scipy.optimize import nnls
 
 from ..errors import GearpipeError
 from .compliance import (
@@ -71,6 +69,9 @@ class SolverOptions:
 
 def _lcp(C: np.ndarray, d: np.ndarray) -> np.ndarray:
     """f ≥ 0 with C f − d ≥ 0 and f·(C f − d) = 0, by NNLS on the Cholesky factor of C."""
+    from scipy.linalg import solve_triangular  # scipy on use: reading a config need not load it
+    from scipy.optimize import nnls
+
     R = np.linalg.cholesky(C).T  # C = RᵀR
     f, _ = nnls(R, solve_triangular(R, d, trans="T"), maxiter=50 * len(d))
     return f
@@ -119,6 +120,8 @@ def solve_roll_angle(
 
 def _contact_set_solve(C, gap, arm, blocks, torque, options, active=None):
     """Loads and φ for a fixed compliance matrix: alternate NNLS (contact set) and torque balance."""
+    from scipy.linalg import cho_factor, cho_solve  # scipy on use: reading a config need not load it
+
     if active is None:
         active = gap <= gap.min() + 1e-15  # first contact
     for _ in range(options.max_iterations):

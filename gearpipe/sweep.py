@@ -390,9 +390,10 @@ NEAR_ORBIT = 0.02
 def _monotone(d: np.ndarray) -> bool:
     """True when the mean of ``d`` over the quarters of a record grows or shrinks from each
     quarter to the next (as the distance from an orbit a record leaves or approaches does)."""
-    q = np.array([c.mean() for c in np.array_split(d, 4)])
-    steps = np.diff(q)
-    return len(d) >= 4 and (bool(np.all(steps > 0)) or bool(np.all(steps < 0)))
+    if len(d) < 4:  # too short to have quarters
+        return False
+    steps = np.diff([c.mean() for c in np.array_split(d, 4)])
+    return bool(np.all(steps > 0)) or bool(np.all(steps < 0))
 
 
 #: After a redo, the settler sweeps the frequencies that follow again a few at a time, only as

@@ -18,6 +18,7 @@ import time
 _START = time.perf_counter()  # before the imports: the timing line includes them
 
 import argparse
+import contextlib
 import io
 import json
 import os
@@ -49,19 +50,30 @@ def _case_spec(args):
     return load_config(args.config).case(args.study, args.case)
 
 
+@contextlib.contextmanager
+def _all_or_nothing():
+    """The files written inside (by :func:`gearpipe.tables.atomic_write`, tables and figures
+    alike) are removed again if it raises, so that a command leaves all its outputs or none."""
+    from .tables import WRITTEN
+
+    first = len(WRITTEN)
+    try:
+        yield
+    except BaseException:
+        for path in WRITTEN[first:]:
+            Path(path).unlink(missing_ok=True)
+        del WRITTEN[first:]
+        raise
+
+
 def _write_all(tables, inputs=()) -> None:
     """Write (df, path, kind, parameters) tuples with the ``inputs`` they came from; on
     failure remove those already written."""
     from .tables import write_table
 
-    written = []
-    try:
+    with _all_or_nothing():
         for df, path, kind, params in tables:
-            written.append(write_table(df, path, kind, params, inputs))
-    except BaseException:
-        for path in written:
-            Path(path).unlink(missing_ok=True)
-        raise
+            write_table(df, path, kind, params, inputs)
 
 
 def cmd_cases(args) -> None:
@@ -100,14 +112,10 @@ def cmd_sweep(args) -> None:
     tables = [(sweep_t, args.out, "sweep", case.metadata), (poincare_t, args.poincare, "poincare", case.metadata)]
     if args.orders:
         tables.append((result.orders_to_pandas(), args.orders, "orders", case.metadata))
-    _write_all(tables, inputs=inputs)
-    if args.continuation:  # from the tables just written, in the same process as the sweep
-        try:
+    with _all_or_nothing():
+        _write_all(tables, inputs=inputs)
+        if args.continuation:  # from the tables just written, in the same process as the sweep
             _continue(case, sweep_t, poincare_t, args.continuation, [args.out, args.poincare] + inputs)
-        except BaseException:
-            for _, path, _, _ in tables:
-                Path(path).unlink(missing_ok=True)
-            raise
 
 
 def cmd_map(args) -> None:
@@ -265,15 +273,9 @@ def cmd_figures(args) -> None:
     are removed."""
     parser = build_parser()
     batch = [parser.parse_args(["figure", *shlex.split(line)]) for line in args.figures]
-    drawn = []
-    try:
+    with _all_or_nothing():
         for figure_args in batch:
             cmd_figure(figure_args)
-            drawn += [figure_args.out] + [getattr(figure_args, f"out_{k.replace('-', '_')}") for k in NVH_FIGURES]
-    except BaseException:
-        for path in filter(None, drawn):
-            Path(path).unlink(missing_ok=True)
-        raise
 
 
 def cmd_batch(args) -> None:
@@ -281,21 +283,14 @@ def cmd_batch(args) -> None:
     share a start-up (Python, pandas, numba, matplotlib: about 1 s a process); each argument is
     one command line. All are parsed before any runs; they run in order, and if one fails, every
     file that the batch wrote is removed."""
-    from .tables import WRITTEN
-
     parser = build_parser()
     batch = [parser.parse_args(shlex.split(line)) for line in args.commands]
     for b in batch:
         if b.command == "batch":
             raise GearpipeError("a batch cannot hold another batch")
-    first = len(WRITTEN)
-    try:
+    with _all_or_nothing():
         for b in batch:
             b.func(b)
-    except BaseException:
-        for path in WRITTEN[first:]:
-            Path(path).unlink(missing_ok=True)
-        raise
 
 
 def cmd_continuation(args) -> None:

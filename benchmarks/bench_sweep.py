@@ -55,13 +55,22 @@ def main():
     t_gp = median_time(up_and_down)
     steps = 2 * len(omegas) * periods * options.steps_per_period
     plain = SolverOptions(**{**vars(options), "stability": False})
-    t_plain = median_time(lambda: (sweep(mesh, pair, omegas, plain), sweep(mesh, pair, omegas[::-1], plain)))
+    full = SolverOptions(**{**vars(plain), "settle_tol": 0.0})
+
+    def plain_sweeps(o):
+        return lambda: (sweep(mesh, pair, omegas, o), sweep(mesh, pair, omegas[::-1], o))
+
+    t_full, t_plain = median_time(plain_sweeps(full)), median_time(plain_sweeps(plain))
     print(
         f"gearpipe: up + down sweep of {len(omegas)} frequencies, {periods} periods x "
-        f"{options.steps_per_period} steps each: {t_plain:.3f} s (median "
-        f"of 5); {steps / t_plain / 1e6:.1f} M RK4 steps/s"
+        f"{options.steps_per_period} steps each (every transient in full, settle_tol 0): {t_full:.3f} s (median "
+        f"of 5); {steps / t_full / 1e6:.1f} M RK4 steps/s"
     )
-    print(f"  with Floquet multipliers and Lyapunov exponents (the default): {t_gp:.3f} s ({t_gp / t_plain:.2f}x)")
+    print(
+        f"  transients ending once settled (settle_tol {options.settle_tol:g}): {t_plain:.3f} s "
+        f"({t_plain / t_full:.2f}x)"
+    )
+    print(f"  and with Floquet multipliers and Lyapunov exponents (the default): {t_gp:.3f} s ({t_gp / t_full:.2f}x)")
 
     from gearpipe.continuation import continue_case
 

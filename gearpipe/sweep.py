@@ -515,8 +515,9 @@ class _Settler:
                     self._unset_from(i + 1)  # the kernel stops at a divergence
                     stale = n
                 else:
-                    self.start[i + 1] = self._end(i) if not self.unbounded[i] else self.start[0]
-                    stale, chunk = i + 1, RESWEEP_FIRST
+                    if self.unbounded[i]:  # marked: the sweep goes on from its initial state
+                        self.start[i + 1] = self.start[0]
+                    stale, chunk = i + 1, RESWEEP_FIRST  # _redo left start[i + 1] where i now ends
         return largest, kind, transient
 
 

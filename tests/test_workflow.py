@@ -282,7 +282,7 @@ def test_a_batch_writes_what_its_commands_write_alone_and_a_failure_leaves_nothi
     bad = f"figure impact-map {tmp_path / 'none.parquet'} --out {both / 'x.png'}"
     assert main(["batch", *lines, bad]) == 2
     assert list(both.iterdir()) == []
-    # Every line is parsed before any runs: a bad option writes nothing either.
+    # A malformed line is argparse's usage error, and leaves nothing behind either.
     with pytest.raises(SystemExit) as exit_:  # argparse's usage error, status 2
         main(["batch", *lines, "map --no-such-option"])
     assert exit_.value.code == 2 and list(both.iterdir()) == []

@@ -286,3 +286,17 @@ def test_a_batch_writes_what_its_commands_write_alone_and_a_failure_leaves_nothi
     with pytest.raises(SystemExit) as exit_:  # argparse's usage error, status 2
         main(["batch", *lines, "map --no-such-option"])
     assert exit_.value.code == 2 and list(both.iterdir()) == []
+
+
+def test_a_batch_parses_every_line_before_running_any(monkeypatch):
+    # Reference: a counter on the figure command. A batch whose last line is malformed must stop
+    # at argparse's usage error before drawing the figure of its first line.
+    import gearpipe.cli as cli
+
+    drawn = []
+    monkeypatch.setattr(cli, "cmd_figure", lambda args: drawn.append(args.out))
+    with pytest.raises(SystemExit):
+        cli.main(["batch", "figure dead-zone --out never.png", "map --no-such-option"])
+    assert drawn == []
+    assert cli.main(["batch", "figure dead-zone --out a.png", "figure dead-zone --out b.png"]) == 0
+    assert drawn == ["a.png", "b.png"]  # the counter does see figures that run

@@ -310,7 +310,7 @@ def _step_state(p, v, i0, h, t, gap):
     """State after the step of length h from table node ``i0``, split at the kinks it crosses
     (the step of :func:`run_periods` with kinks located, both flanks)."""
     y = (p, v, 0.0, 0.0, 0.0, 0.0)
-    yn = _piece(y, i0, 0.0, h, 2.0 / h, t, gap, FROM_STATE)
+    yn = _piece(y, i0, 0.0, h, 2.0 / h, t, gap, np.int64(FROM_STATE))
     if _crossed(p, yn[0]):
         yn = _split(y, yn, i0, h, t, gap)
     return yn[0], yn[1]
@@ -402,7 +402,7 @@ def run_transient(p, v, omega, t, step, record):
     ring = np.empty((n_max + 1, 2))  # the last n_max + 1 points, by period modulo n_max + 1
     matches = np.zeros(n_max + 1, dtype=np.int64)  # consecutive repeats with each period m
     for k in range(record.transient):
-        p, v, status = run_periods(p, v, omega, t, step, 1, none, none)
+        p, v, status = run_periods(p, v, omega, t, step, np.int64(1), none, none)
         if status != OK:
             return p, v, status, k + 1
         ring[k % (n_max + 1), 0] = p
@@ -427,7 +427,7 @@ def _growth(p, n_record, n_steps):
     min(4, n_record) parts of whole periods, all inside it."""
     parts = min(4, n_record)
     size = (n_record // parts) * n_steps
-    previous = _record_stats(p, 0, size)[0]
+    previous = _record_stats(p, np.int64(0), size)[0]
     first = previous
     for k in range(1, parts):
         current = _record_stats(p, k * size, (k + 1) * size)[0]
@@ -500,12 +500,13 @@ def sweep_kernel(omegas, st, step, record, p0, v0, states):
                 break
             p, v = p0, v0
             continue
-        stats = _record_stats(buf_p, 0, buf_p.size)
+        stats = _record_stats(buf_p, np.int64(0), buf_p.size)
         rms[iw], mean[iw], lo[iw], hi[iw] = stats[0], stats[1], stats[2], stats[3]
         growths[iw] = growth
         if states.shape[0] > 0:
-            states[iw, 0, :] = buf_p
-            states[iw, 1, :] = buf_v
+            for j in range(buf_p.size):  # not a slice assignment: its shape check compiles string code (~2 s)
+                states[iw, 0, j] = buf_p[j]
+                states[iw, 1, j] = buf_v[j]
         for r in range(n_record):
             section[iw, r, 0] = buf_p[r * n_steps]
             section[iw, r, 1] = buf_v[r * n_steps]
@@ -529,7 +530,7 @@ def monodromy_kernel(p, v, omega, t, step, n_periods):
     for _ in range(n_periods):
         for j in range(n_steps):
             i0 = 2 * j
-            yn = _piece(y, i0, 0.0, h, per_time, t, gap, FROM_STATE)
+            yn = _piece(y, i0, 0.0, h, per_time, t, gap, np.int64(FROM_STATE))
             if split and _crossed(y[0], yn[0]):
                 s = _split((y[0], y[1], 0.0, 0.0, 0.0, 0.0), yn, i0, h, t, gap)  # state only: Φ from the Jacobian
                 j00, j01, j10, j11 = _split_jacobian(y[0], y[1], i0, h, t, gap)

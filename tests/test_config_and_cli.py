@@ -1,5 +1,6 @@
 """Bad input: a one-line error naming the key, exit status 2, and nothing written."""
 
+import collections
 import copy
 import math
 import os
@@ -378,3 +379,7 @@ def test_compile_caches_every_kernel_the_jobs_call(tmp_path):
     }
     assert {"_kernels.sweep_kernel", "_kernels.lyapunov_kernel", "_kernels.monodromy_kernel"} <= kernels
     assert kernels | {"orders._force_pass"} <= cached, sorted(kernels - cached)
+    # Each function compiled for one signature: a constant argument (Literal[int]) called from
+    # compiled code compiles the callee and its callees again, which once cost 3 s of the 16.
+    overloads = collections.Counter(p.name.split("-")[0] for p in (tmp_path / "cache").rglob("*.nbc"))
+    assert {name: n for name, n in overloads.items() if n != 1} == {}

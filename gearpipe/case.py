@@ -18,15 +18,18 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from functools import cached_property
+from typing import TYPE_CHECKING
 
 import numpy as np
-import pandas as pd
 
 from .config import CaseSpec, harmonic_mesh, mesh_harmonics
 from .eom import GearPairParameters
 from .errors import GearpipeError
 from .integrate import Discretisation
 from .mesh import InterpolatedMeshModel, MeshModel, TwoFlankMesh
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 #: Columns of a condensed table (``gearpipe condense``) that make the exact mesh model: the mesh
 #: phase and λp~, λg~, k~, e~ at it; the coast flank's carry the prefix ``coast_``.
@@ -64,8 +67,9 @@ class PhysicalScales:
     groups: object
     pinion_teeth: int
 
-    def add_frequency_columns(self, table: pd.DataFrame) -> pd.DataFrame:
-        """``table`` with ``mesh_frequency_hz`` (ω~ ωn / 2π) and ``pinion_speed_rpm`` (× 60 / N_p) of its ``omega``."""
+    def add_frequency_columns(self, table):
+        """``table`` (a DataFrame or a dict of columns) with ``mesh_frequency_hz`` (ω~ ωn / 2π)
+        and ``pinion_speed_rpm`` (× 60 / N_p) of its ``omega``, added in place."""
         table["mesh_frequency_hz"] = table["omega"] * self.groups.omega_n / (2 * np.pi)
         table["pinion_speed_rpm"] = table["mesh_frequency_hz"] * 60 / self.pinion_teeth
         return table

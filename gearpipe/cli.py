@@ -108,14 +108,18 @@ def cmd_sweep(args) -> None:
                 f"{case.label}: {s.direction} sweep unbounded at {s.unbounded.sum()} "
                 f"frequencies from omega = {s.failed_omega:g}"
             )
-    sweep_t, poincare_t = result.to_pandas(), result.poincare_to_pandas()
+    # Columns, not DataFrames: a sweep job then never loads pandas (see gearpipe.tables).
+    sweep_t, poincare_t = result.to_columns(), result.poincare_columns()
     tables = [(sweep_t, args.out, "sweep", case.metadata), (poincare_t, args.poincare, "poincare", case.metadata)]
     if args.orders:
-        tables.append((result.orders_to_pandas(), args.orders, "orders", case.metadata))
+        tables.append((result.orders_columns(), args.orders, "orders", case.metadata))
     with _all_or_nothing():
         _write_all(tables, inputs=inputs)
         if args.continuation:  # from the tables just written, in the same process as the sweep
-            _continue(case, sweep_t, poincare_t, args.continuation, [args.out, args.poincare] + inputs)
+            import pandas as pd
+
+            tables = pd.DataFrame(sweep_t), pd.DataFrame(poincare_t)
+            _continue(case, *tables, args.continuation, [args.out, args.poincare] + inputs)
 
 
 def cmd_map(args) -> None:

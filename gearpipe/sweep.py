@@ -12,7 +12,6 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
-import pandas as pd
 
 from ._kernels import (
     LYAPUNOV_BLOCKS,
@@ -132,67 +131,86 @@ class SweepResult:
         """First frequency at which the response diverged."""
         return float(self.omega[self.unbounded][0]) if self.unbounded.any() else None
 
-    def to_pandas(self) -> pd.DataFrame:
-        """Sweep table: omega, direction, rms, mean, min, max, impact, period, status, floquet_max,
-        floquet_kind, lyapunov, lyapunov_error, attractor; with the order content, mesh_force_max,
-        mesh_force_rms, dynamic_factor, separation_fraction, back_contact_fraction."""
-        df = pd.DataFrame(
-            {
-                "omega": self.omega,
-                "direction": self.direction,
-                "rms": self.rms,
-                "mean": self.mean,
-                "min": self.min,
-                "max": self.max,
-                "impact": self.impact,
-                "period": self.period.astype(np.int64),
-                "status": np.where(self.unbounded, Status.UNBOUNDED.value, Status.OK.value),
-                "floquet_max": self.floquet_max,
-                "floquet_kind": self.floquet_kind,
-                "lyapunov": self.lyapunov,
-                "lyapunov_error": self.lyapunov_error,
-                "attractor": self.attractor,
-            }
-        )
+    def to_columns(self) -> dict[str, np.ndarray]:
+        """Sweep table as its columns: omega, direction, rms, mean, min, max, impact, period,
+        status, floquet_max, floquet_kind, lyapunov, lyapunov_error, attractor; with the order
+        content, mesh_force_max, mesh_force_rms, dynamic_factor, separation_fraction,
+        back_contact_fraction."""
+        columns = {
+            "omega": self.omega,
+            "direction": np.full(self.omega.size, self.direction, dtype=object),
+            "rms": self.rms,
+            "mean": self.mean,
+            "min": self.min,
+            "max": self.max,
+            "impact": self.impact,
+            "period": self.period.astype(np.int64),
+            "status": np.where(self.unbounded, Status.UNBOUNDED.value, Status.OK.value).astype(object),
+            "floquet_max": self.floquet_max,
+            "floquet_kind": self.floquet_kind,
+            "lyapunov": self.lyapunov,
+            "lyapunov_error": self.lyapunov_error,
+            "attractor": self.attractor,
+        }
         if self.orders:
-            df["mesh_force_max"] = self._order_stat("force_max")
-            df["mesh_force_rms"] = self._order_stat("force_rms")
-            df["dynamic_factor"] = self.dynamic_factor
-            df["separation_fraction"] = self._order_stat("separation")
-            df["back_contact_fraction"] = self._order_stat("back_contact")
-        return df
+            columns["mesh_force_max"] = self._order_stat("force_max")
+            columns["mesh_force_rms"] = self._order_stat("force_rms")
+            columns["dynamic_factor"] = self.dynamic_factor
+            columns["separation_fraction"] = self._order_stat("separation")
+            columns["back_contact_fraction"] = self._order_stat("back_contact")
+        return columns
 
-    def orders_to_pandas(self) -> pd.DataFrame:
-        """Order table (docs/nvh.md): omega, direction, period, order, amplitude, phase,
-        force_amplitude, force_phase; one row per frequency and order."""
+    def to_pandas(self):
+        """Sweep table (:meth:`to_columns`) as a DataFrame."""
+        return _frame(self.to_columns())
+
+    def orders_columns(self) -> dict[str, np.ndarray]:
+        """Order table (docs/nvh.md) as its columns: omega, direction, period, order, amplitude,
+        phase, force_amplitude, force_phase; one row per frequency and order."""
         counts = [o.order.size for o in self.orders]
         p = np.concatenate([o.p for o in self.orders]) if self.orders else np.zeros(0, complex)
         force = np.concatenate([o.force for o in self.orders]) if self.orders else np.zeros(0, complex)
-        return pd.DataFrame(
-            {
-                "omega": np.repeat(self.omega, counts),
-                "direction": self.direction,
-                "period": np.repeat(self.period.astype(np.int64), counts),
-                "order": np.concatenate([o.order for o in self.orders]) if self.orders else np.zeros(0),
-                "amplitude": np.abs(p),
-                "phase": np.angle(p),
-                "force_amplitude": np.abs(force),
-                "force_phase": np.angle(force),
-            }
-        )
+        return {
+            "omega": np.repeat(self.omega, counts),
+            "direction": np.full(p.size, self.direction, dtype=object),
+            "period": np.repeat(self.period.astype(np.int64), counts),
+            "order": np.concatenate([o.order for o in self.orders]) if self.orders else np.zeros(0),
+            "amplitude": np.abs(p),
+            "phase": np.angle(p),
+            "force_amplitude": np.abs(force),
+            "force_phase": np.angle(force),
+        }
 
-    def poincare_to_pandas(self) -> pd.DataFrame:
-        """Poincaré points: omega, direction, point (index in the record), p, dp."""
+    def orders_to_pandas(self):
+        """Order table (:meth:`orders_columns`) as a DataFrame."""
+        return _frame(self.orders_columns())
+
+    def poincare_columns(self) -> dict[str, np.ndarray]:
+        """Poincaré points as columns: omega, direction, point (index in the record), p, dp."""
         n_omega, n_points, _ = self.section.shape
-        return pd.DataFrame(
-            {
-                "omega": np.repeat(self.omega, n_points),
-                "direction": self.direction,
-                "point": np.tile(np.arange(n_points, dtype=np.int64), n_omega),
-                "p": self.section[:, :, 0].ravel(),
-                "dp": self.section[:, :, 1].ravel(),
-            }
-        )
+        return {
+            "omega": np.repeat(self.omega, n_points),
+            "direction": np.full(n_omega * n_points, self.direction, dtype=object),
+            "point": np.tile(np.arange(n_points, dtype=np.int64), n_omega),
+            "p": self.section[:, :, 0].ravel(),
+            "dp": self.section[:, :, 1].ravel(),
+        }
+
+    def poincare_to_pandas(self):
+        """Poincaré points (:meth:`poincare_columns`) as a DataFrame."""
+        return _frame(self.poincare_columns())
+
+
+def _frame(columns: dict):
+    """A DataFrame of ``columns`` (pandas is loaded only where a DataFrame is asked for)."""
+    import pandas as pd
+
+    return pd.DataFrame(columns)
+
+
+def _stacked(tables: list[dict]) -> dict[str, np.ndarray]:
+    """The rows of several tables of the same columns, one after the other."""
+    return {name: np.concatenate([t[name] for t in tables]) for name in tables[0]}
 
 
 def sweep(
@@ -562,21 +580,36 @@ class FrequencyResponse:
                 )
         return self.status
 
-    def to_pandas(self) -> pd.DataFrame:
-        """Sweep table (docs/tables.md): one row per (direction, omega), plus the case parameters."""
-        df = pd.concat([s.to_pandas() for s in self.sweeps], ignore_index=True)
+    def to_columns(self) -> dict[str, np.ndarray]:
+        """Sweep table (docs/tables.md) as its columns: one row per (direction, omega), plus the
+        case parameters."""
+        columns = _stacked([s.to_columns() for s in self.sweeps])
+        n = columns["omega"].size
         for key, value in self.parameters.items():
-            df[key] = value
-        return df if self.scales is None else add_physical_columns(df, self.scales)
+            columns[key] = np.full(n, value, dtype=object if isinstance(value, str) else None)
+        return columns if self.scales is None else add_physical_columns(columns, self.scales)
 
-    def poincare_to_pandas(self) -> pd.DataFrame:
-        """Poincaré table (docs/tables.md) for all three sweeps."""
-        return pd.concat([s.poincare_to_pandas() for s in self.sweeps], ignore_index=True)
+    def to_pandas(self):
+        """Sweep table (:meth:`to_columns`) as a DataFrame."""
+        return _frame(self.to_columns())
 
-    def orders_to_pandas(self) -> pd.DataFrame:
-        """Order table (docs/nvh.md) for all three sweeps; with ``scales``, its physical columns."""
-        df = pd.concat([s.orders_to_pandas() for s in self.sweeps], ignore_index=True)
-        return df if self.scales is None else add_physical_columns(df, self.scales)
+    def poincare_columns(self) -> dict[str, np.ndarray]:
+        """Poincaré table (docs/tables.md) for all three sweeps, as its columns."""
+        return _stacked([s.poincare_columns() for s in self.sweeps])
+
+    def poincare_to_pandas(self):
+        """Poincaré table (:meth:`poincare_columns`) as a DataFrame."""
+        return _frame(self.poincare_columns())
+
+    def orders_columns(self) -> dict[str, np.ndarray]:
+        """Order table (docs/nvh.md) for all three sweeps, as its columns; with ``scales``, its
+        physical columns."""
+        columns = _stacked([s.orders_columns() for s in self.sweeps])
+        return columns if self.scales is None else add_physical_columns(columns, self.scales)
+
+    def orders_to_pandas(self):
+        """Order table (:meth:`orders_columns`) as a DataFrame."""
+        return _frame(self.orders_columns())
 
     def plot(self, ax=None, **kwargs):
         """Draw the frequency response into ``ax`` (a new figure if None); keywords and the

@@ -8,6 +8,11 @@ was read from and relative to the table's folder (so the inputs are found from a
 Files are written to a temporary name in the same folder and renamed, so a crash never leaves a
 truncated file under the final name. Nothing in the metadata depends on the time or the machine,
 so the same inputs and libraries give byte-identical files.
+
+A table is written from a pandas DataFrame or from its columns (a mapping of name to 1-d numpy
+array). Its columns are written without pandas, which pyarrow would otherwise load to check its
+input: the harmonic sweep jobs of the workflow, many and short, never load it (about 0.2 s a
+process). Tables are read as DataFrames.
 """
 
 from __future__ import annotations
@@ -23,9 +28,9 @@ import subprocess
 import uuid
 from collections.abc import Callable, Iterable, Mapping
 from pathlib import Path
+from typing import TYPE_CHECKING, Union
 
 import numpy as np
-import pandas as pd
 import pyarrow as pa
 import pyarrow.parquet as pq
 
@@ -33,7 +38,14 @@ from . import __version__
 from .columns import TABLES, describe, nan_allowed
 from .errors import GearpipeError
 
+if TYPE_CHECKING:
+    import pandas as pd
+
 METADATA_KEY = b"gearpipe"
+
+#: What :func:`write_table` writes: a DataFrame, a mapping of column name to 1-d array (all of
+#: one length), or a pyarrow Table.
+TableData = Union["pd.DataFrame", Mapping[str, np.ndarray], pa.Table]
 
 #: Columns that hold NaN by design (where a response diverged, no period-n state exists, or an
 #: audit value is undefined in the table's frame), by table kind: those marked ``nan`` in
@@ -53,13 +65,10 @@ def non_finite(node, where: str = "") -> tuple[str, float] | None:
     return next((hit for key, v in items if (hit := non_finite(v, key)) is not None), None)
 
 
-def check_finite(df: pd.DataFrame, parameters: Mapping, path, kind: str) -> None:
-    """Raise :class:`GearpipeError` naming the column, row and value if ``df`` or ``parameters``
+def check_finite(table: TableData, parameters: Mapping, path, kind: str) -> None:
+    """Raise :class:`GearpipeError` naming the column, row and value if ``table`` or ``parameters``
     hold a number that is not finite (NaN allowed only in the :data:`NAN_ALLOWED` columns)."""
-    for c in df.columns:
-        if not pd.api.types.is_float_dtype(df[c]) and not pd.api.types.is_complex_dtype(df[c]):
-            continue
-        values = df[c].to_numpy()
+    for c, values in _float_columns(table):
         bad = np.isinf(values) if c in NAN_ALLOWED.get(kind, ()) else ~np.isfinite(values)
         if bad.any():
             i = int(np.argmax(bad))
@@ -70,6 +79,49 @@ def check_finite(df: pd.DataFrame, parameters: Mapping, path, kind: str) -> None
     hit = non_finite(dict(parameters))
     if hit:
         raise GearpipeError(f"{path}: not written: parameter {hit[0]} is {hit[1]}, not a finite number")
+
+
+def _float_columns(table: TableData):
+    """(name, values) of the floating-point columns of ``table``, as numpy arrays (a mapping's
+    without pyarrow or pandas)."""
+    if isinstance(table, pa.Table):
+        columns = ((c, table.column(c).to_numpy()) for c in table.column_names)
+    elif isinstance(table, Mapping):
+        columns = ((c, np.asarray(v)) for c, v in table.items())
+    else:
+        columns = ((c, table[c].to_numpy()) for c in table.columns)
+    return ((c, v) for c, v in columns if v.dtype.kind in "fc")
+
+
+def to_arrow(data: TableData) -> pa.Table:
+    """``data`` as a pyarrow Table (a DataFrame without its index)."""
+    if isinstance(data, pa.Table):
+        return data
+    if isinstance(data, Mapping):
+        return pa.Table.from_arrays([arrow_array(v, name) for name, v in data.items()], names=list(data))
+    return pa.Table.from_pandas(data, preserve_index=False)
+
+
+def arrow_array(values, name: str = "") -> pa.Array:
+    """A 1-d numpy array (numbers, booleans or strings) as a pyarrow Array, built from its
+    buffers: ``pa.array`` would import pandas to check whether ``values`` is a pandas object."""
+    values = np.asarray(values)
+    if values.ndim != 1:
+        raise GearpipeError(f"column {name}: {values.ndim}-d values; a table column is 1-d")
+    kind = values.dtype.kind
+    if kind in "fiu":
+        v = np.ascontiguousarray(values)
+        return pa.Array.from_buffers(pa.from_numpy_dtype(v.dtype), len(v), [None, pa.py_buffer(v)])
+    if kind == "b":
+        bits = np.packbits(values, bitorder="little")
+        return pa.Array.from_buffers(pa.bool_(), len(values), [None, pa.py_buffer(bits)])
+    if kind in "OU" and all(isinstance(v, str) for v in values.tolist()):
+        encoded = [v.encode() for v in values.tolist()]
+        offsets = np.zeros(len(encoded) + 1, dtype=np.int64)  # large_string, as pandas' strings are written
+        np.cumsum([len(b) for b in encoded], out=offsets[1:])
+        data = pa.py_buffer(b"".join(encoded))
+        return pa.Array.from_buffers(pa.large_string(), len(encoded), [None, pa.py_buffer(offsets), data])
+    raise GearpipeError(f"column {name}: values of dtype {values.dtype} cannot be written to a table")
 
 
 def column_units(columns, kind: str | None = None) -> dict[str, str]:
@@ -132,7 +184,7 @@ def _relative_to(path: str | os.PathLike, folder: Path) -> str | None:
 
 
 def write_table(
-    df: pd.DataFrame,
+    df: TableData,
     path: str | os.PathLike,
     kind: str,
     parameters: Mapping | None = None,
@@ -145,8 +197,8 @@ def write_table(
 
     Parameters
     ----------
-    df : DataFrame
-        Table to write (the index is not written).
+    df : DataFrame, mapping of column name to 1-d array, or pyarrow Table
+        Table to write (a DataFrame's index is not written).
     path : path
         Destination; parent folders are created.
     kind : str
@@ -160,13 +212,13 @@ def write_table(
     """
     path = Path(path)
     check_finite(df, parameters or {}, path, kind)
+    table = to_arrow(df)
     path.parent.mkdir(parents=True, exist_ok=True)
-    table = pa.Table.from_pandas(df, preserve_index=False)
     meta = {
         "table": kind,
         "gearpipe_version": __version__,
         "git_commit": git_commit(),
-        "units": column_units(df.columns, kind),
+        "units": column_units(table.column_names, kind),
         "parameters": dict(parameters or {}),
         "inputs": {str(p): file_sha256(p) for p in inputs},
         "input_paths": {str(p): _relative_to(p, path.parent) for p in inputs},

@@ -8,6 +8,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
 import pyarrow.parquet as pq
 import pytest
@@ -15,6 +16,7 @@ import yaml
 
 from gearpipe import __version__
 from gearpipe.config import load_config
+from gearpipe.errors import GearpipeError
 from gearpipe.tables import read_metadata
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -123,6 +125,57 @@ def test_cli_sweep_writes_contract_tables_with_metadata(tmp_path):
     assert meta["parameters"]["parameters"]["Tp"] == 0.2 and meta["parameters"]["case"] == "Tp-0.2"
     assert len(pq.read_table(poincare)) == 3 * 3 * 8  # directions × frequencies × recorded periods
     assert sorted(p.name for p in tmp_path.iterdir()) == ["c.yaml", "p.parquet", "s.parquet"]  # no temporaries
+
+
+def test_columns_are_written_as_the_dataframe_of_them_is(tmp_path):
+    # Reference: the DataFrame of the same columns written through pandas (pyarrow's own
+    # conversion): a table written from its columns reads back equal, with the same Arrow types.
+    from gearpipe.tables import write_table
+
+    columns = {
+        "omega": np.array([0.5, 1.0, 1.5]),
+        "rms": np.array([0.1, np.nan, 0.2]),  # NaN where a response diverged
+        "direction": np.array(["up", "up", "down"], dtype=object),
+        "label": np.array(["ω~ = 0.5", "", "T̃p"]),  # numpy unicode, non-ASCII and empty strings
+        "period": np.array([1, 0, 32], dtype=np.int64),
+        "flag": np.array([True, False, True]),
+        "reversed": np.arange(6.0)[::-2],  # not contiguous
+    }
+    a = write_table(columns, tmp_path / "columns.parquet", "sweep")
+    b = write_table(pd.DataFrame(columns), tmp_path / "frame.parquet", "sweep")
+    pd.testing.assert_frame_equal(pd.read_parquet(a), pd.read_parquet(b), check_exact=True)
+    assert pq.read_schema(a).types == pq.read_schema(b).types
+    assert read_metadata(a) == read_metadata(b)
+    # No rows (an order table without states): the same columns, strings still strings.
+    empty = pd.read_parquet(write_table({k: v[:0] for k, v in columns.items()}, tmp_path / "empty.parquet", "sweep"))
+    assert list(empty) == list(columns) and len(empty) == 0
+    assert (
+        pq.read_schema(tmp_path / "empty.parquet").field("direction").type == pq.read_schema(b).field("direction").type
+    )
+    with pytest.raises(GearpipeError, match="column x: values of dtype object"):
+        write_table({"x": np.array([None, 1.0], dtype=object)}, tmp_path / "bad.parquet", "sweep")
+    with pytest.raises(GearpipeError, match="column omega, row 1: inf"):
+        write_table({"omega": np.array([1.0, np.inf])}, tmp_path / "inf.parquet", "sweep")
+    assert not (tmp_path / "bad.parquet").exists() and not (tmp_path / "inf.parquet").exists()
+
+
+def test_a_harmonic_sweep_job_does_not_load_pandas(tmp_path):
+    # Reference: sys.modules after the command, run as the workflow runs it (--spec). The
+    # workflow runs ~50 such jobs; pandas would add about 0.2 s of start-up to each (pyarrow
+    # imports it to check its input).
+    cfg = tmp_path / "c.yaml"
+    cfg.write_text(yaml.safe_dump(small_config()))
+    spec = load_config(cfg).case("mean_load", "Tp-0.2").to_json()
+    argv = ["sweep", "--spec", spec, "--out", str(tmp_path / "s.parquet"), "--poincare", str(tmp_path / "p.parquet")]
+    argv += ["--orders", str(tmp_path / "o.parquet")]
+    code = (
+        f"import sys; from gearpipe.cli import main; sys.argv = ['gearpipe', *{argv!r}]; main(); "
+        "print(sorted(m for m in sys.modules if m.split('.')[0] == 'pandas'))"
+    )
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    assert r.stdout.strip() == "[]"
+    assert len(pd.read_parquet(tmp_path / "o.parquet")) > 0
 
 
 def test_cli_sweep_with_continuation_equals_the_continuation_command(tmp_path, monkeypatch):

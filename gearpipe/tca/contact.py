@@ -18,12 +18,15 @@ import re
 from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
-import pandas as pd
 
 from ..columns import TABLES
 from ..errors import GearpipeError
+
+if TYPE_CHECKING:  # pandas is imported where a table is read: reading a config loads GearPair,
+    import pandas as pd  # and the workflow's sweep jobs do not load pandas (gearpipe.tables)
 
 #: Columns a contact table must have, with their units (from :mod:`gearpipe.columns`; ``flank`` is
 #: written by gearpipe's TCA, not read).
@@ -141,6 +144,8 @@ def _read_csv(path: Path) -> pd.DataFrame:
     ends, blank lines, quoted fields, spaces around fields, trailing commas); refuses, naming
     the line, what would otherwise shift or drop values.
     """
+    import pandas as pd
+
     raw = path.read_bytes()
     if raw.startswith((b"\xff\xfe", b"\xfe\xff")):
         raise GearpipeError(f"{path}: UTF-16 text; save the table as UTF-8 (comma-separated values)")
@@ -231,6 +236,8 @@ def _not_a_number(raw) -> str:
 
 def _raw_where(df: pd.DataFrame, i: int) -> str:
     """Line of raw row ``i``, with its roll angle and cell where those read as numbers."""
+    import pandas as pd
+
     parts = [df["_line"].iloc[i]]
     angle, cell = (pd.to_numeric(pd.Series([df[c].iloc[i]]), errors="coerce").iloc[0] for c in ("roll_angle", "cell"))
     if np.isfinite(angle):
@@ -242,6 +249,8 @@ def _raw_where(df: pd.DataFrame, i: int) -> str:
 
 def _numeric(df: pd.DataFrame, path: Path) -> pd.DataFrame:
     """The contact columns as finite floats, within :data:`PHYSICAL_LIMITS`; errors name the line."""
+    import pandas as pd
+
     for c in CONTACT_COLUMNS:
         raw = df[c]
         values = pd.to_numeric(raw, errors="coerce").to_numpy(dtype=float)
@@ -275,6 +284,8 @@ def _check_torque_balance(df: pd.DataFrame, pair: GearPair, path: Path, either_s
     be wrong. With ``either_sign`` (a coast-flank table, whose normals may point along the load
     on the pinion or along the reversed force on the gear: gearpipe.tca.condense.with_coast) the
     moment may be −``pinion_torque`` instead, with one sign for the whole table."""
+    import pandas as pd
+
     j, a = np.asarray(pair.pinion_axis.direction), np.asarray(pair.pinion_axis.point)
     r = df[["rx", "ry", "rz"]].to_numpy() - a
     moments = np.cross(r, df["f"].to_numpy()[:, None] * df[["nx", "ny", "nz"]].to_numpy()) @ j
@@ -305,6 +316,8 @@ def read_contact_table(
         On the first problem, naming the file, line (CSV) or row (Parquet), roll angle, cell
         and column.
     """
+    import pandas as pd
+
     path = Path(path)
     if not path.is_file():
         raise GearpipeError(f"{path}: no such contact table")

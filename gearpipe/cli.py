@@ -122,6 +122,36 @@ def cmd_sweep(args) -> None:
             _continue(case, *tables, args.continuation, [args.out, args.poincare] + inputs)
 
 
+def cmd_copy_sweep(args) -> None:
+    """The sweep, Poincaré and order tables of a case from those of the same case under other
+    names (another study's: :meth:`gearpipe.config.WorkflowConfig.sweep_source`)."""
+    from .config import sweep_key
+    from .tables import copy_table, read_metadata
+
+    spec = _case_spec(args)
+    sources = {"sweep": args.from_sweep, "poincare": args.from_poincare, "orders": args.from_orders}
+    metas = {kind: read_metadata(path, kind).get("parameters", {}) for kind, path in sources.items()}
+    meta = metas["sweep"]
+    for kind, m in metas.items():
+        if m != meta:
+            raise GearpipeError(f"{sources[kind]}: the {kind} table of another case than {args.from_sweep}")
+    try:
+        same = sweep_key(meta["model"], meta["parameters"], meta["grid"], meta["solver"]) == spec.sweep_key
+    except KeyError:
+        same = False
+    if not same:
+        raise GearpipeError(
+            f"{args.from_sweep}: the tables of {meta.get('study')}/{meta.get('case')}, not of a case the same as "
+            f"{spec.study}/{spec.name} (mesh model, parameters, grid and solver settings must all be equal)"
+        )
+    renamed = {**meta, "study": spec.study, "case": spec.name, "varied": spec.varied}
+    outputs = {"sweep": args.out, "poincare": args.poincare, "orders": args.orders}
+    with _all_or_nothing():
+        for kind, path in outputs.items():
+            copy_table(sources[kind], path, kind, renamed)
+    _log(f"{spec.study}/{spec.name}: the tables of {meta['study']}/{meta['case']}, the same case")
+
+
 def cmd_map(args) -> None:
     from .classify import study_map
 
@@ -575,6 +605,22 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.set_defaults(func=cmd_sweep)
 
+    p = sub.add_parser(
+        "copy-sweep",
+        help="a case's sweep, Poincaré and order tables from those of the same case in another study",
+        description="Writes the tables of a case from those 'gearpipe sweep' wrote for a case with the same "
+        "mesh model, parameters, grid and solver settings (another study's, under another name): the same rows, "
+        "with this case's study, name and varied values in the metadata and the source tables as its inputs.",
+    )
+    case_args(p)
+    p.add_argument("--from-sweep", required=True, help="sweep table of the same case (Parquet)")
+    p.add_argument("--from-poincare", required=True, help="its Poincaré table")
+    p.add_argument("--from-orders", required=True, help="its order table")
+    p.add_argument("--out", required=True, help="sweep table (Parquet)")
+    p.add_argument("--poincare", required=True, help="Poincaré table (Parquet)")
+    p.add_argument("--orders", required=True, help="order table (Parquet)")
+    p.set_defaults(func=cmd_copy_sweep)
+
     p = sub.add_parser("condense", help="contact-cell table to mesh parameters per roll angle (Eqs. 20-28)")
     p.add_argument("table", help="contact-cell table (CSV or Parquet)")
     p.add_argument("--pair", help="gear pair as JSON (the exact.gear_pair section of the config)")
@@ -700,7 +746,7 @@ def _quiet_stdout() -> None:
 
 #: Subcommands that are workflow stages: they end with a timing line.
 STAGES = frozenset(
-    {"compile", "sweep", "condense", "tca", "map", "detail", "continuation", "figure", "figures", "batch"}
+    {"compile", "sweep", "copy-sweep", "condense", "tca", "map", "detail", "continuation", "figure", "figures", "batch"}
 )
 
 

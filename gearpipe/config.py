@@ -15,6 +15,7 @@ import json
 import math
 from collections.abc import Mapping
 from dataclasses import asdict, dataclass, field
+from functools import cached_property
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -230,6 +231,12 @@ class CaseSpec:
         p = self.parameters
         return GearPairParameters(Tp=p["Tp"], xi=p["xi"], eta=p["eta"])
 
+    @property
+    def sweep_key(self) -> str:
+        """What decides the case's sweep, Poincaré and order tables (:func:`sweep_key`): two
+        cases with the same key have the same tables, but for the names their metadata records."""
+        return sweep_key(self.model, self.parameters, vars(self.grid), vars(self.solver))
+
     def to_json(self) -> str:
         """Compact JSON of the spec; :meth:`from_json` reads it back."""
         return json.dumps(asdict(self), sort_keys=True, separators=(",", ":"))
@@ -250,6 +257,16 @@ class CaseSpec:
             )
         except (ValueError, KeyError, TypeError) as exc:
             raise GearpipeError(f"case spec is not valid JSON of a case ({exc})") from None
+
+
+def sweep_key(model: str, parameters: Mapping, grid: Mapping, solver: Mapping) -> str:
+    """The mesh model, flat parameters, grid and solver settings of a case as one JSON text:
+    everything its sweeps depend on (the load case's condensed table comes from its parameters),
+    and nothing they do not (study, case and varied names, continuation settings). The same from
+    a :class:`CaseSpec` and from the metadata of the tables it wrote."""
+    return json.dumps(
+        {"model": model, "parameters": dict(parameters), "grid": dict(grid), "solver": dict(solver)}, sort_keys=True
+    )
 
 
 @dataclass(frozen=True)
@@ -306,6 +323,33 @@ class WorkflowConfig:
         if study not in self.studies:
             raise GearpipeError(f"no study {study!r} (studies: {', '.join(self.studies)})")
         return self.studies[study].case(case)
+
+    def sweep_source(self, study: str, case: str) -> CaseSpec | None:
+        """The case of another study whose sweep, Poincaré and order tables this one takes,
+        relabelled (``gearpipe copy-sweep``), instead of sweeping again; None when it sweeps
+        itself.
+
+        Studies vary one thing about a shared baseline, so the baseline case recurs. Of the
+        cases with one :attr:`CaseSpec.sweep_key`, the first of a study with continuation
+        sweeps (its job continues the branches too, so every case of such a study sweeps
+        itself), else the first in the config's order; the others take its tables.
+        """
+        spec = self.case(study, case)
+        if self.studies[study].continuation:
+            return None
+        source = self._sweep_sources[spec.sweep_key]
+        return None if (source.study, source.name) == (spec.study, spec.name) else source
+
+    @cached_property
+    def _sweep_sources(self) -> dict[str, CaseSpec]:
+        """The case that sweeps, by :attr:`CaseSpec.sweep_key` (see :meth:`sweep_source`)."""
+        sources: dict[str, CaseSpec] = {}
+        for continued in (True, False):
+            for s in self.studies.values():
+                if s.continuation == continued:
+                    for c in s.cases:
+                        sources.setdefault(c.sweep_key, c)
+        return sources
 
 
 def omega_text(omega: float) -> str:

@@ -212,8 +212,12 @@ def write_table(
     """
     path = Path(path)
     check_finite(df, parameters or {}, path, kind)
-    table = to_arrow(df)
-    path.parent.mkdir(parents=True, exist_ok=True)
+    return _write_arrow(to_arrow(df), path, kind, parameters, inputs)
+
+
+def _write_arrow(table: pa.Table, path: Path, kind: str, parameters: Mapping | None, inputs) -> Path:
+    """Write ``table`` at ``path`` with the gearpipe metadata of :func:`write_table`, atomically."""
+    inputs = list(inputs)
     meta = {
         "table": kind,
         "gearpipe_version": __version__,
@@ -224,10 +228,20 @@ def write_table(
         "input_paths": {str(p): _relative_to(p, path.parent) for p in inputs},
         "versions": library_versions(),
     }
-    schema_meta = dict(table.schema.metadata or {})
+    schema_meta = {k: v for k, v in (table.schema.metadata or {}).items() if k != METADATA_KEY}
     schema_meta[METADATA_KEY] = json.dumps(meta, sort_keys=True).encode()
     table = table.replace_schema_metadata(schema_meta)
     return atomic_write(path, lambda tmp: pq.write_table(table, tmp))
+
+
+def copy_table(source: str | os.PathLike, path: str | os.PathLike, kind: str, parameters: Mapping) -> Path:
+    """Write the rows of the ``kind`` table at ``source`` to ``path`` with new ``parameters`` in
+    its metadata and ``source`` as its input, atomically (without pandas). For a case whose
+    tables are those of another case under other names (``gearpipe copy-sweep``)."""
+    source, path = Path(source), Path(path)
+    read_metadata(source, kind)  # a one-line error for a missing table or one of another kind
+    check_finite({}, parameters, path, kind)
+    return _write_arrow(pq.ParquetFile(source).read(), path, kind, parameters, [source])
 
 
 def _host() -> str:
@@ -284,10 +298,28 @@ def atomic_write(path: str | os.PathLike, write: Callable[[Path], object]) -> Pa
     return path
 
 
-def read_metadata(path: str | os.PathLike) -> dict:
-    """gearpipe metadata of a Parquet file (empty dict for a foreign file)."""
+def read_metadata(path: str | os.PathLike, kind: str | None = None) -> dict:
+    """gearpipe metadata of a Parquet file (empty dict for a foreign file). With ``kind``, a
+    missing file, or a table of another kind, is a one-line error saying what it is."""
+    if kind is not None:
+        if not Path(path).is_file():
+            raise GearpipeError(f"{path}: no such table")
+        try:
+            meta = read_metadata(path)
+        except (pa.ArrowInvalid, OSError) as exc:
+            raise GearpipeError(f"{path}: not a readable Parquet file ({exc})") from None
+        _check_kind(path, meta, kind)
+        return meta
     meta = pq.read_schema(path).metadata or {}
     return json.loads(meta[METADATA_KEY]) if METADATA_KEY in meta else {}
+
+
+def _check_kind(path, meta: Mapping, kind: str) -> None:
+    found = meta.get("table")
+    if found != kind:
+        raise GearpipeError(
+            f"{path}: {f'a {found} table' if found else 'not a gearpipe table'}; expected a {kind} table"
+        )
 
 
 def read_table(path: str | os.PathLike, kind: str | None = None) -> pd.DataFrame:
@@ -301,11 +333,8 @@ def read_table(path: str | os.PathLike, kind: str | None = None) -> pd.DataFrame
     except (pa.ArrowInvalid, OSError) as exc:
         raise GearpipeError(f"{path}: not a readable Parquet file ({exc})") from None
     df.attrs["gearpipe"] = read_metadata(path)
-    found = df.attrs["gearpipe"].get("table")
-    if kind is not None and found != kind:
-        raise GearpipeError(
-            f"{path}: {f'a {found} table' if found else 'not a gearpipe table'}; expected a {kind} table"
-        )
+    if kind is not None:
+        _check_kind(path, df.attrs["gearpipe"], kind)
     return df
 
 

@@ -178,6 +178,106 @@ def test_a_harmonic_sweep_job_does_not_load_pandas(tmp_path):
     assert len(pd.read_parquet(tmp_path / "o.parquet")) > 0
 
 
+def shared_case_config():
+    """small_config with a second study whose xi = 0.03 case is mean_load's Tp = 0.2 (the
+    baseline's xi) and whose xi = 0.12 case is not."""
+    c = small_config()
+    c["studies"]["mesh_damping"] = {"vary": {"Tp": [0.2], "xi": [0.03, 0.12]}}
+    return c
+
+
+def test_a_case_of_two_studies_is_swept_once_preferring_a_study_with_continuation(tmp_path):
+    # Reference: the sweep keys (model, parameters, grid, solver) of the cases, compared by hand.
+    wf = load_config(write_config(tmp_path, shared_case_config()))
+    source = wf.sweep_source("mesh_damping", "Tp-0.2_xi-0.03")
+    assert (source.study, source.name) == ("mean_load", "Tp-0.2")
+    assert source.sweep_key == wf.case("mesh_damping", "Tp-0.2_xi-0.03").sweep_key
+    assert wf.sweep_source("mesh_damping", "Tp-0.2_xi-0.12") is None
+    assert all(wf.sweep_source("mean_load", c.name) is None for c in wf.studies["mean_load"].cases)
+    # A study with continuation sweeps its cases itself, and is where the others take them from,
+    # wherever it comes in the config.
+    c = shared_case_config()
+    c["studies"] = {
+        "mesh_damping": c["studies"]["mesh_damping"],
+        "mean_load": {**c["studies"]["mean_load"], "continuation": True},
+    }
+    wf = load_config(write_config(tmp_path, c))
+    assert wf.sweep_source("mean_load", "Tp-0.2") is None
+    assert wf.sweep_source("mesh_damping", "Tp-0.2_xi-0.03").study == "mean_load"
+
+
+def write_config(folder, config):
+    path = folder / "c.yaml"
+    path.write_text(yaml.safe_dump(config))
+    return path
+
+
+def test_copy_sweep_writes_what_sweeping_the_case_writes(tmp_path):
+    # Reference: `gearpipe sweep` of the case itself. Its copy of another study's tables of the
+    # same case has the same rows and the same case metadata; the copy records what it copied.
+    cfg = write_config(tmp_path, shared_case_config())
+
+    def tables(prefix):
+        return [tmp_path / f"{prefix}_{kind}.parquet" for kind in ("sweep", "poincare", "orders")]
+
+    for prefix, study, case in (
+        ("src", "mean_load", "Tp-0.2"),
+        ("own", "mesh_damping", "Tp-0.2_xi-0.03"),
+        ("other", "mesh_damping", "Tp-0.2_xi-0.12"),
+    ):
+        s, p, o = tables(prefix)
+        r = gearpipe(
+            "sweep", "--config", cfg, "--study", study, "--case", case, "--out", s, "--poincare", p, "--orders", o
+        )
+        assert r.returncode == 0, r.stderr
+
+    def copy_sweep(source, case="Tp-0.2_xi-0.03"):
+        s, p, o = source
+        out = tables("copy")
+        return gearpipe(
+            "copy-sweep",
+            "--config",
+            cfg,
+            "--study",
+            "mesh_damping",
+            "--case",
+            case,
+            "--from-sweep",
+            s,
+            "--from-poincare",
+            p,
+            "--from-orders",
+            o,
+            "--out",
+            out[0],
+            "--poincare",
+            out[1],
+            "--orders",
+            out[2],
+        )
+
+    r = copy_sweep(tables("src"))
+    assert r.returncode == 0, r.stderr
+    for copied, own, source in zip(tables("copy"), tables("own"), tables("src")):
+        pd.testing.assert_frame_equal(pd.read_parquet(copied), pd.read_parquet(own), check_exact=True)
+        assert read_metadata(copied)["parameters"] == read_metadata(own)["parameters"]
+        assert list(read_metadata(copied)["inputs"]) == [str(source)]
+    # Tables of a case that differs (in xi), or of two cases mixed: one line, nothing written.
+    for f in tables("copy"):
+        f.unlink()
+    r = copy_sweep(tables("other"))
+    assert (
+        r.returncode == 2
+        and "other_sweep.parquet: the tables of mesh_damping/Tp-0.2_xi-0.12, not of a case the same as "
+        "mesh_damping/Tp-0.2_xi-0.03"
+        in r.stderr
+    )
+    mixed = tables("src")[:1] + tables("other")[1:]
+    r = copy_sweep(mixed)
+    assert r.returncode == 2 and "other_poincare.parquet: the poincare table of another case" in r.stderr
+    assert not any(f.exists() for f in tables("copy"))
+
+
 def test_cli_sweep_with_continuation_equals_the_continuation_command(tmp_path, monkeypatch):
     # Reference: `gearpipe continuation` on the tables the sweep wrote, as a separate process.
     from gearpipe.case import Case

@@ -102,6 +102,18 @@ def test_tables_of_every_stage(workflow_run):
     for log in (results / "logs").rglob("*.log"):
         assert re.search(r"\[gearpipe\] timing: \S+ wall [0-9.]+ s, cpu [0-9.]+ s", log.read_text()), log
     assert "done in" in (results / "logs" / "sweep_and_continuation" / "mean_load" / "Tp-2.log").read_text()
+    # mesh_damping's xi = 0.03 case is mean_load's Tp = 0.2 (the baseline xi): its job copied
+    # those tables under its own names instead of sweeping again.
+    log = (results / "logs" / "sweep" / "mesh_damping" / "Tp-0.2_xi-0.03.log").read_text()
+    assert "the tables of mean_load/Tp-0.2, the same case" in log and "done in" not in log
+    for folder in ("sweeps", "poincare", "orders"):
+        copy = results / "mesh_damping" / folder / "Tp-0.2_xi-0.03.parquet"
+        pd.testing.assert_frame_equal(
+            pd.read_parquet(copy), pd.read_parquet(results / "mean_load" / folder / "Tp-0.2.parquet")
+        )
+        meta = read_metadata(copy)
+        assert (meta["parameters"]["study"], meta["parameters"]["varied"]) == ("mesh_damping", {"Tp": 0.2, "xi": 0.03})
+        assert list(meta["input_paths"].values()) == [f"../../mean_load/{folder}/Tp-0.2.parquet"]
     branches = pd.read_parquet(results / "mean_load" / "continuation" / "Tp-2.parquet")
     assert {"branch", "period", "omega", "rms", "floquet_max", "stable", "bifurcation"} <= set(branches)
     assert branches["omega"].between(0.8, 1.2).all() and branches["stable"].any()  # one step past the ends at most

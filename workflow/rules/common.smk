@@ -63,9 +63,38 @@ def case_condensed(wildcards):
     return condensed_table(case_of(wildcards))
 
 
-def condensed_param(wildcards, input):
-    """``--condensed TABLE`` of a job whose ``input.condensed`` is its condensed table (or none)."""
-    return condensed_arg(input.condensed)
+#: The tables a sweep job writes, by its output (and input) name: the folder under the study.
+SWEEP_TABLES = {"sweep": "sweeps", "poincare": "poincare", "orders": "orders"}
+
+
+def sweep_tables(study, case):
+    """The sweep, Poincaré and order tables of a case, by name."""
+    return {name: f"{RESULTS}/{study}/{folder}/{case}.parquet" for name, folder in SWEEP_TABLES.items()}
+
+
+def sweep_inputs(wildcards):
+    """What the sweep job of ``{study}/{case}`` reads: its condensed table (exact-model cases)
+    and the compiled kernels; or, for a case the same as another study's
+    (``WF.sweep_source``), that case's tables, which it takes instead of sweeping again."""
+    source = WF.sweep_source(wildcards.study, wildcards.case)
+    if source is not None:
+        return sweep_tables(source.study, source.name)
+    return {"condensed": case_condensed(wildcards), "kernels": ancient(COMPILED_KERNELS)}
+
+
+def sweep_args(wildcards, input, output):
+    """The gearpipe command of a sweep job, as a list of words: ``sweep`` (with
+    ``--continuation`` when the job has a continuation table), or ``copy-sweep`` from the
+    tables of the same case in another study."""
+    if "condensed" in input.keys():
+        args = ["sweep", "--spec", case_spec(wildcards), *condensed_arg(input.condensed)]
+    else:
+        args = ["copy-sweep", "--spec", case_spec(wildcards)]
+        args += [a for name in SWEEP_TABLES for a in (f"--from-{name}", input[name])]
+    args += ["--out", output.sweep, "--poincare", output.poincare, "--orders", output.orders]
+    if "continuation" in output.keys():
+        args += ["--continuation", output.continuation]
+    return [str(a) for a in args]
 
 
 def study_sweeps(wildcards):

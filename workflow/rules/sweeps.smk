@@ -37,20 +37,17 @@ rule compile_kernels:
 
 rule sweep:
     """Increasing, decreasing and LTV sweeps of one case: its sweep, Poincaré and order tables
-    (the cases of the studies without continuation; see sweep_and_continuation)."""
+    (the cases of the studies without continuation; see sweep_and_continuation). A case the
+    same as one of another study (the baseline that several studies vary about) takes that
+    case's tables instead, relabelled (``gearpipe copy-sweep``; docs/workflow.md)."""
     wildcard_constraints:
         study=studies_regex(continuation=False),
     input:
-        condensed=case_condensed,
-        kernels=ancient(COMPILED_KERNELS),
+        unpack(sweep_inputs),
     output:
-        sweep=f"{RESULTS}/{{study}}/sweeps/{{case}}.parquet",
-        poincare=f"{RESULTS}/{{study}}/poincare/{{case}}.parquet",
-        orders=f"{RESULTS}/{{study}}/orders/{{case}}.parquet",
+        **sweep_tables("{study}", "{case}"),
     params:
-        spec=case_spec,
-        condensed=condensed_param,
-        continuation="",
+        args=sweep_args,
     log:
         f"{RESULTS}/logs/sweep/{{study}}/{{case}}.log",
     priority: 2
@@ -58,8 +55,7 @@ rule sweep:
         mem_mb=500,
         runtime=20,
     shell:
-        "python -m gearpipe sweep --spec {params.spec:q} {params.condensed:q} --out {output.sweep:q} --poincare {output.poincare:q}"
-        " --orders {output.orders:q} {params.continuation} 2> {log:q}"
+        "python -m gearpipe {params.args:q} 2> {log:q}"
 
 
 use rule sweep as sweep_and_continuation with:
@@ -68,13 +64,7 @@ use rule sweep as sweep_and_continuation with:
     wildcard_constraints:
         study=studies_regex(continuation=True),
     output:
-        sweep=f"{RESULTS}/{{study}}/sweeps/{{case}}.parquet",
-        poincare=f"{RESULTS}/{{study}}/poincare/{{case}}.parquet",
-        orders=f"{RESULTS}/{{study}}/orders/{{case}}.parquet",
+        **sweep_tables("{study}", "{case}"),
         continuation=f"{RESULTS}/{{study}}/continuation/{{case}}.parquet",
-    params:
-        spec=case_spec,
-        condensed=condensed_param,
-        continuation=lambda wildcards, output: f"--continuation {shlex.quote(output.continuation)}",
     log:
         f"{RESULTS}/logs/sweep_and_continuation/{{study}}/{{case}}.log",

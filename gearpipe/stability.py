@@ -89,6 +89,20 @@ def _period_map(disc: Discretisation, omega: float, periods: int, nonlinear: boo
     return flow
 
 
+def linear_periodic_state(disc: Discretisation, omega: float, options: SolverOptions) -> np.ndarray:
+    """The state (p~, p~') at phase 0 of the periodic orbit of the LTV equation at ``omega``, on
+    the sweep's map, where that orbit is stable; NaN where it is not.
+
+    The map of one period of a linear equation is affine, P(x) = M x + P(0) (M the monodromy
+    matrix), so the orbit is x* = (I − M)⁻¹ P(0): one period with the variational equations,
+    where a transient would take tens or hundreds of periods to come as close.
+    """
+    offset, M, status = _period_map(disc, omega, 1, False, options)(np.zeros(2))
+    if status is not Status.OK or not np.all(np.isfinite(M)) or not np.abs(np.linalg.eigvals(M)).max() < 1.0:
+        return np.full(2, np.nan)
+    return np.linalg.solve(np.eye(2) - M, offset)
+
+
 def _fd_jacobian(flow, x, end):
     """Forward differences of the period-n map ``flow`` at x (``end`` its image): a Newton
     Jacobian that does not rely on the variational equations."""

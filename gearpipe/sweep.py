@@ -34,7 +34,7 @@ from .orders import (
     record_orders,
     static_mesh_force,
 )
-from .stability import shoot
+from .stability import linear_periodic_state, shoot
 from .status import Status, check_policy, enforce
 
 #: The kernel's per-frequency arrays (every field of its output but the final state).
@@ -237,7 +237,10 @@ def sweep(
     nonlinear : bool
         Dead zone of Eq. (7) (NLTV) when true, f(p~) = p~ (LTV) when false.
     initial : (p, dp), optional
-        Starting state; the static equilibrium by default.
+        Starting state; the static equilibrium by default. The LTV sweep starts each frequency
+        whose periodic orbit is stable on that orbit, its one steady state
+        (:func:`gearpipe.stability.linear_periodic_state`), and only the others from the
+        state the previous frequency reached.
     direction : str
         Label stored with the result.
     discretisation : Discretisation, optional
@@ -252,6 +255,9 @@ def sweep(
     mark = options.on_divergence == "mark"
     recording = record_options(options)
     stiffness = {}  # k~ of both flanks at the record samples, by steps per period
+    # Where the LTV orbit is stable its transient only confirms it: a few periods instead of up
+    # to transient_periods (NaN where unstable: those frequencies start from the sweep's state).
+    on_orbit = None if nonlinear else np.array([linear_periodic_state(disc, w, options) for w in omegas])
 
     def state_orders(out, states, n_steps):
         """Poincaré period and order content of each frequency the kernel reached (0 and None
@@ -267,13 +273,15 @@ def sweep(
             )
         return orders, periods
 
-    def run(first: int, last: int, p: float, v: float):
+    def run(first: int, last: int, p: float, v: float, resume: bool = False):
         """The kernel's arrays (by name; with ``period`` and ``orders``, the Poincaré period and
         order content of each record) and final state of
         the sweep over omegas[first:last] from (p, v): kernel calls over runs of frequencies
         with the same steps per period (as many as :data:`RECORD_BUFFER` needs), each from the
-        state the previous one reached. After a divergence the sweep stops there, or (``mark``)
-        goes on from the sweep's initial state."""
+        state the previous one reached, or for the LTV sweep one call per frequency, from its
+        orbit where that is stable (but the first with ``resume``: integrating on from (p, v)).
+        After a divergence the sweep stops there, or (``mark``) goes on from the sweep's
+        initial state."""
         record, final = {}, np.array([p, v], dtype=float)
         orders = np.full(last - first, None, dtype=object)
         periods = np.zeros(last - first, dtype=np.int64)
@@ -282,6 +290,10 @@ def sweep(
             n_steps = int(steps[a])
             b = a + int(np.argmax(np.append(steps[a:last] != steps[a], True)))
             b = min(b, a + max(1, RECORD_BUFFER // (16 * options.record_periods * n_steps)))
+            if on_orbit is not None:
+                b = a + 1
+                if np.isfinite(on_orbit[a, 0]) and not (resume and a == first):
+                    final = on_orbit[a].copy()
             states = np.empty((b - a, 2, options.record_periods * n_steps))
             out = sweep_kernel(
                 omegas[a:b],
@@ -488,9 +500,10 @@ class _Settler:
             self.mesh, self.pair, omega, guess, n, self.options, nonlinear=self.nonlinear, discretisation=self.disc
         )
 
-    def _redo(self, first: int, last: int, state) -> None:
-        """Sweep omegas[first:last] again from ``state`` and store it in place."""
-        record, final = self.run(first, last, *state)
+    def _redo(self, first: int, last: int, state, resume: bool = False) -> None:
+        """Sweep omegas[first:last] again from ``state`` (``resume``: integrating on from it, see
+        ``run``) and store it in place."""
+        record, final = self.run(first, last, *state, resume=resume)
         for f in (*PER_FREQUENCY, "orders", "period"):
             if f != "start":
                 self.record[f][first:last] = record[f]
@@ -526,7 +539,7 @@ class _Settler:
                 if attempt == MAX_EXTENSIONS:
                     transient[i] = unstable
                     break
-                self._redo(i, i + 1, self._end(i))  # integrate on from where the record ended
+                self._redo(i, i + 1, self._end(i), resume=True)  # integrate on from where the record ended
                 redone = True
             if redone and i + 1 < n:
                 if self.unbounded[i] and self.options.on_divergence != "mark":

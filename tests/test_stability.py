@@ -405,10 +405,10 @@ def test_lazy_resweep_after_a_redo_equals_sweeping_the_rest_at_once(monkeypatch,
     extended = set()
     original = sweep_module._Settler._redo
 
-    def counted(self, first, last, state):
+    def counted(self, first, last, state, resume=False):
         if not np.array_equal(state, self.start[first]):  # integrating on from where a record ended
             extended.add(first)
-        return original(self, first, last, state)
+        return original(self, first, last, state, resume)
 
     monkeypatch.setattr(sweep_module._Settler, "_redo", counted)
     results = {}

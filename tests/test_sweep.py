@@ -124,6 +124,35 @@ def test_unbounded_frequencies_are_where_floquet_theory_says():
     assert result.unbounded.any() and not result.unbounded.all()
 
 
+def test_ltv_state_is_its_periodic_orbit_where_a_transient_would_not_settle():
+    # Reference: 30 000 periods of the kernel's own steps from the static equilibrium. Near the
+    # edge of a parametric instability the LTV orbit's multiplier is 0.998, so a transient
+    # decays as 0.998^n: 30 000 periods leave 1e-26 of it, the default 200 would leave 0.67
+    # (and the state was called quasi-periodic). The LTV sweep starts on the orbit instead.
+    from gearpipe._kernels import run_periods
+    from gearpipe.integrate import Discretisation, kernel_table, step_options
+    from gearpipe.stability import linear_periodic_state, shoot
+
+    mesh, pair = case(Tp=0.2, lpa_1=0.18, lga_1=0.18)
+    omegas = np.array([2.15, 2.1375, 2.125])  # down towards the instability (unbounded below 2.12)
+    options = SolverOptions()
+    result = sweep(mesh, pair, omegas, options, nonlinear=False)
+    disc, none = Discretisation(mesh, pair, options.steps_per_period), np.empty(0)
+    assert result.floquet_max[-1] > 0.997
+    for i, w in enumerate(omegas):
+        n, table = disc.at(w)
+        kt, step = kernel_table(table, w), step_options(False, n, options)
+        p, v, status = run_periods(pair.static_equilibrium(False), 0.0, w, kt, step, 30_000, none, none)
+        assert status == 0
+        np.testing.assert_allclose(
+            result.section[i], np.tile([p, v], (options.record_periods, 1)), rtol=1e-9, atol=1e-9
+        )
+        assert (result.period[i], result.attractor[i]) == (1, "period-one")
+        # The orbit it starts on is the one Newton's method finds on the same map.
+        orbit = shoot(mesh, pair, w, np.zeros(2), 1, options, nonlinear=False, discretisation=disc)
+        np.testing.assert_allclose(linear_periodic_state(disc, w, options), orbit.state, rtol=1e-10, atol=1e-12)
+
+
 def test_transient_ends_once_settled_with_the_record_of_the_full_transient():
     # References: the full transient (settle_tol 0), and the periodic orbit that Newton's
     # method finds from the settled state (gearpipe.stability.shoot), which the state must be

@@ -25,6 +25,7 @@ from matplotlib.colors import BoundaryNorm, ListedColormap
 from matplotlib.legend_handler import HandlerTuple
 from matplotlib.lines import Line2D
 from matplotlib.patches import Patch
+from matplotlib.ticker import NullLocator
 
 from .columns import TABLES
 from .eom import dead_zone
@@ -354,6 +355,26 @@ def _marker(marker, filled=True, color="k", ms=5) -> Line2D:
     return Line2D([], [], ls="none", marker=marker, color=color, ms=ms, mfc=color if filled else "none", mew=0.8)
 
 
+def set_margins(
+    fig, nrows: int, ncols: int, left: float, right: float, top: float, bottom: float, wgap: float, hgap: float
+):
+    """Place a figure's grid of panels by margins and gaps in inches (``wgap`` between columns,
+    ``hgap`` between rows). Multi-panel figures use fixed margins rather than ``tight_layout``,
+    which lays out every tick label and title of every panel twice more before the figure is
+    drawn (0.2 to 0.6 s a figure)."""
+    width, height = fig.get_size_inches()
+    panel_w = (width - left - right - (ncols - 1) * wgap) / ncols
+    panel_h = (height - top - bottom - (nrows - 1) * hgap) / nrows
+    fig.subplots_adjust(
+        left=left / width,
+        right=1 - right / width,
+        top=1 - top / height,
+        bottom=bottom / height,
+        wspace=wgap / panel_w,
+        hspace=hgap / panel_h,
+    )
+
+
 def new_axes(ax, figsize=(6, 3.6)):
     """``ax``, or the Axes of a new pyplot figure of ``figsize`` when it is None."""
     if ax is not None:
@@ -555,10 +576,12 @@ def frequency_response_figure(
         elif r + 1 < nrows and axes[r + 1][c].has_data():
             axes[r][c].set_xlabel("")  # shared with the panel below
     lines, markers = frequency_response_handles([d for _, _, d in cases], colors, off_scale=has_off_scale(*axes.flat))
-    room = legend_room(lines, markers) / fig.get_size_inches()[1]
-    style_legends(fig, lines, markers, marker_title=MARKER_TITLE, top=room)
+    room = legend_room(lines, markers)
+    style_legends(fig, lines, markers, marker_title=MARKER_TITLE, top=room / fig.get_size_inches()[1])
     fig.suptitle(title)
-    fig.tight_layout(rect=(0, room, 1, 0.97))
+    # Inches: the title and the panel titles above, and every exact-model panel's axis in Hz;
+    # tick labels and axis label below, the legends under all.
+    set_margins(fig, nrows, ncols, 0.75, 0.25, 0.75 + 0.45 * physical, room + 0.55, 0.8, 0.45 + 0.5 * physical)
     return fig
 
 
@@ -1085,6 +1108,9 @@ def plot_order_tracking(orders: pd.DataFrame, ax=None, shown=(1, 2, 3), directio
                 )
     if ax.has_data():
         ax.set_yscale("log")
+        # Decade ticks only: the amplitudes span many decades, and the 8 minor ticks of each
+        # cost a third of the figure's drawing time.
+        ax.yaxis.set_minor_locator(NullLocator())
     ax.set_ylabel(axis_label(y, orders))
     _speed_axis(ax, orders, x)
     return ax

@@ -891,11 +891,13 @@ def steady_state_detail_figure(time: pd.DataFrame, spectrum: pd.DataFrame, title
     """The four-panel steady-state figure of the source for one frequency (six panels with the
     physical DTE and mesh force of an exact-model case)."""
     rows = 2 + math.ceil(sum(c in time for c in ("dte_um", "mesh_force_n")) / 2)
-    fig = fig or plt.figure(figsize=(8, 3 * rows), layout="constrained")
+    fig = fig or plt.figure(figsize=(8, 3 * rows))
     axes = plot_steady_state_detail(time, spectrum, fig.subplots(rows, 2).flat)
     for ax, t in zip(axes, DETAIL_TITLES):
         ax.set_title(t, fontsize=9)
     fig.suptitle(title)
+    # Inches: title and panel titles above, tick labels and axis labels below and left of each.
+    set_margins(fig, rows, 2, 0.8, 0.2, 0.75, 0.55, 0.9, 0.8)
     return fig
 
 

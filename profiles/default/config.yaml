@@ -9,3 +9,9 @@ rerun-incomplete: true
 # scheduler (the default) has nothing to optimise, and its solver run before every batch of jobs
 # costs Snakemake about 0.07 s of CPU per job (benchmarks/bench_workflow.py --scheduler).
 scheduler: greedy
+# Snakemake's job rate limit (default 100 jobs per 1 s) also re-runs the scheduler once per
+# timespan after every scheduling round, so the rounds pile up with the jobs done: the default
+# config's 103 jobs made 6180 rounds and cost Snakemake 15 CPU-s (benchmarks/bench_workflow.py).
+# The same rate over 3 s makes a third of the rounds; the run may end up to 3 s after its last
+# job (the last timers), which costs less than the rounds saved.
+max-jobs-per-timespan: 300/3s

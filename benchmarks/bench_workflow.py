@@ -4,7 +4,8 @@ Runs ``snakemake --cores N`` in a temporary copy of the workflow (the project's 
 alone), so it includes Python start-up and numba's first compile in each job. Prints:
 
 * the start-up of each gearpipe subcommand, measured in this process run before the workflow:
-  the wall and CPU time of a job that does (almost) nothing, e.g. a sweep of one frequency with
+  the wall and CPU time of a job that does (almost) nothing, run with one BLAS thread as
+  Snakemake runs a job, e.g. a sweep of one frequency with
   few periods, next to a bare ``python -c pass``; the machines are shared, so medians of
   ``--startup-repeat`` runs, and CPU times, which other users' load inflates less than wall;
 * the workflow's wall time and, per rule, its jobs, their total and median wall time (from
@@ -61,7 +62,10 @@ def startup(source: Path, repeat: int) -> dict[str, tuple[float, float]]:
     package of ``source`` (a checkout's root folder)."""
     import yaml
 
-    env = {**os.environ, "PYTHONPATH": str(source)}
+    # As Snakemake runs a job of one thread: it sets the thread count of the BLAS and OpenMP
+    # libraries, whose idle threads otherwise add about 0.2 s of CPU to numpy's import.
+    one_thread = dict.fromkeys(("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"), "1")
+    env = {**os.environ, **one_thread, "PYTHONPATH": str(source)}
     py = [sys.executable]
     with tempfile.TemporaryDirectory() as tmp:
         work = Path(tmp)

@@ -118,8 +118,8 @@ def cmd_sweep(args) -> None:
         if args.continuation:  # from the tables just written, in the same process as the sweep
             import pandas as pd
 
-            tables = pd.DataFrame(sweep_t), pd.DataFrame(poincare_t)
-            _continue(case, *tables, args.continuation, [args.out, args.poincare] + inputs)
+            frames = pd.DataFrame(sweep_t), pd.DataFrame(poincare_t)
+            _continue(case, *frames, args.continuation, [args.out, args.poincare] + inputs)
 
 
 def cmd_copy_sweep(args) -> None:

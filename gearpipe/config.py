@@ -343,12 +343,10 @@ class WorkflowConfig:
     @cached_property
     def _sweep_sources(self) -> dict[str, CaseSpec]:
         """The case that sweeps, by :attr:`CaseSpec.sweep_key` (see :meth:`sweep_source`)."""
+        studies = sorted(self.studies.values(), key=lambda s: not s.continuation)  # stable: config order kept
         sources: dict[str, CaseSpec] = {}
-        for continued in (True, False):
-            for s in self.studies.values():
-                if s.continuation == continued:
-                    for c in s.cases:
-                        sources.setdefault(c.sweep_key, c)
+        for c in (c for s in studies for c in s.cases):
+            sources.setdefault(c.sweep_key, c)
         return sources
 
 

@@ -176,7 +176,7 @@ TABLES: dict[str, TableKind] = {
     "sweep": TableKind(
         title="Sweep table",
         files="results/{study}/sweeps/{case}.parquet",
-        writer="gearpipe sweep",
+        writer="gearpipe sweep (or gearpipe copy-sweep, for a case the same as one of another study)",
         rows="one row per (direction, frequency), directions in the order swept (up, down, ltv)",
         columns=SWEEP,
         parameters=True,
@@ -190,7 +190,7 @@ TABLES: dict[str, TableKind] = {
     "poincare": TableKind(
         title="Poincaré table",
         files="results/{study}/poincare/{case}.parquet",
-        writer="gearpipe sweep",
+        writer="gearpipe sweep (or gearpipe copy-sweep, for a case the same as one of another study)",
         rows="one row per (direction, frequency, section point): the section points of every frequency",
         columns={
             "omega": OMEGA,
@@ -228,7 +228,7 @@ TABLES: dict[str, TableKind] = {
     "orders": TableKind(
         title="Order table",
         files="results/{study}/orders/{case}.parquet",
-        writer="gearpipe sweep",
+        writer="gearpipe sweep (or gearpipe copy-sweep, for a case the same as one of another study)",
         rows="one row per (direction, frequency, mesh order), directions in the order swept (up, down, ltv); "
         "docs/nvh.md",
         columns={

@@ -302,16 +302,21 @@ def read_metadata(path: str | os.PathLike, kind: str | None = None) -> dict:
     """gearpipe metadata of a Parquet file (empty dict for a foreign file). With ``kind``, a
     missing file, or a table of another kind, is a one-line error saying what it is."""
     if kind is not None:
-        if not Path(path).is_file():
-            raise GearpipeError(f"{path}: no such table")
-        try:
-            meta = read_metadata(path)
-        except (pa.ArrowInvalid, OSError) as exc:
-            raise GearpipeError(f"{path}: not a readable Parquet file ({exc})") from None
+        meta = _read_or_fail(path, read_metadata)
         _check_kind(path, meta, kind)
         return meta
     meta = pq.read_schema(path).metadata or {}
     return json.loads(meta[METADATA_KEY]) if METADATA_KEY in meta else {}
+
+
+def _read_or_fail(path, read: Callable):
+    """``read(path)``, with a one-line error for a missing or unreadable Parquet file."""
+    if not Path(path).is_file():
+        raise GearpipeError(f"{path}: no such table")
+    try:
+        return read(path)
+    except (pa.ArrowInvalid, OSError) as exc:
+        raise GearpipeError(f"{path}: not a readable Parquet file ({exc})") from None
 
 
 def _check_kind(path, meta: Mapping, kind: str) -> None:
@@ -326,12 +331,7 @@ def read_table(path: str | os.PathLike, kind: str | None = None) -> pd.DataFrame
     """Read a gearpipe Parquet table; its metadata is in ``df.attrs['gearpipe']``. With
     ``kind``, a table of another kind is a one-line error saying what it is."""
     path = Path(path)
-    if not path.is_file():
-        raise GearpipeError(f"{path}: no such table")
-    try:
-        df = pq.read_table(path).to_pandas()
-    except (pa.ArrowInvalid, OSError) as exc:
-        raise GearpipeError(f"{path}: not a readable Parquet file ({exc})") from None
+    df = _read_or_fail(path, lambda p: pq.read_table(p).to_pandas())
     df.attrs["gearpipe"] = read_metadata(path)
     if kind is not None:
         _check_kind(path, df.attrs["gearpipe"], kind)

@@ -206,17 +206,23 @@ class Case:
             discretisation=self.discretisation,
         )
 
-    def details(self, poincare: pd.DataFrame, direction: str, omegas, source: str = "Poincaré table"):
+    def details(self, poincare: pd.DataFrame, direction: str, omegas, source: str = "Poincaré table", sweep=None):
         """Steady-state details at ``omegas`` of the ``direction`` sweep, each from the first
-        Poincaré point that sweep recorded there (:class:`gearpipe.steady_state.SteadyStateDetails`)."""
+        Poincaré point that sweep recorded there (:class:`gearpipe.steady_state.SteadyStateDetails`);
+        with the case's ``sweep`` table, each says whether it agrees with the sweep's class
+        there (:func:`gearpipe.steady_state.sweep_agreement`)."""
+        import dataclasses
+
         from .steady_state import (
             SteadyStateDetails,
             poincare_start,
             steady_state_detail,
+            sweep_agreement,
         )
 
-        details = tuple(
-            steady_state_detail(
+        details = []
+        for w in omegas:
+            d = steady_state_detail(
                 self.mesh,
                 self.pair,
                 w,
@@ -226,9 +232,16 @@ class Case:
                 direction=direction,
                 discretisation=self.discretisation,
             )
-            for w in omegas
+            if sweep is not None:
+                at = lambda t: t[(abs(t["omega"] - w) < 1e-9) & (t["direction"] == direction)]  # noqa: E731
+                rows, points = at(sweep), at(poincare).sort_values("point")
+                if not rows.empty:
+                    agreement = sweep_agreement(d, rows.iloc[0], points[["p", "dp"]].to_numpy(float), self.spec.solver)
+                    d = dataclasses.replace(d, sweep=agreement)
+            details.append(d)
+        return SteadyStateDetails(
+            tuple(details), self.mesh, self.pair, None if self.scales is None else self.scales.groups
         )
-        return SteadyStateDetails(details, self.mesh, self.pair, None if self.scales is None else self.scales.groups)
 
 
 def condense_tables(

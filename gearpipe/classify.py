@@ -79,23 +79,50 @@ ATTRACTOR_CLASSES = (
 )
 
 
+#: Exponents within this of zero [per unit t~] count as zero: a contraction at that rate takes
+#: 10⁵ t~, thousands of excitation periods, to show (RK4's own damping of an undamped
+#: oscillation is about 1e-11).
+ZERO_EXPONENT = 1e-5
+
+
+def exponent_class(lyapunov: float, error: float, tol: float = 0.01) -> str:
+    """What the largest Lyapunov exponent of a state without a period says, with its error
+    bar (twice its standard ``error``): ``chaotic`` (above ``tol`` beyond the error bar),
+    ``zero`` (the error bar, or ``ZERO_EXPONENT``, includes zero: a torus), ``contracting``
+    (negative beyond both: the state is periodic by definition) or ``unresolved`` (positive
+    beyond the error bar but not beyond ``tol``, or no estimate)."""
+    if not (np.isfinite(lyapunov) and np.isfinite(error)):
+        return "unresolved"
+    margin = 2.0 * error
+    if lyapunov - margin > tol:
+        return "chaotic"
+    if abs(lyapunov) <= max(margin, ZERO_EXPONENT):
+        return "zero"
+    if lyapunov + margin < -ZERO_EXPONENT:
+        return "contracting"
+    return "unresolved"
+
+
 def attractor_class(
     period: int, lyapunov: float, unbounded: bool = False, tol: float = 0.01, error: float = 0.0
 ) -> str:
     """Steady-state class with quasi-periodic and chaotic told apart by the largest Lyapunov
-    exponent: a state without a period is ``chaotic`` when the exponent exceeds ``tol`` (per
-    unit t~) by more than twice its standard ``error``, ``quasi-periodic`` when it is below
-    ``tol`` by as much, else (the estimate cannot tell) ``quasi-periodic-or-chaotic``."""
+    exponent and its error bar (:func:`exponent_class`).
+
+    A state without a period (the sweep found no orbit of period up to ``max_period`` that
+    attracts it) is ``chaotic`` when the exponent exceeds ``tol`` (per unit t~) beyond its
+    error bar, ``quasi-periodic`` when the error bar includes zero (a torus has a zero
+    exponent), and ``quasi-periodic-or-chaotic`` when the estimate cannot tell (or there is
+    none). One negative beyond its error bar contracts, so it is periodic by definition, of a
+    period above ``max_period`` or not reached: ``period-n`` with period 0.
+    """
     if unbounded:
         return "unbounded"
     if period >= 1:
         return steady_state_class(period)
-    margin = 2.0 * error if error == error else np.inf  # a NaN error tells nothing
-    if lyapunov - margin > tol:
-        return "chaotic"
-    if lyapunov + margin <= tol:
-        return "quasi-periodic"
-    return "quasi-periodic-or-chaotic"
+    return {"chaotic": "chaotic", "zero": "quasi-periodic", "contracting": "period-n"}.get(
+        exponent_class(lyapunov, error, tol), "quasi-periodic-or-chaotic"
+    )
 
 
 def study_map(sweeps, sources, title: str | None = None):

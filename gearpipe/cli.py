@@ -160,20 +160,30 @@ def cmd_map(args) -> None:
 
 
 def cmd_detail(args) -> None:
+    from .config import omega_text
+
     case, inputs = _case(args)
-    details = case.details(_read(args.poincare, "poincare"), args.direction, args.omega, source=args.poincare)
+    sweep = _read(args.sweep, "sweep") if args.sweep else None
+    details = case.details(
+        _read(args.poincare, "poincare"), args.direction, args.omega, source=args.poincare, sweep=sweep
+    )
+    classes = {}
     for d in details.details:
+        agreement = "" if d.sweep is None else f"; {d.sweep.describe()}"
         _log(
             f"{case.label} at omega = {d.omega:g} ({args.direction}): "
-            f"{d.steady_state}, period {d.period}, impacts {d.impact}"
+            f"{d.attractor}, period {d.period}, impacts {d.impact}{agreement}"
         )
-    meta = {**case.metadata, "direction": args.direction, "omega": list(args.omega)}
+        classes[omega_text(d.omega)] = {"attractor": d.attractor, "period": int(d.period)}
+        if d.sweep is not None:
+            classes[omega_text(d.omega)].update(sweep_agrees=d.sweep.agrees, sweep_note=d.sweep.describe())
+    meta = {**case.metadata, "direction": args.direction, "omega": list(args.omega), "classes": classes}
     _write_all(
         [
             (details.to_pandas(), args.out_time, "detail-time", meta),
             (details.spectrum_to_pandas(), args.out_spectrum, "detail-spectrum", meta),
         ],
-        inputs=[args.poincare] + inputs,
+        inputs=[args.poincare] + ([args.sweep] if args.sweep else []) + inputs,
     )
 
 
@@ -673,6 +683,9 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("detail", help="steady-state detail of one case at chosen frequencies")
     case_args(p)
     p.add_argument("--poincare", required=True, help="the case's Poincaré table, from 'gearpipe sweep'")
+    p.add_argument(
+        "--sweep", help="the case's sweep table: each detail then says whether it agrees with the sweep's class"
+    )
     p.add_argument("--direction", default="up", choices=["up", "down", "ltv"])
     p.add_argument("--omega", type=float, nargs="+", required=True, help="frequencies (points of the grid)")
     p.add_argument("--out-time", required=True, help="time-history table (Parquet)")

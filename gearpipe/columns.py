@@ -116,7 +116,8 @@ SWEEP = {
         "-",
         "largest modulus of the Floquet multipliers of the period-n state (by shooting from its "
         "Poincaré point); ≤ 1 + 1e-4 for every state classified periodic; NaN without a period; for "
-        "a transient state, that of the unstable orbit it leaves",
+        "a transient state, that of the unstable orbit it leaves; for an LTV row, that of its one "
+        "periodic state, also where that is unstable (the row is then unbounded)",
         nan=True,
     ),
     "floquet_kind": FLOQUET_KIND,
@@ -134,10 +135,18 @@ SWEEP = {
     ),
     "attractor": C(
         "",
-        "period-one, period-n, quasi-periodic, chaotic (exponent above lyapunov_tol by more than two "
-        "standard errors), quasi-periodic-or-chaotic (within two standard errors of lyapunov_tol), "
-        "unbounded, or transient (the record still leaves an unstable periodic orbit: not a steady "
-        "state)",
+        "period-one, period-n, quasi-periodic (no periodic orbit of period up to max_period attracts the "
+        "record, and the exponent's error bar, two standard errors, includes zero), chaotic (exponent above "
+        "lyapunov_tol by more than two standard errors), quasi-periodic-or-chaotic (exponent positive beyond its "
+        "error bar but not beyond lyapunov_tol, or not computed; period-n with period 0: negative beyond its error "
+        "bar, periodic of a period above max_period), unbounded, or transient (the record was "
+        "still on an unstable periodic orbit after it was let leave it: not a steady state)",
+    ),
+    "settled": C(
+        "",
+        "false where the first record at the frequency was not yet a steady state: it was approaching a stable "
+        "period-n orbit (found by shooting, its multipliers in floquet_max and floquet_kind) and was restarted on "
+        "it, or it sat on an unstable orbit and was followed to where it went; the row is that steady state",
     ),
     # dynamic mesh force of the record (gearpipe.orders, docs/nvh.md)
     "mesh_force_max": C(
@@ -180,9 +189,9 @@ TABLES: dict[str, TableKind] = {
         rows="one row per (direction, frequency), directions in the order swept (up, down, ltv)",
         columns=SWEEP,
         parameters=True,
-        notes="After `attractor` come the case's parameters, named as in the config, in one fixed order whether "
-        "the case came from `--config` or `--spec`: the exact-model keys (`load_case`, `mesh`, "
-        "`damping_ratio`), `Tp`, `xi`, `eta`, then for λp~, λg~, k~, e~ each harmonic's amplitude and "
+        notes="After `settled` and the mesh-force columns come the case's parameters, named as in the config, "
+        "in one fixed order whether the case came from `--config` or `--spec`: the exact-model keys "
+        "(`load_case`, `mesh`, `damping_ratio`), `Tp`, `xi`, `eta`, then for λp~, λg~, k~, e~ each harmonic's amplitude and "
         "phase, then the coast flank's (`coast.*`). Exact-model tables carry `load_case`, `mesh` (where "
         "varied) and `damping_ratio` (ζ, varied or the gear pair's), `Tp`, `xi` (ξ = ζ/(1+η), what Eq. 6a "
         "ran at), `eta`, then `pinion_torque`, `omega_n`, `mesh_frequency_hz` and `pinion_speed_rpm`.",

@@ -793,11 +793,19 @@ def _last_periods(time: pd.DataFrame, n: int) -> pd.DataFrame:
 
 
 def detail_class(time: pd.DataFrame) -> tuple[str, int]:
-    """Steady-state class and Poincaré period n of a detail time history, by the classifier of the
-    sweeps (:func:`gearpipe.classify.poincare_period`) with the solver options of its metadata."""
+    """Class and Poincaré period n of a detail time history at one frequency: those the detail
+    command recorded in its metadata (the sweep's attractor class where the detail agrees with
+    its sweep), else by the classifier of the sweeps (:func:`gearpipe.classify.poincare_period`)
+    with the solver options of its metadata."""
     from .classify import poincare_period, steady_state_class
+    from .config import omega_text
 
-    solver = time.attrs.get("gearpipe", {}).get("parameters", {}).get("solver", {})
+    parameters = time.attrs.get("gearpipe", {}).get("parameters", {})
+    omegas = time["omega"].unique() if "omega" in time else []
+    recorded = parameters.get("classes", {}).get(omega_text(float(omegas[0])), {}) if len(omegas) == 1 else {}
+    if recorded:
+        return recorded["attractor"], int(recorded["period"])
+    solver = parameters.get("solver", {})
     pc = time.loc[time["poincare"].astype(bool), ["p", "dp"]].to_numpy(dtype=float)
     n = poincare_period(pc, int(solver.get("max_period", 32)), float(solver.get("period_tol", 1e-5)))
     return steady_state_class(n), n

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ._kernels import monodromy_kernel
+from ._kernels import LYAPUNOV_BLOCKS, LYAPUNOV_BURN_IN, lyapunov_kernel, monodromy_kernel, run_periods
 from .eom import GearPairParameters
 from .integrate import Discretisation, kernel_table, step_options
 from .mesh import MeshModel
@@ -89,18 +89,36 @@ def _period_map(disc: Discretisation, omega: float, periods: int, nonlinear: boo
     return flow
 
 
-def linear_periodic_state(disc: Discretisation, omega: float, options: SolverOptions) -> np.ndarray:
-    """The state (p~, p~') at phase 0 of the periodic orbit of the LTV equation at ``omega``, on
-    the sweep's map, where that orbit is stable; NaN where it is not.
+def linear_periodic_orbit(disc: Discretisation, omega: float, options: SolverOptions) -> PeriodicOrbit:
+    """The periodic orbit of the LTV equation at ``omega`` on the sweep's map: its state
+    (p~, p~') at phase 0, monodromy matrix and multipliers.
 
     The map of one period of a linear equation is affine, P(x) = M x + P(0) (M the monodromy
     matrix), so the orbit is x* = (I − M)⁻¹ P(0): one period with the variational equations,
-    where a transient would take tens or hundreds of periods to come as close.
+    where a transient would take tens or hundreds of periods to come as close. A forced linear
+    periodic equation has this one periodic state, attracting every start where it is stable
+    (all |μ| < 1) and none where a multiplier lies outside the unit circle (the response
+    grows without bound): it is never quasi-periodic. The status is ``converged``, or
+    ``singular`` where M has a multiplier 1 (no orbit), ``diverged`` where the period failed.
     """
     offset, M, status = _period_map(disc, omega, 1, False, options)(np.zeros(2))
-    if status is not Status.OK or not np.all(np.isfinite(M)) or not np.abs(np.linalg.eigvals(M)).max() < 1.0:
-        return np.full(2, np.nan)
-    return np.linalg.solve(np.eye(2) - M, offset)
+    nan = np.full(2, np.nan)
+    if status is not Status.OK or not np.all(np.isfinite(M)):
+        return PeriodicOrbit(nan, 1, M, nan.astype(complex), Status.DIVERGED, 1)
+    mu = np.linalg.eigvals(M)
+    mu = mu[np.argsort(-np.abs(mu))]
+    try:
+        x = np.linalg.solve(np.eye(2) - M, offset)
+    except np.linalg.LinAlgError:
+        return PeriodicOrbit(nan, 1, M, mu, Status.SINGULAR, 1)
+    return PeriodicOrbit(x, 1, M, mu, Status.CONVERGED if np.all(np.isfinite(x)) else Status.SINGULAR, 1)
+
+
+def linear_periodic_state(disc: Discretisation, omega: float, options: SolverOptions) -> np.ndarray:
+    """The state at phase 0 of the LTV orbit at ``omega`` (:func:`linear_periodic_orbit`) where
+    that orbit is stable; NaN where it is not."""
+    orbit = linear_periodic_orbit(disc, omega, options)
+    return orbit.state if orbit.stable else np.full(2, np.nan)
 
 
 def _fd_jacobian(flow, x, end):
@@ -175,3 +193,219 @@ def shoot(
     mu = np.linalg.eigvals(M)
     mu = mu[np.argsort(-np.abs(mu))]
     return PeriodicOrbit(x, period, M, mu, status, it)
+
+
+#: A record is near an orbit of period n when its last n steps of n periods each (one per orbit
+#: point) all moved less than this, relative to 1 + the section's extent.
+APPROACH_NEAR = 0.05
+#: Periods n tried at most when looking for the orbit a record approaches, smallest step first.
+APPROACH_CANDIDATES = 4
+#: A record follows the linearisation of an orbit's period-n map when each of its deviations
+#: from the orbit is M times the previous one to this fraction of the previous one.
+LINEAR_RESIDUAL = 0.1
+#: Fewest period-n steps over which a record must follow an unstable orbit's linearisation to
+#: count as sitting on it (and so be let leave it).
+SITTING_STEPS = 3
+#: Smallest contraction of the deviation over the record that counts as an observed approach:
+#: with |μ|^J ≥ 1 − this over the J period-n steps of the record, the orbit attracts too slowly
+#: to tell from a torus around it (an undamped linear oscillator's free motion, say).
+OBSERVABLE_APPROACH = 1e-3
+
+
+@dataclass(frozen=True)
+class Approach:
+    """The periodic orbit a record without a period is nearest to (:func:`approached_orbit`).
+
+    Attributes
+    ----------
+    orbit : PeriodicOrbit
+        Found by shooting from the record's last Poincaré point; ``orbit.state`` is the orbit's
+        point nearest to it.
+    distance : float
+        The record's last deviation from the orbit, relative to 1 + the section's extent.
+    linear : bool
+        The record's deviations from the orbit evolve by its monodromy matrix M
+        (:func:`follows_linearisation`): the record is in the orbit's linear neighbourhood,
+        approaching it if the orbit is stable, leaving it if not.
+    sitting : bool
+        ``linear`` over at least ``SITTING_STEPS`` period-n steps: the record has stayed in the
+        orbit's linear neighbourhood throughout (a chaotic record passes near many unstable
+        orbits, but follows none for long).
+    attracting : bool
+        ``linear``, the orbit is stable, and the contraction the multiplier predicts over the
+        record, |μ|^J over its J period-n steps, is observable (at least
+        ``OBSERVABLE_APPROACH``): the record approaches the orbit at the rate its multiplier
+        predicts.
+    """
+
+    orbit: PeriodicOrbit
+    distance: float
+    linear: bool
+    attracting: bool
+    sitting: bool = False
+
+
+def _deviations(section: np.ndarray, orbit: PeriodicOrbit) -> np.ndarray:
+    """Deviations from ``orbit`` of the section points in phase with the last one, in time
+    order (every n-th point back from the last)."""
+    x = np.asarray(section, dtype=float)
+    return x[len(x) - 1 :: -orbit.period][::-1] - orbit.state
+
+
+def follows_linearisation(section: np.ndarray, orbit: PeriodicOrbit) -> bool:
+    """True when the record's deviations e_j from ``orbit`` (every n-th section point back from
+    the last) evolve by its monodromy matrix, e_{j+1} = M e_j to ``LINEAR_RESIDUAL`` |e_j|.
+
+    This tells a record in the orbit's linear neighbourhood, approaching or leaving it at the
+    rate its multipliers predict, from one on another attractor nearby, which does not follow
+    M from step to step.
+    """
+    e = _deviations(section, orbit)
+    if len(e) < 2 or orbit.status is not Status.CONVERGED or not np.all(np.isfinite(orbit.monodromy)):
+        return False
+    residual = np.linalg.norm(e[1:] - e[:-1] @ orbit.monodromy.T, axis=1)
+    return bool(np.all(residual <= LINEAR_RESIDUAL * np.linalg.norm(e[:-1], axis=1)))
+
+
+def _observably_attracting(section: np.ndarray, orbit: PeriodicOrbit) -> bool:
+    """The orbit is stable and contracts by at least ``OBSERVABLE_APPROACH`` over the record's
+    period-n steps: a torus around a weakly stable orbit (an undamped oscillator's free motion)
+    also follows M, but does not approach it within any record."""
+    steps = len(_deviations(section, orbit)) - 1
+    mu = orbit.largest_multiplier
+    return bool(orbit.stable and mu < 1.0 and mu**steps <= 1.0 - OBSERVABLE_APPROACH)
+
+
+def candidate_periods(section: np.ndarray, max_period: int, near: float = APPROACH_NEAR) -> list[int]:
+    """Periods n ≤ ``max_period`` whose orbit a record may be approaching or leaving, most
+    likely first.
+
+    For each n, the largest of the last n steps x[k+n] − x[k] of the section (one per point of
+    a period-n orbit): a record near such an orbit has them small, since its points then change
+    little from one visit of the orbit point to the next. Those below ``near`` (relative to
+    1 + the section's extent) come first, smallest step first, at most
+    ``APPROACH_CANDIDATES``; then the divisors of those not yet listed: a record near an orbit
+    of period m is also near a fixed point of the period-km map, and one leaving a period-one
+    orbit through a multiplier near −1 has a small step only for n = 2.
+    """
+    x = np.asarray(section, dtype=float)
+    if len(x) < 2 or not np.all(np.isfinite(x)):
+        return []
+    scale = 1.0 + float(np.max(np.ptp(x, axis=0)))
+    steps = {}
+    for n in range(1, min(max_period, len(x) // 2) + 1):
+        tail = x[len(x) - 2 * n :]
+        steps[n] = float(np.max(np.linalg.norm(tail[n:] - tail[:n], axis=1))) / scale
+    ranked = [n for _, n in sorted((s, n) for n, s in steps.items() if s < near)][:APPROACH_CANDIDATES]
+    divisors = sorted({d for n in ranked for d in range(1, n) if n % d == 0} - set(ranked))
+    return ranked + divisors
+
+
+def approached_orbit(
+    mesh: MeshModel,
+    pair: GearPairParameters,
+    omega: float,
+    section: np.ndarray,
+    options: SolverOptions = SolverOptions(),
+    *,
+    nonlinear: bool = True,
+    discretisation: Discretisation | None = None,
+) -> Approach | None:
+    """The periodic orbit a record without a Poincaré period is approaching, or None.
+
+    For each of the record's :func:`candidate_periods`, shoot for a period-n orbit from its
+    last Poincaré point (``section``: the record's points once per period, in time order). The
+    first orbit found that the record approaches as its linearisation predicts is returned
+    (``attracting`` true); if none does, one the record sits on (an unstable orbit it is
+    leaving), else the nearest converged orbit, or None when shooting found none.
+    """
+    x = np.asarray(section, dtype=float)
+    disc = discretisation or Discretisation(mesh, pair, options.steps_per_period)
+    scale = 1.0 + float(np.max(np.ptp(x, axis=0))) if len(x) else 1.0
+    nearest = None
+    for n in candidate_periods(x, options.max_period):
+        orbit = shoot(mesh, pair, omega, x[-1], n, options, nonlinear=nonlinear, discretisation=disc)
+        if orbit.status is not Status.CONVERGED:
+            continue
+        distance = float(np.linalg.norm(x[-1] - orbit.state)) / scale
+        linear = follows_linearisation(x, orbit)
+        sitting = linear and len(_deviations(x, orbit)) > SITTING_STEPS
+        approach = Approach(orbit, distance, linear, linear and _observably_attracting(x, orbit), sitting)
+        if approach.attracting:
+            return approach
+        if nearest is None or (approach.sitting, -distance) > (nearest.sitting, -nearest.distance):
+            nearest = approach
+    return nearest
+
+
+def unstable_direction(orbit: PeriodicOrbit) -> np.ndarray:
+    """Unit vector along the eigenvector of the largest multiplier of ``orbit`` (its real part
+    for a complex pair): the direction in which a state near an unstable orbit leaves it."""
+    values, vectors = np.linalg.eig(orbit.monodromy)
+    v = np.real(vectors[:, int(np.argmax(np.abs(values)))])
+    if not np.linalg.norm(v) > 0:
+        v = np.imag(vectors[:, int(np.argmax(np.abs(values)))])
+    return v / np.linalg.norm(v)
+
+
+#: A state next to an unstable orbit is pushed off it along its unstable direction by at least
+#: this (relative to 1 + |x*|), and integrated until the multiplier has grown its deviation to
+#: ``LEAVE_DISTANCE``, or by ``LEAVE_GROWTH`` if it is already that far (an orbit in the
+#: linear regime of Eq. (6a), all in contact, is left only once the teeth separate): it is then
+#: classified by where it goes.
+LEAVE_PUSH = 1e-3
+LEAVE_DISTANCE = 0.1
+LEAVE_GROWTH = 10.0
+#: Periods at most that leaving an unstable orbit may take (|μ| = 1 + UNIT_CIRCLE_TOL takes
+#: 4.6e4 periods from LEAVE_PUSH to LEAVE_DISTANCE).
+LEAVE_MAX_PERIODS = 100_000
+
+
+def leave_orbit(
+    disc: Discretisation, omega: float, orbit: PeriodicOrbit, state, nonlinear: bool, options: SolverOptions
+) -> np.ndarray:
+    """The state a trajectory next to the unstable ``orbit`` reaches once it has left it.
+
+    ``state`` is where the record ended, in phase with ``orbit.state``. Its deviation from the
+    orbit is taken along the orbit's unstable direction (:func:`unstable_direction`, on the
+    side the deviation already has), at least ``LEAVE_PUSH``, and integrated for as many
+    periods as the largest multiplier needs to grow it to ``LEAVE_DISTANCE`` (a whole number of
+    orbit periods, at most ``LEAVE_MAX_PERIODS``). Returns the state at phase 0 (NaN if the
+    response diverged).
+    """
+    x_star = np.asarray(orbit.state, dtype=float)
+    scale = 1.0 + float(np.linalg.norm(x_star))
+    v = unstable_direction(orbit)
+    deviation = np.asarray(state, dtype=float) - x_star
+    side = 1.0 if float(deviation @ v) >= 0.0 else -1.0
+    size = max(float(np.linalg.norm(deviation)), LEAVE_PUSH * scale)
+    mu = max(orbit.largest_multiplier, 1.0 + UNIT_CIRCLE_TOL)
+    growths = np.log(max(LEAVE_DISTANCE * scale / size, LEAVE_GROWTH)) / np.log(mu)
+    periods = int(min(LEAVE_MAX_PERIODS, orbit.period * max(1, int(np.ceil(growths)))))
+    start = x_star + side * size * v
+    n, table = disc.at(omega)
+    none = np.empty(0)
+    p, dp, code = run_periods(
+        float(start[0]), float(start[1]), omega, kernel_table(table, omega), step_options(nonlinear, n, options),
+        np.int64(periods), none, none,
+    )  # fmt: skip
+    return np.array([p, dp]) if Status.from_kernel(code) is Status.OK else np.full(2, np.nan)
+
+
+def lyapunov_exponent(
+    disc: Discretisation, omega: float, state, nonlinear: bool, options: SolverOptions
+) -> tuple[float, float]:
+    """Largest Lyapunov exponent [per unit t~] of the trajectory from ``state`` at phase 0 and
+    its standard error: tangent vector over ``options.record_periods`` periods after a burn-in
+    of ``LYAPUNOV_BURN_IN``, error from ``LYAPUNOV_BLOCKS`` block averages (docs/numerics.md)."""
+    n, table = disc.at(omega)
+    return lyapunov_kernel(
+        float(state[0]),
+        float(state[1]),
+        omega,
+        kernel_table(table, omega),
+        step_options(nonlinear, n, options),
+        LYAPUNOV_BURN_IN,
+        options.record_periods,
+        LYAPUNOV_BLOCKS,
+    )

@@ -38,6 +38,9 @@ class SteadyStateDetail:
         One-sided amplitude spectrum of p~ against mesh order.
     period : int
         Poincaré period (0: none up to ``max_period``).
+    sweep : SweepAgreement, optional
+        How the detail compares with the sweep state it was started from (when that sweep's
+        row was given).
     """
 
     omega: float
@@ -49,6 +52,7 @@ class SteadyStateDetail:
     order: np.ndarray
     amplitude: np.ndarray
     period: int
+    sweep: SweepAgreement | None = None
 
     @property
     def impact(self) -> str:
@@ -57,6 +61,13 @@ class SteadyStateDetail:
     @property
     def steady_state(self) -> str:
         return steady_state_class(self.period)
+
+    @property
+    def attractor(self) -> str:
+        """The sweep's attractor class of this state where the detail agrees with it (the same
+        record: the sweep's exponent then tells quasi-periodic from chaotic), else the class of
+        the detail's own Poincaré period."""
+        return self.sweep.attractor if self.sweep is not None and self.sweep.agrees else self.steady_state
 
     def to_pandas(self) -> pd.DataFrame:
         """Time-history table: omega, direction, t, p, dp, poincare."""
@@ -125,6 +136,60 @@ def steady_state_detail(
     return SteadyStateDetail(
         float(omega), direction, index * (2 * np.pi / (omega * n)), out_p, out_v, poincare, order, amplitude, period
     )
+
+
+@dataclass(frozen=True)
+class SweepAgreement:
+    """A detail against the sweep state it was started from.
+
+    Attributes
+    ----------
+    attractor, period : str, int
+        The sweep's attractor class and Poincaré period at the detail's frequency.
+    agrees : bool
+        The detail's Poincaré points are the sweep's (to ``period_tol``), so it is the record
+        the sweep classified, and its period is the sweep's.
+    reason : str
+        Why not, when it does not agree ("" when it does).
+    """
+
+    attractor: str
+    period: int
+    agrees: bool
+    reason: str = ""
+
+    def describe(self) -> str:
+        """One line for the log: agreement, or the difference and its reason."""
+        if self.agrees:
+            return f"agrees with its sweep ({self.attractor}, period {self.period})"
+        return f"differs from its sweep ({self.attractor}, period {self.period}): {self.reason}"
+
+
+def sweep_agreement(detail: SteadyStateDetail, row, section: np.ndarray, options: SolverOptions) -> SweepAgreement:
+    """Compare ``detail`` with its sweep's ``row`` (of the sweep table: ``attractor``,
+    ``period``, ``settled``) and the sweep's Poincaré points at that frequency (``section``,
+    in record order).
+
+    The detail starts from the sweep's first Poincaré point on the sweep's map, so it repeats
+    the sweep's record to rounding; where it does not, the tables come from another solver
+    setting or mesh model than the detail's case (or were edited), and the reason says so.
+    """
+    attractor, period = str(row["attractor"]), int(row["period"])
+    own = detail.p[detail.poincare], detail.dp[detail.poincare]
+    points = np.column_stack(own)
+    scale = 1.0 + float(np.max(np.abs(points))) if points.size else 1.0
+    k = min(len(points), len(section))
+    same = k > 0 and bool(np.all(np.abs(points[:k] - section[:k]) <= options.period_tol * scale))
+    if not same:
+        reason = (
+            "its record is not the sweep's (its Poincaré points differ from the sweep's by more than "
+            "period_tol): the sweep table was made with other solver options or another mesh model"
+        )
+        return SweepAgreement(attractor, period, False, reason)
+    if detail.period != period:
+        reason = f"the detail's record has Poincaré period {detail.period} at period_tol {options.period_tol:g}"
+        return SweepAgreement(attractor, period, False, reason)
+    return SweepAgreement(attractor, period, True)
 
 
 def poincare_start(

@@ -9,21 +9,15 @@ sweep starts from the state the increasing sweep reached at the top of the grid.
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass, field
 
 import numpy as np
 
-from ._kernels import (
-    LYAPUNOV_BLOCKS,
-    LYAPUNOV_BURN_IN,
-    MAX_EXTENSIONS,
-    SweepOutput,
-    lyapunov_kernel,
-    sweep_kernel,
-)
-from .classify import attractor_class, impact_class, poincare_period
+from ._kernels import MAX_EXTENSIONS, SweepOutput, sweep_kernel
+from .classify import attractor_class, exponent_class, impact_class, poincare_period
 from .eom import GearPairParameters
-from .integrate import Discretisation, kernel_table, record_options, step_options, sweep_table
+from .integrate import Discretisation, record_options, step_options, sweep_table
 from .mesh import MeshModel
 from .options import RECORD_BUFFER, FrequencyGrid, SolverOptions
 from .orders import (
@@ -34,7 +28,13 @@ from .orders import (
     record_orders,
     static_mesh_force,
 )
-from .stability import linear_periodic_state, shoot
+from .stability import (
+    approached_orbit,
+    leave_orbit,
+    linear_periodic_orbit,
+    lyapunov_exponent,
+    shoot,
+)
 from .status import Status, check_policy, enforce
 
 #: The kernel's per-frequency arrays (every field of its output but the final state).
@@ -67,9 +67,10 @@ class SweepResult:
     final : (2,) ndarray
         State at the end of the sweep.
     unbounded : ndarray of bool
-        True where the response diverged: statistics NaN, impact ``double``, period 0. With
-        ``on_divergence='error'`` the sweep stops at the first such frequency and the rest of
-        the result is NaN.
+        True where the response diverged or, for the LTV sweep, where its periodic state is
+        unstable: statistics NaN, impact ``double`` (LTV: ``single``), period 0. With
+        ``on_divergence='error'`` the sweep stops at the first frequency where the integration
+        diverged and the rest of the result is NaN.
     floquet_max : ndarray
         Largest modulus of the Floquet multipliers of each period-n state (NaN without one);
         every state classified periodic has it at most 1 + ``UNIT_CIRCLE_TOL``. A transient
@@ -91,6 +92,16 @@ class SweepResult:
         unbounded).
     static_force : float
         Mesh force F~ of the static equilibrium, Tp~(1+η) [k_mm b].
+    diverged : ndarray of bool
+        True where the integration itself diverged (|p~| past the limit, or a record that kept
+        growing): what ``status`` reports. The LTV sweep's other unbounded frequencies, where
+        its periodic state is unstable, are found from the multipliers without integrating.
+        None: the same as ``unbounded``.
+    settled : ndarray of bool
+        False where the first record at the frequency was not yet a steady state: it was
+        approaching a stable periodic orbit (and was restarted on it) or sitting on an
+        unstable one (and was followed to where it went); the record in the result is the
+        steady state. None: all true.
     """
 
     direction: str
@@ -112,6 +123,8 @@ class SweepResult:
     attractor: np.ndarray
     orders: tuple = ()
     static_force: float = np.nan
+    diverged: np.ndarray | None = None
+    settled: np.ndarray | None = None
 
     def _order_stat(self, name: str) -> np.ndarray:
         return np.array([getattr(o, name) for o in self.orders], dtype=float)
@@ -123,17 +136,21 @@ class SweepResult:
 
     @property
     def status(self) -> Status:
-        """``Status.OK`` when the response stayed bounded at every frequency, else ``Status.DIVERGED``."""
-        return Status.DIVERGED if self.unbounded.any() else Status.OK
+        """``Status.OK`` when the integration stayed bounded at every frequency, else ``Status.DIVERGED``."""
+        return Status.DIVERGED if self._diverged.any() else Status.OK
+
+    @property
+    def _diverged(self) -> np.ndarray:
+        return self.unbounded if self.diverged is None else self.diverged
 
     @property
     def failed_omega(self) -> float | None:
-        """First frequency at which the response diverged."""
-        return float(self.omega[self.unbounded][0]) if self.unbounded.any() else None
+        """First frequency at which the integration diverged."""
+        return float(self.omega[self._diverged][0]) if self._diverged.any() else None
 
     def to_columns(self) -> dict[str, np.ndarray]:
         """Sweep table as its columns: omega, direction, rms, mean, min, max, impact, period,
-        status, floquet_max, floquet_kind, lyapunov, lyapunov_error, attractor; with the order
+        status, floquet_max, floquet_kind, lyapunov, lyapunov_error, attractor, settled; with the order
         content, mesh_force_max, mesh_force_rms, dynamic_factor, separation_fraction,
         back_contact_fraction."""
         columns = {
@@ -151,6 +168,7 @@ class SweepResult:
             "lyapunov": self.lyapunov,
             "lyapunov_error": self.lyapunov_error,
             "attractor": self.attractor,
+            "settled": np.ones(self.omega.size, dtype=bool) if self.settled is None else self.settled,
         }
         if self.orders:
             columns["mesh_force_max"] = self._order_stat("force_max")
@@ -237,15 +255,23 @@ def sweep(
     nonlinear : bool
         Dead zone of Eq. (7) (NLTV) when true, f(p~) = p~ (LTV) when false.
     initial : (p, dp), optional
-        Starting state; the static equilibrium by default. The LTV sweep starts each frequency
-        whose periodic orbit is stable on that orbit, its one steady state
-        (:func:`gearpipe.stability.linear_periodic_state`), and only the others from the
-        state the previous frequency reached.
+        Starting state; the static equilibrium by default (NLTV only: see below).
     direction : str
         Label stored with the result.
     discretisation : Discretisation, optional
         The case's steps and coefficient tables (built from ``mesh``, ``pair`` and
         ``options.steps_per_period`` when not given).
+
+    Notes
+    -----
+    The NLTV sweep starts each frequency from the state the previous one reached; with
+    ``options.stability`` its records are settled (see ``_Settler``): a record approaching a
+    periodic orbit is restarted on it, one next to an unstable orbit follows where it goes,
+    so that no label depends on the transient's length. The LTV equation is linear and
+    periodic: at each frequency it has one periodic state, stable or not
+    (:func:`gearpipe.stability.linear_periodic_orbit`). Where it is stable the record starts on
+    it (period one, its multipliers); where it is not, the response grows without bound
+    whatever the start, and the frequency is ``unbounded`` without being integrated.
     """
     omegas = np.ascontiguousarray(omegas, dtype=np.float64)
     disc = discretisation or Discretisation(mesh, pair, options.steps_per_period)
@@ -255,9 +281,8 @@ def sweep(
     mark = options.on_divergence == "mark"
     recording = record_options(options)
     stiffness = {}  # k~ of both flanks at the record samples, by steps per period
-    # Where the LTV orbit is stable its transient only confirms it: a few periods instead of up
-    # to transient_periods (NaN where unstable: those frequencies start from the sweep's state).
-    on_orbit = None if nonlinear else np.array([linear_periodic_state(disc, w, options) for w in omegas])
+    linear = None if nonlinear else [linear_periodic_orbit(disc, w, options) for w in omegas]
+    linear_unbounded = np.zeros(n, dtype=bool) if linear is None else np.array([not o.stable for o in linear])
 
     def state_orders(out, states, n_steps):
         """Poincaré period and order content of each frequency the kernel reached (0 and None
@@ -273,16 +298,16 @@ def sweep(
             )
         return orders, periods
 
-    def run(first: int, last: int, p: float, v: float, resume: bool = False):
+    def run(first: int, last: int, p: float, v: float):
         """The kernel's arrays (by name; with ``period`` and ``orders``, the Poincaré period and
-        order content of each record) and final state of
-        the sweep over omegas[first:last] from (p, v): kernel calls over runs of frequencies
-        with the same steps per period (as many as :data:`RECORD_BUFFER` needs), each from the
-        state the previous one reached, or for the LTV sweep one call per frequency, from its
-        orbit where that is stable (but the first with ``resume``: integrating on from (p, v)).
-        After a divergence the sweep stops there, or (``mark``) goes on from the sweep's
-        initial state."""
-        record, final = {}, np.array([p, v], dtype=float)
+        order content of each record) and final state of the sweep over omegas[first:last]
+        from (p, v): kernel calls over runs of frequencies with the same steps per period (as
+        many as :data:`RECORD_BUFFER` needs), each from the state the previous one reached, or
+        for the LTV sweep one call per frequency whose orbit is stable, from that orbit (the
+        others stay unset). After a divergence the sweep stops there, or (``mark``) goes on
+        from the sweep's initial state."""
+        record = _unset_record(last - first, options.record_periods)
+        final = np.array([p, v], dtype=float)
         orders = np.full(last - first, None, dtype=object)
         periods = np.zeros(last - first, dtype=np.int64)
         a = first
@@ -290,10 +315,11 @@ def sweep(
             n_steps = int(steps[a])
             b = a + int(np.argmax(np.append(steps[a:last] != steps[a], True)))
             b = min(b, a + max(1, RECORD_BUFFER // (16 * options.record_periods * n_steps)))
-            if on_orbit is not None:
-                b = a + 1
-                if np.isfinite(on_orbit[a, 0]) and not (resume and a == first):
-                    final = on_orbit[a].copy()
+            if linear is not None:
+                if linear_unbounded[a]:
+                    a += 1
+                    continue
+                b, final = a + 1, linear[a].state.copy()
             states = np.empty((b - a, 2, options.record_periods * n_steps))
             out = sweep_kernel(
                 omegas[a:b],
@@ -304,10 +330,6 @@ def sweep(
                 float(final[1]),
                 states,
             )
-            if not record:  # the frequencies the kernel does not reach: unset (NaN, False)
-                record = {
-                    f: _unset((last - first, *getattr(out, f).shape[1:]), getattr(out, f).dtype) for f in PER_FREQUENCY
-                }
             k = slice(a - first, b - first)
             for f in PER_FREQUENCY:
                 record[f][k] = getattr(out, f)
@@ -326,12 +348,18 @@ def sweep(
     record, final = run(0, n, p0, v0)
     floquet_max, floquet_kind = np.full(n, np.nan), np.full(n, "", dtype=object)
     lyapunov, lyapunov_error = np.full(n, np.nan), np.full(n, np.nan)
-    transient = np.zeros(n, dtype=bool)
-    if options.stability:
-        settle = _Settler(mesh, pair, options, nonlinear, disc, run, record, final)
+    transient, settled = np.zeros(n, dtype=bool), np.ones(n, dtype=bool)
+    if options.stability and linear is not None:
+        for i, orbit in enumerate(linear):
+            if orbit.status is Status.CONVERGED:
+                floquet_max[i], floquet_kind[i] = orbit.largest_multiplier, orbit.kind
+    elif options.stability:
+        settle = _Settler(mesh, pair, options, disc, run, record, final)
         floquet_max, floquet_kind, transient = settle.all(omegas)
-        final = settle.final
-    unbounded = record["diverged"] | (record["growth"] > options.max_growth)
+        final, settled = settle.final, settle.settled
+        lyapunov, lyapunov_error = settle.lyapunov, settle.lyapunov_error
+    diverged = record["diverged"] | (record["growth"] > options.max_growth)
+    unbounded = diverged | linear_unbounded
     for f in STATISTICS:
         record[f][unbounded] = np.nan
     section = record["section"]
@@ -340,22 +368,16 @@ def sweep(
     if options.stability:
         # A periodic state's largest exponent is the growth rate of its largest Floquet
         # multiplier over the n periods of its orbit (exact to the shooting tolerance); the
-        # tangent-vector estimate is needed only for the others.
+        # tangent-vector estimate is needed only for the others (the settler has already
+        # estimated it for those it classified by it).
         rate = ~unbounded & (period >= 1) & np.isfinite(floquet_max) & ~transient
         lyapunov[rate] = np.log(floquet_max[rate]) * omegas[rate] / (2.0 * np.pi * period[rate])
         lyapunov_error[rate] = 0.0
-        for i in np.flatnonzero(~unbounded & ~rate):
-            m, table = disc.at(omegas[i])
-            lyapunov[i], lyapunov_error[i] = lyapunov_kernel(
-                section[i, 0, 0],
-                section[i, 0, 1],
-                omegas[i],
-                kernel_table(table, omegas[i]),
-                step_options(nonlinear, m, options),
-                LYAPUNOV_BURN_IN,
-                options.record_periods,
-                LYAPUNOV_BLOCKS,
+        for i in np.flatnonzero(~unbounded & ~rate & ~np.isfinite(lyapunov)):
+            lyapunov[i], lyapunov_error[i] = lyapunov_exponent(
+                disc, float(omegas[i]), section[i, 0], nonlinear, options
             )
+        lyapunov[unbounded] = lyapunov_error[unbounded] = np.nan
     attractor = np.array(
         [
             attractor_class(k, lam, u, options.lyapunov_tol, err)
@@ -388,6 +410,8 @@ def sweep(
         attractor,
         orders,
         static_mesh_force(pair),
+        diverged,
+        settled | unbounded,
     )
 
 
@@ -396,25 +420,28 @@ def _unset(shape, dtype) -> np.ndarray:
     return np.zeros(shape, dtype=bool) if dtype == np.bool_ else np.full(shape, np.nan)
 
 
-def _impact(unbounded: bool, p_min: float, nonlinear: bool) -> str:
-    """Impact class of a swept state; an unbounded oscillation about a finite mean reaches the
-    back side: ``double``.
+def _unset_record(n: int, record_periods: int) -> dict[str, np.ndarray]:
+    """The kernel's per-frequency arrays (:data:`PER_FREQUENCY`) for ``n`` frequencies not yet
+    swept: NaN, and False for ``diverged``."""
+    shapes = {"section": (n, record_periods, 2), "start": (n, 2)}
+    return {f: _unset(shapes.get(f, (n,)), np.bool_ if f == "diverged" else float) for f in PER_FREQUENCY}
 
+
+def _impact(unbounded: bool, p_min: float, nonlinear: bool) -> str:
+    """Impact class of a swept state.
+
+    An unbounded NLTV oscillation about a finite mean reaches the back side: ``double``.
     The LTV model has no backlash: while in contact the NLTV p~ is the LTV one + 1, so an LTV
     state is ``none`` where its contact force k~ p~ stays compressive (p~ ≥ 0: the NLTV model
     has the same state, shifted) and ``single`` where it turns tensile (the NLTV model would
-    separate there); it cannot tell whether the back side would be reached.
+    separate there), as it does where the LTV response grows without bound; it cannot tell
+    whether the back side would be reached, so an LTV state is never ``double``.
     """
+    if not nonlinear:
+        return "single" if unbounded or not p_min >= 0.0 else "none"
     if unbounded:
         return "double"
-    if not nonlinear:
-        return "none" if p_min >= 0.0 else "single"
     return impact_class(p_min)
-
-
-#: A record without a period whose Poincaré points all lie within this distance (relative to
-#: 1 + max |x|) of a period-one or period-two orbit is taken to be near that orbit.
-NEAR_ORBIT = 0.02
 
 
 def _monotone(d: np.ndarray) -> bool:
@@ -431,79 +458,101 @@ def _monotone(d: np.ndarray) -> bool:
 #: RESWEEP_FIRST, then twice as many each time, up to RESWEEP_CHUNK (redos come in runs of
 #: frequencies).
 RESWEEP_FIRST, RESWEEP_CHUNK = 1, 32
+#: Records the settler integrates at one frequency at most, the first included: each further
+#: one extends the transient, restarts it on the orbit it approaches or lets it leave the
+#: unstable orbit it sits on.
+MAX_RECORDS = 2 * (MAX_EXTENSIONS + 1)
+
+
+@dataclass(frozen=True)
+class _Verdict:
+    """What the settler makes of one record: the largest Floquet multiplier and its kind (NaN
+    and "" where there is none to report), and what to do next: ``steady`` (nothing: the
+    record is the steady state), ``extend`` (integrate on from where it ended), ``restart``
+    (on ``orbit``, the stable orbit it approaches) or ``leave`` (``orbit``, the unstable orbit
+    it sits on, from ``state``, its point in phase with ``orbit.state``)."""
+
+    largest: float = np.nan
+    kind: str = ""
+    action: str = "steady"
+    orbit: object = None
+    state: object = None
 
 
 class _Settler:
-    """Floquet multipliers of a sweep's states, in sweep order, with unsteady records redone.
+    """Floquet multipliers of an NLTV sweep's states, in sweep order, with unsteady records redone.
 
-    Each record is compared with the periodic orbit found by shooting from its first Poincaré
-    point (its own period, or for a record without one that stays near a period-one or -two
-    orbit, that orbit). The record is not yet a steady state when that orbit has a multiplier
-    outside the unit circle (beyond ``UNIT_CIRCLE_TOL``: the record is leaving it), or when the
-    record's distance from the orbit exceeds the period tolerance and keeps growing or
-    shrinking over the record. Such a frequency gets another transient and record, up to
-    ``MAX_EXTENSIONS`` times, and the rest of the sweep is redone from where it then ends (a few
-    frequencies at a time, up to the next redo); a state whose orbit is still unstable after
-    that is marked transient.
+    A record with a Poincaré period n is compared with the period-n orbit found by shooting
+    from its first Poincaré point. Where that orbit is unstable (a multiplier beyond
+    ``UNIT_CIRCLE_TOL``) the record is about to leave it: it is pushed off along the unstable
+    direction and integrated until it has left (:func:`gearpipe.stability.leave_orbit`), and
+    what it reaches is recorded instead. Where the orbit is stable but the record's distance
+    from it exceeds the period tolerance and keeps shrinking, it gets another transient.
+
+    A record without a period is looked at for the orbit it approaches
+    (:func:`gearpipe.stability.approached_orbit`): if a stable period-n orbit (n ≤
+    ``max_period``) is found that the record approaches at the rate its multipliers predict,
+    the record is restarted on that orbit (``settled`` false: the first record had not
+    settled); one that hugs an unstable orbit is let leave it, as above. Only a record that no
+    such orbit attracts gets a Lyapunov exponent here; one negative beyond its error bar is
+    periodic by definition, so the record is extended and looked at again. Each frequency
+    gets at most ``MAX_RECORDS`` records; the rest of the sweep is redone from where the last
+    ends (a few frequencies at a time, up to the next redo). A record still on an unstable
+    orbit after that is marked transient.
     """
 
-    def __init__(self, mesh, pair, options, nonlinear, disc, run, record, final):
-        self.mesh, self.pair, self.options, self.nonlinear, self.disc, self.run = (
-            mesh,
-            pair,
-            options,
-            nonlinear,
-            disc,
-            run,
-        )
+    def __init__(self, mesh, pair, options, disc, run, record, final):
+        self.mesh, self.pair, self.options, self.disc, self.run = mesh, pair, options, disc, run
         self.record, self.final = record, final  # the kernel's arrays by name, updated in place
         self.section, self.start, self.unbounded = record["section"], record["start"], record["diverged"]
+        n = len(self.start)
+        self.lyapunov, self.lyapunov_error = np.full(n, np.nan), np.full(n, np.nan)
+        self.settled = np.ones(n, dtype=bool)
 
     def _end(self, i: int):
         """State reached at the end of frequency i."""
         return self.start[i + 1] if i + 1 < len(self.start) else self.final
 
-    def _assess(self, omega: float, i: int):
-        """(largest multiplier, its kind, unsteady, unstable) of the record at frequency i;
-        the multiplier is NaN for a record without a period unless it is leaving an orbit."""
+    def _assess(self, omega: float, i: int) -> _Verdict:
+        """What record i is (see :class:`_Verdict`)."""
         o = self.options
-        none = (np.nan, "", False, False)
+        self.lyapunov[i] = self.lyapunov_error[i] = np.nan
         if self.unbounded[i] or not self.record["growth"][i] <= o.max_growth:
-            return none
+            return _Verdict()
         x = self.section[i]
         n = int(self.record["period"][i])  # found with the record (run)
         if n >= 1:
-            candidates = [n]
-        else:  # only a record that hugs an orbit can be its transient; a chaotic one does not
-            near = NEAR_ORBIT * (1.0 + np.abs(x).max())
-            candidates = [1, 2] if np.ptp(x, axis=0).max() < 2 * near else []
-        for m in candidates:
-            orbit = self._shoot(omega, x[0], m)
+            orbit = self._shoot(omega, x[0], n)
             if orbit.status is not Status.CONVERGED:
-                continue
-            d = np.linalg.norm(x[::m] - orbit.state, axis=1)
-            if n < 1 and d.max() >= near:
-                continue
-            unstable = not orbit.stable
+                return _Verdict()
+            found = _Verdict(orbit.largest_multiplier, orbit.kind)
+            if not orbit.stable:
+                return dataclasses.replace(found, action="leave", orbit=orbit, state=x[0])
+            d = np.linalg.norm(x[::n] - orbit.state, axis=1)
             # Within half the period tolerance: a record that approaches its orbit from alternate
             # sides (a multiplier near -1) has points 2d apart, which must still count as one.
             settled = d.max() <= 0.5 * o.period_tol * (1.0 + float(np.max(np.ptp(x, axis=0))))
-            unsteady = unstable or (not settled and _monotone(d))
-            if n >= 1 or unstable:
-                return orbit.largest_multiplier, orbit.kind, unsteady, unstable
-            return np.nan, "", unsteady, unstable
-        return none
+            return dataclasses.replace(found, action="steady" if settled or not _monotone(d) else "extend")
+        approach = approached_orbit(self.mesh, self.pair, omega, x, o, discretisation=self.disc)
+        if approach is not None:
+            orbit = approach.orbit
+            found = _Verdict(orbit.largest_multiplier, orbit.kind, orbit=orbit)
+            if approach.attracting:
+                return dataclasses.replace(found, action="restart")
+            if not orbit.stable and approach.sitting:
+                return dataclasses.replace(found, action="leave", state=x[-1])
+        # No periodic orbit attracts the record: its exponent decides (see _settle).
+        lam, err = lyapunov_exponent(self.disc, omega, x[0], True, o)
+        self.lyapunov[i], self.lyapunov_error[i] = lam, err
+        return _Verdict(action="free")
 
     def _shoot(self, omega, guess, n):
         # the map the sweep integrated at omega: its discretisation
-        return shoot(
-            self.mesh, self.pair, omega, guess, n, self.options, nonlinear=self.nonlinear, discretisation=self.disc
-        )
+        return shoot(self.mesh, self.pair, omega, guess, n, self.options, discretisation=self.disc)
 
-    def _redo(self, first: int, last: int, state, resume: bool = False) -> None:
-        """Sweep omegas[first:last] again from ``state`` (``resume``: integrating on from it, see
-        ``run``) and store it in place."""
-        record, final = self.run(first, last, *state, resume=resume)
+    def _redo(self, first: int, last: int, state) -> None:
+        """Sweep omegas[first:last] again from ``state`` and store it in place."""
+        record, final = self.run(first, last, *state)
         for f in (*PER_FREQUENCY, "orders", "period"):
             if f != "start":
                 self.record[f][first:last] = record[f]
@@ -518,6 +567,48 @@ class _Settler:
             self.record[f][first:] = _unset((), self.record[f].dtype)
         self.record["period"][first:] = 0
 
+    def _settle(self, i: int, w: float) -> tuple[float, str, bool]:
+        """Assess and redo record i until it is a steady state (or ``MAX_RECORDS`` records);
+        returns its largest multiplier and kind, and whether it is still transient.
+
+        A redo starts from the end of the previous record (``extend``), the approached orbit
+        (``restart``) or where the state went after leaving its unstable orbit (``leave``).
+        A record that no periodic orbit attracts (``free``) is a steady state when its
+        exponent is positive beyond ``lyapunov_tol`` and its error bar (chaotic). Otherwise it
+        is extended once to confirm that it is not on its way to an orbit (a record passing
+        from an orbit it left to one it approaches shows neither), and for as long as the
+        exponent is negative beyond its error bar (it contracts: periodic by definition).
+        Frequency i keeps its start, where the sweep reached it.
+        """
+        o = self.options
+        confirmed = False
+        for _ in range(MAX_RECORDS - 1):
+            verdict = self._assess(w, i)
+            if verdict.action == "free":
+                exponent = exponent_class(self.lyapunov[i], self.lyapunov_error[i], o.lyapunov_tol)
+                if exponent == "chaotic" or (confirmed and exponent != "contracting"):
+                    return np.nan, "", False
+                confirmed, state = True, self._end(i)
+            elif verdict.action == "steady":
+                return verdict.largest, verdict.kind, False
+            elif verdict.action == "extend":
+                state = self._end(i)
+            elif verdict.action == "restart":
+                state = verdict.orbit.state
+            else:
+                state = leave_orbit(self.disc, w, verdict.orbit, verdict.state, True, o)
+            if verdict.action in ("restart", "leave"):
+                self.settled[i] = False
+            self._redo(i, i + 1, state)
+        verdict = self._assess(w, i)
+        if verdict.action == "leave" and self.record["period"][i] < 1:
+            # Pushed off unstable orbits again and again, it wanders among them: no periodic
+            # orbit attracts it, so its exponent decides.
+            x = self.section[i]
+            self.lyapunov[i], self.lyapunov_error[i] = lyapunov_exponent(self.disc, w, x[0], True, self.options)
+            return np.nan, "", False
+        return verdict.largest, verdict.kind, verdict.action == "leave"
+
     def all(self, omegas):
         n = len(omegas)
         largest, kind, transient = np.full(n, np.nan), np.full(n, "", dtype=object), np.zeros(n, dtype=bool)
@@ -531,16 +622,9 @@ class _Settler:
                 if self.options.on_divergence != "mark" and self.unbounded[i:stale].any():
                     self._unset_from(stale)  # the kernel stopped at the divergence
                     stale = n
-            redone = False
-            for attempt in range(MAX_EXTENSIONS + 1):
-                largest[i], kind[i], unsteady, unstable = self._assess(float(w), i)
-                if not unsteady:
-                    break
-                if attempt == MAX_EXTENSIONS:
-                    transient[i] = unstable
-                    break
-                self._redo(i, i + 1, self._end(i), resume=True)  # integrate on from where the record ended
-                redone = True
+            end = self._end(i).copy()
+            largest[i], kind[i], transient[i] = self._settle(i, float(w))
+            redone = not np.array_equal(end, self._end(i), equal_nan=True)
             if redone and i + 1 < n:
                 if self.unbounded[i] and self.options.on_divergence != "mark":
                     self._unset_from(i + 1)  # the kernel stops at a divergence

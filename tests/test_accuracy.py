@@ -21,7 +21,7 @@ from gearpipe.case import Case
 from gearpipe.integrate import Discretisation, coefficient_table, kernel_table
 from gearpipe.options import FrequencyGrid, SolverOptions
 from gearpipe.reference import dop853_lyapunov, dop853_record
-from gearpipe.stability import UNIT_CIRCLE_TOL, shoot
+from gearpipe.stability import shoot
 from gearpipe.sweep import sweep
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -260,14 +260,23 @@ def test_lyapunov_exponent_is_burnt_in():
 
 
 def test_chaos_is_called_only_beyond_the_exponents_error():
-    # Reference: the rule of docs/numerics.md (Lyapunov exponents). 0.05 ± 0.01 lies above lyapunov_tol = 0.01 by four
-    # standard errors; 0.05 ± 0.025 by 1.6 only, so the estimate cannot tell; −0.001 ± 1e-5
-    # lies below it (quasi-periodic). Before, 0.05 was chaotic whatever its error.
+    # Reference: the rule of docs/numerics.md (Lyapunov exponents), for a state no periodic
+    # orbit attracts. 0.05 ± 0.01 lies above lyapunov_tol = 0.01 by four standard errors
+    # (chaotic); 0.05 ± 0.025 has zero inside its error bar (quasi-periodic, not chaotic);
+    # 0.05 ± 0.021 is positive beyond its error bar but not above lyapunov_tol beyond it, so the
+    # estimate cannot tell; −0.001 ± 1e-3 has zero
+    # inside its error bar (a torus: quasi-periodic); −0.001 ± 1e-5 contracts beyond its error
+    # bar, so it is periodic by definition (period-n, of a period the sweep did not reach);
+    # −1e-11 ± 1e-17, RK4's own damping of an undamped oscillation, is zero within
+    # ZERO_EXPONENT.
     from gearpipe.classify import ATTRACTOR_CLASSES, attractor_class
 
     assert attractor_class(0, 0.05, tol=0.01, error=0.01) == "chaotic"
-    assert attractor_class(0, 0.05, tol=0.01, error=0.025) == "quasi-periodic-or-chaotic"
-    assert attractor_class(0, -0.001, tol=0.01, error=1e-5) == "quasi-periodic"
+    assert attractor_class(0, 0.05, tol=0.01, error=0.025) == "quasi-periodic"
+    assert attractor_class(0, 0.05, tol=0.01, error=0.021) == "quasi-periodic-or-chaotic"
+    assert attractor_class(0, -0.001, tol=0.01, error=1e-3) == "quasi-periodic"
+    assert attractor_class(0, -0.001, tol=0.01, error=1e-5) == "period-n"
+    assert attractor_class(0, -1e-11, tol=0.01, error=1e-17) == "quasi-periodic"
     assert attractor_class(0, 0.009, tol=0.01, error=0.001) == "quasi-periodic-or-chaotic"
     assert attractor_class(0, np.nan, tol=0.01, error=np.nan) == "quasi-periodic-or-chaotic"  # not computed
     assert attractor_class(1, 0.5, tol=0.01, error=0.0) == "period-one"  # a period decides first
@@ -275,20 +284,32 @@ def test_chaos_is_called_only_beyond_the_exponents_error():
 
 
 def test_lyapunov_exponent_of_the_issues_exact_model_state():
-    # Reference: log|μ_max|/(nT) of the orbit the record sits on (μ from its monodromy matrix).
     # The issue's state: T125 at ξ = 0.03 (Eq. 6d, set directly; the damping study now varies
-    # ζ, so its ζ = 0.03 case runs at ξ = ζ/(1+η)) at ω~ = 1.9625 (increasing sweep): the
-    # record has Poincaré period 2 but is not a steady state: it creeps away from the
-    # period-one orbit, whose multiplier is −1.0004 (test_stability checks it against DOP853),
-    # so over two periods μ = +1.0008 and the attractor is ``transient``. The exponent of the
-    # record is the rate it leaves that orbit, +1.3e-4 (a long run in the issue gives +1.3e-4);
-    # without burn-in it was −0.00284.
+    # ζ, so its ζ = 0.03 case runs at ξ = ζ/(1+η)) at ω~ = 1.9625 (increasing sweep). Its first
+    # record creeps away from the period-one orbit, whose multiplier is −1.0004 (test_stability
+    # checks it against DOP853); it was called ``transient`` with the rate it leaves, +1.3e-4.
+    # Followed to where it goes, it is a stable period-two orbit, whose exponent is the rate of
+    # its largest multiplier, log|μ|/(2T). Reference: that multiplier from central differences
+    # (offsets 1e-5: DOP853's event location leaves noise of about 1e-7 in the state) of
+    # DOP853's two-period map (split at the contact switches, rtol 1e-12), measured 9e-6 off;
+    # a twin-trajectory run agrees as well (−0.0148849 ± 7e-7 over 32 periods, but 2 min).
+    from gearpipe.reference import dop853_flow
+
     mesh, pair, spec = exact_case("exact_mesh_damping", "load_case-T125_damping_ratio-0.03")
     pair = dataclasses.replace(pair, xi=0.03)
     grid = spec.grid.values()
     r = sweep(mesh, pair, grid[grid <= 1.9625 + 1e-9], spec.solver)
-    assert r.period[-1] == 2 and r.attractor[-1] == "transient"
-    assert r.floquet_max[-1] > 1.0 + UNIT_CIRCLE_TOL
-    rate = np.log(r.floquet_max[-1]) / (2 * 2 * np.pi / r.omega[-1])
-    assert r.lyapunov[-1] == pytest.approx(rate, abs=2e-6)
-    assert r.lyapunov[-1] > 0 and r.lyapunov_error[-1] < 1e-6
+    assert r.period[-1] == 2 and r.attractor[-1] == "period-n" and not r.settled[-1]
+    assert r.floquet_max[-1] < 1.0
+    w, x = r.omega[-1], r.section[-1, 0]
+    rate = np.log(r.floquet_max[-1]) / (2 * 2 * np.pi / w)
+    assert r.lyapunov[-1] == pytest.approx(rate, abs=1e-12) and r.lyapunov[-1] < 0
+    eps = 1e-5
+    M = np.column_stack(
+        [
+            (dop853_flow(mesh, pair, w, x + eps * e, 2) - dop853_flow(mesh, pair, w, x - eps * e, 2)) / (2 * eps)
+            for e in np.eye(2)
+        ]
+    )
+    reference = np.log(max(abs(np.linalg.eigvals(M)))) / (2 * 2 * np.pi / w)
+    assert r.lyapunov[-1] == pytest.approx(reference, abs=3e-5)

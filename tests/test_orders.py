@@ -152,7 +152,7 @@ def test_order_table_contract_and_metadata(tmp_path):
         np.testing.assert_allclose(rows["order"], np.arange(1, 3 * n + 1) / n)
         assert set(rows["order"]) >= {1.0, 2.0, 3.0}
     new = ["mesh_force_max", "mesh_force_rms", "dynamic_factor", "separation_fraction", "back_contact_fraction"]
-    assert list(sweep_t.columns[14:19]) == new
+    assert list(sweep_t.columns[15:20]) == new  # after attractor and settled
     assert all(sweep_t.attrs["gearpipe"]["units"][c] == column("sweep", c).unit for c in new)
     np.testing.assert_allclose(sweep_t["dynamic_factor"], sweep_t["mesh_force_max"] / (0.2 * 1.75), rtol=1e-12)
 

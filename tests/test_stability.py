@@ -110,22 +110,24 @@ def test_monodromy_of_a_grazing_exact_model_orbit_matches_finite_differences(exa
     assert np.linalg.det(orbit.monodromy) == pytest.approx(np.exp(-table.damping.mean() * 2 * 2 * np.pi / w), rel=1e-6)
 
 
-def test_a_record_leaving_an_unstable_orbit_is_marked_transient():
+def test_a_record_on_an_unstable_orbit_is_followed_to_where_it_goes():
     # Exact model, T125 at ξ = 0.03, increasing sweep. At ω~ = 1.9625 the record stays in
     # contact (p~ > 1), where Eq. (6a) is linear: its period-one orbit is unstable exactly when
     # the homogeneous equation has a multiplier outside the unit circle. Reference: that
     # monodromy from DOP853 (rtol 1e-11), μ ≈ −1.0004. The record creeps away from the orbit
-    # (by 0.04 % a period) and must not be reported as a steady period-n state.
+    # (by 0.04 % a period); it was left "transient". It must be classified by where it goes:
+    # a stable impacting period-two orbit. Reference for that orbit: DOP853 (split at the
+    # contact switches) closes it after two periods and not after one.
     from scipy.integrate import solve_ivp
 
     from gearpipe.eom import eq6a_coefficients
+    from gearpipe.reference import dop853_flow
 
     mesh, pair = exact_case("T125", xi=0.03)
     grid = FrequencyGrid(1.9, 2.0, 0.0125).values()
     result = sweep(mesh, pair, grid)
     i = int(np.argmin(abs(grid - 1.9625)))
     w = grid[i]
-    assert result.min[i] > 1.0
 
     def homogeneous(t, y):
         c = eq6a_coefficients(mesh, pair, np.array([w * t]))
@@ -137,12 +139,16 @@ def test_a_record_leaving_an_unstable_orbit_is_marked_transient():
     )
     mu = np.linalg.eigvals(M)
     assert max(abs(mu)) > 1.0 + 2 * UNIT_CIRCLE_TOL
-    assert result.attractor[i] == "transient"
-    assert result.floquet_max[i] == pytest.approx(max(abs(mu)) ** result.period[i], abs=1e-5)
+    assert "transient" not in set(result.attractor)
+    assert result.attractor[i] == "period-n" and result.period[i] == 2 and not result.settled[i]
+    assert result.min[i] < 1.0 and result.floquet_max[i] < 1.0  # it separates, on a stable orbit
+    x = result.section[i, 0]
+    scale = 1.0 + np.abs(x).max()
+    assert np.linalg.norm(dop853_flow(mesh, pair, w, x, 2) - x) < 1e-6 * scale
+    assert np.linalg.norm(dop853_flow(mesh, pair, w, x, 1) - x) > 1e-2 * scale
     periodic = np.isin(result.attractor, ["period-one", "period-n"])
     assert np.all(result.floquet_max[periodic] <= 1.0 + UNIT_CIRCLE_TOL)
-    # Below, the orbit is stable and the record converges to it slowly: with more transient it is
-    # period-one (it was a decaying period-two-looking record at ω~ = 1.9375).
+    # Below, the orbit is stable and the record converges to it slowly: it is period-one.
     assert list(result.attractor[:i]) == ["period-one"] * i
 
 
@@ -151,24 +157,42 @@ def light_load_sweep(up_sweep):
     return up_sweep(0.2)
 
 
-@pytest.mark.parametrize("omega, expected", [(1.6, "chaotic"), (1.2, "quasi-periodic")])
-def test_lyapunov_exponent_tells_chaos_from_quasi_periodicity(light_load_sweep, omega, expected):
+def test_a_chaotic_state_keeps_a_positive_exponent_by_twin_trajectories(light_load_sweep):
     # Reference: two DOP853 trajectories 1e-5 apart, renormalised every period (Benettin),
-    # over the same burn-in and window from the same state (gearpipe.reference). On a chaotic
-    # state the two runs follow different trajectories of the attractor, so they agree within
-    # their standard errors (measured 0.102 ± 0.011 and 0.087 ± 0.012), not digit for digit.
+    # over the same burn-in and window from the same state (gearpipe.reference): no tangent
+    # vector, no coefficient table. On a chaotic state the two runs follow different
+    # trajectories of the attractor, so they agree within their standard errors (measured
+    # 0.072 ± 0.012 and 0.087 ± 0.012), not digit for digit; both are positive beyond
+    # lyapunov_tol and their error bars.
     from gearpipe.reference import dop853_lyapunov
 
     mesh, pair, result = light_load_sweep
-    i = int(np.argmin(abs(GRID - omega)))
-    assert result.period[i] == 0 and result.attractor[i] == expected
+    i = int(np.argmin(abs(GRID - 1.6)))
+    assert result.period[i] == 0 and result.attractor[i] == "chaotic"
     ref = dop853_lyapunov(mesh, pair, GRID[i], result.section[i, 0], 64, rtol=1e-10)
     error = np.hypot(result.lyapunov_error[i], ref.error)
     assert result.lyapunov[i] == pytest.approx(ref.exponent, abs=3 * error)
-    if expected == "chaotic":
-        assert result.lyapunov[i] - 2 * result.lyapunov_error[i] > 0.05
-    else:
-        assert abs(result.lyapunov[i]) < 0.005 and abs(ref.exponent) < 0.005
+    for exponent, err in ((result.lyapunov[i], result.lyapunov_error[i]), (ref.exponent, ref.error)):
+        assert exponent - 2 * err > SolverOptions().lyapunov_tol
+
+
+def test_a_state_once_called_quasi_periodic_is_the_period_two_orbit_it_approaches(light_load_sweep):
+    # Tp~ = 0.2 at ω~ = 1.2 was quasi-periodic with an exponent within 0.005 of zero: its record
+    # was still approaching a period-two orbit (issue 21). Reference for the orbit: DOP853
+    # (split at the contact switches) closes it after two periods and not after one; shooting
+    # finds its multipliers inside the unit circle, and the sweep's exponent is their rate.
+    from gearpipe.reference import dop853_flow
+
+    mesh, pair, result = light_load_sweep
+    i = int(np.argmin(abs(GRID - 1.2)))
+    w, x = GRID[i], result.section[i, 0]
+    assert result.attractor[i] == "period-n" and result.period[i] == 2
+    scale = 1.0 + np.abs(x).max()
+    assert np.linalg.norm(dop853_flow(mesh, pair, w, x, 2) - x) < 1e-6 * scale
+    assert np.linalg.norm(dop853_flow(mesh, pair, w, x, 1) - x) > 1e-2 * scale
+    orbit = shoot(mesh, pair, w, x, 2)
+    assert orbit.stable and result.floquet_max[i] == pytest.approx(orbit.largest_multiplier, abs=1e-8)
+    assert result.lyapunov[i] == pytest.approx(np.log(orbit.largest_multiplier) * w / (4 * np.pi), abs=1e-8)
 
 
 def test_lyapunov_exponent_of_periodic_states_is_the_floquet_rate():
@@ -405,10 +429,10 @@ def test_lazy_resweep_after_a_redo_equals_sweeping_the_rest_at_once(monkeypatch,
     extended = set()
     original = sweep_module._Settler._redo
 
-    def counted(self, first, last, state, resume=False):
+    def counted(self, first, last, state):
         if not np.array_equal(state, self.start[first]):  # integrating on from where a record ended
             extended.add(first)
-        return original(self, first, last, state, resume)
+        return original(self, first, last, state)
 
     monkeypatch.setattr(sweep_module._Settler, "_redo", counted)
     results = {}

@@ -71,7 +71,10 @@ def test_divergence_names_case_and_frequency_or_is_marked():
     mesh, pair = case(ka_1=0.5)
     grid = FrequencyGrid(1.9, 2.1, 0.1)
     fr = frequency_response(mesh, pair, grid, SolverOptions(transient_periods=100))
-    assert fr.up.status == fr.ltv.status == "diverged"
+    assert fr.up.status == "diverged"
+    # The LTV state is unbounded where its orbit is unstable, found from its multipliers
+    # without integrating: a result, not a diverged integration.
+    assert fr.ltv.status == "ok" and fr.ltv.unbounded.any()
     with pytest.raises(GearpipeError, match=r"case demo: the up sweep diverged at omega = 1\.9 "):
         fr.check("raise", "demo")
     marked = frequency_response(mesh, pair, grid, SolverOptions(transient_periods=100, on_divergence="mark"))
@@ -99,29 +102,38 @@ def test_bad_options_are_errors(make, message):
 
 
 def test_unbounded_frequencies_are_where_floquet_theory_says():
-    # Reference: the LTV model is linear, so its response is unbounded exactly where the
-    # monodromy matrix of the homogeneous equation (DOP853, one period) has a multiplier
-    # |μ| > 1. gearpipe sees growth over its record: it must mark every frequency where μ clearly
-    # exceeds 1 and none where |μ| < 1.
+    # Reference: the LTV model is linear and periodic, so its response is periodic where the
+    # monodromy matrix of the homogeneous equation (DOP853, one period) has every |μ| < 1 and
+    # unbounded where one exceeds 1, never quasi-periodic (issue 21: ka_1 = 0.3 had
+    # quasi-periodic LTV rows at ω~ = 1.9 and 2.0875, |μ| > 1). It has no backlash, so no row
+    # is a back-side impact (unbounded rows said ``double``).
+    from gearpipe.stability import UNIT_CIRCLE_TOL
+
     mesh, pair = case(ka_1=0.3, lpa_1=0.0, lga_1=0.0)
-    omegas = FrequencyGrid(1.8, 2.2, 0.025).values()
-    result = sweep(mesh, pair, omegas, SolverOptions(on_divergence="mark"), nonlinear=False)
+    omegas = np.union1d(FrequencyGrid(1.8, 2.2, 0.025).values(), [1.9, 2.0875])
+    result = sweep(mesh, pair, omegas, SolverOptions(), nonlinear=False)
+    assert result.status == "ok"  # an unstable LTV state is a result, not a failed integration
     from gearpipe.eom import eq6a_coefficients
 
-    for w, unbounded in zip(omegas, result.unbounded):
+    for i, (w, unbounded) in enumerate(zip(omegas, result.unbounded)):
 
         def homogeneous(t, y):
             c = eq6a_coefficients(mesh, pair, np.array([w * t]))
             return [y[1], -c.damping[0] * y[1] - c.stiffness[0] * y[0]]
 
         T = 2 * np.pi / w
-        M = np.column_stack([solve_ivp(homogeneous, (0, T), e, rtol=1e-10, atol=1e-12).y[:, -1] for e in np.eye(2)])
+        M = np.column_stack([solve_ivp(homogeneous, (0, T), e, rtol=1e-11, atol=1e-13).y[:, -1] for e in np.eye(2)])
         mu = max(abs(np.linalg.eigvals(M)))
-        if mu > 1.02:
-            assert unbounded, (w, mu)
-        elif mu < 1.0:
-            assert not unbounded, (w, mu)
+        assert unbounded == (mu > 1.0 + UNIT_CIRCLE_TOL), (w, mu)
+        assert result.floquet_max[i] == pytest.approx(mu, abs=1e-5), w
+        assert result.attractor[i] == ("unbounded" if unbounded else "period-one"), w
+        assert result.impact[i] != "double"
+        if unbounded:
+            assert result.impact[i] == "single" and np.isnan(result.rms[i])
+        else:
+            assert result.period[i] == 1 and result.lyapunov[i] == pytest.approx(np.log(mu) / T, abs=1e-5)
     assert result.unbounded.any() and not result.unbounded.all()
+    assert result.unbounded[np.searchsorted(omegas, [1.9, 2.0875])].all()
 
 
 def test_ltv_state_is_its_periodic_orbit_where_a_transient_would_not_settle():

@@ -126,7 +126,8 @@ def detail_commands(name):
     d, folder = WF.details[name], f"{RESULTS}/details/{name}"
     tables = [f"{folder}/time.parquet", f"{folder}/spectrum.parquet"]
     compute = ["detail", "--spec", d.case.to_json(), *condensed_arg(condensed_table(d.case))]
-    compute += ["--poincare", detail_table_of(d, "poincare"), "--direction", d.direction]
+    compute += ["--poincare", detail_table_of(d, "poincare"), "--sweep", detail_table_of(d, "sweeps")]
+    compute += ["--direction", d.direction]
     compute += ["--omega", *(gearpipe.config.omega_text(w) for w in d.omegas)]
     compute += ["--out-time", tables[0], "--out-spectrum", tables[1]]
     lines = [shlex.join(compute)]

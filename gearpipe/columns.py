@@ -191,8 +191,8 @@ TABLES: dict[str, TableKind] = {
         parameters=True,
         notes="After `settled` and the mesh-force columns come the case's parameters, named as in the config, "
         "in one fixed order whether the case came from `--config` or `--spec`: the exact-model keys "
-        "(`load_case`, `mesh`, `damping_ratio`), `Tp`, `xi`, `eta`, then for λp~, λg~, k~, e~ each harmonic's amplitude and "
-        "phase, then the coast flank's (`coast.*`). Exact-model tables carry `load_case`, `mesh` (where "
+        "(`load_case`, `mesh`, `damping_ratio`), `Tp`, `xi`, `eta`, then for λp~, λg~, k~, e~ each harmonic's "
+        "amplitude and phase, then the coast flank's (`coast.*`). Exact-model tables carry `load_case`, `mesh` (where "
         "varied) and `damping_ratio` (ζ, varied or the gear pair's), `Tp`, `xi` (ξ = ζ/(1+η), what Eq. 6a "
         "ran at), `eta`, then `pinion_torque`, `omega_n`, `mesh_frequency_hz` and `pinion_speed_rpm`.",
     ),

@@ -37,10 +37,12 @@ restoring_force = numba.njit(cache=True, inline="always")(eom.restoring_force)
 #: Coefficients of Eq. (6a) at one frequency as the kernels take them: damping c, stiffness s
 #: and excitation q on the ``nodes`` table nodes of the drive flank, followed by those of
 #: back-side contact (index + ``nodes``). One array per coefficient keeps the loops' live
-#: values as few as with one flank.
-KernelTable = namedtuple("KernelTable", ["damping", "stiffness", "q", "nodes"])
+#: values as few as with one flank. ``flanks`` is 1 when back-side contact takes the drive
+#: flank's coefficients (both halves the same), 2 when the coast flank has its own: with 1 the
+#: unsplit steps read the drive half only and pick no side.
+KernelTable = namedtuple("KernelTable", ["damping", "stiffness", "q", "nodes", "flanks"])
 #: The same for a run of frequencies: ``excitation[i]`` is q at the i-th.
-SweepTable = namedtuple("SweepTable", ["damping", "stiffness", "excitation", "nodes"])
+SweepTable = namedtuple("SweepTable", ["damping", "stiffness", "excitation", "nodes", "flanks"])
 #: The discrete map: ``gap`` 1 (NLTV dead zone) or 0 (LTV), ``n_steps`` RK4 steps per period,
 #: |p~| or |p~'| above ``limit`` diverges, ``locate_kinks`` splits steps at p~ = ±1.
 StepOptions = namedtuple("StepOptions", ["gap", "n_steps", "limit", "locate_kinks"])
@@ -70,16 +72,23 @@ def _state(p):
 
 
 @numba.njit(cache=True, inline="always")
-def _within(table, i0, u, nodes, offset):
-    """Coefficient at ``u`` half-steps into the step from table node ``i0`` (0 ≤ u ≤ 2), of the
-    flank whose values start at ``offset`` in ``table`` (``nodes`` values per flank).
+def _end_node(i0, nodes):
+    """Table node at the end of the step from node ``i0``: i0 + 2, or 0 after the last step
+    ((i0 + 2) mod ``nodes`` without a division, which costs tens of cycles on every stage)."""
+    return i0 + 2 if i0 + 2 < nodes else 0
+
+
+@numba.njit(cache=True, inline="always")
+def _within(table, i0, i2, u, offset):
+    """Coefficient at ``u`` half-steps into the step from table node ``i0`` to ``i2`` (its end,
+    :func:`_end_node`; 0 ≤ u ≤ 2), of the flank whose values start at ``offset`` in ``table``.
 
     The quadratic through the values at the step's start, middle and end: it uses no node
     outside the step, so a kink of the mesh model at a step boundary does not reach in.
     """
     a = table[offset + i0]
     b = table[offset + i0 + 1]
-    c = table[offset + (i0 + 2) % nodes]
+    c = table[offset + i2]
     return 0.5 * (u - 1.0) * (u - 2.0) * a - u * (u - 2.0) * b + 0.5 * u * (u - 1.0) * c
 
 
@@ -107,19 +116,19 @@ FROM_STATE = 2
 
 
 @numba.njit(cache=True, inline="always")
-def _rates(p, v, a, b, c, d, i0, u, t, gap, side):
+def _rates(p, v, a, b, c, d, i0, i2, u, t, gap, side):
     """Rates of the state (p, v) and of Φ = [[a, b], [c, d]], dΦ/dt = J Φ with
     J = [[0, 1], [−s f', −c]]. Coefficients and f' are those of contact side ``side`` (1, 0, −1:
     a piece of a split step) or, for FROM_STATE, of the side of p."""
     if side == FROM_STATE:
         side = _state(p) if gap != 0.0 else 1
     off = t.nodes if side == -1 else 0
-    cc = _within(t.damping, i0, u, t.nodes, off)
-    s = _within(t.stiffness, i0, u, t.nodes, off)
+    cc = _within(t.damping, i0, i2, u, off)
+    s = _within(t.stiffness, i0, i2, u, off)
     k = s * (0.0 if side == 0 else 1.0)
     return (
         v,
-        _within(t.q, i0, u, t.nodes, off) - cc * v - s * restoring_force(p, gap),
+        _within(t.q, i0, i2, u, off) - cc * v - s * restoring_force(p, gap),
         c,
         d,
         -k * a - cc * c,
@@ -133,7 +142,8 @@ def _piece(y, i0, u0, dt, per_time, t, gap, side):
     step from table node ``i0`` (``per_time`` half-steps per unit t~). Tuples, no allocation."""
     um = u0 + 0.5 * dt * per_time
     u1 = u0 + dt * per_time
-    k1 = _rates(y[0], y[1], y[2], y[3], y[4], y[5], i0, u0, t, gap, side)
+    i2 = _end_node(i0, t.nodes)
+    k1 = _rates(y[0], y[1], y[2], y[3], y[4], y[5], i0, i2, u0, t, gap, side)
     h2 = 0.5 * dt
     k2 = _rates(
         y[0] + h2 * k1[0],
@@ -143,6 +153,7 @@ def _piece(y, i0, u0, dt, per_time, t, gap, side):
         y[4] + h2 * k1[4],
         y[5] + h2 * k1[5],
         i0,
+        i2,
         um,
         t,
         gap,
@@ -156,6 +167,7 @@ def _piece(y, i0, u0, dt, per_time, t, gap, side):
         y[4] + h2 * k2[4],
         y[5] + h2 * k2[5],
         i0,
+        i2,
         um,
         t,
         gap,
@@ -169,6 +181,7 @@ def _piece(y, i0, u0, dt, per_time, t, gap, side):
         y[4] + dt * k3[4],
         y[5] + dt * k3[5],
         i0,
+        i2,
         u1,
         t,
         gap,
@@ -222,24 +235,48 @@ def _crossing_fraction(p0, v0, p1, v1, h, level):
     return tau
 
 
+#: What the unsplit steps of :func:`run_periods` are compiled for, one loop each (constants, so
+#: that no stage tests what is fixed for the whole run): the LTV model (f(p~) = p~), the dead
+#: zone with one flank, and the dead zone with the coast flank's own coefficients.
+LINEAR, ONE_FLANK, TWO_FLANKS = 0, 1, 2
+
+
 @numba.njit(cache=True, inline="always")
-def _rk4_on_nodes(p, v, i0, i1, i2, h, t, gap):
+def _acceleration(p, v, t, i, kind):
+    """p~'' = q − c p~' − s f(p~) at table node ``i``, with the coefficients of the contact side
+    of p~ (``kind`` as for :data:`LINEAR`): the value of ``restoring_force`` and :func:`_node`,
+    operation for operation, so the map is the same to the last bit.
+
+    With two flanks both accelerations are formed and one is picked: the pick then waits for
+    p~ alone, where picking the coefficients first puts a compare and a load between p~ and each
+    stage (the compiler makes a pick of loaded values a pick of addresses).
+    """
+    if kind == LINEAR:
+        a = t.q[i] - t.damping[i] * v - t.stiffness[i] * (p + 0.0)  # p − 0·clip(p): −0.0 gives +0.0
+    else:
+        f = p - min(max(p, -1.0), 1.0)  # Eq. (7): one max and one min, no NaN branches
+        a = t.q[i] - t.damping[i] * v - t.stiffness[i] * f
+        if kind == TWO_FLANKS:
+            j = i + t.nodes
+            back = t.q[j] - t.damping[j] * v - t.stiffness[j] * f
+            a = back if p <= -1.0 else a
+    return a
+
+
+@numba.njit(cache=True, inline="always")
+def _rk4_on_nodes(p, v, i0, i1, i2, h, t, kind):
     """One RK4 step of length ``h`` whose stages fall on table nodes i0, i1 (midpoint), i2;
     each stage takes the coefficients of its own contact side."""
-    c, s, q = _node(t, i0, p, gap)
-    a1 = q - c * v - s * restoring_force(p, gap)
+    a1 = _acceleration(p, v, t, i0, kind)
     v2 = v + 0.5 * h * a1
     p2 = p + 0.5 * h * v
-    c, s, q = _node(t, i1, p2, gap)
-    a2 = q - c * v2 - s * restoring_force(p2, gap)
+    a2 = _acceleration(p2, v2, t, i1, kind)
     v3 = v + 0.5 * h * a2
     p3 = p + 0.5 * h * v2
-    c, s, q = _node(t, i1, p3, gap)
-    a3 = q - c * v3 - s * restoring_force(p3, gap)
+    a3 = _acceleration(p3, v3, t, i1, kind)
     v4 = v + h * a3
     p4 = p + h * v3
-    c, s, q = _node(t, i2, p4, gap)
-    a4 = q - c * v4 - s * restoring_force(p4, gap)
+    a4 = _acceleration(p4, v4, t, i2, kind)
     # A single return: several return points in an inlined function cost a factor 2 here.
     return p + h / 6.0 * (v + 2.0 * v2 + 2.0 * v3 + v4), v + h / 6.0 * (a1 + 2.0 * a2 + 2.0 * a3 + a4)
 
@@ -258,9 +295,10 @@ MAX_PIECES = 4
 def _jump(y, i0, u, t, gap, before, after):
     """Jump Δa of p~'' at state y, ``u`` half-steps into the step, from contact side ``before``
     to ``after``: nonzero only across p~ = −1 when the flanks differ (docs/model.md §4a)."""
+    i2 = _end_node(i0, t.nodes)
     return (
-        _rates(y[0], y[1], 0.0, 0.0, 0.0, 0.0, i0, u, t, gap, after)[1]
-        - _rates(y[0], y[1], 0.0, 0.0, 0.0, 0.0, i0, u, t, gap, before)[1]
+        _rates(y[0], y[1], 0.0, 0.0, 0.0, 0.0, i0, i2, u, t, gap, after)[1]
+        - _rates(y[0], y[1], 0.0, 0.0, 0.0, 0.0, i0, i2, u, t, gap, before)[1]
     )
 
 
@@ -336,6 +374,32 @@ def _split_jacobian(p, v, i0, h, t, gap):
     return ((pa - pb) / (2.0 * dp), (pc - pd) / (2.0 * dv), (va - vb) / (2.0 * dp), (vc - vd) / (2.0 * dv))
 
 
+@numba.njit(cache=True, inline="always")
+def _periods(p, v, h, t, gap, n_steps, n_periods, limit, split, kind, out_p, out_v):
+    """The loop of :func:`run_periods` for one ``kind`` of unsplit step (:data:`LINEAR`)."""
+    store = out_p.size > 0
+    m = 0
+    status = OK
+    for _ in range(n_periods):
+        for j in range(n_steps):
+            if store:
+                out_p[m] = p
+                out_v[m] = v
+                m += 1
+            i0 = 2 * j
+            i2 = i0 + 2 if j + 1 < n_steps else 0
+            pn, vn = _rk4_on_nodes(p, v, i0, i0 + 1, i2, h, t, kind)
+            if split and _crossed(p, pn):
+                y = _split((p, v, 0.0, 0.0, 0.0, 0.0), (pn, vn, 0.0, 0.0, 0.0, 0.0), i0, h, t, gap)
+                pn, vn = y[0], y[1]
+            p = pn
+            v = vn
+        if not (abs(p) <= limit and abs(v) <= limit):  # also catches NaN
+            status = DIVERGED
+            break
+    return p, v, status
+
+
 @numba.njit(cache=True)
 def run_periods(p, v, omega, t, step, n_periods, out_p, out_v):
     """Integrate ``n_periods`` excitation periods from (p, v) at phase 0 with the map ``step``
@@ -346,26 +410,14 @@ def run_periods(p, v, omega, t, step, n_periods, out_p, out_v):
     """
     gap, n_steps, limit = step.gap, step.n_steps, step.limit
     h = 2.0 * np.pi / (omega * n_steps)
-    store = out_p.size > 0
-    m = 0
     split = gap != 0.0 and step.locate_kinks
-    for _ in range(n_periods):
-        for j in range(n_steps):
-            if store:
-                out_p[m] = p
-                out_v[m] = v
-                m += 1
-            i0 = 2 * j
-            i2 = i0 + 2 if j + 1 < n_steps else 0
-            pn, vn = _rk4_on_nodes(p, v, i0, i0 + 1, i2, h, t, gap)
-            if split and _crossed(p, pn):
-                y = _split((p, v, 0.0, 0.0, 0.0, 0.0), (pn, vn, 0.0, 0.0, 0.0, 0.0), i0, h, t, gap)
-                pn, vn = y[0], y[1]
-            p = pn
-            v = vn
-        if not (abs(p) <= limit and abs(v) <= limit):  # also catches NaN
-            return p, v, DIVERGED
-    return p, v, OK
+    if gap == 0.0:
+        p, v, status = _periods(p, v, h, t, gap, n_steps, n_periods, limit, split, LINEAR, out_p, out_v)
+    elif t.flanks == 1:
+        p, v, status = _periods(p, v, h, t, gap, n_steps, n_periods, limit, split, ONE_FLANK, out_p, out_v)
+    else:
+        p, v, status = _periods(p, v, h, t, gap, n_steps, n_periods, limit, split, TWO_FLANKS, out_p, out_v)
+    return p, v, status
 
 
 @numba.njit(cache=True)
@@ -477,7 +529,7 @@ def sweep_kernel(omegas, st, step, record, p0, v0, states):
     p, v = p0, v0
     for iw in range(nw):
         w = omegas[iw]
-        t = KernelTable(st.damping, st.stiffness, st.excitation[iw], st.nodes)
+        t = KernelTable(st.damping, st.stiffness, st.excitation[iw], st.nodes, st.flanks)
         start[iw, 0] = p
         start[iw, 1] = v
         p, v, status, _ = run_transient(p, v, w, t, step, record)

@@ -89,6 +89,7 @@ def kernel_table(table: Eq6aCoefficients, omega: float) -> KernelTable:
         _both(table.stiffness, b.stiffness),
         _both(table.excitation(omega), b.excitation(omega)),
         table.damping.size,
+        1 if table.coast is None else 2,
     )
 
 
@@ -96,7 +97,13 @@ def sweep_table(table: Eq6aCoefficients, omegas) -> SweepTable:
     """The sweep kernel's bundle of ``table`` at frequencies ``omegas``."""
     b = table.back
     q = np.array([np.concatenate([table.excitation(w), b.excitation(w)]) for w in omegas])
-    return SweepTable(_both(table.damping, b.damping), _both(table.stiffness, b.stiffness), q, table.damping.size)
+    return SweepTable(
+        _both(table.damping, b.damping),
+        _both(table.stiffness, b.stiffness),
+        q,
+        table.damping.size,
+        1 if table.coast is None else 2,
+    )
 
 
 class Discretisation:

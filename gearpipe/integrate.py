@@ -21,7 +21,8 @@ vector field also jumps at p~ = −1: the same splitting puts that jump on a pie
 each piece uses the coefficients of its side; the Jacobian of a split step, by central
 differences of the step itself, then holds the saltation matrix of the crossing. The kernels
 take the coefficients as one named tuple
-(:class:`KernelTable`), drive and coast arrays side by side; with one flank both are the same.
+(:class:`KernelTable`), drive and coast arrays side by side; with one flank both are the same,
+and ``flanks`` = 1 lets the unsplit steps read the drive half without picking a side.
 
 :class:`Discretisation` also chooses the steps per period at each frequency: the configured
 number, raised where a step would be too long for RK4 against the free oscillation of the

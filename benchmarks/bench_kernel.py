@@ -12,7 +12,9 @@ frequency), without stability: the work is then a known number of RK4 steps.
   Eq. (6a) with one harmonic per parameter) with the dead zone, its coefficients formed at each
   stage from cos/sin of the mesh phase advanced by a rotation per half step (a libm cos per term
   and stage is 7x slower, ``--cos``), no table, no interpolation, no kink splitting; the same
-  grid, steps, periods, record and statistics.
+  grid, steps, periods, record and statistics. And the same with the coefficients formed once per
+  frequency at the stage phases and read by index ("tabulated": the loop of a plain RK4 at its
+  leanest).
 
 Both run in one process, interleaved, medians of several repeats (the machine is shared):
 compare the ratio, not the absolute figures. Run:  python benchmarks/bench_kernel.py [--cos]
@@ -86,6 +88,39 @@ def plain_sweep(omegas, n_steps, n_transient, n_record, p0, v0, g):
                 a4 = q2 - c2 * v4 - s2 * _dead_zone(p4)
                 p, v = p + h / 6.0 * (v + 2.0 * v2 + 2.0 * v3 + v4), v + h / 6.0 * (a1 + 2.0 * a2 + 2.0 * a3 + a4)
                 c0, s0, q0 = c2, s2, q2
+        rms[iw] = np.std(buf)
+    return rms, np.array([p, v])
+
+
+@numba.njit
+def plain_sweep_tabulated(omegas, n_steps, n_transient, n_record, p0, v0, g):
+    """:func:`plain_sweep` with the coefficients of each frequency formed once, at the 2·n_steps + 1
+    stage phases of a period (the last the first again, so no index wraps), and read by index."""
+    rms = np.empty(omegas.size)
+    buf = np.empty(n_record * n_steps)
+    c, s, q = np.empty(2 * n_steps + 1), np.empty(2 * n_steps + 1), np.empty(2 * n_steps + 1)
+    p, v = p0, v0
+    for iw in range(omegas.size):
+        w = omegas[iw]
+        h = 2.0 * np.pi / (w * n_steps)
+        for i in range(2 * n_steps + 1):
+            theta = np.pi * i / n_steps
+            c[i], s[i], q[i] = _coefficients(math.cos(theta), math.sin(theta), w, g)
+        m = 0
+        for k in range(n_transient + n_record):
+            for j in range(n_steps):
+                if k >= n_transient:
+                    buf[m] = p
+                    m += 1
+                i = 2 * j
+                a1 = q[i] - c[i] * v - s[i] * _dead_zone(p)
+                p2, v2 = p + 0.5 * h * v, v + 0.5 * h * a1
+                a2 = q[i + 1] - c[i + 1] * v2 - s[i + 1] * _dead_zone(p2)
+                p3, v3 = p + 0.5 * h * v2, v + 0.5 * h * a2
+                a3 = q[i + 1] - c[i + 1] * v3 - s[i + 1] * _dead_zone(p3)
+                p4, v4 = p + h * v3, v + h * a3
+                a4 = q[i + 2] - c[i + 2] * v4 - s[i + 2] * _dead_zone(p4)
+                p, v = p + h / 6.0 * (v + 2.0 * v2 + 2.0 * v3 + v4), v + h / 6.0 * (a1 + 2.0 * a2 + 2.0 * a3 + a4)
         rms[iw] = np.std(buf)
     return rms, np.array([p, v])
 
@@ -201,7 +236,8 @@ def main():
     # within max_growth at the first record), so both did the same number of steps.
     assert all(np.all(x.growth <= options.max_growth) and not x.diverged.any() for x in (a, b))
 
-    runs = {"gearpipe kernel": kernel, "plain RK4": plain()}
+    runs = {"gearpipe kernel": kernel, "plain RK4": plain(), "plain RK4, tabulated": plain(plain_sweep_tabulated)}
+    runs["plain RK4, tabulated"]()
     if args.cos:
         runs["plain RK4, libm cos"] = plain(plain_sweep_cos)
         runs["plain RK4, libm cos"]()
@@ -229,6 +265,8 @@ def main():
     assert np.array_equal(end_up, a.final) and np.array_equal(end_down, b.final)  # the same steps
     split = split_up + split_down
     print(f"  gearpipe's split steps (across p~ = ±1): {split} of {steps} ({split / steps:.2%}), included")
+    tab_up, tab_down = plain(plain_sweep_tabulated)()
+    assert np.allclose(tab_up, rms_up, rtol=1e-9, atol=0) and np.allclose(tab_down, rms_down, rtol=1e-9, atol=0)
     worst = max(np.max(abs(x.rms - r) / r) for x, r in ((a, rms_up), (b, rms_down)))
     print(f"  rms, gearpipe against the plain RK4: worst relative difference over the grid {worst:.1e}")
 

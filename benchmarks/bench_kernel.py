@@ -7,11 +7,12 @@ frequency), without stability: the work is then a known number of RK4 steps.
 
 * gearpipe: :func:`gearpipe._kernels.sweep_kernel` on the coefficient table, as
   :func:`gearpipe.sweep.sweep` calls it (statistics only, no record copied out), its steps split
-  at p~ = ±1 where they cross a kink (counted below).
+  at p~ = ±1 where they cross a kink (counted below); and, to show what the splitting costs, the
+  same kernel with ``locate_kinks`` off (another map, the same number of steps).
 * plain RK4: the obvious alternative, written here: Eq. (17) (the fundamental-harmonic model,
   Eq. (6a) with one harmonic per parameter) with the dead zone, its coefficients formed at each
-  stage from cos/sin of the mesh phase advanced by a rotation per half step (a libm cos per term
-  and stage is 7x slower, ``--cos``), no table, no interpolation, no kink splitting; the same
+  stage from cos/sin of the mesh phase advanced by a rotation per half step (cos and sin from
+  libm at each stage phase are about 4x slower, ``--cos``), no table, no interpolation, no kink splitting; the same
   grid, steps, periods, record and statistics. And the same with the coefficients formed once per
   frequency at the stage phases and read by index ("tabulated": the loop of a plain RK4 at its
   leanest).
@@ -217,10 +218,12 @@ def main():
     steps = 2 * omegas.size * periods * n
     g = groups(case)
 
-    def kernel():
+    def kernel(step=step):
         a = sweep_kernel(omegas, up, step, record, p0, 0.0, none)
         b = sweep_kernel(omegas[::-1], down, step, record, a.final[0], a.final[1], none)
         return a, b
+
+    unsplit = step_options(True, n, SolverOptions(**{**vars(options), "locate_kinks": False}))
 
     def plain(fn=plain_sweep):
         def run():
@@ -236,7 +239,12 @@ def main():
     # within max_growth at the first record), so both did the same number of steps.
     assert all(np.all(x.growth <= options.max_growth) and not x.diverged.any() for x in (a, b))
 
-    runs = {"gearpipe kernel": kernel, "plain RK4": plain(), "plain RK4, tabulated": plain(plain_sweep_tabulated)}
+    runs = {
+        "gearpipe kernel": kernel,
+        "plain RK4": plain(),
+        "plain RK4, tabulated": plain(plain_sweep_tabulated),
+        "gearpipe, kinks not split": lambda: kernel(unsplit),
+    }
     runs["plain RK4, tabulated"]()
     if args.cos:
         runs["plain RK4, libm cos"] = plain(plain_sweep_cos)
@@ -256,9 +264,9 @@ def main():
     )
     for name in runs:
         lo, hi = spread[name]
-        print(f"  {name:22s} {ns[name]:6.1f} ns/step (range {lo:.1f}-{hi:.1f})")
+        print(f"  {name:26s} {ns[name]:6.1f} ns/step (range {lo:.1f}-{hi:.1f})")
     for name in runs:
-        if name != "gearpipe kernel":
+        if name.startswith("plain"):
             print(f"  ratio gearpipe kernel / {name}: {ns['gearpipe kernel'] / ns[name]:.2f}")
     split_up, end_up = split_steps(omegas, table, step, periods, p0, 0.0)
     split_down, end_down = split_steps(omegas[::-1], table, step, periods, *end_up)

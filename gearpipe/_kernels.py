@@ -92,6 +92,25 @@ def _within(table, i0, i2, u, offset):
     return 0.5 * (u - 1.0) * (u - 2.0) * a - u * (u - 2.0) * b + 0.5 * u * (u - 1.0) * c
 
 
+@numba.njit(cache=True, inline="always")
+def _slope(p, gap):
+    """f'(p~): 0 inside the dead zone, 1 in contact (and everywhere for the LTV model)."""
+    return 1.0 if (gap == 0.0 or p >= 1.0 or p <= -1.0) else 0.0
+
+
+@numba.njit(cache=True, inline="always")
+def _node(t, i, p, gap):
+    """Damping, stiffness and excitation at table node ``i`` on the contact side of p~."""
+    # Both flanks are loaded and one is picked: the loads then do not wait for p~ (a load from
+    # an index that depends on p~ puts its latency on the RK stages' critical path).
+    j = i + t.nodes
+    back = gap != 0.0 and p <= -1.0
+    c = t.damping[j] if back else t.damping[i]
+    s = t.stiffness[j] if back else t.stiffness[i]
+    q = t.q[j] if back else t.q[i]
+    return c, s, q
+
+
 #: ``side`` argument of the piecewise kernels: take the contact side from p~ at each stage.
 FROM_STATE = 2
 
@@ -225,9 +244,8 @@ LINEAR, ONE_FLANK, TWO_FLANKS = 0, 1, 2
 @numba.njit(cache=True, inline="always")
 def _acceleration(p, v, t, i, kind):
     """p~'' = q − c p~' − s f(p~) at table node ``i``, with the coefficients of the contact side
-    of p~ (``kind`` as for :data:`LINEAR`): f(p~) of ``restoring_force`` with ``gap`` 1 or 0 and
-    the coefficients of p~'s side, operation for operation as before the kinds (the same map to
-    the last bit).
+    of p~ (``kind`` as for :data:`LINEAR`): the value of ``restoring_force`` and :func:`_node`,
+    operation for operation, so the map is the same to the last bit.
 
     With two flanks both accelerations are formed and one is picked: the pick then waits for
     p~ alone, where picking the coefficients first puts a compare and a load between p~ and each
@@ -585,65 +603,30 @@ def monodromy_kernel(p, v, omega, t, step, n_periods):
 
 
 @numba.njit(cache=True, inline="always")
-def _tangent_rates(p, v, wp, wv, t, i, kind):
-    """p~'' and the tangent's wv' = −c wv − s f'(p~) wp at table node ``i``, with the
-    coefficients and f' (0 inside the dead zone, else 1) of the contact side of p~ (``kind`` and
-    the operations as in :func:`_acceleration`)."""
-    c = t.damping[i]
-    s = t.stiffness[i]
-    if kind == LINEAR:
-        a = t.q[i] - c * v - s * (p + 0.0)
-        b = -c * wv - s * wp
-    else:
-        f = p - min(max(p, -1.0), 1.0)
-        slope = 1.0 if (p >= 1.0 or p <= -1.0) else 0.0
-        a = t.q[i] - c * v - s * f
-        b = -c * wv - s * slope * wp
-        if kind == TWO_FLANKS:
-            j = i + t.nodes
-            cb = t.damping[j]
-            sb = t.stiffness[j]
-            back_a = t.q[j] - cb * v - sb * f
-            back_b = -cb * wv - sb * slope * wp
-            back = p <= -1.0
-            a = back_a if back else a
-            b = back_b if back else b
-    return a, b
-
-
-@numba.njit(cache=True, inline="always")
-def _tangent_rk4_on_nodes(p, v, wp, wv, i0, i1, i2, h, t, kind):
+def _tangent_rk4_on_nodes(p, v, wp, wv, i0, i1, i2, h, t, gap):
     """RK4 step of the state and one tangent vector (wp, wv) on table nodes; f' and the
     coefficients of the contact side taken at each stage's p."""
-    a1, b1 = _tangent_rates(p, v, wp, wv, t, i0, kind)
+    c, s, q = _node(t, i0, p, gap)
+    a1 = q - c * v - s * restoring_force(p, gap)
+    b1 = -c * wv - s * _slope(p, gap) * wp
     p2, v2, wp2, wv2 = p + 0.5 * h * v, v + 0.5 * h * a1, wp + 0.5 * h * wv, wv + 0.5 * h * b1
-    a2, b2 = _tangent_rates(p2, v2, wp2, wv2, t, i1, kind)
+    c, s, q = _node(t, i1, p2, gap)
+    a2 = q - c * v2 - s * restoring_force(p2, gap)
+    b2 = -c * wv2 - s * _slope(p2, gap) * wp2
     p3, v3, wp3, wv3 = p + 0.5 * h * v2, v + 0.5 * h * a2, wp + 0.5 * h * wv2, wv + 0.5 * h * b2
-    a3, b3 = _tangent_rates(p3, v3, wp3, wv3, t, i1, kind)
+    c, s, q = _node(t, i1, p3, gap)
+    a3 = q - c * v3 - s * restoring_force(p3, gap)
+    b3 = -c * wv3 - s * _slope(p3, gap) * wp3
     p4, v4, wp4, wv4 = p + h * v3, v + h * a3, wp + h * wv3, wv + h * b3
-    a4, b4 = _tangent_rates(p4, v4, wp4, wv4, t, i2, kind)
+    c, s, q = _node(t, i2, p4, gap)
+    a4 = q - c * v4 - s * restoring_force(p4, gap)
+    b4 = -c * wv4 - s * _slope(p4, gap) * wp4
     return (
         p + h / 6.0 * (v + 2.0 * v2 + 2.0 * v3 + v4),
         v + h / 6.0 * (a1 + 2.0 * a2 + 2.0 * a3 + a4),
         wp + h / 6.0 * (wv + 2.0 * wv2 + 2.0 * wv3 + wv4),
         wv + h / 6.0 * (b1 + 2.0 * b2 + 2.0 * b3 + b4),
     )
-
-
-@numba.njit(cache=True, inline="always")
-def _tangent_period(p, v, wp, wv, h, t, gap, n_steps, split, kind):
-    """One period of the state and the tangent vector (the loop of :func:`lyapunov_kernel` for
-    one ``kind`` of unsplit step); a split step takes the tangent through its Jacobian."""
-    for j in range(n_steps):
-        i0 = 2 * j
-        i2 = i0 + 2 if j + 1 < n_steps else 0
-        pn, vn, wpn, wvn = _tangent_rk4_on_nodes(p, v, wp, wv, i0, i0 + 1, i2, h, t, kind)
-        if split and _crossed(p, pn):
-            y = _split((p, v, 0.0, 0.0, 0.0, 0.0), (pn, vn, 0.0, 0.0, 0.0, 0.0), i0, h, t, gap)
-            j00, j01, j10, j11 = _split_jacobian(p, v, i0, h, t, gap)
-            pn, vn, wpn, wvn = y[0], y[1], j00 * wp + j01 * wv, j10 * wp + j11 * wv
-        p, v, wp, wv = pn, vn, wpn, wvn
-    return p, v, wp, wv
 
 
 @numba.njit(cache=True)
@@ -666,12 +649,15 @@ def lyapunov_kernel(p, v, omega, t, step, n_burn, n_periods, n_blocks):
     counts = np.zeros(blocks)
     wp, wv = 1.0, 0.0
     for k in range(n_burn + n_periods):
-        if gap == 0.0:
-            p, v, wp, wv = _tangent_period(p, v, wp, wv, h, t, gap, n_steps, split, LINEAR)
-        elif t.flanks == 1:
-            p, v, wp, wv = _tangent_period(p, v, wp, wv, h, t, gap, n_steps, split, ONE_FLANK)
-        else:
-            p, v, wp, wv = _tangent_period(p, v, wp, wv, h, t, gap, n_steps, split, TWO_FLANKS)
+        for j in range(n_steps):
+            i0 = 2 * j
+            i2 = i0 + 2 if j + 1 < n_steps else 0
+            pn, vn, wpn, wvn = _tangent_rk4_on_nodes(p, v, wp, wv, i0, i0 + 1, i2, h, t, gap)
+            if split and _crossed(p, pn):  # the tangent vector through the split step's Jacobian
+                y = _split((p, v, 0.0, 0.0, 0.0, 0.0), (pn, vn, 0.0, 0.0, 0.0, 0.0), i0, h, t, gap)
+                j00, j01, j10, j11 = _split_jacobian(p, v, i0, h, t, gap)
+                pn, vn, wpn, wvn = y[0], y[1], j00 * wp + j01 * wv, j10 * wp + j11 * wv
+            p, v, wp, wv = pn, vn, wpn, wvn
         norm = np.sqrt(wp * wp + wv * wv)
         if not (0.0 < norm < np.inf and abs(p) < np.inf and abs(v) < np.inf):
             return np.nan, np.nan

@@ -448,12 +448,14 @@ def check_schema(config: Mapping, source: str = "config") -> None:
     import jsonschema
 
     schema = read_yaml(SCHEMA_PATH)
-    errors = sorted(jsonschema.Draft202012Validator(schema).iter_errors(config), key=lambda e: list(e.absolute_path))
+    errors = _reported_errors(list(jsonschema.Draft202012Validator(schema).iter_errors(config)))
     if errors:
         e = errors[0]
         where = ".".join(str(p) for p in e.absolute_path)
         message = e.message
-        if "propertyNames" in e.relative_schema_path:
+        if "propertyNames" in e.relative_schema_path and e.validator_value == NAME_PATTERN:
+            message = f"{e.instance!r} is not a valid name: {NAME_RULE}"
+        elif "propertyNames" in e.relative_schema_path:
             message = f"unknown key {e.instance!r}"
         elif e.validator == "additionalProperties" and e.validator_value is False:
             unknown = sorted(set(e.instance) - set(e.schema.get("properties", {})))
@@ -463,6 +465,28 @@ def check_schema(config: Mapping, source: str = "config") -> None:
         elif e.validator == "unevaluatedProperties":
             message = f"unknown key {_unevaluated_key(e.message)!r}"
         raise _fail(source, where, message)
+
+
+#: The pattern of the names the config gives (studies, details, load cases, gear pairs): they
+#: become file names and Snakemake wildcards.
+NAME_PATTERN = "^[A-Za-z][A-Za-z0-9_]*$"
+NAME_RULE = "a name starts with a letter and holds only letters, digits and _ (no spaces, dots or dashes)"
+
+
+def _reported_errors(errors: list) -> list:
+    """The schema errors in the order they are reported: by path, leaving out an
+    ``unevaluatedProperties`` error where another error lies at or below its place.
+
+    A key that only a branch of ``if``/``then`` declares (the keys of one gear-pair ``type``) is
+    "unevaluated" whenever that branch fails, so the failing constraint itself (a value out of
+    range, a wrong ``type``, a short list) is what to report, not "unknown key"."""
+    others = [list(e.absolute_path) for e in errors if e.validator != "unevaluatedProperties"]
+
+    def masked(e) -> bool:
+        path = list(e.absolute_path)
+        return e.validator == "unevaluatedProperties" and any(o[: len(path)] == path for o in others)
+
+    return sorted((e for e in errors if not masked(e)), key=lambda e: list(e.absolute_path))
 
 
 def _unevaluated_key(message: str) -> str:

@@ -111,15 +111,15 @@ $defs:
             mean_point: {type: array, items: {$ref: "#/$defs/number"}, minItems: 3, maxItems: 3,
                          description: "mean point of the flanks [m]; its distances from the axes are the mean radii r_m1, r_m2"}
             pinion_spiral_angle: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 75, description: "β_m1 [deg] (default 50)"}
-            drive_pressure_angle: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 45, description: "α_n of the drive flank [deg] (default 20)"}
-            coast_pressure_angle: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 45, description: "α_n of the coast flank [deg] (default 20)"}
+            drive_pressure_angle: {type: number, minimum: 5, maximum: 45, description: "α_n of the drive flank [deg] (default 20)"}
+            coast_pressure_angle: {type: number, minimum: 5, maximum: 45, description: "α_n of the coast flank [deg] (default 20)"}
       - if: {properties: {type: {const: involute}}}
         then:
           required: [normal_module]
           properties:
             normal_module: {type: number, exclusiveMinimum: 0, description: "m_n [m]"}
-            normal_pressure_angle: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 45, description: "α_n [deg] (default 20)"}
-            helix_angle: {type: number, description: "β [deg] of the pinion, + right hand; 0 spur (default)"}
+            normal_pressure_angle: {type: number, minimum: 5, maximum: 45, description: "α_n [deg] (default 20)"}
+            helix_angle: {type: number, exclusiveMinimum: -60, exclusiveMaximum: 60, description: "β [deg] of the pinion, + right hand; 0 spur (default)"}
             pinion_tip_radius: {type: number, exclusiveMinimum: 0, description: "r_a1 [m] (default standard)"}
             gear_tip_radius: {type: number, exclusiveMinimum: 0, description: "r_a2 [m] (default standard)"}
             centre_distance: {type: number, exclusiveMinimum: 0, description: "operating centre distance a [m] (default: zero backlash)"}

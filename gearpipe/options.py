@@ -286,3 +286,33 @@ def check_job_size(grid: FrequencyGrid, options: SolverOptions, detail_omegas: i
             f"{what} would take about {work:.3g} RK4 steps, over the {WORK_LIMIT:g} limit, with {keys}, "
             f"solver.transient_periods = {options.transient_periods}"
         )
+
+
+#: Floating-point operations one TCA job may take (the factorisations of its contact problems).
+TCA_WORK_LIMIT = 1e12
+
+
+def check_tca_job_size(roll_angles: int, face_cells: int, tooth_pairs: int, pairs_in_contact: int) -> None:
+    """Raise :class:`GearpipeError` naming the keys if one TCA job (one load case and flank)
+    would need more than :data:`MEMORY_LIMIT` or :data:`TCA_WORK_LIMIT`.
+
+    The contact grid holds about 8 arrays over (roll angles R, candidate tooth pairs K, face
+    cells F); the table about 200 bytes per cell, R F P cells (P tooth pairs in contact); each
+    roll angle's contact problem a few dense matrices of n = F P cells (and the face coupling
+    F × F per member); its Cholesky factorisation and NNLS take about n³ operations.
+    """
+    r, f = int(roll_angles), int(face_cells)
+    n = f * pairs_in_contact
+    memory = 64.0 * r * tooth_pairs * f + 200.0 * r * n + 32.0 * n * n + 16.0 * f * f
+    work = float(r) * n**3
+    keys = f"resolution.roll_angles = {r}, resolution.face_cells = {f}"
+    if memory > MEMORY_LIMIT:
+        raise GearpipeError(
+            f"the TCA job would need about {memory / 1e9:.3g} GB of memory, over the {MEMORY_LIMIT / 1e9:g} GB "
+            f"limit, with {keys}"
+        )
+    if work > TCA_WORK_LIMIT:
+        raise GearpipeError(
+            f"the TCA job would take about {work:.3g} operations, over the {TCA_WORK_LIMIT:g} limit, with {keys} "
+            f"({n} cells per roll angle)"
+        )

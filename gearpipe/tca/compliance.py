@@ -13,6 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import GearpipeError
+from .checks import check_fields
 from .geometry import GearPairGeometry
 
 #: Sainsot, Velex & Duverger (2004), Table 1: X*(h_f, θ_f) = A/θ_f² + B h_f² + C h_f/θ_f + D/θ_f + E h_f + F.
@@ -35,6 +36,7 @@ class Material:
     poisson_ratio: float = 0.3
 
     def __post_init__(self):
+        check_fields(self)
         if not self.youngs_modulus > 0:
             raise GearpipeError(f"youngs_modulus: {self.youngs_modulus:g} Pa is not positive")
         if not 0 <= self.poisson_ratio < 0.5:
@@ -73,8 +75,23 @@ class ComplianceOptions:
     plane_strain: bool = True
     coupling: bool = True
 
+    def __post_init__(self):
+        check_fields(self)
+        for name in ("pinion_material", "gear_material"):
+            if not isinstance(getattr(self, name), Material):
+                raise GearpipeError(f"{name}: expected a material (youngs_modulus, poisson_ratio)")
+        for name in ("pinion_bore_radius", "gear_bore_radius"):
+            value = getattr(self, name)
+            if value is not None and not value > 0:
+                raise GearpipeError(f"{name}: {value:g} m is not positive")
+
     def material(self, member: int) -> Material:
         return (self.pinion_material, self.gear_material)[member]
+
+    def check_bores(self, geom: GearPairGeometry) -> None:
+        """Raise naming the key if a bore radius is not inside the member's root circle."""
+        for member in (0, 1):
+            self.bore_radius(geom, member)
 
     def bore_radius(self, geom: GearPairGeometry, member: int) -> float:
         given = (self.pinion_bore_radius, self.gear_bore_radius)[member]

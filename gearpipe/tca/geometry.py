@@ -14,6 +14,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..errors import GearpipeError
+from .checks import check_fields, check_positive
 
 
 def involute(alpha):
@@ -58,6 +59,7 @@ class FlankModifications:
     lead_slope: float = 0.0
 
     def __post_init__(self):
+        check_fields(self)
         if self.relief_shape not in ("linear", "parabolic"):
             raise GearpipeError(f"relief_shape: {self.relief_shape!r}, expected 'linear' or 'parabolic'")
         for name in (
@@ -97,6 +99,9 @@ class Misalignment:
 
     in_plane: float = 0.0
     out_of_plane: float = 0.0
+
+    def __post_init__(self):
+        check_fields(self)
 
 
 @dataclass(frozen=True)
@@ -147,13 +152,15 @@ class GearPairGeometry:
     virtual: bool = False
 
     def __post_init__(self):
+        # Types first (a whole number of teeth, finite numbers), then ranges, then geometry.
+        check_fields(self, real=("pinion_teeth", "gear_teeth") if self.virtual else ())
         for name in ("pinion_teeth", "gear_teeth"):
             z = getattr(self, name)
-            if (int(z) != z and not self.virtual) or z < 5:
-                raise GearpipeError(f"{name}: {z} is not a whole number of teeth ≥ 5")
-        for name in ("normal_module", "face_width"):
-            if not getattr(self, name) > 0:
-                raise GearpipeError(f"{name}: {getattr(self, name):g} m is not positive")
+            if z < 5:
+                raise GearpipeError(f"{name}: {z:.6g} is not a whole number of teeth ≥ 5")
+        check_positive(self, ("normal_module", "face_width", "pinion_tip_radius", "gear_tip_radius"), "m")
+        check_positive(self, ("centre_distance",), "m")
+        check_positive(self, ("addendum_factor", "dedendum_factor"))
         if not 5.0 <= self.normal_pressure_angle <= 45.0:
             raise GearpipeError(f"normal_pressure_angle: {self.normal_pressure_angle:g}° outside 5–45°")
         if not abs(self.helix_angle) < 60.0:
@@ -229,9 +236,7 @@ class GearPairGeometry:
     def operating_centre_distance(self) -> float:
         if self.centre_distance is not None:
             return self.centre_distance
-        z1, z2 = self.teeth
-        inv_awt = involute(self.alpha_t) + 2 * math.tan(self.alpha_n) * sum(self.shifts) / (z1 + z2)
-        return sum(self.base_radii) / math.cos(_inverse_involute(float(inv_awt)))
+        return self.zero_backlash_centre_distance
 
     @property
     def base_pitch(self) -> float:
@@ -288,6 +293,13 @@ class GearPairGeometry:
     def _check_generation(self):
         names = ("pinion", "gear")
         for i, name in enumerate(names):
+            rf = self.root_radii[i]
+            if rf <= 0:
+                raise GearpipeError(
+                    f"dedendum_factor: {self.dedendum_factor:g} puts the {name} root circle at {rf:.4g} m, "
+                    f"not above the axis (with {name}_shift {self.shifts[i]:g}: the dedendum must stay below "
+                    f"{self.reference_radii[i] / self.normal_module + self.shifts[i]:.4g} modules)"
+                )
             # Undercut: the rack's straight flank ends below the base tangency point (ISO 21771).
             if self.form_roll_length(i) < -1e-12 * self.normal_module:
                 z_min = 2 * (self.addendum_factor - self.shifts[i]) * math.cos(self.beta) / math.sin(self.alpha_t) ** 2
@@ -304,8 +316,22 @@ class GearPairGeometry:
                     f"(reduce {name}_shift or the tip radius)"
                 )
 
+    @property
+    def zero_backlash_centre_distance(self) -> float:
+        """The centre distance at which the flanks of these shifts meet on both sides [m] (inv α_wt)."""
+        z1, z2 = self.teeth
+        inv_awt = involute(self.alpha_t) + 2 * math.tan(self.alpha_n) * sum(self.shifts) / (z1 + z2)
+        return sum(self.base_radii) / math.cos(_inverse_involute(float(inv_awt)))
+
     def _check_mesh(self):
         a = self.operating_centre_distance
+        a0 = self.zero_backlash_centre_distance
+        if self.centre_distance is not None and a < a0 * (1 - 1e-9):
+            raise GearpipeError(
+                f"centre_distance: {a:.6g} m is below the zero-backlash centre distance {a0:.6g} m of these "
+                "teeth and shifts (the flanks would overlap: negative backlash); give at least that, or "
+                "leave it out for zero backlash"
+            )
         if a <= sum(self.base_radii):
             raise GearpipeError(
                 f"centre_distance: {a:g} m does not exceed the sum of the base radii {sum(self.base_radii):g} m"

@@ -17,6 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import GearpipeError
+from .checks import check_fields, check_value
 from .compliance import ComplianceOptions
 from .contact import Axis, GearPair
 from .geometry import FlankModifications, GearPairGeometry
@@ -46,6 +47,23 @@ def _crossing_points(a: Axis, b: Axis):
     den = A * C - B * B
     t, s = (B * E - C * D) / den, (A * E - B * D) / den
     return pa + t * da, pb + s * db
+
+
+#: Smallest distance [m] of the mean point from either axis (its mean radius).
+MIN_MEAN_RADIUS = 1e-6
+#: What a key of the virtual cylindrical pair comes from, on the hypoid pair (docs/tca.md §6):
+#: its tooth numbers from the teeth and the mean point, helix angle from the spiral angles, pressure
+#: angle from the flank's, tip radii from the shifts and addendum.
+VIRTUAL_KEYS = {
+    "pinion_teeth": "pinion_teeth",
+    "gear_teeth": "gear_teeth",
+    "normal_module": "mean_point",
+    "normal_pressure_angle": "{flank}_pressure_angle",
+    "helix_angle": "pinion_spiral_angle",
+    "pinion_tip_radius": "pinion_shift",
+    "gear_tip_radius": "gear_shift",
+    "centre_distance": "mean_point",
+}
 
 
 @dataclass(frozen=True)
@@ -85,10 +103,40 @@ class HypoidGeometry:
     dedendum_factor: float = 1.25
 
     def __post_init__(self):
+        # Types first (whole numbers of teeth, finite numbers), then ranges, then the geometry:
+        # each check may rely on the ones before, so the message names the key at fault.
+        check_fields(self)
+        for name in ("pinion_axis", "gear_axis"):
+            if not isinstance(getattr(self, name), Axis):
+                raise GearpipeError(f"{name}: expected an axis (point and direction), got {getattr(self, name)!r}")
+        point = self.mean_point
+        if not isinstance(point, (tuple, list, np.ndarray)) or len(point) != 3:
+            raise GearpipeError(f"mean_point: {point!r} is not a point of three numbers [m]")
+        for i, v in enumerate(point):
+            check_value(f"mean_point[{i}]", v, "float")
+        for name in ("pinion_teeth", "gear_teeth"):
+            if getattr(self, name) < 1:
+                raise GearpipeError(f"{name}: {getattr(self, name)} is not a whole number of teeth ≥ 1")
         if not self.face_width > 0:
             raise GearpipeError(f"face_width: {self.face_width:g} m is not positive")
         if not 0 < self.pinion_spiral_angle < 75:
             raise GearpipeError(f"pinion_spiral_angle: {self.pinion_spiral_angle:g}° outside (0, 75)°")
+        for flank in ("drive", "coast"):
+            alpha = getattr(self, f"{flank}_pressure_angle")
+            if not 5.0 <= alpha <= 45.0:
+                raise GearpipeError(f"{flank}_pressure_angle: {alpha:g}° outside 5–45°")
+        if np.linalg.norm(np.cross(self._axis(0)[1], self._axis(1)[1])) < 1e-12:
+            raise GearpipeError(
+                f"gear_axis: direction {list(self.gear_axis.direction)} is parallel to the pinion axis; a bevel "
+                "or hypoid pair has crossed axes (a cylindrical pair is type involute)"
+            )
+        for member, name in enumerate(("pinion", "gear")):
+            r = self.mean_radius(member)
+            if not r > MIN_MEAN_RADIUS:
+                raise GearpipeError(
+                    f"mean_point: {list(point)} lies on the {name} axis (mean radius {r:.3g} m); the mean "
+                    "point of the flanks must lie off both axes"
+                )
         if self.cos_gear_spiral >= 1.0:
             raise GearpipeError(
                 f"pinion_spiral_angle: {self.pinion_spiral_angle:g}° leaves no gear spiral angle "
@@ -105,7 +153,19 @@ class HypoidGeometry:
                 "reverse the direction"
             )
         for flank in ("drive", "coast"):
-            self.virtual(flank)  # the virtual pairs check their own geometry
+            try:
+                self.virtual(flank)  # the virtual pairs check their own geometry
+            except GearpipeError as exc:
+                key, _, rest = str(exc).partition(": ")
+                raise GearpipeError(
+                    f"{self.virtual_key(key, flank)}: {rest} (in the virtual cylindrical pair of the {flank} "
+                    "flank, docs/tca.md §6)"
+                ) from None
+
+    @staticmethod
+    def virtual_key(key: str, flank: str) -> str:
+        """The key of the hypoid pair behind ``key`` of its virtual cylindrical pair."""
+        return VIRTUAL_KEYS.get(key, key).format(flank=flank)
 
     # ---- the crossed axes --------------------------------------------------------------------
     def _axis(self, member):

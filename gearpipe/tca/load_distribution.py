@@ -22,6 +22,8 @@ import numpy as np
 import pandas as pd
 
 from ..errors import GearpipeError
+from ..options import check_tca_job_size
+from .checks import check_fields
 from .compliance import (
     ComplianceOptions,
     coupling_length,
@@ -65,6 +67,46 @@ class SolverOptions:
     face_cells: int = 50
     rtol: float = 1e-10
     max_iterations: int = 100
+
+    def __post_init__(self):
+        check_fields(self)
+        if self.roll_angles < 8:
+            raise GearpipeError(f"roll_angles: {self.roll_angles}; at least 8 per mesh cycle are needed")
+        for name in ("face_cells", "max_iterations"):
+            if getattr(self, name) < 1:
+                raise GearpipeError(f"{name}: {getattr(self, name)} must be at least 1")
+        if not self.rtol > 0:
+            raise GearpipeError(f"rtol: {self.rtol:g} is not positive")
+
+
+def check_job_size(geom: GearPairGeometry, solver: SolverOptions) -> None:
+    """Raise naming ``roll_angles`` and ``face_cells`` if the analysis of ``geom`` at this
+    resolution would not fit (:func:`gearpipe.options.check_tca_job_size`): checked before
+    anything is allocated, and by the config check before any job runs."""
+    s_a, s_e = geom.path_of_contact
+    pitch = geom.base_pitch
+    shift = geom.face_width * abs(math.tan(geom.base_helix_angle))
+    candidates = math.ceil((s_e - s_a + shift) / pitch) + math.ceil(shift / pitch) + 3  # as contact_grid
+    check_tca_job_size(solver.roll_angles, solver.face_cells, candidates, math.ceil((s_e - s_a) / pitch) + 1)
+
+
+#: Largest loaded deflection of the mesh (e_loaded − e_unloaded), in normal modules, of a result
+#: that is written: teeth deflect by micrometres; a deflection of a tooth's size means the torque,
+#: Young's modulus or a length is in other units than documented (N m, Pa, m).
+MAX_DEFLECTION_MODULES = 1.0
+
+
+def check_deflection(geom: GearPairGeometry, load_case: LoadCase, per_roll_angle: pd.DataFrame) -> None:
+    """Raise naming the suspicious inputs if the loaded transmission error is not that of teeth."""
+    deflection = (per_roll_angle["e_loaded"] - per_roll_angle["e_unloaded"]).to_numpy()
+    limit = MAX_DEFLECTION_MODULES * geom.normal_module
+    worst = float(np.max(np.abs(deflection))) if len(deflection) else 0.0
+    if not np.isfinite(deflection).all() or worst > limit:
+        raise GearpipeError(
+            f"pinion_torque: {load_case.pinion_torque:g} N m deflects the teeth by {worst:.3g} m, more than the "
+            f"normal module {geom.normal_module:.3g} m: no gear carries that; check pinion_torque [N m] and "
+            "youngs_modulus [Pa] (a unit slip, e.g. E in GPa or MPa)"
+        )
 
 
 def _lcp(C: np.ndarray, d: np.ndarray) -> np.ndarray:
@@ -165,6 +207,7 @@ class LoadCase:
     misalignment: Misalignment = Misalignment()
 
     def __post_init__(self):
+        check_fields(self)
         if not self.pinion_torque > 0:
             raise GearpipeError(f"pinion_torque: {self.pinion_torque:g} N m is not positive")
         if self.flank not in FLANKS:
@@ -263,6 +306,7 @@ def loaded_contact(
     """
     coast = load_case.flank == "coast"
     geom.check_modifications(load_case.modifications)
+    check_job_size(geom, solver)
     grid = contact_grid(geom, solver.roll_angles, solver.face_cells, coast=coast)
     cos_bb = math.cos(geom.base_helix_angle)
     gap = separation(geom, grid.s, grid.y, load_case.modifications, load_case.misalignment, coast=coast)
@@ -319,6 +363,7 @@ def loaded_contact(
         rows,
         columns=["roll_angle", "phi", "e_loaded", "e_unloaded", "k_m", "total_force", "pairs_in_contact", "iterations"],
     )
+    check_deflection(geom, load_case, per)
     cell_number = np.concatenate([np.arange(n) for n in np.bincount(grid.roll_index, minlength=solver.roll_angles)])
     cells = pd.DataFrame(
         {

@@ -15,18 +15,18 @@ the ``resolution`` of the analysis (``roll_angles``, ``face_cells``).
 from __future__ import annotations
 
 import json
+import re
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
-import yaml
 
 from ..errors import GearpipeError
 from .contact import GearPair
 from .hypoid import HypoidGeometry
 from .load_distribution import FLANKS, LoadedContact, contact_pair
-from .run import gear_geometry, tca
+from .run import gear_geometry, tca, tca_inputs
 
 PAIR_TYPES = ("involute", "hypoid")
 #: Keys of an entry that the contact tables do not carry (as in ``exact.gear_pair``).
@@ -107,13 +107,39 @@ class TcaGearPair:
             coast_modifications=dict(coast) if coast is not None else None,
         )
         pair.contact_pair()  # the geometry checks itself now, not in the middle of a workflow
+        pair.check()
         return pair
 
-    def _checked(self, build):
+    def check(self, resolution: Mapping | None = None) -> None:
+        """Check everything a TCA run of the pair takes, on both flanks, short of solving: its
+        geometry, modifications against the active profile, materials and bores, and the size
+        of the job (:func:`~gearpipe.tca.run.tca_inputs`); errors name the entry and key."""
+        for flank in FLANKS:
+            arguments = self.tca_arguments(1.0, flank, resolution)
+            self._checked(lambda: tca_inputs(**arguments), flank)
+
+    def _key(self, message: str, flank: str = "drive") -> str:
+        """``message`` of the library, with its leading key as the entry names it."""
+        key, sep, rest = message.partition(": ")
+        if not sep or not re.fullmatch(r"[A-Za-z_][A-Za-z0-9_.\[\]]*", key):
+            return f"{self.name}: {message}"
+        head, _, tail = key.partition(".")
+        if head == "solver":
+            key = f"resolution.{tail}"
+        elif head == "modifications" and flank == "coast" and self.coast_modifications is not None:
+            key = f"coast_modifications.{tail}"
+        elif head == "compliance":
+            member, _, field_name = tail.partition(".")
+            if member in ("pinion_material", "gear_material") and member not in self.compliance:
+                member = "material"
+            key = f"{member}.{field_name}" if field_name else member
+        return f"{self.name}: {key}: {rest}"
+
+    def _checked(self, build, flank: str = "drive"):
         try:
             return build()
         except GearpipeError as exc:
-            raise GearpipeError(f"{self.name}: {exc}") from None
+            raise GearpipeError(self._key(str(exc), flank)) from None
         except np.linalg.LinAlgError as exc:
             raise GearpipeError(
                 f"{self.name}: the contact problem has no solution: its compliance matrix is not "
@@ -142,7 +168,7 @@ class TcaGearPair:
         own = flank == "coast" and self.coast_modifications is not None
         return {
             "geometry": self.geometry,
-            "pinion_torque": float(pinion_torque),
+            "pinion_torque": pinion_torque,
             "flank": flank,
             "modifications": self.coast_modifications if own else self.modifications,
             "misalignment": self.misalignment,
@@ -161,7 +187,7 @@ class TcaGearPair:
         Parquet) when given. Errors name the entry."""
         if flank not in FLANKS:
             raise GearpipeError(f"flank: {flank!r}, expected 'drive' or 'coast'")
-        return self._checked(lambda: tca(**self.tca_arguments(pinion_torque, flank, resolution), out=out))
+        return self._checked(lambda: tca(**self.tca_arguments(pinion_torque, flank, resolution), out=out), flank)
 
     def to_json(self) -> str:
         """Compact JSON of the entry as the config gives it (what :meth:`from_mapping` reads)."""
@@ -209,13 +235,15 @@ def table_owner(cases: Mapping[str, TcaLoadCase], name: str) -> str:
 
 def read_gear_pair_file(path: str | Path) -> TcaGearPair:
     """A gear pair entry from a YAML or JSON file (one mapping, the keys of an ``exact.gear_pairs`` entry)."""
+    from ..config import read_json, read_yaml  # unreadable, non-UTF-8, duplicate keys, bad YAML
+
     path = Path(path)
-    try:
-        data = yaml.safe_load(path.read_text())  # JSON is YAML
-    except OSError as exc:
-        raise GearpipeError(f"{path}: cannot read ({exc.strerror})") from None
-    except yaml.YAMLError as exc:
-        raise GearpipeError(f"{path}: not valid YAML or JSON ({str(exc).splitlines()[0]})") from None
+    data = read_yaml(path)
+    if path.suffix == ".json":  # JSON's numbers as JSON reads them (YAML 1.1 reads 5e-06 as text)
+        try:
+            data = read_json(path.read_text(encoding="utf-8-sig"))
+        except ValueError as exc:
+            raise GearpipeError(f"{path}: not valid JSON ({exc})") from None
     return TcaGearPair.from_mapping(data, str(path))
 
 

@@ -4,54 +4,148 @@ contact-cell table on disk: the entry point the ``tca`` rule and subcommand call
 from __future__ import annotations
 
 from collections.abc import Mapping
-from dataclasses import fields
+from dataclasses import MISSING, dataclass, fields
 from pathlib import Path
 
 from ..errors import GearpipeError
 from ..tables import write_table
+from .checks import check_value
 from .compliance import ComplianceOptions, Material
 from .contact import Axis
 from .geometry import FlankModifications, GearPairGeometry, Misalignment
 from .hypoid import HypoidGeometry, hypoid_contact
-from .load_distribution import LoadCase, LoadedContact, SolverOptions, loaded_contact
+from .load_distribution import LoadCase, LoadedContact, SolverOptions, check_job_size, loaded_contact
 from .sample_data import write_csv
 
 
 def _build(cls, data: Mapping | None, what: str):
-    """``cls(**data)`` with unknown keys reported by name."""
+    """``cls(**data)`` with unknown or missing keys, and the field a check refuses, reported by
+    name (``what.key``; the geometry's keys without ``what``, as an entry gives them)."""
+    if data is not None and not isinstance(data, Mapping):
+        raise GearpipeError(f"{what}: expected a mapping of parameters, got {data!r}")
     data = dict(data or {})
     known = {f.name for f in fields(cls)}
-    unknown = sorted(set(data) - known)
+    unknown = sorted(set(data) - known, key=str)
     if unknown:
         raise GearpipeError(f"{what}.{unknown[0]}: unknown parameter (known: {', '.join(sorted(known))})")
-    return cls(**data)
+    missing = [
+        f.name for f in fields(cls) if f.default is MISSING and f.default_factory is MISSING and f.name not in data
+    ]
+    if missing:
+        raise GearpipeError(f"{_key(what, missing[0])}: required")
+    try:
+        return cls(**data)
+    except GearpipeError as exc:
+        key, sep, rest = str(exc).partition(": ")
+        if sep and key.split("[")[0] in known:  # the message names one of the fields
+            raise GearpipeError(f"{_key(what, key)}: {rest}") from None
+        raise
+
+
+def _key(what: str, key: str) -> str:
+    return key if what == "geometry" else f"{what}.{key}"
+
+
+def _axis(name: str, axis) -> Axis:
+    if not isinstance(axis, Mapping) or set(axis) != {"point", "direction"}:
+        raise GearpipeError(f"{name}: expected a mapping with point and direction")
+    parts = {}
+    for part in ("point", "direction"):
+        values = axis[part]
+        if not isinstance(values, (list, tuple)) or len(values) != 3:
+            raise GearpipeError(f"{name}.{part}: {values!r} is not three numbers")
+        for i, v in enumerate(values):
+            check_value(f"{name}.{part}[{i}]", v, "float")
+        parts[part] = tuple(float(v) for v in values)
+    try:
+        return Axis(parts["point"], parts["direction"])
+    except GearpipeError as exc:
+        raise GearpipeError(f"{name}: {exc}") from None
 
 
 def gear_geometry(data: Mapping) -> GearPairGeometry | HypoidGeometry:
     """An involute pair, or a bevel/hypoid pair when the mapping has axes (``pinion_axis``,
     ``gear_axis`` as ``{point, direction}`` like the config's gear pair) and a ``mean_point``."""
+    if not isinstance(data, Mapping):
+        raise GearpipeError(f"geometry: expected a mapping of gear data, got {data!r}")
     data = dict(data)
     if "pinion_axis" not in data and "gear_axis" not in data and "mean_point" not in data:
         return _build(GearPairGeometry, data, "geometry")
     for name in ("pinion_axis", "gear_axis"):
-        axis = data.get(name)
-        if not isinstance(axis, Mapping) or set(axis) != {"point", "direction"}:
-            raise GearpipeError(f"geometry.{name}: expected a mapping with point and direction")
-        data[name] = Axis(tuple(float(v) for v in axis["point"]), tuple(float(v) for v in axis["direction"]))
+        data[name] = _axis(f"geometry.{name}", data.get(name))
     if "mean_point" in data:
-        data["mean_point"] = tuple(float(v) for v in data["mean_point"])
+        point = data["mean_point"]
+        if not isinstance(point, (list, tuple)) or len(point) != 3:
+            raise GearpipeError(f"geometry.mean_point: {point!r} is not a point of three numbers [m]")
+        for i, v in enumerate(point):
+            check_value(f"geometry.mean_point[{i}]", v, "float")
+        data["mean_point"] = tuple(float(v) for v in point)
     return _build(HypoidGeometry, data, "geometry")
 
 
 def compliance_options(data: Mapping | None) -> ComplianceOptions:
     """ComplianceOptions from a mapping; ``pinion_material`` / ``gear_material`` (or ``material``
     for both) are mappings of ``youngs_modulus`` and ``poisson_ratio``."""
+    if data is not None and not isinstance(data, Mapping):
+        raise GearpipeError(f"compliance: expected a mapping, got {data!r}")
     data = dict(data or {})
     both = data.pop("material", None)
     for member in ("pinion_material", "gear_material"):
         given = data.get(member, both)
         data[member] = _build(Material, given, f"compliance.{member}") if given is not None else Material()
     return _build(ComplianceOptions, data, "compliance")
+
+
+def _torque(value) -> float:
+    check_value("pinion_torque", value, "float")
+    return float(value)
+
+
+@dataclass(frozen=True)
+class TcaInputs:
+    """The checked objects of one TCA run (:func:`tca_inputs`)."""
+
+    geometry: GearPairGeometry | HypoidGeometry
+    load_case: LoadCase
+    compliance: ComplianceOptions
+    solver: SolverOptions
+
+    @property
+    def flank_geometry(self) -> GearPairGeometry:
+        """The involute pair whose plane of action the analysis uses (a hypoid pair's virtual pair)."""
+        g = self.geometry
+        return g.virtual(self.load_case.flank) if isinstance(g, HypoidGeometry) else g
+
+
+def tca_inputs(
+    geometry: Mapping,
+    pinion_torque: float,
+    flank: str = "drive",
+    *,
+    modifications: Mapping | None = None,
+    misalignment: Mapping | None = None,
+    compliance: Mapping | None = None,
+    solver: Mapping | None = None,
+) -> TcaInputs:
+    """Build and check everything :func:`tca` takes, short of solving: the geometry, the load
+    case, the materials and bores, the modifications against the active profile and the size of
+    the job. Cheap, so that a config check can run it for every gear pair and flank."""
+    inputs = TcaInputs(
+        gear_geometry(geometry),
+        LoadCase(
+            _torque(pinion_torque),
+            flank,
+            _build(FlankModifications, modifications, "modifications"),
+            _build(Misalignment, misalignment, "misalignment"),
+        ),
+        compliance_options(compliance),
+        _build(SolverOptions, solver, "solver"),
+    )
+    geom = inputs.flank_geometry
+    geom.check_modifications(inputs.load_case.modifications)
+    inputs.compliance.check_bores(geom)
+    check_job_size(geom, inputs.solver)
+    return inputs
 
 
 def tca(
@@ -87,15 +181,18 @@ def tca(
     """
     if out is not None and Path(out).suffix not in (".csv", ".parquet"):
         raise GearpipeError(f"out: {out}: expected a .csv or .parquet file name")
-    geom = gear_geometry(geometry)
-    case = LoadCase(
-        float(pinion_torque),
+    inputs = tca_inputs(
+        geometry,
+        pinion_torque,
         flank,
-        _build(FlankModifications, modifications, "modifications"),
-        _build(Misalignment, misalignment, "misalignment"),
+        modifications=modifications,
+        misalignment=misalignment,
+        compliance=compliance,
+        solver=solver,
     )
+    geom, case = inputs.geometry, inputs.load_case
     run = hypoid_contact if isinstance(geom, HypoidGeometry) else loaded_contact
-    result = run(geom, case, compliance_options(compliance), _build(SolverOptions, solver, "solver"))
+    result = run(geom, case, inputs.compliance, inputs.solver)
     if out is not None:
         parameters = {
             "geometry": dict(geometry),

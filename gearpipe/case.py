@@ -247,7 +247,10 @@ def condense_tables(
     from dataclasses import asdict
 
     from .tca.condense import condense, mesh_groups, with_coast
+    from .tca.contact import check_flank_tables
 
+    if coast is not None:
+        check_flank_tables(cells, coast, source, coast_source or "coast table")
     condensed = condense(cells, pair, source=source)
     groups = mesh_groups(condensed, pair, float(cells["pinion_torque"].iloc[0]))
     if coast is not None:  # the coast flank's columns, scaled by the drive flank's means

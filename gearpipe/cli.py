@@ -450,9 +450,11 @@ def _gear_pair(args):
 
 def cmd_condense(args) -> None:
     from .case import condense_tables
-    from .tca.contact import read_contact_table
+    from .tca.contact import check_flank_metadata, read_contact_table
 
     pair = _gear_pair(args)
+    if args.coast:
+        check_flank_metadata(args.table, args.coast)
     coast = read_contact_table(args.coast, pair, flank="coast") if args.coast else None
     condensed, groups, meta = condense_tables(
         read_contact_table(args.table, pair),

@@ -48,14 +48,18 @@ def check_value(name: str, value, kind: str, optional: bool = False, unit: str =
 
 def check_fields(obj, skip: tuple[str, ...] = (), real: tuple[str, ...] = ()) -> None:
     """Check every ``int``, ``float`` and ``bool`` field of the dataclass ``obj`` (but ``skip``);
-    the ``real`` fields need only be finite numbers, even if annotated ``int``."""
+    the ``real`` fields need only be finite numbers, even if annotated ``int``. A whole float in
+    an ``int`` field is stored as the int."""
     for f in fields(obj):
         if f.name in skip:
             continue
         kind, optional = _kind(f.type)
         if kind is None:
             continue
-        check_value(f.name, getattr(obj, f.name), "float" if f.name in real else kind, optional)
+        value = getattr(obj, f.name)
+        check_value(f.name, value, "float" if f.name in real else kind, optional)
+        if kind == "int" and f.name not in real and value is not None and not isinstance(value, int):
+            object.__setattr__(obj, f.name, int(value))  # 8.0 (JSON Schema's integer) counts as 8
 
 
 def check_positive(obj, names: tuple[str, ...], unit: str = "") -> None:

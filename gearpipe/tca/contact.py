@@ -293,6 +293,13 @@ def _check_torque_balance(df: pd.DataFrame, pair: GearPair, path: Path, either_s
     torque = float(df["pinion_torque"].iloc[0])
     expected = -torque if either_sign and moment.sum() * torque < 0 else torque
     off = np.abs(moment - expected) > TORQUE_TOLERANCE * abs(torque)
+    reversed_normals = torque > 0 and not (np.abs(moment + torque) > TORQUE_TOLERANCE * torque).any()
+    if off.any() and not either_sign and reversed_normals:
+        raise GearpipeError(
+            f"{path}: column nx, ny, nz: the normals are reversed: the cell forces exert {moment.iloc[0]:.6g} N m "
+            f"about the pinion axis, the negative of pinion_torque {torque:g} N m; the normals must point along "
+            "the force the pinion exerts on the gear (from pinion to gear)"
+        )
     if off.any():
         angle = off.index[off.to_numpy()][0]
         sign = " (or its negative: a coast table)" if either_sign else ""
@@ -403,3 +410,57 @@ def read_contact_table(
             f"cycle 2π/{pair.pinion_teeth} = {pair.mesh_cycle:.9g} rad (end excluded)"
         )
     return df.drop(columns="_line")
+
+
+#: Metadata of gearpipe's TCA tables that the drive and coast table of one load case share.
+SHARED_PARAMETERS = ("geometry", "pinion_torque", "compliance", "misalignment", "solver")
+
+
+def check_flank_tables(drive: pd.DataFrame, coast: pd.DataFrame, drive_source: str, coast_source: str) -> None:
+    """Raise naming the column if the drive and coast tables are not of one load case: the same
+    pinion torque, and (where the tables say) each of its own flank."""
+    t_drive, t_coast = float(drive["pinion_torque"].iloc[0]), float(coast["pinion_torque"].iloc[0])
+    if not math.isclose(t_drive, t_coast, rel_tol=1e-9):
+        raise GearpipeError(
+            f"{coast_source}: column pinion_torque: {t_coast:g} N m, the drive table {drive_source} has {t_drive:g} "
+            "N m: the coast table of another load case (both flanks of a load case carry its torque)"
+        )
+    for df, source, flank in ((drive, drive_source, "drive"), (coast, coast_source, "coast")):
+        if "flank" in df.columns:
+            other = df["flank"][df["flank"].astype(str) != flank]
+            if len(other):
+                raise GearpipeError(
+                    f"{source}: column flank: {other.iloc[0]!r}, expected {flank!r} "
+                    f"(the {flank} table of the load case)"
+                )
+
+
+def check_flank_metadata(drive_path: str | Path, coast_path: str | Path) -> None:
+    """Raise naming the setting if gearpipe's metadata of two Parquet contact tables (drive,
+    coast) say they come from different gear pairs or load cases (:data:`SHARED_PARAMETERS`);
+    tables without it (CSV, other programs) are checked by :func:`check_flank_tables` only."""
+    from ..tables import read_metadata
+
+    params = []
+    for path in (drive_path, coast_path):
+        meta = read_metadata(path) if Path(path).suffix == ".parquet" and Path(path).is_file() else {}
+        params.append(meta.get("parameters") or {})
+    drive, coast = params
+    if not drive or not coast:
+        return
+    for key in SHARED_PARAMETERS:
+        if drive.get(key) != coast.get(key):
+            raise GearpipeError(
+                f"{coast_path}: its {key} ({json_text(coast.get(key))}) is not that of the drive table "
+                f"{drive_path} ({json_text(drive.get(key))}): the coast table of another gear pair or load case"
+            )
+    for path, p, flank in ((drive_path, drive, "drive"), (coast_path, coast, "coast")):
+        if p.get("flank", flank) != flank:
+            raise GearpipeError(f"{path}: the {p.get('flank')} flank's table, given as the {flank} flank's")
+
+
+def json_text(value, limit: int = 80) -> str:
+    import json
+
+    text = json.dumps(value, sort_keys=True)
+    return text if len(text) <= limit else text[: limit - 3] + "..."

@@ -506,8 +506,15 @@ def parse_config(config: Mapping, source: str = "config") -> WorkflowConfig:
     base_grid = dict(config.get("grid", {}))
     base_solver = dict(config.get("solver", {}))
     continuation = _with_context(source, "continuation", lambda: ContinuationOptions(**config.get("continuation", {})))
+    # Only what the run plans is checked: with run_studies, the other studies and their details
+    # (a default config's, merged in by --configfile) may not fit a grid or solver changed here.
+    run = config.get("run_studies")
+    for name in run or ():
+        if name not in config["studies"]:
+            raise _fail(source, "run_studies", f"no study {name!r} (studies: {', '.join(config['studies'])})")
+    planned = {name: config["studies"][name] for name in run} if run else config["studies"]
     studies = {}
-    for sname, s in config["studies"].items():
+    for sname, s in planned.items():
         where = f"studies.{sname}"
         grid = _with_context(source, f"{where}.grid", lambda: FrequencyGrid(**{**base_grid, **s.get("grid", {})}))
         solver = _with_context(
@@ -554,8 +561,10 @@ def parse_config(config: Mapping, source: str = "config") -> WorkflowConfig:
     details = {}
     for dname, d in config.get("details", {}).items():
         where = f"details.{dname}"
-        if d["study"] not in studies:
+        if d["study"] not in config["studies"]:
             raise _fail(source, f"{where}.study", f"no study {d['study']!r}")
+        if d["study"] not in studies:  # of a study run_studies leaves out
+            continue
         study = studies[d["study"]]
         _with_context(
             source, where, lambda: check_job_size(study.cases[0].grid, study.cases[0].solver, len(d["omega"]))
@@ -575,13 +584,6 @@ def parse_config(config: Mapping, source: str = "config") -> WorkflowConfig:
         for c in match:
             name = dname if "case" in d else f"{dname}-{c.name}"
             details[name] = DetailSpec(name, c, direction, tuple(omegas), dname)
-    if "run_studies" in config:  # only these, with their details (the rest stays checked)
-        run = config["run_studies"]
-        for name in run:
-            if name not in studies:
-                raise _fail(source, "run_studies", f"no study {name!r} (studies: {', '.join(studies)})")
-        studies = {name: studies[name] for name in run}
-        details = {name: d for name, d in details.items() if d.case.study in studies}
     exact = config.get("exact")
     pair = _with_context(source, "exact.gear_pair", lambda: GearPair.from_config(exact["gear_pair"])) if exact else None
     gear_pairs, tca_load_cases = _tca_section(exact or {}, source)

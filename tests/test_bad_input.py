@@ -2,7 +2,9 @@
 one-line error and nothing written, never a silent wrong or stale result; and two writers of one
 file never destroy each other's work."""
 
+import copy
 import json
+import math
 import shutil
 import subprocess
 import sys
@@ -625,3 +627,307 @@ def test_config_text_artefacts_read_as_the_clean_config(tmp_path):
         path = tmp_path / f"{i}.yaml"
         path.write_bytes(text.encode())
         assert load_config(path) == reference, what
+
+
+# ---- class 10: gear pairs by geometry, in a config -------------------------------------------
+
+HYPOID = ("exact", "gear_pairs", "baseline_hypoid")
+#: (path under the config, value, the message): each an impossibility of its own kind, reported as
+#: the constraint that fails on the key the user set (not "unknown key", not a traceback).
+GEAR_PAIR_IN_CONFIG = [
+    ((*HYPOID, "coast_pressure_angle"), 0, "baseline_hypoid.coast_pressure_angle: 0 is less than the minimum of 5"),
+    ((*HYPOID, "drive_pressure_angle"), 90, "baseline_hypoid.drive_pressure_angle: 90 is greater than the maximum"),
+    ((*HYPOID, "pinion_spiral_angle"), 80, "baseline_hypoid.pinion_spiral_angle: 80 is greater than or equal"),
+    ((*HYPOID, "pinion_spiral_angle"), -10, "baseline_hypoid.pinion_spiral_angle: -10 is less than or equal"),
+    ((*HYPOID, "gear_axis", "point"), [0.0, 0.0], "baseline_hypoid.gear_axis.point: [0.0, 0.0] is too short"),
+    ((*HYPOID, "type"), "worm", "baseline_hypoid.type: 'worm' is not one of ['involute', 'hypoid']"),
+    ((*HYPOID, "helix"), 10.0, "baseline_hypoid: unknown key 'helix'"),
+    ((*HYPOID, "pinion_teeth"), 10.5, "baseline_hypoid.pinion_teeth: 10.5 is not of type 'integer'"),
+    ((*HYPOID, "face_width"), math.nan, "baseline_hypoid.face_width: must be a finite number, got nan"),
+    ((*HYPOID, "modifications", "lead_crowning"), math.inf, "modifications.lead_crowning: must be a finite number"),
+    (
+        (*HYPOID, "gear_axis", "direction"),
+        [0.0, 0.0, 1.0],
+        "baseline_hypoid: gear_axis: direction [0.0, 0.0, 1.0] is parallel to the pinion axis",
+    ),
+    (
+        (*HYPOID, "mean_point"),
+        [0.0318, 0.0, 0.16798635534354062],
+        "baseline_hypoid: mean_point: [0.0318, 0.0, 0.16798635534354062] lies on the gear axis",
+    ),
+    (
+        (*HYPOID, "mean_point"),
+        [0.0, 0.0, 0.05],
+        "baseline_hypoid: mean_point: [0.0, 0.0, 0.05] lies on the pinion axis",
+    ),
+    (
+        (*HYPOID, "pinion_bore_radius"),
+        1.0,
+        "baseline_hypoid: pinion_bore_radius: 1 m is not between 0 and the root radius",
+    ),
+    ((*HYPOID, "gear_bore_radius"), 5.0, "baseline_hypoid: gear_bore_radius: 5 m is not between 0 and the root"),
+    ((*HYPOID, "dedendum_factor"), 30.0, "baseline_hypoid: dedendum_factor: 30 puts the pinion root circle at"),
+    (
+        (*HYPOID, "modifications", "pinion_tip_relief"),
+        1e-5,
+        "baseline_hypoid: modifications.pinion_tip_relief_length: must be positive when pinion_tip_relief > 0",
+    ),
+    (
+        (*HYPOID, "resolution", "roll_angles"),
+        10_000_000,
+        "baseline_hypoid: the TCA job would need about 219 GB of memory, over the 4 GB limit, with "
+        "resolution.roll_angles = 10000000",
+    ),
+    (
+        (*HYPOID, "resolution", "face_cells"),
+        1_000_000,
+        "the TCA job would need about 1.44e+05 GB of memory, over the 4 GB limit, with resolution.roll_angles = 64, "
+        "resolution.face_cells = 1000000",
+    ),
+    (
+        ("exact", "tca_load_cases", "T 125"),
+        {"gear_pair": "baseline_hypoid", "pinion_torque": 125.0},
+        "exact.tca_load_cases: 'T 125' is not a valid name: a name starts with a letter and holds only letters, "
+        "digits and _",
+    ),
+    (("studies", "my study"), {"vary": {"Tp": [1.0]}}, "studies: 'my study' is not a valid name"),
+    (("details", "my-detail"), {"study": "mean_load", "omega": [0.55]}, "details: 'my-detail' is not a valid name"),
+]
+
+
+@pytest.mark.parametrize(
+    "path, value, message", GEAR_PAIR_IN_CONFIG, ids=[f"{p[-1]}={v!r}"[:40] for p, v, _ in GEAR_PAIR_IN_CONFIG]
+)
+def test_impossible_gear_pair_in_config_is_named_by_key(tmp_path, path, value, message):
+    from test_config_and_cli import set_in
+
+    cfg = _write(tmp_path / "c.yaml", yaml.safe_dump(set_in(small_config(), path, value)))
+    one_line_error(in_process("cases", "--config", cfg), f"{cfg}: ", message)
+
+
+def test_snakemake_refuses_impossible_geometry_before_touching_results(tmp_path):
+    # A mean point on the gear axis was a ZeroDivisionError in snakemake -n; a bore beyond the
+    # body failed only in the job, after Snakemake had removed the old contact table.
+    for key, value, message in (
+        ("mean_point", [0.0318, 0.0, 0.16798635534354062], "mean_point: [0.0318, 0.0, 0.16798635534354062] lies on"),
+        ("pinion_bore_radius", 1.0, "pinion_bore_radius: 1 m is not between 0 and the root radius"),
+    ):
+        c = small_config()
+        c["exact"]["gear_pairs"]["baseline_hypoid"][key] = value
+        work = workdir(tmp_path / key, c)
+        old = work / "results" / "exact" / "tca" / "T125_drive.parquet"
+        old.parent.mkdir(parents=True)
+        old.write_bytes(b"an earlier result")
+        r = snakemake(work, "-n", "--cores", "1")
+        out = r.stdout + r.stderr
+        assert r.returncode != 0 and f"config: exact.gear_pairs.baseline_hypoid: {message}" in out, out
+        assert "Traceback" not in out and old.read_bytes() == b"an earlier result"
+
+
+def test_run_studies_checks_only_what_the_run_plans(tmp_path):
+    # A --configfile that changes the grid and runs its own study: the default's details (of
+    # studies it does not run) are off that grid, and are neither checked nor planned.
+    from test_config_and_cli import DEFAULT
+
+    from gearpipe.config import load_config
+
+    c = copy.deepcopy(DEFAULT)
+    c["grid"] = {"start": 0.5, "stop": 0.6, "step": 0.05}
+    c["studies"]["mine"] = {"vary": {"Tp": [0.2]}}
+    c["details"]["mine_detail"] = {"study": "mine", "omega": [0.55]}
+    cfg = _write(tmp_path / "c.yaml", yaml.safe_dump(c))
+    r = in_process("cases", "--config", cfg)
+    assert r.returncode == 2 and "is not on the study's frequency grid" in r.stderr  # all run: all checked
+    c["run_studies"] = ["mine"]
+    wf = load_config(_write(tmp_path / "c.yaml", yaml.safe_dump(c)))
+    assert list(wf.studies) == ["mine"] and list(wf.details) == ["mine_detail-Tp-0.2"]
+    c["details"]["typo"] = {"study": "no_such_study", "omega": [0.55]}  # still a typo
+    cfg = _write(tmp_path / "c.yaml", yaml.safe_dump(c))
+    one_line_error(in_process("cases", "--config", cfg), f"{cfg}: details.typo.study: ", "no study 'no_such_study'")
+
+
+# ---- class 11: gear pairs by geometry, on the command line and in the library ---------------
+
+NAN, INF = math.nan, math.inf
+#: (sample pair, key path in its entry, value, message) for ``gearpipe tca --geometry FILE``.
+GEOMETRY_FILES = [
+    ("helical", ("gear_teeth",), 0, "gear_teeth: 0 is not a whole number of teeth ≥ 5"),
+    ("helical", ("gear_teeth",), 10.5, "gear_teeth: 10.5 is not a whole number"),
+    ("helical", ("gear_teeth",), "40", "gear_teeth: '40' (str) is not a whole number"),
+    ("helical", ("normal_pressure_angle",), 90.0, "normal_pressure_angle: 90° outside 5–45°"),
+    ("helical", ("helix_angle",), "ten", "helix_angle: 'ten' (str) is not a number"),
+    ("helical", ("pinion_shift",), NAN, "pinion_shift: nan is not a finite number"),
+    ("helical", ("gear_tip_radius",), INF, "gear_tip_radius: inf is not a finite number"),
+    ("helical", ("centre_distance",), NAN, "centre_distance: nan is not a finite number"),
+    ("helical", ("centre_distance",), 0.092, "centre_distance: 0.092 m is below the zero-backlash centre distance"),
+    ("helical", ("dedendum_factor",), 40.0, "dedendum_factor: 40 puts the pinion root circle at"),
+    ("spur", ("modifications", "gear_tip_relief_length"), NAN, "modifications.gear_tip_relief_length: nan is not"),
+    ("spur", ("modifications", "pinion_tip_relief"), INF, "modifications.pinion_tip_relief: inf is not a finite"),
+    ("spur", ("misalignment",), {"in_plane": NAN}, "misalignment.in_plane: nan is not a finite number"),
+    ("spur", ("resolution", "roll_angles"), 16.5, "resolution.roll_angles: 16.5 is not a whole number"),
+    ("spur", ("resolution", "face_cells"), "8", "resolution.face_cells: '8' (str) is not a whole number"),
+    ("spur", ("material", "youngs_modulus"), NAN, "material.youngs_modulus: nan is not a finite number"),
+    ("spur", ("gear_bore_radius",), 5.0, "gear_bore_radius: 5 m is not between 0 and the root radius"),
+    ("hypoid", ("gear_teeth",), 0, "gear_teeth: 0 is not a whole number of teeth ≥ 1"),
+    ("hypoid", ("pinion_teeth",), 10.5, "pinion_teeth: 10.5 is not a whole number"),
+    ("hypoid", ("pinion_teeth",), "10", "pinion_teeth: '10' (str) is not a whole number"),
+    ("hypoid", ("drive_pressure_angle",), 0.0, "drive_pressure_angle: 0° outside 5–45°"),
+    ("hypoid", ("coast_pressure_angle",), 90.0, "coast_pressure_angle: 90° outside 5–45°"),
+    ("hypoid", ("mean_point",), [0.0, 0.0, 0.05], "mean_point: [0.0, 0.0, 0.05] lies on the pinion axis"),
+    ("hypoid", ("gear_axis", "point"), [0.0, 0.0], "geometry.gear_axis.point: [0.0, 0.0] is not three numbers"),
+]
+
+
+def _sample_entry(name: str) -> dict:
+    entry = copy.deepcopy(sd.BASELINE_HYPOID if name == "hypoid" else sd.INVOLUTE_SAMPLES[name])
+    entry["resolution"] = {"roll_angles": 16, "face_cells": 8}
+    return entry
+
+
+def _tca_geometry(tmp_path, entry, *args):
+    geometry = _write(tmp_path / "pair.yaml", yaml.safe_dump(entry))
+    out = tmp_path / "out.parquet"
+    r = in_process("tca", "--geometry", geometry, "--torque", "125", "--out", out, *args)
+    assert not out.exists()
+    return r, geometry
+
+
+@pytest.mark.parametrize(
+    "sample, path, value, message", GEOMETRY_FILES, ids=[f"{s}-{p[-1]}={v!r}" for s, p, v, _ in GEOMETRY_FILES]
+)
+def test_impossible_gear_data_file_is_named_by_key(tmp_path, sample, path, value, message):
+    from test_config_and_cli import set_in
+
+    r, geometry = _tca_geometry(tmp_path, set_in(_sample_entry(sample), path, value))
+    one_line_error(r, f"{geometry}: ", message)
+
+
+@pytest.mark.parametrize(
+    "change, args, message",
+    [
+        ({}, ["--face-cells", "1000000"], "the TCA job would need about 3.04e+05 GB of memory, over the 4 GB limit"),
+        ({}, ["--torque", "1e7"], "pinion_torque: 1e+07 N m deflects the teeth by 1.02 m, more than the normal module"),
+        ({}, ["--torque", "nan"], "pinion_torque: nan is not a finite number"),
+        ({"material": {"youngs_modulus": 206.0}}, [], "check pinion_torque [N m] and youngs_modulus [Pa]"),
+    ],
+    ids=["face cells", "torque 1e7", "torque nan", "E in GPa"],
+)
+def test_tca_that_cannot_fit_or_is_implausible_writes_nothing(tmp_path, change, args, message):
+    r, geometry = _tca_geometry(tmp_path, {**_sample_entry("helical"), **change}, *args)
+    one_line_error(r, f"{geometry}: ", message)
+
+
+def test_gear_data_file_that_is_not_yaml_is_one_line(tmp_path):
+    path = tmp_path / "pair.yaml"
+    path.write_bytes(b"\x89PNG\r\n\x1a\n\x00\x00\xff\xfe")
+    one_line_error(
+        in_process("tca", "--geometry", path, "--torque", "125", "--out", tmp_path / "t.csv"), f"{path}: ", "not UTF-8"
+    )
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["pair.yaml"]
+
+
+@pytest.mark.parametrize(
+    "arguments, message",
+    [
+        (dict(pinion_torque=NAN), "pinion_torque: nan is not a finite number"),
+        (dict(pinion_torque="125"), "pinion_torque: '125' (str) is not a number"),
+        (dict(solver={"max_iterations": 0}), "solver.max_iterations: 0 must be at least 1"),
+        (dict(solver={"roll_angles": 16.5}), "solver.roll_angles: 16.5 is not a whole number"),
+        (dict(solver={"rtol": NAN}), "solver.rtol: nan is not a finite number"),
+        (dict(misalignment={"out_of_plane": INF}), "misalignment.out_of_plane: inf is not a finite number"),
+        (dict(compliance={"pinion_bore_radius": NAN}), "compliance.pinion_bore_radius: nan is not a finite number"),
+        (dict(compliance={"coupling": "yes"}), "compliance.coupling: 'yes' is not true or false"),
+        (dict(geometry={"pinion_teeth": 20, "gear_teeth": 40}), "normal_module: required"),
+    ],
+)
+def test_library_tca_raises_gearpipe_errors_naming_the_parameter(arguments, message):
+    from gearpipe.tca.run import tca
+
+    geometry = {"pinion_teeth": 20, "gear_teeth": 40, "normal_module": 3e-3, "helix_angle": 15.0}
+    kwargs = {"geometry": geometry, "pinion_torque": 125.0, "solver": {"roll_angles": 16, "face_cells": 8}}
+    kwargs.update(arguments)
+    with pytest.raises(GearpipeError) as err:
+        tca(**kwargs)
+    assert str(err.value).startswith(message), str(err.value)
+
+
+def test_library_gear_data_checks_are_gearpipe_errors_for_every_field():
+    # Every numeric field of every parameter class refuses NaN, infinity and text by name, the
+    # checks derived from the fields' annotations (not a hand list).
+    from dataclasses import fields
+
+    from gearpipe.tca.checks import _kind
+    from gearpipe.tca.compliance import ComplianceOptions, Material
+    from gearpipe.tca.geometry import FlankModifications, GearPairGeometry, Misalignment
+    from gearpipe.tca.load_distribution import LoadCase, SolverOptions
+
+    base = {
+        GearPairGeometry: dict(pinion_teeth=20, gear_teeth=40, normal_module=3e-3),
+        LoadCase: dict(pinion_torque=1.0),
+    }
+    for cls in (
+        GearPairGeometry,
+        FlankModifications,
+        Misalignment,
+        Material,
+        ComplianceOptions,
+        SolverOptions,
+        LoadCase,
+    ):
+        for f in fields(cls):
+            kind, _ = _kind(f.type)
+            if kind not in ("int", "float"):
+                continue
+            for bad in (NAN, INF, "1", True):
+                with pytest.raises(GearpipeError, match=rf"^{f.name}: "):
+                    cls(**{**base.get(cls, {}), f.name: bad})
+
+
+# ---- class 12: the drive and coast tables of one load case ---------------------------------
+
+
+def _condense_pair(tmp_path, drive, coast):
+    out = tmp_path / "c.parquet"
+    r = in_process(
+        "condense", drive, "--coast", coast, "--config", ROOT / "config" / "config.yaml", "--name", "T125",
+        "--out", out, "--groups", tmp_path / "g.parquet",
+    )  # fmt: skip
+    assert not out.exists() and not (tmp_path / "g.parquet").exists()
+    return r
+
+
+def test_condense_refuses_the_coast_table_of_another_load_case(tmp_path):
+    hypoid = ROOT / "data" / "hypoid"
+    r = _condense_pair(tmp_path, hypoid / "T125_drive.csv", hypoid / "T1000_coast.csv")
+    one_line_error(r, f"{hypoid / 'T1000_coast.csv'}: column pinion_torque: 1000 N m, the drive table ", "125 N m")
+    r = _condense_pair(tmp_path, hypoid / "T125_drive.csv", hypoid / "T125_drive.csv")
+    one_line_error(r, f"{hypoid / 'T125_drive.csv'}: column flank: 'drive', expected 'coast'", "")
+
+
+def test_condense_refuses_parquet_tables_of_two_gear_pairs(tmp_path):
+    from gearpipe.tca.pairs import TcaGearPair
+
+    spur, helical = (TcaGearPair.from_mapping(_sample_entry(n), n) for n in ("spur", "helical"))
+    spur.run(125.0, "drive", out=tmp_path / "drive.parquet")
+    helical.run(125.0, "coast", out=tmp_path / "coast.parquet")
+    r = in_process(
+        "condense", tmp_path / "drive.parquet", "--coast", tmp_path / "coast.parquet", "--pair",
+        sd.involute_pair_json(), "--out", tmp_path / "c.parquet", "--groups", tmp_path / "g.parquet",
+    )  # fmt: skip
+    one_line_error(r, f"{tmp_path / 'coast.parquet'}: its geometry (", "the coast table of another gear pair")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["coast.parquet", "drive.parquet"]
+
+
+def test_reversed_normals_are_named(tmp_path):
+    import pandas as pd
+
+    table = pd.read_csv(ROOT / "data" / "hypoid" / "T125_drive.csv")
+    table[["nx", "ny", "nz"]] *= -1
+    path = tmp_path / "reversed.csv"
+    table.to_csv(path, index=False)
+    r = in_process(
+        "condense", path, "--config", ROOT / "config" / "config.yaml", "--name", "T125",
+        "--out", tmp_path / "c.parquet", "--groups", tmp_path / "g.parquet",
+    )  # fmt: skip
+    one_line_error(r, f"{path}: column nx, ny, nz: the normals are reversed", "the negative of pinion_torque 125 N m")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["reversed.csv"]

@@ -631,6 +631,7 @@ def _tca_section(exact: Mapping, source: str) -> tuple[dict[str, TcaGearPair], d
         if not c["pinion_torque"] > 0:
             raise _fail(source, f"{where}.pinion_torque", f"{c['pinion_torque']:g} N m is not positive")
         cases[name] = TcaLoadCase(name, c["gear_pair"], float(c["pinion_torque"]), bool(c.get("coast", True)))
+        _with_context(source, where, lambda: pairs[c["gear_pair"]].check_load(float(c["pinion_torque"])))
     return pairs, cases
 
 

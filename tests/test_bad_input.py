@@ -806,7 +806,7 @@ def test_impossible_gear_data_file_is_named_by_key(tmp_path, sample, path, value
     "change, args, message",
     [
         ({}, ["--face-cells", "1000000"], "the TCA job would need about 3.04e+05 GB of memory, over the 4 GB limit"),
-        ({}, ["--torque", "1e7"], "pinion_torque: 1e+07 N m deflects the teeth by 1.02 m, more than the normal module"),
+        ({}, ["--torque", "1e7"], "pinion_torque: 1e+07 N m would deflect the teeth by about 0.887 m"),
         ({}, ["--torque", "nan"], "pinion_torque: nan is not a finite number"),
         ({"material": {"youngs_modulus": 206.0}}, [], "check pinion_torque [N m] and youngs_modulus [Pa]"),
     ],
@@ -815,6 +815,28 @@ def test_impossible_gear_data_file_is_named_by_key(tmp_path, sample, path, value
 def test_tca_that_cannot_fit_or_is_implausible_writes_nothing(tmp_path, change, args, message):
     r, geometry = _tca_geometry(tmp_path, {**_sample_entry("helical"), **change}, *args)
     one_line_error(r, f"{geometry}: ", message)
+
+
+def test_implausible_deflection_after_the_solve_is_refused_before_writing(tmp_path, monkeypatch):
+    # The estimate before the solve is a stiff one; the solved deflection is checked as well.
+    from gearpipe.tca import load_distribution
+
+    monkeypatch.setattr(load_distribution, "STEEL_MESH_STIFFNESS", 1e30)
+    r, geometry = _tca_geometry(tmp_path, _sample_entry("helical"), "--torque", "1e7")
+    one_line_error(r, f"{geometry}: ", "pinion_torque: 1e+07 N m deflects the teeth by 1.02 m, more than the normal")
+
+
+@pytest.mark.parametrize(
+    "path, value",
+    [(("exact", "tca_load_cases", "T200", "pinion_torque"), 1e7), ((*HYPOID, "material", "youngs_modulus"), 206.0)],
+    ids=["torque", "E in GPa"],
+)
+def test_implausible_load_in_config_is_refused_before_any_job(tmp_path, path, value):
+    from test_config_and_cli import set_in
+
+    cfg = _write(tmp_path / "c.yaml", yaml.safe_dump(set_in(small_config(), path, value)))
+    line = one_line_error(in_process("cases", "--config", cfg), f"{cfg}: exact.", "would deflect the teeth by about")
+    assert "check pinion_torque [N m] and youngs_modulus [Pa]" in line
 
 
 def test_gear_data_file_that_is_not_yaml_is_one_line(tmp_path):

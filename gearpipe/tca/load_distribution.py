@@ -109,6 +109,27 @@ def check_deflection(geom: GearPairGeometry, load_case: LoadCase, per_roll_angle
         )
 
 
+#: Mesh stiffness per unit face width of steel teeth [N/m²] (ISO 6336-1's c_γ is about 20
+#: N/(mm µm)): a stiff estimate, so that :func:`check_load` refuses only what the analysis would.
+STEEL_MESH_STIFFNESS = 2.0e10
+STEEL_MODULUS = 206e9
+
+
+def check_load(geom: GearPairGeometry, load_case: LoadCase, compliance: ComplianceOptions) -> None:
+    """Refuse, before solving, a load the analysis would refuse after (:func:`check_deflection`):
+    the mean deflection F/(c_γ b), with c_γ scaled by Young's modulus, beyond the limit."""
+    moduli = [compliance.material(m).youngs_modulus for m in (0, 1)]
+    stiffness = STEEL_MESH_STIFFNESS * 2 / sum(STEEL_MODULUS / e for e in moduli)
+    force = load_case.pinion_torque / (geom.base_radii[0] * math.cos(geom.base_helix_angle))
+    deflection = force / (stiffness * geom.face_width)
+    if deflection > MAX_DEFLECTION_MODULES * geom.normal_module:
+        raise GearpipeError(
+            f"pinion_torque: {load_case.pinion_torque:g} N m would deflect the teeth by about {deflection:.3g} m, "
+            f"more than the normal module {geom.normal_module:.3g} m: no gear carries that; check pinion_torque "
+            f"[N m] and youngs_modulus [Pa] ({min(moduli):g} Pa; a unit slip, e.g. E in GPa or MPa)"
+        )
+
+
 def _lcp(C: np.ndarray, d: np.ndarray) -> np.ndarray:
     """f ≥ 0 with C f − d ≥ 0 and f·(C f − d) = 0, by NNLS on the Cholesky factor of C."""
     from scipy.linalg import solve_triangular  # scipy on use: reading a config need not load it
@@ -307,6 +328,7 @@ def loaded_contact(
     coast = load_case.flank == "coast"
     geom.check_modifications(load_case.modifications)
     check_job_size(geom, solver)
+    check_load(geom, load_case, compliance)
     grid = contact_grid(geom, solver.roll_angles, solver.face_cells, coast=coast)
     cos_bb = math.cos(geom.base_helix_angle)
     gap = separation(geom, grid.s, grid.y, load_case.modifications, load_case.misalignment, coast=coast)

@@ -118,6 +118,13 @@ class TcaGearPair:
             arguments = self.tca_arguments(1.0, flank, resolution)
             self._checked(lambda: tca_inputs(**arguments), flank)
 
+    def check_load(self, pinion_torque: float) -> None:
+        """Check a load case of the pair short of solving: its torque, and the deflection it would
+        give (:func:`~gearpipe.tca.load_distribution.check_load`) on both flanks."""
+        for flank in FLANKS:
+            arguments = self.tca_arguments(pinion_torque, flank)
+            self._checked(lambda: tca_inputs(**arguments), flank)
+
     def _key(self, message: str, flank: str = "drive") -> str:
         """``message`` of the library, with its leading key as the entry names it."""
         key, sep, rest = message.partition(": ")

@@ -14,7 +14,7 @@ from .compliance import ComplianceOptions, Material
 from .contact import Axis
 from .geometry import FlankModifications, GearPairGeometry, Misalignment
 from .hypoid import HypoidGeometry, hypoid_contact
-from .load_distribution import LoadCase, LoadedContact, SolverOptions, check_job_size, loaded_contact
+from .load_distribution import LoadCase, LoadedContact, SolverOptions, check_job_size, check_load, loaded_contact
 from .sample_data import write_csv
 
 
@@ -145,6 +145,7 @@ def tca_inputs(
     geom.check_modifications(inputs.load_case.modifications)
     inputs.compliance.check_bores(geom)
     check_job_size(geom, inputs.solver)
+    check_load(geom, inputs.load_case, inputs.compliance)
     return inputs
 
 

@@ -448,12 +448,14 @@ def check_schema(config: Mapping, source: str = "config") -> None:
     import jsonschema
 
     schema = read_yaml(SCHEMA_PATH)
-    errors = sorted(jsonschema.Draft202012Validator(schema).iter_errors(config), key=lambda e: list(e.absolute_path))
+    errors = _reported_errors(list(jsonschema.Draft202012Validator(schema).iter_errors(config)))
     if errors:
         e = errors[0]
         where = ".".join(str(p) for p in e.absolute_path)
         message = e.message
-        if "propertyNames" in e.relative_schema_path:
+        if "propertyNames" in e.relative_schema_path and e.validator_value == NAME_PATTERN:
+            message = f"{e.instance!r} is not a valid name: {NAME_RULE}"
+        elif "propertyNames" in e.relative_schema_path:
             message = f"unknown key {e.instance!r}"
         elif e.validator == "additionalProperties" and e.validator_value is False:
             unknown = sorted(set(e.instance) - set(e.schema.get("properties", {})))
@@ -463,6 +465,28 @@ def check_schema(config: Mapping, source: str = "config") -> None:
         elif e.validator == "unevaluatedProperties":
             message = f"unknown key {_unevaluated_key(e.message)!r}"
         raise _fail(source, where, message)
+
+
+#: The pattern of the names the config gives (studies, details, load cases, gear pairs): they
+#: become file names and Snakemake wildcards.
+NAME_PATTERN = "^[A-Za-z][A-Za-z0-9_]*$"
+NAME_RULE = "a name starts with a letter and holds only letters, digits and _ (no spaces, dots or dashes)"
+
+
+def _reported_errors(errors: list) -> list:
+    """The schema errors in the order they are reported: by path, leaving out an
+    ``unevaluatedProperties`` error where another error lies at or below its place.
+
+    A key that only a branch of ``if``/``then`` declares (the keys of one gear-pair ``type``) is
+    "unevaluated" whenever that branch fails, so the failing constraint itself (a value out of
+    range, a wrong ``type``, a short list) is what to report, not "unknown key"."""
+    others = [list(e.absolute_path) for e in errors if e.validator != "unevaluatedProperties"]
+
+    def masked(e) -> bool:
+        path = list(e.absolute_path)
+        return e.validator == "unevaluatedProperties" and any(o[: len(path)] == path for o in others)
+
+    return sorted((e for e in errors if not masked(e)), key=lambda e: list(e.absolute_path))
 
 
 def _unevaluated_key(message: str) -> str:
@@ -482,8 +506,15 @@ def parse_config(config: Mapping, source: str = "config") -> WorkflowConfig:
     base_grid = dict(config.get("grid", {}))
     base_solver = dict(config.get("solver", {}))
     continuation = _with_context(source, "continuation", lambda: ContinuationOptions(**config.get("continuation", {})))
+    # Only what the run plans is checked: with run_studies, the other studies and their details
+    # (a default config's, merged in by --configfile) may not fit a grid or solver changed here.
+    run = config.get("run_studies")
+    for name in run or ():
+        if name not in config["studies"]:
+            raise _fail(source, "run_studies", f"no study {name!r} (studies: {', '.join(config['studies'])})")
+    planned = {name: config["studies"][name] for name in run} if run else config["studies"]
     studies = {}
-    for sname, s in config["studies"].items():
+    for sname, s in planned.items():
         where = f"studies.{sname}"
         grid = _with_context(source, f"{where}.grid", lambda: FrequencyGrid(**{**base_grid, **s.get("grid", {})}))
         solver = _with_context(
@@ -530,8 +561,10 @@ def parse_config(config: Mapping, source: str = "config") -> WorkflowConfig:
     details = {}
     for dname, d in config.get("details", {}).items():
         where = f"details.{dname}"
-        if d["study"] not in studies:
+        if d["study"] not in config["studies"]:
             raise _fail(source, f"{where}.study", f"no study {d['study']!r}")
+        if d["study"] not in studies:  # of a study run_studies leaves out
+            continue
         study = studies[d["study"]]
         _with_context(
             source, where, lambda: check_job_size(study.cases[0].grid, study.cases[0].solver, len(d["omega"]))
@@ -551,13 +584,6 @@ def parse_config(config: Mapping, source: str = "config") -> WorkflowConfig:
         for c in match:
             name = dname if "case" in d else f"{dname}-{c.name}"
             details[name] = DetailSpec(name, c, direction, tuple(omegas), dname)
-    if "run_studies" in config:  # only these, with their details (the rest stays checked)
-        run = config["run_studies"]
-        for name in run:
-            if name not in studies:
-                raise _fail(source, "run_studies", f"no study {name!r} (studies: {', '.join(studies)})")
-        studies = {name: studies[name] for name in run}
-        details = {name: d for name, d in details.items() if d.case.study in studies}
     exact = config.get("exact")
     pair = _with_context(source, "exact.gear_pair", lambda: GearPair.from_config(exact["gear_pair"])) if exact else None
     gear_pairs, tca_load_cases = _tca_section(exact or {}, source)
@@ -605,6 +631,7 @@ def _tca_section(exact: Mapping, source: str) -> tuple[dict[str, TcaGearPair], d
         if not c["pinion_torque"] > 0:
             raise _fail(source, f"{where}.pinion_torque", f"{c['pinion_torque']:g} N m is not positive")
         cases[name] = TcaLoadCase(name, c["gear_pair"], float(c["pinion_torque"]), bool(c.get("coast", True)))
+        _with_context(source, where, lambda: pairs[c["gear_pair"]].check_load(float(c["pinion_torque"])))
     return pairs, cases
 
 

@@ -8,7 +8,8 @@ alone), so it includes Python start-up and numba's first compile in each job. Pr
   Snakemake runs a job, e.g. a sweep of one frequency with
   few periods, next to a bare ``python -c pass``; the machines are shared, so medians of
   ``--startup-repeat`` runs, and CPU times, which other users' load inflates less than wall;
-* the workflow's wall time and, per rule, its jobs, their total and median wall time (from
+* the workflow's wall time, once from scratch with numba's cache empty (a fresh clone) and once
+  again with the kernels compiled (a rerun: results removed, the cache kept), and, per rule, its jobs, their total and median wall time (from
   Snakemake's metadata) and CPU time (from the ``timing`` line each gearpipe command writes to
   its log), and the share of the jobs' CPU time that is start-up (jobs × start-up CPU).
 
@@ -16,7 +17,7 @@ alone), so it includes Python start-up and numba's first compile in each job. Pr
 extracted to a temporary folder, first on PYTHONPATH), so that two versions are compared back to
 back in one run.
 
-Run:  python benchmarks/bench_workflow.py [--repeat N] [--cores N] [--config FILE] [--startup-only]
+Run:  python benchmarks/bench_workflow.py [--repeat N] [--cores N] [--config FILE] [--startup-only] [--no-rerun]
 """
 
 from __future__ import annotations
@@ -209,12 +210,14 @@ def print_breakdown(jobs, startup_times=None) -> None:
     )
 
 
-def run_once(cores: int, config: Path | None, startup_times=None, extra=()) -> float:
+def run_once(cores: int, config: Path | None, startup_times=None, extra=(), cache: Path | None = None) -> float:
+    """One workflow run from scratch in a temporary copy; numba's cache in ``cache`` (kept, so
+    that a second run finds the kernels compiled: a rerun), or an empty one of its own (a fresh
+    clone has no compiled kernels)."""
     with tempfile.TemporaryDirectory() as tmp:
         work = Path(tmp)
         workflow_copy(work, config)
-        # A fresh clone has no compiled kernels: numba's cache starts empty, as there.
-        env = {**os.environ, "NUMBA_CACHE_DIR": str(work / "numba-cache")}
+        env = {**os.environ, "NUMBA_CACHE_DIR": str(cache or work / "numba-cache")}
         c0, t0 = _cpu_of_children(), time.perf_counter()
         subprocess.run(
             [sys.executable, "-m", "snakemake", "--cores", str(cores), "--quiet", *extra],
@@ -247,6 +250,7 @@ def main():
     parser.add_argument("--startup-repeat", type=int, default=3, help="runs of each near-empty job (default 3)")
     parser.add_argument("--startup-only", action="store_true", help="measure the start-up only, no workflow run")
     parser.add_argument("--no-startup", action="store_true", help="run the workflow only")
+    parser.add_argument("--no-rerun", action="store_true", help="only the first run, not the rerun after it")
     parser.add_argument(
         "--scheduler", choices=["ilp", "greedy"], help="Snakemake's job scheduler (default: the profile's)"
     )
@@ -271,8 +275,17 @@ def main():
     if args.startup_only:
         return
     extra = ["--scheduler", args.scheduler] if args.scheduler else []
-    times = [run_once(args.cores, args.config, startup_times, extra) for _ in range(args.repeat)]
-    print(f"median of {len(times)}: {statistics.median(times):.1f} s")
+    first, rerun = [], []
+    for _ in range(args.repeat):
+        with tempfile.TemporaryDirectory() as cache:
+            print("== first run (numba's cache empty, as on a fresh clone)", flush=True)
+            first.append(run_once(args.cores, args.config, startup_times, extra, Path(cache)))
+            if not args.no_rerun:
+                print("== rerun (results removed, kernels already compiled)", flush=True)
+                rerun.append(run_once(args.cores, args.config, startup_times, extra, Path(cache)))
+    print(f"first run, median of {len(first)}: {statistics.median(first):.1f} s")
+    if rerun:
+        print(f"rerun, median of {len(rerun)}: {statistics.median(rerun):.1f} s")
 
 
 if __name__ == "__main__":

@@ -409,3 +409,26 @@ def lyapunov_exponent(
         options.record_periods,
         LYAPUNOV_BLOCKS,
     )
+
+
+def minimal_period(
+    disc: Discretisation, omega: float, orbit: PeriodicOrbit, nonlinear: bool, options: SolverOptions
+) -> int:
+    """The smallest m dividing ``orbit.period`` after which the orbit's own points repeat (to
+    ``period_tol``): a record that approaches a period-m orbit from alternate sides (a
+    multiplier of its period-m map near −1) repeats only after 2m periods on the section, and
+    shooting for the 2m-periodic orbit it seems to have then finds the period-m one."""
+    n, table = disc.at(omega)
+    kt, step, none = kernel_table(table, omega), step_options(nonlinear, n, options), np.empty(0)
+    points = [np.asarray(orbit.state, dtype=float)]
+    for _ in range(orbit.period - 1):
+        p, dp, code = run_periods(float(points[-1][0]), float(points[-1][1]), omega, kt, step, np.int64(1), none, none)
+        if Status.from_kernel(code) is not Status.OK:
+            return orbit.period
+        points.append(np.array([p, dp]))
+    x = np.array(points)
+    threshold = options.period_tol * (1.0 + float(np.max(np.ptp(x, axis=0))))
+    for m in range(1, orbit.period):
+        if orbit.period % m == 0 and np.linalg.norm(x[m] - x[0]) <= threshold:
+            return m
+    return orbit.period

@@ -33,6 +33,7 @@ from .stability import (
     leave_orbit,
     linear_periodic_orbit,
     lyapunov_exponent,
+    minimal_period,
     shoot,
 )
 from .status import Status, check_policy, enforce
@@ -528,6 +529,9 @@ class _Settler:
             found = _Verdict(orbit.largest_multiplier, orbit.kind)
             if not orbit.stable:
                 return dataclasses.replace(found, action="leave", orbit=orbit, state=x[0])
+            if n > 1 and minimal_period(self.disc, omega, orbit, True, o) < n:
+                # The record approaches a shorter orbit from alternate sides: restart it there.
+                return dataclasses.replace(found, action="restart", orbit=orbit)
             d = np.linalg.norm(x[::n] - orbit.state, axis=1)
             # Within half the period tolerance: a record that approaches its orbit from alternate
             # sides (a multiplier near -1) has points 2d apart, which must still count as one.

@@ -9,9 +9,10 @@ alone), so it includes Python start-up and numba's first compile in each job. Pr
   few periods, next to a bare ``python -c pass``; the machines are shared, so medians of
   ``--startup-repeat`` runs, and CPU times, which other users' load inflates less than wall;
 * the workflow's wall time, once from scratch with numba's cache empty (a fresh clone) and once
-  again with the kernels compiled (a rerun: results removed, the cache kept), and, per rule, its jobs, their total and median wall time (from
-  Snakemake's metadata) and CPU time (from the ``timing`` line each gearpipe command writes to
-  its log), and the share of the jobs' CPU time that is start-up (jobs × start-up CPU).
+  again with the kernels compiled (a rerun: results removed, the cache kept), and, per rule,
+  its jobs, their total and median wall time (from Snakemake's metadata) and CPU time (from the
+  ``timing`` line each gearpipe command writes to its log), and the share of the jobs' CPU
+  time that is start-up (jobs × start-up CPU).
 
 ``--ref REF`` also measures the start-up of gearpipe at git commit REF (its package folder,
 extracted to a temporary folder, first on PYTHONPATH), so that two versions are compared back to

@@ -57,6 +57,20 @@ def _dead_zone(p):
     return p - min(max(p, -1.0), 1.0)
 
 
+@numba.njit(inline="always")
+def _rk4(p, v, h, c0, s0, q0, c1, s1, q1, c2, s2, q2):
+    """One classical RK4 step of p'' + c p' + s f(p) = q with the coefficients at the step's
+    start (0), middle (1) and end (2)."""
+    a1 = q0 - c0 * v - s0 * _dead_zone(p)
+    p2, v2 = p + 0.5 * h * v, v + 0.5 * h * a1
+    a2 = q1 - c1 * v2 - s1 * _dead_zone(p2)
+    p3, v3 = p + 0.5 * h * v2, v + 0.5 * h * a2
+    a3 = q1 - c1 * v3 - s1 * _dead_zone(p3)
+    p4, v4 = p + h * v3, v + h * a3
+    a4 = q2 - c2 * v4 - s2 * _dead_zone(p4)
+    return p + h / 6.0 * (v + 2.0 * v2 + 2.0 * v3 + v4), v + h / 6.0 * (a1 + 2.0 * a2 + 2.0 * a3 + a4)
+
+
 @numba.njit
 def plain_sweep(omegas, n_steps, n_transient, n_record, p0, v0, g):
     """Plain RK4 of Eq. (17) over ``omegas`` in order, each frequency from the state the previous
@@ -80,14 +94,7 @@ def plain_sweep(omegas, n_steps, n_transient, n_record, p0, v0, g):
                 c1, s1, q1 = _coefficients(cs, sn, w, g)
                 cs, sn = cs * cr - sn * sr, sn * cr + cs * sr
                 c2, s2, q2 = _coefficients(cs, sn, w, g)
-                a1 = q0 - c0 * v - s0 * _dead_zone(p)
-                p2, v2 = p + 0.5 * h * v, v + 0.5 * h * a1
-                a2 = q1 - c1 * v2 - s1 * _dead_zone(p2)
-                p3, v3 = p + 0.5 * h * v2, v + 0.5 * h * a2
-                a3 = q1 - c1 * v3 - s1 * _dead_zone(p3)
-                p4, v4 = p + h * v3, v + h * a3
-                a4 = q2 - c2 * v4 - s2 * _dead_zone(p4)
-                p, v = p + h / 6.0 * (v + 2.0 * v2 + 2.0 * v3 + v4), v + h / 6.0 * (a1 + 2.0 * a2 + 2.0 * a3 + a4)
+                p, v = _rk4(p, v, h, c0, s0, q0, c1, s1, q1, c2, s2, q2)
                 c0, s0, q0 = c2, s2, q2
         rms[iw] = np.std(buf)
     return rms, np.array([p, v])
@@ -114,14 +121,7 @@ def plain_sweep_tabulated(omegas, n_steps, n_transient, n_record, p0, v0, g):
                     buf[m] = p
                     m += 1
                 i = 2 * j
-                a1 = q[i] - c[i] * v - s[i] * _dead_zone(p)
-                p2, v2 = p + 0.5 * h * v, v + 0.5 * h * a1
-                a2 = q[i + 1] - c[i + 1] * v2 - s[i + 1] * _dead_zone(p2)
-                p3, v3 = p + 0.5 * h * v2, v + 0.5 * h * a2
-                a3 = q[i + 1] - c[i + 1] * v3 - s[i + 1] * _dead_zone(p3)
-                p4, v4 = p + h * v3, v + h * a3
-                a4 = q[i + 2] - c[i + 2] * v4 - s[i + 2] * _dead_zone(p4)
-                p, v = p + h / 6.0 * (v + 2.0 * v2 + 2.0 * v3 + v4), v + h / 6.0 * (a1 + 2.0 * a2 + 2.0 * a3 + a4)
+                p, v = _rk4(p, v, h, c[i], s[i], q[i], c[i + 1], s[i + 1], q[i + 1], c[i + 2], s[i + 2], q[i + 2])
         rms[iw] = np.std(buf)
     return rms, np.array([p, v])
 
@@ -147,14 +147,7 @@ def plain_sweep_cos(omegas, n_steps, n_transient, n_record, p0, v0, g):
                 c1, s1, q1 = _coefficients(math.cos(t1), math.sin(t1), w, g)
                 t2 = np.pi * (2 * j + 2) / n_steps
                 c2, s2, q2 = _coefficients(math.cos(t2), math.sin(t2), w, g)
-                a1 = q0 - c0 * v - s0 * _dead_zone(p)
-                p2, v2 = p + 0.5 * h * v, v + 0.5 * h * a1
-                a2 = q1 - c1 * v2 - s1 * _dead_zone(p2)
-                p3, v3 = p + 0.5 * h * v2, v + 0.5 * h * a2
-                a3 = q1 - c1 * v3 - s1 * _dead_zone(p3)
-                p4, v4 = p + h * v3, v + h * a3
-                a4 = q2 - c2 * v4 - s2 * _dead_zone(p4)
-                p, v = p + h / 6.0 * (v + 2.0 * v2 + 2.0 * v3 + v4), v + h / 6.0 * (a1 + 2.0 * a2 + 2.0 * a3 + a4)
+                p, v = _rk4(p, v, h, c0, s0, q0, c1, s1, q1, c2, s2, q2)
         rms[iw] = np.std(buf)
     return rms, np.array([p, v])
 

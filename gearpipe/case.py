@@ -22,7 +22,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from .config import CaseSpec, harmonic_mesh, mesh_harmonics
+from .config import CaseSpec, check_case_parameters, harmonic_mesh, mesh_harmonics
 from .eom import GearPairParameters
 from .errors import GearpipeError
 from .integrate import Discretisation
@@ -101,7 +101,16 @@ class Case:
     @classmethod
     def from_spec(cls, spec: CaseSpec, condensed: pd.DataFrame | None = None) -> Case:
         """The case of ``spec``; an exact-model case needs the ``condensed`` table of its load
-        case (as :func:`gearpipe.tables.read_table` returns it, with its metadata)."""
+        case (as :func:`gearpipe.tables.read_table` returns it, with its metadata). The spec is
+        checked as the config checks its cases (:func:`gearpipe.config.check_case_parameters`,
+        :func:`gearpipe.options.check_job_size`), so a hand-written ``--spec`` is too."""
+        from .options import check_job_size
+
+        try:
+            check_case_parameters(spec.parameters, spec.model, spec.solver.steps_per_period)
+            check_job_size(spec.grid, spec.solver)
+        except GearpipeError as exc:
+            raise GearpipeError(f"case {spec.study}/{spec.name}: {exc}") from None
         if spec.model == "harmonic":
             return cls(spec, harmonic_mesh(spec.parameters), spec.pair(), dict(spec.parameters))
         if condensed is None:

@@ -407,11 +407,83 @@ def _check_vary(vary: Mapping, model: str, load_cases: Mapping, where: str, sour
         raise _fail(source, f"{where}.vary", "an exact-model study must vary load_case")
 
 
-def _check_parameters(params: Mapping[str, float], where: str, source: str) -> None:
+#: A flat case parameter (``coast.<key>`` for the coast block's): the schema's ``parameter_name``.
+PARAMETER_PATTERN = r"^(Tp|xi|eta|(coast\.)?(lpa|lga|ka|ea|phip|phig|phik|phie)_[1-9][0-9]*|coast\.(lpm|lgm|km))$"
+#: What the parameters of an exact-model case may hold, and whether each is a name.
+EXACT_PARAMETERS = {"load_case": True, "mesh": True, "damping_ratio": False}
+MODELS = ("harmonic", "exact")
+
+
+def check_case_parameters(params: Mapping, model: str = "harmonic", steps_per_period: int | None = None) -> None:
+    """Raise a one-line :class:`GearpipeError` naming the parameter, its value and what is
+    allowed unless ``params`` (flat, as a :class:`CaseSpec` holds them) are those of a case of
+    the mesh ``model``: known names, finite numbers (names for load_case and mesh), xi ≥ 0,
+    eta > 0, harmonic amplitudes that keep λp~, λg~, k~ positive on both flanks, and (with
+    ``steps_per_period``) harmonics the integrator resolves. The config's cases, ``--spec`` JSON
+    and :meth:`gearpipe.case.Case.from_spec` all pass through this one check."""
+    import re
+
+    if model not in MODELS:
+        raise GearpipeError(f"model: must be one of {', '.join(MODELS)}, got {model!r}")
+    if not isinstance(params, Mapping):
+        raise GearpipeError(f"parameters: expected a mapping of parameter names to values, got {params!r}")
+    for key, value in params.items():
+        if model == "exact":
+            if key not in EXACT_PARAMETERS:
+                raise GearpipeError(
+                    f"{key}: not a parameter of an exact-model case (allowed: {', '.join(EXACT_PARAMETERS)})"
+                )
+            text = EXACT_PARAMETERS[key]
+        else:
+            if not isinstance(key, str) or not re.fullmatch(PARAMETER_PATTERN, key):
+                raise GearpipeError(
+                    f"{key}: unknown parameter (allowed: Tp, xi, eta and harmonic terms such as ka_1, phik_1, coast.km)"
+                )
+            text = False
+        if text:
+            if not isinstance(value, str):
+                raise GearpipeError(f"{key}: {value!r} ({type(value).__name__}) should be a name")
+            continue
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise GearpipeError(f"{key}: {value!r} ({type(value).__name__}) should be a number")
+        if not math.isfinite(value):
+            raise GearpipeError(f"{key}: must be a finite number, got {value}")
+    if model == "exact":
+        if "load_case" not in params:
+            raise GearpipeError("load_case: required for an exact-model case")
+        mesh_harmonics(params.get("mesh", "exact"))
+        if params.get("damping_ratio", 0) < 0:
+            raise GearpipeError(f"damping_ratio must be ≥ 0, got {params['damping_ratio']}")
+        return
+    for key in ("Tp", "xi", "eta"):
+        if key not in params:
+            raise GearpipeError(f"{key}: required (a case needs Tp, xi and eta)")
+    _check_parameters(params)
+    if steps_per_period is not None:
+        _check_resolution(params, steps_per_period)
+
+
+def _value_text(v) -> str:
+    """A value as case names and file names give it (12 significant digits)."""
+    return v if isinstance(v, str) else f"{float(v):.12g}"
+
+
+def _check_distinct(values, where: str, source: str, how: str) -> None:
+    """Raise naming both values if two of ``values`` are one value as ``how`` gives them (12 digits)."""
+    seen = {}
+    for v in values:
+        key = _value_text(v) if isinstance(v, (str, int, float)) else repr(v)
+        if key in seen:
+            same = f"{v!r}" if repr(seen[key]) == repr(v) else f"{seen[key]!r} and {v!r} are one value {how}"
+            raise _fail(source, where, f"lists a value twice: {same} (to 12 digits); give each value once")
+        seen[key] = v
+
+
+def _check_parameters(params: Mapping[str, float]) -> None:
     if params["xi"] < 0:
-        raise _fail(source, where, f"xi must be ≥ 0, got {params['xi']}")
+        raise GearpipeError(f"xi must be ≥ 0, got {params['xi']}")
     if params["eta"] <= 0:
-        raise _fail(source, where, f"eta must be > 0, got {params['eta']}")
+        raise GearpipeError(f"eta must be > 0, got {params['eta']}")
     coast = coast_parameters(params)
     coast_terms = {**{k: v for k, v in params.items() if not k.startswith(COAST)}, **coast}
     for prefix, (_, name) in HARMONIC_FAMILIES.items():
@@ -419,16 +491,14 @@ def _check_parameters(params: Mapping[str, float], where: str, source: str) -> N
             continue
         total = sum(abs(v) for k, v in params.items() if k.startswith(prefix + "_"))
         if total >= 1:
-            raise _fail(source, where, f"the {prefix}_j amplitudes add up to {total:g} ≥ 1, so {name}~ would reach 0")
+            raise GearpipeError(f"the {prefix}_j amplitudes add up to {total:g} ≥ 1, so {name}~ would reach 0")
         if not coast:
             continue
         mean_key = {"lpa": "lpm", "lga": "lgm", "ka": "km"}[prefix]
         mean = coast.get(mean_key, 1.0)
         total = sum(abs(v) for k, v in coast_terms.items() if k.startswith(prefix + "_"))
         if total >= mean:
-            raise _fail(
-                source,
-                where,
+            raise GearpipeError(
                 f"the coast-flank {prefix}_j amplitudes add up to {total:g} ≥ their mean "
                 f"{mean:g} ({mean_key}), so the coast {name}~ would reach 0",
             )
@@ -441,6 +511,24 @@ def _with_context(source: str, where: str, build):
         raise _fail(source, where, str(exc)) from None
     except TypeError as exc:
         raise _fail(source, where, f"unexpected setting ({exc})") from None
+
+
+def _options(cls, base: Mapping, own: Mapping, where: str, base_where: str, source: str):
+    """``cls`` of the top-level settings ``base`` with a study's ``own`` over them; an error is
+    reported at the key that causes it: the top-level one when the study sets none of the keys
+    and the top-level settings alone fail the same way, else the study's."""
+    try:
+        return cls(**{**base, **own})
+    except (GearpipeError, TypeError) as exc:
+        error = exc
+    if not own:
+        try:
+            cls(**base)
+        except (GearpipeError, TypeError):
+            where = base_where
+    if isinstance(error, TypeError):
+        raise _fail(source, where, f"unexpected setting ({error})") from None
+    raise _fail(source, where, str(error)) from None
 
 
 def check_schema(config: Mapping, source: str = "config") -> None:
@@ -516,13 +604,13 @@ def parse_config(config: Mapping, source: str = "config") -> WorkflowConfig:
     studies = {}
     for sname, s in planned.items():
         where = f"studies.{sname}"
-        grid = _with_context(source, f"{where}.grid", lambda: FrequencyGrid(**{**base_grid, **s.get("grid", {})}))
-        solver = _with_context(
-            source, f"{where}.solver", lambda: SolverOptions(**{**base_solver, **s.get("solver", {})})
-        )
+        grid = _options(FrequencyGrid, base_grid, s.get("grid", {}), f"{where}.grid", "grid", source)
+        solver = _options(SolverOptions, base_solver, s.get("solver", {}), f"{where}.solver", "solver", source)
         _with_context(source, where, lambda: check_job_size(grid, solver))
         names = tuple(s["vary"])
         model = s.get("model", "harmonic")
+        for key, values in s["vary"].items():
+            _check_distinct(values, f"{where}.vary.{key}", source, "in case names")
         _check_vary(s["vary"], model, _load_case_names(config.get("exact", {})), where, source)
         if model == "exact" and "tie" in s:
             raise _fail(
@@ -545,15 +633,32 @@ def parse_config(config: Mapping, source: str = "config") -> WorkflowConfig:
                 cases.append(CaseSpec(sname, name, dict(varied), varied, grid, solver, model, continuation))
                 continue
             params = {**baseline, **varied}
-            for target, src in s.get("tie", {}).items():
+            ties = s.get("tie", {})
+            for target, src in ties.items():
+                if target in varied:
+                    raise _fail(
+                        source,
+                        f"{where}.tie.{target}",
+                        f"{target} is varied (vary.{target}); tying it to {src} would discard its values: "
+                        "vary it or tie it, not both",
+                    )
+                if target == src or src in ties:
+                    raise _fail(
+                        source,
+                        f"{where}.tie.{target}",
+                        f"ties to {src!r}, which is "
+                        + ("itself" if target == src else "tied in turn")
+                        + "; tie to a parameter that is not tied",
+                    )
                 if src not in params:
                     raise _fail(source, f"{where}.tie.{target}", f"ties to {src!r}, which the case does not have")
                 params[target] = params[src]
             name = case_name(varied)
-            _check_parameters(params, f"{where} case {name}", source)
-            _with_context(source, f"{where} case {name}", lambda: _check_resolution(params, solver.steps_per_period))
+            _with_context(
+                source, f"{where} case {name}", lambda: check_case_parameters(params, model, solver.steps_per_period)
+            )
             cases.append(CaseSpec(sname, name, params, varied, grid, solver, model, continuation))
-        if len({c.name for c in cases}) != len(cases):
+        if len({c.name for c in cases}) != len(cases):  # values distinct, names not: a safety net
             raise _fail(source, f"{where}.vary", "lists a value twice")
         studies[sname] = Study(
             sname, s.get("title", sname.replace("_", " ")), names, tuple(cases), bool(s.get("continuation", False))
@@ -570,9 +675,27 @@ def parse_config(config: Mapping, source: str = "config") -> WorkflowConfig:
             source, where, lambda: check_job_size(study.cases[0].grid, study.cases[0].solver, len(d["omega"]))
         )
         wanted = d.get("case", {})
+        for k, v in wanted.items():
+            given = {type(c.parameters[k]) for c in study.cases if k in c.parameters}
+            if not given:
+                raise _fail(
+                    source,
+                    f"{where}.case.{k}",
+                    f"no parameter {k!r} in the cases of study {study.name} (it varies {', '.join(study.varied)})",
+                )
+            if isinstance(v, str) != (str in given):
+                kind = "a name" if str in given else "a number"
+                raise _fail(source, f"{where}.case.{k}", f"{v!r} ({type(v).__name__}) should be {kind}")
         match = [c for c in study.cases if all(_same(c.parameters.get(k), v) for k, v in wanted.items())]
         if "case" in d and len(match) != 1:
-            raise _fail(source, f"{where}.case", f"matches {len(match)} cases of study {study.name}, not one")
+            options = "; ".join(
+                f"{k} takes " + ", ".join(dict.fromkeys(_value_text(c.parameters[k]) for c in study.cases))
+                for k in wanted
+            )
+            raise _fail(
+                source, f"{where}.case", f"matches {len(match)} cases of study {study.name}, not one ({options})"
+            )
+        _check_distinct(d["omega"], f"{where}.omega", source, "as detail frequencies")
         direction = d.get("direction", "up")
         grid = study.cases[0].grid.values()
         omegas = []

@@ -27,6 +27,15 @@ def _finite(name: str, value: float) -> float:
     return float(value)
 
 
+def _check_types(obj, skip: tuple[str, ...] = ()) -> None:
+    """The field checker of the TCA's parameter classes (:func:`gearpipe.tca.checks.check_fields`):
+    an ``int`` field a whole number, a ``float`` field a finite number (not a bool or text), a
+    ``bool`` field true or false, each error naming the field and its value."""
+    from .tca.checks import check_fields
+
+    check_fields(obj, skip=skip)
+
+
 @dataclass(frozen=True)
 class FrequencyGrid:
     """Uniform grid of dimensionless mesh frequencies ω~ = ω/ωn, both ends included."""
@@ -37,7 +46,11 @@ class FrequencyGrid:
 
     def __post_init__(self):
         for name in ("start", "stop", "step"):
-            _finite(f"grid {name}", getattr(self, name))
+            value = getattr(self, name)
+            _require(
+                isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value),
+                f"grid {name} must be a finite number, got {value!r}",
+            )
         _require(self.start > 0, f"grid start must be > 0 (ω~ is a frequency), got {self.start}")
         _require(self.step > 0, f"grid step must be > 0, got {self.step}")
         _require(self.stop >= self.start, f"grid is empty: stop {self.stop} < start {self.start}")
@@ -144,6 +157,7 @@ class SolverOptions:
             _require(
                 isinstance(value, int) and not isinstance(value, bool), f"{name} must be an integer, got {value!r}"
             )
+        _check_types(self)
         _require(self.steps_per_period >= 16, f"steps_per_period must be ≥ 16, got {self.steps_per_period}")
         _require(self.transient_periods >= 0, f"transient_periods must be ≥ 0, got {self.transient_periods}")
         _require(self.max_period >= 1, f"max_period must be ≥ 1, got {self.max_period}")
@@ -153,7 +167,13 @@ class SolverOptions:
             "so that a period-n orbit is seen to repeat",
         )
         _require(_finite("period_tol", self.period_tol) > 0, f"period_tol must be > 0, got {self.period_tol}")
-        _require(_finite("divergence_limit", self.divergence_limit) > 0, "divergence_limit must be > 0")
+        _require(
+            self.settle_tol >= 0, f"settle_tol must be ≥ 0 (0 runs every transient in full), got {self.settle_tol}"
+        )
+        _require(
+            _finite("divergence_limit", self.divergence_limit) > 0,
+            f"divergence_limit must be > 0 (in units of b), got {self.divergence_limit}",
+        )
         _require(_finite("max_growth", self.max_growth) > 1, f"max_growth must be > 1, got {self.max_growth}")
         _require(_finite("lyapunov_tol", self.lyapunov_tol) > 0, f"lyapunov_tol must be > 0, got {self.lyapunov_tol}")
         _require(
@@ -224,7 +244,9 @@ class ContinuationOptions:
     def __post_init__(self):
         for name in ("ds", "ds_min", "ds_max", "tol", "max_turn", "test_tol", "max_amplitude"):
             value = getattr(self, name)
-            if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
+            if not (
+                isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value) and value > 0
+            ):
                 raise GearpipeError(f"continuation {name} must be a finite number > 0, got {value!r}")
         if not self.ds_min <= self.ds <= self.ds_max:
             raise GearpipeError(
@@ -241,6 +263,15 @@ class ContinuationOptions:
             value = getattr(self, name)
             if not (isinstance(value, int) and not isinstance(value, bool) and value >= 0):
                 raise GearpipeError(f"continuation {name} must be an integer >= 0, got {value!r}")
+        if self.max_points < 1:
+            raise GearpipeError(f"continuation max_points must be ≥ 1 (points per branch), got {self.max_points}")
+        if self.newton_max_iterations + self.fd_max_iterations < 1:
+            raise GearpipeError(
+                "continuation newton_max_iterations and fd_max_iterations are both 0: the corrector needs at least "
+                "one iteration of either"
+            )
+        if self.max_turn > math.pi:
+            raise GearpipeError(f"continuation max_turn must be ≤ π (an angle between tangents), got {self.max_turn}")
 
 
 #: Largest memory [bytes] and work [RK4 steps] one job may need; a config asking more is

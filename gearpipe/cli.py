@@ -445,9 +445,13 @@ def _gear_pair(args):
 
     if args.pair:
         try:
-            return GearPair.from_config(read_json(args.pair))
-        except (ValueError, KeyError, TypeError) as exc:
+            data = read_json(args.pair)
+        except ValueError as exc:
             raise GearpipeError(f"--pair is not the JSON of a gear pair ({exc})") from None
+        try:
+            return GearPair.from_config(data)
+        except GearpipeError as exc:
+            raise GearpipeError(f"--pair: {exc}") from None
     if not args.config:
         raise GearpipeError("give --pair JSON or --config FILE (with an exact: section)")
     wf = load_config(args.config)

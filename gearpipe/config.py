@@ -180,7 +180,7 @@ def read_json(text: str):
 
 
 def _fail(source: str, where: str, message: str) -> GearpipeError:
-    return GearpipeError(f"{source}: {where}: {message}" if where else f"{source}: {message}")
+    return GearpipeError(": ".join(part for part in (source, where, message) if part))
 
 
 @dataclass(frozen=True)
@@ -533,13 +533,35 @@ def _options(cls, base: Mapping, own: Mapping, where: str, base_where: str, sour
 
 def check_schema(config: Mapping, source: str = "config") -> None:
     """Check ``config`` against the JSON schema; raise a one-line error naming the key."""
+    _check_against(read_yaml(SCHEMA_PATH), config, source, ())
+
+
+def check_fragment(data, fragment: str, source: str, prefix: tuple = (), keys: tuple | None = None) -> None:
+    """Check ``data`` against the schema's ``$defs`` entry ``fragment`` (``gear_pair``,
+    ``tca_gear_pair``), as the config's own entries of that kind are checked, and that its
+    numbers are finite; a one-line error names ``source``, the key (after ``prefix``), the value
+    and what is allowed. So a gear pair given as JSON or a file obeys the config's rules. With
+    ``keys``, only the rules of those keys of the fragment."""
+    schema = read_yaml(SCHEMA_PATH)
+    if keys is None:
+        checked = {"$ref": f"#/$defs/{fragment}", "$defs": schema["$defs"]}
+    else:  # only the rules of these keys
+        rules = schema["$defs"][fragment]["properties"]
+        checked = {"type": "object", "properties": {k: rules[k] for k in keys}, "$defs": schema["$defs"]}
+    _check_against(checked, data, source, prefix)
+    hit = non_finite(data)
+    if hit:
+        where = ".".join([*map(str, prefix), hit[0]] if hit[0] else map(str, prefix))
+        raise _fail(source, where, f"must be a finite number, got {hit[1]}")
+
+
+def _check_against(schema: Mapping, config, source: str, prefix: tuple) -> None:
     import jsonschema
 
-    schema = read_yaml(SCHEMA_PATH)
     errors = _reported_errors(list(jsonschema.Draft202012Validator(schema).iter_errors(config)))
     if errors:
         e = errors[0]
-        where = ".".join(str(p) for p in e.absolute_path)
+        where = ".".join(str(p) for p in (*prefix, *e.absolute_path))
         message = e.message
         if "propertyNames" in e.relative_schema_path and e.validator_value == NAME_PATTERN:
             message = f"{e.instance!r} is not a valid name: {NAME_RULE}"

@@ -774,7 +774,7 @@ GEOMETRY_FILES = [
     ("hypoid", ("drive_pressure_angle",), 0.0, "drive_pressure_angle: 0° outside 5–45°"),
     ("hypoid", ("coast_pressure_angle",), 90.0, "coast_pressure_angle: 90° outside 5–45°"),
     ("hypoid", ("mean_point",), [0.0, 0.0, 0.05], "mean_point: [0.0, 0.0, 0.05] lies on the pinion axis"),
-    ("hypoid", ("gear_axis", "point"), [0.0, 0.0], "geometry.gear_axis.point: [0.0, 0.0] is not three numbers"),
+    ("hypoid", ("gear_axis", "point"), [0.0, 0.0], ": gear_axis.point: [0.0, 0.0] is not three numbers"),
 ]
 
 

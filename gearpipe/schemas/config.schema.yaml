@@ -27,6 +27,22 @@ $defs:
     properties:
       point: {type: array, items: {$ref: "#/$defs/number"}, minItems: 3, maxItems: 3}
       direction: {type: array, items: {$ref: "#/$defs/number"}, minItems: 3, maxItems: 3}
+  gear_pair:
+    type: object
+    description: >
+      The gear pair of contact tables from one's own TCA program (exact.gear_pair; also the
+      JSON of gearpipe condense --pair, checked by this same fragment).
+    additionalProperties: false
+    required: [pinion_teeth, gear_teeth, pinion_inertia, gear_inertia, backlash, damping_ratio, pinion_axis, gear_axis]
+    properties:
+      pinion_teeth: {type: integer, minimum: 1, maximum: 1000}
+      gear_teeth: {type: integer, minimum: 1, maximum: 1000}
+      pinion_inertia: {type: number, exclusiveMinimum: 0}
+      gear_inertia: {type: number, exclusiveMinimum: 0}
+      backlash: {type: number, exclusiveMinimum: 0}
+      damping_ratio: {type: number, minimum: 0, description: "mesh damping ratio ζ = c_m/(2 sqrt(k_mm m_em)); ξ = ζ/(1+η)"}
+      pinion_axis: {$ref: "#/$defs/axis"}
+      gear_axis: {$ref: "#/$defs/axis"}
   material:
     type: object
     description: Isotropic elastic material of a member.
@@ -61,8 +77,8 @@ $defs:
     required: [type, pinion_teeth, gear_teeth, pinion_inertia, gear_inertia, backlash, damping_ratio]
     properties:
       type: {enum: [involute, hypoid], description: "involute (spur/helical) or hypoid (bevel/hypoid)"}
-      pinion_teeth: {type: integer, minimum: 1, description: "z1, N_p [-]"}
-      gear_teeth: {type: integer, minimum: 1, description: "z2, N_g [-]"}
+      pinion_teeth: {type: integer, minimum: 1, maximum: 1000, description: "z1, N_p [-] (at most 1000)"}
+      gear_teeth: {type: integer, minimum: 1, maximum: 1000, description: "z2, N_g [-] (at most 1000)"}
       face_width: {type: number, exclusiveMinimum: 0, description: "face width b [m] (default 0.020 involute, 0.040 hypoid)"}
       pinion_shift: {type: number, description: "profile shift x1 [-] (default 0 involute; 0.3 hypoid, of the virtual gear)"}
       gear_shift: {type: number, description: "profile shift x2 [-] (default 0 involute; -0.3 hypoid)"}
@@ -199,19 +215,7 @@ properties:
     additionalProperties: false
     required: [gear_pair]
     properties:
-      gear_pair:
-        type: object
-        additionalProperties: false
-        required: [pinion_teeth, gear_teeth, pinion_inertia, gear_inertia, backlash, damping_ratio, pinion_axis, gear_axis]
-        properties:
-          pinion_teeth: {type: integer, minimum: 1}
-          gear_teeth: {type: integer, minimum: 1}
-          pinion_inertia: {type: number, exclusiveMinimum: 0}
-          gear_inertia: {type: number, exclusiveMinimum: 0}
-          backlash: {type: number, exclusiveMinimum: 0}
-          damping_ratio: {type: number, minimum: 0, description: "mesh damping ratio ζ = c_m/(2 sqrt(k_mm m_em)); ξ = ζ/(1+η)"}
-          pinion_axis: {$ref: "#/$defs/axis"}
-          gear_axis: {$ref: "#/$defs/axis"}
+      gear_pair: {$ref: "#/$defs/gear_pair"}
       load_cases:
         type: object
         description: >

@@ -17,6 +17,10 @@ from dataclasses import fields
 
 from ..errors import GearpipeError
 
+#: Most teeth a member may have (as the config schema's ``maximum``): far beyond any gear, and
+#: what keeps a typo such as 1e30 teeth from reaching the geometry as a huge number.
+MAX_TEETH = 1000
+
 
 def _kind(annotation) -> tuple[str | None, bool]:
     """(``int``, ``float``, ``bool`` or None for anything else, whether None is allowed)."""

@@ -94,6 +94,28 @@ class GearPair:
 
     @classmethod
     def from_config(cls, c: Mapping) -> GearPair:
+        """The gear pair of ``exact.gear_pair`` (or the JSON of ``condense --pair``), checked by
+        the config schema's ``gear_pair`` fragment (:func:`gearpipe.config.check_fragment`:
+        tooth numbers, positive inertias and backlash, ζ ≥ 0, no unknown key, finite numbers)
+        and for axes that are two lines; errors are ``key: message``."""
+        from ..config import check_fragment
+
+        check_fragment(c, "gear_pair", "")
+        axes = {}
+        for name in ("pinion_axis", "gear_axis"):
+            try:
+                axes[name] = Axis(tuple(c[name]["point"]), tuple(c[name]["direction"]))
+            except GearpipeError as exc:
+                raise GearpipeError(f"{name}: {exc}") from None
+        p, g = axes["pinion_axis"], axes["gear_axis"]
+        d = np.asarray(p.direction, float)
+        offset = np.asarray(g.point, float) - np.asarray(p.point, float)
+        parallel = np.linalg.norm(np.cross(d, np.asarray(g.direction, float))) < 1e-9
+        if parallel and np.linalg.norm(np.cross(offset, d)) < 1e-9:
+            raise GearpipeError(
+                f"gear_axis: point {list(g.point)}, direction {list(g.direction)} is the pinion axis itself; the "
+                "gear axis must be another line (parallel at the centre distance, or crossing at the offset)"
+            )
         return cls(
             int(c["pinion_teeth"]),
             int(c["gear_teeth"]),
@@ -101,8 +123,8 @@ class GearPair:
             float(c["gear_inertia"]),
             float(c["backlash"]),
             float(c["damping_ratio"]),
-            Axis(tuple(c["pinion_axis"]["point"]), tuple(c["pinion_axis"]["direction"])),
-            Axis(tuple(c["gear_axis"]["point"]), tuple(c["gear_axis"]["direction"])),
+            p,
+            g,
         )
 
 

@@ -14,7 +14,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..errors import GearpipeError
-from .checks import check_fields, check_positive
+from .checks import MAX_TEETH, check_fields, check_positive
 
 
 def involute(alpha):
@@ -158,6 +158,8 @@ class GearPairGeometry:
             z = getattr(self, name)
             if z < 5:
                 raise GearpipeError(f"{name}: {z:.6g} is not a whole number of teeth ≥ 5")
+            if z > MAX_TEETH and not self.virtual:
+                raise GearpipeError(f"{name}: {z:.6g} teeth, more than {MAX_TEETH}: expected 5 to {MAX_TEETH}")
         check_positive(self, ("normal_module", "face_width", "pinion_tip_radius", "gear_tip_radius"), "m")
         check_positive(self, ("centre_distance",), "m")
         check_positive(self, ("addendum_factor", "dedendum_factor"))

@@ -17,7 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import GearpipeError
-from .checks import check_fields, check_value
+from .checks import MAX_TEETH, check_fields, check_value
 from .compliance import ComplianceOptions
 from .contact import Axis, GearPair
 from .geometry import FlankModifications, GearPairGeometry
@@ -117,6 +117,10 @@ class HypoidGeometry:
         for name in ("pinion_teeth", "gear_teeth"):
             if getattr(self, name) < 1:
                 raise GearpipeError(f"{name}: {getattr(self, name)} is not a whole number of teeth ≥ 1")
+            if getattr(self, name) > MAX_TEETH:
+                raise GearpipeError(
+                    f"{name}: {getattr(self, name):.6g} teeth, more than {MAX_TEETH}: expected 1 to {MAX_TEETH}"
+                )
         if not self.face_width > 0:
             raise GearpipeError(f"face_width: {self.face_width:g} m is not positive")
         if not 0 < self.pinion_spiral_angle < 75:

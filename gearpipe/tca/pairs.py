@@ -36,6 +36,16 @@ COMPLIANCE_KEYS = ("material", "pinion_material", "gear_material", "pinion_bore_
 #: Keys of an entry's ``resolution`` (fields of :class:`~gearpipe.tca.load_distribution.SolverOptions`).
 RESOLUTION_KEYS = ("roll_angles", "face_cells")
 HYPOID_KEYS = ("pinion_axis", "gear_axis", "mean_point")
+#: Keys of an entry that hold a mapping, with what it maps.
+BLOCK_KEYS = {
+    "modifications": "flank modifications [m]",
+    "coast_modifications": "flank modifications [m]",
+    "misalignment": "tilts [rad]",
+    "resolution": "resolution settings",
+    "material": "material constants",
+    "pinion_material": "material constants",
+    "gear_material": "material constants",
+}
 
 
 @dataclass(frozen=True)
@@ -67,29 +77,40 @@ class TcaGearPair:
     coast_modifications: dict | None = None
 
     @classmethod
-    def from_mapping(cls, data: Mapping, name: str = "gear_pair") -> TcaGearPair:
-        """Split and check an entry; every problem is a one-line error starting with ``name.key``."""
+    def from_mapping(cls, data: Mapping, name: str = "gear_pair", file: bool = False) -> TcaGearPair:
+        """Split and check an entry; every problem is a one-line error starting with ``name.key``
+        (``name: key`` for a ``file`` or ``--pair``, whose name is not a key)."""
+        from ..config import check_fragment
+
+        at = (lambda key: f"{name}: {key}") if file else (lambda key: f"{name}.{key}")
         if not isinstance(data, Mapping):
-            raise GearpipeError(f"{name}: expected a mapping of gear data")
+            raise GearpipeError(f"{name}: expected a mapping of gear data, got {data!r}")
         data = dict(data)
         kind = data.pop("type", None)
         if kind not in PAIR_TYPES:
-            raise GearpipeError(f"{name}.type: expected one of {', '.join(PAIR_TYPES)}, got {kind!r}")
+            raise GearpipeError(f"{at('type')}: expected one of {', '.join(PAIR_TYPES)}, got {kind!r}")
         for key in DYNAMICS_KEYS:
             if key not in data:
-                raise GearpipeError(f"{name}.{key}: required (the dynamics need it; see exact.gear_pair)")
+                raise GearpipeError(f"{at(key)}: required (the dynamics need it; see exact.gear_pair)")
+        # The dynamics as the config schema checks them (positive inertias and backlash, ζ ≥ 0);
+        # the geometry's fields check themselves, with their own messages.
+        dynamics = {k: data[k] for k in DYNAMICS_KEYS}
+        check_fragment(dynamics, "tca_gear_pair", name if file else "", () if file else (name,), DYNAMICS_KEYS)
+        for key, what in BLOCK_KEYS.items():
+            if data.get(key) is not None and not isinstance(data[key], Mapping):
+                raise GearpipeError(f"{at(key)}: expected a mapping of {what} (key: value), got {data[key]!r}")
         if kind == "hypoid":
             for key in HYPOID_KEYS:
                 if key not in data:
-                    raise GearpipeError(f"{name}.{key}: required for a hypoid pair")
+                    raise GearpipeError(f"{at(key)}: required for a hypoid pair")
         else:
             for key in HYPOID_KEYS:
                 if key in data:
-                    raise GearpipeError(f"{name}.{key}: only a hypoid pair has crossed axes (type: hypoid)")
+                    raise GearpipeError(f"{at(key)}: only a hypoid pair has crossed axes (type: hypoid)")
         resolution = dict(data.pop("resolution", None) or {})
         for key in resolution:
             if key not in RESOLUTION_KEYS:
-                raise GearpipeError(f"{name}.resolution.{key}: unknown key (known: {', '.join(RESOLUTION_KEYS)})")
+                raise GearpipeError(f"{at('resolution.' + key)}: unknown key (known: {', '.join(RESOLUTION_KEYS)})")
         coast = data.get("coast_modifications")
         pair = cls(
             name,
@@ -133,6 +154,8 @@ class TcaGearPair:
         head, _, tail = key.partition(".")
         if head == "solver":
             key = f"resolution.{tail}"
+        elif head == "geometry" and tail:
+            key = tail
         elif head == "modifications" and flank == "coast" and self.coast_modifications is not None:
             key = f"coast_modifications.{tail}"
         elif head == "compliance":
@@ -251,13 +274,15 @@ def read_gear_pair_file(path: str | Path) -> TcaGearPair:
             data = read_json(path.read_text(encoding="utf-8-sig"))
         except ValueError as exc:
             raise GearpipeError(f"{path}: not valid JSON ({exc})") from None
-    return TcaGearPair.from_mapping(data, str(path))
+    return TcaGearPair.from_mapping(data, str(path), file=True)
 
 
 def gear_pair_from_json(text: str, name: str = "--pair") -> TcaGearPair:
     """A gear pair entry from its JSON (:meth:`TcaGearPair.to_json`)."""
+    from ..config import read_json  # refuses a key given twice
+
     try:
-        data = json.loads(text)
+        data = read_json(text)
     except ValueError as exc:
         raise GearpipeError(f"{name}: not valid JSON ({exc})") from None
-    return TcaGearPair.from_mapping(data, name)
+    return TcaGearPair.from_mapping(data, name, file=True)

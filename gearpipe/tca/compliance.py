@@ -97,6 +97,13 @@ class ComplianceOptions:
         given = (self.pinion_bore_radius, self.gear_bore_radius)[member]
         rf = geom.root_radii[member]
         r_int = given if given is not None else 0.4 * geom.reference_radii[member]
+        name = ("pinion", "gear")[member]
+        if given is None and not r_int < rf:  # the default bore: what the user set is the dedendum
+            raise GearpipeError(
+                f"dedendum_factor: {geom.dedendum_factor:g} puts the {name} root circle at {rf:.4g} m, inside the "
+                f"default {name} bore (0.4 × the reference radius, {r_int:.4g} m): the tooth would be deeper than "
+                f"the rim; lower dedendum_factor (or {name}_shift), or give {name}_bore_radius"
+            )
         if not 0 < r_int < rf:
             raise GearpipeError(
                 f"{('pinion', 'gear')[member]}_bore_radius: {r_int:g} m is not between 0 and the root radius {rf:g} m"

@@ -102,6 +102,16 @@ class Misalignment:
 
     def __post_init__(self):
         check_fields(self)
+        for name in ("in_plane", "out_of_plane"):
+            if abs(getattr(self, name)) > MAX_TILT:
+                raise GearpipeError(
+                    f"{name}: {getattr(self, name):g} rad is beyond any shaft misalignment (|tilt| ≤ {MAX_TILT:g} "
+                    "rad); the tilts are in radians, not degrees"
+                )
+
+
+#: Largest shaft tilt [rad]: 10 mrad (0.57°) is ten times what ISO 6336 grades allow.
+MAX_TILT = 0.01
 
 
 @dataclass(frozen=True)
@@ -362,7 +372,25 @@ class GearPairGeometry:
             raise GearpipeError(f"{name}: contact ratio {total:.3f} is below 1, the mesh loses contact")
 
     def check_modifications(self, mods: FlankModifications) -> None:
-        """Raise if a relief is longer than the active profile."""
+        """Raise if a relief is longer than the active profile, or an amount (relief, crowning,
+        lead slope) deeper than the tooth ((h_a* + h_f*) m_n): a unit slip, never a modification."""
+        depth = (self.addendum_factor + self.dedendum_factor) * self.normal_module
+        for name in (
+            "pinion_tip_relief",
+            "gear_tip_relief",
+            "pinion_root_relief",
+            "gear_root_relief",
+            "profile_crowning",
+            "lead_crowning",
+            "lead_slope",
+        ):
+            amount = getattr(mods, name)
+            if abs(amount) > depth:
+                raise GearpipeError(
+                    f"{name}: {amount:g} m is more than the tooth depth {depth:.4g} m ((addendum_factor + "
+                    "dedendum_factor) × normal_module): modifications are material removed from the flank, "
+                    "typically some µm (check the unit: m)"
+                )
         s_a, s_e = self.path_of_contact
         active = s_e - s_a
         for name in ("pinion_tip", "gear_tip", "pinion_root", "gear_root"):

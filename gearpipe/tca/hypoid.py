@@ -66,6 +66,11 @@ VIRTUAL_KEYS = {
 }
 
 
+#: Largest offset of a hypoid pair over the gear's mean radius (design practice keeps it under a
+#: quarter of the gear's outer diameter; beyond, the virtual pair is no longer a gear pair).
+MAX_OFFSET_RATIO = 0.5
+
+
 @dataclass(frozen=True)
 class HypoidGeometry:
     """A bevel or hypoid pair by its axes, mean point and tooth data.
@@ -141,6 +146,20 @@ class HypoidGeometry:
                     f"mean_point: {list(point)} lies on the {name} axis (mean radius {r:.3g} m); the mean "
                     "point of the flanks must lie off both axes"
                 )
+        offset, r_gear = self.offset, self.mean_radius(1)
+        if offset > MAX_OFFSET_RATIO * r_gear:
+            raise GearpipeError(
+                f"gear_axis: point {list(self.gear_axis.point)} puts the axes {offset:.4g} m apart, more than "
+                f"{MAX_OFFSET_RATIO:g} × the gear's mean radius {r_gear:.4g} m (the distance of mean_point from the "
+                "gear axis): the offset of a hypoid pair must be at most that (design practice: a quarter of the "
+                "gear's outer diameter)"
+            )
+        cone = min(self.mean_radius(i) / math.sin(self.pitch_angle(i)) for i in (0, 1))
+        if self.face_width >= cone:
+            raise GearpipeError(
+                f"face_width: {self.face_width:g} m is not below the mean cone distance {cone:.4g} m (the face "
+                "would reach past the cone apex); expected a face width below it (commonly under a third)"
+            )
         if self.cos_gear_spiral >= 1.0:
             raise GearpipeError(
                 f"pinion_spiral_angle: {self.pinion_spiral_angle:g}° leaves no gear spiral angle "

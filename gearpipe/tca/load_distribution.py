@@ -94,6 +94,9 @@ def check_job_size(geom: GearPairGeometry, solver: SolverOptions) -> None:
 #: that is written: teeth deflect by micrometres; a deflection of a tooth's size means the torque,
 #: Young's modulus or a length is in other units than documented (N m, Pa, m).
 MAX_DEFLECTION_MODULES = 1.0
+#: Smallest mean deflection [m] of a load case (checked before the solve as the largest): below,
+#: the load is numerically zero and the Hertz fixed point need not converge.
+MIN_DEFLECTION = 1e-12
 
 
 def check_deflection(geom: GearPairGeometry, load_case: LoadCase, per_roll_angle: pd.DataFrame) -> None:
@@ -122,6 +125,13 @@ def check_load(geom: GearPairGeometry, load_case: LoadCase, compliance: Complian
     stiffness = STEEL_MESH_STIFFNESS * 2 / sum(STEEL_MODULUS / e for e in moduli)
     force = load_case.pinion_torque / (geom.base_radii[0] * math.cos(geom.base_helix_angle))
     deflection = force / (stiffness * geom.face_width)
+    if deflection < MIN_DEFLECTION:
+        low = load_case.pinion_torque * MIN_DEFLECTION / deflection
+        raise GearpipeError(
+            f"pinion_torque: {load_case.pinion_torque:g} N m would deflect the teeth by about {deflection:.3g} m, "
+            f"less than {MIN_DEFLECTION:g} m (a hundredth of an atom): numerically no load; give at least "
+            f"{low:.3g} N m (check the unit: N m)"
+        )
     if deflection > MAX_DEFLECTION_MODULES * geom.normal_module:
         raise GearpipeError(
             f"pinion_torque: {load_case.pinion_torque:g} N m would deflect the teeth by about {deflection:.3g} m, "

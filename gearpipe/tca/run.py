@@ -142,7 +142,10 @@ def tca_inputs(
         _build(SolverOptions, solver, "solver"),
     )
     geom = inputs.flank_geometry
-    geom.check_modifications(inputs.load_case.modifications)
+    try:
+        geom.check_modifications(inputs.load_case.modifications)
+    except GearpipeError as exc:
+        raise GearpipeError(f"modifications.{exc}") from None
     inputs.compliance.check_bores(geom)
     check_job_size(geom, inputs.solver)
     check_load(geom, inputs.load_case, inputs.compliance)

@@ -22,6 +22,7 @@ import contextlib
 import io
 import json
 import os
+import re
 import shlex
 import sys
 from pathlib import Path
@@ -66,11 +67,32 @@ def _all_or_nothing():
         raise
 
 
+def check_outputs(outputs, inputs=()) -> None:
+    """Raise naming both if two output paths of a command are one file, or an output is one
+    of its inputs: every command that writes checks this before it computes (and
+    :func:`_write_all` again), so nothing is overwritten by its own command."""
+    seen = {}
+    ins = {}
+    for path in inputs:
+        if path:
+            ins.setdefault(os.path.realpath(path), path)
+    for option, path in outputs:
+        if not path:
+            continue
+        real = os.path.realpath(path)
+        if real in ins:
+            raise GearpipeError(f"{option} {path}: is the input {ins[real]}; give the output another path")
+        if real in seen:
+            raise GearpipeError(f"{option} {path}: is also {seen[real]}; give each output its own path")
+        seen[real] = f"{option} {path}"
+
+
 def _write_all(tables, inputs=()) -> None:
     """Write (df, path, kind, parameters) tuples with the ``inputs`` they came from; on
     failure remove those already written."""
     from .tables import write_table
 
+    check_outputs([("output", t[1]) for t in tables], inputs)
     with _all_or_nothing():
         for df, path, kind, params in tables:
             write_table(df, path, kind, params, inputs)
@@ -97,6 +119,11 @@ def _case(args):
 
 
 def cmd_sweep(args) -> None:
+    check_outputs(
+        [("--out", args.out), ("--poincare", args.poincare), ("--orders", args.orders),
+         ("--continuation", args.continuation)],
+        [args.condensed],
+    )  # fmt: skip
     case, inputs = _case(args)
     _log(f"{case.label}: increasing, decreasing and LTV sweeps over {case.spec.grid.size} frequencies")
     start = time.perf_counter()
@@ -128,6 +155,10 @@ def cmd_copy_sweep(args) -> None:
     from .config import sweep_key
     from .tables import copy_table, read_metadata
 
+    check_outputs(
+        [("--out", args.out), ("--poincare", args.poincare), ("--orders", args.orders)],
+        [args.from_sweep, args.from_poincare, args.from_orders],
+    )
     spec = _case_spec(args)
     sources = {"sweep": args.from_sweep, "poincare": args.from_poincare, "orders": args.from_orders}
     metas = {kind: read_metadata(path, kind).get("parameters", {}) for kind, path in sources.items()}
@@ -155,6 +186,7 @@ def cmd_copy_sweep(args) -> None:
 def cmd_map(args) -> None:
     from .classify import study_map
 
+    check_outputs([("--out", args.out)], args.sweeps)
     table, meta = study_map([_read(p, "sweep") for p in args.sweeps], args.sweeps, args.title)
     _write_all([(table, args.out, "map", meta)], inputs=args.sweeps)
 
@@ -162,6 +194,10 @@ def cmd_map(args) -> None:
 def cmd_detail(args) -> None:
     from .config import omega_text
 
+    check_outputs(
+        [("--out-time", args.out_time), ("--out-spectrum", args.out_spectrum)],
+        [args.poincare, args.sweep, args.condensed],
+    )
     case, inputs = _case(args)
     sweep = _read(args.sweep, "sweep") if args.sweep else None
     details = case.details(
@@ -243,6 +279,8 @@ def cmd_figure(args) -> None:
     from . import figures
 
     kind = args.kind
+    outs = [("--out", args.out)] + [(f"--out-{k}", getattr(args, f"out_{k.replace('-', '_')}")) for k in NVH_FIGURES]
+    check_outputs(outs, [*args.tables, args.geometry, args.config])
     if kind in NVH_FIGURES or kind == "nvh":
         for path, fig in _nvh_figures(args).items():
             figures.save_figure(fig, path)
@@ -338,6 +376,7 @@ def cmd_batch(args) -> None:
 
 
 def cmd_continuation(args) -> None:
+    check_outputs([("--out", args.out)], [args.sweep, args.poincare, args.condensed])
     case, inputs = _case(args)
     sweep_t, poincare_t = _read(args.sweep, "sweep"), _read(args.poincare, "poincare")
     _continue(case, sweep_t, poincare_t, args.out, [args.sweep, args.poincare] + inputs)
@@ -464,8 +503,12 @@ def _gear_pair(args):
 
 def cmd_condense(args) -> None:
     from .case import condense_tables
+    from .config import NAME_PATTERN, NAME_RULE
     from .tca.contact import check_flank_metadata, read_contact_table
 
+    check_outputs([("--out", args.out), ("--groups", args.groups)], [args.table, args.coast])
+    if args.name is not None and not re.fullmatch(NAME_PATTERN, args.name):
+        raise GearpipeError(f"--name {args.name!r} is not a valid name: {NAME_RULE}")
     pair = _gear_pair(args)
     if args.coast:
         check_flank_metadata(args.table, args.coast)
@@ -526,6 +569,7 @@ def _tca_gear_pair(args):
 
 
 def cmd_tca(args) -> None:
+    check_outputs([("--out", args.out)], [args.geometry, args.config])
     pair, torque = _tca_gear_pair(args)
     if args.torque is not None:
         torque = args.torque

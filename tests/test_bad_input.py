@@ -822,6 +822,7 @@ def test_implausible_deflection_after_the_solve_is_refused_before_writing(tmp_pa
     from gearpipe.tca import load_distribution
 
     monkeypatch.setattr(load_distribution, "STEEL_MESH_STIFFNESS", 1e30)
+    monkeypatch.setattr(load_distribution, "MIN_DEFLECTION", 0.0)  # the estimate's lower bound, too
     r, geometry = _tca_geometry(tmp_path, _sample_entry("helical"), "--torque", "1e7")
     one_line_error(r, f"{geometry}: ", "pinion_torque: 1e+07 N m deflects the teeth by 1.02 m, more than the normal")
 

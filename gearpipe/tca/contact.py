@@ -362,6 +362,9 @@ def read_contact_table(
         raise _missing_columns(path, df.columns)
     if df.empty:
         raise GearpipeError(f"{path}: no rows")
+    if flank not in ("drive", "coast"):
+        raise ValueError(f"flank must be 'drive' or 'coast', got {flank!r}")
+    _check_flank(df, path, flank)
     df = _numeric(df, path)
     df["cell"] = df["cell"].astype(np.int64)
     df = df.sort_values(["roll_angle", "cell"], kind="stable").reset_index(drop=True)
@@ -381,6 +384,7 @@ def read_contact_table(
             f"{_where(path, df.iloc[i], ['nx', 'ny', 'nz'])}: normal has length {length[i]:.9g}, "
             f"not 1 (tolerance {normal_tol:g})"
         )
+    _check_cell_normals(df, path)
     per_angle = df.groupby("roll_angle", sort=True)
     for c in PER_ROLL_ANGLE:
         varies = per_angle[c].nunique() > 1
@@ -407,8 +411,6 @@ def read_contact_table(
             f"a loaded mesh carries at least {MIN_TOTAL_LOAD:g} N)"
         )
 
-    if flank not in ("drive", "coast"):
-        raise ValueError(f"flank must be 'drive' or 'coast', got {flank!r}")
     _check_torque_balance(df, pair, path, either_sign=flank == "coast")
 
     angles = first.index.to_numpy()
@@ -432,6 +434,47 @@ def read_contact_table(
             f"cycle 2π/{pair.pinion_teeth} = {pair.mesh_cycle:.9g} rad (end excluded)"
         )
     return df.drop(columns="_line")
+
+
+def _check_flank(df: pd.DataFrame, path: Path, flank: str) -> None:
+    """A table read as the ``flank`` table must not say it is another's: its ``flank`` column
+    (gearpipe's TCA writes one) and, for Parquet, the flank in gearpipe's metadata."""
+    hint = " (a coast table goes to --coast, or coast: under exact.load_cases)" if flank == "drive" else ""
+    if "flank" in df.columns:
+        other = df["flank"][df["flank"].astype(str) != flank]
+        if len(other):
+            raise GearpipeError(
+                f"{path}: column flank: {other.iloc[0]!r}, expected {flank!r} (read as the {flank} flank's table){hint}"
+            )
+    if path.suffix == ".parquet":
+        from ..tables import read_metadata
+
+        said = (read_metadata(path).get("parameters") or {}).get("flank", flank)
+        if said != flank:
+            raise GearpipeError(f"{path}: its metadata say flank {said!r}, read as the {flank} flank's table{hint}")
+
+
+def _check_cell_normals(df: pd.DataFrame, path: Path) -> None:
+    """Every loaded cell's normal must point the way of its roll angle's resultant force (a
+    cell whose normal is reversed pushes the gear back: an export or sign error)."""
+    loaded = df["f"] > 0
+    if not loaded.any():
+        return
+    n = df[["nx", "ny", "nz"]].to_numpy(float)
+    forces = df["f"].to_numpy(float)[:, None] * n
+    angle = df["roll_angle"].to_numpy()
+    keys, inverse = np.unique(angle, return_inverse=True)
+    resultant = np.zeros((len(keys), 3))
+    np.add.at(resultant, inverse, forces)
+    along = np.einsum("ij,ij->i", n, resultant[inverse])
+    bad = loaded.to_numpy() & (along <= 0)
+    if bad.any():
+        i = int(np.argmax(bad))
+        raise GearpipeError(
+            f"{_where(path, df.iloc[i], ['nx', 'ny', 'nz'])}: the loaded cell's normal "
+            f"[{n[i, 0]:.6g}, {n[i, 1]:.6g}, {n[i, 2]:.6g}] points against the resultant of its roll angle's cell "
+            "forces: every normal points along the force the pinion exerts on the gear"
+        )
 
 
 #: Metadata of gearpipe's TCA tables that the drive and coast table of one load case share.
@@ -473,12 +516,24 @@ def check_flank_metadata(drive_path: str | Path, coast_path: str | Path) -> None
     for key in SHARED_PARAMETERS:
         if drive.get(key) != coast.get(key):
             raise GearpipeError(
-                f"{coast_path}: its {key} ({json_text(coast.get(key))}) is not that of the drive table "
-                f"{drive_path} ({json_text(drive.get(key))}): the coast table of another gear pair or load case"
+                f"{coast_path}: its {key} ({_differences(coast.get(key), drive.get(key))}) is not that of the drive "
+                f"table {drive_path}: the coast table of another gear pair or load case"
             )
     for path, p, flank in ((drive_path, drive, "drive"), (coast_path, coast, "coast")):
         if p.get("flank", flank) != flank:
             raise GearpipeError(f"{path}: the {p.get('flank')} flank's table, given as the {flank} flank's")
+
+
+def _differences(coast, drive, where: str = "") -> str:
+    """The keys where two metadata values differ, each with both values (coast, then drive)."""
+    if isinstance(coast, Mapping) and isinstance(drive, Mapping):
+        parts = [
+            _differences(coast.get(k), drive.get(k), f"{where}.{k}" if where else str(k))
+            for k in sorted(set(coast) | set(drive), key=str)
+            if coast.get(k) != drive.get(k)
+        ]
+        return "; ".join(parts)
+    return f"{where + ' ' if where else ''}{json_text(coast)} here, {json_text(drive)} in the drive table"
 
 
 def json_text(value, limit: int = 80) -> str:

@@ -44,6 +44,9 @@ SCHEMA_PATH = Path(__file__).parent / "schemas" / "config.schema.yaml"
 COAST = "coast."
 #: What an exact-model study may vary: its damping is the ratio ζ, as in exact.gear_pair.
 EXACT_VARY = ("load_case", "mesh", "damping_ratio")
+#: The workflow's groups table of load case NAME is results/exact/condensed/NAME_groups.parquet,
+#: next to its condensed table NAME.parquet: no load case may be named NAME_groups.
+GROUPS_SUFFIX = "_groups"
 #: Exact-model keys whose values are names.
 TEXT_KEYS = ("load_case", "mesh")
 
@@ -732,6 +735,16 @@ def parse_config(config: Mapping, source: str = "config") -> WorkflowConfig:
     exact = config.get("exact")
     pair = _with_context(source, "exact.gear_pair", lambda: GearPair.from_config(exact["gear_pair"])) if exact else None
     gear_pairs, tca_load_cases = _tca_section(exact or {}, source)
+    names = _load_case_names(exact or {})
+    for name in sorted(names):
+        if name.endswith(GROUPS_SUFFIX) and name[: -len(GROUPS_SUFFIX)] in names:
+            kind = "tca_load_cases" if name in (exact.get("tca_load_cases") or {}) else "load_cases"
+            raise _fail(
+                source,
+                f"exact.{kind}.{name}",
+                f"the name of the groups table of load case {name[: -len(GROUPS_SUFFIX)]} "
+                f"(results/exact/condensed/{name}.parquet): choose another name",
+            )
     cases = exact.get("load_cases", {}) if exact else {}
     drive = {k: v["drive"] if isinstance(v, Mapping) else v for k, v in cases.items()}
     coast = {k: v["coast"] for k, v in cases.items() if isinstance(v, Mapping) and "coast" in v}
@@ -742,13 +755,16 @@ def check_inputs(wf: WorkflowConfig, source: str = "config") -> None:
     """Raise naming the key if an input file the config names is missing (relative paths from
     the working directory). The workflow checks this up front: a job whose output exists is
     never rerun, so a vanished input would otherwise keep its stale results."""
-    for name, path in wf.load_cases.items():
-        where = f"exact.load_cases.{name}" + (".drive" if name in wf.coast_tables else "")
+    from .tca.contact import check_contact_header
+
+    tables = [
+        (f"exact.load_cases.{name}" + (".drive" if name in wf.coast_tables else ""), path)
+        for name, path in wf.load_cases.items()
+    ] + [(f"exact.load_cases.{name}.coast", path) for name, path in wf.coast_tables.items()]
+    for where, path in tables:
         if not Path(path).is_file():
             raise _fail(source, where, f"no such file {path}")
-    for name, path in wf.coast_tables.items():
-        if not Path(path).is_file():
-            raise _fail(source, f"exact.load_cases.{name}.coast", f"no such file {path}")
+        _with_context(source, where, lambda: check_contact_header(path))  # a contact table, by its header
 
 
 def _load_case_names(exact: Mapping) -> set[str]:

@@ -3,8 +3,10 @@ one-line error and nothing written, never a silent wrong or stale result; and tw
 file never destroy each other's work."""
 
 import copy
+import io
 import json
 import math
+import re
 import shutil
 import subprocess
 import sys
@@ -954,3 +956,269 @@ def test_reversed_normals_are_named(tmp_path):
     )  # fmt: skip
     one_line_error(r, f"{path}: column nx, ny, nz: the normals are reversed", "the negative of pinion_torque 125 N m")
     assert sorted(p.name for p in tmp_path.iterdir()) == ["reversed.csv"]
+
+
+# ---- class 13: issue 21 part B: every bad value named, by one check per kind of input -------
+
+OPTION_VALUES = [
+    ("solver", "settle_tol", -1.0, "settle_tol must be ≥ 0"),
+    ("solver", "divergence_limit", 0.0, "divergence_limit must be > 0 (in units of b), got 0.0"),
+    ("solver", "newton_tol", -1e-3, "newton_tol must be > 0, got -0.001"),
+    ("continuation", "max_points", 0, "max_points must be ≥ 1"),
+    ("continuation", "max_turn", 4.0, "max_turn must be ≤ π"),
+    ("grid", "step", 0.0, "grid step must be > 0"),
+]
+
+
+@pytest.mark.parametrize("block, key, value, message", OPTION_VALUES, ids=[f"{b}.{k}" for b, k, _, _ in OPTION_VALUES])
+def test_bad_option_is_named_at_its_own_key(tmp_path, block, key, value, message):
+    c = small_config()
+    c.setdefault(block, {})[key] = value
+    cfg = _write(tmp_path / "c.yaml", yaml.safe_dump(c))
+    one_line_error(in_process("cases", "--config", cfg), f"{cfg}: {block}: ", message)  # not under a study
+
+
+@pytest.mark.parametrize(
+    "build, message",
+    [
+        (lambda o: o.SolverOptions(settle_tol="x"), "settle_tol: 'x' (str) is not a number"),
+        (lambda o: o.SolverOptions(settle_tol=NAN), "settle_tol: nan is not a finite number"),
+        (lambda o: o.SolverOptions(stability="no"), "stability: 'no' is not true or false"),
+        (lambda o: o.SolverOptions(locate_kinks=1), "locate_kinks: 1 is not true or false"),
+        (lambda o: o.SolverOptions(period_tol=True), "period_tol: True (bool) is not a number"),
+        (lambda o: o.FrequencyGrid(start=True), "grid start must be a finite number, got True"),
+        (lambda o: o.ContinuationOptions(ds=True), "continuation ds must be a finite number > 0, got True"),
+        (lambda o: o.ContinuationOptions(newton_max_iterations=0, fd_max_iterations=0), "both 0"),
+    ],
+)
+def test_library_options_check_every_field(build, message):
+    from gearpipe import options
+
+    with pytest.raises(GearpipeError, match=re.escape(message)):
+        build(options)
+
+
+@pytest.mark.parametrize(
+    "change, message",
+    [
+        ({"xi": -1.0}, "xi must be ≥ 0, got -1.0"),
+        ({"eta": 0.0}, "eta must be > 0, got 0.0"),
+        ({"ka_1": 1.5}, "the ka_j amplitudes add up to 1.5 ≥ 1"),
+        ({"Tp": "2"}, "Tp: '2' (str) should be a number"),
+        ({"Tp": NAN}, "Tp: must be a finite number, got nan"),
+        ({"foo": 1.0}, "foo: unknown parameter"),
+        ({"ka_9": 0.01}, "ka_9: harmonic 9 needs steps_per_period ≥ 36"),
+    ],
+)
+def test_case_spec_parameters_are_checked_as_the_config_checks_them(tmp_path, change, message):
+    from gearpipe.case import Case
+    from gearpipe.config import CaseSpec
+    from gearpipe.options import SolverOptions
+
+    spec = CaseSpec("s", "c", {"Tp": 2.0, "xi": 0.03, "eta": 0.75, **change}, {}, solver=SolverOptions(32, 10, 8, 4))
+    with pytest.raises(GearpipeError, match=re.escape(f"case s/c: {message}")):
+        Case.from_spec(spec)
+    out = tmp_path / "s.parquet"
+    r = in_process("sweep", "--spec", spec.to_json(), "--out", out, "--poincare", tmp_path / "p.parquet")
+    one_line_error(r, "case s/c: ", message)
+    assert list(tmp_path.iterdir()) == []
+    with pytest.raises(GearpipeError, match="model: must be one of harmonic, exact, got 'weird'"):
+        Case.from_spec(CaseSpec("s", "c", {"Tp": 2.0, "xi": 0.03, "eta": 0.75}, {}, model="weird"))
+    with pytest.raises(GearpipeError, match="over the 4 GB limit"):
+        Case.from_spec(CaseSpec("s", "c", {"Tp": 2.0, "xi": 0.03, "eta": 0.75}, {}, solver=SolverOptions(10**9)))
+
+
+STUDY_VALUES = [
+    (("studies", "mean_load", "tie"), {"Tp": "xi"}, "tie.Tp: Tp is varied (vary.Tp)"),
+    (("studies", "mean_load", "tie"), {"ka_1": "ka_1"}, "tie.ka_1: ties to 'ka_1', which is itself"),
+    (("studies", "mean_load", "vary", "Tp"), [0.2, 0.2000000000000001], "0.2 and 0.2000000000000001 are one value"),
+    (("studies", "mean_load", "vary", "Tp"), [0.2, 2.0, 0.2], "lists a value twice: 0.2"),
+    (("details", "d", "omega"), [0.55, 0.55], "details.d.omega: lists a value twice: 0.55"),
+    (("details", "d", "case"), {"Tp": "0.2"}, "details.d.case.Tp: '0.2' (str) should be a number"),
+    (("details", "d", "case"), {"Tp": 0.3}, "matches 0 cases of study mean_load, not one (Tp takes 0.2, 2)"),
+    (("details", "d", "case"), {"ka_7": 0.3}, "details.d.case.ka_7: no parameter 'ka_7'"),
+]
+
+
+@pytest.mark.parametrize("path, value, message", STUDY_VALUES, ids=[f"{p[-1]}={v!r}"[:30] for p, v, _ in STUDY_VALUES])
+def test_study_values_that_would_be_discarded_or_collide_are_named(tmp_path, path, value, message):
+    from test_config_and_cli import set_in
+
+    cfg = _write(tmp_path / "c.yaml", yaml.safe_dump(set_in(small_config(), path, value)))
+    one_line_error(in_process("cases", "--config", cfg), f"{cfg}: ", message)
+
+
+PAIRS = [
+    ({"pinion_teeth": 0}, "pinion_teeth: 0 is less than the minimum of 1"),
+    ({"gear_inertia": 0}, "gear_inertia: 0 is less than or equal to the minimum of 0"),
+    ({"pinion_teeth": "10"}, "pinion_teeth: '10' is not of type 'integer'"),
+    ({"gear_teeth": 10.5}, "gear_teeth: 10.5 is not of type 'integer'"),
+    ({"pinion_teeth": 10**30}, "is greater than the maximum of 1000"),
+    ({"backlash": -2e-5}, "backlash: -2e-05 is less than or equal to the minimum of 0"),
+    ({"damping_ratio": -0.1}, "damping_ratio: -0.1 is less than the minimum of 0"),
+    ({"colour": 1}, "unknown key 'colour'"),
+    ({"backlash": NAN}, "backlash: must be a finite number, got nan"),
+    ({"pinion_inertia": INF}, "pinion_inertia: must be a finite number, got inf"),
+    ({"gear_axis": {"point": [0.0, 0.0], "direction": [0, 0, 1]}}, "gear_axis.point: [0.0, 0.0] is too short"),
+]
+
+
+@pytest.mark.parametrize("change, message", PAIRS, ids=[repr(c)[:30] for c, _ in PAIRS])
+def test_condense_pair_is_checked_by_the_config_schema(tmp_path, change, message):
+    pair = json.dumps({**json.loads(sd.involute_pair_json()), **change})
+    r = in_process("condense", "x.csv", "--pair", pair, "--out", tmp_path / "c.parquet", "--groups", tmp_path / "g")
+    one_line_error(r, "--pair: ", message)
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_gear_axis_equal_to_the_pinion_axis_is_refused_in_the_config(tmp_path):
+    c = small_config()
+    c["exact"]["gear_pair"]["gear_axis"] = copy.deepcopy(c["exact"]["gear_pair"]["pinion_axis"])
+    cfg = _write(tmp_path / "c.yaml", yaml.safe_dump(c))
+    one_line_error(in_process("cases", "--config", cfg), f"{cfg}: exact.gear_pair: gear_axis: ", "the pinion axis")
+
+
+GEAR_DATA = [
+    ("spur", ("modifications",), "none", "modifications: expected a mapping of flank modifications"),
+    ("spur", ("misalignment",), [0.001], "misalignment: expected a mapping of tilts"),
+    ("spur", ("resolution",), 8, "resolution: expected a mapping"),
+    ("helical", ("coast_modifications",), "none", "coast_modifications: expected a mapping"),
+    ("spur", ("material",), "steel", "material: expected a mapping of material constants"),
+    ("spur", ("pinion_inertia",), "x", "pinion_inertia: 'x' is not of type 'number'"),
+    ("spur", ("pinion_inertia",), -1.0, "pinion_inertia: -1.0 is less than or equal to the minimum of 0"),
+    ("spur", ("damping_ratio",), -0.03, "damping_ratio: -0.03 is less than the minimum of 0"),
+    ("spur", ("backlash",), 0.0, "backlash: 0.0 is less than or equal to the minimum of 0"),
+    ("helical", ("damping_ratio",), "0.03", "damping_ratio: '0.03' is not of type 'number'"),
+    ("spur", ("dedendum_factor",), 10.0, "dedendum_factor: 10 puts the pinion root circle at"),
+    ("spur", ("pinion_teeth",), 10**30, "pinion_teeth: 1e+30 teeth, more than 1000"),
+    ("hypoid", ("gear_teeth",), 5000, "gear_teeth: 5000 teeth, more than 1000"),
+    ("spur", ("misalignment",), {"in_plane": 1.0}, "misalignment.in_plane: 1 rad is beyond any shaft misalignment"),
+    ("hypoid", ("misalignment",), {"out_of_plane": -0.5}, "misalignment.out_of_plane: -0.5 rad is beyond"),
+    ("spur", ("modifications",), {"lead_crowning": 0.05}, "modifications.lead_crowning: 0.05 m is more than"),
+    ("helical", ("modifications",), {"profile_crowning": 0.05}, "modifications.profile_crowning: 0.05 m is more"),
+    ("hypoid", ("modifications",), {"lead_slope": 0.5}, "modifications.lead_slope: 0.5 m is more than the tooth"),
+    (
+        "spur",
+        ("modifications",),
+        {"pinion_tip_relief": 0.01, "pinion_tip_relief_length": 1e-3},
+        "modifications.pinion_tip_relief: 0.01 m is more than the tooth depth",
+    ),
+    ("hypoid", ("gear_axis", "point"), [0.2, 0.0, 0.168], "gear_axis: point [0.2, 0.0, 0.168] puts the axes 0.2 m"),
+    ("hypoid", ("face_width",), 0.5, "face_width: 0.5 m is not below the mean cone distance"),
+]
+
+
+@pytest.mark.parametrize(
+    "sample, path, value, message", GEAR_DATA, ids=[f"{s}-{p[-1]}={v!r}"[:40] for s, p, v, _ in GEAR_DATA]
+)
+def test_gear_data_file_obeys_the_config_rules(tmp_path, sample, path, value, message):
+    from test_config_and_cli import set_in
+
+    r, geometry = _tca_geometry(tmp_path, set_in(_sample_entry(sample), path, value))
+    one_line_error(r, f"{geometry}: ", message)
+    pair = json.dumps(set_in(_sample_entry(sample), path, value))
+    r = in_process("tca", "--pair", pair, "--torque", "125", "--out", tmp_path / "o.csv")
+    one_line_error(r, "--pair: ", message)
+    assert not (tmp_path / "o.csv").exists()
+
+
+@pytest.mark.parametrize("torque", [1e-6, 1e-9])
+def test_numerically_zero_torque_is_refused_before_any_job(tmp_path, torque):
+    from test_config_and_cli import set_in
+
+    c = set_in(small_config(), ("exact", "tca_load_cases", "T125", "pinion_torque"), torque)
+    cfg = _write(tmp_path / "c.yaml", yaml.safe_dump(c))
+    one_line_error(in_process("cases", "--config", cfg), f"{cfg}: exact.tca_load_cases.T125: ", "numerically no load")
+
+
+def test_tca_pair_json_refuses_duplicate_keys_and_non_finite_numbers(tmp_path):
+    text = json.dumps(_sample_entry("spur"))
+    for pair, message in (
+        (text[:-1] + ', "pinion_teeth": 25}', "duplicate key 'pinion_teeth'"),
+        (text.replace('"backlash": ', '"backlash": NaN, "x": ', 1), "backlash: must be a finite number, got nan"),
+    ):
+        r = in_process("tca", "--pair", pair, "--torque", "125", "--out", tmp_path / "o.csv")
+        one_line_error(r, "--pair: ", message)
+    assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize("flank", ["coast", "mixed", "left"])
+def test_table_of_another_flank_is_refused_as_drive(tmp_path, flank):
+    import pandas as pd
+
+    df = pd.read_csv(io.StringIO(CLEAN)).assign(flank=flank)
+    df.to_csv(tmp_path / "t.csv", index=False)
+    one_line_error(condense_cli(tmp_path, tmp_path / "t.csv"), f"{tmp_path / 't.csv'}: column flank: {flank!r}", "")
+
+
+def test_parquet_table_whose_metadata_say_coast_is_refused_as_drive(tmp_path):
+    from gearpipe.tca.pairs import TcaGearPair
+
+    TcaGearPair.from_mapping(_sample_entry("spur"), "spur").run(125.0, "coast", out=tmp_path / "coast.parquet")
+    import pyarrow.parquet as pq
+
+    table = pq.read_table(tmp_path / "coast.parquet")
+    pq.write_table(table.drop(["flank"]) if "flank" in table.column_names else table, tmp_path / "coast.parquet")
+    r = condense_cli(tmp_path, tmp_path / "coast.parquet")
+    assert r.returncode == 2 and "coast" in r.stderr and "drive" in r.stderr, r.stderr
+
+
+@pytest.mark.parametrize("row", [0, 5, 20])
+def test_one_reversed_cell_normal_is_named(tmp_path, row):
+    import pandas as pd
+
+    df = pd.read_csv(io.StringIO(CLEAN))
+    loaded = df.index[df["f"] > 0]
+    i = loaded[row % len(loaded)]
+    df.loc[i, ["nx", "ny", "nz"]] *= -1
+    df.to_csv(tmp_path / "t.csv", index=False)
+    one_line_error(
+        condense_cli(tmp_path, tmp_path / "t.csv"), f"{tmp_path / 't.csv'}: ", "points against the resultant"
+    )
+
+
+@pytest.mark.parametrize(
+    "args, message",
+    [
+        (["--out", "{d}/x.parquet", "--groups", "{d}/x.parquet"], "--groups {d}/x.parquet: is also --out"),
+        (["--out", "{d}/t.csv", "--groups", "{d}/g.parquet"], "--out {d}/t.csv: is the input"),
+        (["--out", "{d}/c.parquet", "--groups", "{d}/t.csv"], "--groups {d}/t.csv: is the input"),
+        (["--out", "{d}/c.parquet", "--groups", "{d}/g.parquet", "--name", "T 125/x"], "--name 'T 125/x' is not a"),
+    ],
+)
+def test_condense_outputs_never_overwrite_each_other_or_the_input(tmp_path, args, message):
+    table = _write(tmp_path / "t.csv", CLEAN)
+    argv = [a.format(d=tmp_path) for a in args]
+    r = in_process("condense", table, "--pair", sd.involute_pair_json(), *argv)
+    one_line_error(r, message.format(d=tmp_path), "")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["t.csv"] and table.read_text() == CLEAN
+
+
+def test_sweep_outputs_never_overwrite_each_other(tmp_path):
+    r = gearpipe("cases", "--config", _write(tmp_path / "c.yaml", SMALL), "--json")
+    spec = r.stdout.splitlines()[0].split("\t")[2]
+    r = in_process("sweep", "--spec", spec, "--out", tmp_path / "s.parquet", "--poincare", tmp_path / "s.parquet")
+    one_line_error(r, f"--poincare {tmp_path / 's.parquet'}: is also --out", "")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["c.yaml"]
+
+
+def test_load_case_named_as_another_output_is_refused(tmp_path):
+    c = small_config()
+    c["exact"]["tca_load_cases"]["T125_groups"] = {"gear_pair": "baseline_hypoid", "pinion_torque": 300.0}
+    cfg = _write(tmp_path / "c.yaml", yaml.safe_dump(c))
+    one_line_error(
+        in_process("cases", "--config", cfg), f"{cfg}: exact.tca_load_cases.T125_groups: ", "groups table of load case"
+    )
+
+
+@pytest.mark.parametrize("content", [b"# README\n\nnot a table\n", b"rx,ry\n1,2\n", b"\xff\xfe\x00a"])
+def test_snakemake_refuses_a_load_case_file_that_is_not_a_contact_table(tmp_path, content):
+    c = small_config()
+    c["exact"]["load_cases"] = {"X1": "data/README.md"}
+    work = workdir(tmp_path, c)
+    (work / "data").mkdir(exist_ok=True)
+    (work / "data" / "README.md").write_bytes(content)
+    r = snakemake(work, "-n", "--cores", "1")
+    out = r.stdout + r.stderr
+    assert r.returncode != 0 and "config: exact.load_cases.X1: data/README.md: " in out, out
+    assert "Traceback" not in out

@@ -222,6 +222,33 @@ def _read_csv(path: Path) -> pd.DataFrame:
     return df
 
 
+def check_contact_header(path: str | Path) -> None:
+    """Raise naming the file unless it is a readable contact table with the required columns,
+    reading its header only (the first line of a CSV, the schema of a Parquet file): cheap
+    enough for a config check of every load case before any job runs."""
+    path = Path(path)
+    if path.suffix == ".parquet":
+        import pyarrow.parquet as pq
+
+        try:
+            columns = pq.read_schema(path).names
+        except Exception as exc:  # noqa: BLE001 - any reader failure is the user's file
+            raise GearpipeError(f"{path}: cannot read as Parquet ({exc})") from None
+    else:
+        try:
+            with open(path, "rb") as f:
+                head = f.read(65536)
+        except OSError as exc:
+            raise GearpipeError(f"{path}: cannot read ({exc.strerror})") from None
+        if head.startswith((b"\xff\xfe", b"\xfe\xff")):
+            raise GearpipeError(f"{path}: UTF-16 text; save the table as UTF-8 (comma-separated values)")
+        text = head.decode("utf-8-sig", errors="replace")
+        first = next((line for line in text.splitlines() if line.strip()), "")
+        columns = [c.strip() for c in next(csv.reader([first]), [])] if first else []
+    if any(c not in columns for c in CONTACT_COLUMNS):
+        raise _missing_columns(path, columns)
+
+
 def _missing_columns(path: Path, columns) -> GearpipeError:
     missing = [c for c in CONTACT_COLUMNS if c not in columns]
     hints = []

@@ -313,7 +313,7 @@ def condensed_load_case(config, load_case: str, root=".") -> pd.DataFrame:
         cells, coast = tables["drive"], tables.get("coast")
     else:
         path = Path(root) / config.load_cases[load_case]
-        cells, source = read_contact_table(path, pair), str(path)
+        cells, source = read_contact_table(path, pair, flank="drive"), str(path)
         coast = None
         if load_case in config.coast_tables:
             coast = read_contact_table(Path(root) / config.coast_tables[load_case], pair, flank="coast")

@@ -514,7 +514,7 @@ def cmd_condense(args) -> None:
         check_flank_metadata(args.table, args.coast)
     coast = read_contact_table(args.coast, pair, flank="coast") if args.coast else None
     condensed, groups, meta = condense_tables(
-        read_contact_table(args.table, pair),
+        read_contact_table(args.table, pair, flank="drive"),
         pair,
         coast,
         load_case=args.name or Path(args.table).stem,

@@ -84,11 +84,11 @@ def test_cli_table_is_the_package_table_byte_for_byte_and_condenses(tmp_path, su
     [
         ({"face_width": 0.0}, r"pair\.yaml: face_width: 0 m is not positive"),
         ({"pinion_teeth": 6}, r"pair\.yaml: .*undercut|pair\.yaml: pinion_teeth"),
-        ({"helix": 10.0}, r"pair\.yaml: geometry\.helix: unknown parameter"),
-        ({"type": "worm"}, r"pair\.yaml\.type: expected one of involute, hypoid"),
-        ({"mean_point": [0.0, 0.05, 0.0]}, r"pair\.yaml\.mean_point: only a hypoid pair"),
-        ({"backlash": None}, r"pair\.yaml\.backlash: required"),
-        ({"resolution": {"cells": 4}}, r"pair\.yaml\.resolution\.cells: unknown key"),
+        ({"helix": 10.0}, r"pair\.yaml: helix: unknown parameter"),
+        ({"type": "worm"}, r"pair\.yaml: type: expected one of involute, hypoid"),
+        ({"mean_point": [0.0, 0.05, 0.0]}, r"pair\.yaml: mean_point: only a hypoid pair"),
+        ({"backlash": None}, r"pair\.yaml: backlash: required"),
+        ({"resolution": {"cells": 4}}, r"pair\.yaml: resolution\.cells: unknown key"),
     ],
 )
 def test_bad_geometry_through_the_cli_is_one_line_and_writes_nothing(tmp_path, capsys, change, message):

@@ -360,11 +360,13 @@ def _check_torque_balance(df: pd.DataFrame, pair: GearPair, path: Path, either_s
 
 
 def read_contact_table(
-    path: str | Path, pair: GearPair, normal_tol: float = 1e-6, flank: str = "drive"
+    path: str | Path, pair: GearPair, normal_tol: float = 1e-6, flank: str | None = None
 ) -> pd.DataFrame:
     """Read and check a contact-cell table; rows sorted by roll angle and cell. A ``flank="coast"``
     table may have its normals either way round (see :func:`gearpipe.tca.condense.with_coast`), so
-    its cell forces may carry the pinion torque with either sign.
+    its cell forces may carry the pinion torque with either sign. Read as one ``flank``'s
+    table (``"drive"`` or ``"coast"``; the default None reads a table of either), its ``flank``
+    column and Parquet metadata must not name the other flank.
 
     Raises
     ------
@@ -389,9 +391,10 @@ def read_contact_table(
         raise _missing_columns(path, df.columns)
     if df.empty:
         raise GearpipeError(f"{path}: no rows")
-    if flank not in ("drive", "coast"):
-        raise ValueError(f"flank must be 'drive' or 'coast', got {flank!r}")
-    _check_flank(df, path, flank)
+    if flank not in ("drive", "coast", None):
+        raise ValueError(f"flank must be 'drive', 'coast' or None, got {flank!r}")
+    if flank is not None:  # read as one flank's table: it must not say it is the other's
+        _check_flank(df, path, flank)
     df = _numeric(df, path)
     df["cell"] = df["cell"].astype(np.int64)
     df = df.sort_values(["roll_angle", "cell"], kind="stable").reset_index(drop=True)

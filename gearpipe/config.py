@@ -44,6 +44,9 @@ SCHEMA_PATH = Path(__file__).parent / "schemas" / "config.schema.yaml"
 COAST = "coast."
 #: What an exact-model study may vary: its damping is the ratio ζ, as in exact.gear_pair.
 EXACT_VARY = ("load_case", "mesh", "damping_ratio")
+#: The workflow's groups table of load case NAME is results/exact/condensed/NAME_groups.parquet,
+#: next to its condensed table NAME.parquet: no load case may be named NAME_groups.
+GROUPS_SUFFIX = "_groups"
 #: Exact-model keys whose values are names.
 TEXT_KEYS = ("load_case", "mesh")
 
@@ -180,7 +183,7 @@ def read_json(text: str):
 
 
 def _fail(source: str, where: str, message: str) -> GearpipeError:
-    return GearpipeError(f"{source}: {where}: {message}" if where else f"{source}: {message}")
+    return GearpipeError(": ".join(part for part in (source, where, message) if part))
 
 
 @dataclass(frozen=True)
@@ -407,11 +410,83 @@ def _check_vary(vary: Mapping, model: str, load_cases: Mapping, where: str, sour
         raise _fail(source, f"{where}.vary", "an exact-model study must vary load_case")
 
 
-def _check_parameters(params: Mapping[str, float], where: str, source: str) -> None:
+#: A flat case parameter (``coast.<key>`` for the coast block's): the schema's ``parameter_name``.
+PARAMETER_PATTERN = r"^(Tp|xi|eta|(coast\.)?(lpa|lga|ka|ea|phip|phig|phik|phie)_[1-9][0-9]*|coast\.(lpm|lgm|km))$"
+#: What the parameters of an exact-model case may hold, and whether each is a name.
+EXACT_PARAMETERS = {"load_case": True, "mesh": True, "damping_ratio": False}
+MODELS = ("harmonic", "exact")
+
+
+def check_case_parameters(params: Mapping, model: str = "harmonic", steps_per_period: int | None = None) -> None:
+    """Raise a one-line :class:`GearpipeError` naming the parameter, its value and what is
+    allowed unless ``params`` (flat, as a :class:`CaseSpec` holds them) are those of a case of
+    the mesh ``model``: known names, finite numbers (names for load_case and mesh), xi ≥ 0,
+    eta > 0, harmonic amplitudes that keep λp~, λg~, k~ positive on both flanks, and (with
+    ``steps_per_period``) harmonics the integrator resolves. The config's cases, ``--spec`` JSON
+    and :meth:`gearpipe.case.Case.from_spec` all pass through this one check."""
+    import re
+
+    if model not in MODELS:
+        raise GearpipeError(f"model: must be one of {', '.join(MODELS)}, got {model!r}")
+    if not isinstance(params, Mapping):
+        raise GearpipeError(f"parameters: expected a mapping of parameter names to values, got {params!r}")
+    for key, value in params.items():
+        if model == "exact":
+            if key not in EXACT_PARAMETERS:
+                raise GearpipeError(
+                    f"{key}: not a parameter of an exact-model case (allowed: {', '.join(EXACT_PARAMETERS)})"
+                )
+            text = EXACT_PARAMETERS[key]
+        else:
+            if not isinstance(key, str) or not re.fullmatch(PARAMETER_PATTERN, key):
+                raise GearpipeError(
+                    f"{key}: unknown parameter (allowed: Tp, xi, eta and harmonic terms such as ka_1, phik_1, coast.km)"
+                )
+            text = False
+        if text:
+            if not isinstance(value, str):
+                raise GearpipeError(f"{key}: {value!r} ({type(value).__name__}) should be a name")
+            continue
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise GearpipeError(f"{key}: {value!r} ({type(value).__name__}) should be a number")
+        if not math.isfinite(value):
+            raise GearpipeError(f"{key}: must be a finite number, got {value}")
+    if model == "exact":
+        if "load_case" not in params:
+            raise GearpipeError("load_case: required for an exact-model case")
+        mesh_harmonics(params.get("mesh", "exact"))
+        if params.get("damping_ratio", 0) < 0:
+            raise GearpipeError(f"damping_ratio must be ≥ 0, got {params['damping_ratio']}")
+        return
+    for key in ("Tp", "xi", "eta"):
+        if key not in params:
+            raise GearpipeError(f"{key}: required (a case needs Tp, xi and eta)")
+    _check_parameters(params)
+    if steps_per_period is not None:
+        _check_resolution(params, steps_per_period)
+
+
+def _value_text(v) -> str:
+    """A value as case names and file names give it (12 significant digits)."""
+    return v if isinstance(v, str) else f"{float(v):.12g}"
+
+
+def _check_distinct(values, where: str, source: str, how: str) -> None:
+    """Raise naming both values if two of ``values`` are one value as ``how`` gives them (12 digits)."""
+    seen = {}
+    for v in values:
+        key = _value_text(v) if isinstance(v, (str, int, float)) else repr(v)
+        if key in seen:
+            same = f"{v!r}" if repr(seen[key]) == repr(v) else f"{seen[key]!r} and {v!r} are one value {how}"
+            raise _fail(source, where, f"lists a value twice: {same} (to 12 digits); give each value once")
+        seen[key] = v
+
+
+def _check_parameters(params: Mapping[str, float]) -> None:
     if params["xi"] < 0:
-        raise _fail(source, where, f"xi must be ≥ 0, got {params['xi']}")
+        raise GearpipeError(f"xi must be ≥ 0, got {params['xi']}")
     if params["eta"] <= 0:
-        raise _fail(source, where, f"eta must be > 0, got {params['eta']}")
+        raise GearpipeError(f"eta must be > 0, got {params['eta']}")
     coast = coast_parameters(params)
     coast_terms = {**{k: v for k, v in params.items() if not k.startswith(COAST)}, **coast}
     for prefix, (_, name) in HARMONIC_FAMILIES.items():
@@ -419,16 +494,14 @@ def _check_parameters(params: Mapping[str, float], where: str, source: str) -> N
             continue
         total = sum(abs(v) for k, v in params.items() if k.startswith(prefix + "_"))
         if total >= 1:
-            raise _fail(source, where, f"the {prefix}_j amplitudes add up to {total:g} ≥ 1, so {name}~ would reach 0")
+            raise GearpipeError(f"the {prefix}_j amplitudes add up to {total:g} ≥ 1, so {name}~ would reach 0")
         if not coast:
             continue
         mean_key = {"lpa": "lpm", "lga": "lgm", "ka": "km"}[prefix]
         mean = coast.get(mean_key, 1.0)
         total = sum(abs(v) for k, v in coast_terms.items() if k.startswith(prefix + "_"))
         if total >= mean:
-            raise _fail(
-                source,
-                where,
+            raise GearpipeError(
                 f"the coast-flank {prefix}_j amplitudes add up to {total:g} ≥ their mean "
                 f"{mean:g} ({mean_key}), so the coast {name}~ would reach 0",
             )
@@ -443,15 +516,55 @@ def _with_context(source: str, where: str, build):
         raise _fail(source, where, f"unexpected setting ({exc})") from None
 
 
+def _options(cls, base: Mapping, own: Mapping, where: str, base_where: str, source: str):
+    """``cls`` of the top-level settings ``base`` with a study's ``own`` over them; an error is
+    reported at the key that causes it: the top-level one when the study sets none of the keys
+    and the top-level settings alone fail the same way, else the study's."""
+    try:
+        return cls(**{**base, **own})
+    except (GearpipeError, TypeError) as exc:
+        error = exc
+    if not own:
+        try:
+            cls(**base)
+        except (GearpipeError, TypeError):
+            where = base_where
+    if isinstance(error, TypeError):
+        raise _fail(source, where, f"unexpected setting ({error})") from None
+    raise _fail(source, where, str(error)) from None
+
+
 def check_schema(config: Mapping, source: str = "config") -> None:
     """Check ``config`` against the JSON schema; raise a one-line error naming the key."""
+    _check_against(read_yaml(SCHEMA_PATH), config, source, ())
+
+
+def check_fragment(data, fragment: str, source: str, prefix: tuple = (), keys: tuple | None = None) -> None:
+    """Check ``data`` against the schema's ``$defs`` entry ``fragment`` (``gear_pair``,
+    ``tca_gear_pair``), as the config's own entries of that kind are checked, and that its
+    numbers are finite; a one-line error names ``source``, the key (after ``prefix``), the value
+    and what is allowed. So a gear pair given as JSON or a file obeys the config's rules. With
+    ``keys``, only the rules of those keys of the fragment."""
+    schema = read_yaml(SCHEMA_PATH)
+    if keys is None:
+        checked = {"$ref": f"#/$defs/{fragment}", "$defs": schema["$defs"]}
+    else:  # only the rules of these keys
+        rules = schema["$defs"][fragment]["properties"]
+        checked = {"type": "object", "properties": {k: rules[k] for k in keys}, "$defs": schema["$defs"]}
+    _check_against(checked, data, source, prefix)
+    hit = non_finite(data)
+    if hit:
+        where = ".".join([*map(str, prefix), hit[0]] if hit[0] else map(str, prefix))
+        raise _fail(source, where, f"must be a finite number, got {hit[1]}")
+
+
+def _check_against(schema: Mapping, config, source: str, prefix: tuple) -> None:
     import jsonschema
 
-    schema = read_yaml(SCHEMA_PATH)
     errors = _reported_errors(list(jsonschema.Draft202012Validator(schema).iter_errors(config)))
     if errors:
         e = errors[0]
-        where = ".".join(str(p) for p in e.absolute_path)
+        where = ".".join(str(p) for p in (*prefix, *e.absolute_path))
         message = e.message
         if "propertyNames" in e.relative_schema_path and e.validator_value == NAME_PATTERN:
             message = f"{e.instance!r} is not a valid name: {NAME_RULE}"
@@ -516,13 +629,13 @@ def parse_config(config: Mapping, source: str = "config") -> WorkflowConfig:
     studies = {}
     for sname, s in planned.items():
         where = f"studies.{sname}"
-        grid = _with_context(source, f"{where}.grid", lambda: FrequencyGrid(**{**base_grid, **s.get("grid", {})}))
-        solver = _with_context(
-            source, f"{where}.solver", lambda: SolverOptions(**{**base_solver, **s.get("solver", {})})
-        )
+        grid = _options(FrequencyGrid, base_grid, s.get("grid", {}), f"{where}.grid", "grid", source)
+        solver = _options(SolverOptions, base_solver, s.get("solver", {}), f"{where}.solver", "solver", source)
         _with_context(source, where, lambda: check_job_size(grid, solver))
         names = tuple(s["vary"])
         model = s.get("model", "harmonic")
+        for key, values in s["vary"].items():
+            _check_distinct(values, f"{where}.vary.{key}", source, "in case names")
         _check_vary(s["vary"], model, _load_case_names(config.get("exact", {})), where, source)
         if model == "exact" and "tie" in s:
             raise _fail(
@@ -545,15 +658,32 @@ def parse_config(config: Mapping, source: str = "config") -> WorkflowConfig:
                 cases.append(CaseSpec(sname, name, dict(varied), varied, grid, solver, model, continuation))
                 continue
             params = {**baseline, **varied}
-            for target, src in s.get("tie", {}).items():
+            ties = s.get("tie", {})
+            for target, src in ties.items():
+                if target in varied:
+                    raise _fail(
+                        source,
+                        f"{where}.tie.{target}",
+                        f"{target} is varied (vary.{target}); tying it to {src} would discard its values: "
+                        "vary it or tie it, not both",
+                    )
+                if target == src or src in ties:
+                    raise _fail(
+                        source,
+                        f"{where}.tie.{target}",
+                        f"ties to {src!r}, which is "
+                        + ("itself" if target == src else "tied in turn")
+                        + "; tie to a parameter that is not tied",
+                    )
                 if src not in params:
                     raise _fail(source, f"{where}.tie.{target}", f"ties to {src!r}, which the case does not have")
                 params[target] = params[src]
             name = case_name(varied)
-            _check_parameters(params, f"{where} case {name}", source)
-            _with_context(source, f"{where} case {name}", lambda: _check_resolution(params, solver.steps_per_period))
+            _with_context(
+                source, f"{where} case {name}", lambda: check_case_parameters(params, model, solver.steps_per_period)
+            )
             cases.append(CaseSpec(sname, name, params, varied, grid, solver, model, continuation))
-        if len({c.name for c in cases}) != len(cases):
+        if len({c.name for c in cases}) != len(cases):  # values distinct, names not: a safety net
             raise _fail(source, f"{where}.vary", "lists a value twice")
         studies[sname] = Study(
             sname, s.get("title", sname.replace("_", " ")), names, tuple(cases), bool(s.get("continuation", False))
@@ -570,9 +700,27 @@ def parse_config(config: Mapping, source: str = "config") -> WorkflowConfig:
             source, where, lambda: check_job_size(study.cases[0].grid, study.cases[0].solver, len(d["omega"]))
         )
         wanted = d.get("case", {})
+        for k, v in wanted.items():
+            given = {type(c.parameters[k]) for c in study.cases if k in c.parameters}
+            if not given:
+                raise _fail(
+                    source,
+                    f"{where}.case.{k}",
+                    f"no parameter {k!r} in the cases of study {study.name} (it varies {', '.join(study.varied)})",
+                )
+            if isinstance(v, str) != (str in given):
+                kind = "a name" if str in given else "a number"
+                raise _fail(source, f"{where}.case.{k}", f"{v!r} ({type(v).__name__}) should be {kind}")
         match = [c for c in study.cases if all(_same(c.parameters.get(k), v) for k, v in wanted.items())]
         if "case" in d and len(match) != 1:
-            raise _fail(source, f"{where}.case", f"matches {len(match)} cases of study {study.name}, not one")
+            options = "; ".join(
+                f"{k} takes " + ", ".join(dict.fromkeys(_value_text(c.parameters[k]) for c in study.cases))
+                for k in wanted
+            )
+            raise _fail(
+                source, f"{where}.case", f"matches {len(match)} cases of study {study.name}, not one ({options})"
+            )
+        _check_distinct(d["omega"], f"{where}.omega", source, "as detail frequencies")
         direction = d.get("direction", "up")
         grid = study.cases[0].grid.values()
         omegas = []
@@ -587,6 +735,16 @@ def parse_config(config: Mapping, source: str = "config") -> WorkflowConfig:
     exact = config.get("exact")
     pair = _with_context(source, "exact.gear_pair", lambda: GearPair.from_config(exact["gear_pair"])) if exact else None
     gear_pairs, tca_load_cases = _tca_section(exact or {}, source)
+    names = _load_case_names(exact or {})
+    for name in sorted(names):
+        if name.endswith(GROUPS_SUFFIX) and name[: -len(GROUPS_SUFFIX)] in names:
+            kind = "tca_load_cases" if name in (exact.get("tca_load_cases") or {}) else "load_cases"
+            raise _fail(
+                source,
+                f"exact.{kind}.{name}",
+                f"the name of the groups table of load case {name[: -len(GROUPS_SUFFIX)]} "
+                f"(results/exact/condensed/{name}.parquet): choose another name",
+            )
     cases = exact.get("load_cases", {}) if exact else {}
     drive = {k: v["drive"] if isinstance(v, Mapping) else v for k, v in cases.items()}
     coast = {k: v["coast"] for k, v in cases.items() if isinstance(v, Mapping) and "coast" in v}
@@ -597,13 +755,16 @@ def check_inputs(wf: WorkflowConfig, source: str = "config") -> None:
     """Raise naming the key if an input file the config names is missing (relative paths from
     the working directory). The workflow checks this up front: a job whose output exists is
     never rerun, so a vanished input would otherwise keep its stale results."""
-    for name, path in wf.load_cases.items():
-        where = f"exact.load_cases.{name}" + (".drive" if name in wf.coast_tables else "")
+    from .tca.contact import check_contact_header
+
+    tables = [
+        (f"exact.load_cases.{name}" + (".drive" if name in wf.coast_tables else ""), path)
+        for name, path in wf.load_cases.items()
+    ] + [(f"exact.load_cases.{name}.coast", path) for name, path in wf.coast_tables.items()]
+    for where, path in tables:
         if not Path(path).is_file():
             raise _fail(source, where, f"no such file {path}")
-    for name, path in wf.coast_tables.items():
-        if not Path(path).is_file():
-            raise _fail(source, f"exact.load_cases.{name}.coast", f"no such file {path}")
+        _with_context(source, where, lambda: check_contact_header(path))  # a contact table, by its header
 
 
 def _load_case_names(exact: Mapping) -> set[str]:

@@ -94,6 +94,28 @@ class GearPair:
 
     @classmethod
     def from_config(cls, c: Mapping) -> GearPair:
+        """The gear pair of ``exact.gear_pair`` (or the JSON of ``condense --pair``), checked by
+        the config schema's ``gear_pair`` fragment (:func:`gearpipe.config.check_fragment`:
+        tooth numbers, positive inertias and backlash, ζ ≥ 0, no unknown key, finite numbers)
+        and for axes that are two lines; errors are ``key: message``."""
+        from ..config import check_fragment
+
+        check_fragment(c, "gear_pair", "")
+        axes = {}
+        for name in ("pinion_axis", "gear_axis"):
+            try:
+                axes[name] = Axis(tuple(c[name]["point"]), tuple(c[name]["direction"]))
+            except GearpipeError as exc:
+                raise GearpipeError(f"{name}: {exc}") from None
+        p, g = axes["pinion_axis"], axes["gear_axis"]
+        d = np.asarray(p.direction, float)
+        offset = np.asarray(g.point, float) - np.asarray(p.point, float)
+        parallel = np.linalg.norm(np.cross(d, np.asarray(g.direction, float))) < 1e-9
+        if parallel and np.linalg.norm(np.cross(offset, d)) < 1e-9:
+            raise GearpipeError(
+                f"gear_axis: point {list(g.point)}, direction {list(g.direction)} is the pinion axis itself; the "
+                "gear axis must be another line (parallel at the centre distance, or crossing at the offset)"
+            )
         return cls(
             int(c["pinion_teeth"]),
             int(c["gear_teeth"]),
@@ -101,8 +123,8 @@ class GearPair:
             float(c["gear_inertia"]),
             float(c["backlash"]),
             float(c["damping_ratio"]),
-            Axis(tuple(c["pinion_axis"]["point"]), tuple(c["pinion_axis"]["direction"])),
-            Axis(tuple(c["gear_axis"]["point"]), tuple(c["gear_axis"]["direction"])),
+            p,
+            g,
         )
 
 
@@ -198,6 +220,33 @@ def _read_csv(path: Path) -> pd.DataFrame:
     df = pd.DataFrame(rows, columns=header, dtype=object)
     df["_line"] = lines
     return df
+
+
+def check_contact_header(path: str | Path) -> None:
+    """Raise naming the file unless it is a readable contact table with the required columns,
+    reading its header only (the first line of a CSV, the schema of a Parquet file): cheap
+    enough for a config check of every load case before any job runs."""
+    path = Path(path)
+    if path.suffix == ".parquet":
+        import pyarrow.parquet as pq
+
+        try:
+            columns = pq.read_schema(path).names
+        except Exception as exc:  # noqa: BLE001 - any reader failure is the user's file
+            raise GearpipeError(f"{path}: cannot read as Parquet ({exc})") from None
+    else:
+        try:
+            with open(path, "rb") as f:
+                head = f.read(65536)
+        except OSError as exc:
+            raise GearpipeError(f"{path}: cannot read ({exc.strerror})") from None
+        if head.startswith((b"\xff\xfe", b"\xfe\xff")):
+            raise GearpipeError(f"{path}: UTF-16 text; save the table as UTF-8 (comma-separated values)")
+        text = head.decode("utf-8-sig", errors="replace")
+        first = next((line for line in text.splitlines() if line.strip()), "")
+        columns = [c.strip() for c in next(csv.reader([first]), [])] if first else []
+    if any(c not in columns for c in CONTACT_COLUMNS):
+        raise _missing_columns(path, columns)
 
 
 def _missing_columns(path: Path, columns) -> GearpipeError:
@@ -311,11 +360,13 @@ def _check_torque_balance(df: pd.DataFrame, pair: GearPair, path: Path, either_s
 
 
 def read_contact_table(
-    path: str | Path, pair: GearPair, normal_tol: float = 1e-6, flank: str = "drive"
+    path: str | Path, pair: GearPair, normal_tol: float = 1e-6, flank: str | None = None
 ) -> pd.DataFrame:
     """Read and check a contact-cell table; rows sorted by roll angle and cell. A ``flank="coast"``
     table may have its normals either way round (see :func:`gearpipe.tca.condense.with_coast`), so
-    its cell forces may carry the pinion torque with either sign.
+    its cell forces may carry the pinion torque with either sign. Read as one ``flank``'s
+    table (``"drive"`` or ``"coast"``; the default None reads a table of either), its ``flank``
+    column and Parquet metadata must not name the other flank.
 
     Raises
     ------
@@ -340,6 +391,10 @@ def read_contact_table(
         raise _missing_columns(path, df.columns)
     if df.empty:
         raise GearpipeError(f"{path}: no rows")
+    if flank not in ("drive", "coast", None):
+        raise ValueError(f"flank must be 'drive', 'coast' or None, got {flank!r}")
+    if flank is not None:  # read as one flank's table: it must not say it is the other's
+        _check_flank(df, path, flank)
     df = _numeric(df, path)
     df["cell"] = df["cell"].astype(np.int64)
     df = df.sort_values(["roll_angle", "cell"], kind="stable").reset_index(drop=True)
@@ -359,6 +414,7 @@ def read_contact_table(
             f"{_where(path, df.iloc[i], ['nx', 'ny', 'nz'])}: normal has length {length[i]:.9g}, "
             f"not 1 (tolerance {normal_tol:g})"
         )
+    _check_cell_normals(df, path)
     per_angle = df.groupby("roll_angle", sort=True)
     for c in PER_ROLL_ANGLE:
         varies = per_angle[c].nunique() > 1
@@ -385,8 +441,6 @@ def read_contact_table(
             f"a loaded mesh carries at least {MIN_TOTAL_LOAD:g} N)"
         )
 
-    if flank not in ("drive", "coast"):
-        raise ValueError(f"flank must be 'drive' or 'coast', got {flank!r}")
     _check_torque_balance(df, pair, path, either_sign=flank == "coast")
 
     angles = first.index.to_numpy()
@@ -410,6 +464,47 @@ def read_contact_table(
             f"cycle 2π/{pair.pinion_teeth} = {pair.mesh_cycle:.9g} rad (end excluded)"
         )
     return df.drop(columns="_line")
+
+
+def _check_flank(df: pd.DataFrame, path: Path, flank: str) -> None:
+    """A table read as the ``flank`` table must not say it is another's: its ``flank`` column
+    (gearpipe's TCA writes one) and, for Parquet, the flank in gearpipe's metadata."""
+    hint = " (a coast table goes to --coast, or coast: under exact.load_cases)" if flank == "drive" else ""
+    if "flank" in df.columns:
+        other = df["flank"][df["flank"].astype(str) != flank]
+        if len(other):
+            raise GearpipeError(
+                f"{path}: column flank: {other.iloc[0]!r}, expected {flank!r} (read as the {flank} flank's table){hint}"
+            )
+    if path.suffix == ".parquet":
+        from ..tables import read_metadata
+
+        said = (read_metadata(path).get("parameters") or {}).get("flank", flank)
+        if said != flank:
+            raise GearpipeError(f"{path}: its metadata say flank {said!r}, read as the {flank} flank's table{hint}")
+
+
+def _check_cell_normals(df: pd.DataFrame, path: Path) -> None:
+    """Every loaded cell's normal must point the way of its roll angle's resultant force (a
+    cell whose normal is reversed pushes the gear back: an export or sign error)."""
+    loaded = df["f"] > 0
+    if not loaded.any():
+        return
+    n = df[["nx", "ny", "nz"]].to_numpy(float)
+    forces = df["f"].to_numpy(float)[:, None] * n
+    angle = df["roll_angle"].to_numpy()
+    keys, inverse = np.unique(angle, return_inverse=True)
+    resultant = np.zeros((len(keys), 3))
+    np.add.at(resultant, inverse, forces)
+    along = np.einsum("ij,ij->i", n, resultant[inverse])
+    bad = loaded.to_numpy() & (along <= 0)
+    if bad.any():
+        i = int(np.argmax(bad))
+        raise GearpipeError(
+            f"{_where(path, df.iloc[i], ['nx', 'ny', 'nz'])}: the loaded cell's normal "
+            f"[{n[i, 0]:.6g}, {n[i, 1]:.6g}, {n[i, 2]:.6g}] points against the resultant of its roll angle's cell "
+            "forces: every normal points along the force the pinion exerts on the gear"
+        )
 
 
 #: Metadata of gearpipe's TCA tables that the drive and coast table of one load case share.
@@ -451,12 +546,24 @@ def check_flank_metadata(drive_path: str | Path, coast_path: str | Path) -> None
     for key in SHARED_PARAMETERS:
         if drive.get(key) != coast.get(key):
             raise GearpipeError(
-                f"{coast_path}: its {key} ({json_text(coast.get(key))}) is not that of the drive table "
-                f"{drive_path} ({json_text(drive.get(key))}): the coast table of another gear pair or load case"
+                f"{coast_path}: its {key} ({_differences(coast.get(key), drive.get(key))}) is not that of the drive "
+                f"table {drive_path}: the coast table of another gear pair or load case"
             )
     for path, p, flank in ((drive_path, drive, "drive"), (coast_path, coast, "coast")):
         if p.get("flank", flank) != flank:
             raise GearpipeError(f"{path}: the {p.get('flank')} flank's table, given as the {flank} flank's")
+
+
+def _differences(coast, drive, where: str = "") -> str:
+    """The keys where two metadata values differ, each with both values (coast, then drive)."""
+    if isinstance(coast, Mapping) and isinstance(drive, Mapping):
+        parts = [
+            _differences(coast.get(k), drive.get(k), f"{where}.{k}" if where else str(k))
+            for k in sorted(set(coast) | set(drive), key=str)
+            if coast.get(k) != drive.get(k)
+        ]
+        return "; ".join(parts)
+    return f"{where + ' ' if where else ''}{json_text(coast)} here, {json_text(drive)} in the drive table"
 
 
 def json_text(value, limit: int = 80) -> str:

@@ -232,10 +232,11 @@ class Approach:
         orbit's linear neighbourhood throughout (a chaotic record passes near many unstable
         orbits, but follows none for long).
     attracting : bool
-        ``linear``, the orbit is stable, and the contraction the multiplier predicts over the
-        record, |μ|^J over its J period-n steps, is observable (at least
-        ``OBSERVABLE_APPROACH``): the record approaches the orbit at the rate its multiplier
-        predicts.
+        The orbit is stable and the record approaches it: ``linear``, with an observable
+        contraction |μ|^J over the record's J period-n steps (at least
+        ``OBSERVABLE_APPROACH``), so that it approaches at the rate its multiplier predicts;
+        or, for an impacting orbit whose linear neighbourhood is small, closer at every step
+        (:func:`converges_to`).
     """
 
     orbit: PeriodicOrbit
@@ -265,6 +266,18 @@ def follows_linearisation(section: np.ndarray, orbit: PeriodicOrbit) -> bool:
         return False
     residual = np.linalg.norm(e[1:] - e[:-1] @ orbit.monodromy.T, axis=1)
     return bool(np.all(residual <= LINEAR_RESIDUAL * np.linalg.norm(e[:-1], axis=1)))
+
+
+def converges_to(section: np.ndarray, orbit: PeriodicOrbit, near: float) -> bool:
+    """True when the record's distance from ``orbit`` (every n-th section point back from the
+    last) shrinks at every one of at least ``SITTING_STEPS`` period-n steps, to a last distance
+    below ``near`` and a tenth of the first: a record converging on an impacting orbit, whose
+    period map is only piecewise smooth, leaves the orbit's linear neighbourhood (where
+    :func:`follows_linearisation` applies) only at distances far below the period tolerance."""
+    d = np.linalg.norm(_deviations(section, orbit), axis=1)
+    if len(d) <= SITTING_STEPS or not orbit.stable:
+        return False
+    return bool(np.all(np.diff(d) < 0.0) and d[-1] < near and d[-1] < 0.1 * d[0])
 
 
 def _observably_attracting(section: np.ndarray, orbit: PeriodicOrbit) -> bool:
@@ -330,7 +343,8 @@ def approached_orbit(
         distance = float(np.linalg.norm(x[-1] - orbit.state)) / scale
         linear = follows_linearisation(x, orbit)
         sitting = linear and len(_deviations(x, orbit)) > SITTING_STEPS
-        approach = Approach(orbit, distance, linear, linear and _observably_attracting(x, orbit), sitting)
+        attracting = (linear and _observably_attracting(x, orbit)) or converges_to(x, orbit, APPROACH_NEAR * scale)
+        approach = Approach(orbit, distance, linear, attracting, sitting)
         if approach.attracting:
             return approach
         if nearest is None or (approach.sitting, -distance) > (nearest.sitting, -nearest.distance):

@@ -577,11 +577,11 @@ class _Settler:
 
         A redo starts from the end of the previous record (``extend``), the approached orbit
         (``restart``) or where the state went after leaving its unstable orbit (``leave``).
-        A record that no periodic orbit attracts (``free``) is a steady state when its
-        exponent is positive beyond ``lyapunov_tol`` and its error bar (chaotic). Otherwise it
-        is extended once to confirm that it is not on its way to an orbit (a record passing
-        from an orbit it left to one it approaches shows neither), and for as long as the
-        exponent is negative beyond its error bar (it contracts: periodic by definition).
+        A record that no periodic orbit attracts (``free``) is extended once to confirm that it
+        is not on its way to an orbit (a record passing from an orbit it left to one it
+        approaches shows neither; chaos may be a transient that ends on an orbit after a few
+        hundred periods), and for as long as its exponent is negative beyond its error bar (it
+        contracts: periodic by definition).
         Frequency i keeps its start, where the sweep reached it.
         """
         o = self.options
@@ -590,7 +590,7 @@ class _Settler:
             verdict = self._assess(w, i)
             if verdict.action == "free":
                 exponent = exponent_class(self.lyapunov[i], self.lyapunov_error[i], o.lyapunov_tol)
-                if exponent == "chaotic" or (confirmed and exponent != "contracting"):
+                if confirmed and exponent != "contracting":
                     return np.nan, "", False
                 confirmed, state = True, self._end(i)
             elif verdict.action == "steady":

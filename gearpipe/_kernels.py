@@ -16,8 +16,32 @@ from __future__ import annotations
 
 from collections import namedtuple
 
+import sys
+
 import numba
 import numpy as np
+
+
+def _load_array_math_without_blas_probe() -> None:
+    """Load numba's array-math implementations with its BLAS probe failing at once.
+
+    The probe imports scipy.linalg (0.15 to 0.25 s of every job's start-up, a third of its first
+    kernel call) only to tell whether ``np.correlate`` and ``np.convolve`` may call BLAS; no
+    kernel here uses them, or any other BLAS routine, so their results do not depend on it.
+    scipy.linalg stays importable for the rest of the process (the entry is removed again).
+    """
+    if "scipy.linalg" in sys.modules or "numba.np.arraymath" in sys.modules:
+        return  # already paid for, or already decided
+    sys.modules["scipy.linalg"] = None  # an import of it now raises ImportError
+    try:
+        import numba.np.arraymath  # noqa: F401
+    except ImportError:  # another numba layout: it probes as it always did
+        pass
+    finally:
+        del sys.modules["scipy.linalg"]
+
+
+_load_array_math_without_blas_probe()
 
 from . import eom
 from .status import KERNEL_DIVERGED as DIVERGED

@@ -66,3 +66,20 @@ def test_kink_location_restores_fourth_order(baseline):
     # ratios 1.3 to 28 (erratic) without.
     order = convergence_order(steps, errors)
     assert order > 3.6, (order, errors)
+
+
+def test_kernels_load_without_scipy_linalg_which_stays_importable():
+    # Reference: sys.modules of a fresh interpreter. numba's BLAS probe imported scipy.linalg
+    # into every job (a third of its first kernel call); no kernel uses BLAS, so the kernels
+    # module loads numba's array math with the probe failing, and scipy.linalg (which the
+    # contact solver and the reference integrator use) must still import afterwards.
+    import subprocess
+    import sys
+
+    code = (
+        "import sys, gearpipe._kernels, numba.np.arraymath as a\n"
+        "assert 'scipy.linalg' not in sys.modules and not a._HAVE_BLAS\n"
+        "import scipy.linalg, scipy.optimize\n"
+        "assert scipy.linalg.solve([[2.0]], [4.0])[0] == 2.0\n"
+    )
+    subprocess.run([sys.executable, "-c", code], check=True)

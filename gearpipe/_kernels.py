@@ -14,9 +14,8 @@ through its reruns by name, and the new array is then ``record[name]`` there.
 
 from __future__ import annotations
 
-from collections import namedtuple
-
 import sys
+from collections import namedtuple
 
 import numba
 import numpy as np

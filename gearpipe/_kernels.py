@@ -20,6 +20,10 @@ from collections import namedtuple
 import numba
 import numpy as np
 
+from . import eom
+from .status import KERNEL_DIVERGED as DIVERGED
+from .status import KERNEL_OK as OK
+
 
 def _load_array_math_without_blas_probe() -> None:
     """Load numba's array-math implementations with its BLAS probe failing at once.
@@ -41,10 +45,6 @@ def _load_array_math_without_blas_probe() -> None:
 
 
 _load_array_math_without_blas_probe()
-
-from . import eom
-from .status import KERNEL_DIVERGED as DIVERGED
-from .status import KERNEL_OK as OK
 
 #: Extra transients a frequency gets while its recorded rms keeps growing.
 MAX_EXTENSIONS = 3

@@ -112,7 +112,8 @@ class Case:
         except GearpipeError as exc:
             raise GearpipeError(f"case {spec.study}/{spec.name}: {exc}") from None
         if spec.model == "harmonic":
-            return cls(spec, harmonic_mesh(spec.parameters), spec.pair(), dict(spec.parameters))
+            case = cls(spec, harmonic_mesh(spec.parameters), spec.pair(), dict(spec.parameters))
+            return case._checked_size()
         if condensed is None:
             raise GearpipeError(f"case {spec.study}/{spec.name} uses the exact mesh model: give --condensed TABLE")
         from .tca.condense import MeshGroups
@@ -131,7 +132,18 @@ class Case:
         }
         scales = PhysicalScales(MeshGroups(**groups), int(exact["gear_pair"]["pinion_teeth"]))
         mesh = mesh_from_condensed(condensed, spec.parameters.get("mesh", "exact"))
-        return cls(spec, mesh, pair, params, scales)
+        return cls(spec, mesh, pair, params, scales)._checked_size()
+
+    def _checked_size(self) -> Case:
+        """The case, once its sweep is checked to fit with the steps per period its damping and
+        stiffness ask for (:func:`gearpipe.options.check_job_size` with the discretisation's rate)."""
+        from .options import check_job_size
+
+        try:
+            check_job_size(self.spec.grid, self.spec.solver, rate=self.discretisation.rate)
+        except GearpipeError as exc:
+            raise GearpipeError(f"case {self.spec.study}/{self.spec.name}: {exc}") from None
+        return self
 
     @classmethod
     def from_config(cls, config, study: str, name: str, root=".") -> Case:

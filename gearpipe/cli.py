@@ -67,10 +67,21 @@ def _all_or_nothing():
         raise
 
 
-def check_outputs(outputs, inputs=()) -> None:
+#: The suffix every output of a kind must have: tables are Parquet, figures PNG, the TCA's
+#: contact tables CSV or Parquet (one rule for every writer, checked by :func:`check_outputs`).
+TABLE_SUFFIXES = (".parquet",)
+FIGURE_SUFFIXES = (".png",)
+CONTACT_SUFFIXES = (".csv", ".parquet")
+
+
+def check_outputs(outputs, inputs=(), suffixes: tuple[str, ...] | None = TABLE_SUFFIXES) -> None:
     """Raise naming both if two output paths of a command are one file, or an output is one
-    of its inputs: every command that writes checks this before it computes (and
-    :func:`_write_all` again), so nothing is overwritten by its own command."""
+    of its inputs; and naming the option if an output is an existing directory or lacks the
+    suffix of its kind (``suffixes``; :func:`gearpipe.tables.check_output_path`): every command
+    that writes checks this before it computes (and :func:`_write_all` again), so nothing is
+    overwritten by its own command and no computation ends in a file that cannot be written."""
+    from .tables import check_output_path
+
     seen = {}
     ins = {}
     for path in inputs:
@@ -84,6 +95,7 @@ def check_outputs(outputs, inputs=()) -> None:
             raise GearpipeError(f"{option} {path}: is the input {ins[real]}; give the output another path")
         if real in seen:
             raise GearpipeError(f"{option} {path}: is also {seen[real]}; give each output its own path")
+        check_output_path(path, suffixes, option)
         seen[real] = f"{option} {path}"
 
 
@@ -280,7 +292,7 @@ def cmd_figure(args) -> None:
 
     kind = args.kind
     outs = [("--out", args.out)] + [(f"--out-{k}", getattr(args, f"out_{k.replace('-', '_')}")) for k in NVH_FIGURES]
-    check_outputs(outs, [*args.tables, args.geometry, args.config])
+    check_outputs(outs, [*args.tables, args.geometry, args.config], FIGURE_SUFFIXES)
     if kind in NVH_FIGURES or kind == "nvh":
         for path, fig in _nvh_figures(args).items():
             figures.save_figure(fig, path)
@@ -569,7 +581,7 @@ def _tca_gear_pair(args):
 
 
 def cmd_tca(args) -> None:
-    check_outputs([("--out", args.out)], [args.geometry, args.config])
+    check_outputs([("--out", args.out)], [args.geometry, args.config], CONTACT_SUFFIXES)
     pair, torque = _tca_gear_pair(args)
     if args.torque is not None:
         torque = args.torque
@@ -602,6 +614,8 @@ def cmd_inspect(args) -> None:
     from .tables import read_metadata, verify_inputs
 
     path = Path(args.table)
+    if path.is_dir():
+        raise GearpipeError(f"{path}: is a directory, not a table")
     if not path.is_file():
         raise GearpipeError(f"{path}: no such table")
     try:

@@ -111,6 +111,18 @@ def harmonic_mesh(params: Mapping) -> MeshModel:
     return TwoFlankMesh(drive, HarmonicMeshModel.from_parameters(terms, means))
 
 
+def resolved_parameters(params: Mapping) -> dict:
+    """Case parameters as the solver sees them: numbers as floats, ``mesh`` as its number of
+    harmonics (``harmonic_01`` is ``harmonic_1``), so that two names of one case compare equal."""
+    out = {}
+    for k, v in params.items():
+        if k == "mesh" and isinstance(v, str):
+            out[k] = mesh_harmonics(v)
+        else:
+            out[k] = v if isinstance(v, str) else float(v)
+    return out
+
+
 def mesh_harmonics(kind: str) -> int | None:
     """None for the ``exact`` mesh model, N for ``harmonic_N``; an error otherwise."""
     if kind == "exact":
@@ -406,12 +418,79 @@ def _check_vary(vary: Mapping, model: str, load_cases: Mapping, where: str, sour
                 _with_context(source, f"{where}.vary.mesh", lambda: mesh_harmonics(v))
             if key in ("xi", "damping_ratio") and v < 0:
                 raise _fail(source, f"{where}.vary.{key}", f"{key} must be ≥ 0, got {v}")
+            if not texts and (key not in ("xi", "damping_ratio") or v >= 0):
+                _with_context(source, f"{where}.vary", lambda: _check_range(key, v))
     if model == "exact" and "load_case" not in vary:
         raise _fail(source, f"{where}.vary", "an exact-model study must vary load_case")
 
 
 #: A flat case parameter (``coast.<key>`` for the coast block's): the schema's ``parameter_name``.
 PARAMETER_PATTERN = r"^(Tp|xi|eta|(coast\.)?(lpa|lga|ka|ea|phip|phig|phik|phie)_[1-9][0-9]*|coast\.(lpm|lgm|km))$"
+#: Plausible magnitudes of the dimensionless case parameters (docs/config.md, "Parameter
+#: ranges"): a value outside is a slip (a dimensional value, a wrong exponent), refused by name
+#: before any job runs. Key (or family prefix of ``KEY_j``) -> (low, high, what); ``low``
+#: inclusive unless the key's text says "> ".
+PARAMETER_RANGES = {
+    "Tp": (-100.0, 100.0, "|Tp| ≤ 100 (a static deflection of up to ~100 b)"),
+    "xi": (0.0, 10.0, "0 ≤ xi ≤ 10"),
+    "eta": (1e-3, 1e3, "1e-3 ≤ eta ≤ 1e3 (a ratio of the members' inertias)"),
+    "damping_ratio": (0.0, 10.0, "0 ≤ damping_ratio ≤ 10"),
+    "ea": (-100.0, 100.0, "|ea_j| ≤ 100 (in units of the backlash b)"),
+    "phase": (-1e3, 1e3, "|phase| ≤ 1000 rad"),
+    "mean": (1e-3, 100.0, "1e-3 ≤ coast mean ≤ 100 (relative to the drive flank's 1)"),
+}
+
+
+def _range_of(key: str):
+    """The (low, high, what) of :data:`PARAMETER_RANGES` a flat parameter falls under, or None."""
+    bare = key[len(COAST) :] if key.startswith(COAST) else key
+    if bare in PARAMETER_RANGES:
+        return PARAMETER_RANGES[bare]
+    if bare in MEAN_KEYS:
+        return PARAMETER_RANGES["mean"]
+    family = bare.rpartition("_")[0]
+    if family == "ea":
+        return PARAMETER_RANGES["ea"]
+    if family in {phase for phase, _ in HARMONIC_FAMILIES.values()}:
+        return PARAMETER_RANGES["phase"]
+    return None  # lpa, lga, ka: their sums are bounded by 1 (_check_parameters)
+
+
+def _check_range(key: str, value: float) -> None:
+    bounds = _range_of(key)
+    if bounds is not None and not bounds[0] <= value <= bounds[1]:
+        raise GearpipeError(f"{key}: {value!r} is outside the plausible range {bounds[2]}")
+
+
+def _check_ranges(params: Mapping) -> None:
+    for key, value in params.items():
+        if not isinstance(value, str):
+            _check_range(key, value)
+
+
+def rate_bound(params: Mapping, model: str = "harmonic") -> float:
+    """An upper bound of the fastest free motion of a case's Eq. (6a) (the rate that
+    :class:`gearpipe.integrate.Discretisation` resolves with 16 steps per cycle) from its
+    parameters: c/2 + sqrt(c²/4 + s) with c = 2ξΛ², s = Λ² K/(1+η), Λ² = λp~² + η λg~² and K
+    the largest k~ over both flanks. An exact-model case's is an estimate at λ~ = k~ = 1
+    (ξ(1+η) = ζ); its condensed table gives the rate itself when the job starts."""
+    if model == "exact":
+        z = float(params.get("damping_ratio", 0.0))
+        return z + math.sqrt(z * z + 1.0)
+    coast = coast_parameters(params)
+
+    def most(prefix, mean_key):
+        drive = 1.0 + sum(abs(v) for k, v in params.items() if k.startswith(prefix + "_"))
+        terms = sum(abs(v) for k, v in {**params, **coast}.items() if k.startswith(prefix + "_"))
+        return max(drive, float(coast.get(mean_key, 1.0)) + terms) if coast else drive
+
+    lp, lg, k = most("lpa", "lpm"), most("lga", "lgm"), most("ka", "km")
+    xi, eta = float(params["xi"]), float(params["eta"])
+    lam2 = lp * lp + eta * lg * lg
+    c, st = 2.0 * xi * lam2, lam2 * k / (1.0 + eta)
+    return 0.5 * c + math.sqrt(0.25 * c * c + st)
+
+
 #: What the parameters of an exact-model case may hold, and whether each is a name.
 EXACT_PARAMETERS = {"load_case": True, "mesh": True, "damping_ratio": False}
 MODELS = ("harmonic", "exact")
@@ -457,11 +536,13 @@ def check_case_parameters(params: Mapping, model: str = "harmonic", steps_per_pe
         mesh_harmonics(params.get("mesh", "exact"))
         if params.get("damping_ratio", 0) < 0:
             raise GearpipeError(f"damping_ratio must be ≥ 0, got {params['damping_ratio']}")
+        _check_ranges(params)
         return
     for key in ("Tp", "xi", "eta"):
         if key not in params:
             raise GearpipeError(f"{key}: required (a case needs Tp, xi and eta)")
     _check_parameters(params)
+    _check_ranges(params)
     if steps_per_period is not None:
         _check_resolution(params, steps_per_period)
 
@@ -655,6 +736,11 @@ def parse_config(config: Mapping, source: str = "config") -> WorkflowConfig:
                         f"{where}.vary.mesh",
                         lambda: check_harmonic_order(varied["mesh"], n, solver.steps_per_period),
                     )
+                _with_context(
+                    source,
+                    f"{where} case {name}",
+                    lambda: check_job_size(grid, solver, rate=rate_bound(varied, model)),
+                )
                 cases.append(CaseSpec(sname, name, dict(varied), varied, grid, solver, model, continuation))
                 continue
             params = {**baseline, **varied}
@@ -682,9 +768,23 @@ def parse_config(config: Mapping, source: str = "config") -> WorkflowConfig:
             _with_context(
                 source, f"{where} case {name}", lambda: check_case_parameters(params, model, solver.steps_per_period)
             )
+            _with_context(
+                source, f"{where} case {name}", lambda: check_job_size(grid, solver, rate=rate_bound(params, model))
+            )
             cases.append(CaseSpec(sname, name, params, varied, grid, solver, model, continuation))
         if len({c.name for c in cases}) != len(cases):  # values distinct, names not: a safety net
             raise _fail(source, f"{where}.vary", "lists a value twice")
+        resolved = {}
+        for c in cases:  # two names of one case (mesh harmonic_1 and harmonic_01): one sweep twice
+            key = json.dumps(resolved_parameters(c.parameters), sort_keys=True)
+            if key in resolved:
+                raise _fail(
+                    source,
+                    f"{where}.vary",
+                    f"cases {resolved[key]} and {c.name} are one case (the same parameters once resolved); "
+                    "give each case once",
+                )
+            resolved[key] = c.name
         studies[sname] = Study(
             sname, s.get("title", sname.replace("_", " ")), names, tuple(cases), bool(s.get("continuation", False))
         )
@@ -697,7 +797,14 @@ def parse_config(config: Mapping, source: str = "config") -> WorkflowConfig:
             continue
         study = studies[d["study"]]
         _with_context(
-            source, where, lambda: check_job_size(study.cases[0].grid, study.cases[0].solver, len(d["omega"]))
+            source,
+            where,
+            lambda: check_job_size(
+                study.cases[0].grid,
+                study.cases[0].solver,
+                len(d["omega"]),
+                rate=max(rate_bound(c.parameters, c.model) for c in study.cases),
+            ),
         )
         wanted = d.get("case", {})
         for k, v in wanted.items():

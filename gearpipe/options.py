@@ -283,7 +283,15 @@ WORK_LIMIT = 1e12
 RECORD_BUFFER = 2**25
 
 
-def check_job_size(grid: FrequencyGrid, options: SolverOptions, detail_omegas: int = 0) -> None:
+def _steps_per_period(omega, n: int, rate: float):
+    """RK4 steps per period at ``omega`` as :meth:`gearpipe.integrate.Discretisation.steps`
+    asks for them (breakpoint alignment aside): ``n`` or the multiple of it that the free
+    motion's rate bound needs (16 steps per cycle of ``rate``)."""
+    need = 16.0 * rate / np.asarray(omega, dtype=float)
+    return n * np.maximum(1.0, np.ceil(need / n - 1e-12))
+
+
+def check_job_size(grid: FrequencyGrid, options: SolverOptions, detail_omegas: int = 0, rate: float = 0.0) -> None:
     """Raise :class:`GearpipeError` naming the keys if one case's sweep job (or, with
     ``detail_omegas`` > 0, its steady-state detail job at that many frequencies) would need more
     than :data:`MEMORY_LIMIT` or :data:`WORK_LIMIT`.
@@ -294,19 +302,38 @@ def check_job_size(grid: FrequencyGrid, options: SolverOptions, detail_omegas: i
     3 W K R rows, K = ``max_order``: every state without a period); it takes 3 W n (T + R) RK4
     steps, for W frequencies, n steps per period, T transient and R recorded periods. A detail holds
     its time table (R n rows per frequency). Each estimate is rounded up (table rows at 400 bytes).
+
+    ``rate`` is the fastest free motion of the case (the largest eigenvalue modulus of Eq. (6a)'s
+    Jacobian, :attr:`gearpipe.integrate.Discretisation.rate`, or an upper bound of it from the
+    parameters: :func:`gearpipe.config.rate_bound`): where a period holds many free
+    oscillations (strong damping or stiffness, low frequency) the step count per period grows
+    beyond n to resolve them, and the estimates count those steps.
     """
     w, n, r = grid.size, options.steps_per_period, options.record_periods
+    rate = float(rate) if rate and math.isfinite(rate) else (math.inf if rate else 0.0)
+    if w <= 10**6:
+        steps = _steps_per_period(grid.values(), n, rate) if rate < math.inf else np.full(1, math.inf)
+        total, most = float(np.sum(steps)), float(np.max(steps))
+    else:  # the sum over the grid by its integral (an estimate, rounded up)
+        most = float(_steps_per_period(grid.start, n, rate))
+        total = w * n + 16.0 * rate * (1.0 / grid.start + math.log(grid.stop / grid.start) / grid.step)
     keys = (
         f"grid.step = {grid.step:g} ({w:.3g} frequencies from {grid.start:g} to {grid.stop:g}), "
         f"solver.steps_per_period = {n}, solver.record_periods = {r}"
     )
+    if most > n:
+        keys += (
+            f" (up to {most:.3g} steps per period at omega = {grid.start:g}: the damping and stiffness ask "
+            f"16 steps per free oscillation, rate {rate:.3g})"
+        )
     if detail_omegas:
-        memory, what = 400.0 * detail_omegas * r * n, f"the detail job at {detail_omegas} frequencies"
-        work = float(detail_omegas) * n * (options.transient_periods + r)
+        memory, what = 400.0 * detail_omegas * r * most, f"the detail job at {detail_omegas} frequencies"
+        work = float(detail_omegas) * most * (options.transient_periods + r)
     else:
         rows = 3 * w * r * (1 + options.max_order)
-        memory, what = 80.0 * n + 16.0 * n * w + max(RECORD_BUFFER, 16.0 * r * n) + 400.0 * rows, "each sweep job"
-        work = 3.0 * w * n * (options.transient_periods + r)
+        memory = 80.0 * most + 16.0 * total + max(RECORD_BUFFER, 16.0 * r * most) + 400.0 * rows
+        what = "each sweep job"
+        work = 3.0 * total * (options.transient_periods + r)
     if memory > MEMORY_LIMIT:
         raise GearpipeError(
             f"{what} would need about {memory / 1e9:.3g} GB of memory, over the {MEMORY_LIMIT / 1e9:g} GB "

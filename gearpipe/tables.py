@@ -280,12 +280,31 @@ def remove_stale_temporaries(path: str | os.PathLike) -> list[Path]:
 WRITTEN: list[Path] = []
 
 
+def check_output_path(path: str | os.PathLike, suffixes: tuple[str, ...] | None = None, option: str = "") -> None:
+    """Raise :class:`GearpipeError` if ``path`` cannot be an output file: it is an existing
+    directory, a parent of it is an existing file, or (with ``suffixes``) its suffix is not one
+    of those. The one output-path rule of every writer (:func:`atomic_write` and
+    ``gearpipe.cli.check_outputs``, before any computation)."""
+    name = f"{option} {path}" if option else str(path)
+    p = Path(path)
+    if p.is_dir():
+        raise GearpipeError(f"{name}: is a directory; give a file path")
+    for parent in p.parents:
+        if parent.exists():
+            if not parent.is_dir():
+                raise GearpipeError(f"{name}: {parent} is a file, not a directory")
+            break
+    if suffixes is not None and p.suffix.lower() not in suffixes:
+        raise GearpipeError(f"{name}: must end in {' or '.join(suffixes)}, got {p.suffix or 'no suffix'!r}")
+
+
 def atomic_write(path: str | os.PathLike, write: Callable[[Path], object]) -> Path:
     """Create ``path`` by ``write(temporary)`` and an atomic rename, so that no reader ever sees a
     partial file and concurrent writers of one path never share or remove each other's temporary
     (each has a name unique to its host, process and call). Parent folders are created; stale
     temporaries of killed writers are removed first (:func:`remove_stale_temporaries`)."""
     path = Path(path)
+    check_output_path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     remove_stale_temporaries(path)
     tmp = path.with_name(f".{path.name}.tmp-{_host()}-{os.getpid()}-{uuid.uuid4().hex}")
@@ -311,6 +330,8 @@ def read_metadata(path: str | os.PathLike, kind: str | None = None) -> dict:
 
 def _read_or_fail(path, read: Callable):
     """``read(path)``, with a one-line error for a missing or unreadable Parquet file."""
+    if Path(path).is_dir():
+        raise GearpipeError(f"{path}: is a directory, not a table")
     if not Path(path).is_file():
         raise GearpipeError(f"{path}: no such table")
     try:

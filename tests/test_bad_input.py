@@ -1066,7 +1066,9 @@ PAIRS = [
 @pytest.mark.parametrize("change, message", PAIRS, ids=[repr(c)[:30] for c, _ in PAIRS])
 def test_condense_pair_is_checked_by_the_config_schema(tmp_path, change, message):
     pair = json.dumps({**json.loads(sd.involute_pair_json()), **change})
-    r = in_process("condense", "x.csv", "--pair", pair, "--out", tmp_path / "c.parquet", "--groups", tmp_path / "g")
+    r = in_process(
+        "condense", "x.csv", "--pair", pair, "--out", tmp_path / "c.parquet", "--groups", tmp_path / "g.parquet"
+    )
     one_line_error(r, "--pair: ", message)
     assert list(tmp_path.iterdir()) == []
 

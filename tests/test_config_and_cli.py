@@ -344,7 +344,19 @@ def test_cli_divergence_is_one_line_and_writes_nothing(tmp_path):
 def test_cli_unknown_case_and_missing_table(tmp_path):
     cfg = tmp_path / "c.yaml"
     cfg.write_text(yaml.safe_dump(small_config()))
-    r = gearpipe("sweep", "--config", cfg, "--study", "mean_load", "--case", "Tp-7", "--out", "x", "--poincare", "y")
+    r = gearpipe(
+        "sweep",
+        "--config",
+        cfg,
+        "--study",
+        "mean_load",
+        "--case",
+        "Tp-7",
+        "--out",
+        "x.parquet",
+        "--poincare",
+        "y.parquet",
+    )
     assert r.returncode == 2 and "has no case 'Tp-7'" in r.stderr
     r = gearpipe("map", tmp_path / "missing.parquet", "--out", tmp_path / "m.parquet")
     assert r.returncode == 2 and "missing.parquet: no such table" in r.stderr

@@ -377,6 +377,8 @@ def read_contact_table(
     import pandas as pd
 
     path = Path(path)
+    if path.is_dir():
+        raise GearpipeError(f"{path}: is a directory, not a contact table")
     if not path.is_file():
         raise GearpipeError(f"{path}: no such contact table")
     if path.suffix == ".parquet":

@@ -110,6 +110,59 @@ def _write_all(tables, inputs=()) -> None:
             write_table(df, path, kind, params, inputs)
 
 
+def _distinct_inputs(tables) -> None:
+    """Raise naming both options if two of the (option, path) input tables are one file."""
+    seen = {}
+    for option, path in tables:
+        if not path:
+            continue
+        real = os.path.realpath(path)
+        if real in seen:
+            raise GearpipeError(f"{option} {path}: is also {seen[real]}; give each table once")
+        seen[real] = f"{option} {path}"
+
+
+def same_case(meta, spec) -> bool:
+    """Whether a table's metadata parameters ``meta`` are those of a case the same as ``spec``
+    (mesh model, parameters, grid and solver settings: :func:`gearpipe.config.sweep_key`)."""
+    from .config import sweep_key
+
+    try:
+        return sweep_key(meta["model"], meta["parameters"], meta["grid"], meta["solver"]) == spec.sweep_key
+    except (KeyError, TypeError, AttributeError):
+        return False
+
+
+def check_case_tables(spec, tables, renamed: bool = False) -> dict:
+    """The one case-identity check of the tables given to a command (copy-sweep, detail,
+    continuation): each (option, path, kind) is a ``kind`` table, no two are one file, all are
+    of one case, and that case is ``spec``'s (its study and name too unless ``renamed``, the
+    tables copy-sweep copies under another name). Returns the metadata parameters."""
+    from .tables import read_metadata
+
+    tables = [t for t in tables if t[1]]
+    _distinct_inputs([(o, p) for o, p, _ in tables])
+    first = None
+    for option, path, kind in tables:
+        meta = read_metadata(path, kind).get("parameters", {})
+        if first is None:
+            first = (option, path, meta)
+        elif meta != first[2]:
+            raise GearpipeError(
+                f"{option} {path}: the {kind} table of another case ({meta.get('study')}/{meta.get('case')})"
+                f"case than {first[0]} {first[1]} ({first[2].get('study')}/{first[2].get('case')})"
+            )
+        names = (meta.get("study"), meta.get("case")) == (spec.study, spec.name)
+        if not same_case(meta, spec) or not (renamed or names):
+            what = "" if renamed else "study, case name, "
+            raise GearpipeError(
+                f"{option} {path}: the {kind} table of {meta.get('study')}/{meta.get('case')}, not of a case the "
+                f"same as {spec.study}/{spec.name} ({what}mesh model, parameters, grid and solver settings must all "
+                "be equal)"
+            )
+    return first[2] if first else {}
+
+
 def cmd_cases(args) -> None:
     from .config import load_config
 
@@ -121,11 +174,16 @@ def cmd_cases(args) -> None:
             print(f"{study.name}\t{c.name}" + (f"\t{c.to_json()}" if args.json else ""))
 
 
-def _case(args):
+def _case(args, spec=None):
     """The :class:`gearpipe.case.Case` of the command's case arguments, and the input tables it read."""
     from .case import Case
 
-    spec = _case_spec(args)
+    spec = spec or _case_spec(args)
+    if args.condensed and spec.model != "exact":
+        raise GearpipeError(
+            f"--condensed {args.condensed}: case {spec.study}/{spec.name} uses the harmonic mesh model, which "
+            "takes no condensed table (only exact-model cases do)"
+        )
     condensed = _read(args.condensed, "condensed") if args.condensed and spec.model == "exact" else None
     return Case.from_spec(spec, condensed), [args.condensed] if args.condensed else []
 
@@ -164,8 +222,7 @@ def cmd_sweep(args) -> None:
 def cmd_copy_sweep(args) -> None:
     """The sweep, Poincaré and order tables of a case from those of the same case under other
     names (another study's: :meth:`gearpipe.config.WorkflowConfig.sweep_source`)."""
-    from .config import sweep_key
-    from .tables import copy_table, read_metadata
+    from .tables import copy_table
 
     check_outputs(
         [("--out", args.out), ("--poincare", args.poincare), ("--orders", args.orders)],
@@ -173,20 +230,7 @@ def cmd_copy_sweep(args) -> None:
     )
     spec = _case_spec(args)
     sources = {"sweep": args.from_sweep, "poincare": args.from_poincare, "orders": args.from_orders}
-    metas = {kind: read_metadata(path, kind).get("parameters", {}) for kind, path in sources.items()}
-    meta = metas["sweep"]
-    for kind, m in metas.items():
-        if m != meta:
-            raise GearpipeError(f"{sources[kind]}: the {kind} table of another case than {args.from_sweep}")
-    try:
-        same = sweep_key(meta["model"], meta["parameters"], meta["grid"], meta["solver"]) == spec.sweep_key
-    except KeyError:
-        same = False
-    if not same:
-        raise GearpipeError(
-            f"{args.from_sweep}: the tables of {meta.get('study')}/{meta.get('case')}, not of a case the same as "
-            f"{spec.study}/{spec.name} (mesh model, parameters, grid and solver settings must all be equal)"
-        )
+    meta = check_case_tables(spec, [(f"--from-{kind}", path, kind) for kind, path in sources.items()], renamed=True)
     renamed = {**meta, "study": spec.study, "case": spec.name, "varied": spec.varied}
     outputs = {"sweep": args.out, "poincare": args.poincare, "orders": args.orders}
     with _all_or_nothing():
@@ -199,8 +243,25 @@ def cmd_map(args) -> None:
     from .classify import study_map
 
     check_outputs([("--out", args.out)], args.sweeps)
+    _distinct_inputs([("sweep table", p) for p in args.sweeps])
+    from .tables import read_metadata
+
+    cases = {}
+    for path in args.sweeps:
+        m = read_metadata(path, "sweep").get("parameters", {})
+        if m.get("case") in cases:
+            raise GearpipeError(f"{path}: a sweep table of case {m.get('case')} again (also {cases[m.get('case')]})")
+        cases[m.get("case")] = path
     table, meta = study_map([_read(p, "sweep") for p in args.sweeps], args.sweeps, args.title)
     _write_all([(table, args.out, "map", meta)], inputs=args.sweeps)
+
+
+def _check_omegas(omegas) -> None:
+    seen = set()
+    for omega in omegas:
+        if omega in seen:
+            raise GearpipeError(f"--omega: {omega:g} is given twice; give each frequency once")
+        seen.add(omega)
 
 
 def cmd_detail(args) -> None:
@@ -210,7 +271,10 @@ def cmd_detail(args) -> None:
         [("--out-time", args.out_time), ("--out-spectrum", args.out_spectrum)],
         [args.poincare, args.sweep, args.condensed],
     )
-    case, inputs = _case(args)
+    _check_omegas(args.omega)
+    spec = _case_spec(args)
+    check_case_tables(spec, [("--poincare", args.poincare, "poincare"), ("--sweep", args.sweep, "sweep")])
+    case, inputs = _case(args, spec)
     sweep = _read(args.sweep, "sweep") if args.sweep else None
     details = case.details(
         _read(args.poincare, "poincare"), args.direction, args.omega, source=args.poincare, sweep=sweep
@@ -389,7 +453,9 @@ def cmd_batch(args) -> None:
 
 def cmd_continuation(args) -> None:
     check_outputs([("--out", args.out)], [args.sweep, args.poincare, args.condensed])
-    case, inputs = _case(args)
+    spec = _case_spec(args)
+    check_case_tables(spec, [("--sweep", args.sweep, "sweep"), ("--poincare", args.poincare, "poincare")])
+    case, inputs = _case(args, spec)
     sweep_t, poincare_t = _read(args.sweep, "sweep"), _read(args.poincare, "poincare")
     _continue(case, sweep_t, poincare_t, args.out, [args.sweep, args.poincare] + inputs)
 

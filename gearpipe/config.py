@@ -13,8 +13,9 @@ from __future__ import annotations
 import itertools
 import json
 import math
+import re
 from collections.abc import Mapping
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, fields
 from functools import cached_property
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -258,20 +259,79 @@ class CaseSpec:
 
     @classmethod
     def from_json(cls, text: str) -> CaseSpec:
+        """The spec of ``text`` (what :meth:`to_json` writes), checked as the config checks its
+        cases' names and structure: a one-line error names the key at fault and what it must be."""
         try:
             d = read_json(text)
-            return cls(
-                study=d["study"],
-                name=d["name"],
-                parameters=d["parameters"],
-                varied=d["varied"],
-                grid=FrequencyGrid(**d["grid"]),
-                solver=SolverOptions(**d["solver"]),
-                model=d.get("model", "harmonic"),
-                continuation=ContinuationOptions(**d.get("continuation", {})),
+        except (ValueError, TypeError) as exc:
+            raise GearpipeError(f"case spec is not valid JSON ({exc})") from None
+
+        def fail(message):
+            return GearpipeError(f"case spec: {message}")
+
+        if not isinstance(d, dict):
+            raise fail(
+                f"expected a JSON object with the keys {', '.join(SPEC_KEYS)}, got {_json_type(d)} {json.dumps(d)}"[
+                    :300
+                ]
             )
-        except (ValueError, KeyError, TypeError) as exc:
-            raise GearpipeError(f"case spec is not valid JSON of a case ({exc})") from None
+        for key in d:
+            if key not in SPEC_KEYS:
+                raise fail(f"unknown key {key!r} (known: {', '.join(SPEC_KEYS)})")
+        for key in SPEC_REQUIRED:
+            if key not in d:
+                raise fail(f"missing key {key!r} (a case spec has {', '.join(SPEC_REQUIRED)})")
+        for key in ("parameters", "varied", "grid", "solver", "continuation"):
+            if key in d and not isinstance(d[key], dict):
+                raise fail(
+                    f"{key}: expected a JSON object (name: value), got {_json_type(d[key])} {json.dumps(d[key])}"[:300]
+                )
+        for key in ("study", "name", "model"):
+            if key in d and not isinstance(d[key], str):
+                raise fail(f"{key}: expected a string, got {_json_type(d[key])} {json.dumps(d[key])}")
+        if not re.fullmatch(NAME_PATTERN, d["study"]):
+            raise fail(f"study: {d['study']!r} is not a valid name: {NAME_RULE}")
+        varied = d["varied"]
+        if not varied:
+            raise fail("varied: empty; a case has the values that distinguish it within its study")
+        for key, value in varied.items():
+            if key not in d["parameters"] or not _same(d["parameters"][key], value):
+                raise fail(
+                    f"varied.{key}: {value!r} is not the case's parameters.{key} "
+                    f"({d['parameters'].get(key, 'missing')!r}); a varied value is one of its parameters"
+                )
+        if d["name"] != case_name(varied):
+            raise fail(f"name: {d['name']!r} is not the name of the varied values, {case_name(varied)!r}")
+        options = {}
+        for key, klass in (("grid", FrequencyGrid), ("solver", SolverOptions), ("continuation", ContinuationOptions)):
+            given = d.get(key, {})
+            known = [f.name for f in fields(klass)]
+            for k in given:
+                if k not in known:
+                    raise fail(f"{key}.{k}: unknown key (known: {', '.join(known)})")
+            try:
+                options[key] = klass(**given)
+            except GearpipeError as exc:
+                raise fail(f"{key}: {exc}") from None
+        return cls(
+            study=d["study"],
+            name=d["name"],
+            parameters=d["parameters"],
+            varied=varied,
+            model=d.get("model", "harmonic"),
+            **options,
+        )
+
+
+def _json_type(value) -> str:
+    """The JSON name of the type of ``value`` (for messages)."""
+    names = {dict: "an object", list: "an array", str: "a string", bool: "a boolean", type(None): "null"}
+    return names.get(type(value), "a number")
+
+
+#: The keys of a case spec's JSON (:meth:`CaseSpec.to_json`), and those it must have.
+SPEC_KEYS = ("study", "name", "model", "parameters", "varied", "grid", "solver", "continuation")
+SPEC_REQUIRED = ("study", "name", "parameters", "varied", "grid", "solver")
 
 
 def sweep_key(model: str, parameters: Mapping, grid: Mapping, solver: Mapping) -> str:

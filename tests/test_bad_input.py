@@ -1012,15 +1012,17 @@ def test_library_options_check_every_field(build, message):
 )
 def test_case_spec_parameters_are_checked_as_the_config_checks_them(tmp_path, change, message):
     from gearpipe.case import Case
-    from gearpipe.config import CaseSpec
+    from gearpipe.config import CaseSpec, case_name
     from gearpipe.options import SolverOptions
 
-    spec = CaseSpec("s", "c", {"Tp": 2.0, "xi": 0.03, "eta": 0.75, **change}, {}, solver=SolverOptions(32, 10, 8, 4))
-    with pytest.raises(GearpipeError, match=re.escape(f"case s/c: {message}")):
+    params = {"Tp": 2.0, "xi": 0.03, "eta": 0.75, **change}
+    varied = {"Tp": 2.0} if "Tp" not in change else {"xi": 0.03}  # a spec's varied values are its parameters
+    spec = CaseSpec("s", case_name(varied), params, varied, solver=SolverOptions(32, 10, 8, 4))
+    with pytest.raises(GearpipeError, match=re.escape(f"case s/{spec.name}: {message}")):
         Case.from_spec(spec)
     out = tmp_path / "s.parquet"
     r = in_process("sweep", "--spec", spec.to_json(), "--out", out, "--poincare", tmp_path / "p.parquet")
-    one_line_error(r, "case s/c: ", message)
+    one_line_error(r, f"case s/{spec.name}: ", message)
     assert list(tmp_path.iterdir()) == []
     with pytest.raises(GearpipeError, match="model: must be one of harmonic, exact, got 'weird'"):
         Case.from_spec(CaseSpec("s", "c", {"Tp": 2.0, "xi": 0.03, "eta": 0.75}, {}, model="weird"))

@@ -268,7 +268,7 @@ def test_copy_sweep_writes_what_sweeping_the_case_writes(tmp_path):
     r = copy_sweep(tables("other"))
     assert (
         r.returncode == 2
-        and "other_sweep.parquet: the tables of mesh_damping/Tp-0.2_xi-0.12, not of a case the same as "
+        and "other_sweep.parquet: the sweep table of mesh_damping/Tp-0.2_xi-0.12, not of a case the same as "
         "mesh_damping/Tp-0.2_xi-0.03"
         in r.stderr
     )

@@ -692,11 +692,11 @@ def check_fragment(data, fragment: str, source: str, prefix: tuple = (), keys: t
     else:  # only the rules of these keys
         rules = schema["$defs"][fragment]["properties"]
         checked = {"type": "object", "properties": {k: rules[k] for k in keys}, "$defs": schema["$defs"]}
-    _check_against(checked, data, source, prefix)
     hit = non_finite(data)
     if hit:
         where = ".".join([*map(str, prefix), hit[0]] if hit[0] else map(str, prefix))
         raise _fail(source, where, f"must be a finite number, got {hit[1]}")
+    _check_against(checked, data, source, prefix)
 
 
 def _check_against(schema: Mapping, config, source: str, prefix: tuple) -> None:

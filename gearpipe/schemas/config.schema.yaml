@@ -37,10 +37,10 @@ $defs:
     properties:
       pinion_teeth: {type: integer, minimum: 1, maximum: 1000}
       gear_teeth: {type: integer, minimum: 1, maximum: 1000}
-      pinion_inertia: {type: number, exclusiveMinimum: 0}
-      gear_inertia: {type: number, exclusiveMinimum: 0}
-      backlash: {type: number, exclusiveMinimum: 0}
-      damping_ratio: {type: number, minimum: 0, description: "mesh damping ratio ζ = c_m/(2 sqrt(k_mm m_em)); ξ = ζ/(1+η)"}
+      pinion_inertia: {type: number, exclusiveMinimum: 0, minimum: 1.0e-9, maximum: 1.0e+6, description: "I_p [kg m²] (1e-9 to 1e6)"}
+      gear_inertia: {type: number, exclusiveMinimum: 0, minimum: 1.0e-9, maximum: 1.0e+6, description: "I_g [kg m²] (1e-9 to 1e6)"}
+      backlash: {type: number, exclusiveMinimum: 0, minimum: 1.0e-7, maximum: 0.01, description: "total backlash 2b [m] (0.1 µm to 10 mm)"}
+      damping_ratio: {type: number, minimum: 0, maximum: 10, description: "mesh damping ratio ζ = c_m/(2 sqrt(k_mm m_em)); ξ = ζ/(1+η)"}
       pinion_axis: {$ref: "#/$defs/axis"}
       gear_axis: {$ref: "#/$defs/axis"}
   material:
@@ -79,15 +79,15 @@ $defs:
       type: {enum: [involute, hypoid], description: "involute (spur/helical) or hypoid (bevel/hypoid)"}
       pinion_teeth: {type: integer, minimum: 1, maximum: 1000, description: "z1, N_p [-] (at most 1000)"}
       gear_teeth: {type: integer, minimum: 1, maximum: 1000, description: "z2, N_g [-] (at most 1000)"}
-      face_width: {type: number, exclusiveMinimum: 0, description: "face width b [m] (default 0.020 involute, 0.040 hypoid)"}
+      face_width: {type: number, exclusiveMinimum: 0, minimum: 1.0e-4, maximum: 1.0, description: "face width b [m] (0.1 mm to 1 m; default 0.020 involute, 0.040 hypoid)"}
       pinion_shift: {type: number, description: "profile shift x1 [-] (default 0 involute; 0.3 hypoid, of the virtual gear)"}
       gear_shift: {type: number, description: "profile shift x2 [-] (default 0 involute; -0.3 hypoid)"}
       addendum_factor: {type: number, exclusiveMinimum: 0, description: "h_a* of the basic rack [-] (default 1)"}
       dedendum_factor: {type: number, exclusiveMinimum: 0, description: "h_f* of the basic rack [-] (default 1.25)"}
-      pinion_inertia: {type: number, exclusiveMinimum: 0, description: "I_p [kg m²]"}
-      gear_inertia: {type: number, exclusiveMinimum: 0, description: "I_g [kg m²]"}
-      backlash: {type: number, exclusiveMinimum: 0, description: "total backlash 2b [m]"}
-      damping_ratio: {type: number, minimum: 0, description: "mesh damping ratio ζ [-]; ξ = ζ/(1+η)"}
+      pinion_inertia: {type: number, exclusiveMinimum: 0, minimum: 1.0e-9, maximum: 1.0e+6, description: "I_p [kg m²] (1e-9 to 1e6)"}
+      gear_inertia: {type: number, exclusiveMinimum: 0, minimum: 1.0e-9, maximum: 1.0e+6, description: "I_g [kg m²] (1e-9 to 1e6)"}
+      backlash: {type: number, exclusiveMinimum: 0, minimum: 1.0e-7, maximum: 0.01, description: "total backlash 2b [m] (0.1 µm to 10 mm, and below half the tooth thickness)"}
+      damping_ratio: {type: number, minimum: 0, maximum: 10, description: "mesh damping ratio ζ [-] (0 to 10); ξ = ζ/(1+η)"}
       material: {$ref: "#/$defs/material", description: "material of both members (E [Pa], ν [-])"}
       pinion_material: {$ref: "#/$defs/material", description: "material of the pinion, instead of material"}
       gear_material: {$ref: "#/$defs/material", description: "material of the gear, instead of material"}
@@ -133,7 +133,7 @@ $defs:
         then:
           required: [normal_module]
           properties:
-            normal_module: {type: number, exclusiveMinimum: 0, description: "m_n [m]"}
+            normal_module: {type: number, exclusiveMinimum: 0, minimum: 1.0e-4, maximum: 0.1, description: "m_n [m] (0.1 mm to 100 mm)"}
             normal_pressure_angle: {type: number, minimum: 5, maximum: 45, description: "α_n [deg] (default 20)"}
             helix_angle: {type: number, exclusiveMinimum: -60, exclusiveMaximum: 60, description: "β [deg] of the pinion, + right hand; 0 spur (default)"}
             pinion_tip_radius: {type: number, exclusiveMinimum: 0, description: "r_a1 [m] (default standard)"}

@@ -44,8 +44,12 @@ def check_value(name: str, value, kind: str, optional: bool = False, unit: str =
     if isinstance(value, bool) or not isinstance(value, numbers.Real):
         what = "a whole number" if kind == "int" else "a number"
         raise GearpipeError(f"{name}: {value!r} ({type(value).__name__}) is not {what}")
-    if not math.isfinite(value):
-        raise GearpipeError(f"{name}: {value!r} is not a finite number")
+    try:
+        finite = math.isfinite(value)
+    except OverflowError:  # a whole number too large for a float
+        finite = False
+    if not finite:
+        raise GearpipeError(f"{name}: {str(value)[:20]}{'...' if len(str(value)) > 20 else ''} is not a finite number")
     if kind == "int" and value != round(value):
         raise GearpipeError(f"{name}: {value!r} is not a whole number")
 

@@ -15,6 +15,7 @@ the ``resolution`` of the analysis (``roll_angles``, ``face_cells``).
 from __future__ import annotations
 
 import json
+import math
 import re
 from collections.abc import Mapping
 from dataclasses import dataclass, field
@@ -32,6 +33,8 @@ PAIR_TYPES = ("involute", "hypoid")
 #: Keys of an entry that the contact tables do not carry (as in ``exact.gear_pair``).
 DYNAMICS_KEYS = ("pinion_inertia", "gear_inertia", "backlash", "damping_ratio")
 #: Keys of an entry that go to the compliance model.
+#: Plausible normal modules [m] (the schema's normal_module rule, docs/config.md).
+NORMAL_MODULE_RANGE = (1e-4, 0.1)
 COMPLIANCE_KEYS = ("material", "pinion_material", "gear_material", "pinion_bore_radius", "gear_bore_radius")
 #: Keys of an entry's ``resolution`` (fields of :class:`~gearpipe.tca.load_distribution.SolverOptions`).
 RESOLUTION_KEYS = ("roll_angles", "face_cells")
@@ -86,9 +89,31 @@ class TcaGearPair:
         if not isinstance(data, Mapping):
             raise GearpipeError(f"{name}: expected a mapping of gear data, got {data!r}")
         data = dict(data)
-        kind = data.pop("type", None)
+        kind = data.get("type")
         if kind not in PAIR_TYPES:
             raise GearpipeError(f"{at('type')}: expected one of {', '.join(PAIR_TYPES)}, got {kind!r}")
+        if file:  # a file or --pair obeys the rules of a config's entry (the config's are checked already)
+            for key in (*BLOCK_KEYS, "resolution"):
+                if key in data and data[key] is None:
+                    raise GearpipeError(f"{at(key)}: None is not of type 'object' (omit the key for its default)")
+            bounded = tuple(k for k in ("face_width",) if isinstance(data.get(k), (int, float)))
+            if bounded:
+                check_fragment({k: data[k] for k in bounded}, "tca_gear_pair", name, (), bounded)
+        module = data.get("normal_module")
+        if isinstance(module, (int, float)) and not isinstance(module, bool) and module > 0:
+            low, high = NORMAL_MODULE_RANGE
+            if not low <= module <= high:
+                raise GearpipeError(
+                    f"{at('normal_module')}: {module:g} m is outside the plausible range {low:g} to {high:g} m "
+                    "(a module in millimetres given as metres?)"
+                )
+        data.pop("type")
+        for member in ("pinion_material", "gear_material"):
+            if "material" in data and member in data:
+                raise GearpipeError(
+                    f"{at(member)}: given with material; give material (both members) or pinion_material and "
+                    "gear_material, not both"
+                )
         for key in DYNAMICS_KEYS:
             if key not in data:
                 raise GearpipeError(f"{at(key)}: required (the dynamics need it; see exact.gear_pair)")
@@ -128,6 +153,14 @@ class TcaGearPair:
             coast_modifications=dict(coast) if coast is not None else None,
         )
         pair.contact_pair()  # the geometry checks itself now, not in the middle of a workflow
+        geom = pair.geometry_model()
+        module = getattr(geom, "normal_module", None) or geom.mean_normal_module
+        if float(pair.dynamics["backlash"]) >= math.pi * module / 4:
+            raise GearpipeError(
+                f"{at('backlash')}: {pair.dynamics['backlash']:g} m is not below half the tooth thickness "
+                f"(π m_n/4 = {math.pi * module / 4:.4g} m at normal module {module:.4g} m): expected a backlash of "
+                "a small fraction of the module"
+            )
         pair.check()
         return pair
 

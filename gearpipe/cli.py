@@ -707,12 +707,20 @@ def cmd_inspect(args) -> None:
     print("inputs: all present and unchanged" if meta.get("inputs") else "inputs: none recorded")
 
 
+class _Parser(argparse.ArgumentParser):
+    """An argument parser whose errors are one line, ``gearpipe CMD: error: ...`` (with the
+    choices where argparse gives them), without the usage block: as every other error."""
+
+    def error(self, message):
+        self.exit(2, f"{self.prog}: error: {message}\n")
+
+
 def build_parser() -> argparse.ArgumentParser:
     from . import __version__
 
-    parser = argparse.ArgumentParser(prog="gearpipe", description=__doc__.splitlines()[0])
+    parser = _Parser(prog="gearpipe", description=__doc__.splitlines()[0])
     parser.add_argument("--version", action="version", version=f"gearpipe {__version__}")
-    sub = parser.add_subparsers(dest="command", required=True)
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
 
     def case_args(p):
         p.add_argument("--spec", help="case spec as JSON (what 'gearpipe cases --json' prints)")

@@ -120,7 +120,7 @@ def resolved_parameters(params: Mapping) -> dict:
         if k == "mesh" and isinstance(v, str):
             out[k] = mesh_harmonics(v)
         else:
-            out[k] = v if isinstance(v, str) else float(v)
+            out[k] = v if isinstance(v, str) else float(v) + 0.0  # -0.0 is 0.0
     return out
 
 

@@ -1226,3 +1226,227 @@ def test_snakemake_refuses_a_load_case_file_that_is_not_a_contact_table(tmp_path
     out = r.stdout + r.stderr
     assert r.returncode != 0 and "config: exact.load_cases.X1: data/README.md: " in out, out
     assert "Traceback" not in out
+
+
+# ---- class 14: every member of a class of bad input, by one general check ------------------
+
+TINY = "tiny"
+
+
+def _tiny_spec(**parameters) -> str:
+    from gearpipe.cli import TINY_CONFIG
+    from gearpipe.config import parse_config
+
+    c = copy.deepcopy(TINY_CONFIG)
+    c["baseline"].update(parameters)
+    return parse_config(c, source="t").case("tiny", "Tp-2").to_json()
+
+
+@pytest.mark.parametrize(
+    "command",
+    [
+        ["sweep", "--spec", "SPEC", "--out", "OUT", "--poincare", "{d}/p.parquet"],
+        ["sweep", "--spec", "SPEC", "--out", "{d}/s.parquet", "--poincare", "OUT"],
+        ["map", "{d}/x.parquet", "--out", "OUT"],
+        ["condense", "{d}/x.csv", "--pair", "PAIR", "--out", "OUT", "--groups", "{d}/g.parquet"],
+        ["condense", "{d}/x.csv", "--pair", "PAIR", "--out", "{d}/c.parquet", "--groups", "OUT"],
+        [
+            "detail",
+            "--spec",
+            "SPEC",
+            "--poincare",
+            "{d}/p.parquet",
+            "--omega",
+            "1",
+            "--out-time",
+            "OUT",
+            "--out-spectrum",
+            "{d}/sp.parquet",
+        ],
+        ["figure", "dead-zone", "--out", "OUT"],
+    ],  # fmt: skip
+    ids=["sweep-out", "sweep-poincare", "map", "condense-out", "condense-groups", "detail", "figure"],
+)
+@pytest.mark.parametrize("out, message", [("adir", "is a directory"), ("x.txt", "must end in")])
+def test_every_writer_checks_its_output_path_first(tmp_path, command, out, message):
+    (tmp_path / "adir").mkdir()
+    keep = tmp_path / "adir" / "old.parquet"
+    keep.write_bytes(b"old")
+    subs = {"SPEC": _tiny_spec(), "PAIR": sd.involute_pair_json(), "OUT": str(tmp_path / out)}
+    argv = [subs.get(a, a.format(d=tmp_path)) for a in command]
+    r = in_process(*argv)
+    one_line_error(r, "", message)
+    assert keep.read_bytes() == b"old"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["adir"]
+
+
+@pytest.mark.parametrize(
+    "change, message",
+    [
+        ({"xi": 1e8}, "xi: 100000000.0 is outside the plausible range"),
+        ({"xi": 1e300}, "xi: 1e+300 is outside"),
+        ({"eta": 1e300}, "eta: 1e+300 is outside"),
+        ({"Tp": 1e5}, "Tp: 100000.0 is outside"),
+        ({"ea_1": 1e4}, "ea_1: 10000.0 is outside"),
+        ({"phik_1": 1e9}, "phik_1: 1000000000.0 is outside"),
+    ],
+)
+def test_implausible_case_parameters_are_refused_in_config_spec_and_library(tmp_path, change, message):
+    from gearpipe.case import Case
+    from gearpipe.config import CaseSpec
+
+    c = small_config()
+    c["baseline"].update(change)
+    if "Tp" in change:  # varied by the study
+        c["studies"]["mean_load"]["vary"]["Tp"] = [change["Tp"]]
+    cfg = _write(tmp_path / "c.yaml", yaml.safe_dump(c))
+    one_line_error(in_process("cases", "--config", cfg), f"{cfg}: ", message)
+    spec = json.loads(_tiny_spec())
+    spec["parameters"].update(change)
+    if "Tp" in change:
+        spec["varied"] = {"Tp": change["Tp"]}
+        spec["name"] = f"Tp-{change['Tp']:.12g}"
+    out = tmp_path / "s.parquet"
+    r = in_process("sweep", "--spec", json.dumps(spec), "--out", out, "--poincare", tmp_path / "p.parquet")
+    one_line_error(r, f"case tiny/{spec['name']}: ", message)
+    with pytest.raises(GearpipeError, match=re.escape(message)):
+        Case.from_spec(CaseSpec.from_json(json.dumps(spec)))
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["c.yaml"]
+
+
+@pytest.mark.parametrize("rate", [1e6, 1e8])
+def test_job_size_counts_the_steps_the_rate_bound_asks(rate):
+    from gearpipe.options import FrequencyGrid, SolverOptions, check_job_size
+
+    grid, solver = FrequencyGrid(0.25, 2.5, 0.0125), SolverOptions()
+    check_job_size(grid, solver)  # the default job fits
+    with pytest.raises(GearpipeError, match="steps per period at omega = 0.25"):
+        check_job_size(grid, solver, rate=rate)
+
+
+def test_rate_bound_bounds_the_discretisation_rate():
+    from gearpipe.config import harmonic_mesh, parse_config, rate_bound
+    from gearpipe.integrate import Discretisation
+
+    for case in parse_config(small_config()).studies["mean_load"].cases:
+        d = Discretisation(harmonic_mesh(case.parameters), case.pair(), 32)
+        assert d.rate <= rate_bound(case.parameters) * (1 + 1e-12)
+
+
+SPECS = [
+    ("[]", "case spec: expected a JSON object"),
+    ('"x"', "case spec: expected a JSON object"),
+    ("null", "case spec: expected a JSON object with the keys study, name"),
+    ({"parameters": [1]}, "case spec: parameters: expected a JSON object (name: value), got an array [1]"),
+    ({"parameters": None}, "case spec: parameters: expected a JSON object"),
+    ({"colour": 1}, "case spec: unknown key 'colour'"),
+    ({"name": "../evil"}, "case spec: name: '../evil' is not the name of the varied values, 'Tp-2'"),
+    ({"study": "a b"}, "case spec: study: 'a b' is not a valid name"),
+    ({"varied": {}}, "case spec: varied: empty"),
+    ({"varied": {"Tp": 0.5}}, "case spec: varied.Tp: 0.5 is not the case's parameters.Tp"),
+    ({"grid": {"stepp": 1}}, "case spec: grid.stepp: unknown key"),
+    ("missing parameters", "case spec: missing key 'parameters'"),
+]
+
+
+@pytest.mark.parametrize("change, message", SPECS, ids=[str(c)[:25] for c, _ in SPECS])
+def test_bad_spec_structure_is_named_by_key(tmp_path, change, message):
+    spec = json.loads(_tiny_spec())
+    if change == "missing parameters":
+        del spec["parameters"]
+        text = json.dumps(spec)
+    elif isinstance(change, str):
+        text = change
+    else:
+        spec.update(change)
+        text = json.dumps(spec)
+    r = in_process("sweep", "--spec", text, "--out", tmp_path / "s.parquet", "--poincare", tmp_path / "p.parquet")
+    one_line_error(r, "", message)
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_two_names_of_one_case_are_refused():
+    from gearpipe.config import parse_config
+
+    c = small_config()
+    c.pop("details", None)
+    c["studies"]["mean_load"]["vary"] = {"Tp": [0.2], "ka_1": [0.0, -0.0]}
+    with pytest.raises(GearpipeError, match="are one case"):
+        parse_config(c)
+    from gearpipe.config import resolved_parameters
+
+    assert resolved_parameters({"mesh": "harmonic_1"}) == resolved_parameters({"mesh": "harmonic_01"})
+
+
+def _tca_pair(change: dict) -> str:
+    entry = _sample_entry("spur")
+    entry.update(change)
+    return json.dumps(entry)
+
+
+GEAR_VALUES = [
+    ({"normal_module": 3.0}, "normal_module: 3 m is outside the plausible range"),
+    ({"face_width": 10.0}, "face_width: 10.0 is greater than the maximum of 1.0"),
+    ({"backlash": 1.0}, "backlash: 1.0 is greater than the maximum of 0.01"),
+    ({"backlash": 0.004}, "backlash: 0.004 m is not below half the tooth thickness"),
+    ({"gear_inertia": 1e300}, "gear_inertia: 1e+300 is greater than the maximum"),
+    ({"pinion_inertia": 1e-300}, "pinion_inertia: 1e-300 is less than the minimum"),
+    ({"backlash": 1e-300}, "backlash: 1e-300 is less than the minimum"),
+    ({"damping_ratio": 1e9}, "damping_ratio: 1000000000.0 is greater than the maximum of 10"),
+    ({"resolution": None}, "resolution: None is not of type 'object'"),
+    ({"material": None}, "material: None is not of type 'object'"),
+    ({"coast_modifications": None}, "coast_modifications: None is not of type 'object'"),
+    ({"material": {}, "pinion_material": {}}, "pinion_material: given with material"),
+    ({"pinion_teeth": 10**400}, "pinion_teeth: "),
+]
+
+
+@pytest.mark.parametrize("change, message", GEAR_VALUES, ids=[str(c)[:30] for c, _ in GEAR_VALUES])
+def test_implausible_gear_pair_is_refused_on_the_command_line(tmp_path, change, message):
+    if "spur" not in sd.INVOLUTE_SAMPLES:
+        pytest.skip("no spur sample")
+    r = in_process("tca", "--pair", _tca_pair(change), "--torque", "125", "--out", tmp_path / "o.csv")
+    one_line_error(r, "--pair: ", message)
+    assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize(
+    "argv, message",
+    [
+        (["detail", "--direction", "sideways"], "gearpipe detail: error: argument --direction: invalid choice"),
+        (["nope"], "gearpipe: error: argument command: invalid choice: 'nope' (choose from"),
+        (["sweep"], "gearpipe sweep: error: the following arguments are required"),
+    ],
+)
+def test_argument_errors_are_one_line(argv, message):
+    r = subprocess.run([sys.executable, "-m", "gearpipe", *argv], capture_output=True, text=True)
+    assert r.returncode == 2 and r.stderr.strip().splitlines() == [r.stderr.strip()], r.stderr
+    assert message in r.stderr
+
+
+def test_detail_and_continuation_refuse_tables_of_another_case(tmp_path):
+    t = {}
+    for tp in ("a", "b"):  # b: another case (xi) under the same name
+        spec = _tiny_spec(xi=0.03 if tp == "a" else 0.05)
+        t[tp] = (spec, tmp_path / f"{tp}_s.parquet", tmp_path / f"{tp}_p.parquet")
+    for spec, s, p in t.values():
+        assert in_process("sweep", "--spec", spec, "--out", s, "--poincare", p).returncode == 0
+    spec_a, s_a, p_a = t["a"]
+    _, s_b, p_b = t["b"]
+    out = ["--out-time", tmp_path / "t.parquet", "--out-spectrum", tmp_path / "sp.parquet"]
+    r = in_process("detail", "--spec", spec_a, "--poincare", p_b, "--omega", "1.0", *out)
+    one_line_error(r, "--poincare", "not of a case the same as tiny/Tp-2")
+    r = in_process("detail", "--spec", spec_a, "--poincare", p_a, "--sweep", s_b, "--omega", "1.0", *out)
+    one_line_error(r, "--sweep", "of another case")
+    r = in_process("detail", "--spec", spec_a, "--poincare", p_a, "--omega", "1.0", "1.0", *out)
+    one_line_error(r, "--omega", "given twice")
+    r = in_process("continuation", "--spec", spec_a, "--sweep", s_a, "--poincare", p_b, "--out", tmp_path / "c.parquet")
+    one_line_error(r, "--poincare", "of another case")
+    r = in_process("continuation", "--spec", spec_a, "--sweep", s_a, "--poincare", s_a, "--out", tmp_path / "c.parquet")
+    one_line_error(r, "--poincare", "give each table once")
+    r = in_process("map", s_a, s_a, "--out", tmp_path / "m.parquet")
+    one_line_error(r, "sweep table", "give each table once")
+    r = in_process("sweep", "--spec", spec_a, "--condensed", s_a, "--out", tmp_path / "x.parquet",
+                   "--poincare", tmp_path / "y.parquet")  # fmt: skip
+    one_line_error(r, "--condensed", "takes no condensed table")
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted(x.name for v in t.values() for x in v[1:])

@@ -109,7 +109,7 @@ def test_cli_needs_one_gear_pair_a_torque_and_a_table_name(tmp_path, capsys):
     for args, message in (
         (["--torque", "1"], "give one of --pair JSON, --geometry FILE"),
         (pair, "give --torque"),
-        (pair + ["--torque", "1", "--out", str(tmp_path / "t.txt")], "expected a .csv or .parquet"),
+        (pair + ["--torque", "1", "--out", str(tmp_path / "t.txt")], "must end in .csv or .parquet"),
         (
             ["--config", str(ROOT / "config" / "config.yaml"), "--gear-pair", "nope", "--torque", "1"],
             "no gear pair 'nope' under exact.gear_pairs",

@@ -96,7 +96,9 @@ class TcaGearPair:
             for key in (*BLOCK_KEYS, "resolution"):
                 if key in data and data[key] is None:
                     raise GearpipeError(f"{at(key)}: None is not of type 'object' (omit the key for its default)")
-            bounded = tuple(k for k in ("face_width",) if isinstance(data.get(k), (int, float)))
+            bounded = tuple(  # the magnitude; a sign or type the geometry names itself
+                k for k in ("face_width",) if isinstance(data.get(k), (int, float)) and data[k] > 0
+            )
             if bounded:
                 check_fragment({k: data[k] for k in bounded}, "tca_gear_pair", name, (), bounded)
         module = data.get("normal_module")

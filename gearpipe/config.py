@@ -13,8 +13,9 @@ from __future__ import annotations
 import itertools
 import json
 import math
+import re
 from collections.abc import Mapping
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, fields
 from functools import cached_property
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -109,6 +110,18 @@ def harmonic_mesh(params: Mapping) -> MeshModel:
     means = {k: v for k, v in coast.items() if k in MEAN_KEYS}
     terms = {**params, **{k: v for k, v in coast.items() if k not in MEAN_KEYS}}
     return TwoFlankMesh(drive, HarmonicMeshModel.from_parameters(terms, means))
+
+
+def resolved_parameters(params: Mapping) -> dict:
+    """Case parameters as the solver sees them: numbers as floats, ``mesh`` as its number of
+    harmonics (``harmonic_01`` is ``harmonic_1``), so that two names of one case compare equal."""
+    out = {}
+    for k, v in params.items():
+        if k == "mesh" and isinstance(v, str):
+            out[k] = mesh_harmonics(v)
+        else:
+            out[k] = v if isinstance(v, str) else float(v) + 0.0  # -0.0 is 0.0
+    return out
 
 
 def mesh_harmonics(kind: str) -> int | None:
@@ -246,20 +259,79 @@ class CaseSpec:
 
     @classmethod
     def from_json(cls, text: str) -> CaseSpec:
+        """The spec of ``text`` (what :meth:`to_json` writes), checked as the config checks its
+        cases' names and structure: a one-line error names the key at fault and what it must be."""
         try:
             d = read_json(text)
-            return cls(
-                study=d["study"],
-                name=d["name"],
-                parameters=d["parameters"],
-                varied=d["varied"],
-                grid=FrequencyGrid(**d["grid"]),
-                solver=SolverOptions(**d["solver"]),
-                model=d.get("model", "harmonic"),
-                continuation=ContinuationOptions(**d.get("continuation", {})),
+        except (ValueError, TypeError) as exc:
+            raise GearpipeError(f"case spec is not valid JSON ({exc})") from None
+
+        def fail(message):
+            return GearpipeError(f"case spec: {message}")
+
+        if not isinstance(d, dict):
+            raise fail(
+                f"expected a JSON object with the keys {', '.join(SPEC_KEYS)}, got {_json_type(d)} {json.dumps(d)}"[
+                    :300
+                ]
             )
-        except (ValueError, KeyError, TypeError) as exc:
-            raise GearpipeError(f"case spec is not valid JSON of a case ({exc})") from None
+        for key in d:
+            if key not in SPEC_KEYS:
+                raise fail(f"unknown key {key!r} (known: {', '.join(SPEC_KEYS)})")
+        for key in SPEC_REQUIRED:
+            if key not in d:
+                raise fail(f"missing key {key!r} (a case spec has {', '.join(SPEC_REQUIRED)})")
+        for key in ("parameters", "varied", "grid", "solver", "continuation"):
+            if key in d and not isinstance(d[key], dict):
+                raise fail(
+                    f"{key}: expected a JSON object (name: value), got {_json_type(d[key])} {json.dumps(d[key])}"[:300]
+                )
+        for key in ("study", "name", "model"):
+            if key in d and not isinstance(d[key], str):
+                raise fail(f"{key}: expected a string, got {_json_type(d[key])} {json.dumps(d[key])}")
+        if not re.fullmatch(NAME_PATTERN, d["study"]):
+            raise fail(f"study: {d['study']!r} is not a valid name: {NAME_RULE}")
+        varied = d["varied"]
+        if not varied:
+            raise fail("varied: empty; a case has the values that distinguish it within its study")
+        for key, value in varied.items():
+            if key not in d["parameters"] or not _same(d["parameters"][key], value):
+                raise fail(
+                    f"varied.{key}: {value!r} is not the case's parameters.{key} "
+                    f"({d['parameters'].get(key, 'missing')!r}); a varied value is one of its parameters"
+                )
+        if d["name"] != case_name(varied):
+            raise fail(f"name: {d['name']!r} is not the name of the varied values, {case_name(varied)!r}")
+        options = {}
+        for key, klass in (("grid", FrequencyGrid), ("solver", SolverOptions), ("continuation", ContinuationOptions)):
+            given = d.get(key, {})
+            known = [f.name for f in fields(klass)]
+            for k in given:
+                if k not in known:
+                    raise fail(f"{key}.{k}: unknown key (known: {', '.join(known)})")
+            try:
+                options[key] = klass(**given)
+            except GearpipeError as exc:
+                raise fail(f"{key}: {exc}") from None
+        return cls(
+            study=d["study"],
+            name=d["name"],
+            parameters=d["parameters"],
+            varied=varied,
+            model=d.get("model", "harmonic"),
+            **options,
+        )
+
+
+def _json_type(value) -> str:
+    """The JSON name of the type of ``value`` (for messages)."""
+    names = {dict: "an object", list: "an array", str: "a string", bool: "a boolean", type(None): "null"}
+    return names.get(type(value), "a number")
+
+
+#: The keys of a case spec's JSON (:meth:`CaseSpec.to_json`), and those it must have.
+SPEC_KEYS = ("study", "name", "model", "parameters", "varied", "grid", "solver", "continuation")
+SPEC_REQUIRED = ("study", "name", "parameters", "varied", "grid", "solver")
 
 
 def sweep_key(model: str, parameters: Mapping, grid: Mapping, solver: Mapping) -> str:
@@ -406,12 +478,79 @@ def _check_vary(vary: Mapping, model: str, load_cases: Mapping, where: str, sour
                 _with_context(source, f"{where}.vary.mesh", lambda: mesh_harmonics(v))
             if key in ("xi", "damping_ratio") and v < 0:
                 raise _fail(source, f"{where}.vary.{key}", f"{key} must be ≥ 0, got {v}")
+            if not texts and (key not in ("xi", "damping_ratio") or v >= 0):
+                _with_context(source, f"{where}.vary", lambda: _check_range(key, v))
     if model == "exact" and "load_case" not in vary:
         raise _fail(source, f"{where}.vary", "an exact-model study must vary load_case")
 
 
 #: A flat case parameter (``coast.<key>`` for the coast block's): the schema's ``parameter_name``.
 PARAMETER_PATTERN = r"^(Tp|xi|eta|(coast\.)?(lpa|lga|ka|ea|phip|phig|phik|phie)_[1-9][0-9]*|coast\.(lpm|lgm|km))$"
+#: Plausible magnitudes of the dimensionless case parameters (docs/config.md, "Parameter
+#: ranges"): a value outside is a slip (a dimensional value, a wrong exponent), refused by name
+#: before any job runs. Key (or family prefix of ``KEY_j``) -> (low, high, what); ``low``
+#: inclusive unless the key's text says "> ".
+PARAMETER_RANGES = {
+    "Tp": (-100.0, 100.0, "|Tp| ≤ 100 (a static deflection of up to ~100 b)"),
+    "xi": (0.0, 10.0, "0 ≤ xi ≤ 10"),
+    "eta": (1e-3, 1e3, "1e-3 ≤ eta ≤ 1e3 (a ratio of the members' inertias)"),
+    "damping_ratio": (0.0, 10.0, "0 ≤ damping_ratio ≤ 10"),
+    "ea": (-100.0, 100.0, "|ea_j| ≤ 100 (in units of the backlash b)"),
+    "phase": (-1e3, 1e3, "|phase| ≤ 1000 rad"),
+    "mean": (1e-3, 100.0, "1e-3 ≤ coast mean ≤ 100 (relative to the drive flank's 1)"),
+}
+
+
+def _range_of(key: str):
+    """The (low, high, what) of :data:`PARAMETER_RANGES` a flat parameter falls under, or None."""
+    bare = key[len(COAST) :] if key.startswith(COAST) else key
+    if bare in PARAMETER_RANGES:
+        return PARAMETER_RANGES[bare]
+    if bare in MEAN_KEYS:
+        return PARAMETER_RANGES["mean"]
+    family = bare.rpartition("_")[0]
+    if family == "ea":
+        return PARAMETER_RANGES["ea"]
+    if family in {phase for phase, _ in HARMONIC_FAMILIES.values()}:
+        return PARAMETER_RANGES["phase"]
+    return None  # lpa, lga, ka: their sums are bounded by 1 (_check_parameters)
+
+
+def _check_range(key: str, value: float) -> None:
+    bounds = _range_of(key)
+    if bounds is not None and not bounds[0] <= value <= bounds[1]:
+        raise GearpipeError(f"{key}: {value!r} is outside the plausible range {bounds[2]}")
+
+
+def _check_ranges(params: Mapping) -> None:
+    for key, value in params.items():
+        if not isinstance(value, str):
+            _check_range(key, value)
+
+
+def rate_bound(params: Mapping, model: str = "harmonic") -> float:
+    """An upper bound of the fastest free motion of a case's Eq. (6a) (the rate that
+    :class:`gearpipe.integrate.Discretisation` resolves with 16 steps per cycle) from its
+    parameters: c/2 + sqrt(c²/4 + s) with c = 2ξΛ², s = Λ² K/(1+η), Λ² = λp~² + η λg~² and K
+    the largest k~ over both flanks. An exact-model case's is an estimate at λ~ = k~ = 1
+    (ξ(1+η) = ζ); its condensed table gives the rate itself when the job starts."""
+    if model == "exact":
+        z = float(params.get("damping_ratio", 0.0))
+        return z + math.sqrt(z * z + 1.0)
+    coast = coast_parameters(params)
+
+    def most(prefix, mean_key):
+        drive = 1.0 + sum(abs(v) for k, v in params.items() if k.startswith(prefix + "_"))
+        terms = sum(abs(v) for k, v in {**params, **coast}.items() if k.startswith(prefix + "_"))
+        return max(drive, float(coast.get(mean_key, 1.0)) + terms) if coast else drive
+
+    lp, lg, k = most("lpa", "lpm"), most("lga", "lgm"), most("ka", "km")
+    xi, eta = float(params["xi"]), float(params["eta"])
+    lam2 = lp * lp + eta * lg * lg
+    c, st = 2.0 * xi * lam2, lam2 * k / (1.0 + eta)
+    return 0.5 * c + math.sqrt(0.25 * c * c + st)
+
+
 #: What the parameters of an exact-model case may hold, and whether each is a name.
 EXACT_PARAMETERS = {"load_case": True, "mesh": True, "damping_ratio": False}
 MODELS = ("harmonic", "exact")
@@ -457,11 +596,13 @@ def check_case_parameters(params: Mapping, model: str = "harmonic", steps_per_pe
         mesh_harmonics(params.get("mesh", "exact"))
         if params.get("damping_ratio", 0) < 0:
             raise GearpipeError(f"damping_ratio must be ≥ 0, got {params['damping_ratio']}")
+        _check_ranges(params)
         return
     for key in ("Tp", "xi", "eta"):
         if key not in params:
             raise GearpipeError(f"{key}: required (a case needs Tp, xi and eta)")
     _check_parameters(params)
+    _check_ranges(params)
     if steps_per_period is not None:
         _check_resolution(params, steps_per_period)
 
@@ -551,11 +692,11 @@ def check_fragment(data, fragment: str, source: str, prefix: tuple = (), keys: t
     else:  # only the rules of these keys
         rules = schema["$defs"][fragment]["properties"]
         checked = {"type": "object", "properties": {k: rules[k] for k in keys}, "$defs": schema["$defs"]}
-    _check_against(checked, data, source, prefix)
     hit = non_finite(data)
     if hit:
         where = ".".join([*map(str, prefix), hit[0]] if hit[0] else map(str, prefix))
         raise _fail(source, where, f"must be a finite number, got {hit[1]}")
+    _check_against(checked, data, source, prefix)
 
 
 def _check_against(schema: Mapping, config, source: str, prefix: tuple) -> None:
@@ -655,6 +796,11 @@ def parse_config(config: Mapping, source: str = "config") -> WorkflowConfig:
                         f"{where}.vary.mesh",
                         lambda: check_harmonic_order(varied["mesh"], n, solver.steps_per_period),
                     )
+                _with_context(
+                    source,
+                    f"{where} case {name}",
+                    lambda: check_job_size(grid, solver, rate=rate_bound(varied, model)),
+                )
                 cases.append(CaseSpec(sname, name, dict(varied), varied, grid, solver, model, continuation))
                 continue
             params = {**baseline, **varied}
@@ -682,9 +828,23 @@ def parse_config(config: Mapping, source: str = "config") -> WorkflowConfig:
             _with_context(
                 source, f"{where} case {name}", lambda: check_case_parameters(params, model, solver.steps_per_period)
             )
+            _with_context(
+                source, f"{where} case {name}", lambda: check_job_size(grid, solver, rate=rate_bound(params, model))
+            )
             cases.append(CaseSpec(sname, name, params, varied, grid, solver, model, continuation))
         if len({c.name for c in cases}) != len(cases):  # values distinct, names not: a safety net
             raise _fail(source, f"{where}.vary", "lists a value twice")
+        resolved = {}
+        for c in cases:  # two names of one case (mesh harmonic_1 and harmonic_01): one sweep twice
+            key = json.dumps(resolved_parameters(c.parameters), sort_keys=True)
+            if key in resolved:
+                raise _fail(
+                    source,
+                    f"{where}.vary",
+                    f"cases {resolved[key]} and {c.name} are one case (the same parameters once resolved); "
+                    "give each case once",
+                )
+            resolved[key] = c.name
         studies[sname] = Study(
             sname, s.get("title", sname.replace("_", " ")), names, tuple(cases), bool(s.get("continuation", False))
         )
@@ -697,7 +857,14 @@ def parse_config(config: Mapping, source: str = "config") -> WorkflowConfig:
             continue
         study = studies[d["study"]]
         _with_context(
-            source, where, lambda: check_job_size(study.cases[0].grid, study.cases[0].solver, len(d["omega"]))
+            source,
+            where,
+            lambda: check_job_size(
+                study.cases[0].grid,
+                study.cases[0].solver,
+                len(d["omega"]),
+                rate=max(rate_bound(c.parameters, c.model) for c in study.cases),
+            ),
         )
         wanted = d.get("case", {})
         for k, v in wanted.items():

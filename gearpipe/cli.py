@@ -82,21 +82,19 @@ def check_outputs(outputs, inputs=(), suffixes: tuple[str, ...] | None = TABLE_S
     overwritten by its own command and no computation ends in a file that cannot be written."""
     from .tables import check_output_path
 
-    seen = {}
     ins = {}
     for path in inputs:
         if path:
             ins.setdefault(os.path.realpath(path), path)
     for option, path in outputs:
-        if not path:
-            continue
-        real = os.path.realpath(path)
-        if real in ins:
-            raise GearpipeError(f"{option} {path}: is the input {ins[real]}; give the output another path")
-        if real in seen:
-            raise GearpipeError(f"{option} {path}: is also {seen[real]}; give each output its own path")
-        check_output_path(path, suffixes, option)
-        seen[real] = f"{option} {path}"
+        if path and os.path.realpath(path) in ins:
+            raise GearpipeError(
+                f"{option} {path}: is the input {ins[os.path.realpath(path)]}; give the output another path"
+            )
+    _refuse_same_file(outputs, "give each output its own path")
+    for option, path in outputs:
+        if path:
+            check_output_path(path, suffixes, option)
 
 
 def _write_all(tables, inputs=()) -> None:
@@ -110,16 +108,21 @@ def _write_all(tables, inputs=()) -> None:
             write_table(df, path, kind, params, inputs)
 
 
-def _distinct_inputs(tables) -> None:
-    """Raise naming both options if two of the (option, path) input tables are one file."""
+def _refuse_same_file(pairs, advice: str) -> None:
+    """Raise naming both options if two of the (option, path) pairs are one file."""
     seen = {}
-    for option, path in tables:
+    for option, path in pairs:
         if not path:
             continue
         real = os.path.realpath(path)
         if real in seen:
-            raise GearpipeError(f"{option} {path}: is also {seen[real]}; give each table once")
+            raise GearpipeError(f"{option} {path}: is also {seen[real]}; {advice}")
         seen[real] = f"{option} {path}"
+
+
+def _distinct_inputs(tables) -> None:
+    """Raise naming both options if two of the (option, path) input tables are one file."""
+    _refuse_same_file(tables, "give each table once")
 
 
 def same_case(meta, spec) -> bool:

@@ -266,12 +266,23 @@ def mark_off_scale(ax, x, y, top: float, color="k", fmt: str = "{:.3g}") -> list
     return drawn
 
 
-def _mark_unbounded(ax, d: pd.DataFrame, y: float = 0.94) -> list:
-    """Frequencies where the response diverged, as crosses near the top of the panel."""
+#: Crosses near the top of a panel where a response is unbounded: (colour, height) of the NLTV
+#: sweeps (the response diverged) and of the LTV one (its periodic state is unstable: the linear
+#: part is parametrically unstable there, whatever the NLTV response does).
+UNBOUNDED_MARKS = {False: ("tab:red", 0.94), True: ("0.55", 0.89)}
+LTV_UNBOUNDED_LABEL = "LTV unbounded"
+
+
+def _mark_unbounded(ax, d: pd.DataFrame) -> list:
+    """Frequencies where the response is unbounded, as crosses near the top of the panel (those
+    of the LTV sweep grey and lower, see ``UNBOUNDED_MARKS``)."""
     sel = d[d["status"] == "unbounded"] if "status" in d else d.iloc[:0]
     if not len(sel):
         return []
-    return ax.plot(sel["omega"], np.full(len(sel), y), "x", color="tab:red", ms=4, transform=ax.get_xaxis_transform())
+    color, y = (
+        UNBOUNDED_MARKS[bool((sel["direction"] == "ltv").all())] if "direction" in sel else UNBOUNDED_MARKS[False]
+    )
+    return ax.plot(sel["omega"], np.full(len(sel), y), "x", color=color, ms=4, transform=ax.get_xaxis_transform())
 
 
 def physical_axis(ax, table: pd.DataFrame, column: str = "mesh_frequency_hz", x: str = "omega", where="top"):
@@ -502,8 +513,13 @@ def frequency_response_handles(
         for kind, (marker, c) in BIFURCATION_MARKERS.items():
             if (branches["bifurcation"] == kind).any():
                 markers[kind] = _marker(marker, False, c, ms=6)
-    if "status" in d and (d["status"] == "unbounded").any():
-        markers["unbounded"] = _marker("x", True, "tab:red")
+    if "status" in d:
+        unbounded = d["status"] == "unbounded"
+        ltv = d["direction"] == "ltv" if "direction" in d else unbounded & False
+        if (unbounded & ~ltv).any():
+            markers["unbounded"] = _marker("x", True, UNBOUNDED_MARKS[False][0])
+        if (unbounded & ltv).any():
+            markers[LTV_UNBOUNDED_LABEL] = _marker("x", True, UNBOUNDED_MARKS[True][0])
     if off_scale:
         markers[OFF_SCALE_LABEL] = _marker(10, True, "k", ms=7)
     return lines, markers

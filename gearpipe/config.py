@@ -922,7 +922,7 @@ def check_inputs(wf: WorkflowConfig, source: str = "config") -> None:
     """Raise naming the key if an input file the config names is missing (relative paths from
     the working directory). The workflow checks this up front: a job whose output exists is
     never rerun, so a vanished input would otherwise keep its stale results."""
-    from .tca.contact import check_contact_header
+    from .tca.contact import check_contact_header, check_load_case_tables
 
     tables = [
         (f"exact.load_cases.{name}" + (".drive" if name in wf.coast_tables else ""), path)
@@ -932,6 +932,9 @@ def check_inputs(wf: WorkflowConfig, source: str = "config") -> None:
         if not Path(path).is_file():
             raise _fail(source, where, f"no such file {path}")
         _with_context(source, where, lambda: check_contact_header(path))  # a contact table, by its header
+    for name, path in wf.load_cases.items():  # which flank and torque, as gearpipe condense [--coast] checks
+        coast = wf.coast_tables.get(name)
+        _with_context(source, f"exact.load_cases.{name}", lambda: check_load_case_tables(path, coast))
 
 
 def _load_case_names(exact: Mapping) -> set[str]:

@@ -1450,3 +1450,60 @@ def test_detail_and_continuation_refuse_tables_of_another_case(tmp_path):
                    "--poincare", tmp_path / "y.parquet")  # fmt: skip
     one_line_error(r, "--condensed", "takes no condensed table")
     assert sorted(p.name for p in tmp_path.iterdir()) == sorted(x.name for v in t.values() for x in v[1:])
+
+
+# ---- class 15: input errors 4 -----------------------------------------------------------------
+
+#: exact.load_cases.X1 entries whose tables are not one load case's drive and coast flank.
+HYPOID_DATA = "data/hypoid"
+LOAD_CASE_TABLES = [
+    (
+        {"drive": f"{HYPOID_DATA}/T125_drive.csv", "coast": f"{HYPOID_DATA}/T125_drive.csv"},
+        "T125_drive.csv: column flank: 'drive', expected 'coast'",
+    ),
+    (f"{HYPOID_DATA}/T125_coast.csv", "T125_coast.csv: column flank: 'coast', expected 'drive'"),
+    (
+        {"drive": f"{HYPOID_DATA}/T125_coast.csv", "coast": f"{HYPOID_DATA}/T125_coast.csv"},
+        "T125_coast.csv: column flank: 'coast', expected 'drive'",
+    ),
+    (
+        {"drive": f"{HYPOID_DATA}/T125_drive.csv", "coast": f"{HYPOID_DATA}/T200_coast.csv"},
+        "T200_coast.csv: column pinion_torque: 200 N m, the drive table data/hypoid/T125_drive.csv has 125 N m",
+    ),
+    (
+        {"drive": f"{HYPOID_DATA}/T1000_drive.csv", "coast": f"{HYPOID_DATA}/T500_coast.csv"},
+        "T500_coast.csv: column pinion_torque: 500 N m",
+    ),
+]
+
+
+def _load_case_config(entry) -> dict:
+    c = small_config()
+    c["exact"]["load_cases"] = {"X1": entry}
+    c["studies"]["x1"] = {"model": "exact", "vary": {"load_case": ["X1"]}}
+    c["run_studies"] = ["x1"]
+    return c
+
+
+@pytest.mark.parametrize(
+    "entry, message", LOAD_CASE_TABLES, ids=[m.split(":")[0] + m[-12:] for _, m in LOAD_CASE_TABLES]
+)
+def test_load_case_tables_of_the_wrong_flank_or_torque_are_refused_at_config_time(monkeypatch, entry, message):
+    from gearpipe.config import check_inputs, parse_config
+
+    monkeypatch.chdir(ROOT)
+    wf = parse_config(_load_case_config(entry))
+    with pytest.raises(GearpipeError) as exc:
+        check_inputs(wf)
+    assert str(exc.value).startswith("config: exact.load_cases.X1: ") and message in str(exc.value), exc.value
+    good = {"drive": f"{HYPOID_DATA}/T200_drive.csv", "coast": f"{HYPOID_DATA}/T200_coast.csv"}
+    check_inputs(parse_config(_load_case_config(good)))  # the shipped pair passes
+
+
+def test_snakemake_refuses_a_coast_table_of_another_torque(tmp_path):
+    work = workdir(tmp_path, _load_case_config(LOAD_CASE_TABLES[3][0]))
+    shutil.copytree(ROOT / HYPOID_DATA, work / HYPOID_DATA, dirs_exist_ok=True)
+    r = snakemake(work, "-n", "--cores", "1")
+    out = r.stdout + r.stderr
+    assert r.returncode != 0 and f"config: exact.load_cases.X1: {HYPOID_DATA}/" + LOAD_CASE_TABLES[3][1] in out, out
+    assert "Traceback" not in out

@@ -159,8 +159,9 @@ def _where(path, row=None, columns=()) -> str:
     return ": ".join(parts)
 
 
-def _read_csv(path: Path) -> pd.DataFrame:
-    """The cells of a comma-separated file as text, with a ``_line`` column naming each row's line.
+def _read_csv(path: Path, max_rows: int | None = None) -> pd.DataFrame:
+    """The cells of a comma-separated file as text, with a ``_line`` column naming each row's line
+    (the first ``max_rows`` rows only, if given).
 
     Tolerates what exports add without changing a value (a UTF-8 byte-order mark, CRLF line
     ends, blank lines, quoted fields, spaces around fields, trailing commas); refuses, naming
@@ -213,6 +214,8 @@ def _read_csv(path: Path) -> pd.DataFrame:
                 )
             rows.append(fields)
             lines.append(line)
+            if max_rows is not None and len(rows) >= max_rows:
+                break
     except csv.Error as exc:
         raise GearpipeError(f"{path}: line {reader.line_num}: not valid CSV ({exc})") from None
     if header is None:
@@ -530,6 +533,46 @@ def check_flank_tables(drive: pd.DataFrame, coast: pd.DataFrame, drive_source: s
                     f"{source}: column flank: {other.iloc[0]!r}, expected {flank!r} "
                     f"(the {flank} table of the load case)"
                 )
+
+
+def read_contact_head(path: str | Path, rows: int = 20) -> pd.DataFrame:
+    """The first ``rows`` rows of a contact table as read (CSV cells as text), for the cheap
+    checks of a config before any job: which flank, which pinion torque."""
+    path = Path(path)
+    if path.suffix == ".parquet":
+        import pyarrow.parquet as pq
+
+        try:
+            batch = next(pq.ParquetFile(path).iter_batches(batch_size=rows), None)
+        except Exception as exc:  # noqa: BLE001 - any reader failure is the user's file
+            raise GearpipeError(f"{path}: cannot read as Parquet ({exc})") from None
+        if batch is None:
+            raise GearpipeError(f"{path}: no rows")
+        return batch.to_pandas()
+    import pandas as pd  # noqa: F401 - _read_csv builds a DataFrame
+
+    df = _read_csv(path, max_rows=rows)
+    if df.empty:
+        raise GearpipeError(f"{path}: no rows")
+    return df
+
+
+def check_load_case_tables(drive_path: str | Path, coast_path: str | Path | None = None, rows: int = 20) -> None:
+    """The checks ``gearpipe condense [--coast]`` makes of which table is which, on the first
+    ``rows`` rows: the drive table is a drive flank's (and the coast table a coast flank's) by
+    their ``flank`` column and Parquet metadata, and the two carry the same pinion torque."""
+    drive = read_contact_head(drive_path, rows)
+    _check_flank(drive, Path(drive_path), "drive")
+    if coast_path is None:
+        return
+    coast = read_contact_head(coast_path, rows)
+    check_flank_metadata(drive_path, coast_path)
+    _check_flank(coast, Path(coast_path), "coast")
+    try:
+        float(drive["pinion_torque"].iloc[0]), float(coast["pinion_torque"].iloc[0])
+    except (KeyError, TypeError, ValueError):  # not a number: gearpipe condense names the cell
+        return
+    check_flank_tables(drive, coast, str(drive_path), str(coast_path))
 
 
 def check_flank_metadata(drive_path: str | Path, coast_path: str | Path) -> None:

@@ -1507,3 +1507,35 @@ def test_snakemake_refuses_a_coast_table_of_another_torque(tmp_path):
     out = r.stdout + r.stderr
     assert r.returncode != 0 and f"config: exact.load_cases.X1: {HYPOID_DATA}/" + LOAD_CASE_TABLES[3][1] in out, out
     assert "Traceback" not in out
+
+
+#: Hypoid mean points off where the baseline pair's pitch cones can mesh (the default is
+#: [0.0339, -0.0339, 0]): the virtual gear gets so many teeth that its tooth compliance (the
+#: fillet-foundation fit) turns negative, a NaN in the TCA's square root until checked.
+BAD_MEAN_POINTS = [[0.03394, -0.03394, -0.1], [0.03394, -0.03394, -0.07], [0.03394, -0.03394, -0.2]]
+
+
+@pytest.mark.parametrize("point", BAD_MEAN_POINTS, ids=[str(p[2]) for p in BAD_MEAN_POINTS])
+def test_hypoid_mean_point_that_cannot_mesh_is_named_without_warnings(tmp_path, point):
+    import warnings
+
+    from test_config_and_cli import set_in
+
+    message = f"mean_point: {point} (mean radii"
+    cfg = _write(tmp_path / "c.yaml", yaml.safe_dump(set_in(small_config(), (*HYPOID, "mean_point"), point)))
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        r, geometry = _tca_geometry(tmp_path, {**_sample_entry("hypoid"), "mean_point": point})
+        line = one_line_error(r, f"{geometry}: ", message)
+        one_line_error(in_process("cases", "--config", cfg), f"{cfg}: exact.gear_pairs.baseline_hypoid: ", message)
+    assert "gear's tooth compliance" in line and "expected a mean point nearer" in line, line
+    assert not [w for w in caught if issubclass(w.category, RuntimeWarning)], [str(w.message) for w in caught]
+
+
+def test_snakemake_refuses_a_hypoid_mean_point_that_cannot_mesh(tmp_path):
+    c = small_config()
+    c["exact"]["gear_pairs"]["baseline_hypoid"]["mean_point"] = BAD_MEAN_POINTS[0]
+    r = snakemake(workdir(tmp_path, c), "-n", "--cores", "1")
+    out = r.stdout + r.stderr
+    assert r.returncode != 0 and f"exact.gear_pairs.baseline_hypoid: mean_point: {BAD_MEAN_POINTS[0]}" in out, out
+    assert "Traceback" not in out and "RuntimeWarning" not in out

@@ -185,6 +185,17 @@ class HypoidGeometry:
                     "flank, docs/tca.md §6)"
                 ) from None
 
+    def mean_point_message(self, flank: str, problem: str) -> str:
+        """A one-line error naming ``mean_point`` for a ``problem`` of the virtual pair it gives."""
+        radii = ", ".join(f"{self.mean_radius(i):.4g}" for i in (0, 1))
+        cones = ", ".join(f"{math.degrees(self.pitch_angle(i)):.4g}" for i in (0, 1))
+        return (
+            f"mean_point: {list(self.mean_point)} (mean radii {radii} m, pitch cones {cones}° of pinion and gear) "
+            f"gives a {flank}-flank virtual cylindrical pair (docs/tca.md §6) that cannot mesh: {problem}; expected "
+            "a mean point nearer the crossing of the axes, as in a designed pair (pitch cones adding up to about "
+            "the shaft angle)"
+        )
+
     @staticmethod
     def virtual_key(key: str, flank: str) -> str:
         """The key of the hypoid pair behind ``key`` of its virtual cylindrical pair."""

@@ -140,6 +140,34 @@ def check_load(geom: GearPairGeometry, load_case: LoadCase, compliance: Complian
         )
 
 
+def cell_compliance(geom: GearPairGeometry, grid, compliance: ComplianceOptions) -> list[np.ndarray]:
+    """Tooth compliance per unit width of each member at the cells of ``grid``, in the
+    transverse plane (the slice's normal deflection is cos β_b of its transverse one under
+    cos β_b of the normal load); raise naming the member's teeth if it is not positive and
+    finite: outside its range the fillet-foundation fit (Sainsot et al. 2004, in the half tooth
+    angle θ_f at the root, small for many teeth) turns negative."""
+    L = geom.line_of_action_length
+    with np.errstate(all="ignore"):
+        c_tooth = [tooth_compliance(geom, 0, grid.s, compliance), tooth_compliance(geom, 1, L - grid.s, compliance)]
+    for member, c in enumerate(c_tooth):
+        bad = ~(np.isfinite(c) & (c > 0))
+        if bad.any():
+            name = ("pinion", "gear")[member]
+            z = (geom.pinion_teeth, geom.gear_teeth)[member]
+            raise GearpipeError(
+                f"{name}_teeth: {z:.6g} teeth: the {name}'s tooth compliance is {c[bad][0]:.3g} m²/N, not positive, "
+                f"at {int(bad.sum())} of {len(c)} contact cells (the fillet-foundation fit of Sainsot et al. 2004 "
+                "is outside its range: a tooth too thin at the root for its radius); expected a pair whose "
+                "teeth give a positive compliance"
+            )
+    return c_tooth
+
+
+def check_compliance(geom: GearPairGeometry, compliance: ComplianceOptions, solver: SolverOptions, coast: bool):
+    """:func:`cell_compliance` on the cells of the analysis, short of solving (a config check)."""
+    cell_compliance(geom, contact_grid(geom, solver.roll_angles, solver.face_cells, coast=coast), compliance)
+
+
 def _lcp(C: np.ndarray, d: np.ndarray) -> np.ndarray:
     """f ≥ 0 with C f − d ≥ 0 and f·(C f − d) = 0, by NNLS on the Cholesky factor of C."""
     from scipy.linalg import solve_triangular  # scipy on use: reading a config need not load it
@@ -342,10 +370,7 @@ def loaded_contact(
     grid = contact_grid(geom, solver.roll_angles, solver.face_cells, coast=coast)
     cos_bb = math.cos(geom.base_helix_angle)
     gap = separation(geom, grid.s, grid.y, load_case.modifications, load_case.misalignment, coast=coast)
-    L = geom.line_of_action_length
-    # Tooth compliance per unit width, in the transverse plane; the slice's normal deflection
-    # is cos β_b of its transverse one under cos β_b of the normal load.
-    c_tooth = [tooth_compliance(geom, 0, grid.s, compliance), tooth_compliance(geom, 1, L - grid.s, compliance)]
+    c_tooth = cell_compliance(geom, grid, compliance)
     coupling = [
         face_coupling(geom.face_width, solver.face_cells, coupling_length(geom, m))
         if compliance.coupling

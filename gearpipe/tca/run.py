@@ -14,7 +14,15 @@ from .compliance import ComplianceOptions, Material
 from .contact import Axis
 from .geometry import FlankModifications, GearPairGeometry, Misalignment
 from .hypoid import HypoidGeometry, hypoid_contact
-from .load_distribution import LoadCase, LoadedContact, SolverOptions, check_job_size, check_load, loaded_contact
+from .load_distribution import (
+    LoadCase,
+    LoadedContact,
+    SolverOptions,
+    check_compliance,
+    check_job_size,
+    check_load,
+    loaded_contact,
+)
 from .sample_data import write_csv
 
 
@@ -149,6 +157,13 @@ def tca_inputs(
     inputs.compliance.check_bores(geom)
     check_job_size(geom, inputs.solver)
     check_load(geom, inputs.load_case, inputs.compliance)
+    try:
+        check_compliance(geom, inputs.compliance, inputs.solver, flank == "coast")
+    except GearpipeError as exc:
+        hyp = inputs.geometry
+        if not isinstance(hyp, HypoidGeometry):
+            raise
+        raise GearpipeError(hyp.mean_point_message(flank, str(exc).partition("; expected")[0])) from None
     return inputs
 
 

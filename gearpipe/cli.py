@@ -273,6 +273,10 @@ def cmd_detail(args) -> None:
     )
     _check_omegas(args.omega)
     spec = _case_spec(args)
+    for omega in args.omega:  # a detail starts from the sweep's Poincaré point there: a grid point
+        why = spec.grid.off_grid(omega)
+        if why:
+            raise GearpipeError(f"--omega: {why.replace('the frequency grid', 'the frequency grid of the case')}")
     check_case_tables(spec, [("--poincare", args.poincare, "poincare"), ("--sweep", args.sweep, "sweep")])
     case, inputs = _case(args, spec)
     sweep = _read(args.sweep, "sweep") if args.sweep else None

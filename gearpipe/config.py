@@ -893,8 +893,9 @@ def parse_config(config: Mapping, source: str = "config") -> WorkflowConfig:
         omegas = []
         for w in d["omega"]:
             nearest = float(grid[abs(grid - w).argmin()])
-            if abs(nearest - w) > 1e-9:
-                raise _fail(source, f"{where}.omega", f"{w} is not on the study's frequency grid (nearest {nearest:g})")
+            why = study.cases[0].grid.off_grid(w)
+            if why:
+                raise _fail(source, f"{where}.omega", why.replace("the frequency grid", "the study's frequency grid"))
             omegas.append(nearest)
         for c in match:
             name = dname if "case" in d else f"{dname}-{c.name}"

@@ -64,6 +64,20 @@ class FrequencyGrid:
         """The grid points, rounded to 12 digits so that a grid point is the number it reads as."""
         return np.round(self.start + self.step * np.arange(self.size), 12)
 
+    def off_grid(self, omega: float) -> str | None:
+        """None if ``omega`` is a grid point (within 1e-9), else why not: the grid (start, stop,
+        step) and the nearest grid frequencies."""
+        grid = self.values()
+        if abs(grid - omega).min() <= 1e-9:
+            return None
+        below, above = grid[grid < omega], grid[grid > omega]
+        nearest = [f"{v:g}" for v in (below[-1:].tolist() + above[:1].tolist())]
+        return (
+            f"{omega:g} is not on the frequency grid (start {self.start:g}, stop {self.stop:g}, step {self.step:g}: "
+            f"{self.size} points); the nearest grid frequenc{'ies are' if len(nearest) > 1 else 'y is'} "
+            f"{' and '.join(nearest)}"
+        )
+
 
 @dataclass(frozen=True)
 class SolverOptions:

@@ -1539,3 +1539,27 @@ def test_snakemake_refuses_a_hypoid_mean_point_that_cannot_mesh(tmp_path):
     out = r.stdout + r.stderr
     assert r.returncode != 0 and f"exact.gear_pairs.baseline_hypoid: mean_point: {BAD_MEAN_POINTS[0]}" in out, out
     assert "Traceback" not in out and "RuntimeWarning" not in out
+
+
+#: Detail frequencies off the tiny case's grid (0.5 to 1.5, step 0.5): each named with the grid and
+#: its nearest points, before any integration.
+OFF_GRID = [(0.7, "0.5 and 1"), (1.2, "1 and 1.5"), (0.1, "frequency is 0.5"), (9.0, "frequency is 1.5")]
+
+
+@pytest.mark.parametrize("omega, nearest", OFF_GRID, ids=[str(w) for w, _ in OFF_GRID])
+def test_detail_off_the_sweep_grid_names_the_grid(tmp_path, omega, nearest):
+    from gearpipe.cli import TINY_CONFIG
+    from gearpipe.config import parse_config
+
+    c = copy.deepcopy(TINY_CONFIG)
+    c["grid"] = {"start": 0.5, "stop": 1.5, "step": 0.5}
+    spec = parse_config(c, source="t").case("tiny", "Tp-2").to_json()
+    s, p = tmp_path / "s.parquet", tmp_path / "p.parquet"
+    assert in_process("sweep", "--spec", spec, "--out", s, "--poincare", p).returncode == 0
+    out = ["--out-time", tmp_path / "t.parquet", "--out-spectrum", tmp_path / "sp.parquet"]
+    r = in_process("detail", "--spec", spec, "--poincare", p, "--omega", "1.0", str(omega), *out)
+    line = one_line_error(
+        r, "--omega", f"{omega:g} is not on the frequency grid of the case (start 0.5, stop 1.5, step 0.5"
+    )
+    assert nearest in line, line
+    assert sorted(x.name for x in tmp_path.iterdir()) == ["p.parquet", "s.parquet"]

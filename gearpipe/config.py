@@ -176,6 +176,11 @@ def read_yaml(path: str | Path):
     except yaml.MarkedYAMLError as exc:
         mark = exc.problem_mark or exc.context_mark
         where = f"line {mark.line + 1}: " if mark else ""
+        if isinstance(exc, yaml.composer.ComposerError) and exc.problem == "but found another document":
+            raise GearpipeError(
+                f"{path}: {where}a second YAML document (after '---'); a config holds one document: remove the "
+                "separator and merge the settings, or give each document its own file"
+            ) from None
         raise GearpipeError(f"{path}: {where}not valid YAML ({exc.problem or exc.context})") from None
     except yaml.YAMLError as exc:
         raise GearpipeError(f"{path}: not valid YAML ({str(exc).splitlines()[0]})") from None

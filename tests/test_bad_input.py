@@ -1563,3 +1563,21 @@ def test_detail_off_the_sweep_grid_names_the_grid(tmp_path, omega, nearest):
     )
     assert nearest in line, line
     assert sorted(x.name for x in tmp_path.iterdir()) == ["p.parquet", "s.parquet"]
+
+
+#: A config with a second YAML document (two files concatenated, a '---' left by an editor):
+#: (text, line of the second document).
+_SMALL_LINES = SMALL.count("\n")
+TWO_DOCUMENTS = {
+    "two configs": (SMALL + "---\n" + SMALL, _SMALL_LINES + 1),
+    "leading and separating ---": ("---\n" + SMALL + "---\n" + SMALL, _SMALL_LINES + 2),
+    "an empty second document": (SMALL + "---\n", _SMALL_LINES + 1),
+    "after a document end": (SMALL + "...\n---\ngrid: {start: 0.5, stop: 0.7, step: 0.05}\n", _SMALL_LINES + 2),
+}
+
+
+@pytest.mark.parametrize("what", TWO_DOCUMENTS)
+def test_config_with_two_yaml_documents_names_the_second(tmp_path, what):
+    text, line = TWO_DOCUMENTS[what]
+    cfg = _write(tmp_path / "c.yaml", text)
+    one_line_error(in_process("cases", "--config", cfg), f"{cfg}: line {line}: ", "a second YAML document")

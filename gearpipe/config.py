@@ -176,6 +176,11 @@ def read_yaml(path: str | Path):
     except yaml.MarkedYAMLError as exc:
         mark = exc.problem_mark or exc.context_mark
         where = f"line {mark.line + 1}: " if mark else ""
+        if isinstance(exc, yaml.composer.ComposerError) and exc.problem == "but found another document":
+            raise GearpipeError(
+                f"{path}: {where}a second YAML document (after '---'); a config holds one document: remove the "
+                "separator and merge the settings, or give each document its own file"
+            ) from None
         raise GearpipeError(f"{path}: {where}not valid YAML ({exc.problem or exc.context})") from None
     except yaml.YAMLError as exc:
         raise GearpipeError(f"{path}: not valid YAML ({str(exc).splitlines()[0]})") from None
@@ -893,8 +898,9 @@ def parse_config(config: Mapping, source: str = "config") -> WorkflowConfig:
         omegas = []
         for w in d["omega"]:
             nearest = float(grid[abs(grid - w).argmin()])
-            if abs(nearest - w) > 1e-9:
-                raise _fail(source, f"{where}.omega", f"{w} is not on the study's frequency grid (nearest {nearest:g})")
+            why = study.cases[0].grid.off_grid(w)
+            if why:
+                raise _fail(source, f"{where}.omega", why.replace("the frequency grid", "the study's frequency grid"))
             omegas.append(nearest)
         for c in match:
             name = dname if "case" in d else f"{dname}-{c.name}"
@@ -922,7 +928,7 @@ def check_inputs(wf: WorkflowConfig, source: str = "config") -> None:
     """Raise naming the key if an input file the config names is missing (relative paths from
     the working directory). The workflow checks this up front: a job whose output exists is
     never rerun, so a vanished input would otherwise keep its stale results."""
-    from .tca.contact import check_contact_header
+    from .tca.contact import check_contact_header, check_load_case_tables
 
     tables = [
         (f"exact.load_cases.{name}" + (".drive" if name in wf.coast_tables else ""), path)
@@ -932,6 +938,9 @@ def check_inputs(wf: WorkflowConfig, source: str = "config") -> None:
         if not Path(path).is_file():
             raise _fail(source, where, f"no such file {path}")
         _with_context(source, where, lambda: check_contact_header(path))  # a contact table, by its header
+    for name, path in wf.load_cases.items():  # which flank and torque, as gearpipe condense [--coast] checks
+        coast = wf.coast_tables.get(name)
+        _with_context(source, f"exact.load_cases.{name}", lambda: check_load_case_tables(path, coast))
 
 
 def _load_case_names(exact: Mapping) -> set[str]:

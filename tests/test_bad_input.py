@@ -1450,3 +1450,134 @@ def test_detail_and_continuation_refuse_tables_of_another_case(tmp_path):
                    "--poincare", tmp_path / "y.parquet")  # fmt: skip
     one_line_error(r, "--condensed", "takes no condensed table")
     assert sorted(p.name for p in tmp_path.iterdir()) == sorted(x.name for v in t.values() for x in v[1:])
+
+
+# ---- class 15: input errors 4 -----------------------------------------------------------------
+
+#: exact.load_cases.X1 entries whose tables are not one load case's drive and coast flank.
+HYPOID_DATA = "data/hypoid"
+LOAD_CASE_TABLES = [
+    (
+        {"drive": f"{HYPOID_DATA}/T125_drive.csv", "coast": f"{HYPOID_DATA}/T125_drive.csv"},
+        "T125_drive.csv: column flank: 'drive', expected 'coast'",
+    ),
+    (f"{HYPOID_DATA}/T125_coast.csv", "T125_coast.csv: column flank: 'coast', expected 'drive'"),
+    (
+        {"drive": f"{HYPOID_DATA}/T125_coast.csv", "coast": f"{HYPOID_DATA}/T125_coast.csv"},
+        "T125_coast.csv: column flank: 'coast', expected 'drive'",
+    ),
+    (
+        {"drive": f"{HYPOID_DATA}/T125_drive.csv", "coast": f"{HYPOID_DATA}/T200_coast.csv"},
+        "T200_coast.csv: column pinion_torque: 200 N m, the drive table data/hypoid/T125_drive.csv has 125 N m",
+    ),
+    (
+        {"drive": f"{HYPOID_DATA}/T1000_drive.csv", "coast": f"{HYPOID_DATA}/T500_coast.csv"},
+        "T500_coast.csv: column pinion_torque: 500 N m",
+    ),
+]
+
+
+def _load_case_config(entry) -> dict:
+    c = small_config()
+    c["exact"]["load_cases"] = {"X1": entry}
+    c["studies"]["x1"] = {"model": "exact", "vary": {"load_case": ["X1"]}}
+    c["run_studies"] = ["x1"]
+    return c
+
+
+@pytest.mark.parametrize(
+    "entry, message", LOAD_CASE_TABLES, ids=[m.split(":")[0] + m[-12:] for _, m in LOAD_CASE_TABLES]
+)
+def test_load_case_tables_of_the_wrong_flank_or_torque_are_refused_at_config_time(monkeypatch, entry, message):
+    from gearpipe.config import check_inputs, parse_config
+
+    monkeypatch.chdir(ROOT)
+    wf = parse_config(_load_case_config(entry))
+    with pytest.raises(GearpipeError) as exc:
+        check_inputs(wf)
+    assert str(exc.value).startswith("config: exact.load_cases.X1: ") and message in str(exc.value), exc.value
+    good = {"drive": f"{HYPOID_DATA}/T200_drive.csv", "coast": f"{HYPOID_DATA}/T200_coast.csv"}
+    check_inputs(parse_config(_load_case_config(good)))  # the shipped pair passes
+
+
+def test_snakemake_refuses_a_coast_table_of_another_torque(tmp_path):
+    work = workdir(tmp_path, _load_case_config(LOAD_CASE_TABLES[3][0]))
+    shutil.copytree(ROOT / HYPOID_DATA, work / HYPOID_DATA, dirs_exist_ok=True)
+    r = snakemake(work, "-n", "--cores", "1")
+    out = r.stdout + r.stderr
+    assert r.returncode != 0 and f"config: exact.load_cases.X1: {HYPOID_DATA}/" + LOAD_CASE_TABLES[3][1] in out, out
+    assert "Traceback" not in out
+
+
+#: Hypoid mean points off where the baseline pair's pitch cones can mesh (the default is
+#: [0.0339, -0.0339, 0]): the virtual gear gets so many teeth that its tooth compliance (the
+#: fillet-foundation fit) turns negative, a NaN in the TCA's square root until checked.
+BAD_MEAN_POINTS = [[0.03394, -0.03394, -0.1], [0.03394, -0.03394, -0.07], [0.03394, -0.03394, -0.2]]
+
+
+@pytest.mark.parametrize("point", BAD_MEAN_POINTS, ids=[str(p[2]) for p in BAD_MEAN_POINTS])
+def test_hypoid_mean_point_that_cannot_mesh_is_named_without_warnings(tmp_path, point):
+    import warnings
+
+    from test_config_and_cli import set_in
+
+    message = f"mean_point: {point} (mean radii"
+    cfg = _write(tmp_path / "c.yaml", yaml.safe_dump(set_in(small_config(), (*HYPOID, "mean_point"), point)))
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        r, geometry = _tca_geometry(tmp_path, {**_sample_entry("hypoid"), "mean_point": point})
+        line = one_line_error(r, f"{geometry}: ", message)
+        one_line_error(in_process("cases", "--config", cfg), f"{cfg}: exact.gear_pairs.baseline_hypoid: ", message)
+    assert "gear's tooth compliance" in line and "expected a mean point nearer" in line, line
+    assert not [w for w in caught if issubclass(w.category, RuntimeWarning)], [str(w.message) for w in caught]
+
+
+def test_snakemake_refuses_a_hypoid_mean_point_that_cannot_mesh(tmp_path):
+    c = small_config()
+    c["exact"]["gear_pairs"]["baseline_hypoid"]["mean_point"] = BAD_MEAN_POINTS[0]
+    r = snakemake(workdir(tmp_path, c), "-n", "--cores", "1")
+    out = r.stdout + r.stderr
+    assert r.returncode != 0 and f"exact.gear_pairs.baseline_hypoid: mean_point: {BAD_MEAN_POINTS[0]}" in out, out
+    assert "Traceback" not in out and "RuntimeWarning" not in out
+
+
+#: Detail frequencies off the tiny case's grid (0.5 to 1.5, step 0.5): each named with the grid and
+#: its nearest points, before any integration.
+OFF_GRID = [(0.7, "0.5 and 1"), (1.2, "1 and 1.5"), (0.1, "frequency is 0.5"), (9.0, "frequency is 1.5")]
+
+
+@pytest.mark.parametrize("omega, nearest", OFF_GRID, ids=[str(w) for w, _ in OFF_GRID])
+def test_detail_off_the_sweep_grid_names_the_grid(tmp_path, omega, nearest):
+    from gearpipe.cli import TINY_CONFIG
+    from gearpipe.config import parse_config
+
+    c = copy.deepcopy(TINY_CONFIG)
+    c["grid"] = {"start": 0.5, "stop": 1.5, "step": 0.5}
+    spec = parse_config(c, source="t").case("tiny", "Tp-2").to_json()
+    s, p = tmp_path / "s.parquet", tmp_path / "p.parquet"
+    assert in_process("sweep", "--spec", spec, "--out", s, "--poincare", p).returncode == 0
+    out = ["--out-time", tmp_path / "t.parquet", "--out-spectrum", tmp_path / "sp.parquet"]
+    r = in_process("detail", "--spec", spec, "--poincare", p, "--omega", "1.0", str(omega), *out)
+    line = one_line_error(
+        r, "--omega", f"{omega:g} is not on the frequency grid of the case (start 0.5, stop 1.5, step 0.5"
+    )
+    assert nearest in line, line
+    assert sorted(x.name for x in tmp_path.iterdir()) == ["p.parquet", "s.parquet"]
+
+
+#: A config with a second YAML document (two files concatenated, a '---' left by an editor):
+#: (text, line of the second document).
+_SMALL_LINES = SMALL.count("\n")
+TWO_DOCUMENTS = {
+    "two configs": (SMALL + "---\n" + SMALL, _SMALL_LINES + 1),
+    "leading and separating ---": ("---\n" + SMALL + "---\n" + SMALL, _SMALL_LINES + 2),
+    "an empty second document": (SMALL + "---\n", _SMALL_LINES + 1),
+    "after a document end": (SMALL + "...\n---\ngrid: {start: 0.5, stop: 0.7, step: 0.05}\n", _SMALL_LINES + 2),
+}
+
+
+@pytest.mark.parametrize("what", TWO_DOCUMENTS)
+def test_config_with_two_yaml_documents_names_the_second(tmp_path, what):
+    text, line = TWO_DOCUMENTS[what]
+    cfg = _write(tmp_path / "c.yaml", text)
+    one_line_error(in_process("cases", "--config", cfg), f"{cfg}: line {line}: ", "a second YAML document")

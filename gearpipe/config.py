@@ -305,7 +305,10 @@ class CaseSpec:
                     f"varied.{key}: {value!r} is not the case's parameters.{key} "
                     f"({d['parameters'].get(key, 'missing')!r}); a varied value is one of its parameters"
                 )
-        if d["name"] != case_name(varied):
+        # The name lists the varied values in the study's order, which a spec's JSON object
+        # (keys sorted) does not keep: any order of them makes the name.
+        names = {case_name(dict(order)) for order in itertools.islice(itertools.permutations(varied.items()), 720)}
+        if d["name"] not in names:
             raise fail(f"name: {d['name']!r} is not the name of the varied values, {case_name(varied)!r}")
         options = {}
         for key, klass in (("grid", FrequencyGrid), ("solver", SolverOptions), ("continuation", ContinuationOptions)):

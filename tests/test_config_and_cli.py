@@ -548,3 +548,18 @@ def test_compile_caches_every_kernel_the_jobs_call(tmp_path):
     # compiled code compiles the callee and its callees again, which once cost 3 s of the 16.
     overloads = collections.Counter(p.name.split("-")[0] for p in (tmp_path / "cache").rglob("*.nbc"))
     assert {name: n for name, n in overloads.items() if n != 1} == {}
+
+
+def test_every_case_spec_of_the_default_config_is_accepted_as_its_json():
+    # Reference: the config's own cases. The rules pass each case to its job as JSON (keys
+    # sorted), so a case varying two keys (exact_mesh_damping: load_case and damping_ratio)
+    # has its varied values in another order than its name; every spec must still pass the
+    # spec check and round-trip to the same case.
+    from gearpipe.config import CaseSpec, load_config
+
+    cfg = load_config("config/config.yaml")
+    specs = [case for study in cfg.studies.values() for case in study.cases]
+    assert any(len(c.varied) > 1 and list(c.varied) != sorted(c.varied) for c in specs)
+    for c in specs:
+        again = CaseSpec.from_json(c.to_json())
+        assert again.name == c.name and again.parameters == c.parameters and again.varied == c.varied

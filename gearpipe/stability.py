@@ -114,13 +114,6 @@ def linear_periodic_orbit(disc: Discretisation, omega: float, options: SolverOpt
     return PeriodicOrbit(x, 1, M, mu, Status.CONVERGED if np.all(np.isfinite(x)) else Status.SINGULAR, 1)
 
 
-def linear_periodic_state(disc: Discretisation, omega: float, options: SolverOptions) -> np.ndarray:
-    """The state at phase 0 of the LTV orbit at ``omega`` (:func:`linear_periodic_orbit`) where
-    that orbit is stable; NaN where it is not."""
-    orbit = linear_periodic_orbit(disc, omega, options)
-    return orbit.state if orbit.stable else np.full(2, np.nan)
-
-
 def _fd_jacobian(flow, x, end):
     """Forward differences of the period-n map ``flow`` at x (``end`` its image): a Newton
     Jacobian that does not rely on the variational equations."""

@@ -143,7 +143,7 @@ def test_ltv_state_is_its_periodic_orbit_where_a_transient_would_not_settle():
     # (and the state was called quasi-periodic). The LTV sweep starts on the orbit instead.
     from gearpipe._kernels import run_periods
     from gearpipe.integrate import Discretisation, kernel_table, step_options
-    from gearpipe.stability import linear_periodic_state, shoot
+    from gearpipe.stability import linear_periodic_orbit, shoot
 
     mesh, pair = case(Tp=0.2, lpa_1=0.18, lga_1=0.18)
     omegas = np.array([2.15, 2.1375, 2.125])  # down towards the instability (unbounded below 2.12)
@@ -162,7 +162,9 @@ def test_ltv_state_is_its_periodic_orbit_where_a_transient_would_not_settle():
         assert (result.period[i], result.attractor[i]) == (1, "period-one")
         # The orbit it starts on is the one Newton's method finds on the same map.
         orbit = shoot(mesh, pair, w, np.zeros(2), 1, options, nonlinear=False, discretisation=disc)
-        np.testing.assert_allclose(linear_periodic_state(disc, w, options), orbit.state, rtol=1e-10, atol=1e-12)
+        linear = linear_periodic_orbit(disc, w, options)
+        assert linear.stable
+        np.testing.assert_allclose(linear.state, orbit.state, rtol=1e-10, atol=1e-12)
 
 
 def test_transient_ends_once_settled_with_the_record_of_the_full_transient():

@@ -348,12 +348,28 @@ def _check_kind(path, meta: Mapping, kind: str) -> None:
         )
 
 
+class TableMetadata(dict):
+    """The metadata of a table as read, kept in ``df.attrs['gearpipe']``: read, never changed.
+
+    pandas deep-copies a frame's ``attrs`` into the result of every operation (a filter, a
+    column, a sort); for a table whose metadata holds its case and solver settings that copying
+    took a tenth of a figure job's time. Copies of this dict are the dict itself.
+    """
+
+    def __deepcopy__(self, memo):
+        return self
+
+    def __copy__(self):
+        return self
+
+
 def read_table(path: str | os.PathLike, kind: str | None = None) -> pd.DataFrame:
-    """Read a gearpipe Parquet table; its metadata is in ``df.attrs['gearpipe']``. With
-    ``kind``, a table of another kind is a one-line error saying what it is."""
+    """Read a gearpipe Parquet table; its metadata is in ``df.attrs['gearpipe']`` (a
+    :class:`TableMetadata`, shared by the frames derived from it). With ``kind``, a table of
+    another kind is a one-line error saying what it is."""
     path = Path(path)
     df = _read_or_fail(path, lambda p: pq.read_table(p).to_pandas())
-    df.attrs["gearpipe"] = read_metadata(path)
+    df.attrs["gearpipe"] = TableMetadata(read_metadata(path))
     if kind is not None:
         _check_kind(path, df.attrs["gearpipe"], kind)
     return df

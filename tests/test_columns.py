@@ -211,3 +211,18 @@ def test_inspect_prints_unit_and_meaning(written, capsys):
     out = capsys.readouterr().out
     line = next(line for line in out.splitlines() if line.strip().startswith("m_em"))
     assert "[kg]" in line and "equivalent mass" in line
+
+
+def test_derived_frames_share_the_metadata_read(written):
+    """pandas deep-copies ``attrs`` into every derived frame; the metadata read with a table is
+    shared instead (gearpipe.tables.TableMetadata), and stays what the file holds."""
+    import copy
+
+    from gearpipe.tables import read_metadata, read_table
+
+    path = written / "sweep.parquet"
+    df = read_table(path)
+    derived = df[df["omega"] > df["omega"].median()].sort_values("omega")
+    assert derived.attrs["gearpipe"] is df.attrs["gearpipe"]
+    assert copy.deepcopy(df.attrs["gearpipe"]) is df.attrs["gearpipe"]
+    assert derived.attrs["gearpipe"] == read_metadata(path)

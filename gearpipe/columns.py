@@ -431,6 +431,21 @@ TABLES: dict[str, TableKind] = {
         },
         notes="Its metadata holds the gear pair and the groups of the load case.",
     ),
+    "blank": TableKind(
+        title="Blank table",
+        files="the --out of gearpipe blank",
+        writer="gearpipe blank",
+        rows="one row per quantity of a bevel or hypoid blank by ISO 23509 (pitch cones, Clause 6; gear "
+        "dimensions, Clause 7), in the standard's order",
+        columns={
+            "symbol": C("", "the standard's symbol, in ASCII (delta1 for δ1, zeta_mp for ζmp, Rm2 for R_m2)"),
+            "quantity": C("", "what the quantity is"),
+            "value": C("see unit", "its value, in the row's unit"),
+            "unit": C("", "mm, deg, or empty for a ratio"),
+            "formula": C("", "its formula number(s) in ISO 23509:2016"),
+        },
+        notes="Its metadata holds the design (`gearpipe.tca.blank.BlankDesign`, data type I). docs/tca.md §7.",
+    ),
     "groups": TableKind(
         title="Groups table",
         files="results/exact/condensed/{load_case}_groups.parquet",

@@ -1,10 +1,15 @@
 import math
+import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
 
 from gearpipe.eom import GearPairParameters
 from gearpipe.mesh import HarmonicMeshModel
+
+# Reference data of the tests (tests/data/*.py, e.g. the ISO 23509 samples) import by module name.
+sys.path.insert(0, str(Path(__file__).parent / "data"))
 
 #: Baseline of the harmonic studies, docs/model.md §6.
 BASELINE = dict(

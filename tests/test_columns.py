@@ -132,6 +132,10 @@ def written(tmp_path_factory):
         "--out-spectrum",
         d / "exact_spectrum.parquet",
     )
+    from iso23509_annex_f import SAMPLE_2  # tests/data, on the path by conftest
+
+    (d / "blank.yaml").write_text(yaml.safe_dump(SAMPLE_2["design"]))
+    run("blank", d / "blank.yaml", "--out", d / "blank.parquet")
     return d
 
 

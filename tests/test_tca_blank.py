@@ -6,17 +6,13 @@ mean point, their generatrices at the pitch-plane offset angle, one normal modul
 members, and for bevel pairs the apexes at the crossing point."""
 
 import math
-import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
+from iso23509_annex_f import SAMPLE_1, SAMPLE_2  # tests/data, on the path by conftest
 
 from gearpipe.errors import GearpipeError
 from gearpipe.tca.blank import BlankDesign, blank, limit_pressure_angle_and_radius
-
-sys.path.insert(0, str(Path(__file__).parent / "data"))
-from iso23509_annex_f import SAMPLE_1, SAMPLE_2  # noqa: E402
 
 #: The standard prints three decimals but computes with rounded intermediates (its m_mn to three
 #: decimals: sample 1's ham1 is 3.213 × 1.50526 = 4.836, not 4.837) and stops method 1's
@@ -158,3 +154,25 @@ def test_all_four_backlash_definitions_thin_the_teeth_alike():
     assert cuts["outer_normal"] / cuts["mean_normal"] == pytest.approx(
         b["Rm2"] * math.cos(math.radians(b["beta_m2"])) / (b["Re2"] * math.cos(math.radians(b["beta_e2"]))), rel=1e-12
     )
+
+
+def test_the_blank_subcommand_prints_and_writes_the_table(tmp_path, capsys):
+    """``gearpipe blank`` on sample 2 written as a design file (data type II keys): the printed
+    table and the Parquet one hold the library's values; a misspelt key is a one-line error."""
+    import yaml
+
+    from gearpipe.cli import main
+    from gearpipe.tables import read_table
+
+    design = tmp_path / "sample2.yaml"
+    design.write_text(yaml.safe_dump(SAMPLE_2["design"]))
+    out = tmp_path / "blank.parquet"
+    assert main(["blank", str(design), "--out", str(out)]) == 0
+    printed = capsys.readouterr().out
+    assert "zeta_mp" in printed and "limit pressure angle" in printed
+    table = read_table(out, "blank").set_index("symbol")
+    assert table.loc["delta2", "value"] == blank(_design(SAMPLE_2))["delta2"]
+    design.write_text(yaml.safe_dump({**SAMPLE_2["design"], "cutter_radus": 60.0}))
+    assert main(["blank", str(design)]) != 0
+    error = capsys.readouterr().err.strip()
+    assert error.startswith("gearpipe: cutter_radus: not a key") and "\n" not in error

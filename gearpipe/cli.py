@@ -689,7 +689,7 @@ def cmd_blank(args) -> None:
     check_outputs([("--out", args.out)], [args.design])
     data = read_yaml(args.design)
     if not isinstance(data, dict):
-        raise GearpipeError(f"{args.design}: expected a mapping of design keys (docs/tca.md §7), got {data!r}")
+        raise GearpipeError(f"{args.design}: expected a mapping of design keys (docs/tca.md §8), got {data!r}")
     type_ii = ("mean_addendum_factor", "depth_factor", "clearance_factor", "thickness_factor")
     keys = {f.name for f in fields(BlankDesign)}
     known = keys | set(type_ii) if any(k in data for k in type_ii) else keys
@@ -702,7 +702,7 @@ def cmd_blank(args) -> None:
     required += list(type_ii) if any(k in data for k in type_ii) else []
     for key in required:
         if key not in data:
-            raise GearpipeError(f"{key}: missing from {args.design} (docs/tca.md §7)")
+            raise GearpipeError(f"{key}: missing from {args.design} (docs/tca.md §8)")
     if any(k in data for k in type_ii):
         design = BlankDesign.from_depth_factors(**data)
     else:
@@ -931,7 +931,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=cmd_batch)
 
     p = sub.add_parser("blank", help="bevel or hypoid blank by ISO 23509 from a design file (YAML or JSON)")
-    p.add_argument("design", help="design keys of gearpipe.tca.blank.BlankDesign (docs/tca.md §7)")
+    p.add_argument("design", help="design keys of gearpipe.tca.blank.BlankDesign (docs/tca.md §8)")
     p.add_argument("--out", help="also write the table as Parquet")
     p.set_defaults(func=cmd_blank)
     p = sub.add_parser("inspect", help="print a table's columns, units and provenance; check its inputs")

@@ -444,7 +444,7 @@ TABLES: dict[str, TableKind] = {
             "unit": C("", "mm, deg, or empty for a ratio"),
             "formula": C("", "its formula number(s) in ISO 23509:2016"),
         },
-        notes="Its metadata holds the design (`gearpipe.tca.blank.BlankDesign`, data type I). docs/tca.md §7.",
+        notes="Its metadata holds the design (`gearpipe.tca.blank.BlankDesign`, data type I). docs/tca.md §8.",
     ),
     "groups": TableKind(
         title="Groups table",

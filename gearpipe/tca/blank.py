@@ -12,7 +12,7 @@ worked samples (Annex F), so that a blank can be checked against a gear data she
 line; the flanks and the contact analysis take metres. Each quantity has the standard's symbol
 (``delta1`` δ1, ``zeta_mp`` ζmp, ...) and its formula number (``formula`` column of
 :meth:`Blank.to_pandas`). Where a formula divides by the offset (method 1), a zero offset is
-refused: that pair is a bevel pair, method 0. docs/tca.md §7 lists the choices.
+refused: that pair is a bevel pair, method 0. docs/tca.md §8 lists the choices.
 """
 
 from __future__ import annotations

@@ -681,7 +681,9 @@ def cmd_sample_data(args) -> None:
 
 
 def cmd_blank(args) -> None:
-    from dataclasses import MISSING, asdict, fields
+    from dataclasses import asdict
+
+    import pandas as pd
 
     from .config import read_yaml
     from .tca.blank import BlankDesign, blank
@@ -690,36 +692,12 @@ def cmd_blank(args) -> None:
     data = read_yaml(args.design)
     if not isinstance(data, dict):
         raise GearpipeError(f"{args.design}: expected a mapping of design keys (docs/tca.md §8), got {data!r}")
-    type_ii = ("mean_addendum_factor", "depth_factor", "clearance_factor", "thickness_factor")
-    keys = {f.name for f in fields(BlankDesign)}
-    known = keys | set(type_ii) if any(k in data for k in type_ii) else keys
-    if any(k in data for k in type_ii):
-        known -= {"profile_shift", "addendum_factor", "dedendum_factor"}  # given by the factors
-    for key in data:
-        if key not in known:
-            raise GearpipeError(f"{key}: not a key of a blank design here; expected one of {sorted(known)}")
-    required = [f.name for f in fields(BlankDesign) if f.default is MISSING]
-    required += list(type_ii) if any(k in data for k in type_ii) else []
-    for key in required:
-        if key not in data:
-            raise GearpipeError(f"{key}: missing from {args.design} (docs/tca.md §8)")
-    if any(k in data for k in type_ii):
-        design = BlankDesign.from_depth_factors(**data)
-    else:
-        design = BlankDesign(**data)
-    result = blank(design)
-    table = result.to_pandas()
-    with pd_options():
+    design = BlankDesign.from_dict(data)
+    table = blank(design).to_pandas()
+    with pd.option_context("display.max_rows", None, "display.width", 160, "display.max_colwidth", 70):
         print(table.to_string(index=False, float_format=lambda x: f"{x:.4f}"))
     if args.out:
         _write_all([(table, args.out, "blank", {"design": asdict(design)})], [args.design])
-
-
-def pd_options():
-    """Print options for a whole table on a terminal."""
-    import pandas as pd
-
-    return pd.option_context("display.max_rows", None, "display.width", 160, "display.max_colwidth", 70)
 
 
 def cmd_inspect(args) -> None:

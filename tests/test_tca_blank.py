@@ -52,9 +52,8 @@ def test_method_1_reaches_the_cutter_radius_and_the_desired_spiral_angle():
     d = _design(SAMPLE_2)
     b = blank(d)
     r = [math.radians(b[k]) for k in ("delta1", "delta2", "beta_m1", "beta_m2", "zeta_mp")]
-    alpha_lim, rho_lim = limit_pressure_angle_and_radius(b["Rm1"], b["Rm2"], *r)
+    _, rho_lim = limit_pressure_angle_and_radius(b["Rm1"], b["Rm2"], *r)
     assert rho_lim == pytest.approx(d.cutter_radius, rel=1e-9)
-    assert math.degrees(alpha_lim) == pytest.approx(b["alpha_lim"], abs=1e-12)
     assert abs(b["beta_m1"] - d.spiral_angle) < 0.01
 
 
@@ -71,14 +70,13 @@ def _mean_point_cones(b, offset):
     apex2 = np.array([0.0, 0.0, z - b["Rm2"] * math.cos(d2)])
     apex1 = np.array([x - b["Rm1"] * math.cos(d1), offset, 0.0])
     out = []
-    for apex, foot in ((apex1, np.array([x, offset, 0.0])), (apex2, np.array([0.0, 0.0, z]))):
+    for apex, foot, delta in ((apex1, np.array([x, offset, 0.0]), d1), (apex2, np.array([0.0, 0.0, z]), d2)):
         g = (apex - P) / np.linalg.norm(apex - P)
+        axis = (foot - apex) / np.linalg.norm(foot - apex)
+        assert math.acos(axis @ -g) == pytest.approx(delta, abs=1e-11)  # the cone's half angle
         radial = P - foot
         n = radial - (radial @ g) * g
         out.append((g, n / np.linalg.norm(n)))
-        assert math.degrees(math.acos(abs((foot - apex) @ g) / np.linalg.norm(foot - apex))) == pytest.approx(
-            math.degrees(d1 if foot[1] == offset and foot[2] == 0 else d2), abs=1e-9
-        )
     return out
 
 
@@ -131,13 +129,29 @@ def test_the_blank_table():
         (dict(backlash_kind="sideways"), "backlash_kind"),
         (dict(drive_pressure_angle=50.0), "drive_pressure_angle"),
         (dict(spiral_angle=float("nan")), "spiral_angle"),
+        (dict(method=0, offset=0.0, face_width=95.0), "face_width"),  # past the apex (R_e2 = 93.97 mm)
     ],
 )
 def test_a_design_the_method_refuses_is_a_one_line_error_naming_the_key(change, key):
+    sample = SAMPLE_1 if change.get("method") == 0 and "face_width" in change else SAMPLE_2
     with pytest.raises(GearpipeError) as info:
-        blank(_design(SAMPLE_2, **change))
+        blank(_design(sample, **change))
     message = str(info.value)
     assert message.startswith(f"{key}:") and "\n" not in message
+
+
+@pytest.mark.parametrize(
+    "data,key",
+    [
+        ({**SAMPLE_2["design"], "cutter_radus": 60.0}, "cutter_radus"),
+        ({k: v for k, v in SAMPLE_2["design"].items() if k != "gear_teeth"}, "gear_teeth"),
+        ({k: v for k, v in SAMPLE_2["design"].items() if k != "depth_factor"}, "depth_factor"),
+        ({**SAMPLE_2["design"], "profile_shift": 0.2}, "profile_shift"),  # type I beside type II
+    ],
+)
+def test_a_design_file_with_a_wrong_key_names_it(data, key):
+    with pytest.raises(GearpipeError, match=rf"^{key}: "):
+        BlankDesign.from_dict(data)
 
 
 def test_all_four_backlash_definitions_thin_the_teeth_alike():

@@ -18,7 +18,8 @@ refused: that pair is a bevel pair, method 0. docs/tca.md §8 lists the choices.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, fields
+from collections.abc import Mapping
+from dataclasses import MISSING, dataclass, fields
 
 import numpy as np
 
@@ -31,14 +32,34 @@ METHODS = (0, 1)
 #: the wheel j_et2, mean normal j_mn, mean transverse of the wheel j_mt2, or none (the
 #: theoretical thickness).
 BACKLASH_KINDS = ("outer_normal", "outer_transverse", "mean_normal", "mean_transverse", "none")
+#: The tooth depths as data type II (ISO 23509 Table 4), and the type I keys they give.
+DEPTH_FACTORS = ("mean_addendum_factor", "depth_factor", "clearance_factor", "thickness_factor")
+TYPE_I_DEPTHS = ("profile_shift", "addendum_factor", "dedendum_factor", "thickness_factor")
 
 
-def _deg(x: float) -> float:
-    return math.degrees(x)
+_deg, _rad = math.degrees, math.radians
 
 
-def _rad(x: float) -> float:
-    return math.radians(x)
+# The standard states its formulae in degrees; so does the blank, in these.
+def sind(x: float) -> float:
+    return math.sin(math.radians(x))
+
+
+def cosd(x: float) -> float:
+    return math.cos(math.radians(x))
+
+
+def tand(x: float) -> float:
+    return math.tan(math.radians(x))
+
+
+def asind(x: float) -> float:
+    """arcsin in degrees; NaN outside [−1, 1], which :func:`blank` refuses naming a key."""
+    return math.degrees(math.asin(x)) if abs(x) <= 1.0 else math.nan
+
+
+def atand(x: float) -> float:
+    return math.degrees(math.atan(x))
 
 
 @dataclass(frozen=True)
@@ -153,11 +174,22 @@ class BlankDesign:
                 f"dedendum_factor: {self.dedendum_factor:g} is not above addendum_factor {self.addendum_factor:g} "
                 "(the difference is the clearance)"
             )
-        if self.face_width * math.sin(_rad(self.shaft_angle) / 2) >= self.gear_outer_pitch_diameter / 2:
-            raise GearpipeError(
-                f"face_width: {self.face_width:g} mm reaches past the cone apex of a wheel of outer pitch diameter "
-                f"{self.gear_outer_pitch_diameter:g} mm; expected at most about a third of the outer cone distance"
-            )
+
+    @classmethod
+    def from_dict(cls, data: Mapping) -> BlankDesign:
+        """From a mapping of design keys, the tooth depths as data type I or type II
+        (:data:`DEPTH_FACTORS`); an unknown or missing key is a one-line error naming it."""
+        type_ii = any(k in data for k in DEPTH_FACTORS)
+        own = [f for f in fields(cls) if not (type_ii and f.name in TYPE_I_DEPTHS)]
+        known = {f.name for f in own} | (set(DEPTH_FACTORS) if type_ii else set())
+        for key in data:
+            if key not in known:
+                raise GearpipeError(f"{key}: not a key of a blank design here; expected one of {sorted(known)}")
+        required = [f.name for f in own if f.default is MISSING] + (list(DEPTH_FACTORS) if type_ii else [])
+        for key in required:
+            if key not in data:
+                raise GearpipeError(f"{key}: missing from the blank design (docs/tca.md §8)")
+        return cls.from_depth_factors(**data) if type_ii else cls(**data)
 
     @classmethod
     def from_depth_factors(
@@ -194,9 +226,8 @@ class PitchCones:
     beta_m1: float
     beta_m2: float
     c_be2: float
-    #: What the method iterated on, with its residual (method 1: η [deg] and ρ_mβ − ρ_lim [mm]).
+    #: What the method iterated on (method 1: the wheel offset angle η [deg]).
     iterate: float = math.nan
-    residual: float = math.nan
 
 
 def pitch_cones(design: BlankDesign) -> PitchCones:
@@ -229,6 +260,8 @@ class _Method1:
         a, u, ds = d.offset, self.u, self.dsigma
         delta_int2 = math.atan(u * math.cos(ds) / (1.2 * (1.0 - u * math.sin(ds))))
         self.r_mpt2 = (d.gear_outer_pitch_diameter - d.face_width * math.sin(delta_int2)) / 2.0
+        if not self.r_mpt2 > 0:
+            raise GearpipeError(_past_apex(d))
         ratio = a * math.sin(delta_int2) / self.r_mpt2
         if not ratio < 1.0:
             raise GearpipeError(
@@ -341,7 +374,6 @@ def _pitch_cones_method_1(d: BlankDesign) -> PitchCones:
         _deg(c["beta2"]),
         c_be2,
         iterate=_deg(eta),
-        residual=m.residual(eta),
     )
 
 
@@ -491,17 +523,11 @@ class Blank:
         ]
         return pd.DataFrame(rows, columns=["symbol", "quantity", "value", "unit", "formula"])
 
-    def design_dict(self) -> dict:
-        return {f.name: getattr(self.design, f.name) for f in fields(self.design)}
-
 
 def blank(design: BlankDesign) -> Blank:
     """The blank of ``design``: its pitch cones (:func:`pitch_cones`) and the gear dimensions
     of ISO 23509 Clause 7, formulae (110)–(226)."""
     d, pc = design, pitch_cones(design)
-    S, C, T = (lambda x: math.sin(_rad(x))), (lambda x: math.cos(_rad(x))), (lambda x: math.tan(_rad(x)))
-    asin = lambda x: _deg(math.asin(x)) if abs(x) <= 1.0 else math.nan  # noqa: E731 (NaN: refused below)
-    atan = lambda x: _deg(math.atan(x))  # noqa: E731
     v = {
         "u": pc.u,
         "delta1": pc.delta1,
@@ -519,12 +545,12 @@ def blank(design: BlankDesign) -> Blank:
     dsigma = sigma - 90.0
 
     # 7.2 basic data
-    dm1 = v["dm1"] = 2.0 * Rm1 * S(d1)
-    dm2 = v["dm2"] = 2.0 * Rm2 * S(d2)
-    zeta_m = v["zeta_m"] = asin(2.0 * a / (dm2 + dm1 * C(d2) / C(d1)))
-    zeta_mp = v["zeta_mp"] = asin(S(zeta_m) * S(sigma) / C(d1))
-    ap = v["ap"] = Rm2 * S(zeta_mp)
-    m_mn = v["m_mn"] = 2.0 * Rm2 * S(d2) * C(b2m) / d.gear_teeth
+    dm1 = v["dm1"] = 2.0 * Rm1 * sind(d1)
+    dm2 = v["dm2"] = 2.0 * Rm2 * sind(d2)
+    zeta_m = v["zeta_m"] = asind(2.0 * a / (dm2 + dm1 * cosd(d2) / cosd(d1)))
+    zeta_mp = v["zeta_mp"] = asind(sind(zeta_m) * sind(sigma) / cosd(d1))
+    ap = v["ap"] = Rm2 * sind(zeta_mp)
+    m_mn = v["m_mn"] = 2.0 * Rm2 * sind(d2) * cosd(b2m) / d.gear_teeth
     alpha_lim = v["alpha_lim"] = (
         _deg(limit_pressure_angle_and_radius(Rm1, Rm2, _rad(d1), _rad(d2), _rad(b1m), _rad(b2m), _rad(zeta_mp))[0])
         if a > 0
@@ -536,16 +562,18 @@ def blank(design: BlankDesign) -> Blank:
     v["alpha_eC"] = a_nC + alpha_lim
     Re2 = v["Re2"] = Rm2 + pc.c_be2 * b2
     Ri2 = v["Ri2"] = Re2 - b2
-    de2 = v["de2"] = 2.0 * Re2 * S(d2)
-    di2 = v["di2"] = 2.0 * Ri2 * S(d2)
+    if not Ri2 > 0:
+        raise GearpipeError(_past_apex(d))
+    de2 = v["de2"] = 2.0 * Re2 * sind(d2)
+    di2 = v["di2"] = 2.0 * Ri2 * sind(d2)
     v["met2"] = de2 / d.gear_teeth
     be2 = v["be2"] = Re2 - Rm2
     bi2 = v["bi2"] = Rm2 - Ri2
-    tzm2 = dm1 * S(d2) / (2.0 * C(d1)) - 0.5 * C(zeta_m) * T(dsigma) * (dm2 + dm1 * C(d2) / C(d1))
-    tzm1 = v["tzm1"] = dm2 / 2.0 * C(zeta_m) * C(dsigma) - tzm2 * S(dsigma)
+    tzm2 = dm1 * sind(d2) / (2.0 * cosd(d1)) - 0.5 * cosd(zeta_m) * tand(dsigma) * (dm2 + dm1 * cosd(d2) / cosd(d1))
+    tzm1 = v["tzm1"] = dm2 / 2.0 * cosd(zeta_m) * cosd(dsigma) - tzm2 * sind(dsigma)
     v["tzm2"] = tzm2
-    v["tz1"] = Rm1 * C(d1) - tzm1
-    tz2 = v["tz2"] = Rm2 * C(d2) - tzm2
+    v["tz1"] = Rm1 * cosd(d1) - tzm1
+    tz2 = v["tz2"] = Rm2 * cosd(d2) - tzm2
 
     # 7.3 tooth depth at the mean point
     x, khap, khfp = d.profile_shift, d.addendum_factor, d.dedendum_factor
@@ -561,19 +589,19 @@ def blank(design: BlankDesign) -> Blank:
     ta2, tf2 = v["theta_a2"], v["theta_f2"] = d.gear_addendum_angle, d.gear_dedendum_angle
     da2 = v["delta_a2"] = d2 + ta2
     df2 = v["delta_f2"] = d2 - tf2
-    phi_R = v["phi_R"] = atan(a * T(dsigma) * C(df2) / (Rm2 * C(tf2) - tz2 * C(df2)))
-    phi_o = v["phi_o"] = atan(a * T(dsigma) * C(da2) / (Rm2 * C(ta2) - tz2 * C(da2)))
-    zeta_R = v["zeta_R"] = asin(a * C(phi_R) * S(df2) / (Rm2 * C(tf2) - tz2 * C(df2))) - phi_R
-    zeta_o = v["zeta_o"] = asin(a * C(phi_o) * S(da2) / (Rm2 * C(ta2) - tz2 * C(da2))) - phi_o
-    da1 = v["delta_a1"] = asin(S(dsigma) * S(df2) + C(dsigma) * C(df2) * C(zeta_R))
-    df1 = v["delta_f1"] = asin(S(dsigma) * S(da2) + C(dsigma) * C(da2) * C(zeta_o))
+    phi_R = v["phi_R"] = atand(a * tand(dsigma) * cosd(df2) / (Rm2 * cosd(tf2) - tz2 * cosd(df2)))
+    phi_o = v["phi_o"] = atand(a * tand(dsigma) * cosd(da2) / (Rm2 * cosd(ta2) - tz2 * cosd(da2)))
+    zeta_R = v["zeta_R"] = asind(a * cosd(phi_R) * sind(df2) / (Rm2 * cosd(tf2) - tz2 * cosd(df2))) - phi_R
+    zeta_o = v["zeta_o"] = asind(a * cosd(phi_o) * sind(da2) / (Rm2 * cosd(ta2) - tz2 * cosd(da2))) - phi_o
+    da1 = v["delta_a1"] = asind(sind(dsigma) * sind(df2) + cosd(dsigma) * cosd(df2) * cosd(zeta_R))
+    df1 = v["delta_f1"] = asind(sind(dsigma) * sind(da2) + cosd(dsigma) * cosd(da2) * cosd(zeta_o))
     ta1 = v["theta_a1"] = da1 - d1
     tf1 = v["theta_f1"] = d1 - df1
-    tzF2 = tz2 - (Rm2 * S(ta2) - ham2 * C(ta2)) / S(da2)
-    tzR2 = tz2 + (Rm2 * S(tf2) - hfm2 * C(tf2)) / S(df2)
-    v["tzF1"] = tzF1 = (a * S(zeta_R) * C(df2) - tzR2 * S(df2) - c) / S(da1)
+    tzF2 = tz2 - (Rm2 * sind(ta2) - ham2 * cosd(ta2)) / sind(da2)
+    tzR2 = tz2 + (Rm2 * sind(tf2) - hfm2 * cosd(tf2)) / sind(df2)
+    v["tzF1"] = tzF1 = (a * sind(zeta_R) * cosd(df2) - tzR2 * sind(df2) - c) / sind(da1)
     v["tzF2"] = tzF2
-    v["tzR1"] = tzR1 = (a * S(zeta_o) * C(da2) - tzF2 * S(da2) - c) / S(df1)
+    v["tzR1"] = tzR1 = (a * sind(zeta_o) * cosd(da2) - tzF2 * sind(da2) - c) / sind(df1)
     v["tzR2"] = tzR2
 
     # 7.5 pinion face width
@@ -584,83 +612,83 @@ def blank(design: BlankDesign) -> Blank:
         be1 = pc.c_be2 * b1
         bi1 = b1 - be1
     else:
-        lam = atan(S(zeta_mp) * C(d2) / (pc.u * C(d1) + C(d2) * C(zeta_mp)))
-        b_reri1 = b2 * C(lam) / C(zeta_mp - lam)
-        dbx1 = hmw * S(zeta_R) * (1.0 - 1.0 / pc.u)
-        dgxe = pc.c_be2 * b_reri1 / C(ta1) * C(da1) + dbx1 - (hfm2 - c) * S(d1)
-        dgxi = (1.0 - pc.c_be2) * b_reri1 / C(ta1) * C(da1) + dbx1 + (hfm2 - c) * S(d1)
-        be1 = (dgxe + ham1 * S(d1)) / C(da1) * C(ta1)
-        bi1 = (dgxi - ham1 * S(d1)) / (C(d1) - T(ta1) * S(d1))
+        lam = atand(sind(zeta_mp) * cosd(d2) / (pc.u * cosd(d1) + cosd(d2) * cosd(zeta_mp)))
+        b_reri1 = b2 * cosd(lam) / cosd(zeta_mp - lam)
+        dbx1 = hmw * sind(zeta_R) * (1.0 - 1.0 / pc.u)
+        dgxe = pc.c_be2 * b_reri1 / cosd(ta1) * cosd(da1) + dbx1 - (hfm2 - c) * sind(d1)
+        dgxi = (1.0 - pc.c_be2) * b_reri1 / cosd(ta1) * cosd(da1) + dbx1 + (hfm2 - c) * sind(d1)
+        be1 = (dgxe + ham1 * sind(d1)) / cosd(da1) * cosd(ta1)
+        bi1 = (dgxi - ham1 * sind(d1)) / (cosd(d1) - tand(ta1) * sind(d1))
         b1 = bi1 + be1
     v["b1"], v["be1"], v["bi1"] = b1, be1, bi1
 
     # 7.6 inner and outer spiral angles (face milling: the tooth trace is the cutter's circle)
-    Re21 = v["Re21"] = math.sqrt(Rm2**2 + be1**2 + 2.0 * Rm2 * be1 * C(zeta_mp))
-    Ri21 = v["Ri21"] = math.sqrt(Rm2**2 + bi1**2 - 2.0 * Rm2 * bi1 * C(zeta_mp))
+    Re21 = v["Re21"] = math.sqrt(Rm2**2 + be1**2 + 2.0 * Rm2 * be1 * cosd(zeta_mp))
+    Ri21 = v["Ri21"] = math.sqrt(Rm2**2 + bi1**2 - 2.0 * Rm2 * bi1 * cosd(zeta_mp))
 
     def wheel_spiral(R):
         """Spiral angle of the wheel's tooth trace (a circle of radius r_c0 through the mean
         point at β_m2) at cone distance R, formulae (183)/(184)/(193)/(194)."""
-        return asin((2.0 * Rm2 * rc0 * S(b2m) - Rm2**2 + R**2) / (2.0 * R * rc0))
+        return asind((2.0 * Rm2 * rc0 * sind(b2m) - Rm2**2 + R**2) / (2.0 * R * rc0))
 
     v["beta_e21"] = wheel_spiral(Re21)
     v["beta_i21"] = wheel_spiral(Ri21)
-    v["zeta_ep21"] = asin(ap / Re21)
-    v["zeta_ip21"] = asin(ap / Ri21)
+    v["zeta_ep21"] = asind(ap / Re21)
+    v["zeta_ip21"] = asind(ap / Ri21)
     v["beta_e1"] = v["beta_e21"] + v["zeta_ep21"]
     v["beta_i1"] = v["beta_i21"] + v["zeta_ip21"]
     beta_e2 = v["beta_e2"] = wheel_spiral(Re2)
     v["beta_i2"] = wheel_spiral(Ri2)
 
     # 7.7 tooth depth at the ends of the face
-    hae1 = v["hae1"] = ham1 + be1 * T(ta1)
-    hae2 = v["hae2"] = ham2 + be2 * T(ta2)
-    hfe1 = v["hfe1"] = hfm1 + be1 * T(tf1)
-    hfe2 = v["hfe2"] = hfm2 + be2 * T(tf2)
+    hae1 = v["hae1"] = ham1 + be1 * tand(ta1)
+    hae2 = v["hae2"] = ham2 + be2 * tand(ta2)
+    hfe1 = v["hfe1"] = hfm1 + be1 * tand(tf1)
+    hfe2 = v["hfe2"] = hfm2 + be2 * tand(tf2)
     v["he1"], v["he2"] = hae1 + hfe1, hae2 + hfe2
-    hai1 = v["hai1"] = ham1 - bi1 * T(ta1)
-    hai2 = v["hai2"] = ham2 - bi2 * T(ta2)
-    hfi1 = v["hfi1"] = hfm1 - bi1 * T(tf1)
-    hfi2 = v["hfi2"] = hfm2 - bi2 * T(tf2)
+    hai1 = v["hai1"] = ham1 - bi1 * tand(ta1)
+    hai2 = v["hai2"] = ham2 - bi2 * tand(ta2)
+    hfi1 = v["hfi1"] = hfm1 - bi1 * tand(tf1)
+    hfi2 = v["hfi2"] = hfm2 - bi2 * tand(tf2)
     v["hi1"], v["hi2"] = hai1 + hfi1, hai2 + hfi2
 
     # 7.8 tooth thickness
     alpha_n = v["alpha_n"] = (a_nD + a_nC) / 2.0
     j = d.backlash
     allowance = {
-        "outer_normal": j / (4.0 * m_mn * C(alpha_n)) * Rm2 * C(b2m) / (Re2 * C(beta_e2)),
-        "outer_transverse": j * Rm2 * C(b2m) / (4.0 * m_mn * Re2),
-        "mean_normal": j / (4.0 * m_mn * C(alpha_n)),
-        "mean_transverse": j * C(b2m) / (4.0 * m_mn),
+        "outer_normal": j / (4.0 * m_mn * cosd(alpha_n)) * Rm2 * cosd(b2m) / (Re2 * cosd(beta_e2)),
+        "outer_transverse": j * Rm2 * cosd(b2m) / (4.0 * m_mn * Re2),
+        "mean_normal": j / (4.0 * m_mn * cosd(alpha_n)),
+        "mean_transverse": j * cosd(b2m) / (4.0 * m_mn),
         "none": 0.0,
     }[d.backlash_kind]
     xsm1 = v["xsm1"] = d.thickness_factor - allowance
     xsm2 = v["xsm2"] = -d.thickness_factor - allowance
-    smn1 = v["smn1"] = 0.5 * m_mn * math.pi + 2.0 * m_mn * (xsm1 + x * T(alpha_n))
-    smn2 = v["smn2"] = 0.5 * m_mn * math.pi + 2.0 * m_mn * (xsm2 - x * T(alpha_n))
-    v["smt1"] = smn1 / C(b1m)
-    v["smt2"] = smn2 / C(b2m)
-    dmn1 = v["dmn1"] = dm1 / ((1.0 - S(b1m) ** 2 * C(alpha_n) ** 2) * C(d1))
-    dmn2 = v["dmn2"] = dm2 / ((1.0 - S(b2m) ** 2 * C(alpha_n) ** 2) * C(d2))
+    smn1 = v["smn1"] = 0.5 * m_mn * math.pi + 2.0 * m_mn * (xsm1 + x * tand(alpha_n))
+    smn2 = v["smn2"] = 0.5 * m_mn * math.pi + 2.0 * m_mn * (xsm2 - x * tand(alpha_n))
+    v["smt1"] = smn1 / cosd(b1m)
+    v["smt2"] = smn2 / cosd(b2m)
+    dmn1 = v["dmn1"] = dm1 / ((1.0 - sind(b1m) ** 2 * cosd(alpha_n) ** 2) * cosd(d1))
+    dmn2 = v["dmn2"] = dm2 / ((1.0 - sind(b2m) ** 2 * cosd(alpha_n) ** 2) * cosd(d2))
     v["smnc1"] = dmn1 * math.sin(smn1 / dmn1)  # s/d is an angle in radians
     v["smnc2"] = dmn2 * math.sin(smn2 / dmn2)
-    v["hamc1"] = ham1 + 0.5 * dmn1 * C(d1) * (1.0 - math.cos(smn1 / dmn1))
-    v["hamc2"] = ham2 + 0.5 * dmn2 * C(d2) * (1.0 - math.cos(smn2 / dmn2))
+    v["hamc1"] = ham1 + 0.5 * dmn1 * cosd(d1) * (1.0 - math.cos(smn1 / dmn1))
+    v["hamc2"] = ham2 + 0.5 * dmn2 * cosd(d2) * (1.0 - math.cos(smn2 / dmn2))
 
     # 7.9 remaining dimensions
     Re1 = v["Re1"] = Rm1 + be1
     Ri1 = v["Ri1"] = Rm1 - bi1
-    de1 = v["de1"] = 2.0 * Re1 * S(d1)
-    di1 = v["di1"] = 2.0 * Ri1 * S(d1)
-    v["dae1"], v["dae2"] = de1 + 2.0 * hae1 * C(d1), de2 + 2.0 * hae2 * C(d2)
-    v["dfe1"], v["dfe2"] = de1 - 2.0 * hfe1 * C(d1), de2 - 2.0 * hfe2 * C(d2)
-    v["dai1"], v["dai2"] = di1 + 2.0 * hai1 * C(d1), di2 + 2.0 * hai2 * C(d2)
-    v["dfi1"], v["dfi2"] = di1 - 2.0 * hfi1 * C(d1), di2 - 2.0 * hfi2 * C(d2)
-    txo1 = v["txo1"] = tzm1 + be1 * C(d1) - hae1 * S(d1)
-    v["txo2"] = tzm2 + be2 * C(d2) - hae2 * S(d2)
-    v["txi1"] = tzm1 - bi1 * C(d1) - hai1 * S(d1)
-    v["txi2"] = tzm2 - bi2 * C(d2) - hai2 * S(d2)
-    v["ht1"] = (tzF1 + txo1) / C(da1) * S(ta1 + tf1) - (tzR1 - tzF1) * S(df1)
+    de1 = v["de1"] = 2.0 * Re1 * sind(d1)
+    di1 = v["di1"] = 2.0 * Ri1 * sind(d1)
+    v["dae1"], v["dae2"] = de1 + 2.0 * hae1 * cosd(d1), de2 + 2.0 * hae2 * cosd(d2)
+    v["dfe1"], v["dfe2"] = de1 - 2.0 * hfe1 * cosd(d1), de2 - 2.0 * hfe2 * cosd(d2)
+    v["dai1"], v["dai2"] = di1 + 2.0 * hai1 * cosd(d1), di2 + 2.0 * hai2 * cosd(d2)
+    v["dfi1"], v["dfi2"] = di1 - 2.0 * hfi1 * cosd(d1), di2 - 2.0 * hfi2 * cosd(d2)
+    txo1 = v["txo1"] = tzm1 + be1 * cosd(d1) - hae1 * sind(d1)
+    v["txo2"] = tzm2 + be2 * cosd(d2) - hae2 * sind(d2)
+    v["txi1"] = tzm1 - bi1 * cosd(d1) - hai1 * sind(d1)
+    v["txi2"] = tzm2 - bi2 * cosd(d2) - hai2 * sind(d2)
+    v["ht1"] = (tzF1 + txo1) / cosd(da1) * sind(ta1 + tf1) - (tzR1 - tzF1) * sind(df1)
 
     bad = [s for s, x in v.items() if not np.isfinite(x)]
     if bad:
@@ -669,6 +697,13 @@ def blank(design: BlankDesign) -> Blank:
             f"{QUANTITIES[bad[0]][2]}); check the face width, the tooth taper and the cutter radius"
         )
     return Blank(design, {s: v[s] for s in QUANTITIES if s in v})
+
+
+def _past_apex(d: BlankDesign) -> str:
+    return (
+        f"face_width: {d.face_width:g} mm reaches past the cone apex of a wheel of outer pitch diameter "
+        f"{d.gear_outer_pitch_diameter:g} mm; expected at most about a third of the outer cone distance"
+    )
 
 
 def _blame(symbol: str) -> str:

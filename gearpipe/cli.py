@@ -152,8 +152,8 @@ def check_case_tables(spec, tables, renamed: bool = False) -> dict:
             first = (option, path, meta)
         elif meta != first[2]:
             raise GearpipeError(
-                f"{option} {path}: the {kind} table of another case ({meta.get('study')}/{meta.get('case')})"
-                f"case than {first[0]} {first[1]} ({first[2].get('study')}/{first[2].get('case')})"
+                f"{option} {path}: the {kind} table of another case ({meta.get('study')}/{meta.get('case')}) "
+                f"than {first[0]} {first[1]} ({first[2].get('study')}/{first[2].get('case')})"
             )
         names = (meta.get("study"), meta.get("case")) == (spec.study, spec.name)
         if not same_case(meta, spec) or not (renamed or names):

@@ -1215,8 +1215,15 @@ def test_load_case_named_as_another_output_is_refused(tmp_path):
     )
 
 
-@pytest.mark.parametrize("content", [b"# README\n\nnot a table\n", b"rx,ry\n1,2\n", b"\xff\xfe\x00a"])
-def test_snakemake_refuses_a_load_case_file_that_is_not_a_contact_table(tmp_path, content):
+@pytest.mark.parametrize(
+    "content, problem",
+    [
+        (b"# README\n\nnot a table\n", "missing column(s) roll_angle, cell, rx,"),
+        (b"rx,ry\n1,2\n", "missing column(s) roll_angle, cell, rz,"),
+        (b"\xff\xfe\x00a", "UTF-16 text"),
+    ],
+)
+def test_snakemake_refuses_a_load_case_file_that_is_not_a_contact_table(tmp_path, content, problem):
     c = small_config()
     c["exact"]["load_cases"] = {"X1": "data/README.md"}
     work = workdir(tmp_path, c)
@@ -1224,7 +1231,7 @@ def test_snakemake_refuses_a_load_case_file_that_is_not_a_contact_table(tmp_path
     (work / "data" / "README.md").write_bytes(content)
     r = snakemake(work, "-n", "--cores", "1")
     out = r.stdout + r.stderr
-    assert r.returncode != 0 and "config: exact.load_cases.X1: data/README.md: " in out, out
+    assert r.returncode != 0 and f"config: exact.load_cases.X1: data/README.md: {problem}" in out, out
     assert "Traceback" not in out
 
 
@@ -1275,7 +1282,8 @@ def test_every_writer_checks_its_output_path_first(tmp_path, command, out, messa
     subs = {"SPEC": _tiny_spec(), "PAIR": sd.involute_pair_json(), "OUT": str(tmp_path / out)}
     argv = [subs.get(a, a.format(d=tmp_path)) for a in command]
     r = in_process(*argv)
-    one_line_error(r, "", message)
+    option = command[command.index("OUT") - 1]  # the error names the option and its path
+    one_line_error(r, f"{option} {tmp_path / out}", message)
     assert keep.read_bytes() == b"old"
     assert sorted(p.name for p in tmp_path.iterdir()) == ["adir"]
 
@@ -1403,8 +1411,6 @@ GEAR_VALUES = [
 
 @pytest.mark.parametrize("change, message", GEAR_VALUES, ids=[str(c)[:30] for c, _ in GEAR_VALUES])
 def test_implausible_gear_pair_is_refused_on_the_command_line(tmp_path, change, message):
-    if "spur" not in sd.INVOLUTE_SAMPLES:
-        pytest.skip("no spur sample")
     r = in_process("tca", "--pair", _tca_pair(change), "--torque", "125", "--out", tmp_path / "o.csv")
     one_line_error(r, "--pair: ", message)
     assert list(tmp_path.iterdir()) == []
@@ -1437,11 +1443,11 @@ def test_detail_and_continuation_refuse_tables_of_another_case(tmp_path):
     r = in_process("detail", "--spec", spec_a, "--poincare", p_b, "--omega", "1.0", *out)
     one_line_error(r, "--poincare", "not of a case the same as tiny/Tp-2")
     r = in_process("detail", "--spec", spec_a, "--poincare", p_a, "--sweep", s_b, "--omega", "1.0", *out)
-    one_line_error(r, "--sweep", "of another case")
+    one_line_error(r, "--sweep", "the sweep table of another case (tiny/Tp-2) than --poincare")
     r = in_process("detail", "--spec", spec_a, "--poincare", p_a, "--omega", "1.0", "1.0", *out)
     one_line_error(r, "--omega", "given twice")
     r = in_process("continuation", "--spec", spec_a, "--sweep", s_a, "--poincare", p_b, "--out", tmp_path / "c.parquet")
-    one_line_error(r, "--poincare", "of another case")
+    one_line_error(r, "--poincare", "the poincare table of another case (tiny/Tp-2) than --sweep")
     r = in_process("continuation", "--spec", spec_a, "--sweep", s_a, "--poincare", s_a, "--out", tmp_path / "c.parquet")
     one_line_error(r, "--poincare", "give each table once")
     r = in_process("map", s_a, s_a, "--out", tmp_path / "m.parquet")

@@ -97,12 +97,11 @@ class SweepResult:
         True where the integration itself diverged (|p~| past the limit, or a record that kept
         growing): what ``status`` reports. The LTV sweep's other unbounded frequencies, where
         its periodic state is unstable, are found from the multipliers without integrating.
-        None: the same as ``unbounded``.
     settled : ndarray of bool
         False where the first record at the frequency was not yet a steady state: it was
         approaching a stable periodic orbit (and was restarted on it) or sitting on an
         unstable one (and was followed to where it went); the record in the result is the
-        steady state. None: all true.
+        steady state.
     """
 
     direction: str
@@ -122,10 +121,10 @@ class SweepResult:
     lyapunov: np.ndarray
     lyapunov_error: np.ndarray
     attractor: np.ndarray
-    orders: tuple = ()
-    static_force: float = np.nan
-    diverged: np.ndarray | None = None
-    settled: np.ndarray | None = None
+    orders: tuple
+    static_force: float
+    diverged: np.ndarray
+    settled: np.ndarray
 
     def _order_stat(self, name: str) -> np.ndarray:
         return np.array([getattr(o, name) for o in self.orders], dtype=float)
@@ -138,16 +137,12 @@ class SweepResult:
     @property
     def status(self) -> Status:
         """``Status.OK`` when the integration stayed bounded at every frequency, else ``Status.DIVERGED``."""
-        return Status.DIVERGED if self._diverged.any() else Status.OK
-
-    @property
-    def _diverged(self) -> np.ndarray:
-        return self.unbounded if self.diverged is None else self.diverged
+        return Status.DIVERGED if self.diverged.any() else Status.OK
 
     @property
     def failed_omega(self) -> float | None:
         """First frequency at which the integration diverged."""
-        return float(self.omega[self._diverged][0]) if self._diverged.any() else None
+        return float(self.omega[self.diverged][0]) if self.diverged.any() else None
 
     def to_columns(self) -> dict[str, np.ndarray]:
         """Sweep table as its columns: omega, direction, rms, mean, min, max, impact, period,
@@ -169,7 +164,7 @@ class SweepResult:
             "lyapunov": self.lyapunov,
             "lyapunov_error": self.lyapunov_error,
             "attractor": self.attractor,
-            "settled": np.ones(self.omega.size, dtype=bool) if self.settled is None else self.settled,
+            "settled": self.settled,
         }
         if self.orders:
             columns["mesh_force_max"] = self._order_stat("force_max")
@@ -378,7 +373,6 @@ def sweep(
             lyapunov[i], lyapunov_error[i] = lyapunov_exponent(
                 disc, float(omegas[i]), section[i, 0], nonlinear, options
             )
-        lyapunov[unbounded] = lyapunov_error[unbounded] = np.nan
     attractor = np.array(
         [
             attractor_class(k, lam, u, options.lyapunov_tol, err)
@@ -546,8 +540,6 @@ class _Settler:
             if not orbit.stable and approach.sitting:
                 return dataclasses.replace(found, action="leave", state=x[-1])
         # No periodic orbit attracts the record: its exponent decides (see _settle).
-        lam, err = lyapunov_exponent(self.disc, omega, x[0], True, o)
-        self.lyapunov[i], self.lyapunov_error[i] = lam, err
         return _Verdict(action="free")
 
     def _shoot(self, omega, guess, n):
@@ -589,9 +581,11 @@ class _Settler:
         for _ in range(MAX_RECORDS - 1):
             verdict = self._assess(w, i)
             if verdict.action == "free":
-                exponent = exponent_class(self.lyapunov[i], self.lyapunov_error[i], o.lyapunov_tol)
-                if confirmed and exponent != "contracting":
-                    return np.nan, "", False
+                if confirmed:  # the first free record is extended whatever its exponent
+                    lam, err = lyapunov_exponent(self.disc, w, self.section[i, 0], True, o)
+                    self.lyapunov[i], self.lyapunov_error[i] = lam, err
+                    if exponent_class(lam, err, o.lyapunov_tol) != "contracting":
+                        return np.nan, "", False
                 confirmed, state = True, self._end(i)
             elif verdict.action == "steady":
                 return verdict.largest, verdict.kind, False
@@ -607,9 +601,8 @@ class _Settler:
         verdict = self._assess(w, i)
         if verdict.action == "leave" and self.record["period"][i] < 1:
             # Pushed off unstable orbits again and again, it wanders among them: no periodic
-            # orbit attracts it, so its exponent decides.
-            x = self.section[i]
-            self.lyapunov[i], self.lyapunov_error[i] = lyapunov_exponent(self.disc, w, x[0], True, self.options)
+            # orbit attracts it, so its exponent decides (the sweep estimates it, as for the
+            # last free record).
             return np.nan, "", False
         return verdict.largest, verdict.kind, verdict.action == "leave"
 

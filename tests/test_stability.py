@@ -474,3 +474,4 @@ def test_a_record_approaching_its_orbit_from_alternate_sides_is_period_one():
     r = sweep(mesh, pair, np.array([w]), options, initial=tuple(start))
     assert r.period[0] == 1 and r.attractor[0] == "period-one"
     assert r.floquet_max[0] == pytest.approx(abs(mu[k]), rel=1e-6)
+    assert not r.settled[0]  # restarted on the period-one orbit (minimal_period), not extended

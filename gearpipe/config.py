@@ -16,7 +16,7 @@ import math
 import re
 from collections.abc import Mapping
 from dataclasses import asdict, dataclass, field, fields
-from functools import cached_property
+from functools import cached_property, lru_cache
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -683,9 +683,15 @@ def _options(cls, base: Mapping, own: Mapping, where: str, base_where: str, sour
     raise _fail(source, where, str(error)) from None
 
 
+@lru_cache(maxsize=1)
+def _schema() -> dict:
+    """The config's JSON schema as read once per process (read only: it is shared)."""
+    return read_yaml(SCHEMA_PATH)
+
+
 def check_schema(config: Mapping, source: str = "config") -> None:
     """Check ``config`` against the JSON schema; raise a one-line error naming the key."""
-    _check_against(read_yaml(SCHEMA_PATH), config, source, ())
+    _check_against(_schema(), config, source, ())
 
 
 def check_fragment(data, fragment: str, source: str, prefix: tuple = (), keys: tuple | None = None) -> None:
@@ -694,7 +700,7 @@ def check_fragment(data, fragment: str, source: str, prefix: tuple = (), keys: t
     numbers are finite; a one-line error names ``source``, the key (after ``prefix``), the value
     and what is allowed. So a gear pair given as JSON or a file obeys the config's rules. With
     ``keys``, only the rules of those keys of the fragment."""
-    schema = read_yaml(SCHEMA_PATH)
+    schema = _schema()
     if keys is None:
         checked = {"$ref": f"#/$defs/{fragment}", "$defs": schema["$defs"]}
     else:  # only the rules of these keys

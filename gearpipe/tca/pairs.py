@@ -14,6 +14,8 @@ the ``resolution`` of the analysis (``roll_angles``, ``face_cells``).
 
 from __future__ import annotations
 
+import dataclasses
+import functools
 import json
 import math
 import re
@@ -26,8 +28,8 @@ import numpy as np
 from ..errors import GearpipeError
 from .contact import GearPair
 from .hypoid import HypoidGeometry
-from .load_distribution import FLANKS, LoadedContact, contact_pair
-from .run import gear_geometry, tca, tca_inputs
+from .load_distribution import FLANKS, LoadedContact, check_load, contact_pair
+from .run import _torque, gear_geometry, tca, tca_inputs
 
 PAIR_TYPES = ("involute", "hypoid")
 #: Keys of an entry that the contact tables do not carry (as in ``exact.gear_pair``).
@@ -166,20 +168,25 @@ class TcaGearPair:
         pair.check()
         return pair
 
-    def check(self, resolution: Mapping | None = None) -> None:
-        """Check everything a TCA run of the pair takes, on both flanks, short of solving: its
-        geometry, modifications against the active profile, materials and bores, and the size
-        of the job (:func:`~gearpipe.tca.run.tca_inputs`); errors name the entry and key."""
-        for flank in FLANKS:
-            arguments = self.tca_arguments(1.0, flank, resolution)
-            self._checked(lambda: tca_inputs(**arguments), flank)
+    def check(self) -> None:
+        """Check everything a TCA run of the pair takes, on both flanks, short of solving and of
+        its load: its geometry, modifications against the active profile, materials and bores,
+        and the size of the job (:func:`~gearpipe.tca.run.tca_inputs`); errors name the entry and
+        key."""
+        self._flank_inputs  # noqa: B018 - built and checked once, kept for check_load
+
+    @functools.cached_property
+    def _flank_inputs(self) -> dict:
+        """The checked inputs of a run on each flank, but for the torque (:meth:`check`)."""
+        arguments = {flank: self.tca_arguments(1.0, flank) for flank in FLANKS}
+        return {f: self._checked(lambda: tca_inputs(**arguments[f], load=False), f) for f in FLANKS}
 
     def check_load(self, pinion_torque: float) -> None:
         """Check a load case of the pair short of solving: its torque, and the deflection it would
         give (:func:`~gearpipe.tca.load_distribution.check_load`) on both flanks."""
-        for flank in FLANKS:
-            arguments = self.tca_arguments(pinion_torque, flank)
-            self._checked(lambda: tca_inputs(**arguments), flank)
+        for flank, inputs in self._flank_inputs.items():
+            case = lambda: dataclasses.replace(inputs.load_case, pinion_torque=_torque(pinion_torque))  # noqa: E731
+            self._checked(lambda: check_load(inputs.flank_geometry, case(), inputs.compliance), flank)
 
     def _key(self, message: str, flank: str = "drive") -> str:
         """``message`` of the library, with its leading key as the entry names it."""

@@ -134,10 +134,14 @@ def tca_inputs(
     misalignment: Mapping | None = None,
     compliance: Mapping | None = None,
     solver: Mapping | None = None,
+    load: bool = True,
 ) -> TcaInputs:
     """Build and check everything :func:`tca` takes, short of solving: the geometry, the load
     case, the materials and bores, the modifications against the active profile and the size of
-    the job. Cheap, so that a config check can run it for every gear pair and flank."""
+    the job. Cheap, so that a config check can run it for every gear pair and flank. ``load``
+    false leaves out the one check that depends on the torque, the deflection it gives
+    (:func:`~gearpipe.tca.load_distribution.check_load`): a gear pair is checked once so, and
+    each of its load cases by that check alone (:meth:`~gearpipe.tca.pairs.TcaGearPair.check_load`)."""
     inputs = TcaInputs(
         gear_geometry(geometry),
         LoadCase(
@@ -156,7 +160,8 @@ def tca_inputs(
         raise GearpipeError(f"modifications.{exc}") from None
     inputs.compliance.check_bores(geom)
     check_job_size(geom, inputs.solver)
-    check_load(geom, inputs.load_case, inputs.compliance)
+    if load:
+        check_load(geom, inputs.load_case, inputs.compliance)
     try:
         check_compliance(geom, inputs.compliance, inputs.solver, flank == "coast")
     except GearpipeError as exc:

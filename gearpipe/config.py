@@ -486,7 +486,7 @@ def _check_vary(vary: Mapping, model: str, load_cases: Mapping, where: str, sour
                 _with_context(source, f"{where}.vary.mesh", lambda: mesh_harmonics(v))
             if key in ("xi", "damping_ratio") and v < 0:
                 raise _fail(source, f"{where}.vary.{key}", f"{key} must be ≥ 0, got {v}")
-            if not texts and (key not in ("xi", "damping_ratio") or v >= 0):
+            if not texts:  # a negative damping was refused just above
                 _with_context(source, f"{where}.vary", lambda: _check_range(key, v))
     if model == "exact" and "load_case" not in vary:
         raise _fail(source, f"{where}.vary", "an exact-model study must vary load_case")
@@ -571,8 +571,6 @@ def check_case_parameters(params: Mapping, model: str = "harmonic", steps_per_pe
     eta > 0, harmonic amplitudes that keep λp~, λg~, k~ positive on both flanks, and (with
     ``steps_per_period``) harmonics the integrator resolves. The config's cases, ``--spec`` JSON
     and :meth:`gearpipe.case.Case.from_spec` all pass through this one check."""
-    import re
-
     if model not in MODELS:
         raise GearpipeError(f"model: must be one of {', '.join(MODELS)}, got {model!r}")
     if not isinstance(params, Mapping):
@@ -620,7 +618,7 @@ def _value_text(v) -> str:
     return v if isinstance(v, str) else f"{float(v):.12g}"
 
 
-def _check_distinct(values, where: str, source: str, how: str) -> None:
+def check_distinct(values, where: str, source: str, how: str) -> None:
     """Raise naming both values if two of ``values`` are one value as ``how`` gives them (12 digits)."""
     seen = {}
     for v in values:
@@ -790,7 +788,7 @@ def parse_config(config: Mapping, source: str = "config") -> WorkflowConfig:
         names = tuple(s["vary"])
         model = s.get("model", "harmonic")
         for key, values in s["vary"].items():
-            _check_distinct(values, f"{where}.vary.{key}", source, "in case names")
+            check_distinct(values, f"{where}.vary.{key}", source, "in case names")
         _check_vary(s["vary"], model, _load_case_names(config.get("exact", {})), where, source)
         if model == "exact" and "tie" in s:
             raise _fail(
@@ -901,7 +899,7 @@ def parse_config(config: Mapping, source: str = "config") -> WorkflowConfig:
             raise _fail(
                 source, f"{where}.case", f"matches {len(match)} cases of study {study.name}, not one ({options})"
             )
-        _check_distinct(d["omega"], f"{where}.omega", source, "as detail frequencies")
+        check_distinct(d["omega"], f"{where}.omega", source, "as detail frequencies")
         direction = d.get("direction", "up")
         grid = study.cases[0].grid.values()
         omegas = []

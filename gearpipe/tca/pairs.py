@@ -34,9 +34,9 @@ from .run import _torque, gear_geometry, tca, tca_inputs
 PAIR_TYPES = ("involute", "hypoid")
 #: Keys of an entry that the contact tables do not carry (as in ``exact.gear_pair``).
 DYNAMICS_KEYS = ("pinion_inertia", "gear_inertia", "backlash", "damping_ratio")
-#: Keys of an entry that go to the compliance model.
 #: Plausible normal modules [m] (the schema's normal_module rule, docs/config.md).
 NORMAL_MODULE_RANGE = (1e-4, 0.1)
+#: Keys of an entry that go to the compliance model.
 COMPLIANCE_KEYS = ("material", "pinion_material", "gear_material", "pinion_bore_radius", "gear_bore_radius")
 #: Keys of an entry's ``resolution`` (fields of :class:`~gearpipe.tca.load_distribution.SolverOptions`).
 RESOLUTION_KEYS = ("roll_angles", "face_cells")
@@ -95,14 +95,12 @@ class TcaGearPair:
         if kind not in PAIR_TYPES:
             raise GearpipeError(f"{at('type')}: expected one of {', '.join(PAIR_TYPES)}, got {kind!r}")
         if file:  # a file or --pair obeys the rules of a config's entry (the config's are checked already)
-            for key in (*BLOCK_KEYS, "resolution"):
+            for key in BLOCK_KEYS:
                 if key in data and data[key] is None:
                     raise GearpipeError(f"{at(key)}: None is not of type 'object' (omit the key for its default)")
-            bounded = tuple(  # the magnitude; a sign or type the geometry names itself
-                k for k in ("face_width",) if isinstance(data.get(k), (int, float)) and data[k] > 0
-            )
-            if bounded:
-                check_fragment({k: data[k] for k in bounded}, "tca_gear_pair", name, (), bounded)
+            width = data.get("face_width")  # its magnitude; a sign or type the geometry names itself
+            if isinstance(width, (int, float)) and width > 0:
+                check_fragment({"face_width": width}, "tca_gear_pair", name, (), ("face_width",))
         module = data.get("normal_module")
         if isinstance(module, (int, float)) and not isinstance(module, bool) and module > 0:
             low, high = NORMAL_MODULE_RANGE

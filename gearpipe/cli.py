@@ -259,22 +259,14 @@ def cmd_map(args) -> None:
     _write_all([(table, args.out, "map", meta)], inputs=args.sweeps)
 
 
-def _check_omegas(omegas) -> None:
-    seen = set()
-    for omega in omegas:
-        if omega in seen:
-            raise GearpipeError(f"--omega: {omega:g} is given twice; give each frequency once")
-        seen.add(omega)
-
-
 def cmd_detail(args) -> None:
-    from .config import omega_text
+    from .config import check_distinct, omega_text
 
     check_outputs(
         [("--out-time", args.out_time), ("--out-spectrum", args.out_spectrum)],
         [args.poincare, args.sweep, args.condensed],
     )
-    _check_omegas(args.omega)
+    check_distinct(args.omega, "--omega", "", "as frequencies")  # as the config checks its details
     spec = _case_spec(args)
     for omega in args.omega:  # a detail starts from the sweep's Poincaré point there: a grid point
         why = spec.grid.off_grid(omega)
@@ -720,6 +712,8 @@ def cmd_inspect(args) -> None:
     units = meta.get("units", {})
     print(f"{path}: {meta.get('table', 'foreign')} table, {rows} rows")
     print(f"gearpipe {meta.get('gearpipe_version', '?')}, git commit {meta.get('git_commit') or 'unknown'}")
+    if meta.get("versions"):
+        print("versions: " + ", ".join(f"{k} {v}" for k, v in sorted(meta["versions"].items())))
     print("columns:")
     for f in schema:  # the unit recorded in the file; the meaning from gearpipe.columns
         unit = f"[{units.get(f.name, '')}]"
@@ -913,7 +907,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", help="also write the table as Parquet")
     p.set_defaults(func=cmd_blank)
     p = sub.add_parser("inspect", help="print a table's columns, units and provenance; check its inputs")
-    p.add_argument("table")
+    p.add_argument("table", help="a gearpipe Parquet table")
     p.set_defaults(func=cmd_inspect)
     return parser
 

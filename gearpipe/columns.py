@@ -433,7 +433,7 @@ TABLES: dict[str, TableKind] = {
     ),
     "blank": TableKind(
         title="Blank table",
-        files="the --out of gearpipe blank",
+        files="BLANK.parquet (its --out)",
         writer="gearpipe blank",
         rows="one row per quantity of a bevel or hypoid blank by ISO 23509 (pitch cones, Clause 6; gear "
         "dimensions, Clause 7), in the standard's order",

@@ -215,6 +215,10 @@ def test_inspect_prints_unit_and_meaning(written, capsys):
     out = capsys.readouterr().out
     line = next(line for line in out.splitlines() if line.strip().startswith("m_em"))
     assert "[kg]" in line and "equivalent mass" in line
+    import numba
+    import numpy
+
+    assert f"versions: numba {numba.__version__}, numpy {numpy.__version__}," in out  # as the README says
 
 
 def test_derived_frames_share_the_metadata_read(written):

@@ -170,6 +170,16 @@ def test_all_four_backlash_definitions_thin_the_teeth_alike():
     )
 
 
+def test_the_shipped_design_file_is_the_standard_sample():
+    """data/blank/iso23509_sample2.yaml, the README's example, is sample 2 as tested above."""
+    from pathlib import Path
+
+    from gearpipe.config import read_yaml
+
+    shipped = read_yaml(Path(__file__).parents[1] / "data" / "blank" / "iso23509_sample2.yaml")
+    assert BlankDesign.from_dict(shipped) == _design(SAMPLE_2)
+
+
 def test_the_blank_subcommand_prints_and_writes_the_table(tmp_path, capsys):
     """``gearpipe blank`` on sample 2 written as a design file (data type II keys): the printed
     table and the Parquet one hold the library's values; a misspelt key is a one-line error."""
@@ -184,8 +194,13 @@ def test_the_blank_subcommand_prints_and_writes_the_table(tmp_path, capsys):
     assert main(["blank", str(design), "--out", str(out)]) == 0
     printed = capsys.readouterr().out
     assert "zeta_mp" in printed and "limit pressure angle" in printed
-    table = read_table(out, "blank").set_index("symbol")
-    assert table.loc["delta2", "value"] == blank(_design(SAMPLE_2))["delta2"]
+    table = read_table(out, "blank")
+    assert table.set_index("symbol").loc["delta2", "value"] == blank(_design(SAMPLE_2))["delta2"]
+    # The design the table records is data type I: given back as a file, the same blank.
+    again = tmp_path / "again.yaml"
+    again.write_text(yaml.safe_dump(table.attrs["gearpipe"]["parameters"]["design"]))
+    assert main(["blank", str(again), "--out", str(tmp_path / "again.parquet")]) == 0
+    assert read_table(tmp_path / "again.parquet", "blank")["value"].equals(table["value"])
     design.write_text(yaml.safe_dump({**SAMPLE_2["design"], "cutter_radus": 60.0}))
     assert main(["blank", str(design)]) != 0
     error = capsys.readouterr().err.strip()

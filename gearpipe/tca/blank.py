@@ -34,7 +34,7 @@ METHODS = (0, 1)
 BACKLASH_KINDS = ("outer_normal", "outer_transverse", "mean_normal", "mean_transverse", "none")
 #: The tooth depths as data type II (ISO 23509 Table 4), and the type I keys they give.
 DEPTH_FACTORS = ("mean_addendum_factor", "depth_factor", "clearance_factor", "thickness_factor")
-TYPE_I_DEPTHS = ("profile_shift", "addendum_factor", "dedendum_factor", "thickness_factor")
+TYPE_I_DEPTHS = ("profile_shift", "addendum_factor", "dedendum_factor", "thickness_modification")
 
 
 _deg, _rad = math.degrees, math.radians
@@ -97,7 +97,7 @@ class BlankDesign:
         x_hm1, the pinion's profile shift coefficient (the wheel's is −x_hm1).
     addendum_factor, dedendum_factor : float
         k_hap, k_hfp of the basic crown gear.
-    thickness_factor : float
+    thickness_modification : float
         x_smn, the theoretical tooth-thickness modification coefficient.
     gear_addendum_angle, gear_dedendum_angle : float
         θ_a2, θ_f2 [deg]: the tooth taper of the wheel, as a data sheet gives it.
@@ -122,7 +122,7 @@ class BlankDesign:
     profile_shift: float = 0.0
     addendum_factor: float = 1.0
     dedendum_factor: float = 1.25
-    thickness_factor: float = 0.0
+    thickness_modification: float = 0.0
     gear_addendum_angle: float = 0.0
     gear_dedendum_angle: float = 0.0
     backlash_kind: str = "none"
@@ -207,7 +207,7 @@ class BlankDesign:
             addendum_factor=depth_factor / 2.0,
             profile_shift=depth_factor * (0.5 - mean_addendum_factor),
             dedendum_factor=depth_factor * (clearance_factor + 0.5),
-            thickness_factor=thickness_factor / 2.0,
+            thickness_modification=thickness_factor / 2.0,
             **others,
         )
 
@@ -662,8 +662,8 @@ def blank(design: BlankDesign) -> Blank:
         "mean_transverse": j * cosd(b2m) / (4.0 * m_mn),
         "none": 0.0,
     }[d.backlash_kind]
-    xsm1 = v["xsm1"] = d.thickness_factor - allowance
-    xsm2 = v["xsm2"] = -d.thickness_factor - allowance
+    xsm1 = v["xsm1"] = d.thickness_modification - allowance
+    xsm2 = v["xsm2"] = -d.thickness_modification - allowance
     smn1 = v["smn1"] = 0.5 * m_mn * math.pi + 2.0 * m_mn * (xsm1 + x * tand(alpha_n))
     smn2 = v["smn2"] = 0.5 * m_mn * math.pi + 2.0 * m_mn * (xsm2 - x * tand(alpha_n))
     v["smt1"] = smn1 / cosd(b1m)

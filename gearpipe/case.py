@@ -237,6 +237,7 @@ class Case:
         from .steady_state import (
             SteadyStateDetails,
             poincare_start,
+            rows_at,
             steady_state_detail,
             sweep_agreement,
         )
@@ -254,8 +255,7 @@ class Case:
                 discretisation=self.discretisation,
             )
             if sweep is not None:
-                at = lambda t: t[(abs(t["omega"] - w) < 1e-9) & (t["direction"] == direction)]  # noqa: E731
-                rows, points = at(sweep), at(poincare).sort_values("point")
+                rows, points = rows_at(sweep, w, direction), rows_at(poincare, w, direction).sort_values("point")
                 if not rows.empty:
                     agreement = sweep_agreement(d, rows.iloc[0], points[["p", "dp"]].to_numpy(float), self.spec.solver)
                     d = dataclasses.replace(d, sweep=agreement)

@@ -495,12 +495,10 @@ def _compile_lyapunov_kernel(spec: str) -> None:
     from ._kernels import lyapunov_kernel
     from .case import Case
     from .config import CaseSpec
-    from .integrate import kernel_table, step_options
 
     case = Case.from_spec(CaseSpec.from_json(spec), None)
-    n, table = case.discretisation.at(1.0)
     p = case.pair.static_equilibrium(True)
-    lyapunov_kernel(p, 0.0, 1.0, kernel_table(table, 1.0), step_options(True, n, case.spec.solver), 1, 2, 2)
+    lyapunov_kernel(p, 0.0, 1.0, *case.discretisation.kernel_arguments(1.0, True, case.spec.solver), 1, 2, 2)
 
 
 def cmd_compile(args) -> None:

@@ -28,7 +28,7 @@ import pandas as pd
 
 from ._kernels import monodromy_kernel, run_periods
 from .eom import GearPairParameters
-from .integrate import Discretisation, kernel_table, step_options
+from .integrate import Discretisation
 from .mesh import MeshModel
 from .options import ContinuationOptions, SolverOptions
 from .stability import UNIT_CIRCLE_TOL, multiplier_kind
@@ -132,8 +132,7 @@ class _Problem:
         self.disc, self.n, self.nonlinear, self.solver = disc, period, nonlinear, solver
 
     def _at(self, omega):
-        steps, t = self.disc.at(float(omega))  # the sweep's steps per period at ω
-        return kernel_table(t, omega), step_options(self.nonlinear, steps, self.solver)
+        return self.disc.kernel_arguments(float(omega), self.nonlinear, self.solver)  # the sweep's map at ω
 
     def flow(self, x, omega):
         """End state, monodromy matrix and :class:`Status` (OK or DIVERGED) of the period-n map."""

@@ -273,15 +273,13 @@ UNBOUNDED_MARKS = {False: ("tab:red", 0.94), True: ("0.55", 0.89)}
 LTV_UNBOUNDED_LABEL = "LTV unbounded"
 
 
-def _mark_unbounded(ax, d: pd.DataFrame) -> list:
-    """Frequencies where the response is unbounded, as crosses near the top of the panel (those
-    of the LTV sweep grey and lower, see ``UNBOUNDED_MARKS``)."""
+def _mark_unbounded(ax, d: pd.DataFrame, ltv: bool) -> list:
+    """Frequencies where the response of one sweep ``d`` is unbounded, as crosses near the top of
+    the panel (those of the LTV sweep, ``ltv``, grey and lower, see ``UNBOUNDED_MARKS``)."""
     sel = d[d["status"] == "unbounded"] if "status" in d else d.iloc[:0]
     if not len(sel):
         return []
-    color, y = (
-        UNBOUNDED_MARKS[bool((sel["direction"] == "ltv").all())] if "direction" in sel else UNBOUNDED_MARKS[False]
-    )
+    color, y = UNBOUNDED_MARKS[ltv]
     return ax.plot(sel["omega"], np.full(len(sel), y), "x", color=color, ms=4, transform=ax.get_xaxis_transform())
 
 
@@ -466,7 +464,7 @@ def plot_frequency_response(
             continue
         ax.plot(d["omega"], d["rms"], LINESTYLES[direction], color=color, lw=0.9)
         mark_off_scale(ax, d["omega"], d["rms"], top, color=color)
-        _mark_unbounded(ax, d)
+        _mark_unbounded(ax, d, direction == "ltv")
         if not markers or direction == "ltv":
             continue
         d = d.iloc[::every]
@@ -515,7 +513,7 @@ def frequency_response_handles(
                 markers[kind] = _marker(marker, False, c, ms=6)
     if "status" in d:
         unbounded = d["status"] == "unbounded"
-        ltv = d["direction"] == "ltv" if "direction" in d else unbounded & False
+        ltv = d["direction"] == "ltv"
         if (unbounded & ~ltv).any():
             markers["unbounded"] = _marker("x", True, UNBOUNDED_MARKS[False][0])
         if (unbounded & ltv).any():

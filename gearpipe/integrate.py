@@ -164,3 +164,9 @@ class Discretisation:
         """Steps per period and coefficient table at ``omega``."""
         n = self.steps(omega)
         return n, self.table(n)
+
+    def kernel_arguments(self, omega: float, nonlinear: bool, options) -> tuple[KernelTable, StepOptions]:
+        """The one-frequency kernels' table and step options at ``omega``: the NLTV or LTV map of
+        the sweep there (``options``: :class:`SolverOptions`)."""
+        n, table = self.at(omega)
+        return kernel_table(table, omega), step_options(nonlinear, n, options)

@@ -92,6 +92,23 @@ def dop853_flow(
     return y
 
 
+def dop853_monodromy(
+    mesh: MeshModel, pair: GearPairParameters, omega: float, state, periods: int, eps: float = 1e-5
+) -> np.ndarray:
+    """Monodromy matrix of the ``periods``-period map at ``state`` by central differences of
+    :func:`dop853_flow` (step ``eps``; its event location leaves about 1e-7 of noise in a state,
+    so the matrix is good to about 1e-2 × 1e-7/eps)."""
+    columns = [
+        (
+            dop853_flow(mesh, pair, omega, state + eps * e, periods)
+            - dop853_flow(mesh, pair, omega, state - eps * e, periods)
+        )
+        / (2 * eps)
+        for e in np.eye(2)
+    ]
+    return np.column_stack(columns)
+
+
 def dop853_samples(
     mesh: MeshModel,
     pair: GearPairParameters,

@@ -16,7 +16,7 @@ import numpy as np
 
 from ._kernels import LYAPUNOV_BLOCKS, LYAPUNOV_BURN_IN, lyapunov_kernel, monodromy_kernel, run_periods
 from .eom import GearPairParameters
-from .integrate import Discretisation, kernel_table, step_options
+from .integrate import Discretisation
 from .mesh import MeshModel
 from .options import SolverOptions
 from .status import Status
@@ -79,8 +79,7 @@ class PeriodicOrbit:
 def _period_map(disc: Discretisation, omega: float, periods: int, nonlinear: bool, options: SolverOptions):
     """The sweep's map over ``periods`` periods at ``omega``: a function of the state that
     returns the end state, the monodromy matrix and the status (the map's tables built once)."""
-    n, table = disc.at(omega)
-    kt, step = kernel_table(table, omega), step_options(nonlinear, n, options)
+    kt, step = disc.kernel_arguments(omega, nonlinear, options)
 
     def flow(state):
         x, M, code = monodromy_kernel(float(state[0]), float(state[1]), omega, kt, step, periods)
@@ -390,12 +389,9 @@ def leave_orbit(
     growths = np.log(max(LEAVE_DISTANCE * scale / size, LEAVE_GROWTH)) / np.log(mu)
     periods = int(min(LEAVE_MAX_PERIODS, orbit.period * max(1, int(np.ceil(growths)))))
     start = x_star + side * size * v
-    n, table = disc.at(omega)
     none = np.empty(0)
-    p, dp, code = run_periods(
-        float(start[0]), float(start[1]), omega, kernel_table(table, omega), step_options(nonlinear, n, options),
-        np.int64(periods), none, none,
-    )  # fmt: skip
+    kt, step = disc.kernel_arguments(omega, nonlinear, options)
+    p, dp, code = run_periods(float(start[0]), float(start[1]), omega, kt, step, np.int64(periods), none, none)
     return np.array([p, dp]) if Status.from_kernel(code) is Status.OK else np.full(2, np.nan)
 
 
@@ -405,13 +401,11 @@ def lyapunov_exponent(
     """Largest Lyapunov exponent [per unit t~] of the trajectory from ``state`` at phase 0 and
     its standard error: tangent vector over ``options.record_periods`` periods after a burn-in
     of ``LYAPUNOV_BURN_IN``, error from ``LYAPUNOV_BLOCKS`` block averages (docs/numerics.md)."""
-    n, table = disc.at(omega)
     return lyapunov_kernel(
         float(state[0]),
         float(state[1]),
         omega,
-        kernel_table(table, omega),
-        step_options(nonlinear, n, options),
+        *disc.kernel_arguments(omega, nonlinear, options),
         LYAPUNOV_BURN_IN,
         options.record_periods,
         LYAPUNOV_BLOCKS,
@@ -425,8 +419,7 @@ def minimal_period(
     ``period_tol``): a record that approaches a period-m orbit from alternate sides (a
     multiplier of its period-m map near −1) repeats only after 2m periods on the section, and
     shooting for the 2m-periodic orbit it seems to have then finds the period-m one."""
-    n, table = disc.at(omega)
-    kt, step, none = kernel_table(table, omega), step_options(nonlinear, n, options), np.empty(0)
+    (kt, step), none = disc.kernel_arguments(omega, nonlinear, options), np.empty(0)
     points = [np.asarray(orbit.state, dtype=float)]
     for _ in range(orbit.period - 1):
         p, dp, code = run_periods(float(points[-1][0]), float(points[-1][1]), omega, kt, step, np.int64(1), none, none)

@@ -11,7 +11,7 @@ from ._kernels import run_periods
 from .classify import impact_class, poincare_period, steady_state_class
 from .eom import GearPairParameters
 from .errors import GearpipeError
-from .integrate import Discretisation, kernel_table, step_options
+from .integrate import Discretisation
 from .mesh import MeshModel
 from .options import SolverOptions
 from .spectra import amplitude_spectrum
@@ -116,8 +116,8 @@ def steady_state_detail(
     when not given).
     """
     disc = discretisation or Discretisation(mesh, pair, options.steps_per_period)
-    n, table = disc.at(omega)  # the sweep's steps
-    t, step = kernel_table(table, omega), step_options(nonlinear, n, options)
+    t, step = disc.kernel_arguments(omega, nonlinear, options)  # the sweep's steps
+    n = step.n_steps
     none = np.empty(0)
     p, v = float(state[0]), float(state[1])
     p, v, code = run_periods(p, v, omega, t, step, transient_periods, none, none)
@@ -192,14 +192,18 @@ def sweep_agreement(detail: SteadyStateDetail, row, section: np.ndarray, options
     return SweepAgreement(attractor, period, True)
 
 
+def rows_at(table: pd.DataFrame, omega: float, direction: str) -> pd.DataFrame:
+    """The rows of a sweep or Poincaré table at frequency ``omega`` (to 1e-9) of ``direction``."""
+    return table[(abs(table["omega"] - omega) < 1e-9) & (table["direction"] == direction)]
+
+
 def poincare_start(
     poincare: pd.DataFrame, omega: float, direction: str, source: str = "Poincaré table"
 ) -> tuple[float, float]:
     """The first Poincaré point the ``direction`` sweep recorded at ``omega`` (from a case's
     Poincaré table, named ``source`` in the error when there is none)."""
-    row = poincare[
-        (abs(poincare["omega"] - omega) < 1e-9) & (poincare["direction"] == direction) & (poincare["point"] == 0)
-    ]
+    row = rows_at(poincare, omega, direction)
+    row = row[row["point"] == 0]
     if row.empty or row[["p", "dp"]].isna().any(axis=None):
         raise GearpipeError(f"{source}: no {direction} Poincaré point at omega = {omega:g}")
     return float(row["p"].iloc[0]), float(row["dp"].iloc[0])

@@ -293,7 +293,7 @@ def test_lyapunov_exponent_of_the_issues_exact_model_state():
     # (offsets 1e-5: DOP853's event location leaves noise of about 1e-7 in the state) of
     # DOP853's two-period map (split at the contact switches, rtol 1e-12), measured 9e-6 off;
     # a twin-trajectory run agrees as well (−0.0148849 ± 7e-7 over 32 periods, but 2 min).
-    from gearpipe.reference import dop853_flow
+    from gearpipe.reference import dop853_monodromy
 
     mesh, pair, spec = exact_case("exact_mesh_damping", "load_case-T125_damping_ratio-0.03")
     pair = dataclasses.replace(pair, xi=0.03)
@@ -304,12 +304,6 @@ def test_lyapunov_exponent_of_the_issues_exact_model_state():
     w, x = r.omega[-1], r.section[-1, 0]
     rate = np.log(r.floquet_max[-1]) / (2 * 2 * np.pi / w)
     assert r.lyapunov[-1] == pytest.approx(rate, abs=1e-12) and r.lyapunov[-1] < 0
-    eps = 1e-5
-    M = np.column_stack(
-        [
-            (dop853_flow(mesh, pair, w, x + eps * e, 2) - dop853_flow(mesh, pair, w, x - eps * e, 2)) / (2 * eps)
-            for e in np.eye(2)
-        ]
-    )
+    M = dop853_monodromy(mesh, pair, w, x, 2)
     reference = np.log(max(abs(np.linalg.eigvals(M)))) / (2 * 2 * np.pi / w)
     assert r.lyapunov[-1] == pytest.approx(reference, abs=3e-5)

@@ -179,9 +179,10 @@ def test_a_chaotic_state_keeps_a_positive_exponent_by_twin_trajectories(light_lo
 def test_a_state_once_called_quasi_periodic_is_the_period_two_orbit_it_approaches(light_load_sweep):
     # Tp~ = 0.2 at ω~ = 1.2 was quasi-periodic with an exponent within 0.005 of zero: its record
     # was still approaching a period-two orbit (issue 21). Reference for the orbit: DOP853
-    # (split at the contact switches) closes it after two periods and not after one; shooting
-    # finds its multipliers inside the unit circle, and the sweep's exponent is their rate.
-    from gearpipe.reference import dop853_flow
+    # (split at the contact switches) closes it after two periods and not after one; its
+    # monodromy by central differences of DOP853 has the sweep's largest multiplier, inside the
+    # unit circle, and the sweep's exponent is its rate.
+    from gearpipe.reference import dop853_flow, dop853_monodromy
 
     mesh, pair, result = light_load_sweep
     i = int(np.argmin(abs(GRID - 1.2)))
@@ -190,9 +191,10 @@ def test_a_state_once_called_quasi_periodic_is_the_period_two_orbit_it_approache
     scale = 1.0 + np.abs(x).max()
     assert np.linalg.norm(dop853_flow(mesh, pair, w, x, 2) - x) < 1e-6 * scale
     assert np.linalg.norm(dop853_flow(mesh, pair, w, x, 1) - x) > 1e-2 * scale
-    orbit = shoot(mesh, pair, w, x, 2)
-    assert orbit.stable and result.floquet_max[i] == pytest.approx(orbit.largest_multiplier, abs=1e-8)
-    assert result.lyapunov[i] == pytest.approx(np.log(orbit.largest_multiplier) * w / (4 * np.pi), abs=1e-8)
+    mu = max(abs(np.linalg.eigvals(dop853_monodromy(mesh, pair, w, x, 2))))
+    # measured 3e-7 apart (the differences' noise); the exponent, −9.04e-4, 3e-8
+    assert result.floquet_max[i] < 1.0 and result.floquet_max[i] == pytest.approx(mu, abs=1e-5)
+    assert result.lyapunov[i] == pytest.approx(np.log(mu) * w / (4 * np.pi), abs=1e-6)
 
 
 def test_lyapunov_exponent_of_periodic_states_is_the_floquet_rate():

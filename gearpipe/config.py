@@ -307,8 +307,7 @@ class CaseSpec:
                 )
         # The name lists the varied values in the study's order, which a spec's JSON object
         # (keys sorted) does not keep: any order of them makes the name.
-        names = {case_name(dict(order)) for order in itertools.islice(itertools.permutations(varied.items()), 720)}
-        if d["name"] not in names:
+        if not _joins(d["name"], [case_name({k: v}) for k, v in varied.items()]):
             raise fail(f"name: {d['name']!r} is not the name of the varied values, {case_name(varied)!r}")
         options = {}
         for key, klass in (("grid", FrequencyGrid), ("solver", SolverOptions), ("continuation", ContinuationOptions)):
@@ -444,6 +443,21 @@ def omega_text(omega: float) -> str:
         if float(text) == omega:
             return text
     return repr(float(omega))
+
+
+def _joins(name: str, pieces: list[str]) -> bool:
+    """Whether ``name`` is all of ``pieces``, each once, in some order, joined by "_" (as
+    :func:`case_name` joins them; a piece may hold "_" itself, so the name is matched from the
+    front, piece by piece)."""
+    if not pieces:
+        return name == ""
+    for i, piece in enumerate(pieces):
+        rest = pieces[:i] + pieces[i + 1 :]
+        if name == piece and not rest:
+            return True
+        if name.startswith(piece + "_") and rest and _joins(name[len(piece) + 1 :], rest):
+            return True
+    return False
 
 
 def case_name(varied: Mapping[str, float]) -> str:

@@ -563,3 +563,27 @@ def test_every_case_spec_of_the_default_config_is_accepted_as_its_json():
     for c in specs:
         again = CaseSpec.from_json(c.to_json())
         assert again.name == c.name and again.parameters == c.parameters and again.varied == c.varied
+
+
+def test_a_case_name_of_many_varied_keys_is_accepted_in_any_order():
+    # Reference: case_name itself. Eight varied keys (40320 orders, more than were once tried),
+    # most with "_" in the key: a spec whose name lists them in any order is accepted, and a
+    # name with a value missing, added or changed is refused.
+    import json
+    import random
+
+    from conftest import BASELINE
+
+    from gearpipe.config import CaseSpec, case_name
+    from gearpipe.errors import GearpipeError
+
+    keys = ("Tp", "xi", "eta", "ea_1", "ka_1", "lpa_1", "lga_1", "phik_1")
+    varied = {k: BASELINE[k] for k in keys}
+    spec = json.loads(CaseSpec("s", case_name(varied), dict(BASELINE), varied).to_json())
+    rng = random.Random(0)
+    for _ in range(20):
+        name = case_name(dict(rng.sample(list(varied.items()), len(varied))))
+        assert CaseSpec.from_json(json.dumps({**spec, "name": name})).name == name
+    for wrong in (dict(list(varied.items())[:-1]), {**varied, "phig_1": 0.0}, {**varied, "Tp": 0.3}):
+        with pytest.raises(GearpipeError, match="is not the name of the varied values"):
+            CaseSpec.from_json(json.dumps({**spec, "name": case_name(wrong)}))

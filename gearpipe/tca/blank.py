@@ -24,7 +24,7 @@ from dataclasses import MISSING, dataclass, fields
 import numpy as np
 
 from ..errors import GearpipeError
-from .checks import MAX_TEETH, check_fields
+from .checks import check_fields, check_teeth
 
 #: The pitch-cone methods implemented (ISO 23509 numbering).
 METHODS = (0, 1)
@@ -134,10 +134,7 @@ class BlankDesign:
             raise GearpipeError(
                 f"method: {self.method!r} is not a pitch-cone method here; expected one of {list(METHODS)}"
             )
-        for name in ("pinion_teeth", "gear_teeth"):
-            z = getattr(self, name)
-            if not 1 <= z <= MAX_TEETH:
-                raise GearpipeError(f"{name}: {z} teeth; expected 1 to {MAX_TEETH}")
+        check_teeth(self, 1)
         if self.gear_teeth < self.pinion_teeth:
             raise GearpipeError(
                 f"gear_teeth: {self.gear_teeth} is fewer than pinion_teeth {self.pinion_teeth}; the wheel is the "

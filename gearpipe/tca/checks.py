@@ -32,7 +32,7 @@ def _kind(annotation) -> tuple[str | None, bool]:
     return (kind if kind in ("int", "float", "bool") else None), optional
 
 
-def check_value(name: str, value, kind: str, optional: bool = False, unit: str = "") -> None:
+def check_value(name: str, value, kind: str, optional: bool = False) -> None:
     """Raise naming ``name`` unless ``value`` is of ``kind`` (``int``: a whole number, ``float``:
     a finite real number, ``bool``), or None when ``optional``."""
     if value is None and optional:
@@ -68,6 +68,27 @@ def check_fields(obj, skip: tuple[str, ...] = (), real: tuple[str, ...] = ()) ->
         check_value(f.name, value, "float" if f.name in real else kind, optional)
         if kind == "int" and f.name not in real and value is not None and not isinstance(value, int):
             object.__setattr__(obj, f.name, int(value))  # 8.0 (JSON Schema's integer) counts as 8
+
+
+def check_point(name: str, value, what: str = "a point of three numbers [m]") -> tuple[float, float, float]:
+    """``value``, three finite numbers, as floats; a one-line error naming ``name`` (and the
+    index of a bad number) otherwise."""
+    if isinstance(value, (str, bytes)) or not hasattr(value, "__len__") or len(value) != 3:
+        raise GearpipeError(f"{name}: {value!r} is not {what}")
+    for i, v in enumerate(value):
+        check_value(f"{name}[{i}]", v, "float")
+    return tuple(float(v) for v in value)
+
+
+def check_teeth(obj, low: int, high: bool = True) -> None:
+    """Raise naming ``pinion_teeth`` or ``gear_teeth`` of ``obj`` if below ``low`` or (with
+    ``high``) above :data:`MAX_TEETH` (after :func:`check_fields`)."""
+    for name in ("pinion_teeth", "gear_teeth"):
+        z = getattr(obj, name)
+        if z < low:
+            raise GearpipeError(f"{name}: {z:.6g} is not a whole number of teeth ≥ {low}")
+        if high and z > MAX_TEETH:
+            raise GearpipeError(f"{name}: {z:.6g} teeth, more than {MAX_TEETH}: expected {low} to {MAX_TEETH}")
 
 
 def check_positive(obj, names: tuple[str, ...], unit: str = "") -> None:

@@ -13,7 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import GearpipeError
-from .checks import check_fields
+from .checks import check_fields, check_positive
 from .geometry import GearPairGeometry
 
 #: Sainsot, Velex & Duverger (2004), Table 1: X*(h_f, θ_f) = A/θ_f² + B h_f² + C h_f/θ_f + D/θ_f + E h_f + F.
@@ -80,10 +80,7 @@ class ComplianceOptions:
         for name in ("pinion_material", "gear_material"):
             if not isinstance(getattr(self, name), Material):
                 raise GearpipeError(f"{name}: expected a material (youngs_modulus, poisson_ratio)")
-        for name in ("pinion_bore_radius", "gear_bore_radius"):
-            value = getattr(self, name)
-            if value is not None and not value > 0:
-                raise GearpipeError(f"{name}: {value:g} m is not positive")
+        check_positive(self, ("pinion_bore_radius", "gear_bore_radius"), "m")
 
     def material(self, member: int) -> Material:
         return (self.pinion_material, self.gear_material)[member]

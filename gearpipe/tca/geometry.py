@@ -14,7 +14,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..errors import GearpipeError
-from .checks import MAX_TEETH, check_fields, check_positive
+from .checks import check_fields, check_positive, check_teeth
 
 
 def involute(alpha):
@@ -164,14 +164,10 @@ class GearPairGeometry:
     def __post_init__(self):
         # Types first (a whole number of teeth, finite numbers), then ranges, then geometry.
         check_fields(self, real=("pinion_teeth", "gear_teeth") if self.virtual else ())
-        for name in ("pinion_teeth", "gear_teeth"):
-            z = getattr(self, name)
-            if z < 5:
-                raise GearpipeError(f"{name}: {z:.6g} is not a whole number of teeth ≥ 5")
-            if z > MAX_TEETH and not self.virtual:
-                raise GearpipeError(f"{name}: {z:.6g} teeth, more than {MAX_TEETH}: expected 5 to {MAX_TEETH}")
-        check_positive(self, ("normal_module", "face_width", "pinion_tip_radius", "gear_tip_radius"), "m")
-        check_positive(self, ("centre_distance",), "m")
+        check_teeth(self, 5, high=not self.virtual)
+        check_positive(
+            self, ("normal_module", "face_width", "pinion_tip_radius", "gear_tip_radius", "centre_distance"), "m"
+        )
         check_positive(self, ("addendum_factor", "dedendum_factor"))
         if not 5.0 <= self.normal_pressure_angle <= 45.0:
             raise GearpipeError(f"normal_pressure_angle: {self.normal_pressure_angle:g}° outside 5–45°")

@@ -17,7 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import GearpipeError
-from .checks import MAX_TEETH, check_fields, check_value
+from .checks import check_fields, check_point, check_teeth
 from .compliance import ComplianceOptions
 from .contact import Axis, GearPair
 from .geometry import FlankModifications, GearPairGeometry
@@ -114,18 +114,8 @@ class HypoidGeometry:
         for name in ("pinion_axis", "gear_axis"):
             if not isinstance(getattr(self, name), Axis):
                 raise GearpipeError(f"{name}: expected an axis (point and direction), got {getattr(self, name)!r}")
-        point = self.mean_point
-        if not isinstance(point, (tuple, list, np.ndarray)) or len(point) != 3:
-            raise GearpipeError(f"mean_point: {point!r} is not a point of three numbers [m]")
-        for i, v in enumerate(point):
-            check_value(f"mean_point[{i}]", v, "float")
-        for name in ("pinion_teeth", "gear_teeth"):
-            if getattr(self, name) < 1:
-                raise GearpipeError(f"{name}: {getattr(self, name)} is not a whole number of teeth ≥ 1")
-            if getattr(self, name) > MAX_TEETH:
-                raise GearpipeError(
-                    f"{name}: {getattr(self, name):.6g} teeth, more than {MAX_TEETH}: expected 1 to {MAX_TEETH}"
-                )
+        point = check_point("mean_point", self.mean_point)
+        check_teeth(self, 1)
         if not self.face_width > 0:
             raise GearpipeError(f"face_width: {self.face_width:g} m is not positive")
         if not 0 < self.pinion_spiral_angle < 75:

@@ -9,7 +9,7 @@ from pathlib import Path
 
 from ..errors import GearpipeError
 from ..tables import write_table
-from .checks import check_value
+from .checks import check_point, check_value
 from .compliance import ComplianceOptions, Material
 from .contact import Axis
 from .geometry import FlankModifications, GearPairGeometry, Misalignment
@@ -59,12 +59,7 @@ def _axis(name: str, axis) -> Axis:
         raise GearpipeError(f"{name}: expected a mapping with point and direction")
     parts = {}
     for part in ("point", "direction"):
-        values = axis[part]
-        if not isinstance(values, (list, tuple)) or len(values) != 3:
-            raise GearpipeError(f"{name}.{part}: {values!r} is not three numbers")
-        for i, v in enumerate(values):
-            check_value(f"{name}.{part}[{i}]", v, "float")
-        parts[part] = tuple(float(v) for v in values)
+        parts[part] = check_point(f"{name}.{part}", axis[part], "three numbers")
     try:
         return Axis(parts["point"], parts["direction"])
     except GearpipeError as exc:
@@ -82,12 +77,7 @@ def gear_geometry(data: Mapping) -> GearPairGeometry | HypoidGeometry:
     for name in ("pinion_axis", "gear_axis"):
         data[name] = _axis(f"geometry.{name}", data.get(name))
     if "mean_point" in data:
-        point = data["mean_point"]
-        if not isinstance(point, (list, tuple)) or len(point) != 3:
-            raise GearpipeError(f"geometry.mean_point: {point!r} is not a point of three numbers [m]")
-        for i, v in enumerate(point):
-            check_value(f"geometry.mean_point[{i}]", v, "float")
-        data["mean_point"] = tuple(float(v) for v in point)
+        data["mean_point"] = check_point("geometry.mean_point", data["mean_point"])
     return _build(HypoidGeometry, data, "geometry")
 
 

@@ -22,20 +22,6 @@ def _require(ok: bool, message: str) -> None:
         raise GearpipeError(message)
 
 
-def _finite(name: str, value: float) -> float:
-    _require(isinstance(value, (int, float)) and math.isfinite(value), f"{name} must be a finite number, got {value!r}")
-    return float(value)
-
-
-def _check_types(obj, skip: tuple[str, ...] = ()) -> None:
-    """The field checker of the TCA's parameter classes (:func:`gearpipe.tca.checks.check_fields`):
-    an ``int`` field a whole number, a ``float`` field a finite number (not a bool or text), a
-    ``bool`` field true or false, each error naming the field and its value."""
-    from .tca.checks import check_fields
-
-    check_fields(obj, skip=skip)
-
-
 @dataclass(frozen=True)
 class FrequencyGrid:
     """Uniform grid of dimensionless mesh frequencies ω~ = ω/ωn, both ends included."""
@@ -171,7 +157,11 @@ class SolverOptions:
             _require(
                 isinstance(value, int) and not isinstance(value, bool), f"{name} must be an integer, got {value!r}"
             )
-        _check_types(self)
+        # The field checker of the TCA's parameter classes: a float field a finite number (not
+        # a bool or text), a bool field true or false, each error naming the field and its value.
+        from .tca.checks import check_fields
+
+        check_fields(self)
         _require(self.steps_per_period >= 16, f"steps_per_period must be ≥ 16, got {self.steps_per_period}")
         _require(self.transient_periods >= 0, f"transient_periods must be ≥ 0, got {self.transient_periods}")
         _require(self.max_period >= 1, f"max_period must be ≥ 1, got {self.max_period}")
@@ -180,16 +170,16 @@ class SolverOptions:
             f"record_periods ({self.record_periods}) must be ≥ 2·max_period ({2 * self.max_period}) "
             "so that a period-n orbit is seen to repeat",
         )
-        _require(_finite("period_tol", self.period_tol) > 0, f"period_tol must be > 0, got {self.period_tol}")
+        _require(self.period_tol > 0, f"period_tol must be > 0, got {self.period_tol}")
         _require(
             self.settle_tol >= 0, f"settle_tol must be ≥ 0 (0 runs every transient in full), got {self.settle_tol}"
         )
         _require(
-            _finite("divergence_limit", self.divergence_limit) > 0,
+            self.divergence_limit > 0,
             f"divergence_limit must be > 0 (in units of b), got {self.divergence_limit}",
         )
-        _require(_finite("max_growth", self.max_growth) > 1, f"max_growth must be > 1, got {self.max_growth}")
-        _require(_finite("lyapunov_tol", self.lyapunov_tol) > 0, f"lyapunov_tol must be > 0, got {self.lyapunov_tol}")
+        _require(self.max_growth > 1, f"max_growth must be > 1, got {self.max_growth}")
+        _require(self.lyapunov_tol > 0, f"lyapunov_tol must be > 0, got {self.lyapunov_tol}")
         _require(
             1 <= self.max_order < self.steps_per_period / 2,
             f"max_order must be ≥ 1 and below steps_per_period/2 ({self.steps_per_period / 2:g}, the highest order "
@@ -198,7 +188,7 @@ class SolverOptions:
         _require(
             self.on_divergence in ("error", "mark"), f"on_divergence must be error or mark, got {self.on_divergence!r}"
         )
-        _require(_finite("newton_tol", self.newton_tol) > 0, f"newton_tol must be > 0, got {self.newton_tol}")
+        _require(self.newton_tol > 0, f"newton_tol must be > 0, got {self.newton_tol}")
         _require(
             self.newton_max_iterations >= 1, f"newton_max_iterations must be ≥ 1, got {self.newton_max_iterations}"
         )

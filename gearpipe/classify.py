@@ -135,11 +135,14 @@ def study_map(sweeps, sources, title: str | None = None):
     from .errors import GearpipeError
     from .status import Status
 
-    frames, meta = [], None
+    frames, meta, cases = [], None, {}
     for df, path in zip(sweeps, sources):
         m = df.attrs["gearpipe"]["parameters"]
         if meta is not None and m["study"] != meta["study"]:
             raise GearpipeError(f"{path}: belongs to study {m['study']}, not {meta['study']}")
+        if m["case"] in cases:
+            raise GearpipeError(f"{path}: a sweep table of case {m['case']} again (also {cases[m['case']]})")
+        cases[m["case"]] = path
         meta = meta or {"study": m["study"], "varied": list(m["varied"])}
         df = df.copy()
         df.insert(0, "case", m["case"])

@@ -247,14 +247,6 @@ def cmd_map(args) -> None:
 
     check_outputs([("--out", args.out)], args.sweeps)
     _distinct_inputs([("sweep table", p) for p in args.sweeps])
-    from .tables import read_metadata
-
-    cases = {}
-    for path in args.sweeps:
-        m = read_metadata(path, "sweep").get("parameters", {})
-        if m.get("case") in cases:
-            raise GearpipeError(f"{path}: a sweep table of case {m.get('case')} again (also {cases[m.get('case')]})")
-        cases[m.get("case")] = path
     table, meta = study_map([_read(p, "sweep") for p in args.sweeps], args.sweeps, args.title)
     _write_all([(table, args.out, "map", meta)], inputs=args.sweeps)
 

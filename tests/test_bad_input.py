@@ -1454,6 +1454,13 @@ def test_detail_and_continuation_refuse_tables_of_another_case(tmp_path):
     one_line_error(r, "--poincare", "give each table once")
     r = in_process("map", s_a, s_a, "--out", tmp_path / "m.parquet")
     one_line_error(r, "sweep table", "give each table once")
+    copy = tmp_path / "copy" / s_a.name  # the same case's table under another path
+    copy.parent.mkdir()
+    copy.write_bytes(s_a.read_bytes())
+    r = in_process("map", s_a, copy, "--out", tmp_path / "m.parquet")
+    one_line_error(r, f"{copy}: a sweep table of case Tp-2 again (also {s_a})", "")
+    copy.unlink()
+    copy.parent.rmdir()
     r = in_process("sweep", "--spec", spec_a, "--condensed", s_a, "--out", tmp_path / "x.parquet",
                    "--poincare", tmp_path / "y.parquet")  # fmt: skip
     one_line_error(r, "--condensed", "takes no condensed table")

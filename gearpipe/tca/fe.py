@@ -637,18 +637,8 @@ def fe_face_influence(
     symmetric (Maxwell–Betti) and positive definite, and includes the local flattening under
     each pressure, as :func:`fe_tooth_compliance` with ``reading="surface"`` does in 2-D.
     """
-    skfem, lame_parameters, linear_elasticity = _skfem()
-    from scipy.sparse.linalg import splu
-
     b = geom.face_width if face_width is None else face_width
     mesh, r_root = extruded_tooth(geom, member, spacing, layers, b)
-    element = skfem.ElementVector(skfem.ElementTetP2())
-    basis = skfem.Basis(mesh, element)
-    lam, mu = lame_parameters(material.youngs_modulus, material.poisson_ratio)
-    stiffness = skfem.asm(linear_elasticity(lam, mu), basis)
-    held = basis.get_dofs(lambda x: np.hypot(x[0], x[1]) < r_root * (1 + 1e-6)).all()
-    free = np.setdiff1d(np.arange(basis.N), held)
-    lu = splu(stiffness[free][:, free].tocsc())
 
     # The contact line is straight in the plane of action: turning the section at z by
     # +z tan β / r (extruded_tooth) moves the flank's intersection with it by −z tan β_b.
@@ -681,37 +671,72 @@ def fe_face_influence(
         return n if n @ (middle - line_point(z)) > 0 else -n
 
     half = LOAD_HALF_WIDTH * geom.normal_module if load_half_width is None else load_half_width
-    loads = np.zeros((basis.N, patches))
+
+    def distance(x):  # from the contact line, in the point's transverse section
+        return np.linalg.norm(x - line_point(x[2]), axis=0)
+
+    loads = []
     for j in range(patches):
         lo, hi = edges[0, j], edges[1, j]
-        nj = normal(centres[j])
-
-        def distance(x):  # from the contact line, in the point's transverse section
-            return np.linalg.norm(x - line_point(x[2]), axis=0)
 
         def near(x, lo=lo, hi=hi):
             return (x[2] >= lo - 1e-12) & (x[2] <= hi + 1e-12) & (distance(x) < half)
-
-        facets = mesh.facets_satisfying(near, boundaries_only=True)
-        if not len(facets):
-            raise GearpipeError(f"spacing: {spacing:g} m is too coarse for a load {half:g} m wide on the flank")
-        fb = skfem.FacetBasis(mesh, element, facets=facets)
 
         def pressure(x, lo=lo, hi=hi):
             inside = (x[2] >= lo) & (x[2] <= hi)
             return np.sqrt(np.clip(1 - (distance(x) / half) ** 2, 0.0, None)) * inside
 
-        @skfem.LinearForm
-        def form(v, w, nj=nj, pressure=pressure):
-            p = pressure(w.x)
-            return p * (nj[0] * v[0] + nj[1] * v[1] + nj[2] * v[2])
+        facets = mesh.facets_satisfying(near, boundaries_only=True)
+        if not len(facets):
+            raise GearpipeError(f"spacing: {spacing:g} m is too coarse for a load {half:g} m wide on the flank")
+        loads.append(PatchLoad(facets, pressure, normal(centres[j])))
+    held = mesh.facets_satisfying(lambda x: np.hypot(x[0], x[1]) < r_root * (1 + 1e-6), boundaries_only=True)
+    influence = patch_influence(mesh, held, loads, material)
+    return FaceInfluence(centres, rolls, slices, patch_width, influence, mesh.p.shape[1])
 
-        vector = skfem.asm(form, fb)
-        total = skfem.asm(skfem.Functional(lambda w, pressure=pressure: pressure(w.x)), fb)
-        loads[:, j] = vector / total  # a unit normal force
-    solution = np.zeros((basis.N, patches))
-    solution[free] = lu.solve(loads[free])
-    return FaceInfluence(centres, rolls, slices, patch_width, loads.T @ solution, mesh.p.shape[1])
+
+@dataclass(frozen=True)
+class PatchLoad:
+    """A unit normal force on a patch of a 3-D body's surface (:func:`patch_influence`):
+    ``pressure(x)`` (any scale; x (3, ...) points) over the boundary ``facets``, along the unit
+    ``normal`` (into the body)."""
+
+    facets: np.ndarray
+    pressure: Callable
+    normal: np.ndarray
+
+
+def patch_influence(mesh, held_facets, loads, material: Material = STEEL) -> np.ndarray:
+    """Influence matrix [m/N] of surface patches of a 3-D body, by quadratic tetrahedra
+    (scikit-fem): the body ``mesh`` (``skfem.MeshTet``) held on ``held_facets``, each
+    :class:`PatchLoad` of ``loads`` applied in turn as a unit force. Entry (i, j) is the work of
+    load i through the displacement under load j: work-conjugate, so the matrix is symmetric
+    (Maxwell–Betti) and positive definite, and includes the flattening under each pressure."""
+    skfem, lame_parameters, linear_elasticity = _skfem()
+    from scipy.sparse.linalg import splu
+
+    element = skfem.ElementVector(skfem.ElementTetP2())
+    basis = skfem.Basis(mesh, element)
+    lam, mu = lame_parameters(material.youngs_modulus, material.poisson_ratio)
+    stiffness = skfem.asm(linear_elasticity(lam, mu), basis)
+    free = np.setdiff1d(np.arange(basis.N), basis.get_dofs(held_facets).all())
+    lu = splu(stiffness[free][:, free].tocsc())
+    vectors = np.zeros((basis.N, len(loads)))
+    for j, load in enumerate(loads):
+        fb = skfem.FacetBasis(mesh, element, facets=load.facets)
+        n = load.normal
+
+        @skfem.LinearForm
+        def form(v, w, n=n, pressure=load.pressure):
+            return pressure(w.x) * (n[0] * v[0] + n[1] * v[1] + n[2] * v[2])
+
+        total = skfem.asm(skfem.Functional(lambda w, pressure=load.pressure: pressure(w.x)), fb)
+        if not total > 0:
+            raise GearpipeError(f"patch {j}: its pressure integrates to {total:g} over its facets; expected a load")
+        vectors[:, j] = skfem.asm(form, fb) / total  # a unit normal force
+    solution = np.zeros((basis.N, len(loads)))
+    solution[free] = lu.solve(vectors[free])
+    return vectors.T @ solution
 
 
 def slice_model_influence(geom, member: int, face: FaceInfluence, weights, load_half_width: float, spacing=None):

@@ -658,6 +658,17 @@ def _virtual_roll(frame: PairFrame, geom: GearPairGeometry, member: int, ell, h)
     return np.sqrt(np.maximum(radius**2 - rb**2, 0.0))
 
 
+def slice_coupling(geom: GearPairGeometry, slices, compliance: ComplianceOptions) -> list[np.ndarray]:
+    """The face coupling weights of pinion and gear over the pinion's face ``slices`` (ℓ [m],
+    equally spaced), from the virtual pair ``geom``
+    (:func:`~gearpipe.tca.compliance.face_coupling`; the identity without coupling)."""
+    n = len(slices)
+    width = float(slices[1] - slices[0]) * n
+    if not compliance.coupling:
+        return [np.eye(n), np.eye(n)]
+    return [face_coupling(width, n, coupling_length(geom, m)) for m in (0, 1)]
+
+
 def flank_loaded_contact(
     unloaded: UnloadedContact,
     load_case: LoadCase,
@@ -723,13 +734,7 @@ def flank_loaded_contact(
         c["arm"].to_numpy(),
         unloaded.arm_nominal,
     )
-    width = slice_width * len(ell_nodes)
-    coupling = [
-        face_coupling(width, len(ell_nodes), coupling_length(geom, m))
-        if compliance.coupling
-        else np.eye(len(ell_nodes))
-        for m in (0, 1)
-    ]
+    coupling = slice_coupling(geom, ell_nodes, compliance)
 
     def hertz(idx, q):
         b = line_contact_half_width(radius[idx], q, compliance)

@@ -70,7 +70,8 @@ def test_the_meshed_tooth_lies_between_the_flanks_of_one_tooth(hypoid, member):
 
 def test_the_3d_hypoid_pinion_tooth_is_stiffer_than_the_slice_model(hypoid):
     # Reference: the 3-D tooth (quadratic tetrahedra, coarse: 16 × 8 × 4 cells, whose slice
-    # ratio is within 2 % of the finer meshes', benchmarks/bench_fe_flank.py). Its influence
+    # ratio is within 3 % of the finer meshes', benchmarks/bench_fe_flank.py: 0.884, 0.907,
+    # 0.911). Its influence
     # matrix is work-conjugate, so symmetric and positive definite (Maxwell–Betti). The slice
     # model of the loaded flank contact analysis for the same patches (the virtual cylindrical
     # gear's normal section on the same rigid base) is softer: the stiffness of a uniform

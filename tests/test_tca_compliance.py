@@ -177,6 +177,28 @@ def test_face_coupling_is_the_neumann_green_function():
     np.testing.assert_allclose(G[j, j + 3] / G[j, j + 2], math.exp(-dy / lam), rtol=1e-3)
 
 
+def test_the_coupled_face_stays_positive_definite_however_the_slices_differ():
+    # Reference: the shear layer of face_coupling links neighbouring slices only, with positive
+    # weights (G⁻¹ − I is s times the free chain's difference operator, s = 1/(4 sinh²(Δy/2λ))),
+    # so the coupled stiffness is a diagonally dominant M-matrix: positive definite for any
+    # positive slice compliances, here varying a hundredfold between neighbours and strongly
+    # coupled (λ = 3 Δy).
+    from gearpipe.tca.compliance import coupled_compliance, shear_layer
+
+    n, b = 21, 0.03
+    weights = face_coupling(b, n, 3 * b / n)
+    layer = shear_layer(weights)
+    s = 1 / (4 * math.sinh(1 / 6) ** 2)
+    np.testing.assert_allclose(np.diag(layer, 1), s, rtol=1e-9)
+    assert np.abs(np.triu(layer, 2)).max() < 1e-9 * s
+    rng = np.random.default_rng(3)
+    c = 10.0 ** rng.uniform(-12, -10, n)
+    for loaded in (np.arange(n), np.arange(6, 14)):
+        matrix = coupled_compliance(layer, loaded, c[loaded])
+        np.testing.assert_allclose(matrix, matrix.T, rtol=1e-9, atol=1e-9 * np.abs(matrix).max())
+        assert np.linalg.eigvalsh(matrix).min() > 0
+
+
 def test_ring_modes_at_n_0_are_lames_ring_and_its_torsion():
     # Reference: closed forms of a plane-strain ring held at r = a, loaded on r = b. Radial:
     # u = A r + B/r with u(a) = 0 and σ_rr(b) = T give U(b) = T (b − a²/b) / (2(λ + μ) + 2μ a²/b²).

@@ -76,12 +76,18 @@ def test_bad_input_is_refused():
 from gearpipe.tca.geometry import GearPairGeometry, half_tooth, rack_fillet  # noqa: E402
 
 
-@pytest.mark.parametrize("teeth, shift", [(20, 0.0), (40, 0.5), (100, -0.3), (30, 0.2)])
-def test_rack_fillet_runs_from_the_root_circle_into_the_involute(teeth, shift):
+@pytest.mark.parametrize(
+    "teeth, shift, thicker", [(20, 0.0, 0.0), (40, 0.5, 0.0), (100, -0.3, 0.0), (30, 0.2, 0.0), (40, 0.0, 0.05)]
+)
+def test_rack_fillet_runs_from_the_root_circle_into_the_involute(teeth, shift, thicker):
     """References: the root radius r − m (h_f* − x) of the standard, and the involute's own half
     thickness at the form circle (the rack's straight flank ends there, where the fillet must
-    meet it with no step)."""
-    geom = GearPairGeometry(teeth, 40, 0.004, pinion_shift=shift)
+    meet it with no step); with a thickness modification x_sm, the normal tooth thickness at the
+    reference circle m_n (π/2 + 2 x tan α_n + 2 x_sm) of ISO 23509 and the same root radius."""
+    geom = GearPairGeometry(teeth, 40, 0.004, pinion_shift=shift, pinion_thickness_modification=thicker)
+    r_ref = geom.reference_radii[0]
+    thickness = 2 * r_ref * float(geom.half_thickness_angle(r_ref, 0))
+    assert thickness == pytest.approx(0.004 * (math.pi / 2 + 2 * shift * math.tan(math.radians(20)) + 2 * thicker))
     r, theta = rack_fillet(geom, 0)
     assert r[0] == pytest.approx(geom.root_radii[0], abs=1e-8)  # m; sampled on 20001 rack positions
     rb = geom.base_radii[0]

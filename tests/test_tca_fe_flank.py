@@ -68,28 +68,31 @@ def test_the_meshed_tooth_lies_between_the_flanks_of_one_tooth(hypoid, member):
     assert (np.argmax(chord, axis=1) == 0).all()
 
 
-def test_the_3d_hypoid_pinion_tooth_is_stiffer_than_the_slice_model(hypoid):
-    # Reference: the 3-D tooth (quadratic tetrahedra, coarse: 16 × 8 × 4 cells, whose slice
-    # ratio is within 3 % of the finer meshes', benchmarks/bench_fe_flank.py: 0.884, 0.907,
-    # 0.911). Its influence
-    # matrix is work-conjugate, so symmetric and positive definite (Maxwell–Betti). The slice
-    # model of the loaded flank contact analysis for the same patches (the virtual cylindrical
-    # gear's normal section on the same rigid base) is softer: the stiffness of a uniform
-    # approach 0.80–0.95 of the 3-D tooth's with the face coupling and lower without (the
-    # measured disagreement of docs/tca.md §2; the virtual tooth is thinner than the real one).
+@pytest.mark.parametrize("member, low, high", [(0, 0.88, 1.0), (1, 0.95, 1.2)], ids=["pinion", "gear"])
+def test_the_slice_model_of_a_hypoid_tooth_against_the_3d_tooth(hypoid, member, low, high):
+    # Reference: the 3-D tooth between the real flanks (quadratic tetrahedra, coarse:
+    # 16 × 8 × 4 cells, whose ratio is within 3 % of the finer meshes',
+    # benchmarks/bench_fe_flank.py). Its influence matrix is work-conjugate, so symmetric and
+    # positive definite (Maxwell–Betti). The slice model the loaded flank analysis builds for the
+    # same patches (the virtual cylindrical gear's normal section with the real teeth's
+    # thicknesses, on the same rigid base, coupled across the face) is positive definite too and
+    # gives the stiffness of a uniform approach within the measured band of docs/tca.md §2 (the
+    # hypoid pinion 0.91 and the gear 1.08 on this mesh, 0.94 and 1.12 on the benchmark's);
+    # independent slices are softer.
     from gearpipe.tca.fe_flank import fe_flank_influence, flank_slice_influence
 
     half = 0.5 * hypoid.frame.v("m_mn")
-    face = fe_flank_influence(hypoid, "drive", 0, (16, 8, 4), load_half_width=half)
+    face = fe_flank_influence(hypoid, "drive", member, (16, 8, 4), load_half_width=half)
     f = face.influence
     np.testing.assert_allclose(f, f.T, rtol=1e-9, atol=1e-9 * np.abs(f).max())
     assert np.linalg.eigvalsh(f).min() > 0
     assert len(face.slices) >= 6 and (np.diff(face.slices) == 1).all()
     k_3d = np.linalg.inv(f).sum()
-    coupled, independent = (
-        np.linalg.inv(flank_slice_influence(hypoid, "drive", 0, face, c, half)).sum() / k_3d for c in (True, False)
-    )
-    assert 0.80 < coupled < 0.95 and independent < coupled
+    coupled, independent = (flank_slice_influence(hypoid, "drive", member, face, c, half) for c in (True, False))
+    assert np.linalg.eigvalsh((coupled + coupled.T) / 2).min() > 0
+    ratio = np.linalg.inv(coupled).sum() / k_3d
+    assert low < ratio < high
+    assert np.linalg.inv(independent).sum() / k_3d < ratio
 
 
 @pytest.mark.parametrize(

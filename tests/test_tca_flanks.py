@@ -435,6 +435,16 @@ def test_the_conjugate_pinion_fills_the_gears_tooth_space(sample):
     space = (math.pi * v["m_mn"] - v["smn2"]) * 1e-3
     assert t["pitch"][2] == pytest.approx(space, rel=0.01)
     assert np.all(np.diff(t["pitch"]) > 0) and (t["tip"] > 0).all()
+    # The virtual gears whose sections give the compliance carry these thicknesses (the blank's
+    # thickness modification included), on either side's pressure angle.
+    from gearpipe.tca.flank_contact import virtual_pair
+
+    for side in ("drive", "coast"):
+        section = virtual_pair(d.frame, side).normal_section()
+        r = section.reference_radii
+        s = [2 * r[m] * float(section.half_thickness_angle(r[m], m)) for m in (0, 1)]
+        assert s[0] == pytest.approx(t["pitch"][2], rel=0.01)
+        assert s[1] == pytest.approx(v["smn2"] * 1e-3, rel=1e-9)
 
 
 def test_pointed_pinion_teeth_are_refused_naming_the_blank():

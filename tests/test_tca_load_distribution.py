@@ -270,7 +270,7 @@ def test_helical_slices_in_the_normal_section_follow_iso_across_the_helix_angle(
     # cγα = c'(0.75 εα + 0.25)), against the model's mean mesh stiffness in the transverse
     # section (k_n cos²β_b, the section ISO's cγ refers to) of 20/40 teeth, m_n = 3 mm,
     # b = 30 mm at 300 N/mm. With independent slices the teeth in their normal section follow
-    # ISO's β-dependence: the ratio moves by under 3 % from 0° to 30° (measured 1.014–1.021; the
+    # ISO's β-dependence: the ratio moves by under 3 % from 0° to 30° (measured 1.009–1.015; the
     # transverse sections of earlier versions rose by 50 %). The face coupling adds 12 % at 30°,
     # which the 3-D tooth confirms (docs/tca.md §2, §5): a measured disagreement with ISO.
     ratios = []

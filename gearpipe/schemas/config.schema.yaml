@@ -84,6 +84,8 @@ $defs:
       face_width: {type: number, exclusiveMinimum: 0, minimum: 1.0e-4, maximum: 1.0, description: "face width b [m] (0.1 mm to 1 m; default 0.020 involute, 0.040 hypoid)"}
       pinion_shift: {type: number, description: "profile shift x1 [-] (default 0 involute; 0.3 hypoid, of the virtual gear)"}
       gear_shift: {type: number, description: "profile shift x2 [-] (default 0 involute; -0.3 hypoid)"}
+      pinion_thickness_modification: {type: number, description: "involute: thickness modification x_sm1 [-] (default 0): the normal tooth thickness at the reference circle is m_n (π/2 + 2 x tan α_n + 2 x_sm), tip and root unchanged (ISO 23509's coefficient; negative for a thickness allowance)"}
+      gear_thickness_modification: {type: number, description: "involute: thickness modification x_sm2 [-] (default 0)"}
       addendum_factor: {type: number, exclusiveMinimum: 0, description: "h_a* of the basic rack [-] (default 1)"}
       dedendum_factor: {type: number, exclusiveMinimum: 0, description: "h_f* of the basic rack [-] (default 1.25)"}
       pinion_inertia: {type: number, exclusiveMinimum: 0, minimum: 1.0e-9, maximum: 1.0e+6, description: "I_p [kg m²] (1e-9 to 1e6)"}

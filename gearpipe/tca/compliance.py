@@ -527,24 +527,30 @@ def coupling_length(geom: GearPairGeometry, member: int) -> float:
     return r_w - geom.root_radii[member]
 
 
-def face_coupling(face_width: float, face_cells: int, length: float, samples: int = 16) -> np.ndarray:
+def face_coupling(face_width: float, face_cells: int, length: float) -> np.ndarray:
     """Weights G[j, l] of the load on slice l in the deflection of slice j (rows sum to 1).
 
     The slices are springs coupled by a shear layer (a Pasternak foundation): deflection w(y)
-    of a line load q(y) obeys w − λ² w'' = c q with free ends, w'(0) = w'(b) = 0. Its Green's
-    function cosh(y_</λ) cosh((b − y_>)/λ) / (λ sinh(b/λ)) decays as exp(−|y − η|/λ)/(2λ)
-    away from the ends (the exponential influence of Weber-type slice models). G is its mean
-    over slice j and slice l times the slice width: symmetric, and a uniform load gives every
-    slice exactly its own deflection c q.
+    of a line load q(y) obeys w − λ² w'' = c q with free ends, w'(0) = w'(b) = 0, whose Green's
+    function decays as exp(−|y − η|/λ)/(2λ) away from the ends (the exponential influence of
+    Weber-type slice models). Over the slices it is G = (I + s L)⁻¹, L the free-ended chain's
+    difference operator (2 on the diagonal, 1 at the ends, −1 to each neighbour) and
+    s = 1 / (4 sinh²(Δy / 2λ)) (≈ λ²/Δy²), which makes neighbouring weights fall by exactly
+    exp(−Δy/λ) away from the ends. G is symmetric and positive definite, a uniform load gives
+    every slice exactly its own deflection c q, and G⁻¹ − I = s L links neighbours only, with
+    positive weights, so the coupled compliance of varying slices
+    (:func:`coupled_compliance`) stays positive definite however much the slices differ. (The
+    continuous Green's function averaged over slice pairs, used before, links further slices
+    with alternating signs; with slice compliances varying tenfold along a hypoid gear's
+    contact line that made the coupled matrix indefinite, docs/tca.md §2.)
     """
-    dy = face_width / face_cells
-    t = (np.arange(face_cells * samples) + 0.5) * dy / samples  # sub-points, midpoint rule
-    lo, hi = np.minimum.outer(t, t) / length, (face_width - np.maximum.outer(t, t)) / length
-    d = face_width / length
-    green = np.exp(lo + hi - d) * (1 + np.exp(-2 * lo)) * (1 + np.exp(-2 * hi)) / (2 * length * (1 - np.exp(-2 * d)))
-    weights = green.reshape(face_cells, samples, face_cells, samples).mean(axis=(1, 3)) * dy
-    weights += np.diag(1.0 - weights.sum(axis=1))  # quadrature remainder on the diagonal: rows sum to 1
-    return weights
+    n = face_cells
+    s = 1.0 / (4.0 * math.sinh(face_width / n / (2.0 * length)) ** 2)
+    chain = np.diag(np.full(n, 2.0)) - np.eye(n, k=1) - np.eye(n, k=-1)
+    chain[0, 0] = chain[-1, -1] = 1.0
+    if n == 1:
+        chain[0, 0] = 0.0
+    return np.linalg.inv(np.eye(n) + s * chain)
 
 
 def shear_layer(weights: np.ndarray) -> np.ndarray:

@@ -441,6 +441,7 @@ def _curve_key(geom, member: int, material: Material, bore_radius: float) -> dic
         "normal_module": geom.normal_module,
         "pressure_angle": geom.normal_pressure_angle,
         "shift": geom.shifts[member],
+        "thickness_modification": geom.thickness_modifications[member],
         "addendum_factor": geom.addendum_factor,
         "dedendum_factor": geom.dedendum_factor,
         "tip_radius": geom.tip_radii[member],

@@ -613,6 +613,8 @@ VIRTUAL_BLANK_KEYS = {
     "gear_shift": "profile_shift",
     "addendum_factor": "addendum_factor",
     "dedendum_factor": "dedendum_factor",
+    "pinion_thickness_modification": "thickness_modification",
+    "gear_thickness_modification": "thickness_modification",
 }
 
 
@@ -636,16 +638,29 @@ def virtual_pair(frame: PairFrame, side: str) -> GearPairGeometry:
 
 def _virtual_pair(frame: PairFrame, side: str) -> GearPairGeometry:
     v, d = frame.values, frame.blank.design
+    alpha = v["alpha_nD" if side == "drive" else "alpha_nC"]
+    shifts = (d.profile_shift, -d.profile_shift)
+    m = frame.v("m_mn")
+    # The real teeth's mean normal thicknesses: the gear's as the blank gives it (its cutter's
+    # point width), the pinion's what is left of the pitch (a conjugate pinion fills the gear's
+    # tooth space, tests/test_tca_flanks.py). The profile shift alone would leave out the
+    # blank's thickness modification, which the 3-D FE tooth shows matters (docs/tca.md §2).
+    gear = frame.v("smn2")
+    thickness = (math.pi * m - gear, gear)
+    modifications = tuple(
+        (s / m - math.pi / 2 - 2 * x * math.tan(math.radians(alpha))) / 2 for s, x in zip(thickness, shifts)
+    )
     return virtual_cylindrical_pair(
         (frame.v("dm1") / 2, frame.v("dm2") / 2),
         (frame.cone_angle(0), frame.cone_angle(1)),
         (v["beta_m1"], v["beta_m2"]),
-        frame.v("m_mn"),
-        v["alpha_nD" if side == "drive" else "alpha_nC"],
+        m,
+        alpha,
         frame.v("bi2") + frame.v("be2"),
-        (d.profile_shift, -d.profile_shift),
+        shifts,
         d.addendum_factor,
         d.dedendum_factor,
+        modifications,
     )
 
 

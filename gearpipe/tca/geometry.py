@@ -145,6 +145,12 @@ class GearPairGeometry:
     virtual : bool
         The virtual cylindrical pair of a bevel or hypoid pair (ISO 10300): tooth numbers
         need not be whole.
+    pinion_thickness_modification, gear_thickness_modification : float
+        x_sm1, x_sm2: the normal tooth thickness at the reference circle is
+        m_n (π/2 + 2 x tan α_n + 2 x_sm) (ISO 23509's thickness modification coefficient, as a
+        cutter's point width or a tooth-thickness allowance gives it): the generating rack's
+        tooth is thinner by 2 x_sm m_n, its depth the same, so tip and root radii do not change.
+        Default 0.
     """
 
     pinion_teeth: int
@@ -161,6 +167,8 @@ class GearPairGeometry:
     gear_tip_radius: float | None = None
     centre_distance: float | None = None
     virtual: bool = False
+    pinion_thickness_modification: float = 0.0
+    gear_thickness_modification: float = 0.0
 
     def __post_init__(self):
         # Types first (a whole number of teeth, finite numbers), then ranges, then geometry.
@@ -190,6 +198,10 @@ class GearPairGeometry:
     @property
     def shifts(self) -> tuple[float, float]:
         return self.pinion_shift, self.gear_shift
+
+    @property
+    def thickness_modifications(self) -> tuple[float, float]:
+        return self.pinion_thickness_modification, self.gear_thickness_modification
 
     @property
     def beta(self) -> float:
@@ -294,7 +306,7 @@ class GearPairGeometry:
     def half_thickness_angle(self, radius, member: int):
         """Half the angular tooth thickness ψ at ``radius`` on the involute [rad] (ISO 21771)."""
         z, x = self.teeth[member], self.shifts[member]
-        psi_ref = (math.pi / 2 + 2 * x * math.tan(self.alpha_n)) / z
+        psi_ref = (math.pi / 2 + 2 * x * math.tan(self.alpha_n) + 2 * self.thickness_modifications[member]) / z
         alpha = np.arccos(self.base_radii[member] / np.asarray(radius, dtype=float))
         return psi_ref + involute(self.alpha_t) - involute(alpha)
 
@@ -361,7 +373,8 @@ class GearPairGeometry:
     def zero_backlash_centre_distance(self) -> float:
         """The centre distance at which the flanks of these shifts meet on both sides [m] (inv α_wt)."""
         z1, z2 = self.teeth
-        inv_awt = involute(self.alpha_t) + 2 * math.tan(self.alpha_n) * sum(self.shifts) / (z1 + z2)
+        spread = math.tan(self.alpha_n) * sum(self.shifts) + sum(self.thickness_modifications)
+        inv_awt = involute(self.alpha_t) + 2 * spread / (z1 + z2)
         return sum(self.base_radii) / math.cos(_inverse_involute(float(inv_awt)))
 
     def _check_mesh(self):
@@ -603,7 +616,9 @@ def rack_fillet(geom: GearPairGeometry, member: int, samples: int = 20001):
     h_a, h_f = geom.addendum_factor * geom.normal_module, geom.dedendum_factor * geom.normal_module
     rho = (h_f - h_a) / (1 - math.sin(alpha))
     yc = -h_f + rho
-    xc = math.pi * m / 4 + yc * math.tan(alpha) - rho / math.cos(alpha)  # the round's centre, rack frame
+    # The round's centre in the rack frame; a thicker tooth is cut by a thinner rack tooth.
+    x_sm = geom.thickness_modifications[member]
+    xc = math.pi * m / 4 - x_sm * m + yc * math.tan(alpha) - rho / math.cos(alpha)
     phi = np.linspace(-3.6, 3.6, samples) * math.pi / geom.teeth[member]
     c, s = np.cos(phi), np.sin(phi)
     fx, fy = xc - r * phi, r + x * m + yc  # the centre in the fixed frame; the gear turned by φ

@@ -292,7 +292,16 @@ class HypoidGeometry:
 
 
 def virtual_cylindrical_pair(
-    mean_radii, pitch_angles, spiral_angles, normal_module, pressure_angle, face_width, shifts, addendum, dedendum
+    mean_radii,
+    pitch_angles,
+    spiral_angles,
+    normal_module,
+    pressure_angle,
+    face_width,
+    shifts,
+    addendum,
+    dedendum,
+    thickness_modifications=(0.0, 0.0),
 ) -> GearPairGeometry:
     """The virtual cylindrical gear pair of a bevel or hypoid pair in its mean section (ISO
     10300-1: d_v = d_m / cos δ).
@@ -316,6 +325,8 @@ def virtual_cylindrical_pair(
         Profile shifts x1, x2 of the virtual gears.
     addendum, dedendum : float
         Factors of the basic rack.
+    thickness_modifications : (float, float)
+        x_sm1, x_sm2 of the virtual gears (:class:`~gearpipe.tca.geometry.GearPairGeometry`).
     """
     beta_v = math.radians(sum(spiral_angles) / 2)
     z_v = [2 * r / math.cos(d) * math.cos(beta_v) / normal_module for r, d in zip(mean_radii, pitch_angles)]
@@ -331,6 +342,8 @@ def virtual_cylindrical_pair(
         addendum,
         dedendum,
         virtual=True,
+        pinion_thickness_modification=thickness_modifications[0],
+        gear_thickness_modification=thickness_modifications[1],
     )
 
 

@@ -30,7 +30,7 @@ from .blank import tand
 from .compliance import Material
 from .cutting import perpendicular_frame
 from .fe import STEEL, FaceInfluence, PatchLoad, _skfem, patch_influence
-from .flanks import FLANK_SIDES, axial_section, face_limits, flank_points, section_limits
+from .flanks import FLANK_SIDES, axial_section, face_limits, flank_points, local_cos_spiral, section_limits
 from .geometry import half_tooth
 
 #: Default cells of the tooth: along the face, up the profile, across the tooth.
@@ -58,15 +58,17 @@ class FlankTooth:
     member: int
     side: str
 
-    @property
-    def held(self) -> np.ndarray:
-        """Vertices on the root cone (j = 0), where the tooth is built in."""
-        return self.index[1] == 0
+    def _boundary_facets(self, axis: int, number: int) -> np.ndarray:
+        facets = self.mesh.boundary_facets()
+        return facets[(self.index[axis][self.mesh.facets[:, facets]] == number).all(axis=0)]
+
+    def held_facets(self) -> np.ndarray:
+        """Boundary facets on the root cone (j = 0), where the tooth is built in."""
+        return self._boundary_facets(1, 0)
 
     def flank_facets(self) -> np.ndarray:
-        """Boundary facets on the loaded flank (all three vertices at k = 0)."""
-        facets = self.mesh.boundary_facets()
-        return facets[(self.index[2][self.mesh.facets[:, facets]] == 0).all(axis=0)]
+        """Boundary facets on the loaded flank (k = 0)."""
+        return self._boundary_facets(2, 0)
 
 
 def _flank(design, member: int, side: str):
@@ -149,7 +151,7 @@ def flank_tooth(design, member: int, side: str, cells: tuple[int, int, int] = TO
         if j0 == 0:
             continue
         # The spiral turns the tooth's normal thickness into an arc about the axis.
-        cos_spiral = _cos_spiral(fr, loaded, ell[col], h[col, j0], step=1e-4)
+        cos_spiral = float(local_cos_spiral(fr, loaded, ell[col], h[col, j0])[0])
         below = np.arange(j0)
         shift = {}
         for s, name in ((side, "a"), (other, "b")):
@@ -181,17 +183,6 @@ def flank_tooth(design, member: int, side: str, cells: tuple[int, int, int] = TO
     grid = np.meshgrid(np.arange(n_l + 1), np.arange(n_h + 1), np.arange(n_t + 1), indexing="ij")
     index = np.stack(grid).reshape(3, -1)
     return FlankTooth(skfem.MeshTet(points, _kuhn_tetrahedra((n_l, n_h, n_t), points)), index, member, side)
-
-
-def _cos_spiral(frame, flank, ell: float, h: float, step: float) -> float:
-    """The cosine of the local spiral angle at (ℓ, h) of a flank: the sine of the angle between
-    its tangent along the face and the circumferential direction."""
-    a, k = frame.axis(flank.member)
-    x, _, _ = flank_points(frame, flank, [ell - step, ell, ell + step], [h] * 3)
-    tangent = x[2] - x[0]
-    tangent /= np.linalg.norm(tangent)
-    round_ = np.cross(k, x[1] - a)
-    return float(np.linalg.norm(np.cross(tangent, round_ / np.linalg.norm(round_))))
 
 
 def _kuhn_tetrahedra(cells: tuple[int, int, int], points: np.ndarray) -> np.ndarray:
@@ -310,11 +301,8 @@ def fe_flank_influence(
             return np.sqrt(np.clip(1 - (d / half) ** 2, 0.0, None)) * (np.abs(where - j) <= 0.5)
 
         loads.append(PatchLoad(strip, pressure, -n[j]))
-    held = mesh.boundary_facets()
-    held = held[tooth.held[mesh.facets[:, held]].all(axis=0)]
-    influence = patch_influence(mesh, held, loads, material)
-    geom = virtual_pair(fr, side)
-    roll = _virtual_roll(fr, geom, member, ell, h)
+    influence = patch_influence(mesh, tooth.held_facets(), loads, material)
+    roll = _virtual_roll(fr, virtual_pair(fr, side), member, ell, h)
     width = float(unloaded.slices[1] - unloaded.slices[0])
     return FaceInfluence(ell, roll, c["slice"].to_numpy(), width, influence, mesh.p.shape[1])
 
@@ -331,7 +319,7 @@ def flank_slice_influence(design, side: str, member: int, face: FaceInfluence, c
 
     fr = design.frame
     geom = virtual_pair(fr, side)
-    slices = design.unloaded(side, 16).slices
+    slices = design.flank_pair(side).pinion.grid.ell[:, 0]  # the unloaded analysis's face slices
     weights = slice_coupling(geom, slices, ComplianceOptions(coupling=coupled))[member]
     half = 0.3 * fr.v("m_mn") if load_half_width is None else load_half_width
     # The taper scaling can put cells near the tip beyond the virtual tooth's tip (a tooth

@@ -553,6 +553,18 @@ def measured_ease_off(conjugate: Flank, actual: Flank) -> np.ndarray:
     return out
 
 
+def local_cos_spiral(frame: PairFrame, flank: Flank, ell, h, step: float = 1e-4) -> np.ndarray:
+    """The cosine of the local spiral angle at section points (ℓ, h) of a flank: the sine of the
+    angle between its tangent along the face (central differences of ``step`` [m]) and the
+    circumferential direction about the member's axis at the point. An arc about the axis across
+    the tooth times it is the tooth's normal thickness."""
+    a, k = frame.axis(flank.member)
+    ell, h = np.ravel(ell), np.ravel(h)
+    x, _, _ = flank_points(frame, flank, ell, h)
+    tangent = unit(flank_points(frame, flank, ell + step, h)[0] - flank_points(frame, flank, ell - step, h)[0])
+    return np.linalg.norm(np.cross(tangent, unit(np.cross(k, x - a))), axis=1)
+
+
 def tooth_thickness(frame: PairFrame, concave: Flank, convex: Flank, step: float = 1e-4) -> dict:
     """Normal tooth thickness [m] of a pinion tooth between its ``concave`` and ``convex`` flank
     (the same grid: from toe to heel, the pitch line h = 0 and the top row): the arc round the
@@ -577,10 +589,9 @@ def tooth_thickness(frame: PairFrame, concave: Flank, convex: Flank, step: float
     for name, h in (("pitch", np.zeros(len(ell))), ("tip", concave.grid.h[:, -1])):
         x_c, n_c, _ = flank_points(frame, concave, ell, h)
         x_v, _, _ = flank_points(frame, convex, ell, h)
-        cos_spiral = 0.0
-        for f, x in ((concave, x_c), (convex, x_v)):
-            tangent = unit(flank_points(frame, f, ell + step, h)[0] - flank_points(frame, f, ell - step, h)[0])
-            cos_spiral = cos_spiral + np.linalg.norm(np.cross(tangent, unit(np.cross(k, x - a))), axis=1) / 2
+        cos_spiral = (
+            local_cos_spiral(frame, concave, ell, h, step) + local_cos_spiral(frame, convex, ell, h, step)
+        ) / 2
         d_c = x_c - a
         radius = np.linalg.norm(d_c - (d_c @ k)[:, None] * k, axis=1)
         turning = np.sign(np.einsum("ij,ij->i", n_c, np.cross(k, d_c)))

@@ -14,7 +14,10 @@ over 3-D; the ratio of the diagonal entries; the virtual tooth's normal thicknes
 reference circle beside the blank's mean normal thickness; then one case on three meshes (the
 3-D reference's convergence) and the wall time of each solve.
 
-Run:  python benchmarks/bench_fe_flank.py        (about 6 minutes, 1.5 GB)
+With ``--figure`` also the forces each patch takes for a uniform approach, 3-D against the slice
+model, into docs/figures/flank_tooth_against_fe.png.
+
+Run:  python benchmarks/bench_fe_flank.py [--figure]       (about 6 minutes, 1.5 GB)
 """
 
 from __future__ import annotations
@@ -34,6 +37,8 @@ from gearpipe.tca.face_milled import FaceMilledDesign  # noqa: E402
 from gearpipe.tca.flank_contact import virtual_pair  # noqa: E402
 
 CELLS = (24, 12, 6)
+#: The docs' figure (``--figure``): the forces of a uniform approach along each contact line.
+FIGURE = "docs/figures/flank_tooth_against_fe.png"
 MEMBERS = ("pinion", "gear")
 
 
@@ -42,15 +47,13 @@ def design(sample):
 
 
 def compare(d, member, cells=CELLS):
-    half = 0.5 * d.frame.v("m_mn")
     start = time.perf_counter()
-    face = fe_flank.fe_flank_influence(d, "drive", member, cells, load_half_width=half)
+    result = fe_flank.flank_comparison(d, "drive", member, cells)
     seconds = time.perf_counter() - start
-    k3 = np.linalg.inv(face.influence).sum()
-    models = {c: fe_flank.flank_slice_influence(d, "drive", member, face, c, half) for c in (False, True)}
-    ratios = {c: np.linalg.inv(m).sum() / k3 for c, m in models.items()}
-    diagonal = np.diag(models[True]) / np.diag(face.influence)
-    return face, k3, ratios, diagonal, seconds
+    k3 = np.linalg.inv(result.face.influence).sum()
+    ratios = {c: result.stiffness_ratio(c) for c in (False, True)}
+    diagonal = np.diag(result.coupled) / np.diag(result.face.influence)
+    return result, k3, ratios, diagonal, seconds
 
 
 def thicknesses(d, member):
@@ -60,31 +63,38 @@ def thicknesses(d, member):
     return virtual, d.frame.v(f"smn{member + 1}")
 
 
-def main():
+def main(figure=False):
     print(
         "| pair | member | patches | independent / 3-D | coupled / 3-D | diagonal, coupled / 3-D | "
         "virtual / blank normal thickness | 3-D solve [s] |"
     )
     print("|---|---|---|---|---|---|---|---|")
+    tables = {}
     for label, sample in (("spiral bevel 14/39", SAMPLE_1), ("hypoid 13/42", SAMPLE_2)):
         d = design(sample)
         for member in (0, 1):
-            face, _, r, diagonal, seconds = compare(d, member)
+            result, _, r, diagonal, seconds = compare(d, member)
+            tables[f"{label}, {MEMBERS[member]}"] = result.to_pandas()
             virtual, blank = thicknesses(d, member)
             print(
-                f"| {label} | {MEMBERS[member]} | {len(face.slices)} | {r[False]:.3f} | {r[True]:.3f} | "
+                f"| {label} | {MEMBERS[member]} | {len(result.face.slices)} | {r[False]:.3f} | {r[True]:.3f} | "
                 f"{diagonal.min():.2f}–{diagonal.max():.2f} | {virtual * 1e3:.2f} / {blank * 1e3:.2f} mm | "
                 f"{seconds:.0f} |"
             )
+    if figure:
+        from gearpipe.tca.figures import flank_comparison_figure, save_figure
+
+        save_figure(flank_comparison_figure(tables), FIGURE)
+        print(f"wrote {FIGURE}")
     print("\nconvergence, hypoid 13/42 pinion:")
     d = design(SAMPLE_2)
     for cells in ((16, 8, 4), (24, 12, 6), (32, 16, 6)):
-        face, k3, r, _, seconds = compare(d, 0, cells)
+        result, k3, r, _, seconds = compare(d, 0, cells)
         print(
-            f"  cells {cells}: {face.nodes} vertices, 3-D stiffness {k3:.4e} N/m, coupled / 3-D {r[True]:.3f}, "
+            f"  cells {cells}: {result.face.nodes} vertices, 3-D stiffness {k3:.4e} N/m, coupled / 3-D {r[True]:.3f}, "
             f"{seconds:.0f} s"
         )
 
 
 if __name__ == "__main__":
-    main()
+    main(figure="--figure" in sys.argv)

@@ -79,20 +79,27 @@ def test_the_slice_model_of_a_hypoid_tooth_against_the_3d_tooth(hypoid, member, 
     # gives the stiffness of a uniform approach within the measured band of docs/tca.md §2 (the
     # hypoid pinion 0.91 and the gear 1.08 on this mesh, 0.94 and 1.12 on the benchmark's);
     # independent slices are softer.
-    from gearpipe.tca.fe_flank import fe_flank_influence, flank_slice_influence
+    from gearpipe.tca.fe_flank import flank_comparison
 
-    half = 0.5 * hypoid.frame.v("m_mn")
-    face = fe_flank_influence(hypoid, "drive", member, (16, 8, 4), load_half_width=half)
-    f = face.influence
+    result = flank_comparison(hypoid, "drive", member, (16, 8, 4))
+    f = result.face.influence
     np.testing.assert_allclose(f, f.T, rtol=1e-9, atol=1e-9 * np.abs(f).max())
     assert np.linalg.eigvalsh(f).min() > 0
-    assert len(face.slices) >= 6 and (np.diff(face.slices) == 1).all()
-    k_3d = np.linalg.inv(f).sum()
-    coupled, independent = (flank_slice_influence(hypoid, "drive", member, face, c, half) for c in (True, False))
-    assert np.linalg.eigvalsh((coupled + coupled.T) / 2).min() > 0
-    ratio = np.linalg.inv(coupled).sum() / k_3d
-    assert low < ratio < high
-    assert np.linalg.inv(independent).sum() / k_3d < ratio
+    assert len(result.face.slices) >= 6 and (np.diff(result.face.slices) == 1).all()
+    assert np.linalg.eigvalsh((result.coupled + result.coupled.T) / 2).min() > 0
+    assert low < result.stiffness_ratio() < high
+    assert result.stiffness_ratio(coupled=False) < result.stiffness_ratio()
+    # The docs' figure: one panel per tooth, the three models' forces along the line.
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from gearpipe.tca.figures import flank_comparison_figure
+
+    table = result.to_pandas()
+    assert list(table.columns) == ["ell", "slice", "fe", "coupled", "independent"] and len(table) == len(f)
+    assert len(flank_comparison_figure({"a": table}).axes) == 1
+    with pytest.raises(GearpipeError, match="^comparisons: "):
+        flank_comparison_figure({})
 
 
 @pytest.mark.parametrize(

@@ -331,3 +331,58 @@ def flank_slice_influence(design, side: str, member: int, face: FaceInfluence, c
     rho_top += geom.reference_radii[member]
     roll = np.minimum(face.roll, math.sqrt(rho_top**2 - geom.base_radii[member] ** 2))
     return slice_model_influence(geom, member, dataclasses.replace(face, roll=roll), weights, half)
+
+
+@dataclass(frozen=True)
+class FlankComparison:
+    """The 3-D tooth and the slice model on the same patches (:func:`flank_comparison`).
+
+    Attributes
+    ----------
+    face : FaceInfluence
+        The 3-D tooth's influence matrix and its patches.
+    coupled, independent : ndarray
+        The slice model's matrices [m/N], slices coupled across the face or not.
+    """
+
+    face: FaceInfluence
+    coupled: np.ndarray
+    independent: np.ndarray
+
+    def stiffness_ratio(self, coupled: bool = True) -> float:
+        """The slice model's stiffness of a uniform approach of the patches, 1ᵀC⁻¹1, over the
+        3-D tooth's."""
+        model = self.coupled if coupled else self.independent
+        return float(np.linalg.inv(model).sum() / np.linalg.inv(self.face.influence).sum())
+
+    def to_pandas(self):
+        """One row per patch: ``ell`` [m] of its cell, ``slice``, and the forces [N/m] each patch
+        takes for a uniform approach of all of them (``fe``, ``coupled``, ``independent``:
+        C⁻¹1 per unit approach)."""
+        import pandas as pd
+
+        ones = np.ones(len(self.face.slices))
+        return pd.DataFrame(
+            {
+                "ell": self.face.z,
+                "slice": self.face.slices,
+                **{
+                    name: np.linalg.solve(matrix, ones)
+                    for name, matrix in (
+                        ("fe", self.face.influence),
+                        ("coupled", self.coupled),
+                        ("independent", self.independent),
+                    )
+                },
+            }
+        )
+
+
+def flank_comparison(design, side: str, member: int, cells=TOOTH_CELLS, load_half_width=None) -> FlankComparison:
+    """The 3-D tooth of :func:`fe_flank_influence` and the slice model of
+    :func:`flank_slice_influence` on its patches, coupled and not, under the same pressure
+    (half-width ``load_half_width``, default 0.5 m_mn)."""
+    half = 0.5 * design.frame.v("m_mn") if load_half_width is None else load_half_width
+    face = fe_flank_influence(design, side, member, cells, load_half_width=half)
+    coupled, independent = (flank_slice_influence(design, side, member, face, c, half) for c in (True, False))
+    return FlankComparison(face, coupled, independent)

@@ -288,3 +288,30 @@ def compliance_comparison_figure(tables: Mapping[str, pd.DataFrame], fig=None) -
     axes[0].legend(fontsize=7, loc="upper left")
     fig.tight_layout()
     return fig
+
+
+def flank_comparison_figure(comparisons: Mapping[str, pd.DataFrame], fig=None) -> plt.Figure:
+    """The 3-D tooth between real flanks against the slice model, one panel per tooth
+    (``comparisons`` of :meth:`~gearpipe.tca.fe_flank.FlankComparison.to_pandas` by name): the
+    force [N] each patch of the contact line takes for a uniform approach of 1 µm, against its
+    cell's place along the face ℓ [mm]."""
+    if not comparisons:
+        raise GearpipeError("comparisons: expected at least one flank comparison")
+    fig = fig or plt.figure(figsize=(3.6 * len(comparisons), 3.6))
+    axes = fig.subplots(1, len(comparisons), squeeze=False)[0]
+    for ax, (name, t) in zip(axes, comparisons.items()):
+        ell = t["ell"] * 1e3
+        for column, label, style in (
+            ("fe", "3-D FE tooth", dict(color="black", lw=1.8, marker="o", ms=3)),
+            ("coupled", "slices, coupled", dict(color="tab:blue", lw=1.2, ls="--", marker="s", ms=3)),
+            ("independent", "slices, independent", dict(color="tab:orange", lw=1.0, ls=":", marker="^", ms=3)),
+        ):
+            ax.plot(ell, t[column] * 1e-6, label=label, **style)
+        ax.set_title(name, fontsize=10)
+        ax.set_xlabel("cell's place along the face ℓ [mm]")
+        ax.set_ylim(bottom=0)
+        ax.grid(alpha=0.3)
+    axes[0].set_ylabel("force for a uniform 1 µm approach [N]")
+    axes[0].legend(fontsize=7, loc="lower center")
+    fig.tight_layout()
+    return fig

@@ -100,6 +100,28 @@ def test_rack_fillet_runs_from_the_root_circle_into_the_involute(teeth, shift, t
     assert rr.max() == pytest.approx(geom.tip_radii[0])
 
 
+@pytest.mark.parametrize("pressure_angle, thicker", [(25.0, 0.0), (20.0, 0.1)])
+def test_overlapping_rack_rounds_cut_fillets_that_meet_at_the_space_middle(pressure_angle, thicker):
+    """Reference: the geometry of generation. A rack tooth so thin that its two tip rounds
+    overlap (α_n = 25°, or a thickness modification of 0.1) cuts each fillet only up to the middle
+    of the space, where the mirror fillet of the neighbouring tooth meets it, above the root
+    circle; the fillet still meets the involute at the form circle with no step, and the tooth
+    outline stays one closed curve (a tooth on a rigid base meshes)."""
+    geom = GearPairGeometry(30, 40, 0.004, normal_pressure_angle=pressure_angle, pinion_thickness_modification=thicker)
+    r, theta = rack_fillet(geom, 0)
+    assert theta.min() >= 0.0 and theta[0] == pytest.approx(0.0, abs=2e-4)
+    assert r[0] > geom.root_radii[0] + 1e-6
+    form = math.hypot(geom.base_radii[0], geom.form_roll_length(0))
+    assert r[-1] == pytest.approx(form, abs=1e-6)
+    assert math.pi / 30 - theta[-1] == pytest.approx(float(geom.half_thickness_angle(r[-1], 0)), abs=1e-6)
+    rr, psi = half_tooth(geom, 0)
+    assert psi[0] == pytest.approx(math.pi / 30, abs=2e-4) and (psi <= math.pi / 30 + 1e-12).all()
+    from gearpipe.tca.fe import tooth_on_rigid_base
+
+    mesh, _ = tooth_on_rigid_base(geom, 0, 0.5e-3)
+    assert mesh.t.shape[1] > 50
+
+
 def test_fe_tooth_compliance_is_converged_in_the_mesh_and_the_body():
     """Mesh convergence (spacing 0.6 → 0.3 mm at the teeth) and model extent (3 → 7 teeth on
     the body) each change the compliance of a 20-tooth, 4 mm tooth by under 0.5 %; the steel

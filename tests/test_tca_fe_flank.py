@@ -68,17 +68,18 @@ def test_the_meshed_tooth_lies_between_the_flanks_of_one_tooth(hypoid, member):
     assert (np.argmax(chord, axis=1) == 0).all()
 
 
-@pytest.mark.parametrize("member, low, high", [(0, 0.88, 1.0), (1, 0.95, 1.2)], ids=["pinion", "gear"])
+@pytest.mark.parametrize("member, low, high", [(0, 1.027, 1.080), (1, 1.083, 1.139)], ids=["pinion", "gear"])
 def test_the_slice_model_of_a_hypoid_tooth_against_the_3d_tooth(hypoid, member, low, high):
     # Reference: the 3-D tooth between the real flanks (quadratic tetrahedra, coarse:
-    # 16 × 8 × 4 cells, whose ratio is within 3 % of the finer meshes',
+    # 16 × 8 × 4 cells; the pinion's ratio is 1.053, 1.069, 1.087 on it and two finer meshes,
     # benchmarks/bench_fe_flank.py). Its influence matrix is work-conjugate, so symmetric and
     # positive definite (Maxwell–Betti). The slice model the loaded flank analysis builds for the
     # same patches (the virtual cylindrical gear's normal section with the real teeth's
     # thicknesses, on the same rigid base, coupled across the face) is positive definite too and
-    # gives the stiffness of a uniform approach within the measured band of docs/tca.md §2 (the
-    # hypoid pinion 0.91 and the gear 1.08 on this mesh, 0.94 and 1.12 on the benchmark's);
-    # independent slices are softer.
+    # gives the stiffness of a uniform approach within 2.5 % of its measured value on this mesh
+    # (1.053 pinion, 1.111 gear; docs/tca.md §2 has the finer mesh's): the virtual gears' old
+    # thickness (the profile shift alone) moves either out of its band. Independent slices are
+    # softer.
     from gearpipe.tca.fe_flank import flank_comparison
 
     result = flank_comparison(hypoid, "drive", member, (16, 8, 4))

@@ -13,8 +13,9 @@ The flank generation gives the flanks down to the start of the active flank, not
 blade's edge cuts. Below it, to the root cone, each flank follows the fillet of the side's
 virtual cylindrical gear (the rack-cut trochoid of its normal section, scaled to the face
 position by the tooth taper, as the slice model scales the tooth; docs/tca.md §10), joined to
-the real flank at its lowest point. The tooth is built in at the root cone, as the slice
-model's cantilever is at the root circle (:func:`~gearpipe.tca.fe.tooth_on_rigid_base`).
+the real flanks at the lowest grid node where both are solved. The tooth is built in at the root
+cone, as the slice model's cantilever is at the root circle
+(:func:`~gearpipe.tca.fe.tooth_on_rigid_base`).
 """
 
 from __future__ import annotations
@@ -230,15 +231,23 @@ def _contact_cells(unloaded, roll_index: int | None, pair: int | None):
 
 def _dense_line(points: np.ndarray, per_segment: int = 64):
     """A contact line through ``points`` (n, 3), in order, as dense samples (m, 3) and their
-    parameter (the point number, fractional between points), continued half a segment beyond
-    each end: a cubic through the points (a straight line through two)."""
+    parameter (the point number, fractional between points): a cubic through the points (a
+    straight line through two), continued half a segment beyond each end along its end tangent
+    (a cubic extrapolated would curve off the flank)."""
     from scipy.interpolate import CubicSpline
 
     n = len(points)
-    u = np.linspace(-0.5, n - 0.5, per_segment * n + 1)
+    inner = np.linspace(0.0, n - 1.0, per_segment * (n - 1) + 1)
     if n == 2:
-        return points[0] + u[:, None] * (points[1] - points[0]), u
-    return CubicSpline(np.arange(n), points, axis=0)(u), u
+        curve = points[0] + inner[:, None] * (points[1] - points[0])
+        tangents = (points[1] - points[0], points[1] - points[0])
+    else:
+        spline = CubicSpline(np.arange(n), points, axis=0)
+        curve, tangents = spline(inner), (spline(0.0, 1), spline(n - 1.0, 1))
+    step = np.linspace(0.0, 0.5, per_segment // 2 + 1)[1:]
+    before = curve[0] - step[::-1, None] * tangents[0]
+    after = curve[-1] + step[:, None] * tangents[1]
+    return np.concatenate([before, curve, after]), np.concatenate([-step[::-1], inner, n - 1.0 + step])
 
 
 def fe_flank_influence(
@@ -258,7 +267,8 @@ def fe_flank_influence(
     The contact line is that of the unloaded contact analysis of ``side`` (``roll_angles`` roll
     angles; one tooth pair at one of them, by default the one with the most cells): a cubic
     through the cells' points on the member's flank, one patch per cell from midway to its
-    neighbours (half a cell beyond the ends, where the flank goes so far). Each patch carries in
+    neighbours (half a cell beyond the ends along the end tangents, where the flank goes so far,
+    and no further: points whose nearest point of the line is its end carry nothing). Each patch carries in
     turn a unit normal force, a Hertzian pressure of half-width ``load_half_width`` [m] (default
     0.3 mean normal modules) across the line, square to the flank at its cell. The result is
     work-conjugate (:func:`~gearpipe.tca.fe.patch_influence`); its ``roll`` are the cells' roll
@@ -289,16 +299,21 @@ def fe_flank_influence(
         raise GearpipeError("cells: the flank's facets miss the contact line; use more cells")
 
     def nearest(points):
+        """Distance to the line and the parameter of its nearest sample; NaN where that is an
+        end sample (the point lies beyond an end of the line, where no patch reaches)."""
         shape = points.shape[1:]
         d, at = tree.query(points.reshape(3, -1).T)
-        return d.reshape(shape), u[at].reshape(shape)
+        where = np.where((at == 0) | (at == len(u) - 1), np.nan, u[at])
+        return d.reshape(shape), where.reshape(shape)
 
     loads = []
     for j in range(len(c)):
 
         def pressure(p, j=j):
             d, where = nearest(p)
-            return np.sqrt(np.clip(1 - (d / half) ** 2, 0.0, None)) * (np.abs(where - j) <= 0.5)
+            with np.errstate(invalid="ignore"):
+                inside = np.abs(where - j) <= 0.5  # NaN (beyond the ends) is outside every patch
+            return np.sqrt(np.clip(1 - (d / half) ** 2, 0.0, None)) * inside
 
         loads.append(PatchLoad(strip, pressure, -n[j]))
     influence = patch_influence(mesh, tooth.held_facets(), loads, material)

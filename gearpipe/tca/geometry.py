@@ -609,7 +609,9 @@ def rack_fillet(geom: GearPairGeometry, member: int, samples: int = 20001):
     line h_f* m_n and to its straight flank, which ends h_a* m_n below the pitch line (the
     form circle). Rolling the rack (datum line at r + x m_t) on the reference circle, the round's
     centre traces a trochoid; the fillet is the envelope of the round, the trochoid offset by ρ,
-    kept where the round touches between its tangencies to the tip line and to the flank.
+    kept where the round touches between its tangencies to the tip line and to the flank and
+    on its own side of the space's middle (where a thin rack tooth's two rounds overlap, the
+    fillets meet at the middle, above the root circle).
     """
     m, alpha = geom.transverse_module, geom.alpha_t
     r, x = geom.reference_radii[member], geom.shifts[member]
@@ -631,6 +633,11 @@ def rack_fillet(geom: GearPairGeometry, member: int, samples: int = 20001):
     angle = np.degrees(np.arctan2(s * nx + c * ny, c * nx - s * ny))
     keep = (angle >= -90.0 - 1e-9) & (angle <= -math.degrees(alpha) + 1e-9)
     radius, theta = np.hypot(px[keep], py[keep]), np.arctan2(px[keep], py[keep])
+    # Where the rack's two tip rounds overlap (a thin rack tooth: large pressure angles or
+    # thickness modifications), each round's envelope would run past the middle of the space,
+    # which the other round has cut away: the two fillets meet there, above the root circle.
+    inside = theta >= 0.0
+    radius, theta = radius[inside], theta[inside]
     order = np.argsort(radius)
     return radius[order], theta[order]
 
@@ -643,7 +650,9 @@ def half_tooth(geom: GearPairGeometry, member: int, fillet_points: int = 40, inv
     r_f, theta_f = rack_fillet(geom, member)
     pick = np.unique(np.linspace(0, len(r_f) - 1, fillet_points).astype(int))
     r_f, psi_f = r_f[pick], math.pi / z - theta_f[pick]
-    root = np.linspace(math.pi / z, psi_f[0], 6)[:-1]
+    # Along the root circle to the fillet, unless the fillets meet above it (rack_fillet).
+    on_root = r_f[0] <= geom.root_radii[member] + 1e-3 * geom.normal_module
+    root = np.linspace(math.pi / z, psi_f[0], 6)[:-1] if on_root else np.zeros(0)
     r_inv = np.linspace(r_f[-1], geom.tip_radii[member], involute_points)[1:]
     psi_inv = geom.half_thickness_angle(r_inv, member)
     tip = np.linspace(psi_inv[-1], 0.0, 8)[1:]

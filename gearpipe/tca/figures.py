@@ -263,15 +263,21 @@ def flank_contact_pattern_of_tables(pair, tables: Sequence[pd.DataFrame], names:
     return flank_contact_pattern_figure(frame, grouped, pair.name.rpartition(".")[2], fig)
 
 
+def _panel_row(tables: Mapping, empty: str, size: tuple[float, float], fig=None):
+    """A figure (``fig`` or a new one, ``size`` inches per panel) with one row of panels, one per
+    table; raise ``empty`` for no tables."""
+    if not tables:
+        raise GearpipeError(empty)
+    fig = fig or plt.figure(figsize=(size[0] * len(tables), size[1]))
+    return fig, fig.subplots(1, len(tables), squeeze=False)[0]
+
+
 def compliance_comparison_figure(tables: Mapping[str, pd.DataFrame], fig=None) -> plt.Figure:
     """The analytical tooth compliance against the finite-element tooth along the profile, one
     panel per tooth form (``tables`` of :func:`~gearpipe.tca.fe.compliance_comparison` by
     name): the tooth on its body (FE, analytical), its beam part (FE on a rigid base, beam terms)
     and the body's part (FE body − rigid, the ring), in 1e-12 m²/N against the radius in mm."""
-    if not tables:
-        raise GearpipeError("tables: expected at least one compliance comparison")
-    fig = fig or plt.figure(figsize=(4.2 * len(tables), 3.8))
-    axes = fig.subplots(1, len(tables), squeeze=False)[0]
+    fig, axes = _panel_row(tables, "tables: expected at least one compliance comparison", (4.2, 3.8), fig)
     for ax, (name, t) in zip(axes, tables.items()):
         r = t["radius"] * 1e3
         for fe_col, an_col, label, colour in (
@@ -295,10 +301,7 @@ def flank_comparison_figure(comparisons: Mapping[str, pd.DataFrame], fig=None) -
     (``comparisons`` of :meth:`~gearpipe.tca.fe_flank.FlankComparison.to_pandas` by name): the
     force [N] each patch of the contact line takes for a uniform approach of 1 µm, against its
     cell's place along the face ℓ [mm]."""
-    if not comparisons:
-        raise GearpipeError("comparisons: expected at least one flank comparison")
-    fig = fig or plt.figure(figsize=(3.6 * len(comparisons), 3.6))
-    axes = fig.subplots(1, len(comparisons), squeeze=False)[0]
+    fig, axes = _panel_row(comparisons, "comparisons: expected at least one flank comparison", (3.6, 3.6), fig)
     for ax, (name, t) in zip(axes, comparisons.items()):
         ell = t["ell"] * 1e3
         for column, label, style in (

@@ -373,7 +373,7 @@ def fe_tooth_compliance(
 
         def pressure(x, p=p, inward=inward):
             d = np.hypot(x[0] - p[0], x[1] - p[1])
-            value = 2 / (math.pi * b) * np.sqrt(np.clip(1 - (d / b) ** 2, 0.0, None))  # unit line load
+            value = 2 / (math.pi * b) * hertz_profile(d, b)  # unit line load
             return np.stack([value * inward[0], value * inward[1]])
 
         solution = body.solve([Traction(near, pressure)])
@@ -565,12 +565,23 @@ def extruded_tooth(geom, member: int, spacing: float, layers: int, face_width: f
             np.vstack([a + lo, bb + lo, bb + hi, c + hi]),
             np.vstack([a + lo, a + hi, bb + hi, c + hi]),
         ]
-    cells = np.concatenate(tets, axis=1)
-    # Orient every tetrahedron positively (scikit-fem's mappings expect it).
+    return skfem.MeshTet(points, positively_oriented(points, np.concatenate(tets, axis=1))), r_root
+
+
+def positively_oriented(points: np.ndarray, cells: np.ndarray) -> np.ndarray:
+    """Tetrahedra ``cells`` (4, n) of ``points`` (3, m), two vertices swapped where needed so
+    that every one has a positive volume (scikit-fem's mappings expect it)."""
+    cells = cells.copy()
     p0, p1, p2, p3 = (points[:, cells[i]] for i in range(4))
     volume = np.einsum("ij,ij->j", np.cross((p1 - p0).T, (p2 - p0).T).T, p3 - p0)
     cells[[1, 2]] = np.where(volume < 0, cells[[2, 1]], cells[[1, 2]])
-    return skfem.MeshTet(points, cells), r_root
+    return cells
+
+
+def hertz_profile(distance, half_width):
+    """The shape √(1 − (d/b)²) of a Hertzian line-contact pressure at ``distance`` d from its
+    middle, half-width b; zero beyond it (any scale: the loads are normalised to a unit force)."""
+    return np.sqrt(np.clip(1 - (np.asarray(distance) / half_width) ** 2, 0.0, None))
 
 
 @dataclass(frozen=True)
@@ -685,7 +696,7 @@ def fe_face_influence(
 
         def pressure(x, lo=lo, hi=hi):
             inside = (x[2] >= lo) & (x[2] <= hi)
-            return np.sqrt(np.clip(1 - (distance(x) / half) ** 2, 0.0, None)) * inside
+            return hertz_profile(distance(x), half) * inside
 
         facets = mesh.facets_satisfying(near, boundaries_only=True)
         if not len(facets):

@@ -27,15 +27,26 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import GearpipeError
-from .blank import tand
 from .compliance import Material
 from .cutting import perpendicular_frame
-from .fe import STEEL, FaceInfluence, PatchLoad, _skfem, patch_influence
-from .flanks import FLANK_SIDES, axial_section, face_limits, flank_points, local_cos_spiral, section_limits
+from .fe import STEEL, FaceInfluence, PatchLoad, _skfem, hertz_profile, patch_influence, positively_oriented
+from .flanks import (
+    FLANK_SIDES,
+    axial_angle,
+    axial_section,
+    face_limits,
+    flank_points,
+    local_cos_spiral,
+    root_height,
+    section_limits,
+)
 from .geometry import half_tooth
 
 #: Default cells of the tooth: along the face, up the profile, across the tooth.
 TOOTH_CELLS = (24, 12, 6)
+#: Half-width of the patches' Hertzian pressure [mean normal modules]: wide enough for the
+#: default cells to resolve the flattening under it, which the work-conjugate reading includes.
+LOAD_HALF_WIDTH = 0.5
 
 
 @dataclass(frozen=True)
@@ -77,13 +88,6 @@ def _flank(design, member: int, side: str):
     return pair.pinion if member == 0 else pair.gear
 
 
-def _angles(frame, member: int, x):
-    a, k = frame.axis(member)
-    e1, e2 = perpendicular_frame(k)
-    d = x - a
-    return np.arctan2(d @ e2, d @ e1)
-
-
 def _virtual_half_thickness(design, member: int, side: str):
     """s(ρ) [m]: the half arc thickness of the side's virtual normal-section tooth at radius ρ
     from the fillet's foot to the tip, and the section's reference and root radii."""
@@ -117,7 +121,7 @@ def flank_tooth(design, member: int, side: str, cells: tuple[int, int, int] = TO
     ell = np.linspace(toe, heel, n_l + 1)
     edge = loaded.generation.tool.blade.edge_height if member == 1 else 0.0
     bottom, top = section_limits(fr, member, ell, edge)
-    root = -(fr.v(f"hfm{i}") + ell * tand(fr.values[f"theta_f{i}"]))
+    root = root_height(fr, member, ell)
     h = root[:, None] + (top - root)[:, None] * np.linspace(0.0, 1.0, n_h + 1)[None, :]
     ell2 = np.repeat(ell[:, None], n_h + 1, axis=1)
 
@@ -127,7 +131,7 @@ def flank_tooth(design, member: int, side: str, cells: tuple[int, int, int] = TO
     for name, flank in (("a", loaded), ("b", opposite)):
         t = np.full(h.shape, np.nan)
         x, _, _ = flank_points(fr, flank, ell2[active], h[active])
-        t[active] = _angles(fr, member, x)
+        t[active] = axial_angle(fr, member, x)
         theta[name] = t
     z_teeth = (fr.blank.design.pinion_teeth, fr.blank.design.gear_teeth)[member]
     pitch = 2 * math.pi / z_teeth
@@ -206,11 +210,7 @@ def _kuhn_tetrahedra(cells: tuple[int, int, int], points: np.ndarray) -> np.ndar
             corner[axis] = corner[axis] + 1
             path.append(vertex(*corner))
         tets.append(np.stack(path))
-    t = np.concatenate(tets, axis=1)
-    p0, p1, p2, p3 = (points[:, t[m]] for m in range(4))
-    volume = np.einsum("ij,ij->j", np.cross((p1 - p0).T, (p2 - p0).T).T, p3 - p0)
-    t[[1, 2]] = np.where(volume < 0, t[[2, 1]], t[[1, 2]])
-    return t
+    return positively_oriented(points, np.concatenate(tets, axis=1))
 
 
 def _contact_cells(unloaded, roll_index: int | None, pair: int | None):
@@ -270,7 +270,7 @@ def fe_flank_influence(
     neighbours (half a cell beyond the ends along the end tangents, where the flank goes so far,
     and no further: points whose nearest point of the line is its end carry nothing). Each patch carries in
     turn a unit normal force, a Hertzian pressure of half-width ``load_half_width`` [m] (default
-    0.3 mean normal modules) across the line, square to the flank at its cell. The result is
+    :data:`LOAD_HALF_WIDTH` mean normal modules) across the line, square to the flank at its cell. The result is
     work-conjugate (:func:`~gearpipe.tca.fe.patch_influence`); its ``roll`` are the cells' roll
     lengths on the side's virtual cylindrical gear (scaled by the tooth taper, as the loaded
     contact analysis takes the compliance) and ``patch_width`` the slices' width, so that
@@ -286,7 +286,7 @@ def fe_flank_influence(
     ell, h = c[f"{name}_ell"].to_numpy(), c[f"{name}_h"].to_numpy()
     flank = _flank(design, member, side)
     x, n, _ = flank_points(fr, flank, ell, h)
-    half = 0.3 * fr.v("m_mn") if load_half_width is None else load_half_width
+    half = LOAD_HALF_WIDTH * fr.v("m_mn") if load_half_width is None else load_half_width
     tooth = flank_tooth(design, member, side, cells)
     mesh = tooth.mesh
     line, u = _dense_line(x)
@@ -313,7 +313,7 @@ def fe_flank_influence(
             d, where = nearest(p)
             with np.errstate(invalid="ignore"):
                 inside = np.abs(where - j) <= 0.5  # NaN (beyond the ends) is outside every patch
-            return np.sqrt(np.clip(1 - (d / half) ** 2, 0.0, None)) * inside
+            return hertz_profile(d, half) * inside
 
         loads.append(PatchLoad(strip, pressure, -n[j]))
     influence = patch_influence(mesh, tooth.held_facets(), loads, material)
@@ -336,7 +336,7 @@ def flank_slice_influence(design, side: str, member: int, face: FaceInfluence, c
     geom = virtual_pair(fr, side)
     slices = design.flank_pair(side).pinion.grid.ell[:, 0]  # the unloaded analysis's face slices
     weights = slice_coupling(geom, slices, ComplianceOptions(coupling=coupled))[member]
-    half = 0.3 * fr.v("m_mn") if load_half_width is None else load_half_width
+    half = LOAD_HALF_WIDTH * fr.v("m_mn") if load_half_width is None else load_half_width
     # The taper scaling can put cells near the tip beyond the virtual tooth's tip (a tooth
     # deeper at the heel than the cone distance scales): the plane-strain tooth is loaded no
     # higher than its compliance curve's last point there.
@@ -396,8 +396,8 @@ class FlankComparison:
 def flank_comparison(design, side: str, member: int, cells=TOOTH_CELLS, load_half_width=None) -> FlankComparison:
     """The 3-D tooth of :func:`fe_flank_influence` and the slice model of
     :func:`flank_slice_influence` on its patches, coupled and not, under the same pressure
-    (half-width ``load_half_width``, default 0.5 m_mn)."""
-    half = 0.5 * design.frame.v("m_mn") if load_half_width is None else load_half_width
+    (half-width ``load_half_width``, default :data:`LOAD_HALF_WIDTH` m_mn)."""
+    half = LOAD_HALF_WIDTH * design.frame.v("m_mn") if load_half_width is None else load_half_width
     face = fe_flank_influence(design, side, member, cells, load_half_width=half)
     coupled, independent = (flank_slice_influence(design, side, member, face, c, half) for c in (True, False))
     return FlankComparison(face, coupled, independent)

@@ -345,10 +345,25 @@ def section_limits(frame: PairFrame, member: int, ell, edge_height: float = 0.0,
     i = member + 1
     ell = np.asarray(ell, float)
     top = frame.v(f"ham{i}") + ell * tand(frame.values[f"theta_a{i}"])
-    root = -(frame.v(f"hfm{i}") + ell * tand(frame.values[f"theta_f{i}"])) + edge_height
+    root = root_height(frame, member, ell) + edge_height
     mate = 2 - member
     reach = -(1 + margin) * (frame.v(f"ham{mate}") + ell * tand(frame.values[f"theta_a{mate}"]))
     return np.maximum(root, reach), top
+
+
+def root_height(frame: PairFrame, member: int, ell) -> np.ndarray:
+    """h [m] of the member's root cone at ℓ (the standard's linear tooth taper)."""
+    i = member + 1
+    return -(frame.v(f"hfm{i}") + np.asarray(ell, float) * tand(frame.values[f"theta_f{i}"]))
+
+
+def axial_angle(frame: PairFrame, member: int, x) -> np.ndarray:
+    """The angle [rad] of body-frame points ``x`` (..., 3) about the member's axis, from the first
+    vector of :func:`~gearpipe.tca.cutting.perpendicular_frame` of the axis."""
+    a, k = frame.axis(member)
+    e1, e2 = perpendicular_frame(k)
+    d = np.asarray(x, float) - a
+    return np.arctan2(d @ e2, d @ e1)
 
 
 def face_limits(frame: PairFrame, member: int) -> tuple[float, float]:
@@ -584,8 +599,6 @@ def tooth_thickness(frame: PairFrame, concave: Flank, convex: Flank, step: float
     a, k = frame.axis(0)
     ell = concave.grid.ell[:, 0]
     out = {"ell": ell}
-    e1, e2 = perpendicular_frame(k)
-    ang = lambda x: np.arctan2((x - a) @ e2, (x - a) @ e1)  # noqa: E731
     for name, h in (("pitch", np.zeros(len(ell))), ("tip", concave.grid.h[:, -1])):
         x_c, n_c, _ = flank_points(frame, concave, ell, h)
         x_v, _, _ = flank_points(frame, convex, ell, h)
@@ -596,7 +609,8 @@ def tooth_thickness(frame: PairFrame, concave: Flank, convex: Flank, step: float
         radius = np.linalg.norm(d_c - (d_c @ k)[:, None] * k, axis=1)
         turning = np.sign(np.einsum("ij,ij->i", n_c, np.cross(k, d_c)))
         # From the concave flank into the tooth, signed: negative where the flanks have crossed.
-        arc = np.remainder(-turning * (ang(x_v) - ang(x_c)) + math.pi, 2 * math.pi) - math.pi
+        turn = axial_angle(frame, 0, x_v) - axial_angle(frame, 0, x_c)
+        arc = np.remainder(-turning * turn + math.pi, 2 * math.pi) - math.pi
         out[name] = arc * radius * cos_spiral
     return out
 
